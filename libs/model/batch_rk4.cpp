@@ -24,8 +24,10 @@ inline void rk4_lanes(const Coefficients& h, double* __restrict th, double* __re
 
 }  // namespace
 
+// One clone per instruction set, chosen at load time; `flatten` inlines the whole kernel into
+// each clone so that every one is vectorised for its own width.
 #if defined(__x86_64__) && !defined(__AVX2__)
-__attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
+__attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4"), flatten))
 #endif
 void rk4_steps(const Coefficients& h, StateBatch& x, const double* u, int steps, double dt) {
   rk4_lanes<FastTrig>(h, x.theta.data(), x.alpha.data(), x.beta.data(), x.dtheta.data(),

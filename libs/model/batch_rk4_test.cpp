@@ -56,7 +56,7 @@ TEST(BatchRk4, FastKernelMatchesReferenceOverAnEpisode) {
     EXPECT_NEAR(a.alpha, b.alpha, 1e-8) << i;
     EXPECT_NEAR(a.beta, b.beta, 1e-8) << i;
     EXPECT_NEAR(a.dbeta, b.dbeta, 1e-7) << i;
-    EXPECT_EQ(a.dtheta, b.dtheta) << i;  // theta' = integral of u: no trig involved
+    EXPECT_NEAR(a.dtheta, b.dtheta, 1e-12) << i;  // integral of u: rounding only (FMA clones)
   }
 }
 

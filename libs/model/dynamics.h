@@ -58,7 +58,10 @@ inline void pendulum_accelerations(const Coefficients& h, const T& alpha, const 
   const T w2 = dtheta * dtheta;
   const T d1 = -h.h4 * sb * (2.0 * dalpha * dbeta + dbeta * dbeta) - h.h5 * sa - h.h7 * sab +
                h.c1 * dalpha - w2 * (0.5 * h.h8 * s2a + h.h4 * s2ab + 0.5 * h.h9 * s2a2b);
-  const T d2_rot = h.printed_d2 ? T(s2a2b - sb) : T(s2ab - sb);  // ERRATA.md: the corrected d2
+  // ERRATA.md: sin(2a+b) is the corrected d2; sin(2a+2b) the printed one. Selected by arithmetic
+  // (exact for the corrected form: x + 0 * y = x) so that SIMD lane loops stay branch-free.
+  const double printed = h.printed_d2 ? 1.0 : 0.0;
+  const T d2_rot = (s2ab - sb) + printed * (s2a2b - s2ab);
   const T d2 = h.h4 * sb * dalpha * dalpha - h.h7 * sab + h.c2 * dbeta -
                w2 * (0.5 * h.h9 * s2a2b + 0.5 * h.h4 * d2_rot);
 

@@ -31,14 +31,18 @@ struct FastTrig {
                        1.38888888888730564116e-3) * z + 4.16666666666665929218e-2);
     const double sr = r + r * z * ps;
     const double cr = 1.0 - 0.5 * z + z * z * pc;
-    // x = r + q pi/2: rotate (sin r, cos r) by the quadrant q mod 4.
-    const bool odd = (qi & 1) != 0;
-    const bool neg_s = (qi & 2) != 0;
-    const bool neg_c = ((qi + 1) & 2) != 0;
-    const double s0 = odd ? cr : sr;
-    const double c0 = odd ? sr : cr;
-    s = neg_s ? -s0 : s0;
-    c = neg_c ? -c0 : c0;
+    // x = r + q pi/2: rotate (sin r, cos r) by the quadrant q mod 4. Done on the bits (select by
+    // mask, flip the sign bit) so that the lane loop stays free of branches and vectorises.
+    const std::int64_t odd = -(qi & 1);                      // all ones when q is odd
+    const std::int64_t flip_s = (qi & 2) << 62;              // sign bit when q mod 4 is 2 or 3
+    const std::int64_t flip_c = ((qi + 1) & 2) << 62;        // sign bit when q mod 4 is 1 or 2
+    std::int64_t sb, cb;
+    std::memcpy(&sb, &sr, sizeof sb);
+    std::memcpy(&cb, &cr, sizeof cb);
+    const std::int64_t s_bits = ((cb & odd) | (sb & ~odd)) ^ flip_s;
+    const std::int64_t c_bits = ((sb & odd) | (cb & ~odd)) ^ flip_c;
+    std::memcpy(&s, &s_bits, sizeof s);
+    std::memcpy(&c, &c_bits, sizeof c);
   }
 };
 

@@ -1,0 +1,148 @@
+#include "env/batch_env.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "env/reward.h"
+#include "model/fast_trig.h"
+
+namespace rdip::env {
+
+using model::Equilibrium;
+using model::State;
+
+Result<BatchEnv> BatchEnv::create(const EnvOptions& options, int num_envs) {
+  if (auto problems = options.validate(); !problems.empty())
+    return Error{"environment options: " + model::join_problems(problems)};
+  if (num_envs < 1) return Error{"num_envs must be >= 1, got " + std::to_string(num_envs)};
+  return BatchEnv(options, num_envs);
+}
+
+BatchEnv::BatchEnv(const EnvOptions& options, int num_envs)
+    : options_(options),
+      h_(model::coefficients(options.params)),
+      n_(num_envs),
+      obs_size_(observation_size(options.ep_encoding)),
+      x_(static_cast<std::size_t>(num_envs)),
+      u_(num_envs, 0.0),
+      target_(num_envs, Equilibrium::kDownDown),
+      t_(num_envs, 0),
+      return_(num_envs, 0.0),
+      obs_(static_cast<std::size_t>(num_envs) * obs_size_, 0.0f) {
+  rng_.reserve(num_envs);
+  for (int k = 0; k < num_envs; ++k) rng_.emplace_back(options.seed + static_cast<std::uint64_t>(k));
+  reset_all();
+}
+
+void BatchEnv::reset_all() {
+  for (int i = 0; i < n_; ++i) reset(i);
+}
+
+void BatchEnv::reset(int i) {
+  Rng& r = rng_[i];
+  const StartDistribution& s = options_.start;
+  // Eq. (15)
+  const State x{r.uniform(-s.theta, s.theta),   r.uniform(-s.alpha, s.alpha),
+                r.uniform(-s.beta, s.beta),     r.uniform(-s.dtheta, s.dtheta),
+                r.uniform(-s.dalpha, s.dalpha), r.uniform(-s.dbeta, s.dbeta)};
+  const auto ep = options_.fixed_target >= 0 ? static_cast<Equilibrium>(options_.fixed_target)
+                                             : static_cast<Equilibrium>(r.below(4));
+  reset_to(i, x, ep);
+}
+
+void BatchEnv::reset_to(int i, const State& x, Equilibrium target) {
+  x_.set(static_cast<std::size_t>(i), x);
+  target_[i] = target;
+  t_[i] = 0;
+  return_[i] = 0.0;
+  write_observation(i, obs_.data() + static_cast<std::size_t>(i) * obs_size_);
+}
+
+// Eq. (13): sin/cos of the three angles, the three rates, the target EP.
+void BatchEnv::write_observation(int i, float* o) const {
+  const std::size_t k = static_cast<std::size_t>(i);
+  double s, c;
+  model::FastTrig::sincos(x_.theta[k], s, c);
+  o[0] = static_cast<float>(s), o[1] = static_cast<float>(c);
+  model::FastTrig::sincos(x_.alpha[k], s, c);
+  o[2] = static_cast<float>(s), o[3] = static_cast<float>(c);
+  model::FastTrig::sincos(x_.beta[k], s, c);
+  o[4] = static_cast<float>(s), o[5] = static_cast<float>(c);
+  const double rs = options_.rate_scale;
+  o[6] = static_cast<float>(rs * x_.dtheta[k]);
+  o[7] = static_cast<float>(rs * x_.dalpha[k]);
+  o[8] = static_cast<float>(rs * x_.dbeta[k]);
+  const int ep = static_cast<int>(target_[i]);
+  if (options_.ep_encoding == EpEncoding::kScalar) {
+    o[9] = static_cast<float>(ep);
+  } else {
+    for (int j = 0; j < 4; ++j) o[9 + j] = j == ep ? 1.0f : 0.0f;
+  }
+}
+
+void BatchEnv::step(const float* actions, StepOutput& out) {
+  const std::size_t n = static_cast<std::size_t>(n_);
+  out.next_obs.resize(n * obs_size_);
+  out.reward.resize(n);
+  out.end.resize(n);
+  out.episode_return.resize(n);
+  out.episode_length.resize(n);
+
+  for (std::size_t i = 0; i < n; ++i) {
+    // A NaN action stays NaN (and is caught below as a non-finite state).
+    const double a = std::isnan(actions[i]) ? actions[i] : std::clamp(actions[i], -1.0f, 1.0f);
+    u_[i] = a * options_.u_max;
+  }
+  if (options_.reference_kernel)
+    model::rk4_steps_reference(h_, x_, u_.data(), options_.substeps, options_.dt);
+  else
+    model::rk4_steps(h_, x_, u_.data(), options_.substeps, options_.dt);
+
+  const Limits& lim = options_.limits;
+  for (std::size_t i = 0; i < n; ++i) {
+    const State x = x_.get(i);
+    float* next = out.next_obs.data() + i * obs_size_;
+    ++t_[i];
+    ++stats_.agent_steps;
+    EndReason end = EndReason::kNone;
+    double r = 0.0;
+    const bool finite = std::isfinite(x.theta) && std::isfinite(x.alpha) && std::isfinite(x.beta) &&
+                        std::isfinite(x.dtheta) && std::isfinite(x.dalpha) && std::isfinite(x.dbeta);
+    if (!finite) {
+      end = EndReason::kNonFinite;
+      std::fill(next, next + obs_size_, 0.0f);
+      ++stats_.nonfinite_resets;
+    } else {
+      write_observation(static_cast<int>(i), next);
+      const bool violated =
+          (lim.max_arm_speed > 0 && std::abs(x.dtheta) > lim.max_arm_speed) ||
+          (lim.max_arm_angle > 0 && std::abs(x.theta) > lim.max_arm_angle) ||
+          (lim.max_pendulum_speed > 0 &&
+           (std::abs(x.dalpha) > lim.max_pendulum_speed || std::abs(x.dbeta) > lim.max_pendulum_speed));
+      if (violated) {
+        end = EndReason::kTerminated;
+        r = options_.termination_reward;
+        ++stats_.terminations;
+      } else {
+        r = reward(x, u_[i], target_[i], options_.reward);
+        if (t_[i] >= options_.episode_steps) {
+          end = EndReason::kTruncated;
+          ++stats_.truncations;
+        }
+      }
+    }
+    return_[i] += r;
+    out.reward[i] = static_cast<float>(r);
+    out.end[i] = end;
+    out.episode_return[i] = end == EndReason::kNone ? 0.0f : static_cast<float>(return_[i]);
+    out.episode_length[i] = end == EndReason::kNone ? 0 : t_[i];
+    if (end != EndReason::kNone) {
+      ++stats_.episodes;
+      reset(static_cast<int>(i));
+    } else {
+      std::copy(next, next + obs_size_, obs_.data() + i * obs_size_);
+    }
+  }
+}
+
+}  // namespace rdip::env

@@ -1,0 +1,34 @@
+// Agent steps per second of the training environment on one core (issue: >= 1M/s batched).
+// One agent step = 10 RK4 steps of Eq. (6) + observation + reward + limits + auto-reset.
+//   build/libs/env/env_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "env/batch_env.h"
+
+namespace {
+
+void run(benchmark::State& state, bool reference) {
+  rdip::env::EnvOptions o;
+  o.reference_kernel = reference;
+  const int n = static_cast<int>(state.range(0));
+  auto env = rdip::env::BatchEnv::create(o, n);
+  std::vector<float> actions(n);
+  for (int i = 0; i < n; ++i) actions[i] = 0.3f * ((i % 7) - 3);
+  rdip::env::StepOutput out;
+  for (auto _ : state) {
+    env->step(actions.data(), out);
+    benchmark::DoNotOptimize(out.reward.data());
+  }
+  state.counters["agent_steps/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * n, benchmark::Counter::kIsRate);
+}
+
+void BM_EnvStep(benchmark::State& s) { run(s, false); }
+void BM_EnvStepReferenceKernel(benchmark::State& s) { run(s, true); }
+
+BENCHMARK(BM_EnvStep)->Arg(1)->Arg(16)->Arg(256)->Arg(1024);
+BENCHMARK(BM_EnvStepReferenceKernel)->Arg(1)->Arg(1024);
+
+}  // namespace

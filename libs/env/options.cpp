@@ -1,0 +1,43 @@
+#include "env/options.h"
+
+#include <cmath>
+
+namespace rdip::env {
+
+namespace {
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+}  // namespace
+
+std::vector<std::string> EnvOptions::validate() const {
+  std::vector<std::string> p = model::validate(params);
+  auto positive = [&](const char* name, double v) {
+    if (!(v > 0) || !std::isfinite(v)) p.push_back(std::string(name) + " must be > 0, got " + num(v));
+  };
+  auto non_negative = [&](const char* name, double v) {
+    if (!(v >= 0) || !std::isfinite(v)) p.push_back(std::string(name) + " must be >= 0, got " + num(v));
+  };
+  positive("dt", dt);
+  if (substeps < 1) p.push_back("substeps must be >= 1, got " + std::to_string(substeps));
+  if (episode_steps < 1) p.push_back("episode_steps must be >= 1, got " + std::to_string(episode_steps));
+  positive("u_max", u_max);
+  positive("rate_scale", rate_scale);
+  non_negative("start.theta", start.theta);
+  non_negative("start.alpha", start.alpha);
+  non_negative("start.beta", start.beta);
+  non_negative("start.dtheta", start.dtheta);
+  non_negative("start.dalpha", start.dalpha);
+  non_negative("start.dbeta", start.dbeta);
+  non_negative("limits.max_arm_speed", limits.max_arm_speed);
+  non_negative("limits.max_arm_angle", limits.max_arm_angle);
+  non_negative("limits.max_pendulum_speed", limits.max_pendulum_speed);
+  if (!std::isfinite(termination_reward)) p.push_back("termination_reward must be finite");
+  if (fixed_target < -1 || fixed_target > 3)
+    p.push_back("fixed_target must be -1 (random) or 0..3, got " + std::to_string(fixed_target));
+  return p;
+}
+
+}  // namespace rdip::env

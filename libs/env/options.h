@@ -1,0 +1,67 @@
+// Options of the paper's training environment (§3.1, §3.3). Defaults reproduce the paper where
+// it is specific; where it leaves a choice open (ERRATA.md) the choice is an option with the
+// printed form available, and the default is documented beside it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "model/params.h"
+
+namespace rdip::env {
+
+// How the target EP enters the observation (Eq. 13 prints a scalar).
+enum class EpEncoding {
+  kScalar,  // EP as a number 0..3, as printed
+  kOneHot,  // four 0/1 entries
+};
+
+// Eq. (16) as printed (R_beta_dot twice, no R_beta, no R_theta_dot) or as intended (ERRATA.md).
+enum class RewardForm { kCorrected, kPrinted };
+
+// Initial states of Eq. (15): each coordinate uniform on [-range, range].
+struct StartDistribution {
+  double theta = 3.14159265358979323846;
+  double alpha = 3.14159265358979323846;
+  double beta = 3.14159265358979323846;
+  double dtheta = 7.0;
+  double dalpha = 10.0;
+  double dbeta = 20.0;
+};
+
+// Physical limits whose violation terminates the episode (the paper says only that violations
+// end it). A limit of 0 is disabled. The default arm-speed limit stands for the rig's protection,
+// which stops control when the arm exceeds its speed limit (§4.2): 25 rad/s (about 240 rpm, an
+// 80 W BLDC through a 16:1 reduction). Pendulum rates have no hardware limit; 100 rad/s only
+// catches runaway integration long before it turns into Inf.
+struct Limits {
+  double max_arm_speed = 25.0;        // |theta'| [rad/s]
+  double max_arm_angle = 0.0;         // |theta| [rad] (unwrapped; 0: the arm turns freely)
+  double max_pendulum_speed = 100.0;  // |alpha'|, |beta'| [rad/s]
+};
+
+struct EnvOptions {
+  model::Params params;
+  double dt = 1e-3;           // physics step (RK4), §3.1
+  int substeps = 10;          // physics steps per agent step: the agent acts every 10 ms
+  int episode_steps = 1000;   // 10 s episodes; reaching it truncates (not terminal)
+  double u_max = 50.0;        // action [-1, 1] scales to u in [-u_max, u_max] rad/s^2
+  EpEncoding ep_encoding = EpEncoding::kScalar;
+  RewardForm reward = RewardForm::kCorrected;
+  StartDistribution start;
+  Limits limits;
+  double termination_reward = 0.0;  // reward of the step that violates a limit (a penalty if < 0)
+  double rate_scale = 1.0;          // observation carries rates times this (1: as printed)
+  int fixed_target = -1;            // -1: a uniformly random EP every episode; 0..3: always that
+  std::uint64_t seed = 0;           // instance k of a batch draws from Rng(seed + k)
+  bool reference_kernel = false;    // std::sin RK4 instead of the SIMD kernel (for tests)
+
+  // Every problem, naming the field and the allowed range; empty when valid.
+  std::vector<std::string> validate() const;
+};
+
+// Observation length for an encoding: 9 state entries of Eq. (13) plus the EP part.
+inline int observation_size(EpEncoding e) { return e == EpEncoding::kScalar ? 10 : 13; }
+
+}  // namespace rdip::env

@@ -1,0 +1,1 @@
+# rdip::nn — see issue 3 (placeholder until the library lands)
