@@ -1,6 +1,6 @@
-# rdip::core — error values and the seeded generator shared by every library. Header-only.
-add_library(rdip_core INTERFACE)
+# rdip::core — error values, the seeded generator, binary records and atomic file writes.
+add_library(rdip_core binary_io.cpp)
 add_library(rdip::core ALIAS rdip_core)
-target_include_directories(rdip_core INTERFACE ${PROJECT_SOURCE_DIR}/libs)
+target_include_directories(rdip_core PUBLIC ${PROJECT_SOURCE_DIR}/libs)
 
-rdip_add_test(core_test SOURCES rng_test.cpp LIBS rdip::core)
+rdip_add_test(core_test SOURCES rng_test.cpp binary_io_test.cpp LIBS rdip::core)

@@ -1,0 +1,104 @@
+// Little-endian binary records for checkpoints, policy files and snapshots, and the atomic file
+// write they all use (temp file in the same folder, fsync, rename: a reader never sees a half
+// file, and a failed write leaves the previous file untouched).
+// The writer appends to memory; the reader checks every read against the bytes left, so a
+// truncated or corrupt file is an error value, never a crash.
+#pragma once
+
+#include <bit>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "core/result.h"
+
+namespace rdip {
+
+static_assert(std::endian::native == std::endian::little, "rdip's binary files are little-endian");
+
+class BinaryWriter {
+ public:
+  template <class T>
+  void put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
+    bytes_.insert(bytes_.end(), p, p + sizeof(T));
+  }
+  template <class T>
+  void put_array(const T* data, std::size_t n) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    put<std::uint64_t>(n);
+    const auto* p = reinterpret_cast<const std::uint8_t*>(data);
+    bytes_.insert(bytes_.end(), p, p + n * sizeof(T));
+  }
+  template <class T>
+  void put_vector(const std::vector<T>& v) { put_array(v.data(), v.size()); }
+  void put_string(const std::string& s) { put_array(s.data(), s.size()); }
+
+  const std::vector<std::uint8_t>& bytes() const { return bytes_; }
+
+ private:
+  std::vector<std::uint8_t> bytes_;
+};
+
+class BinaryReader {
+ public:
+  explicit BinaryReader(std::vector<std::uint8_t> bytes, std::string source = "<memory>")
+      : bytes_(std::move(bytes)), source_(std::move(source)) {}
+
+  template <class T>
+  Status get(T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    if (left() < sizeof(T)) return truncated();
+    std::memcpy(&v, bytes_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return Status::Ok();
+  }
+  // Reads an array whose stored length must equal `n` (the caller knows the shape).
+  template <class T>
+  Status get_array(T* data, std::size_t n) {
+    std::uint64_t stored = 0;
+    if (auto s = get(stored); !s) return s;
+    if (stored != n)
+      return Error{source_ + ": array of " + std::to_string(stored) + " elements where " +
+                   std::to_string(n) + " were expected"};
+    if (left() < n * sizeof(T)) return truncated();
+    std::memcpy(data, bytes_.data() + pos_, n * sizeof(T));
+    pos_ += n * sizeof(T);
+    return Status::Ok();
+  }
+  // Reads an array of any stored length up to `max_n`.
+  template <class T>
+  Status get_vector(std::vector<T>& v, std::size_t max_n) {
+    std::uint64_t stored = 0;
+    if (auto s = get(stored); !s) return s;
+    if (stored > max_n || left() < stored * sizeof(T)) return truncated();
+    v.resize(stored);
+    std::memcpy(v.data(), bytes_.data() + pos_, stored * sizeof(T));
+    pos_ += stored * sizeof(T);
+    return Status::Ok();
+  }
+  Status get_string(std::string& s, std::size_t max_n = 4096) {
+    std::vector<char> v;
+    if (auto st = get_vector(v, max_n); !st) return st;
+    s.assign(v.begin(), v.end());
+    return Status::Ok();
+  }
+
+  std::size_t left() const { return bytes_.size() - pos_; }
+  const std::string& source() const { return source_; }
+
+ private:
+  Status truncated() const { return Error{source_ + ": truncated or corrupt (at byte " + std::to_string(pos_) + ")"}; }
+  std::vector<std::uint8_t> bytes_;
+  std::size_t pos_ = 0;
+  std::string source_;
+};
+
+// Writes `bytes` to `path` atomically (path.tmp.<pid>, fsync, rename, fsync of the folder).
+Status write_file_atomically(const std::string& path, const std::vector<std::uint8_t>& bytes);
+Result<std::vector<std::uint8_t>> read_file(const std::string& path);
+
+}  // namespace rdip
