@@ -5,6 +5,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
@@ -21,6 +22,12 @@ struct CvodeIntegrator::Impl {
   void* mem = nullptr;
   bool initialised = false;
   std::string setup_error;
+  std::string last_message;  // CVODE's own words for its last error (instead of its stderr print)
+
+  static void on_error(int, const char*, const char* function, char* msg, void* user_data) {
+    auto* self = static_cast<Impl*>(user_data);
+    self->last_message = std::string(function) + ": " + msg;
+  }
 
   static int rhs(sunrealtype, N_Vector y, N_Vector ydot, void* user_data) {
     const auto* self = static_cast<const Impl*>(user_data);
@@ -61,7 +68,11 @@ CvodeIntegrator::CvodeIntegrator(const Coefficients& h, const CvodeOptions& opti
   s.mem = CVodeCreate(options.method == CvodeOptions::Method::kBdf ? CV_BDF : CV_ADAMS, s.ctx);
   s.A = SUNDenseMatrix(6, 6, s.ctx);
   s.LS = SUNLinSol_Dense(s.y, s.A, s.ctx);
-  if (!s.y || !s.mem || !s.A || !s.LS) s.setup_error = "CVODE: allocation failed";
+  if (!s.y || !s.mem || !s.A || !s.LS) {
+    s.setup_error = "CVODE: allocation failed";
+    return;
+  }
+  CVodeSetErrHandlerFn(s.mem, &Impl::on_error, &s);
 }
 
 CvodeIntegrator::~CvodeIntegrator() = default;
@@ -95,8 +106,11 @@ Status CvodeIntegrator::advance(double t_out, State& x) {
   const int flag = CVode(s.mem, t_out, s.y, &t, CV_NORMAL);
   if (flag < 0) {
     char* name = CVodeGetReturnFlagName(flag);
-    std::string msg = std::string("CVODE failed at t = ") + std::to_string(t) + ": " + name;
+    char when[32];
+    std::snprintf(when, sizeof when, "%.10g", t);
+    std::string msg = std::string("CVODE failed at t = ") + when + " s: " + name;
     std::free(name);  // CVodeGetReturnFlagName allocates its result
+    if (!s.last_message.empty()) msg += " (" + s.last_message + ")";
     return Error{msg};
   }
   const sunrealtype* v = N_VGetArrayPointer(s.y);

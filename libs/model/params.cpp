@@ -2,7 +2,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -122,7 +124,7 @@ Result<Params> parse_params_yaml(const std::string& text, const std::string& sou
 
 Result<Params> load_params_yaml(const std::string& path) {
   std::ifstream in(path);
-  if (!in) return Error{"cannot read parameter file '" + path + "'"};
+  if (!in) return Error{"cannot read parameter file '" + path + "': " + std::strerror(errno)};
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_params_yaml(ss.str(), path);

@@ -1,0 +1,34 @@
+// What every `rdip` subcommand shares: its exit statuses and its one-line error reports, so that
+// scripts can tell bad input (2) from a run that went wrong (3) or output that could not be
+// written (1) without parsing messages.
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+namespace rdip::cli {
+
+enum ExitCode : int {
+  kOk = 0,
+  kOutputFailed = 1,      // the output could not be written (disk full, no such directory, ...)
+  kBadInput = 2,          // anything wrong with the command line or the files it names
+  kSimulationFailed = 3,  // the state went non-finite, or the integrator gave up
+};
+
+// Prints "WHO: MESSAGE" on stderr as exactly one line (line breaks inside MESSAGE, as some
+// CLI11 messages have, become "; "), so that logs and tests can rely on one line per error.
+inline void report_error(std::string_view who, std::string_view message) {
+  std::string line(who);
+  line += ": ";
+  for (std::size_t i = 0; i < message.size(); ++i) {
+    if (message[i] != '\n') {
+      line += message[i];
+    } else if (i + 1 < message.size()) {
+      line += "; ";
+    }
+  }
+  std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+}  // namespace rdip::cli

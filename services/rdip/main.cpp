@@ -1,0 +1,34 @@
+// `rdip`: one binary, one subcommand per job. Each subcommand adds itself to the CLI11 app
+// (add_*_command) and runs from inside the parse; main only turns parse errors into the
+// one-line report and exit status 2 that every subcommand promises (cli.h).
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+#include "cli.h"
+#include "sim_command.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Rotary double-inverted pendulum: simulator and RL training system.", "rdip"};
+  app.set_version_flag("--version", "rdip " RDIP_VERSION);
+  int exit_code = rdip::cli::kOk;
+  rdip::cli::add_sim_command(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version arrive as "successful" parse errors; CLI11 prints them.
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    // Name the subcommand being parsed, as its own errors do ("rdip sim: ...").
+    std::string who = "rdip";
+    for (const CLI::App* sub : app.get_subcommands()) who += " " + sub->get_name();
+    rdip::cli::report_error(who, std::string(e.what()) + " (see " + who + " --help)");
+    return rdip::cli::kBadInput;
+  }
+  // Checked here rather than with require_subcommand(), whose message would also answer a
+  // mistyped subcommand; CLI11 reports that as an unexpected argument.
+  if (app.get_subcommands().empty()) {
+    rdip::cli::report_error("rdip", "give a subcommand (see rdip --help)");
+    return rdip::cli::kBadInput;
+  }
+  return exit_code;
+}

@@ -1,0 +1,242 @@
+#include "sim_command.h"
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cli.h"
+#include "input_csv.h"
+#include "model/params.h"
+#include "model/simulate.h"
+#include "output_file.h"
+
+namespace rdip::cli {
+
+namespace {
+
+constexpr const char* kWho = "rdip sim";
+
+// The command line as given. prepare() checks all of it and turns it into a SimRun.
+struct SimArgs {
+  std::string x0 = "0,0,0,0,0,0";
+  double u = 0;
+  std::string input_path;
+  double duration = 0;
+  double dt = model::SimOptions{}.dt;
+  double sample = model::SimOptions{}.sample;
+  std::string integrator = "rk4";
+  double rtol = model::CvodeOptions{}.rtol;
+  double atol = model::CvodeOptions{}.atol;
+  std::string params_path;
+  std::vector<std::string> sets;
+  std::string out_path;
+  // Whether these options were given at all, which their values cannot tell.
+  bool u_given = false, input_given = false, tolerances_given = false;
+};
+
+struct SimRun {
+  model::Coefficients h;
+  model::State x0;
+  model::InputSignal input;
+  model::SimOptions options;
+};
+
+// Numbers in messages, formatted as libs/model formats those in its own.
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+Result<model::State> parse_x0(const std::string& text) {
+  std::vector<double> v;
+  for (std::size_t start = 0;;) {
+    const std::size_t comma = text.find(',', start);
+    const std::string cell = text.substr(start, comma - start);
+    const std::optional<double> x = parse_number(cell);
+    if (!x) return Error{"--x0: '" + cell + "' is not a number"};
+    if (!std::isfinite(*x)) return Error{"--x0: values must be finite, got '" + cell + "'"};
+    v.push_back(*x);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (v.size() != 6)
+    return Error{"--x0 expects 6 comma-separated numbers theta,alpha,beta,dtheta,dalpha,dbeta, "
+                 "got " + std::to_string(v.size())};
+  return model::State{v[0], v[1], v[2], v[3], v[4], v[5]};
+}
+
+Result<model::Params> load_params(const SimArgs& args) {
+  model::Params p;
+  if (!args.params_path.empty()) {
+    auto loaded = model::load_params_yaml(args.params_path);
+    if (!loaded) return Error{loaded.message()};
+    p = *loaded;
+  }
+  for (const std::string& assignment : args.sets)
+    if (Status s = model::set_param(p, assignment); !s) return Error{s.message()};
+  if (auto problems = model::validate(p); !problems.empty())
+    return Error{"invalid parameters: " + model::join_problems(problems)};
+  return p;
+}
+
+Result<SimRun> prepare(const SimArgs& args) {
+  SimRun run;
+  model::SimOptions& o = run.options;
+  o.integrator = args.integrator == "cvode" ? model::Integrator::kCvode : model::Integrator::kRk4;
+  o.dt = args.dt;
+  o.sample = args.sample;
+  o.duration = args.duration;
+  o.cvode.rtol = args.rtol;
+  o.cvode.atol = args.atol;
+  if (args.tolerances_given && o.integrator != model::Integrator::kCvode)
+    return Error{"--rtol and --atol apply to --integrator cvode only"};
+  // The options alone first (with a stand-in input that is always valid), so that a bad --dt is
+  // reported as such and not as every input time failing to be a multiple of it.
+  if (auto problems = model::validate(o, {{0.0, 0.0}}); !problems.empty())
+    return Error{model::join_problems(problems)};
+  // simulate() would stop at the last whole sample; the promise here is a row at the duration.
+  if (model::whole_steps(o.duration, o.sample) < 0)
+    return Error{"duration (" + num(o.duration) + " s) must be a multiple of sample (" +
+                 num(o.sample) + " s)"};
+
+  auto x0 = parse_x0(args.x0);
+  if (!x0) return Error{x0.message()};
+  run.x0 = *x0;
+
+  if (args.u_given) {
+    if (!std::isfinite(args.u)) return Error{"--u must be finite"};
+    run.input = {{0.0, args.u}};
+  } else if (args.input_given) {
+    auto input = load_input_csv(args.input_path, o.dt);
+    if (!input) return Error{input.message()};
+    run.input = std::move(*input);
+  } else {
+    return Error{"give --u VALUE or --input FILE.csv"};
+  }
+
+  auto params = load_params(args);
+  if (!params) return Error{params.message()};
+  run.h = model::coefficients(*params);
+  return run;
+}
+
+bool finite(const model::State& x) {
+  return std::isfinite(x.theta) && std::isfinite(x.alpha) && std::isfinite(x.beta) &&
+         std::isfinite(x.dtheta) && std::isfinite(x.dalpha) && std::isfinite(x.dbeta);
+}
+
+// Shortest text that reads back as the same double (std::to_chars), so the CSV loses nothing
+// and t = 0.03 prints as 0.03 rather than %.17g's 0.029999999999999999.
+void append_number(std::string& line, double v) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  line.append(buf, end);
+}
+
+void write_csv(std::FILE* f, const std::vector<model::Sample>& samples, std::size_t rows) {
+  std::fputs("t,theta,alpha,beta,dtheta,dalpha,dbeta,u\n", f);
+  std::string line;
+  for (std::size_t i = 0; i < rows; ++i) {
+    const model::Sample& s = samples[i];
+    line.clear();
+    for (double v : {s.t, s.x.theta, s.x.alpha, s.x.beta, s.x.dtheta, s.x.dalpha, s.x.dbeta, s.u}) {
+      append_number(line, v);
+      line += ',';
+    }
+    line.back() = '\n';
+    std::fputs(line.c_str(), f);
+  }
+}
+
+int run_sim(const SimArgs& args) {
+  auto run = prepare(args);
+  if (!run) {
+    report_error(kWho, run.message());
+    return kBadInput;
+  }
+  // Everything simulate() validates was checked above, so an error here is CVODE giving up.
+  auto samples = model::simulate(run->h, run->x0, run->input, run->options);
+  if (!samples) {
+    report_error(kWho, "integration failed: " + samples.message());
+    return kSimulationFailed;
+  }
+  // A blow-up is a result, not a crash: the rows up to and including the first non-finite one
+  // are written, so that the approach to it can be inspected, and the exit status says so.
+  const auto bad = std::find_if(samples->begin(), samples->end(),
+                                [](const model::Sample& s) { return !finite(s.x); });
+  const std::size_t rows = bad == samples->end() ? samples->size() : bad - samples->begin() + 1;
+  const Status written =
+      write_output(args.out_path, [&](std::FILE* f) { write_csv(f, *samples, rows); });
+  if (!written) {
+    report_error(kWho, written.message());
+    return kOutputFailed;
+  }
+  if (bad != samples->end()) {
+    report_error(kWho, "state became non-finite by t=" + num(bad->t) + " s");
+    return kSimulationFailed;
+  }
+  return kOk;
+}
+
+}  // namespace
+
+void add_sim_command(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<SimArgs>();
+  CLI::App* sim = app.add_subcommand(
+      "sim", "Simulate Eq. (6) open loop from a state under a held input; CSV out");
+  sim->footer(
+      "Output: a header and rows t,theta,alpha,beta,dtheta,dalpha,dbeta,u (angles not wrapped, u "
+      "the input held at t), every number as the shortest text that reads back exactly.\n"
+      "Exit status: 0 done; 1 the output could not be written; 2 bad input (one line on stderr "
+      "says what); 3 the state became non-finite (the rows up to the first non-finite one are "
+      "written) or CVODE failed.");
+  sim->add_option("--x0", args->x0,
+                  "Initial state theta,alpha,beta,dtheta,dalpha,dbeta [rad, rad/s]; alpha = 0 is "
+                  "pendulum 1 up, beta is relative to it. The default is the upright equilibrium "
+                  "EP3 (at rest there unless driven)")
+      ->capture_default_str();
+  CLI::Option* u = sim->add_option("--u", args->u, "Constant arm acceleration theta'' [rad/s^2]");
+  CLI::Option* input = sim->add_option(
+      "--input", args->input_path,
+      "Held-input CSV: header with columns u and t (or t_start), any order; each u is held from "
+      "its time (a multiple of --dt, the first 0) until the next row's time");
+  u->excludes(input);
+  sim->add_option("--duration", args->duration, "Simulated time [s], a multiple of --sample")
+      ->required();
+  sim->add_option("--dt", args->dt, "Integration step [s] (RK4; the input grid for CVODE)")
+      ->capture_default_str();
+  sim->add_option("--sample", args->sample,
+                  "Output period [s], a multiple of --dt that divides the duration; rows at "
+                  "t = 0, sample, 2 sample, ... up to and including the duration")
+      ->capture_default_str();
+  sim->add_option("--integrator", args->integrator, "rk4 (the paper's) or cvode (the reference)")
+      ->check(CLI::IsMember({"rk4", "cvode"}))
+      ->capture_default_str();
+  CLI::Option* rtol = sim->add_option("--rtol", args->rtol, "CVODE relative tolerance")
+                          ->capture_default_str();
+  CLI::Option* atol = sim->add_option("--atol", args->atol, "CVODE absolute tolerance")
+                          ->capture_default_str();
+  sim->add_option("--params", args->params_path,
+                  "Parameter YAML (NAME: value, over the Table 2 defaults)");
+  sim->add_option("--set", args->sets,
+                  "NAME=VALUE parameter override, after --params; repeatable (e.g. --set c1=0)");
+  sim->add_option("--out", args->out_path,
+                  "Output CSV (written whole or not at all); default standard output");
+
+  sim->callback([args, u, input, rtol, atol, &exit_code] {
+    args->u_given = u->count() > 0;
+    args->input_given = input->count() > 0;
+    args->tolerances_given = rtol->count() > 0 || atol->count() > 0;
+    exit_code = run_sim(*args);
+  });
+}
+
+}  // namespace rdip::cli

@@ -1,0 +1,24 @@
+// Runs a program as end-to-end tests need it: the real binary, no shell in between (arguments
+// are passed as they are), stdin from /dev/null, stdout and stderr captured separately.
+// Blocks until the program exits; a hung program is left to ctest's timeout.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace rdip::test {
+
+struct CommandResult {
+  int exit_code = -1;  // the exit status, or 128 + N when killed by signal N (as shells report)
+  std::string out;     // everything written to stdout
+  std::string err;     // everything written to stderr
+};
+
+// argv[0] is the program's path. A program that cannot be started gives exit code 127 and the
+// reason in `err`.
+CommandResult run_command(const std::vector<std::string>& argv);
+
+// The lines of `text` without their '\n' (a last line without one counts too).
+std::vector<std::string> split_lines(const std::string& text);
+
+}  // namespace rdip::test
