@@ -13,3 +13,8 @@ rdip_add_test(sim_cli_test SOURCES sim_cli_test.cpp LIBS rdip::test_util rdip::m
 target_compile_definitions(sim_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
                                                 RDIP_VERSION="${PROJECT_VERSION}")
 add_dependencies(sim_cli_test rdip)
+
+# `rdip train --local` end to end: train, checkpoint, SIGTERM, resume, bad input.
+rdip_add_test(train_cli_test SOURCES train_cli_test.cpp LIBS rdip::test_util rdip::tqc TIMEOUT 300)
+target_compile_definitions(train_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
+add_dependencies(train_cli_test rdip)

@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 #include <variant>
+#include <vector>
 
 namespace rdip {
 
@@ -53,5 +54,12 @@ class [[nodiscard]] Result {
  private:
   std::variant<T, Error> v_;
 };
+
+// "a; b; c": validation problems as one line, for an error message.
+inline std::string join_problems(const std::vector<std::string>& problems) {
+  std::string s;
+  for (const auto& p : problems) s += (s.empty() ? "" : "; ") + p;
+  return s;
+}
 
 }  // namespace rdip

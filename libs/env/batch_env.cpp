@@ -145,4 +145,46 @@ void BatchEnv::step(const float* actions, StepOutput& out) {
   }
 }
 
+void BatchEnv::save(BinaryWriter& w) const {
+  w.put<std::int32_t>(n_);
+  w.put<std::int32_t>(obs_size_);
+  for (const auto* v : {&x_.theta, &x_.alpha, &x_.beta, &x_.dtheta, &x_.dalpha, &x_.dbeta}) w.put_vector(*v);
+  w.put_vector(u_);
+  w.put_vector(target_);
+  w.put_vector(t_);
+  w.put_vector(return_);
+  for (const Rng& r : rng_) w.put(r.state());
+  w.put_vector(obs_);
+  w.put(stats_);
+}
+
+Status BatchEnv::load(BinaryReader& r) {
+  std::int32_t n = 0, obs_size = 0;
+  Status s = r.get(n);
+  if (s) s = r.get(obs_size);
+  if (!s) return s;
+  if (n != n_ || obs_size != obs_size_)
+    return Error{r.source() + ": environment snapshot of " + std::to_string(n) + " instances with observations of " +
+                 std::to_string(obs_size) + " does not fit " + std::to_string(n_) + " instances of " +
+                 std::to_string(obs_size_)};
+  BatchEnv tmp = *this;  // loaded in full before anything here changes
+  const std::size_t N = static_cast<std::size_t>(n);
+  for (auto* v : {&tmp.x_.theta, &tmp.x_.alpha, &tmp.x_.beta, &tmp.x_.dtheta, &tmp.x_.dalpha, &tmp.x_.dbeta})
+    if (s) s = r.get_array(v->data(), N);
+  if (s) s = r.get_array(tmp.u_.data(), N);
+  if (s) s = r.get_array(tmp.target_.data(), N);
+  if (s) s = r.get_array(tmp.t_.data(), N);
+  if (s) s = r.get_array(tmp.return_.data(), N);
+  for (Rng& g : tmp.rng_) {
+    Rng::State st{};
+    if (s) s = r.get(st);
+    g.set_state(st);
+  }
+  if (s) s = r.get_array(tmp.obs_.data(), tmp.obs_.size());
+  if (s) s = r.get(tmp.stats_);
+  if (!s) return s;
+  *this = std::move(tmp);
+  return Status::Ok();
+}
+
 }  // namespace rdip::env

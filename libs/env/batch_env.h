@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/binary_io.h"
 #include "core/result.h"
 #include "core/rng.h"
 #include "env/options.h"
@@ -72,6 +73,12 @@ class BatchEnv {
   model::Equilibrium target(int i) const { return target_[i]; }
   int episode_step(int i) const { return t_[i]; }
   const EnvStats& stats() const { return stats_; }
+
+  // Snapshot of every instance (state, target, step, return, generator) and the counters, so a
+  // resumed run continues exactly. load() refuses a snapshot of another batch size or
+  // observation size, leaving the environment unchanged.
+  void save(BinaryWriter& w) const;
+  Status load(BinaryReader& r);
   const Rng& rng(int i) const { return rng_[i]; }
 
  private:

@@ -224,6 +224,30 @@ TEST(BatchEnv, FastKernelMatchesReferenceKernel) {
   for (std::size_t j = 0; j < fast.size(); ++j) EXPECT_NEAR(fast[j], ref[j], 1e-4) << j;
 }
 
+TEST(BatchEnv, SnapshotResumesTheSameEpisodes) {
+  EnvOptions o;
+  o.seed = 21;
+  o.episode_steps = 50;  // several resets within the run
+  BatchEnv a = make(o, 4), b = make(o, 4);
+  StepOutput oa, ob;
+  std::vector<float> act(4, 0.4f);
+  for (int k = 0; k < 120; ++k) a.step(act.data(), oa);
+  BinaryWriter w;
+  a.save(w);
+  BinaryReader r(w.bytes());
+  ASSERT_TRUE(b.load(r).ok());
+  for (int k = 0; k < 120; ++k) {
+    a.step(act.data(), oa);
+    b.step(act.data(), ob);
+    ASSERT_EQ(oa.next_obs, ob.next_obs) << k;
+    ASSERT_EQ(oa.reward, ob.reward) << k;
+  }
+  EXPECT_EQ(a.stats().episodes, b.stats().episodes);
+  BatchEnv c = make(o, 3);
+  BinaryReader r2(w.bytes());
+  EXPECT_FALSE(c.load(r2).ok());
+}
+
 TEST(BatchEnv, InvalidOptionsAreNamed) {
   EnvOptions o;
   o.substeps = 0;

@@ -60,12 +60,6 @@ bool parse_double(std::string_view text, double& out) {
 
 }  // namespace
 
-std::string join_problems(const std::vector<std::string>& problems) {
-  std::string s;
-  for (const auto& p : problems) s += (s.empty() ? "" : "; ") + p;
-  return s;
-}
-
 std::vector<std::string> validate(const Params& p) {
   std::vector<std::string> problems;
   for (const auto& f : param_fields()) {

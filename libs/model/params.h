@@ -51,8 +51,7 @@ const FieldInfo* find_field(std::string_view name);
 // damping >= 0; g > 0; everything finite; and the pendulums' mass matrix positive definite
 // for every beta (h3*h6 > h4^2), without which Eq. (5) divides by zero.
 std::vector<std::string> validate(const Params& p);
-// "a; b; c": validation problems as one line, for an error message.
-std::string join_problems(const std::vector<std::string>& problems);
+using rdip::join_problems;
 
 // Reads a flat YAML map `NAME: value` over the defaults (keys not given keep their default).
 // Unknown keys, non-numeric values and invalid results are errors naming the key.

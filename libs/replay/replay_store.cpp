@@ -80,3 +80,56 @@ void ReplayStore::gather(const std::uint64_t* positions, int n, Batch& out) cons
 }
 
 }  // namespace rdip::replay
+
+namespace rdip::replay {
+
+void ReplayStore::save(BinaryWriter& w) const {
+  w.put<std::int32_t>(layout_.obs_size);
+  w.put<std::int32_t>(layout_.act_size);
+  w.put<std::uint64_t>(capacity_);
+  w.put<std::uint64_t>(size_);
+  w.put<std::uint64_t>(next_);
+  w.put(stats_);
+  // Slots [0, size) are the filled ones (the ring fills in order before it wraps).
+  const std::size_t n = size_, no = static_cast<std::size_t>(layout_.obs_size),
+                    na = static_cast<std::size_t>(layout_.act_size);
+  w.put_array(obs_.data(), n * no);
+  w.put_array(act_.data(), n * na);
+  w.put_array(reward_.data(), n);
+  w.put_array(next_obs_.data(), n * no);
+  w.put_array(terminal_.data(), n);
+}
+
+Status ReplayStore::load(BinaryReader& r) {
+  std::int32_t obs_size = 0, act_size = 0;
+  std::uint64_t capacity = 0, size = 0, next = 0;
+  StoreStats stats;
+  Status s = r.get(obs_size);
+  if (s) s = r.get(act_size);
+  if (s) s = r.get(capacity);
+  if (s) s = r.get(size);
+  if (s) s = r.get(next);
+  if (s) s = r.get(stats);
+  if (!s) return s;
+  if (obs_size != layout_.obs_size || act_size != layout_.act_size || capacity != capacity_)
+    return Error{r.source() + ": replay snapshot of layout obs " + std::to_string(obs_size) + ", act " +
+                 std::to_string(act_size) + ", capacity " + std::to_string(capacity) +
+                 " does not fit this store (obs " + std::to_string(layout_.obs_size) + ", act " +
+                 std::to_string(layout_.act_size) + ", capacity " + std::to_string(capacity_) + ")"};
+  if (size > capacity || next >= capacity || (size < capacity && next != size))
+    return Error{r.source() + ": replay snapshot has an inconsistent ring position"};
+  const std::size_t n = size, no = static_cast<std::size_t>(obs_size), na = static_cast<std::size_t>(act_size);
+  // Into copies first, so that a truncated snapshot leaves the store unchanged.
+  std::vector<float> obs(capacity * no), act(capacity * na), reward(capacity), next_obs(capacity * no), terminal(capacity);
+  s = r.get_array(obs.data(), n * no);
+  if (s) s = r.get_array(act.data(), n * na);
+  if (s) s = r.get_array(reward.data(), n);
+  if (s) s = r.get_array(next_obs.data(), n * no);
+  if (s) s = r.get_array(terminal.data(), n);
+  if (!s) return s;
+  obs_.swap(obs), act_.swap(act), reward_.swap(reward), next_obs_.swap(next_obs), terminal_.swap(terminal);
+  size_ = size, next_ = next, stats_ = stats;
+  return Status::Ok();
+}
+
+}  // namespace rdip::replay

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/binary_io.h"
 #include "core/result.h"
 #include "core/rng.h"
 
@@ -50,6 +51,11 @@ class ReplayStore {
   const StoreStats& stats() const { return stats_; }
   // Bytes held by the transition arrays.
   std::size_t bytes() const;
+
+  // Snapshot: layout, capacity, ring position, counters and the stored transitions. load()
+  // refuses a snapshot of another layout or capacity, leaving the store unchanged.
+  void save(BinaryWriter& w) const;
+  Status load(BinaryReader& r);
 
  private:
   ReplayStore(Layout layout, std::size_t capacity);

@@ -81,6 +81,36 @@ TEST(ReplayStore, MemoryIsTheRawFloatSize) {
   EXPECT_EQ(s.bytes(), 1000u * (3 + 1 + 1 + 3 + 1) * sizeof(float));
 }
 
+TEST(ReplayStore, SnapshotRestoresContentsAndRingPosition) {
+  ReplayStore s = make(5);
+  for (int i = 0; i < 7; ++i) add_numbered(s, i);
+  BinaryWriter w;
+  s.save(w);
+  ReplayStore back = make(5);
+  BinaryReader r(w.bytes());
+  ASSERT_TRUE(back.load(r).ok());
+  add_numbered(s, 7);
+  add_numbered(back, 7);
+  Batch a, b;
+  const std::uint64_t pos[5] = {0, 1, 2, 3, 4};
+  s.gather(pos, 5, a);
+  back.gather(pos, 5, b);
+  EXPECT_EQ(a.obs, b.obs);
+  EXPECT_EQ(a.terminal, b.terminal);
+  EXPECT_EQ(back.stats().added, 8u);
+  // Another capacity, or a truncated snapshot: refused, store unchanged.
+  ReplayStore other = make(6);
+  BinaryReader r2(w.bytes());
+  EXPECT_FALSE(other.load(r2).ok());
+  auto bytes = w.bytes();
+  bytes.resize(bytes.size() - 3);
+  BinaryReader r3(bytes);
+  ReplayStore partial = make(5);
+  add_numbered(partial, 42);
+  EXPECT_FALSE(partial.load(r3).ok());
+  EXPECT_EQ(partial.size(), 1u);
+}
+
 TEST(ReplayStore, CreateRejectsBadLayout) {
   EXPECT_FALSE(ReplayStore::create({0, 1}, 10).ok());
   EXPECT_FALSE(ReplayStore::create({3, 0}, 10).ok());

@@ -4,8 +4,8 @@ add_library(rdip_cli_io STATIC input_csv.cpp output_file.cpp)
 target_include_directories(rdip_cli_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rdip_cli_io PUBLIC rdip::model rdip::core)
 
-add_executable(rdip main.cpp sim_command.cpp)
+add_executable(rdip main.cpp sim_command.cpp train_command.cpp)
 target_compile_definitions(rdip PRIVATE RDIP_VERSION="${PROJECT_VERSION}")
-target_link_libraries(rdip PRIVATE rdip_cli_io rdip::model CLI11::CLI11)
+target_link_libraries(rdip PRIVATE rdip_cli_io rdip::model rdip::trainer CLI11::CLI11)
 
 rdip_add_test(input_csv_test SOURCES input_csv_test.cpp LIBS rdip_cli_io)

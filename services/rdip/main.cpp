@@ -7,12 +7,14 @@
 
 #include "cli.h"
 #include "sim_command.h"
+#include "train_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Rotary double-inverted pendulum: simulator and RL training system.", "rdip"};
   app.set_version_flag("--version", "rdip " RDIP_VERSION);
   int exit_code = rdip::cli::kOk;
   rdip::cli::add_sim_command(app, exit_code);
+  rdip::cli::add_train_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

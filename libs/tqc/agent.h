@@ -1,0 +1,118 @@
+// The TQC agent (Kuznetsov et al. 2020) as stable-baselines3-contrib's TQC.train() computes one
+// gradient step, on libs/nn. One update, for a batch (s, a, r, s', terminal):
+//   1. targets: a' ~ pi(s'), the N target critics' M atoms at (s', a') pooled per sample, the
+//      top d*N dropped, z = r + (1 - terminal) gamma (atom - alpha log pi(a'|s'));
+//   2. critics: the pairwise quantile Huber loss of each critic's atoms at (s, a) against z
+//      (kappa = 1, tau_i = (i + 0.5) / M, mean reduction), one Adam step;
+//   3. actor: a~ ~ pi(s) reparameterised, loss mean(alpha log pi(a~|s) - mean_{n,m} Q_nm(s, a~))
+//      through the just-updated critics, one Adam step;
+//   4. entropy: loss -mean(log_alpha (log pi(a~|s) + target_entropy)), one Adam step on log_alpha;
+//      alpha = exp(log_alpha) taken before this step is the one used in 1 and 3, as in sb3;
+//   5. Polyak averaging of the target critics with tau.
+// All buffers are sized at creation for options.batch_size: update() does not allocate.
+// Not thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/result.h"
+#include "core/rng.h"
+#include "nn/adam.h"
+#include "nn/mlp.h"
+#include "nn/quantile_huber.h"
+#include "nn/squashed_gaussian.h"
+#include "tqc/options.h"
+
+namespace rdip::tqc {
+
+// A minibatch, column-major features x batch (one contiguous column per transition).
+struct BatchView {
+  int size = 0;
+  const float* obs = nullptr;       // obs_size x size
+  const float* act = nullptr;       // act_size x size, in [-1, 1]
+  const float* reward = nullptr;    // size
+  const float* next_obs = nullptr;  // obs_size x size
+  const float* terminal = nullptr;  // size, 1 where the next state's value is 0
+};
+
+struct UpdateStats {
+  float critic_loss = 0;
+  float actor_loss = 0;
+  float alpha = 0;        // the entropy coefficient this update used
+  float alpha_loss = 0;
+  float q_mean = 0;       // mean over batch, critics and atoms of Q(s, a~)
+  float entropy = 0;      // -mean log pi(a~|s)
+};
+
+
+class Agent {
+ public:
+  // Errors: invalid options (every problem, one line).
+  static Result<Agent> create(const TqcOptions& options);
+
+  const TqcOptions& options() const { return o_; }
+  std::int64_t updates() const { return updates_; }
+  float alpha() const;
+  float log_alpha() const { return log_alpha_; }
+
+  // One gradient step. batch.size must equal options().batch_size.
+  Status update(const BatchView& batch, UpdateStats* stats = nullptr);
+  // The same step with the reparameterisation noise given (act_size x batch each, standard
+  // normal): for golden tests against a reference implementation.
+  Status update_with_noise(const BatchView& batch, const float* noise_pi, const float* noise_next,
+                           UpdateStats* stats = nullptr);
+
+  // Actions in [-1, 1] for n observations (obs_size x n): tanh(mean) when deterministic, else a
+  // sample of the squashed Gaussian with noise from `rng`. Buffers grow once to the largest n.
+  void act(const float* obs, int n, float* actions, bool deterministic, Rng& rng);
+
+  // Checkpoint: the options' shapes, all weights (actor, critics, targets), Adam moments,
+  // log alpha, the update counter and the generator, in one versioned file written atomically.
+  // Loading into an agent of other shapes is an error naming the difference; on any error the
+  // agent is unchanged.
+  Status save_checkpoint(const std::string& path) const;
+  Status load_checkpoint(const std::string& path);
+
+  // The networks, for policy export, golden tests and inspection.
+  nn::Mlp<float>& actor() { return actor_; }
+  const nn::Mlp<float>& actor() const { return actor_; }
+  nn::Mlp<float>& critic(int i) { return critics_[static_cast<std::size_t>(i)]; }
+  nn::Mlp<float>& target(int i) { return targets_[static_cast<std::size_t>(i)]; }
+  void set_log_alpha(float v) { log_alpha_ = v; }
+
+ private:
+  explicit Agent(const TqcOptions& o);
+  void compute_targets(const BatchView& b, const float* noise_next, float alpha);
+  float critic_step(const BatchView& b);
+  void actor_and_alpha_step(const BatchView& b, const float* noise_pi, float alpha, UpdateStats& st);
+
+  TqcOptions o_;
+  nn::AdamOptions actor_adam_o_, critic_adam_o_, alpha_adam_o_;
+  nn::Mlp<float> actor_;
+  std::vector<nn::Mlp<float>> critics_, targets_;
+  nn::AdamState<float> actor_adam_;
+  std::vector<nn::AdamState<float>> critic_adam_;
+  float log_alpha_ = 0;
+  nn::AdamState<float> alpha_adam_;
+  Rng rng_;
+  std::int64_t updates_ = 0;
+  nn::QuantileHuberLoss<float> loss_;  // per critic (N = 1); the mean over critics is taken here
+
+  // Workspaces, all sized for batch_size at creation.
+  nn::SquashedGaussian<float> head_pi_, head_next_, head_act_;
+  nn::MlpWorkspace<float> actor_ws_, critic_ws_, act_ws_;
+  nn::Matrix<float> noise_pi_, noise_next_;  // act x B
+  nn::Matrix<float> noise_act_;              // act x (largest n given to act)
+  nn::Matrix<float> sa_;                     // (obs + act) x B: critic input
+  nn::Matrix<float> pooled_;                 // N*M x B: target atoms before truncation
+  nn::Matrix<float> target_atoms_;           // K x B
+  nn::Matrix<float> d_q_;                    // M x B
+  nn::Matrix<float> d_action_;               // act x B
+  nn::Matrix<float> d_log_prob_;             // 1 x B
+  nn::Matrix<float> q_mean_;                 // 1 x B
+  nn::Vector<float> log_alpha_grad_;         // 1
+};
+
+}  // namespace rdip::tqc

@@ -1,0 +1,38 @@
+#include "tqc/options.h"
+
+#include <cmath>
+
+namespace rdip::tqc {
+
+std::vector<std::string> TqcOptions::validate() const {
+  std::vector<std::string> p;
+  auto at_least = [&](const char* name, long v, long lo) {
+    if (v < lo) p.push_back(std::string(name) + " must be >= " + std::to_string(lo) + ", got " + std::to_string(v));
+  };
+  auto in_open_unit = [&](const char* name, float v, bool allow_one) {
+    if (!(v > 0.0f) || !(allow_one ? v <= 1.0f : v < 1.0f))
+      p.push_back(std::string(name) + " must be in (0, " + (allow_one ? "1]" : "1)") + ", got " + std::to_string(v));
+  };
+  at_least("obs_size", obs_size, 1);
+  at_least("act_size", act_size, 1);
+  at_least("n_critics", n_critics, 1);
+  at_least("n_quantiles", n_quantiles, 1);
+  at_least("batch_size", batch_size, 1);
+  if (quantiles_to_drop < 0 || quantiles_to_drop >= n_quantiles)
+    p.push_back("quantiles_to_drop must be in [0, n_quantiles), got " + std::to_string(quantiles_to_drop));
+  if (actor_hidden.empty()) p.push_back("actor_hidden must list at least one layer size");
+  if (critic_hidden.empty()) p.push_back("critic_hidden must list at least one layer size");
+  for (int h : actor_hidden) at_least("actor_hidden sizes", h, 1);
+  for (int h : critic_hidden) at_least("critic_hidden sizes", h, 1);
+  for (auto [name, lr] : {std::pair{"actor_lr", actor_lr}, {"critic_lr", critic_lr}, {"alpha_lr", alpha_lr}})
+    if (!(lr > 0.0f) || !std::isfinite(lr)) p.push_back(std::string(name) + " must be > 0, got " + std::to_string(lr));
+  in_open_unit("gamma", gamma, false);
+  in_open_unit("tau", tau, true);
+  if (!(initial_alpha > 0.0f) || !std::isfinite(initial_alpha))
+    p.push_back("initial_alpha must be > 0, got " + std::to_string(initial_alpha));
+  if (!std::isfinite(target_entropy)) p.push_back("target_entropy must be finite");
+  if (!(log_std_min < log_std_max)) p.push_back("log_std_min must be < log_std_max");
+  return p;
+}
+
+}  // namespace rdip::tqc

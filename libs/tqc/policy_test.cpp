@@ -1,0 +1,72 @@
+#include "tqc/policy.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "core/binary_io.h"
+#include "tqc/agent.h"
+
+namespace rdip::tqc {
+namespace {
+
+Agent small_agent() {
+  TqcOptions o;
+  o.obs_size = 4;
+  o.act_size = 2;
+  o.actor_hidden = {16, 8};
+  o.critic_hidden = {8};
+  o.batch_size = 4;
+  o.seed = 5;
+  return std::move(Agent::create(o)).value();
+}
+
+TEST(Policy, ExportedPolicyActsAsTheAgentsDeterministicActor) {
+  Agent agent = small_agent();
+  PolicyInfo info;
+  info.ep_encoding = PolicyInfo::EpEncoding::kOneHot;
+  info.rate_scale = 0.1f;
+  info.notes = "test export";
+  const std::string path = testing::TempDir() + "policy_test.rdpol";
+  ASSERT_TRUE(Policy::from_agent(agent, info).save(path).ok());
+  auto loaded = Policy::load(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.message();
+  EXPECT_EQ(loaded->obs_size(), 4);
+  EXPECT_EQ(loaded->act_size(), 2);
+  EXPECT_EQ(loaded->info().ep_encoding, PolicyInfo::EpEncoding::kOneHot);
+  EXPECT_EQ(loaded->info().rate_scale, 0.1f);
+  EXPECT_EQ(loaded->info().notes, "test export");
+  const float obs[12] = {0.1f, -0.2f, 0.3f, 1.0f, 0.5f, 0.5f, -1.0f, 2.0f, 0, 0, 0, 0};
+  float a[6], b[6];
+  Rng unused(0);
+  agent.act(obs, 3, a, true, unused);
+  loaded->act(obs, 3, b);
+  for (int i = 0; i < 6; ++i) EXPECT_FLOAT_EQ(a[i], b[i]);
+}
+
+TEST(Policy, CorruptTruncatedOrForeignFilesAreClearErrors) {
+  Agent agent = small_agent();
+  const std::string path = testing::TempDir() + "policy_corrupt.rdpol";
+  ASSERT_TRUE(Policy::from_agent(agent, {}).save(path).ok());
+  auto bytes = std::move(read_file(path)).value();
+
+  auto expect_error = [&](std::vector<std::uint8_t> b, const std::string& text) {
+    const std::string p = testing::TempDir() + "policy_bad.rdpol";
+    ASSERT_TRUE(write_file_atomically(p, b).ok());
+    auto r = Policy::load(p);
+    ASSERT_FALSE(r.ok()) << text;
+    EXPECT_NE(r.message().find(text), std::string::npos) << r.message();
+  };
+  auto flipped = bytes;
+  flipped[40] ^= 0x10;
+  expect_error(flipped, "checksum mismatch");
+  expect_error({bytes.begin(), bytes.begin() + bytes.size() / 2}, "checksum mismatch");
+  auto foreign = bytes;
+  foreign[0] = 'X';
+  expect_error(foreign, "bad magic");
+  expect_error({1, 2, 3}, "too short");
+  EXPECT_FALSE(Policy::load(testing::TempDir() + "no_such.rdpol").ok());
+}
+
+}  // namespace
+}  // namespace rdip::tqc

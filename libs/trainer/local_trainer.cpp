@@ -1,0 +1,276 @@
+#include "trainer/local_trainer.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+
+#include "core/binary_io.h"
+#include "env/batch_env.h"
+#include "replay/replay_store.h"
+#include "tqc/agent.h"
+#include "tqc/policy.h"
+
+namespace rdip::trainer {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> TrainConfig::validate() const {
+  std::vector<std::string> p = env.validate();
+  tqc::TqcOptions t = tqc;
+  t.obs_size = env::observation_size(env.ep_encoding);
+  t.act_size = env::BatchEnv::kActionSize;
+  for (auto& s : t.validate()) p.push_back(s);
+  if (num_envs < 1) p.push_back("num_envs must be >= 1, got " + std::to_string(num_envs));
+  if (total_steps < 1) p.push_back("total_steps must be >= 1");
+  if (learning_starts < 0) p.push_back("learning_starts must be >= 0");
+  if (!(updates_per_step > 0) || !std::isfinite(updates_per_step))
+    p.push_back("updates_per_step must be > 0, got " + std::to_string(updates_per_step));
+  if (replay_capacity < tqc.batch_size)
+    p.push_back("replay_capacity must be >= batch_size (" + std::to_string(tqc.batch_size) + ")");
+  if (run_dir.empty()) p.push_back("run_dir must be given");
+  if (!(checkpoint_every_s > 0)) p.push_back("checkpoint_every_s must be > 0");
+  if (!(progress_every_s > 0)) p.push_back("progress_every_s must be > 0");
+  if (return_window < 1) p.push_back("return_window must be >= 1");
+  return p;
+}
+
+std::string ProgressRow::csv_header() {
+  return "wall_s,steps,episodes,updates,mean_return,critic_loss,actor_loss,alpha,q_mean,entropy,"
+         "updates_per_s,steps_per_s,nonfinite";
+}
+
+std::string ProgressRow::csv() const {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "%.3f,%lld,%lld,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%.4g,%lld",
+                wall_s, static_cast<long long>(steps), static_cast<long long>(episodes),
+                static_cast<long long>(updates), mean_return, critic_loss, actor_loss, alpha,
+                q_mean, entropy, updates_per_s, steps_per_s, static_cast<long long>(nonfinite));
+  return buf;
+}
+
+std::string ProgressRow::line() const {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "[%7.0fs] steps %lld  episodes %lld  return %.1f  updates %lld (%.0f/s)  "
+                "critic %.4g  actor %.4g  alpha %.3g  q %.3g",
+                wall_s, static_cast<long long>(steps), static_cast<long long>(episodes), mean_return,
+                static_cast<long long>(updates), updates_per_s, critic_loss, actor_loss, alpha, q_mean);
+  return buf;
+}
+
+struct LocalTrainer::Impl {
+  TrainConfig cfg;
+  env::BatchEnv env;
+  replay::ReplayStore store;
+  tqc::Agent agent;
+  Rng explore;
+  std::int64_t steps = 0, episodes = 0;
+  double update_credit = 0;
+  std::deque<float> returns;
+  double wall_before = 0;  // wall time of earlier sessions of this run
+  std::atomic<bool> stop{false};
+
+  Impl(const TrainConfig& c, env::BatchEnv e, replay::ReplayStore s, tqc::Agent a)
+      : cfg(c), env(std::move(e)), store(std::move(s)), agent(std::move(a)), explore(c.env.seed ^ 0x5eed) {}
+
+  std::string path(const char* name) const { return (fs::path(cfg.run_dir) / name).string(); }
+
+  double mean_return() const {
+    if (returns.empty()) return NAN;
+    double s = 0;
+    for (float r : returns) s += r;
+    return s / static_cast<double>(returns.size());
+  }
+
+  void save_state(BinaryWriter& w, double wall) const {
+    w.put<std::uint32_t>(1);  // trainer.state format version
+    w.put<std::int64_t>(agent.updates());
+    w.put(steps);
+    w.put(episodes);
+    w.put(update_credit);
+    w.put(wall);
+    w.put(explore.state());
+    const std::vector<float> r(returns.begin(), returns.end());
+    w.put_vector(r);
+    env.save(w);
+    store.save(w);
+  }
+
+  Status load_state(const std::string& file) {
+    auto bytes = read_file(file);
+    if (!bytes) return Error{bytes.message()};
+    BinaryReader r(std::move(*bytes), file);
+    std::uint32_t version = 0;
+    std::int64_t updates = 0;
+    Rng::State st{};
+    std::vector<float> rets;
+    Status s = r.get(version);
+    if (s && version != 1) return Error{file + ": format version " + std::to_string(version) + ", this build reads 1"};
+    if (s) s = r.get(updates);
+    if (s && updates != agent.updates())
+      return Error{file + " belongs with " + std::to_string(updates) + " updates but agent.ckpt has " +
+                   std::to_string(agent.updates()) + " (interrupted checkpoint?)"};
+    if (s) s = r.get(steps);
+    if (s) s = r.get(episodes);
+    if (s) s = r.get(update_credit);
+    if (s) s = r.get(wall_before);
+    if (s) s = r.get(st);
+    if (s) s = r.get_vector(rets, 1u << 20);
+    if (s) s = env.load(r);
+    if (s) s = store.load(r);
+    if (!s) return s;
+    explore.set_state(st);
+    returns.assign(rets.begin(), rets.end());
+    return Status::Ok();
+  }
+
+  Status checkpoint(double wall) {
+    // trainer.state first, then the agent: a crash in between leaves a pair whose update counts
+    // disagree, which resume detects.
+    BinaryWriter w;
+    save_state(w, wall);
+    if (auto s = write_file_atomically(path("trainer.state"), w.bytes()); !s) return s;
+    if (auto s = agent.save_checkpoint(path("agent.ckpt")); !s) return s;
+    return export_policy();
+  }
+
+  Status export_policy() const {
+    tqc::PolicyInfo info;
+    info.ep_encoding = cfg.env.ep_encoding == env::EpEncoding::kOneHot ? tqc::PolicyInfo::EpEncoding::kOneHot
+                                                                        : tqc::PolicyInfo::EpEncoding::kScalar;
+    info.rate_scale = static_cast<float>(cfg.env.rate_scale);
+    info.u_max = static_cast<float>(cfg.env.u_max);
+    char notes[256];
+    std::snprintf(notes, sizeof notes, "rdip train --local: %lld steps, %lld updates, mean return %.1f",
+                  static_cast<long long>(steps), static_cast<long long>(agent.updates()), mean_return());
+    info.notes = notes;
+    return tqc::Policy::from_agent(agent, info).save(path("policy.rdpol"));
+  }
+};
+
+Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume) {
+  if (auto problems = config.validate(); !problems.empty())
+    return Error{"training config: " + join_problems(problems)};
+  std::error_code ec;
+  fs::create_directories(config.run_dir, ec);
+  if (ec) return Error{"cannot create run directory '" + config.run_dir + "': " + ec.message()};
+  const fs::path ckpt = fs::path(config.run_dir) / "agent.ckpt";
+  if (!resume && fs::exists(ckpt))
+    return Error{"run directory '" + config.run_dir + "' already holds a run: resume it (--resume) or choose another"};
+
+  auto env = env::BatchEnv::create(config.env, config.num_envs);
+  if (!env) return Error{env.message()};
+  TrainConfig cfg = config;
+  cfg.tqc.obs_size = env->obs_size();
+  cfg.tqc.act_size = env::BatchEnv::kActionSize;
+  auto store = replay::ReplayStore::create({cfg.tqc.obs_size, cfg.tqc.act_size},
+                                           static_cast<std::size_t>(cfg.replay_capacity));
+  if (!store) return Error{store.message()};
+  auto agent = tqc::Agent::create(cfg.tqc);
+  if (!agent) return Error{agent.message()};
+  auto impl = std::make_unique<Impl>(cfg, std::move(*env), std::move(*store), std::move(*agent));
+  if (resume) {
+    if (!fs::exists(ckpt)) return Error{"nothing to resume in '" + config.run_dir + "' (no agent.ckpt)"};
+    if (auto s = impl->agent.load_checkpoint(ckpt.string()); !s) return Error{s.message()};
+    if (auto s = impl->load_state(impl->path("trainer.state")); !s) return Error{"cannot resume: " + s.message()};
+  }
+  return LocalTrainer(std::move(impl));
+}
+
+LocalTrainer::LocalTrainer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+LocalTrainer::~LocalTrainer() = default;
+LocalTrainer::LocalTrainer(LocalTrainer&&) noexcept = default;
+LocalTrainer& LocalTrainer::operator=(LocalTrainer&&) noexcept = default;
+void LocalTrainer::stop() { impl_->stop.store(true); }
+
+Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRow&)>& on_progress) {
+  Impl& m = *impl_;
+  const TrainConfig& c = m.cfg;
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - t0).count(); };
+  const int N = m.env.size(), O = m.env.obs_size(), A = env::BatchEnv::kActionSize;
+  std::vector<float> obs(static_cast<std::size_t>(N) * O), actions(static_cast<std::size_t>(N) * A);
+  env::StepOutput out;
+  replay::Batch batch;
+  tqc::UpdateStats st;
+
+  const bool fresh_csv = !fs::exists(m.path("progress.csv"));
+  std::ofstream csv(m.path("progress.csv"), std::ios::app);
+  if (!csv) return Error{"cannot write '" + m.path("progress.csv") + "'"};
+  if (fresh_csv) csv << ProgressRow::csv_header() << "\n";
+
+  double last_progress = 0, last_checkpoint = 0;
+  std::int64_t steps_mark = m.steps, updates_mark = m.agent.updates();
+  auto report = [&](double now) {
+    ProgressRow row;
+    row.wall_s = m.wall_before + now;
+    row.steps = m.steps;
+    row.episodes = m.episodes;
+    row.updates = m.agent.updates();
+    row.mean_return = m.mean_return();
+    row.critic_loss = st.critic_loss, row.actor_loss = st.actor_loss, row.alpha = st.alpha;
+    row.q_mean = st.q_mean, row.entropy = st.entropy;
+    const double dt = std::max(1e-9, now - last_progress);
+    row.updates_per_s = static_cast<double>(row.updates - updates_mark) / dt;
+    row.steps_per_s = static_cast<double>(m.steps - steps_mark) / dt;
+    row.nonfinite = static_cast<std::int64_t>(m.env.stats().nonfinite_resets);
+    steps_mark = m.steps, updates_mark = row.updates, last_progress = now;
+    csv << row.csv() << "\n" << std::flush;
+    if (on_progress) on_progress(row);
+  };
+
+  while (m.steps < c.total_steps && !m.stop.load()) {
+    std::copy_n(m.env.observations(), obs.size(), obs.data());
+    if (m.steps < c.learning_starts) {
+      for (auto& a : actions) a = static_cast<float>(m.explore.uniform(-1, 1));
+    } else {
+      m.agent.act(obs.data(), N, actions.data(), false, m.explore);
+    }
+    m.env.step(actions.data(), out);
+    for (int i = 0; i < N; ++i) {
+      if (out.end[i] == env::EndReason::kNonFinite) continue;  // counted by the environment
+      (void)m.store.add(obs.data() + i * O, actions.data() + i * A, out.reward[i],
+                        out.next_obs.data() + i * O, out.terminal(i));
+      if (out.done(i)) {
+        ++m.episodes;
+        m.returns.push_back(out.episode_return[i]);
+        if (static_cast<int>(m.returns.size()) > c.return_window) m.returns.pop_front();
+      }
+    }
+    m.steps += N;
+    if (m.steps >= c.learning_starts && m.store.size() >= static_cast<std::size_t>(c.tqc.batch_size)) {
+      m.update_credit += N * c.updates_per_step;
+      while (m.update_credit >= 1.0) {
+        m.store.sample(m.explore, c.tqc.batch_size, batch);
+        const tqc::BatchView view{batch.size, batch.obs.data(), batch.act.data(), batch.reward.data(),
+                                  batch.next_obs.data(), batch.terminal.data()};
+        if (auto s = m.agent.update(view, &st); !s) return Error{s.message()};
+        m.update_credit -= 1.0;
+      }
+    }
+    const double now = elapsed();
+    if (now - last_progress >= c.progress_every_s) report(now);
+    if (now - last_checkpoint >= c.checkpoint_every_s) {
+      if (auto s = m.checkpoint(m.wall_before + now); !s) return Error{"checkpoint: " + s.message()};
+      last_checkpoint = now;
+    }
+  }
+  const double now = elapsed();
+  report(now);
+  if (auto s = m.checkpoint(m.wall_before + now); !s) return Error{"checkpoint: " + s.message()};
+  TrainSummary sum;
+  sum.steps = m.steps;
+  sum.episodes = m.episodes;
+  sum.updates = m.agent.updates();
+  sum.mean_return = m.mean_return();
+  sum.stopped_early = m.steps < c.total_steps;
+  sum.wall_s = m.wall_before + now;
+  return sum;
+}
+
+}  // namespace rdip::trainer

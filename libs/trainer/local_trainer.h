@@ -1,0 +1,87 @@
+// `rdip train --local`: one process, no DDS. Batched environments act with the current policy,
+// transitions go to the replay store, TQC updates run at a fixed ratio of updates per
+// transition, and the run directory receives progress, checkpoints and the exported policy.
+// The reference the distributed training plane is measured against.
+//
+// Run directory:
+//   progress.csv    one row per progress interval (see ProgressRow)
+//   agent.ckpt      the TQC checkpoint (tqc/agent.h)
+//   trainer.state   environments, exploration generator, counters and the replay store
+//   policy.rdpol    the deterministic policy (docs/policy_format.md), at every checkpoint and at the end
+// Checkpoints are written every checkpoint_every_s, when stop() is called, and at the end; each
+// file atomically, the agent last, so a crash mid-checkpoint leaves the previous pair usable
+// only if both were written: trainer.state carries the update count it belongs with, and resume
+// refuses a pair that disagrees.
+// Thread-safety: run() on one thread; stop() from any thread or a signal handler (it only sets
+// an atomic flag).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/result.h"
+#include "env/options.h"
+#include "tqc/options.h"
+
+namespace rdip::trainer {
+
+struct TrainConfig {
+  env::EnvOptions env;
+  tqc::TqcOptions tqc;             // obs_size and act_size are filled in from the environment
+  int num_envs = 16;
+  std::int64_t total_steps = 2'000'000;   // environment transitions
+  std::int64_t learning_starts = 10'000;  // transitions with uniform random actions first
+  double updates_per_step = 1.0;          // TQC updates per transition after learning_starts
+  std::int64_t replay_capacity = 1'000'000;
+  std::string run_dir;
+  double checkpoint_every_s = 300;
+  double progress_every_s = 10;
+  int return_window = 100;  // episodes in the running mean return
+
+  std::vector<std::string> validate() const;
+};
+
+struct ProgressRow {
+  double wall_s = 0;
+  std::int64_t steps = 0, episodes = 0, updates = 0;
+  double mean_return = 0;  // over the last return_window episodes (NaN before the first)
+  double critic_loss = 0, actor_loss = 0, alpha = 0, q_mean = 0, entropy = 0;
+  double updates_per_s = 0, steps_per_s = 0;  // over the last interval
+  std::int64_t nonfinite = 0;
+  static std::string csv_header();
+  std::string csv() const;
+  std::string line() const;  // the human progress line
+};
+
+struct TrainSummary {
+  std::int64_t steps = 0, episodes = 0, updates = 0;
+  double mean_return = 0;
+  bool stopped_early = false;
+  double wall_s = 0;
+};
+
+class LocalTrainer {
+ public:
+  // Errors: invalid config (every problem), a run directory that cannot be made, and for
+  // resume a missing or mismatching checkpoint.
+  static Result<LocalTrainer> create(const TrainConfig& config, bool resume);
+  ~LocalTrainer();
+  LocalTrainer(LocalTrainer&&) noexcept;
+  LocalTrainer& operator=(LocalTrainer&&) noexcept;
+
+  // Trains until total_steps or stop(). `on_progress` receives every progress row.
+  Result<TrainSummary> run(const std::function<void(const ProgressRow&)>& on_progress = {});
+  // Async-signal-safe: sets an atomic flag that run() checks every environment step.
+  void stop();
+
+  struct Impl;
+
+ private:
+  explicit LocalTrainer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rdip::trainer

@@ -1,0 +1,124 @@
+#include "trainer/local_trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/binary_io.h"
+#include "tqc/policy.h"
+
+namespace rdip::trainer {
+namespace {
+
+namespace fs = std::filesystem;
+
+TrainConfig tiny(const std::string& name) {
+  TrainConfig c;
+  c.run_dir = testing::TempDir() + "trainer_" + name;
+  fs::remove_all(c.run_dir);
+  c.num_envs = 4;
+  c.total_steps = 2000;
+  c.learning_starts = 800;
+  c.updates_per_step = 0.25;
+  c.replay_capacity = 5000;
+  c.tqc.actor_hidden = {32, 32};
+  c.tqc.critic_hidden = {32, 32};
+  c.tqc.batch_size = 32;
+  c.env.seed = 4;
+  c.env.episode_steps = 100;
+  c.tqc.seed = 4;
+  c.progress_every_s = 1e-3;
+  return c;
+}
+
+LocalTrainer make(const TrainConfig& c, bool resume) {
+  auto t = LocalTrainer::create(c, resume);
+  EXPECT_TRUE(t.ok()) << (t.ok() ? "" : t.message());
+  return std::move(t).value();
+}
+
+TEST(LocalTrainer, ShortRunWritesProgressCheckpointAndPolicy) {
+  const TrainConfig c = tiny("short");
+  LocalTrainer t = make(c, false);
+  int rows = 0;
+  auto sum = t.run([&](const ProgressRow&) { ++rows; });
+  ASSERT_TRUE(sum.ok()) << sum.message();
+  EXPECT_EQ(sum->steps, 2000);
+  // 0.25 updates per transition from the step at which learning_starts transitions are stored.
+  EXPECT_EQ(sum->updates, (2000 - 800) / 4 + 1);
+  EXPECT_EQ(sum->episodes, 2000 / 100);
+  EXPECT_FALSE(sum->stopped_early);
+  EXPECT_GT(rows, 0);
+  for (const char* f : {"agent.ckpt", "trainer.state", "policy.rdpol", "progress.csv"})
+    EXPECT_TRUE(fs::exists(fs::path(c.run_dir) / f)) << f;
+  auto policy = tqc::Policy::load((fs::path(c.run_dir) / "policy.rdpol").string());
+  ASSERT_TRUE(policy.ok()) << policy.message();
+  EXPECT_EQ(policy->obs_size(), 10);
+  std::ifstream csv(fs::path(c.run_dir) / "progress.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, ProgressRow::csv_header());
+}
+
+// Stopping at 1000 steps and resuming to 2000 gives the same agent, byte for byte, as 2000 at once.
+TEST(LocalTrainer, ResumeContinuesExactly) {
+  const TrainConfig straight = tiny("straight");
+  ASSERT_TRUE(make(straight, false).run().ok());
+
+  TrainConfig split = tiny("split");
+  split.total_steps = 1000;
+  ASSERT_TRUE(make(split, false).run().ok());
+  split.total_steps = 2000;
+  auto resumed = make(split, true).run();
+  ASSERT_TRUE(resumed.ok()) << resumed.message();
+  EXPECT_EQ(resumed->steps, 2000);
+
+  auto a = read_file((fs::path(straight.run_dir) / "agent.ckpt").string());
+  auto b = read_file((fs::path(split.run_dir) / "agent.ckpt").string());
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_TRUE(*a == *b) << "resumed run's agent differs from the uninterrupted run's";
+}
+
+TEST(LocalTrainer, StopCheckpointsAndReportsEarlyStop) {
+  TrainConfig c = tiny("stop");
+  c.total_steps = 1'000'000;
+  LocalTrainer t = make(c, false);
+  auto sum = t.run([&](const ProgressRow& row) { if (row.steps >= 1200) t.stop(); });
+  ASSERT_TRUE(sum.ok()) << sum.message();
+  EXPECT_TRUE(sum->stopped_early);
+  EXPECT_LT(sum->steps, 1'000'000);
+  EXPECT_TRUE(fs::exists(fs::path(c.run_dir) / "agent.ckpt"));
+}
+
+TEST(LocalTrainer, RefusesToOverwriteARunOrResumeNothing) {
+  const TrainConfig c = tiny("guard");
+  ASSERT_TRUE(make(c, false).run().ok());
+  auto again = LocalTrainer::create(c, false);
+  ASSERT_FALSE(again.ok());
+  EXPECT_NE(again.message().find("already holds a run"), std::string::npos);
+  TrainConfig empty = tiny("empty");
+  auto nothing = LocalTrainer::create(empty, true);
+  ASSERT_FALSE(nothing.ok());
+  EXPECT_NE(nothing.message().find("nothing to resume"), std::string::npos);
+  TrainConfig other = c;
+  other.tqc.critic_hidden = {16};
+  auto mismatch = LocalTrainer::create(other, true);
+  ASSERT_FALSE(mismatch.ok());
+  EXPECT_NE(mismatch.message().find("shape"), std::string::npos) << mismatch.message();
+}
+
+TEST(LocalTrainer, InvalidConfigIsReportedBeforeAnythingStarts) {
+  TrainConfig c = tiny("invalid");
+  c.num_envs = 0;
+  c.updates_per_step = -1;
+  c.tqc.gamma = 2;
+  auto t = LocalTrainer::create(c, false);
+  ASSERT_FALSE(t.ok());
+  for (const char* s : {"num_envs", "updates_per_step", "gamma"})
+    EXPECT_NE(t.message().find(s), std::string::npos) << t.message();
+  EXPECT_FALSE(fs::exists(fs::path(c.run_dir) / "agent.ckpt"));
+}
+
+}  // namespace
+}  // namespace rdip::trainer

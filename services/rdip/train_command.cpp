@@ -1,0 +1,251 @@
+#include "train_command.h"
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli.h"
+#include "model/params.h"
+#include "trainer/local_trainer.h"
+
+namespace rdip::cli {
+
+namespace {
+
+constexpr const char* kWho = "rdip train";
+constexpr const char* kArgsFile = "train_args.txt";
+
+// The command line as given; to_config() turns it into a TrainConfig.
+struct TrainArgs {
+  bool local = false;
+  int workers = 0;
+  bool resume = false;
+  std::string run_dir;
+  std::int64_t steps = trainer::TrainConfig{}.total_steps;
+  int envs = trainer::TrainConfig{}.num_envs;
+  std::uint64_t seed = 0;
+  std::int64_t learning_starts = trainer::TrainConfig{}.learning_starts;
+  double updates_per_step = trainer::TrainConfig{}.updates_per_step;
+  std::int64_t buffer = trainer::TrainConfig{}.replay_capacity;
+  int batch = tqc::TqcOptions{}.batch_size;
+  std::vector<int> actor_hidden = tqc::TqcOptions{}.actor_hidden;
+  std::vector<int> critic_hidden = tqc::TqcOptions{}.critic_hidden;
+  int critics = tqc::TqcOptions{}.n_critics;
+  int quantiles = tqc::TqcOptions{}.n_quantiles;
+  int drop = tqc::TqcOptions{}.quantiles_to_drop;
+  float lr = tqc::TqcOptions{}.actor_lr;
+  float gamma = tqc::TqcOptions{}.gamma;
+  float tau = tqc::TqcOptions{}.tau;
+  std::string ep_encoding = "scalar";
+  std::string reward = "corrected";
+  double rate_scale = 1.0;
+  double max_arm_speed = env::Limits{}.max_arm_speed;
+  int episode_steps = env::EnvOptions{}.episode_steps;
+  std::string params_path;
+  std::vector<std::string> sets;
+  double checkpoint_every = trainer::TrainConfig{}.checkpoint_every_s;
+  double progress_every = trainer::TrainConfig{}.progress_every_s;
+};
+
+struct TrainOptions {
+  CLI::Option* steps = nullptr;
+  CLI::Option* checkpoint_every = nullptr;
+  CLI::Option* progress_every = nullptr;
+  std::vector<CLI::Option*> run_shaping;  // options a resumed run takes from its saved command
+};
+
+TrainOptions add_options(CLI::App* c, TrainArgs& a) {
+  TrainOptions t;
+  c->add_flag("--local", a.local, "Run the whole training in this process (no DDS)");
+  c->add_option("--workers", a.workers, "Simulation worker processes of the DDS training plane (issue 4; not built yet)");
+  c->add_flag("--resume", a.resume, "Continue the run in --run-dir from its last checkpoint, with its saved options");
+  c->add_option("--run-dir", a.run_dir, "Run directory: progress.csv, checkpoints, policy.rdpol")->required();
+  t.steps = c->add_option("--steps", a.steps, "Total environment transitions (may be raised on --resume)")->capture_default_str();
+  auto shaping = [&](CLI::Option* o) { t.run_shaping.push_back(o->capture_default_str()); };
+  shaping(c->add_option("--envs", a.envs, "Environments stepped together"));
+  shaping(c->add_option("--seed", a.seed, "Seed of environments (instance k uses seed + k) and agent"));
+  shaping(c->add_option("--learning-starts", a.learning_starts, "Transitions with uniform random actions before learning"));
+  shaping(c->add_option("--updates-per-step", a.updates_per_step, "TQC updates per environment transition"));
+  shaping(c->add_option("--buffer", a.buffer, "Replay capacity [transitions]"));
+  shaping(c->add_option("--batch", a.batch, "Minibatch size"));
+  shaping(c->add_option("--actor-hidden", a.actor_hidden, "Actor hidden layer sizes, e.g. 256,256")->delimiter(','));
+  shaping(c->add_option("--critic-hidden", a.critic_hidden, "Critic hidden layer sizes, e.g. 256,256")->delimiter(','));
+  shaping(c->add_option("--critics", a.critics, "Number of critics N"));
+  shaping(c->add_option("--quantiles", a.quantiles, "Quantiles per critic M"));
+  shaping(c->add_option("--drop", a.drop, "Top quantiles dropped per critic d"));
+  shaping(c->add_option("--lr", a.lr, "Learning rate of actor, critics and entropy coefficient"));
+  shaping(c->add_option("--gamma", a.gamma, "Discount"));
+  shaping(c->add_option("--tau", a.tau, "Polyak factor of the target critics"));
+  shaping(c->add_option("--ep-encoding", a.ep_encoding, "Target EP in the observation: scalar (Eq. 13 as printed) or onehot")
+              ->check(CLI::IsMember({"scalar", "onehot"})));
+  shaping(c->add_option("--reward", a.reward, "Eq. (16) corrected (ERRATA.md) or printed")
+              ->check(CLI::IsMember({"corrected", "printed"})));
+  shaping(c->add_option("--rate-scale", a.rate_scale, "Factor on the rates in the observation"));
+  shaping(c->add_option("--max-arm-speed", a.max_arm_speed, "Arm speed limit that terminates an episode [rad/s]; 0 disables"));
+  shaping(c->add_option("--episode-steps", a.episode_steps, "Agent steps per episode (10 ms each)"));
+  shaping(c->add_option("--params", a.params_path, "Model parameter YAML (over Table 2)"));
+  shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
+  t.checkpoint_every = c->add_option("--checkpoint-every", a.checkpoint_every, "Seconds between checkpoints")->capture_default_str();
+  t.progress_every = c->add_option("--progress-every", a.progress_every, "Seconds between progress lines")->capture_default_str();
+  return t;
+}
+
+Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
+  trainer::TrainConfig c;
+  c.run_dir = a.run_dir;
+  c.total_steps = a.steps;
+  c.num_envs = a.envs;
+  c.learning_starts = a.learning_starts;
+  c.updates_per_step = a.updates_per_step;
+  c.replay_capacity = a.buffer;
+  c.checkpoint_every_s = a.checkpoint_every;
+  c.progress_every_s = a.progress_every;
+  c.env.seed = a.seed;
+  c.env.ep_encoding = a.ep_encoding == "onehot" ? env::EpEncoding::kOneHot : env::EpEncoding::kScalar;
+  c.env.reward = a.reward == "printed" ? env::RewardForm::kPrinted : env::RewardForm::kCorrected;
+  c.env.rate_scale = a.rate_scale;
+  c.env.limits.max_arm_speed = a.max_arm_speed;
+  c.env.episode_steps = a.episode_steps;
+  if (!a.params_path.empty()) {
+    auto p = model::load_params_yaml(a.params_path);
+    if (!p) return Error{p.message()};
+    c.env.params = *p;
+  }
+  for (const auto& s : a.sets)
+    if (auto st = model::set_param(c.env.params, s); !st) return Error{st.message()};
+  c.tqc.seed = a.seed;
+  c.tqc.batch_size = a.batch;
+  c.tqc.actor_hidden = a.actor_hidden;
+  c.tqc.critic_hidden = a.critic_hidden;
+  c.tqc.n_critics = a.critics;
+  c.tqc.n_quantiles = a.quantiles;
+  c.tqc.quantiles_to_drop = a.drop;
+  c.tqc.actor_lr = c.tqc.critic_lr = c.tqc.alpha_lr = a.lr;
+  c.tqc.gamma = a.gamma;
+  c.tqc.tau = a.tau;
+  return c;
+}
+
+// Reads the saved command line of a run and parses it as given then.
+Result<TrainArgs> saved_args(const std::string& run_dir) {
+  const std::string path = (std::filesystem::path(run_dir) / kArgsFile).string();
+  std::ifstream in(path);
+  if (!in) return Error{"nothing to resume: cannot read '" + path + "'"};
+  std::vector<std::string> argv;
+  for (std::string line; std::getline(in, line);) argv.push_back(line);
+  TrainArgs a;
+  CLI::App app;
+  add_options(&app, a);
+  std::vector<std::string> reversed(argv.rbegin(), argv.rend());  // CLI11 parses a reversed vector
+  try {
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    return Error{path + ": " + e.what()};
+  }
+  return a;
+}
+
+Status save_args(const std::string& run_dir, const std::vector<std::string>& argv) {
+  std::error_code ec;
+  std::filesystem::create_directories(run_dir, ec);
+  std::ofstream out(std::filesystem::path(run_dir) / kArgsFile);
+  for (const auto& s : argv)
+    if (s != "--resume") out << s << "\n";
+  return out ? Status::Ok() : Status(Error{"cannot write " + std::string(kArgsFile) + " in '" + run_dir + "'"});
+}
+
+trainer::LocalTrainer* g_trainer = nullptr;
+extern "C" void on_signal(int) {
+  if (g_trainer) g_trainer->stop();
+}
+
+int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::string>& argv) {
+  if (!args.local) {
+    report_error(kWho, args.workers > 0 ? "the DDS training plane (--workers) is not built yet: use --local"
+                                        : "give --local (the DDS training plane with --workers is not built yet)");
+    return kBadInput;
+  }
+  if (args.resume) {
+    for (const CLI::Option* o : given.run_shaping)
+      if (o->count() > 0) {
+        report_error(kWho, "--resume takes the run's saved options; only --steps, --checkpoint-every and "
+                           "--progress-every may be given (got " + o->get_name() + ")");
+        return kBadInput;
+      }
+    auto saved = saved_args(args.run_dir);
+    if (!saved) {
+      report_error(kWho, saved.message());
+      return kBadInput;
+    }
+    const TrainArgs now = args;
+    args = *saved;
+    args.resume = true;
+    if (given.steps->count() > 0) args.steps = now.steps;
+    if (given.checkpoint_every->count() > 0) args.checkpoint_every = now.checkpoint_every;
+    if (given.progress_every->count() > 0) args.progress_every = now.progress_every;
+  }
+  auto config = to_config(args);
+  if (!config) {
+    report_error(kWho, config.message());
+    return kBadInput;
+  }
+  auto trainer = trainer::LocalTrainer::create(*config, args.resume);
+  if (!trainer) {
+    report_error(kWho, trainer.message());
+    return kBadInput;
+  }
+  if (!args.resume) {
+    if (auto s = save_args(args.run_dir, argv); !s) {
+      report_error(kWho, s.message());
+      return kOutputFailed;
+    }
+  }
+  g_trainer = &*trainer;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  auto summary = trainer->run([](const trainer::ProgressRow& row) { std::printf("%s\n", row.line().c_str()); std::fflush(stdout); });
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  g_trainer = nullptr;
+  if (!summary) {
+    report_error(kWho, "training failed: " + summary.message());
+    return kSimulationFailed;
+  }
+  std::printf("%s after %lld steps, %lld updates, %.0f s; mean return %.1f; policy %s/policy.rdpol\n",
+              summary->stopped_early ? "stopped" : "done", static_cast<long long>(summary->steps),
+              static_cast<long long>(summary->updates), summary->wall_s, summary->mean_return,
+              args.run_dir.c_str());
+  if (summary->stopped_early)
+    std::printf("continue with: rdip train --local --resume --run-dir %s\n", args.run_dir.c_str());
+  return kOk;
+}
+
+}  // namespace
+
+void add_train_command(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<TrainArgs>();
+  CLI::App* train = app.add_subcommand("train", "Train a TQC policy for the twelve transitions");
+  train->footer(
+      "Ctrl-C or SIGTERM checkpoints and stops; --resume continues. Exit status: 0 done or stopped; "
+      "2 bad input (one line on stderr); 1 the run directory could not be written; 3 training failed.");
+  const TrainOptions given = add_options(train, *args);
+  train->callback([args, given, train, &exit_code] {
+    // The arguments as given, for --resume to replay.
+    std::vector<std::string> argv;
+    for (const CLI::Option* o : train->get_options()) {
+      if (o->count() == 0 || o->get_name() == "--help") continue;
+      if (o->get_expected_min() == 0) {
+        argv.push_back(o->get_name());
+        continue;
+      }
+      for (const auto& v : o->results()) argv.push_back(o->get_name()), argv.push_back(v);
+    }
+    exit_code = run_train(*args, given, argv);
+  });
+}
+
+}  // namespace rdip::cli

@@ -1,0 +1,120 @@
+// `rdip train --local` end to end: the real binary trains, checkpoints, stops on SIGTERM with a
+// checkpoint, resumes, and refuses bad input with one line and exit status 2.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "test_util/run_command.h"
+#include "tqc/policy.h"
+
+extern char** environ;
+
+namespace rdip {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_command;
+using test::split_lines;
+
+std::string fresh_dir(const std::string& name) {
+  const std::string d = testing::TempDir() + "train_cli_" + name;
+  fs::remove_all(d);
+  return d;
+}
+
+std::vector<std::string> small_run(const std::string& dir, const std::string& steps) {
+  return {RDIP_BIN, "train", "--local", "--run-dir", dir, "--steps", steps, "--envs", "4",
+          "--learning-starts", "400", "--batch", "32", "--actor-hidden", "32,32",
+          "--critic-hidden", "32,32", "--buffer", "10000", "--progress-every", "0.2"};
+}
+
+TEST(TrainCli, ShortLocalRunWritesItsRunDirectory) {
+  const std::string dir = fresh_dir("short");
+  const auto r = run_command(small_run(dir, "2000"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("done after 2000 steps"), std::string::npos) << r.out;
+  for (const char* f : {"agent.ckpt", "trainer.state", "policy.rdpol", "progress.csv", "train_args.txt"})
+    EXPECT_TRUE(fs::exists(fs::path(dir) / f)) << f;
+  EXPECT_TRUE(tqc::Policy::load((fs::path(dir) / "policy.rdpol").string()).ok());
+  // Running again into the same directory without --resume is refused; nothing is lost.
+  const auto again = run_command(small_run(dir, "2000"));
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("already holds a run"), std::string::npos) << again.err;
+  // Resume with more steps continues from the checkpoint.
+  const auto more = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", dir, "--steps", "3000"});
+  ASSERT_EQ(more.exit_code, 0) << more.err;
+  EXPECT_NE(more.out.find("done after 3000 steps"), std::string::npos) << more.out;
+}
+
+TEST(TrainCli, SigtermCheckpointsAndResumeContinues) {
+  const std::string dir = fresh_dir("sigterm");
+  const std::string out = testing::TempDir() + "train_cli_sigterm.out";
+  auto argv_s = small_run(dir, "100000000");
+  std::vector<char*> argv;
+  for (auto& s : argv_s) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid;
+  ASSERT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  // Wait until it is learning (a progress row past learning_starts), at most 60 s.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  bool learning = false;
+  while (!learning && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    std::ifstream in(out);
+    std::string s((std::istreambuf_iterator<char>(in)), {});
+    learning = s.find("updates 0 ") == std::string::npos && s.find("updates ") != std::string::npos;
+  }
+  kill(pid, SIGTERM);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(learning) << "no learning progress within 60 s";
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(text.find("stopped after"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "agent.ckpt"));
+  const auto more = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", dir, "--steps", "20000"});
+  ASSERT_EQ(more.exit_code, 0) << more.err;
+  EXPECT_NE(more.out.find("done after 20000 steps"), std::string::npos) << more.out;
+}
+
+TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
+  const std::string dir = fresh_dir("bad");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--run-dir", dir}, "give --local"},
+      {{"--workers", "4", "--run-dir", dir}, "not built yet"},
+      {{"--local"}, "--run-dir is required"},
+      {{"--local", "--run-dir", dir, "--envs", "0"}, "num_envs must be >= 1"},
+      {{"--local", "--run-dir", dir, "--gamma", "1.5"}, "gamma must be in (0, 1)"},
+      {{"--local", "--run-dir", dir, "--ep-encoding", "binary"}, "--ep-encoding"},
+      {{"--local", "--run-dir", dir, "--set", "M1=-1"}, "M1 must be > 0"},
+      {{"--local", "--run-dir", dir, "--actor-hidden", "256,x"}, "--actor-hidden"},
+      {{"--local", "--resume", "--run-dir", dir}, "nothing to resume"},
+  };
+  for (const auto& [args, text] : cases) {
+    std::vector<std::string> argv{RDIP_BIN, "train"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const auto r = run_command(argv);
+    EXPECT_EQ(r.exit_code, 2) << text;
+    const auto lines = split_lines(r.err);
+    ASSERT_EQ(lines.size(), 1u) << r.err;
+    EXPECT_NE(lines[0].find(text), std::string::npos) << lines[0];
+    EXPECT_FALSE(fs::exists(fs::path(dir) / "agent.ckpt")) << text;
+  }
+}
+
+}  // namespace
+}  // namespace rdip
