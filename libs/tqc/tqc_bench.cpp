@@ -1,0 +1,45 @@
+// TQC updates per second on one thread (issue 3: >= 150/s at the default sizes).
+//   build/libs/tqc/tqc_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+// Default: sb3-contrib's sizes for the RDIP observation (10) and action (1): 2 critics x
+// [256, 256] x 25 quantiles, actor [256, 256], batch 256. Large: 3 critics x [512, 512, 512],
+// actor [512, 512]. The fraction of time in matrix products comes from a profile (see
+// docs/benchmarks.md).
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "core/rng.h"
+#include "tqc/agent.h"
+
+namespace {
+
+void run(benchmark::State& state, rdip::tqc::TqcOptions o) {
+  o.obs_size = 10;
+  o.act_size = 1;
+  auto agent = std::move(rdip::tqc::Agent::create(o)).value();
+  const int B = o.batch_size;
+  rdip::Rng r(1);
+  std::vector<float> obs(10 * B), next(10 * B), act(B), rew(B), term(B, 0.0f);
+  for (auto* v : {&obs, &next}) for (auto& x : *v) x = static_cast<float>(r.uniform(-1, 1));
+  for (auto& x : act) x = static_cast<float>(r.uniform(-1, 1));
+  for (auto& x : rew) x = static_cast<float>(r.uniform(0, 1));
+  const rdip::tqc::BatchView b{B, obs.data(), act.data(), rew.data(), next.data(), term.data()};
+  for (int i = 0; i < 3; ++i) (void)agent.update(b);  // warm-up: workspaces, kernel choice
+  for (auto _ : state) (void)agent.update(b);
+  state.counters["updates/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_TqcUpdateDefault(benchmark::State& s) { run(s, {}); }
+
+void BM_TqcUpdateLarge(benchmark::State& s) {
+  rdip::tqc::TqcOptions o;
+  o.n_critics = 3;
+  o.critic_hidden = {512, 512, 512};
+  o.actor_hidden = {512, 512};
+  run(s, o);
+}
+
+BENCHMARK(BM_TqcUpdateDefault)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_TqcUpdateLarge)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+}  // namespace
