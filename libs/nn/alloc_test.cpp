@@ -5,6 +5,7 @@
 
 #include <cstdlib>
 #include <iostream>
+#include <thread>
 
 #include "nn/adam.h"
 #include "nn/alloc_counter.h"
@@ -113,6 +114,21 @@ TEST(nnAlloc, NoAllocationPerUpdateWithEveryKernel) {
     expect_no_allocations(512, 256);
   }
   ASSERT_TRUE(use_gemm_kernel(before).ok());
+}
+
+// The GEMM packing buffers live on the stack (up to 1 MiB each, see gemm_kernel.inc): a worker
+// thread with the default stack runs the largest shape we budget for, 512 wide at batch 512.
+TEST(nnAlloc, WorkerThreadRunsTheLargestBudgetedShape) {
+  std::int64_t allocations = -1;
+  std::thread worker([&] {
+    Update u(512, 512);
+    u.run();
+    start_counting_allocations();
+    u.run();
+    allocations = stop_counting_allocations();
+  });
+  worker.join();
+  EXPECT_EQ(allocations, 0);
 }
 
 TEST(nnAlloc, SmallerBatchAfterWarmUpDoesNotAllocate) {

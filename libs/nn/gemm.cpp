@@ -47,11 +47,27 @@ const KernelEntry* find(GemmKernel k) {
   return nullptr;
 }
 
+// One product through each runnable kernel, so that Eigen's lazily initialised statics (the
+// cache sizes behind its blocking) are set before two threads can race on them. 24^3 is large
+// enough to take Eigen's blocked GEMM path.
+void warm_up(const KernelEntry& e) {
+  constexpr std::ptrdiff_t n = 24;
+  std::vector<float> a(n * n, 1.0f), c(n * n);
+  detail::GemmCall call;
+  call.m = call.n = call.k = n;
+  call.a = call.b = a.data();
+  call.lda = call.ldb = call.ldc = n;
+  call.c = c.data();
+  e.fn(call);
+}
+
 std::atomic<const KernelEntry*>& active() {
   static std::atomic<const KernelEntry*> entry = [] {
     const KernelEntry* best = &registry().front();
     for (const auto& e : registry()) {
-      if (e.supported()) best = &e;  // registry is ordered narrowest to widest
+      if (!e.supported()) continue;
+      warm_up(e);
+      best = &e;  // registry is ordered narrowest to widest
     }
     return best;
   }();
@@ -75,6 +91,7 @@ std::string gemm_kernel_name(GemmKernel kernel) {
 }
 
 Status use_gemm_kernel(GemmKernel kernel) {
+  auto& current = active();
   const KernelEntry* e = find(kernel);
   if (e == nullptr) {
     return Error{"use_gemm_kernel: kernel " + std::to_string(static_cast<int>(kernel)) +
@@ -83,7 +100,7 @@ Status use_gemm_kernel(GemmKernel kernel) {
   if (!e->supported()) {
     return Error{"use_gemm_kernel: this CPU cannot run " + gemm_kernel_name(kernel)};
   }
-  active().store(e, std::memory_order_relaxed);
+  current.store(e, std::memory_order_relaxed);
   return Status::Ok();
 }
 

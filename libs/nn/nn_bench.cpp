@@ -49,6 +49,7 @@ bool select_kernel(benchmark::State& state, int index) {
 
 void BM_MlpStep(benchmark::State& state) {
   const Index width = state.range(0), batch = 256;
+  const GemmKernel before = active_gemm_kernel();
   if (!select_kernel(state, static_cast<int>(state.range(1)))) return;
   const MlpShape shape{14, {width, width}, 25};
   Mlp<float> net(shape, batch);
@@ -65,7 +66,7 @@ void BM_MlpStep(benchmark::State& state) {
   }
   state.counters["GFLOP/s"] = benchmark::Counter(mlp_step_flops(shape, batch, false) * 1e-9,
                                                  benchmark::Counter::kIsIterationInvariantRate);
-  (void)use_gemm_kernel(gemm_kernels().back().runnable ? gemm_kernels().back().kernel : GemmKernel::kBuild);
+  (void)use_gemm_kernel(before);
 }
 BENCHMARK(BM_MlpStep)->ArgsProduct({{256, 512}, {0, 1, 2}})->ArgNames({"width", "kernel"})
     ->Unit(benchmark::kMicrosecond);
