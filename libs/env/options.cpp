@@ -2,23 +2,17 @@
 
 #include <cmath>
 
-namespace rdip::env {
+#include "core/format.h"
 
-namespace {
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
-}  // namespace
+namespace rdip::env {
 
 std::vector<std::string> EnvOptions::validate() const {
   std::vector<std::string> p = model::validate(params);
   auto positive = [&](const char* name, double v) {
-    if (!(v > 0) || !std::isfinite(v)) p.push_back(std::string(name) + " must be > 0, got " + num(v));
+    if (!(v > 0) || !std::isfinite(v)) p.push_back(std::string(name) + " must be > 0, got " + format_number(v));
   };
   auto non_negative = [&](const char* name, double v) {
-    if (!(v >= 0) || !std::isfinite(v)) p.push_back(std::string(name) + " must be >= 0, got " + num(v));
+    if (!(v >= 0) || !std::isfinite(v)) p.push_back(std::string(name) + " must be >= 0, got " + format_number(v));
   };
   positive("dt", dt);
   if (substeps < 1) p.push_back("substeps must be >= 1, got " + std::to_string(substeps));

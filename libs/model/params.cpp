@@ -1,5 +1,7 @@
 #include "model/params.h"
 
+#include "core/format.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
@@ -37,11 +39,8 @@ const FieldInfo* find_field(std::string_view name) {
 
 namespace {
 
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+// Full precision: to_yaml's text reads back as the same double.
+std::string fmt(double v) { return format_number(v, 17); }
 
 std::string known_names() {
   std::string s;

@@ -4,17 +4,12 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/format.h"
 #include "model/cvode_integrator.h"
 
 namespace rdip::model {
 
 namespace {
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
 
 bool finite_state(const State& x) {
   return std::isfinite(x.theta) && std::isfinite(x.alpha) && std::isfinite(x.beta) &&
@@ -47,18 +42,18 @@ long whole_steps(double span, double step) {
 
 std::vector<std::string> validate(const SimOptions& o, const InputSignal& input) {
   std::vector<std::string> p;
-  if (!(o.dt > 0) || !std::isfinite(o.dt)) p.push_back("dt must be > 0 s, got " + num(o.dt));
+  if (!(o.dt > 0) || !std::isfinite(o.dt)) p.push_back("dt must be > 0 s, got " + format_number(o.dt));
   if (!(o.duration > 0) || !std::isfinite(o.duration))
-    p.push_back("duration must be > 0 s, got " + num(o.duration));
-  if (!(o.sample > 0) || !std::isfinite(o.sample)) p.push_back("sample must be > 0 s, got " + num(o.sample));
+    p.push_back("duration must be > 0 s, got " + format_number(o.duration));
+  if (!(o.sample > 0) || !std::isfinite(o.sample)) p.push_back("sample must be > 0 s, got " + format_number(o.sample));
   if (!p.empty()) return p;
   if (whole_steps(o.sample, o.dt) < 1)
-    p.push_back("sample (" + num(o.sample) + " s) must be a multiple of dt (" + num(o.dt) + " s)");
+    p.push_back("sample (" + format_number(o.sample) + " s) must be a multiple of dt (" + format_number(o.dt) + " s)");
   if (whole_steps(o.duration, o.dt) < 1)
-    p.push_back("duration (" + num(o.duration) + " s) must be a multiple of dt (" + num(o.dt) + " s)");
+    p.push_back("duration (" + format_number(o.duration) + " s) must be a multiple of dt (" + format_number(o.dt) + " s)");
   if (o.integrator == Integrator::kCvode) {
-    if (!(o.cvode.rtol > 0)) p.push_back("cvode rtol must be > 0, got " + num(o.cvode.rtol));
-    if (!(o.cvode.atol > 0)) p.push_back("cvode atol must be > 0, got " + num(o.cvode.atol));
+    if (!(o.cvode.rtol > 0)) p.push_back("cvode rtol must be > 0, got " + format_number(o.cvode.rtol));
+    if (!(o.cvode.atol > 0)) p.push_back("cvode atol must be > 0, got " + format_number(o.cvode.atol));
     if (o.cvode.max_steps < 1) p.push_back("cvode max_steps must be >= 1");
   }
   if (input.empty()) {
@@ -66,20 +61,20 @@ std::vector<std::string> validate(const SimOptions& o, const InputSignal& input)
     return p;
   }
   if (input.front().t_start != 0.0)
-    p.push_back("input must start at t = 0, first time is " + num(input.front().t_start));
+    p.push_back("input must start at t = 0, first time is " + format_number(input.front().t_start));
   for (std::size_t i = 0; i < input.size(); ++i) {
     const auto& seg = input[i];
     const std::string where = "input row " + std::to_string(i + 1);
-    if (!std::isfinite(seg.u)) p.push_back(where + ": u must be finite, got " + num(seg.u));
+    if (!std::isfinite(seg.u)) p.push_back(where + ": u must be finite, got " + format_number(seg.u));
     if (!std::isfinite(seg.t_start)) {
       p.push_back(where + ": time must be finite");
       continue;
     }
     if (i > 0 && !(seg.t_start > input[i - 1].t_start))
-      p.push_back(where + ": times must increase, got " + num(seg.t_start) + " after " +
-                  num(input[i - 1].t_start));
+      p.push_back(where + ": times must increase, got " + format_number(seg.t_start) + " after " +
+                  format_number(input[i - 1].t_start));
     if (whole_steps(seg.t_start, o.dt) < 0)
-      p.push_back(where + ": time " + num(seg.t_start) + " s is not a multiple of dt (" + num(o.dt) + " s)");
+      p.push_back(where + ": time " + format_number(seg.t_start) + " s is not a multiple of dt (" + format_number(o.dt) + " s)");
   }
   return p;
 }

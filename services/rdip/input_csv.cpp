@@ -9,6 +9,8 @@
 #include <sstream>
 #include <vector>
 
+#include "core/format.h"
+
 namespace rdip::cli {
 
 namespace {
@@ -28,12 +30,6 @@ std::vector<std::string_view> split_cells(std::string_view line) {
     if (comma == std::string_view::npos) return cells;
     start = comma + 1;
   }
-}
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
 }
 
 }  // namespace
@@ -100,13 +96,13 @@ Result<model::InputSignal> parse_input_csv(std::string_view text, std::string_vi
     const std::optional<double> u = parse_number(cells[u_col]);
     if (!t) return error(t_name + " '" + std::string(cells[t_col]) + "' is not a number");
     if (!u) return error("u '" + std::string(cells[u_col]) + "' is not a number");
-    if (!std::isfinite(*t)) return error(t_name + " must be finite, got " + num(*t));
-    if (!std::isfinite(*u)) return error("u must be finite, got " + num(*u));
-    if (input.empty() && *t != 0.0) return error("the first time must be 0, got " + num(*t));
+    if (!std::isfinite(*t)) return error(t_name + " must be finite, got " + format_number(*t));
+    if (!std::isfinite(*u)) return error("u must be finite, got " + format_number(*u));
+    if (input.empty() && *t != 0.0) return error("the first time must be 0, got " + format_number(*t));
     if (!input.empty() && !(*t > input.back().t_start))
-      return error("times must increase, got " + num(*t) + " after " + num(input.back().t_start));
+      return error("times must increase, got " + format_number(*t) + " after " + format_number(input.back().t_start));
     if (model::whole_steps(*t, dt) < 0)
-      return error("time " + num(*t) + " s is not a multiple of dt (" + num(dt) + " s)");
+      return error("time " + format_number(*t) + " s is not a multiple of dt (" + format_number(dt) + " s)");
     input.push_back({*t, *u});
   }
 

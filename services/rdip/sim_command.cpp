@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "core/format.h"
 #include "input_csv.h"
 #include "model/params.h"
 #include "model/simulate.h"
@@ -47,13 +48,6 @@ struct SimRun {
   model::InputSignal input;
   model::SimOptions options;
 };
-
-// Numbers in messages, formatted as libs/model formats those in its own.
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
 
 Result<model::State> parse_x0(const std::string& text) {
   std::vector<double> v;
@@ -104,8 +98,8 @@ Result<SimRun> prepare(const SimArgs& args) {
     return Error{model::join_problems(problems)};
   // simulate() would stop at the last whole sample; the promise here is a row at the duration.
   if (model::whole_steps(o.duration, o.sample) < 0)
-    return Error{"duration (" + num(o.duration) + " s) must be a multiple of sample (" +
-                 num(o.sample) + " s)"};
+    return Error{"duration (" + format_number(o.duration) + " s) must be a multiple of sample (" +
+                 format_number(o.sample) + " s)"};
 
   auto x0 = parse_x0(args.x0);
   if (!x0) return Error{x0.message()};
@@ -180,7 +174,7 @@ int run_sim(const SimArgs& args) {
     return kOutputFailed;
   }
   if (bad != samples->end()) {
-    report_error(kWho, "state became non-finite by t=" + num(bad->t) + " s");
+    report_error(kWho, "state became non-finite by t=" + format_number(bad->t) + " s");
     return kSimulationFailed;
   }
   return kOk;
