@@ -1,5 +1,15 @@
 # rdip::nn — float32 MLPs on Eigen with hand-written backward passes, Adam, Polyak averaging and
 # the two TQC heads (tanh-Gaussian policy, quantile Huber loss); see issue 3.
+if(RDIP_NATIVE)
+  # GCC 12's -Wmaybe-uninitialized false positive inside avx512fintrin.h (see the x86-64-v4
+  # kernel below) fires for every Eigen instantiation once -march=native turns AVX-512 on.
+  add_compile_options(-Wno-maybe-uninitialized)
+  # GCC 12 does not know Zen 5 and makes -march=native tune for znver3, which costs Eigen's
+  # AVX-512 GEMM ~27% (measured: 256^3 float product 86 vs 119 GFLOP/s, same load, same flags
+  # but -mtune). Generic tuning is what the dispatched x86-64-v4 kernel of portable builds gets.
+  set_source_files_properties(gemm_kernel_build.cpp PROPERTIES COMPILE_OPTIONS "-mtune=generic")
+endif()
+
 add_library(rdip_nn
   gemm.cpp
   gemm_kernel_build.cpp
@@ -30,14 +40,10 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND NOT RDIP_NATIVE)
                               gemm_kernel_x86_64_v4.cpp PROPERTIES COMPILE_DEFINITIONS
                               RDIP_NN_GEMM_DISPATCH=1)
 endif()
-if(RDIP_NATIVE)
-  set_source_files_properties(gemm_kernel_build.cpp PROPERTIES COMPILE_OPTIONS
-                              "-Wno-maybe-uninitialized")
-endif()
-# Elementwise loops (Adam, the quantile Huber kernel) vectorise through `#pragma omp simd`
+# Elementwise loops (Adam, ReLU, the quantile Huber kernel) vectorise through `#pragma omp simd`
 # (no OpenMP runtime); no errno from sqrt keeps them vectorisable. Portable builds clone them
-# for AVX2 and AVX-512 (target_clones).
-set_source_files_properties(adam.cpp quantile_huber.cpp PROPERTIES COMPILE_OPTIONS
+# for AVX2 and AVX-512 (simd_clones.h).
+set_source_files_properties(adam.cpp relu.cpp quantile_huber.cpp PROPERTIES COMPILE_OPTIONS
                             "-fopenmp-simd;-fno-math-errno")
 
 rdip_add_test(nn_test

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "nn/serialize.h"
+#include "nn/simd_clones.h"
 
 namespace rdip::nn {
 
@@ -38,12 +39,6 @@ template <class S>
     p[i] = p[i] + neg_step_size * m[i] / denom;
   }
 }
-
-#if defined(__x86_64__) && !defined(__AVX2__)
-#define RDIP_NN_CLONES __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
-#else
-#define RDIP_NN_CLONES
-#endif
 
 RDIP_NN_CLONES void adam_loop_f32(float* p, const float* g, float* m, float* v, std::ptrdiff_t n,
                                   float b1, float omb1, float b2, float omb2, float bc2s,

@@ -20,8 +20,15 @@ struct KernelEntry {
 bool always() { return true; }
 #if RDIP_NN_GEMM_DISPATCH
 // __builtin_cpu_supports also checks that the OS saves the AVX / AVX-512 register state.
-bool has_v3() { return __builtin_cpu_supports("x86-64-v3"); }
-bool has_v4() { return __builtin_cpu_supports("x86-64-v4"); }
+// __builtin_cpu_init makes the answer valid even when asked from another static initialiser.
+bool has_v3() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("x86-64-v3");
+}
+bool has_v4() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("x86-64-v4");
+}
 #endif
 
 const std::vector<KernelEntry>& registry() {

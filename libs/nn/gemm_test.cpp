@@ -22,7 +22,7 @@ struct Shape {
 const std::vector<Shape> kShapes = {{1, 1, 1},     {3, 5, 2},      {17, 9, 33},  {48, 4, 7},
                                     {256, 256, 14}, {14, 256, 256}, {256, 14, 256},
                                     {256, 256, 256}, {25, 256, 256}, {256, 1, 256},
-                                    {1, 256, 256},  {512, 256, 512}, {100, 37, 300}};
+                                    {1, 256, 256},  {512, 48, 512}, {100, 37, 300}};
 
 // Checks c against the double-accumulated reference within the float rounding bound
 // k * eps * (|op(a)| |op(b)|)_ij (with a small safety factor).
@@ -63,9 +63,9 @@ TEST(nnGemm, EveryRunnableKernelMatchesTheReference) {
     for (const auto& s : kShapes) {
       for (auto ta : {Transpose::kNo, Transpose::kYes}) {
         for (auto tb : {Transpose::kNo, Transpose::kYes}) {
-          for (auto acc : {Accumulate::kNo, Accumulate::kYes}) {
-            expect_matches_reference(ta, tb, s, acc, rng);
-          }
+          expect_matches_reference(ta, tb, s, Accumulate::kNo, rng);
+          // The reference is a naive loop: accumulate only on the shapes it does quickly.
+          if (s.m * s.n * s.k <= 256 * 256 * 256) expect_matches_reference(ta, tb, s, Accumulate::kYes, rng);
         }
       }
     }

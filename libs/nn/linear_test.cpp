@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <limits>
 
 #include "nn/grad_check.h"
 #include "nn/relu.h"
@@ -141,6 +142,18 @@ TEST(nnRelu, ForwardAndMask) {
   Matrix<float> expected_dy(2, 3);
   expected_dy << 0, 0, 5, 5, 0, 5;  // gradient 0 at z = 0, as PyTorch's
   EXPECT_EQ(dy, expected_dy);
+}
+
+TEST(nnRelu, NanPropagatesAndStridedViewsWork) {
+  Matrix<float> big = Matrix<float>::Constant(4, 3, -1.0f);
+  big(1, 1) = std::numeric_limits<float>::quiet_NaN();
+  big(2, 1) = 2.0f;
+  relu_forward<float>(big.block(1, 0, 2, 3));  // outer stride 4
+  EXPECT_TRUE(std::isnan(big(1, 1)));
+  EXPECT_EQ(big(2, 1), 2.0f);
+  EXPECT_EQ(big(1, 0), 0.0f);
+  EXPECT_EQ(big(0, 0), -1.0f);  // outside the block
+  EXPECT_EQ(big(3, 2), -1.0f);
 }
 
 TEST(nnRelu, GradientCheckDouble) {

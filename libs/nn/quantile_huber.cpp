@@ -3,6 +3,8 @@
 #include <cassert>
 #include <cmath>
 
+#include "nn/simd_clones.h"
+
 namespace rdip::nn {
 
 namespace {
@@ -29,12 +31,6 @@ template <class S>
     }
   }
 }
-
-#if defined(__x86_64__) && !defined(__AVX2__)
-#define RDIP_NN_CLONES __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
-#else
-#define RDIP_NN_CLONES
-#endif
 
 RDIP_NN_CLONES void column_kernel_f32(const float* pred, const float* target, const float* tau,
                                       float* loss, float* grad, std::ptrdiff_t rows,

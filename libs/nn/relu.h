@@ -1,6 +1,7 @@
-// ReLU, in place: the forward overwrites the pre-activation with max(z, 0); the backward masks
-// the incoming gradient by y > 0, read from the forward's output, so no mask is stored. As in
-// PyTorch, the gradient at exactly z = 0 is 0.
+// ReLU, in place: the forward overwrites the pre-activation with max(z, 0) (a NaN stays NaN, as
+// in PyTorch, so a diverging net stays visible); the backward masks the incoming gradient by
+// y > 0, read from the forward's output, so no mask is stored. As in PyTorch, the gradient at
+// exactly z = 0 is 0. Never allocates.
 #pragma once
 
 #include "nn/types.h"

@@ -1,0 +1,60 @@
+// The evaluation harness of issue 7: how well a policy does what users come for.
+//  - the transition matrix: from rest at each equilibrium (small random perturbation) toward
+//    each target, `trials` each: 12 transitions and 4 holds, success by eval/success.h;
+//  - the mean episode reward over the paper's start distribution (Eq. 15) with random targets,
+//    comparable to the paper's 897 of 1000;
+//  - recovery: an impulse on alpha' and on beta' at each equilibrium, recovered within
+//    recover_s and held for hold_s.
+// The environment is the training one (libs/env) with the policy's observation encoding, rate
+// scale and action scale, so the policy sees exactly what it saw in training.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "core/result.h"
+#include "env/options.h"
+#include "eval/success.h"
+#include "tqc/policy.h"
+
+namespace rdip::eval {
+
+struct EvalOptions {
+  env::EnvOptions env;              // physics, limits, parameters; encoding taken from the policy
+  int trials = 20;                  // per cell of the matrix and per recovery case
+  double start_angle_noise = 0.05;  // [rad], uniform +- on alpha, beta (and theta) at the start
+  double start_rate_noise = 0.05;   // [rad/s], uniform +- on the three rates
+  Tolerance tolerance;
+  double horizon_s = 10.0;  // a trial's length
+  double hold_s = 2.0;      // it must stay within tolerance for the last hold_s
+  int reward_episodes = 100;
+  double impulse_dalpha = 4.0;  // [rad/s] added to alpha' in the alpha recovery case
+  double impulse_dbeta = 6.0;   // [rad/s] added to beta' in the beta recovery case
+  double settle_s = 2.0;        // at the equilibrium before the impulse
+  double recover_s = 3.0;       // back within tolerance by then, and held for hold_s after
+  std::uint64_t seed = 0;
+
+  std::vector<std::string> validate() const;
+};
+
+struct Cell {
+  int trials = 0;
+  int successes = 0;
+  double rate() const { return trials ? static_cast<double>(successes) / trials : 0.0; }
+};
+
+struct EvalReport {
+  std::array<std::array<Cell, 4>, 4> matrix{};   // [from][to]
+  double mean_reward = 0;                         // over reward_episodes Eq. (15) episodes
+  int reward_episodes = 0;
+  std::array<std::array<Cell, 2>, 4> recovery{};  // [equilibrium][0: alpha', 1: beta']
+  double worst_transition_rate() const;           // min over the 12 off-diagonal cells
+  double worst_hold_rate() const;                 // min over the 4 diagonal cells
+  std::string to_json(const EvalOptions& o, const std::string& policy_path) const;
+};
+
+// Errors: invalid options, or a policy whose observation size does not fit its encoding.
+Result<EvalReport> evaluate(tqc::Policy& policy, const EvalOptions& options);
+
+}  // namespace rdip::eval
