@@ -18,3 +18,35 @@ add_dependencies(sim_cli_test rdip)
 rdip_add_test(train_cli_test SOURCES train_cli_test.cpp LIBS rdip::test_util rdip::tqc TIMEOUT 300)
 target_compile_definitions(train_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
 add_dependencies(train_cli_test rdip)
+
+# The real-time plane end to end (issue 5): the real virtual_rig, hardware_bridge, controller and
+# scenario_runner over UDP and Cyclone DDS on loopback (domains 70..79).
+add_library(rdip_rt_test_util STATIC rt_process.cpp)
+target_include_directories(rdip_rt_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(rdip_rt_test_util PRIVATE RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+rdip_add_test(rt_bridge_test SOURCES rt_bridge_test.cpp
+  LIBS rdip::test_util rdip_rt_test_util rdip::cyclone rdip::rig_protocol rdip::env rdip::tqc TIMEOUT 120)
+target_compile_definitions(rt_bridge_test PRIVATE
+  RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>" RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>"
+  RDIP_CONTROLLER="$<TARGET_FILE:controller>" RDIP_RUNNER="$<TARGET_FILE:scenario_runner>")
+add_dependencies(rt_bridge_test virtual_rig hardware_bridge controller scenario_runner)
+rdip_add_test(rt_cross_vendor_test SOURCES rt_cross_vendor_test.cpp
+  LIBS rdip_rt_test_util rdip::idl_rt_fastdds TIMEOUT 60)
+target_compile_definitions(rt_cross_vendor_test PRIVATE
+  RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>" RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>"
+  RDIP_CONTROLLER="$<TARGET_FILE:controller>")
+add_dependencies(rt_cross_vendor_test virtual_rig hardware_bridge controller)
+
+# The DDS training plane end to end (issue 4): rdip train --workers, rdip monitor and the
+# services' binaries; domains 20-22.
+rdip_add_test(plane_e2e_test SOURCES plane_e2e_test.cpp
+              LIBS rdip::test_util rdip::bus rdip::idl_train_fastdds TIMEOUT 400 LABELS dds)
+target_compile_definitions(plane_e2e_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
+  RDIP_BUFFER="$<TARGET_FILE:replay_buffer>" RDIP_LEARNER="$<TARGET_FILE:learner>"
+  RDIP_WORKER="$<TARGET_FILE:sim_worker>")
+add_dependencies(plane_e2e_test rdip replay_buffer learner sim_worker)
+
+# `rdip evaluate` end to end: report files, bar check, bad input.
+rdip_add_test(evaluate_cli_test SOURCES evaluate_cli_test.cpp LIBS rdip::test_util rdip::tqc)
+target_compile_definitions(evaluate_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
+add_dependencies(evaluate_cli_test rdip)

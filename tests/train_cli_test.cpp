@@ -95,7 +95,8 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
   const std::string dir = fresh_dir("bad");
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--run-dir", dir}, "give --local"},
-      {{"--workers", "4", "--run-dir", dir}, "not built yet"},
+      {{"--local", "--workers", "4", "--run-dir", dir}, "give --local"},
+      {{"--workers", "4", "--run-dir", dir, "--batch", "5000"}, "SampleBatch bound"},
       {{"--local"}, "--run-dir is required"},
       {{"--local", "--run-dir", dir, "--envs", "0"}, "num_envs must be >= 1"},
       {{"--local", "--run-dir", dir, "--gamma", "1.5"}, "gamma must be in (0, 1)"},

@@ -1,4 +1,5 @@
 #include "env/batch_env.h"
+#include "env/observation.h"
 
 #include <algorithm>
 #include <cmath>
@@ -58,26 +59,12 @@ void BatchEnv::reset_to(int i, const State& x, Equilibrium target) {
   write_observation(i, obs_.data() + static_cast<std::size_t>(i) * obs_size_);
 }
 
-// Eq. (13): sin/cos of the three angles, the three rates, the target EP.
+// Eq. (13), through the function the controller shares (observation.h).
 void BatchEnv::write_observation(int i, float* o) const {
   const std::size_t k = static_cast<std::size_t>(i);
-  double s, c;
-  model::FastTrig::sincos(x_.theta[k], s, c);
-  o[0] = static_cast<float>(s), o[1] = static_cast<float>(c);
-  model::FastTrig::sincos(x_.alpha[k], s, c);
-  o[2] = static_cast<float>(s), o[3] = static_cast<float>(c);
-  model::FastTrig::sincos(x_.beta[k], s, c);
-  o[4] = static_cast<float>(s), o[5] = static_cast<float>(c);
-  const double rs = options_.rate_scale;
-  o[6] = static_cast<float>(rs * x_.dtheta[k]);
-  o[7] = static_cast<float>(rs * x_.dalpha[k]);
-  o[8] = static_cast<float>(rs * x_.dbeta[k]);
-  const int ep = static_cast<int>(target_[i]);
-  if (options_.ep_encoding == EpEncoding::kScalar) {
-    o[9] = static_cast<float>(ep);
-  } else {
-    for (int j = 0; j < 4; ++j) o[9 + j] = j == ep ? 1.0f : 0.0f;
-  }
+  const model::State x{x_.theta[k], x_.alpha[k], x_.beta[k], x_.dtheta[k], x_.dalpha[k], x_.dbeta[k]};
+  env::write_observation<model::FastTrig>(x, static_cast<int>(target_[i]), options_.ep_encoding,
+                                          options_.rate_scale, o);
 }
 
 void BatchEnv::step(const float* actions, StepOutput& out) {

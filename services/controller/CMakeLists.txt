@@ -1,1 +1,3 @@
-# placeholder: filled in by the issue that builds services/controller
+# controller — the exported policy or the LQR at 100 Hz on the bridge's State stream.
+add_executable(controller main.cpp)
+target_link_libraries(controller PRIVATE rdip::control rdip::cyclone rdip::env rdip::tqc CLI11::CLI11)

@@ -1,1 +1,9 @@
-# placeholder: filled in by the issue that builds services/hardware_bridge
+# hardware_bridge — the only process that talks to the rig (UDP) and publishes it on Cyclone DDS.
+add_library(rdip_bridge_safety safety.cpp)
+target_include_directories(rdip_bridge_safety PUBLIC ${PROJECT_SOURCE_DIR})
+
+add_executable(hardware_bridge main.cpp)
+target_link_libraries(hardware_bridge PRIVATE rdip_bridge_safety rdip::rig_protocol rdip::control
+                                              rdip::cyclone CLI11::CLI11)
+
+rdip_add_test(bridge_safety_test SOURCES safety_test.cpp LIBS rdip_bridge_safety)

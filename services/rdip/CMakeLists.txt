@@ -4,8 +4,12 @@ add_library(rdip_cli_io STATIC input_csv.cpp output_file.cpp)
 target_include_directories(rdip_cli_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rdip_cli_io PUBLIC rdip::model rdip::core)
 
-add_executable(rdip main.cpp sim_command.cpp train_command.cpp)
+add_executable(rdip main.cpp sim_command.cpp train_command.cpp evaluate_command.cpp
+                    monitor.cpp monitor_command.cpp plane_launcher.cpp)
 target_compile_definitions(rdip PRIVATE RDIP_VERSION="${PROJECT_VERSION}")
-target_link_libraries(rdip PRIVATE rdip_cli_io rdip::model rdip::trainer CLI11::CLI11)
+target_link_libraries(rdip PRIVATE rdip_cli_io rdip::model rdip::trainer rdip::eval CLI11::CLI11
+                                   rdip::bus rdip::idl_train_fastdds rdip::idl_health_fastdds)
+# `rdip train --workers` (plane_launcher.cpp) starts these from beside rdip's build folder.
+add_dependencies(rdip replay_buffer learner sim_worker)
 
 rdip_add_test(input_csv_test SOURCES input_csv_test.cpp LIBS rdip_cli_io)

@@ -6,6 +6,8 @@
 #include <string>
 
 #include "cli.h"
+#include "monitor_command.h"
+#include "evaluate_command.h"
 #include "sim_command.h"
 #include "train_command.h"
 
@@ -15,6 +17,8 @@ int main(int argc, char** argv) {
   int exit_code = rdip::cli::kOk;
   rdip::cli::add_sim_command(app, exit_code);
   rdip::cli::add_train_command(app, exit_code);
+  rdip::cli::add_monitor_command(app, exit_code);
+  rdip::cli::add_evaluate_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

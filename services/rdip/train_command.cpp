@@ -10,6 +10,7 @@
 
 #include "cli.h"
 #include "model/params.h"
+#include "plane_launcher.h"
 #include "trainer/local_trainer.h"
 
 namespace rdip::cli {
@@ -49,19 +50,25 @@ struct TrainArgs {
   std::vector<std::string> sets;
   double checkpoint_every = trainer::TrainConfig{}.checkpoint_every_s;
   double progress_every = trainer::TrainConfig{}.progress_every_s;
+  // The DDS training plane (--workers) only.
+  int domain = 0;
+  std::string discovery_server;
+  int publish_every = 100;
 };
 
 struct TrainOptions {
   CLI::Option* steps = nullptr;
   CLI::Option* checkpoint_every = nullptr;
   CLI::Option* progress_every = nullptr;
+  CLI::Option* domain = nullptr;
+  CLI::Option* discovery_server = nullptr;
   std::vector<CLI::Option*> run_shaping;  // options a resumed run takes from its saved command
 };
 
 TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   TrainOptions t;
   c->add_flag("--local", a.local, "Run the whole training in this process (no DDS)");
-  c->add_option("--workers", a.workers, "Simulation worker processes of the DDS training plane (issue 4; not built yet)");
+  c->add_option("--workers", a.workers, "Run the DDS training plane with this many simulation worker processes");
   c->add_flag("--resume", a.resume, "Continue the run in --run-dir from its last checkpoint, with its saved options");
   c->add_option("--run-dir", a.run_dir, "Run directory: progress.csv, checkpoints, policy.rdpol")->required();
   t.steps = c->add_option("--steps", a.steps, "Total environment transitions (may be raised on --resume)")->capture_default_str();
@@ -91,6 +98,9 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
   t.checkpoint_every = c->add_option("--checkpoint-every", a.checkpoint_every, "Seconds between checkpoints")->capture_default_str();
   t.progress_every = c->add_option("--progress-every", a.progress_every, "Seconds between progress lines")->capture_default_str();
+  t.domain = c->add_option("--domain", a.domain, "With --workers: DDS domain id of the plane")->capture_default_str();
+  t.discovery_server = c->add_option("--discovery-server", a.discovery_server, "With --workers: IP:PORT of a Fast DDS discovery server");
+  shaping(c->add_option("--publish-every", a.publish_every, "With --workers: learner updates per policy version"));
   return t;
 }
 
@@ -163,10 +173,23 @@ extern "C" void on_signal(int) {
   if (g_trainer) g_trainer->stop();
 }
 
+PlaneLaunch to_launch(const TrainArgs& a) {
+  PlaneLaunch l;
+  l.workers = a.workers, l.resume = a.resume, l.run_dir = a.run_dir, l.domain = a.domain;
+  l.discovery_server = a.discovery_server, l.steps = a.steps, l.envs = a.envs, l.seed = a.seed;
+  l.learning_starts = a.learning_starts, l.updates_per_step = a.updates_per_step, l.buffer = a.buffer;
+  l.batch = a.batch, l.actor_hidden = a.actor_hidden, l.critic_hidden = a.critic_hidden;
+  l.critics = a.critics, l.quantiles = a.quantiles, l.drop = a.drop, l.lr = a.lr, l.gamma = a.gamma, l.tau = a.tau;
+  l.ep_encoding = a.ep_encoding, l.reward = a.reward, l.rate_scale = a.rate_scale;
+  l.max_arm_speed = a.max_arm_speed, l.episode_steps = a.episode_steps, l.params_path = a.params_path;
+  l.sets = a.sets, l.checkpoint_every = a.checkpoint_every, l.progress_every = a.progress_every;
+  l.publish_every = a.publish_every;
+  return l;
+}
+
 int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::string>& argv) {
-  if (!args.local) {
-    report_error(kWho, args.workers > 0 ? "the DDS training plane (--workers) is not built yet: use --local"
-                                        : "give --local (the DDS training plane with --workers is not built yet)");
+  if (!args.resume && args.local == (args.workers > 0)) {
+    report_error(kWho, "give --local (one process) or --workers N (the DDS training plane), not both");
     return kBadInput;
   }
   if (args.resume) {
@@ -187,11 +210,27 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     if (given.steps->count() > 0) args.steps = now.steps;
     if (given.checkpoint_every->count() > 0) args.checkpoint_every = now.checkpoint_every;
     if (given.progress_every->count() > 0) args.progress_every = now.progress_every;
+    if (given.domain->count() > 0) args.domain = now.domain;
+    if (given.discovery_server->count() > 0) args.discovery_server = now.discovery_server;
   }
   auto config = to_config(args);
   if (!config) {
     report_error(kWho, config.message());
     return kBadInput;
+  }
+  if (args.workers > 0 && !args.local) {
+    // The same options as --local, checked the same way before anything starts.
+    trainer::TrainConfig check = *config;
+    if (auto problems = check.validate(); !problems.empty()) {
+      report_error(kWho, "training config: " + join_problems(problems));
+      return kBadInput;
+    }
+    return run_plane(to_launch(args), [&] {
+      if (args.resume) return true;
+      const Status s = save_args(args.run_dir, argv);
+      if (!s) report_error(kWho, s.message());
+      return s.ok();
+    });
   }
   auto trainer = trainer::LocalTrainer::create(*config, args.resume);
   if (!trainer) {

@@ -1,1 +1,9 @@
-# placeholder: filled in by the issue that builds services/scenario_runner
+# scenario_runner — plays scenarios/*.yaml against a bridge and writes a report.
+add_library(rdip_scenario scenario.cpp)
+target_include_directories(rdip_scenario PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rdip_scenario PUBLIC rdip::model rdip::core PRIVATE yaml-cpp)
+
+add_executable(scenario_runner main.cpp)
+target_link_libraries(scenario_runner PRIVATE rdip_scenario rdip::control rdip::cyclone CLI11::CLI11)
+
+rdip_add_test(scenario_test SOURCES scenario_test.cpp LIBS rdip_scenario)

@@ -1,1 +1,9 @@
-# placeholder: filled in by the issue that builds services/virtual_rig
+# virtual_rig — the emulated RDIP behind the rig UDP protocol.
+add_library(rdip_virtual_rig_sim rig_sim.cpp)
+target_include_directories(rdip_virtual_rig_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rdip_virtual_rig_sim PUBLIC rdip::model rdip::rig_protocol rdip::core)
+
+add_executable(virtual_rig main.cpp)
+target_link_libraries(virtual_rig PRIVATE rdip_virtual_rig_sim rdip::control rdip::cyclone CLI11::CLI11)
+
+rdip_add_test(virtual_rig_test SOURCES rig_sim_test.cpp LIBS rdip_virtual_rig_sim)

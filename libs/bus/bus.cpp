@@ -1,0 +1,229 @@
+#include "bus/bus.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <time.h>
+
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+namespace rdip::bus {
+
+namespace dds = eprosima::fastdds::dds;
+
+std::vector<std::string> BusOptions::validate() const {
+  std::vector<std::string> p;
+  // Fast DDS's default port mapping (7400 + 250 * domain) leaves the port range above 232.
+  if (domain_id < 0 || domain_id > 232) p.push_back("domain_id must be in [0, 232], got " + std::to_string(domain_id));
+  if (participant_profile.empty()) p.push_back("participant_profile must be given");
+  if (name.empty() || name.size() > 63) p.push_back("name must have 1 to 63 characters");
+  const std::string file = profiles_file.empty() ? default_profiles_file() : profiles_file;
+  if (!std::filesystem::is_regular_file(file)) p.push_back("QoS profile file '" + file + "' does not exist");
+  if (!discovery_server.empty() && discovery_server.find(':') == std::string::npos)
+    p.push_back("discovery_server must be IP:PORT, got '" + discovery_server + "'");
+  return p;
+}
+
+std::string default_profiles_file() {
+  if (const char* e = std::getenv("RDIP_QOS_PROFILES"); e && *e) return e;
+  return RDIP_DEFAULT_QOS_FILE;
+}
+
+std::int64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+struct ParticipantState {
+  dds::DomainParticipant* participant = nullptr;
+  dds::Publisher* publisher = nullptr;
+  dds::Subscriber* subscriber = nullptr;
+  std::mutex mutex;  // guards topics and entity creation/deletion
+  std::map<std::string, dds::Topic*> topics;
+
+  ~ParticipantState() {
+    if (!participant) return;
+    participant->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+  }
+
+  Result<dds::Topic*> topic(std::unique_ptr<dds::TopicDataType> type, const std::string& name) {
+    if (auto it = topics.find(name); it != topics.end()) return it->second;
+    dds::TypeSupport ts(type.release());
+    const std::string type_name = ts.get_type_name();
+    // Registering a type name again is harmless (RETCODE_OK for the same type).
+    if (ts.register_type(participant) != ReturnCode_t::RETCODE_OK)
+      return Error{"cannot register type " + type_name};
+    dds::Topic* t = participant->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
+    if (!t) return Error{"cannot create topic '" + name + "' of type " + type_name};
+    topics[name] = t;
+    return t;
+  }
+};
+
+struct RawWriter::Impl {
+  std::shared_ptr<ParticipantState> state;
+  dds::DataWriter* writer = nullptr;
+  ~Impl() {
+    if (!writer) return;
+    std::lock_guard lock(state->mutex);
+    state->publisher->delete_datawriter(writer);
+  }
+};
+
+struct RawReader::Impl {
+  std::shared_ptr<ParticipantState> state;
+  dds::DataReader* reader = nullptr;
+  ~Impl() {
+    if (!reader) return;
+    std::lock_guard lock(state->mutex);
+    state->subscriber->delete_datareader(reader);
+  }
+};
+
+RawWriter::RawWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+RawWriter::~RawWriter() = default;
+RawWriter::RawWriter(RawWriter&&) noexcept = default;
+RawWriter& RawWriter::operator=(RawWriter&&) noexcept = default;
+
+Status RawWriter::write(const void* sample) {
+  if (impl_->writer->write(const_cast<void*>(sample))) return Status::Ok();
+  return Error{"write on '" + impl_->writer->get_topic()->get_name() + "' failed (history full or timed out)"};
+}
+
+int RawWriter::matched() const {
+  dds::PublicationMatchedStatus s;
+  impl_->writer->get_publication_matched_status(s);
+  return s.current_count;
+}
+
+RawReader::RawReader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+RawReader::~RawReader() = default;
+RawReader::RawReader(RawReader&&) noexcept = default;
+RawReader& RawReader::operator=(RawReader&&) noexcept = default;
+
+bool RawReader::take(void* sample) {
+  dds::SampleInfo info;
+  while (impl_->reader->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK)
+    if (info.valid_data) return true;  // skips disposal and unregistration notices
+  return false;
+}
+
+bool RawReader::wait(std::chrono::milliseconds timeout) {
+  const auto ms = timeout.count();
+  return impl_->reader->wait_for_unread_message(
+      eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(ms / 1000), static_cast<std::uint32_t>((ms % 1000) * 1'000'000)));
+}
+
+int RawReader::matched() const {
+  dds::SubscriptionMatchedStatus s;
+  impl_->reader->get_subscription_matched_status(s);
+  return s.current_count;
+}
+
+struct WaitSet::Impl {
+  dds::WaitSet waitset;
+  dds::GuardCondition guard;
+};
+
+WaitSet::WaitSet() : impl_(std::make_unique<Impl>()) { impl_->waitset.attach_condition(impl_->guard); }
+WaitSet::~WaitSet() = default;
+
+void WaitSet::attach(RawReader& reader) {
+  dds::StatusCondition& c = reader.impl_->reader->get_statuscondition();
+  c.set_enabled_statuses(dds::StatusMask::data_available());
+  impl_->waitset.attach_condition(c);
+}
+
+bool WaitSet::wait(std::chrono::milliseconds timeout) {
+  dds::ConditionSeq active;
+  const auto ms = timeout.count();
+  const auto rc = impl_->waitset.wait(
+      active, eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(ms / 1000), static_cast<std::uint32_t>((ms % 1000) * 1'000'000)));
+  if (impl_->guard.get_trigger_value()) impl_->guard.set_trigger_value(false);
+  return rc == ReturnCode_t::RETCODE_OK;
+}
+
+void WaitSet::wake() { impl_->guard.set_trigger_value(true); }
+
+namespace {
+
+Status load_profiles(const std::string& file) {
+  static std::mutex m;
+  static std::map<std::string, bool> loaded;
+  std::lock_guard lock(m);
+  if (loaded.count(file)) return Status::Ok();
+  if (dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK)
+    return Error{"cannot load QoS profiles from '" + file + "'"};
+  loaded[file] = true;
+  return Status::Ok();
+}
+
+}  // namespace
+
+Participant::Participant(std::shared_ptr<ParticipantState> state) : state_(std::move(state)) {}
+Participant::~Participant() = default;
+Participant::Participant(Participant&&) noexcept = default;
+Participant& Participant::operator=(Participant&&) noexcept = default;
+
+Result<Participant> Participant::create(const BusOptions& o) {
+  if (auto p = o.validate(); !p.empty()) return Error{"bus: " + join_problems(p)};
+  const std::string file = o.profiles_file.empty() ? default_profiles_file() : o.profiles_file;
+  if (auto s = load_profiles(file); !s) return Error{"bus: " + s.message()};
+  // Fast DDS turns a SIMPLE-discovery participant into a discovery-server client when this is
+  // set (the documented ROS_DISCOVERY_SERVER mechanism); it is read at participant creation.
+  if (!o.discovery_server.empty()) setenv("ROS_DISCOVERY_SERVER", o.discovery_server.c_str(), 1);
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(o.participant_profile, qos) != ReturnCode_t::RETCODE_OK)
+    return Error{"bus: no participant profile '" + o.participant_profile + "' in '" + file + "'"};
+  qos.name(o.name);
+  auto state = std::make_shared<ParticipantState>();
+  state->participant = factory->create_participant(static_cast<dds::DomainId_t>(o.domain_id), qos);
+  if (!state->participant) return Error{"bus: cannot create a participant with profile '" + o.participant_profile + "'"};
+  state->publisher = state->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  state->subscriber = state->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (!state->publisher || !state->subscriber) return Error{"bus: cannot create publisher or subscriber"};
+  return Participant(std::move(state));
+}
+
+Result<RawWriter> Participant::raw_writer(std::unique_ptr<dds::TopicDataType> type, const std::string& topic,
+                                          const std::string& profile) {
+  std::lock_guard lock(state_->mutex);
+  auto t = state_->topic(std::move(type), topic);
+  if (!t) return Error{"bus: " + t.message()};
+  dds::DataWriter* w = state_->publisher->create_datawriter_with_profile(*t, profile);
+  if (!w) return Error{"bus: cannot create a writer on '" + topic + "' with profile '" + profile + "' (unknown profile?)"};
+  auto impl = std::make_unique<RawWriter::Impl>();
+  impl->state = state_;
+  impl->writer = w;
+  return RawWriter(std::move(impl));
+}
+
+Result<RawReader> Participant::raw_reader(std::unique_ptr<dds::TopicDataType> type, const std::string& topic,
+                                          const std::string& profile) {
+  std::lock_guard lock(state_->mutex);
+  auto t = state_->topic(std::move(type), topic);
+  if (!t) return Error{"bus: " + t.message()};
+  dds::DataReader* r = state_->subscriber->create_datareader_with_profile(*t, profile);
+  if (!r) return Error{"bus: cannot create a reader on '" + topic + "' with profile '" + profile + "' (unknown profile?)"};
+  auto impl = std::make_unique<RawReader::Impl>();
+  impl->state = state_;
+  impl->reader = r;
+  return RawReader(std::move(impl));
+}
+
+}  // namespace rdip::bus

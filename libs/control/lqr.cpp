@@ -1,0 +1,89 @@
+#include "control/lqr.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <unsupported/Eigen/MatrixFunctions>
+
+namespace rdip::control {
+
+std::vector<std::string> LqrOptions::validate() const {
+  std::vector<std::string> p;
+  for (int i = 0; i < 6; ++i)
+    if (!(q[i] >= 0) || !std::isfinite(q[i]))
+      p.push_back("lqr.q[" + std::to_string(i) + "] must be finite and >= 0");
+  if (!(r > 0) || !std::isfinite(r)) p.push_back("lqr.r must be finite and > 0");
+  if (!(dt > 0 && dt <= 0.1)) p.push_back("lqr.dt must be in (0, 0.1] s");
+  if (!(u_max > 0)) p.push_back("lqr.u_max must be > 0");
+  if (max_iterations < 1) p.push_back("lqr.max_iterations must be >= 1");
+  return p;
+}
+
+Discretization discretize(const model::Linearization& lin, double dt) {
+  Eigen::Matrix<double, 7, 7> m = Eigen::Matrix<double, 7, 7>::Zero();
+  m.topLeftCorner<6, 6>() = lin.A * dt;
+  m.topRightCorner<6, 1>() = lin.B * dt;
+  const Eigen::Matrix<double, 7, 7> e = m.exp();
+  return {e.topLeftCorner<6, 6>(), e.topRightCorner<6, 1>()};
+}
+
+Result<Gain> dlqr(const Discretization& d, const LqrOptions& o) {
+  model::Matrix6 Q = model::Matrix6::Zero();
+  for (int i = 0; i < 6; ++i) Q(i, i) = o.q[i];
+  const auto& A = d.Ad;
+  const auto& B = d.Bd;
+  model::Matrix6 P = Q;
+  for (int it = 0; it < o.max_iterations; ++it) {
+    const double s = o.r + (B.transpose() * P * B)(0, 0);
+    const Gain K = (B.transpose() * P * A) / s;
+    model::Matrix6 next = Q + A.transpose() * P * (A - B * K);
+    next = 0.5 * (next + next.transpose());
+    const double change = (next - P).norm() / std::max(1.0, next.norm());
+    P = next;
+    if (!P.allFinite()) return Error{"the Riccati iteration diverged"};
+    if (change < o.tolerance) return Gain((B.transpose() * P * A) / (o.r + (B.transpose() * P * B)(0, 0)));
+  }
+  return Error{"the Riccati iteration did not converge in " + std::to_string(o.max_iterations) +
+               " iterations"};
+}
+
+model::Vector6 state_error(const model::State& x, model::Equilibrium ep) {
+  const model::Target t = model::target_angles(ep);
+  model::Vector6 e;
+  e << model::wrap_angle(x.theta), model::wrap_angle(x.alpha - t.alpha),
+      model::wrap_angle(x.beta - t.beta), x.dtheta, x.dalpha, x.dbeta;
+  return e;
+}
+
+Result<LqrController> LqrController::create(const model::Params& params, const LqrOptions& o) {
+  if (auto p = o.validate(); !p.empty()) return Error{join_problems(p)};
+  const model::Coefficients h = model::coefficients(params);
+  LqrController c;
+  c.u_max_ = o.u_max;
+  for (int i = 0; i < 4; ++i) {
+    const auto ep = static_cast<model::Equilibrium>(i);
+    const auto d = discretize(model::linearize(h, model::equilibrium_state(ep), 0.0), o.dt);
+    auto k = dlqr(d, o);
+    if (!k) return Error{"LQR about EP" + std::to_string(i) + ": " + k.message()};
+    c.k_[i] = *k;
+    const model::Matrix6 cl = d.Ad - d.Bd * *k;
+    c.radius_[i] = cl.eigenvalues().cwiseAbs().maxCoeff();
+  }
+  return c;
+}
+
+double LqrController::control(const model::State& x, model::Equilibrium ep) const {
+  const double u = -(k_[static_cast<int>(ep)] * state_error(x, ep))(0, 0);
+  if (!std::isfinite(u)) return 0.0;
+  return std::clamp(u, -u_max_, u_max_);
+}
+
+bool in_catch_region(const model::State& x, model::Equilibrium ep, double angle_tol,
+                     double rate_tol) {
+  const model::Vector6 e = state_error(x, ep);
+  return std::abs(e[1]) < angle_tol && std::abs(e[2]) < angle_tol && std::abs(e[4]) < rate_tol &&
+         std::abs(e[5]) < rate_tol;
+}
+
+}  // namespace rdip::control

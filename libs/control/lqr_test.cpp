@@ -1,0 +1,122 @@
+#include "control/lqr.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "rig_protocol/encoders.h"
+
+namespace rdip::control {
+namespace {
+
+using model::Equilibrium;
+
+LqrController make() {
+  auto c = LqrController::create(model::Params{}, LqrOptions{});
+  EXPECT_TRUE(c) << c.message();
+  return std::move(c).value();
+}
+
+TEST(Lqr, ClosedLoopIsStableAboutEveryEquilibrium) {
+  const LqrController c = make();
+  for (int i = 0; i < 4; ++i) {
+    const double rho = c.closed_loop_radius(static_cast<Equilibrium>(i));
+    EXPECT_LT(rho, 1.0) << "EP" << i;
+    EXPECT_GT(rho, 0.0);
+  }
+}
+
+TEST(Lqr, DiscretizationMatchesEulerForSmallSteps) {
+  const auto h = model::coefficients(model::Params{});
+  const auto lin = model::linearize(h, model::equilibrium_state(Equilibrium::kUpUp), 0.0);
+  const auto d = discretize(lin, 1e-6);
+  EXPECT_LT((d.Ad - (model::Matrix6::Identity() + lin.A * 1e-6)).norm(), 1e-9);
+  EXPECT_LT((d.Bd - lin.B * 1e-6).norm(), 1e-9);
+}
+
+// The nonlinear model (RK4 at 1 ms, u held 10 ms as in the controller) is held at EP1..EP3 from a
+// small perturbation; with exact state and with the bridge's quantised, differenced state.
+void hold(Equilibrium ep, bool quantised) {
+  const LqrController c = make();
+  const auto h = model::coefficients(model::Params{});
+  model::State x = model::equilibrium_state(ep);
+  x.alpha += 0.05;
+  x.beta -= 0.05;
+  x.dalpha = 0.3;
+  const rig::EncoderSpec enc;
+  rig::RateEstimator rt(10), ra(10), rb(10);  // the bridge's default window
+  double u = 0;
+  double max_err_late = 0;
+  for (int k = 0; k < 8000; ++k) {
+    model::State m = x;
+    if (quantised) {
+      m.theta = rig::counts_to_angle(rig::angle_to_counts(x.theta, enc.counts_theta), enc.counts_theta);
+      m.alpha = rig::counts_to_angle(rig::angle_to_counts(x.alpha, enc.counts_alpha), enc.counts_alpha);
+      m.beta = rig::counts_to_angle(rig::angle_to_counts(x.beta, enc.counts_beta), enc.counts_beta);
+      const std::int64_t t = 1'000'000LL * k;
+      m.dtheta = rt.add(t, m.theta);
+      m.dalpha = ra.add(t, m.alpha);
+      m.dbeta = rb.add(t, m.beta);
+    }
+    if (k % 10 == 0) u = c.control(m, ep);
+    x = model::rk4_step(h, x, u, 1e-3);
+    if (k > 5000) {
+      const auto e = state_error(x, ep);
+      max_err_late = std::max({max_err_late, std::abs(e[1]), std::abs(e[2])});
+    }
+  }
+  EXPECT_LT(max_err_late, quantised ? 0.01 : 2e-3) << "EP" << static_cast<int>(ep);
+  EXPECT_LT(std::abs(x.dtheta), 2.0);
+}
+
+TEST(Lqr, HoldsTheNonlinearModelAtEp1FromAPerturbation) { hold(Equilibrium::kDownUp, false); }
+TEST(Lqr, HoldsTheNonlinearModelAtEp2FromAPerturbation) { hold(Equilibrium::kUpDown, false); }
+TEST(Lqr, HoldsTheNonlinearModelAtEp3FromAPerturbation) { hold(Equilibrium::kUpUp, false); }
+TEST(Lqr, HoldsEp3WithQuantisedEncodersAndDifferencedRates) { hold(Equilibrium::kUpUp, true); }
+TEST(Lqr, HoldsEp1WithQuantisedEncodersAndDifferencedRates) { hold(Equilibrium::kDownUp, true); }
+
+TEST(Lqr, ClampsAndRejectsBadOptions) {
+  const LqrController c = make();
+  model::State x = model::equilibrium_state(Equilibrium::kUpUp);
+  x.alpha = 0.5;
+  EXPECT_LE(std::abs(c.control(x, Equilibrium::kUpUp)), 50.0);
+  LqrOptions bad;
+  bad.r = 0;
+  bad.q[2] = -1;
+  auto r = LqrController::create(model::Params{}, bad);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.message().find("lqr.r"), std::string::npos);
+  EXPECT_NE(r.message().find("lqr.q[2]"), std::string::npos);
+}
+
+TEST(Lqr, CatchRegionUsesWrappedErrors) {
+  model::State x = model::equilibrium_state(Equilibrium::kDownUp);
+  x.alpha += 2 * 3.14159265358979323846 + 0.1;
+  EXPECT_TRUE(in_catch_region(x, Equilibrium::kDownUp));
+  EXPECT_FALSE(in_catch_region(x, Equilibrium::kUpUp));
+}
+
+}  // namespace
+}  // namespace rdip::control
+
+#include "control/rt_loop.h"
+
+namespace rdip::control {
+namespace {
+
+TEST(RtLoop, HistogramQuantilesAndTimerKeepTheSchedule) {
+  DurationHistogram h;
+  for (int i = 1; i <= 1000; ++i) h.add(i * 1000LL);  // 1 us .. 1 ms
+  EXPECT_NEAR(static_cast<double>(h.quantile(0.5)), 500'500.0, 1500.0);
+  EXPECT_NEAR(static_cast<double>(h.quantile(0.99)), 990'500.0, 1500.0);
+  EXPECT_EQ(h.max(), 1'000'000);
+  PeriodicTimer t(1'000'000);
+  const std::int64_t start = monotonic_ns();
+  for (int k = 0; k < 20; ++k) t.wait();
+  const double ms = 1e-6 * static_cast<double>(monotonic_ns() - start);
+  EXPECT_GE(ms, 19.0);
+  EXPECT_LT(ms, 200.0);
+}
+
+}  // namespace
+}  // namespace rdip::control

@@ -1,0 +1,99 @@
+#include "control/rt_loop.h"
+
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+
+namespace rdip::control {
+
+std::int64_t monotonic_ns() {
+  timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+}
+
+namespace {
+timespec to_timespec(std::int64_t ns) {
+  return {static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
+}
+std::int64_t to_ns(const timespec& t) {
+  return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+}
+std::atomic<bool>* g_stop = nullptr;
+extern "C" void on_stop_signal(int) {
+  if (g_stop) g_stop->store(true, std::memory_order_relaxed);
+}
+}  // namespace
+
+PeriodicTimer::PeriodicTimer(std::int64_t period_ns) : period_(period_ns) {
+  next_ = to_timespec(monotonic_ns() + period_);
+}
+
+int PeriodicTimer::wait() {
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next_, nullptr) == EINTR) {
+  }
+  std::int64_t next = to_ns(next_) + period_;
+  const std::int64_t now = monotonic_ns();
+  int missed = 0;
+  if (now > next) {  // this iteration starts after the following deadline: skip ahead
+    missed = static_cast<int>((now - next) / period_) + 1;
+    next += static_cast<std::int64_t>(missed) * period_;
+    overruns_ += static_cast<std::uint64_t>(missed);
+  }
+  next_ = to_timespec(next);
+  return missed;
+}
+
+void DurationHistogram::add(std::int64_t ns) {
+  std::int64_t bin = ns / 1000;
+  if (bin < 0) bin = 0;
+  if (bin >= kBins) bin = kBins - 1;
+  ++bins_[static_cast<std::size_t>(bin)];
+  ++n_;
+  if (ns > max_) max_ = ns;
+}
+
+std::int64_t DurationHistogram::quantile(double q) const {
+  if (n_ == 0) return 0;
+  const auto rank = static_cast<std::uint64_t>(q * static_cast<double>(n_ - 1)) + 1;
+  std::uint64_t seen = 0;
+  for (int b = 0; b < kBins; ++b) {
+    seen += bins_[static_cast<std::size_t>(b)];
+    if (seen >= rank) return static_cast<std::int64_t>(b) * 1000 + 500;
+  }
+  return max_;
+}
+
+void DurationHistogram::clear() {
+  bins_.fill(0);
+  n_ = 0;
+  max_ = 0;
+}
+
+Status enable_realtime(int priority) {
+  sched_param sp{};
+  sp.sched_priority = priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
+    return Error{std::string("SCHED_FIFO refused: ") + std::strerror(errno)};
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    const std::string why = std::strerror(errno);
+    sp.sched_priority = 0;
+    sched_setscheduler(0, SCHED_OTHER, &sp);
+    return Error{"mlockall refused: " + why};
+  }
+  return Status::Ok();
+}
+
+void install_stop_signals(std::atomic<bool>* flag) {
+  g_stop = flag;
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+}  // namespace rdip::control

@@ -1,0 +1,197 @@
+// Small RAII types over Cyclone DDS's C API (0.10.2 ships no C++ binding): every entity is
+// deleted by its owner's destructor, creation returns Result<> (errors as values naming the
+// entity and Cyclone's reason), and the samples are the idlc-generated C structs. The real-time
+// topics use only bounded types, so take() copies into caller storage and never allocates.
+// Thread-safety: Cyclone entities may be used from several threads; these wrappers add no state
+// beyond the handle, so the same holds for them.
+#pragma once
+
+#include <dds/dds.h>
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "core/result.h"
+
+namespace rdip::cyclone {
+
+std::string error_text(dds_return_t rc);
+
+// One owned dds_entity_t (deleted on destruction; children go with their parent).
+class Entity {
+ public:
+  Entity() = default;
+  explicit Entity(dds_entity_t h) : h_(h) {}
+  Entity(Entity&& o) noexcept : h_(o.h_) { o.h_ = 0; }
+  Entity& operator=(Entity&& o) noexcept;
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+  ~Entity();
+  dds_entity_t handle() const { return h_; }
+
+ private:
+  dds_entity_t h_ = 0;
+};
+
+// The QoS of one endpoint kind. Cyclone 0.10.2 has no XML QoS profile loader, so the named
+// profiles live in one place instead: qos_profiles.h (STYLE.md's "all QoS in one file").
+struct QosSpec {
+  enum class Reliability { kBestEffort, kReliable } reliability = Reliability::kReliable;
+  enum class Durability { kVolatile, kTransientLocal } durability = Durability::kVolatile;
+  int history_depth = 1;                            // KEEP_LAST depth
+  std::optional<std::chrono::nanoseconds> deadline;  // DEADLINE period, none when unset
+};
+
+class Participant {
+ public:
+  // Joins `domain` (configured by CYCLONEDDS_URI, e.g. deploy/cyclone/loopback.xml).
+  static Result<Participant> create(int domain);
+  dds_entity_t handle() const { return e_.handle(); }
+
+ private:
+  explicit Participant(dds_entity_t h) : e_(h) {}
+  Entity e_;
+};
+
+class Topic {
+ public:
+  static Result<Topic> create(const Participant& p, const dds_topic_descriptor_t* type,
+                              const std::string& name);
+  dds_entity_t handle() const { return e_.handle(); }
+  const std::string& name() const { return name_; }
+
+ private:
+  Topic(dds_entity_t h, std::string name) : e_(h), name_(std::move(name)) {}
+  Entity e_;
+  std::string name_;
+};
+
+namespace detail {
+Result<dds_entity_t> create_endpoint(bool writer, const Participant& p, const Topic& t,
+                                     const QosSpec& q);
+}
+
+// A typed writer of the idlc-generated struct T.
+template <class T>
+class Writer {
+ public:
+  static Result<Writer> create(const Participant& p, const Topic& t, const QosSpec& q) {
+    auto h = detail::create_endpoint(true, p, t, q);
+    if (!h) return Error{h.message()};
+    return Writer(*h);
+  }
+  // False when Cyclone refused the sample (the reason is not kept: the real-time path counts).
+  bool write(const T& sample) { return dds_write(e_.handle(), &sample) == DDS_RETCODE_OK; }
+  // Total offered-deadline misses so far.
+  std::uint64_t deadline_missed() const {
+    dds_offered_deadline_missed_status_t s{};
+    dds_get_offered_deadline_missed_status(e_.handle(), &s);
+    return s.total_count;
+  }
+  int matched_readers() const {
+    dds_publication_matched_status_t s{};
+    dds_get_publication_matched_status(e_.handle(), &s);
+    return static_cast<int>(s.current_count);
+  }
+  dds_entity_t handle() const { return e_.handle(); }
+
+ private:
+  explicit Writer(dds_entity_t h) : e_(h) {}
+  Entity e_;
+};
+
+// A typed reader of the idlc-generated struct T (bounded types only: no allocation in take).
+template <class T>
+class Reader {
+ public:
+  static Result<Reader> create(const Participant& p, const Topic& t, const QosSpec& q) {
+    auto h = detail::create_endpoint(false, p, t, q);
+    if (!h) return Error{h.message()};
+    return Reader(*h);
+  }
+  // Takes everything pending; keeps the newest valid sample in `out`. Returns how many valid
+  // samples were taken (0: `out` untouched).
+  int take_latest(T& out) {
+    int n = 0;
+    for (;;) {
+      T sample;
+      void* ptrs[1] = {&sample};
+      dds_sample_info_t info;
+      const dds_return_t r = dds_take(e_.handle(), ptrs, &info, 1, 1);
+      if (r <= 0) break;
+      if (info.valid_data) {
+        out = sample;
+        ++n;
+      }
+    }
+    return n;
+  }
+  // Takes one valid sample in arrival order; false when none is pending.
+  bool take_one(T& out) {
+    for (;;) {
+      void* ptrs[1] = {&out};
+      dds_sample_info_t info;
+      if (dds_take(e_.handle(), ptrs, &info, 1, 1) <= 0) return false;
+      if (info.valid_data) return true;
+    }
+  }
+  std::uint64_t deadline_missed() const {
+    dds_requested_deadline_missed_status_t s{};
+    dds_get_requested_deadline_missed_status(e_.handle(), &s);
+    return s.total_count;
+  }
+  int matched_writers() const {
+    dds_subscription_matched_status_t s{};
+    dds_get_subscription_matched_status(e_.handle(), &s);
+    return static_cast<int>(s.current_count);
+  }
+  dds_entity_t handle() const { return e_.handle(); }
+
+ private:
+  explicit Reader(dds_entity_t h) : e_(h) {}
+  Entity e_;
+};
+
+// A guard condition: set() from any thread (or a signal handler's watcher) wakes a WaitSet.
+class GuardCondition {
+ public:
+  static Result<GuardCondition> create(const Participant& p);
+  void set() { dds_set_guardcondition(e_.handle(), true); }
+  bool triggered() const {
+    bool t = false;
+    dds_read_guardcondition(e_.handle(), &t);
+    return t;
+  }
+  dds_entity_t handle() const { return e_.handle(); }
+
+ private:
+  explicit GuardCondition(dds_entity_t h) : e_(h) {}
+  Entity e_;
+};
+
+// Waits for readers' data or guard conditions.
+class WaitSet {
+ public:
+  static Result<WaitSet> create(const Participant& p);
+  // Attaches a reader (woken on data available) or a guard condition.
+  Status attach_reader(dds_entity_t reader);
+  Status attach(const GuardCondition& g);
+  // Number of triggered entities (0 on timeout, < 0 on error).
+  int wait(std::chrono::nanoseconds timeout);
+
+ private:
+  explicit WaitSet(dds_entity_t h) : e_(h) {}
+  Entity e_;
+};
+
+// Copies a NUL-terminated string into an idlc bounded char array, truncating.
+template <std::size_t N>
+void set_string(char (&dst)[N], const std::string& s) {
+  const std::size_t n = s.size() < N - 1 ? s.size() : N - 1;
+  for (std::size_t i = 0; i < n; ++i) dst[i] = s[i];
+  dst[n] = '\0';
+}
+
+}  // namespace rdip::cyclone

@@ -1,0 +1,91 @@
+#include "cyclone/dds.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <thread>
+
+#include "cyclone/rt_topics.h"
+
+namespace rdip::cyclone {
+namespace {
+
+using namespace std::chrono_literals;
+
+class CycloneTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    ::setenv("CYCLONEDDS_URI", "file://" RDIP_SOURCE_DIR "/deploy/cyclone/loopback.xml", 1);
+  }
+};
+
+template <class F>
+bool eventually(F f, std::chrono::milliseconds limit = 3000ms) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    if (f()) return true;
+    std::this_thread::sleep_for(2ms);
+  }
+  return false;
+}
+
+TEST_F(CycloneTest, WriterAndReaderExchangeBoundedSamples) {
+  auto p = Participant::create(60);
+  ASSERT_TRUE(p) << p.message();
+  auto t = Topic::create(*p, &rdip_rt_Target_desc, "rt_test/cyclone/target");
+  ASSERT_TRUE(t) << t.message();
+  auto w = Writer<rdip_rt_Target>::create(*p, *t, qos::latched());
+  auto r = Reader<rdip_rt_Target>::create(*p, *t, qos::latched());
+  ASSERT_TRUE(w && r);
+  ASSERT_TRUE(eventually([&] { return w->matched_readers() == 1; }));
+  rdip_rt_Target s{};
+  set_string(s.rig, "rig-with-a-name-longer-than-thirty-two-characters");
+  s.seq = 7;
+  s.ep = 2;
+  ASSERT_TRUE(w->write(s));
+  rdip_rt_Target got{};
+  ASSERT_TRUE(eventually([&] { return r->take_latest(got) > 0; }));
+  EXPECT_EQ(got.ep, 2);
+  EXPECT_EQ(got.seq, 7u);
+  EXPECT_EQ(std::string(got.rig).size(), 32u);  // truncated to the IDL bound
+}
+
+TEST_F(CycloneTest, DeadlineMissesAreCountedOnBothSides) {
+  auto p = Participant::create(61);
+  ASSERT_TRUE(p);
+  auto t = Topic::create(*p, &rdip_rt_State_desc, "rt_test/cyclone/state");
+  ASSERT_TRUE(t);
+  auto w = Writer<rdip_rt_State>::create(*p, *t, qos::state(5ms));
+  auto r = Reader<rdip_rt_State>::create(*p, *t, qos::state(10ms));
+  ASSERT_TRUE(w && r);
+  ASSERT_TRUE(eventually([&] { return w->matched_readers() == 1; }));
+  rdip_rt_State s{};
+  set_string(s.rig, "r");
+  ASSERT_TRUE(w->write(s));
+  std::this_thread::sleep_for(60ms);  // no sample for 60 ms: several 5 ms and 10 ms periods
+  EXPECT_GE(w->deadline_missed(), 5u);
+  EXPECT_GE(r->deadline_missed(), 2u);
+}
+
+TEST_F(CycloneTest, GuardConditionWakesTheWaitSet) {
+  auto p = Participant::create(62);
+  ASSERT_TRUE(p);
+  auto g = GuardCondition::create(*p);
+  auto ws = WaitSet::create(*p);
+  ASSERT_TRUE(g && ws);
+  ASSERT_TRUE(ws->attach(*g));
+  EXPECT_EQ(ws->wait(10ms), 0);
+  std::thread t([&] { g->set(); });
+  EXPECT_EQ(ws->wait(2s), 1);
+  t.join();
+  EXPECT_TRUE(g->triggered());
+}
+
+TEST_F(CycloneTest, BadDomainIsAnErrorValue) {
+  auto p = Participant::create(999);
+  ASSERT_FALSE(p);
+  EXPECT_NE(p.message().find("999"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rdip::cyclone

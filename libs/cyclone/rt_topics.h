@@ -1,0 +1,45 @@
+// The real-time plane's topics and their QoS profiles, by name, in one place (Cyclone 0.10.2
+// has no XML QoS loader; see dds.h). Topic names are "<prefix>/<name>" so that parallel tests
+// (and several rigs) never cross-talk. Services include the generated "cyclone/rt.h" through it.
+#pragma once
+
+#include <chrono>
+#include <string>
+
+#include "cyclone/dds.h"
+#include "cyclone/rt.h"
+
+namespace rdip::cyclone {
+
+struct RtTopicNames {
+  std::string prefix = "rdip/rt";
+  std::string state() const { return prefix + "/state"; }
+  std::string command() const { return prefix + "/command"; }
+  std::string target() const { return prefix + "/target"; }
+  std::string estop() const { return prefix + "/estop"; }
+  std::string lifecycle() const { return prefix + "/lifecycle"; }
+  std::string disturbance() const { return prefix + "/disturbance"; }
+  std::string stats() const { return prefix + "/bridge_stats"; }
+};
+
+namespace qos {
+using R = QosSpec::Reliability;
+using D = QosSpec::Durability;
+// State at 1 kHz: the newest sample only, best effort (a late sample is worse than none),
+// with the offered DEADLINE the bridge promises (1 ms by default).
+inline QosSpec state(std::chrono::nanoseconds deadline) {
+  return {R::kBestEffort, D::kVolatile, 1, deadline};
+}
+// Commands: newest only, reliable on loopback, read with the requested deadline.
+inline QosSpec command(std::optional<std::chrono::nanoseconds> deadline) {
+  return {R::kReliable, D::kVolatile, 1, deadline};
+}
+// Targets, E-stop, lifecycle: the latest value matters and late joiners must see it.
+inline QosSpec latched() { return {R::kReliable, D::kTransientLocal, 1, std::nullopt}; }
+// Disturbances and lifecycle requests are events: none may be lost, none replayed.
+inline QosSpec event() { return {R::kReliable, D::kVolatile, 16, std::nullopt}; }
+// Loop statistics, about 10 Hz.
+inline QosSpec stats() { return {R::kReliable, D::kVolatile, 1, std::nullopt}; }
+}  // namespace qos
+
+}  // namespace rdip::cyclone

@@ -1,0 +1,32 @@
+// The observation of Eq. (13), shared by the training environment (BatchEnv) and the deployed
+// controller so that both build it the same way: sin/cos of theta, alpha, beta, the three rates
+// times rate_scale, and the target EP (a scalar 0..3, or one-hot). `o` holds
+// observation_size(encoding) floats. Trig is model::FastTrig in both (bit-identical inputs).
+#pragma once
+
+#include "env/options.h"
+#include "model/dynamics.h"
+
+namespace rdip::env {
+
+template <class Trig>
+inline void write_observation(const model::State& x, int ep, EpEncoding encoding,
+                              double rate_scale, float* o) {
+  double s, c;
+  Trig::sincos(x.theta, s, c);
+  o[0] = static_cast<float>(s), o[1] = static_cast<float>(c);
+  Trig::sincos(x.alpha, s, c);
+  o[2] = static_cast<float>(s), o[3] = static_cast<float>(c);
+  Trig::sincos(x.beta, s, c);
+  o[4] = static_cast<float>(s), o[5] = static_cast<float>(c);
+  o[6] = static_cast<float>(rate_scale * x.dtheta);
+  o[7] = static_cast<float>(rate_scale * x.dalpha);
+  o[8] = static_cast<float>(rate_scale * x.dbeta);
+  if (encoding == EpEncoding::kScalar) {
+    o[9] = static_cast<float>(ep);
+  } else {
+    for (int j = 0; j < 4; ++j) o[9 + j] = j == ep ? 1.0f : 0.0f;
+  }
+}
+
+}  // namespace rdip::env

@@ -1,0 +1,106 @@
+// The rig's UDP protocol (docs/rig_protocol.md): two fixed-size little-endian packets, a command
+// from the bridge to the rig and telemetry from the rig to the bridge, each with a sequence
+// number and a CRC-32. encode_* never fails; decode_* validates everything and says why a packet
+// is refused. SequenceTracker classifies arriving sequence numbers (new, lost in between,
+// duplicate or out of order). Plain functions and values: thread-compatible, no allocation.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+
+namespace rdip::rig {
+
+inline constexpr std::uint16_t kMagic = 0x5244;  // bytes 0x44 0x52 on the wire (little-endian)
+inline constexpr std::uint8_t kVersion = 1;
+
+enum class PacketType : std::uint8_t { kCommand = 1, kTelemetry = 2 };
+
+// Header (16 bytes) + payload + CRC-32 (4 bytes).
+inline constexpr std::size_t kHeaderSize = 16;
+inline constexpr std::size_t kCommandSize = 32;
+inline constexpr std::size_t kTelemetrySize = 44;
+inline constexpr std::size_t kMaxPacketSize = 64;
+
+// What the command's value means.
+enum class CommandMode : std::uint8_t {
+  kAcceleration = 0,  // value = arm acceleration theta'' [rad/s^2] (the paper's u)
+  kVelocity = 1,      // value = arm velocity set-point [rad/s]
+};
+
+// Command flags.
+inline constexpr std::uint8_t kCommandEnableMotor = 0x01;
+
+struct CommandPacket {
+  std::uint32_t seq = 0;        // incremented by the sender for every packet
+  std::int64_t stamp_ns = 0;    // sender's CLOCK_MONOTONIC
+  CommandMode mode = CommandMode::kAcceleration;
+  std::uint8_t flags = 0;       // kCommandEnable*
+  float value = 0.0f;           // see CommandMode
+  std::uint32_t ack_seq = 0;    // seq of the last telemetry the sender had received
+};
+
+// Telemetry status flags.
+inline constexpr std::uint16_t kStatusMotorEnabled = 0x0001;
+inline constexpr std::uint16_t kStatusSpeedTrip = 0x0002;    // rig's own speed protection
+inline constexpr std::uint16_t kStatusFault = 0x0004;        // any other rig fault
+inline constexpr std::uint16_t kStatusCommandTimeout = 0x0008;  // rig saw no command for 100 ms
+inline constexpr std::uint16_t kStatusVirtual = 0x8000;      // a simulated rig
+
+struct TelemetryPacket {
+  std::uint32_t seq = 0;
+  std::int64_t stamp_ns = 0;      // rig clock at the encoder sample
+  std::int32_t counts_theta = 0;  // accumulated (unwrapped) encoder counts since power-up
+  std::int32_t counts_alpha = 0;
+  std::int32_t counts_beta = 0;
+  std::uint32_t command_seq = 0;  // seq of the last command applied
+  std::uint16_t status = 0;       // kStatus*
+  float applied = 0.0f;           // arm acceleration applied over the last cycle [rad/s^2]
+};
+
+using Buffer = std::array<std::uint8_t, kMaxPacketSize>;
+
+std::size_t encode(const CommandPacket& p, Buffer& out);    // returns kCommandSize
+std::size_t encode(const TelemetryPacket& p, Buffer& out);  // returns kTelemetrySize
+
+enum class DecodeError {
+  kNone,
+  kWrongSize,    // not the packet type's fixed size
+  kBadMagic,
+  kBadVersion,
+  kWrongType,    // a valid packet of the other type, or an unknown type
+  kBadChecksum,
+  kBadValue,     // a field out of range (non-finite value, unknown mode)
+};
+std::string_view to_string(DecodeError e);
+
+DecodeError decode(std::span<const std::uint8_t> bytes, CommandPacket& out);
+DecodeError decode(std::span<const std::uint8_t> bytes, TelemetryPacket& out);
+
+// CRC-32 (IEEE 802.3, reflected, init and final xor 0xFFFFFFFF): crc32("123456789") = 0xCBF43926.
+std::uint32_t crc32(std::span<const std::uint8_t> bytes);
+
+// Sequence numbers are 32-bit and wrap; "newer" uses serial-number arithmetic (RFC 1982).
+class SequenceTracker {
+ public:
+  enum class Verdict {
+    kFirst,       // the first packet seen
+    kNext,        // exactly the successor of the newest
+    kGap,         // newer, with lost() packets missing in between
+    kDuplicate,   // the newest again
+    kOutOfOrder,  // older than the newest: refused
+  };
+  Verdict accept(std::uint32_t seq);
+  std::uint64_t lost() const { return lost_; }              // total missing in gaps
+  std::uint64_t out_of_order() const { return out_of_order_; }
+  std::uint64_t duplicates() const { return duplicates_; }
+
+ private:
+  bool started_ = false;
+  std::uint32_t newest_ = 0;
+  std::uint64_t lost_ = 0, out_of_order_ = 0, duplicates_ = 0;
+};
+
+}  // namespace rdip::rig

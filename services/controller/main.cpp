@@ -1,0 +1,223 @@
+// controller: steers the rig toward the target EP received on "<prefix>/target". Runs every
+// 10 ms of the bridge's State stream (100 Hz, the input held in between by the bridge, as in
+// training), in one of two modes:
+//   lqr     the LQR stabiliser about the target (libs/control/lqr.h), the baseline;
+//   policy  an exported TQC policy (docs/policy_format.md) on the Eq. 13 observation built by
+//           libs/env/observation.h, with the LQR as fallback inside its catch region.
+// Exit codes: 0 stopped by a signal or --duration, 2 bad configuration, 1 failure.
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "control/lqr.h"
+#include "control/rt_loop.h"
+#include "cyclone/rt_topics.h"
+#include "env/observation.h"
+#include "model/fast_trig.h"
+#include "tqc/policy.h"
+
+namespace rdip::controller {
+namespace {
+
+using namespace std::chrono_literals;
+
+struct Config {
+  std::string mode = "lqr";  // lqr | policy
+  std::string policy;        // .rdpol path (policy mode)
+  bool fallback = true;      // policy mode: LQR inside the catch region
+  double catch_angle = 0.35;  // [rad] see control::in_catch_region
+  double catch_rate = 4.0;    // [rad/s]
+  int domain = 60;
+  std::string topic_prefix = "rdip/rt";
+  std::string rig_name = "rig0";
+  double period_ms = 10.0;   // control period on the State stream's clock
+  double command_deadline_ms = 20.0;  // offered DEADLINE of Command (<= the bridge's requested)
+  int initial_target = -1;   // -1: wait for a Target
+  double duration = 0.0;     // seconds; 0: until a signal
+  control::LqrOptions lqr;
+
+  std::vector<std::string> validate() const {
+    auto p = lqr.validate();
+    if (mode != "lqr" && mode != "policy") p.push_back("mode must be 'lqr' or 'policy'");
+    if (mode == "policy" && policy.empty()) p.push_back("policy mode needs --policy FILE");
+    if (domain < 0 || domain > 232) p.push_back("domain must be 0..232");
+    if (!(period_ms >= 1 && period_ms <= 100)) p.push_back("period must be in [1, 100] ms");
+    if (!(command_deadline_ms >= period_ms)) p.push_back("command_deadline must be >= period");
+    if (initial_target < -1 || initial_target > 3) p.push_back("target must be -1..3");
+    if (!(duration >= 0)) p.push_back("duration must be >= 0");
+    return p;
+  }
+};
+
+class ControllerService {
+ public:
+  ControllerService(const Config& c, control::LqrController lqr, std::optional<tqc::Policy> policy)
+      : c_(c), lqr_(std::move(lqr)), policy_(std::move(policy)) {}
+
+  Status init() {
+    auto p = cyclone::Participant::create(c_.domain);
+    if (!p) return p.status();
+    dp_.emplace(std::move(*p));
+    const cyclone::RtTopicNames n{c_.topic_prefix};
+    auto ts = cyclone::Topic::create(*dp_, &rdip_rt_State_desc, n.state());
+    auto tc = cyclone::Topic::create(*dp_, &rdip_rt_Command_desc, n.command());
+    auto tt = cyclone::Topic::create(*dp_, &rdip_rt_Target_desc, n.target());
+    if (!ts) return ts.status();
+    if (!tc) return tc.status();
+    if (!tt) return tt.status();
+    ts_.emplace(std::move(*ts));
+    tc_.emplace(std::move(*tc));
+    tt_.emplace(std::move(*tt));
+    auto rs = cyclone::Reader<rdip_rt_State>::create(*dp_, *ts_, cyclone::qos::state(50ms));
+    auto wc = cyclone::Writer<rdip_rt_Command>::create(*dp_, *tc_, cyclone::qos::command(std::chrono::nanoseconds(static_cast<long long>(c_.command_deadline_ms * 1e6))));
+    auto rt = cyclone::Reader<rdip_rt_Target>::create(*dp_, *tt_, cyclone::qos::latched());
+    if (!rs) return rs.status();
+    if (!wc) return wc.status();
+    if (!rt) return rt.status();
+    state_.emplace(std::move(*rs));
+    command_.emplace(std::move(*wc));
+    target_.emplace(std::move(*rt));
+    auto ws = cyclone::WaitSet::create(*dp_);
+    if (!ws) return ws.status();
+    ws_.emplace(std::move(*ws));
+    return ws_->attach_reader(state_->handle());
+  }
+
+  int run(std::atomic<bool>& stop) {
+    const auto period_ns = static_cast<std::int64_t>(c_.period_ms * 1e6);
+    const std::int64_t end = c_.duration > 0 ? control::monotonic_ns() + static_cast<std::int64_t>(c_.duration * 1e9) : 0;
+    int ep = c_.initial_target;
+    rdip_rt_State st{};
+    rdip_rt_Target tg{};
+    rdip_rt_Command cmd{};
+    cyclone::set_string(cmd.rig, c_.rig_name);
+    std::int64_t last = 0;
+    bool lqr_active = c_.mode == "lqr";
+    std::uint64_t commands = 0, switches = 0;
+    while (!stop.load(std::memory_order_relaxed)) {
+      if (end && control::monotonic_ns() > end) break;
+      ws_->wait(100ms);
+      if (target_->take_latest(tg) > 0 && c_.rig_name == tg.rig && tg.ep >= 0 && tg.ep <= 3) ep = tg.ep;
+      if (state_->take_latest(st) == 0 || c_.rig_name != st.rig) continue;
+      // Every period_ms of the State stream (within half a bridge period).
+      if (last != 0 && st.stamp_ns - last < period_ns - 500'000) continue;
+      last = st.stamp_ns;
+      if (ep < 0) continue;  // no target yet: no command (the bridge holds the arm at rest)
+      const model::State x{st.theta, st.alpha, st.beta, st.dtheta, st.dalpha, st.dbeta};
+      const auto target = static_cast<model::Equilibrium>(ep);
+      if (c_.mode == "policy" && c_.fallback) {
+        // Hysteresis: enter the LQR inside the catch region, leave it outside twice its size.
+        const bool inside = control::in_catch_region(x, target, c_.catch_angle, c_.catch_rate);
+        const bool outside = !control::in_catch_region(x, target, 2 * c_.catch_angle, 2 * c_.catch_rate);
+        if ((!lqr_active && inside) || (lqr_active && outside)) {
+          lqr_active = !lqr_active;
+          ++switches;
+        }
+      }
+      double u;
+      if (lqr_active) {
+        u = lqr_.control(x, target);
+      } else {
+        env::write_observation<model::FastTrig>(
+            x, ep,
+            policy_->info().ep_encoding == tqc::PolicyInfo::EpEncoding::kOneHot ? env::EpEncoding::kOneHot
+                                                                               : env::EpEncoding::kScalar,
+            policy_->info().rate_scale, obs_);
+        float a = 0;
+        policy_->act(obs_, 1, &a);
+        u = static_cast<double>(a) * policy_->info().u_max;
+      }
+      cmd.seq = ++commands;
+      cmd.stamp_ns = control::monotonic_ns();
+      cmd.state_stamp_ns = st.stamp_ns;
+      cmd.u = u;
+      cmd.target_ep = ep;
+      cmd.mode = lqr_active ? 0 : 1;
+      command_->write(cmd);
+    }
+    std::fprintf(stderr, "controller: %llu commands, %llu mode switches\n",
+                 static_cast<unsigned long long>(commands), static_cast<unsigned long long>(switches));
+    return 0;
+  }
+
+ private:
+  Config c_;
+  control::LqrController lqr_;
+  std::optional<tqc::Policy> policy_;
+  float obs_[16] = {};
+  std::optional<cyclone::Participant> dp_;
+  std::optional<cyclone::Topic> ts_, tc_, tt_;
+  std::optional<cyclone::Reader<rdip_rt_State>> state_;
+  std::optional<cyclone::Writer<rdip_rt_Command>> command_;
+  std::optional<cyclone::Reader<rdip_rt_Target>> target_;
+  std::optional<cyclone::WaitSet> ws_;
+};
+
+int bad_config(const std::string& what) {
+  std::fprintf(stderr, "controller: %s\n", what.c_str());
+  return 2;
+}
+
+}  // namespace
+}  // namespace rdip::controller
+
+int main(int argc, char** argv) {
+  using namespace rdip;
+  using namespace rdip::controller;
+  Config c;
+  std::vector<std::string> sets;
+  std::vector<double> q;
+  CLI::App app{"RDIP controller: exported policy or LQR at 100 Hz", "controller"};
+  app.add_option("--mode", c.mode, "lqr | policy");
+  app.add_option("--policy", c.policy, "exported policy (.rdpol)");
+  app.add_flag("!--no-fallback", c.fallback, "policy mode: never switch to the LQR");
+  app.add_option("--domain", c.domain, "DDS domain");
+  app.add_option("--topic-prefix", c.topic_prefix, "DDS topic prefix");
+  app.add_option("--rig", c.rig_name, "rig name (DDS key)");
+  app.add_option("--period-ms", c.period_ms, "control period [ms]");
+  app.add_option("--command-deadline-ms", c.command_deadline_ms, "offered DEADLINE of Command [ms]");
+  app.add_option("--target", c.initial_target, "target EP until one arrives (-1: none)");
+  app.add_option("--duration", c.duration, "stop after this many seconds (0: until a signal)");
+  app.add_option("--lqr-q", q, "six state weights")->expected(6);
+  app.add_option("--lqr-r", c.lqr.r, "input weight");
+  app.add_option("--set", sets, "NAME=VALUE: model parameter for the LQR design");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    return bad_config(e.what());
+  }
+  if (!q.empty())
+    for (int i = 0; i < 6; ++i) c.lqr.q[i] = q[i];
+  c.lqr.dt = c.period_ms * 1e-3;
+  if (auto p = c.validate(); !p.empty()) return bad_config(join_problems(p));
+  model::Params params;
+  for (const auto& s : sets)
+    if (auto st = model::set_param(params, s); !st) return bad_config(st.message());
+  if (auto p = model::validate(params); !p.empty()) return bad_config(join_problems(p));
+  auto lqr = control::LqrController::create(params, c.lqr);
+  if (!lqr) return bad_config(lqr.message());
+  std::optional<tqc::Policy> policy;
+  if (c.mode == "policy") {
+    auto p = tqc::Policy::load(c.policy);
+    if (!p) return bad_config(p.message());
+    const auto enc = p->info().ep_encoding == tqc::PolicyInfo::EpEncoding::kOneHot ? env::EpEncoding::kOneHot
+                                                                                  : env::EpEncoding::kScalar;
+    if (p->obs_size() != env::observation_size(enc) || p->act_size() != 1)
+      return bad_config("policy " + c.policy + " has " + std::to_string(p->obs_size()) + " inputs and " +
+                        std::to_string(p->act_size()) + " outputs; expected " +
+                        std::to_string(env::observation_size(enc)) + " and 1");
+    policy.emplace(std::move(*p));
+  }
+  std::atomic<bool> stop{false};
+  control::install_stop_signals(&stop);
+  ControllerService service(c, std::move(*lqr), std::move(policy));
+  if (auto st = service.init(); !st) {
+    std::fprintf(stderr, "controller: %s\n", st.message().c_str());
+    return 1;
+  }
+  return service.run(stop);
+}

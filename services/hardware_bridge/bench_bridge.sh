@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Bridge loop benchmark (docs/benchmarks.md, "Real-time plane"): virtual_rig + hardware_bridge +
+# controller (LQR holding EP0) on loopback for SECONDS per configuration, at state deadline 1 ms
+# and 2 ms, with and without SCHED_FIFO + mlockall, with the machine otherwise as it is ("idle")
+# and with one busy loop per core ("loaded"). Prints one line per configuration with the bridge's
+# exit JSON. Usage: bench_bridge.sh BUILD_DIR [SECONDS=600]; LOADS, DEADLINES, SCHEDS (space-
+# separated) select configurations, e.g. LOADS=idle DEADLINES=1 SCHEDS=fifo.
+set -euo pipefail
+build=${1:?build dir}
+secs=${2:-600}
+root=$(cd "$(dirname "$0")/../.." && pwd)
+export CYCLONEDDS_URI=file://$root/deploy/cyclone/loopback.xml
+rig=$build/services/virtual_rig/virtual_rig
+bridge=$build/services/hardware_bridge/hardware_bridge
+ctl=$build/services/controller/controller
+domain=108
+for load in ${LOADS:-idle loaded}; do
+  for deadline in ${DEADLINES:-1 2}; do
+    for rt in ${SCHEDS:-fifo normal}; do
+      hogs=()
+      if [[ $load == loaded ]]; then
+        for _ in $(seq "$(nproc)"); do (while :; do :; done) & hogs+=($!); done
+      fi
+      prefix=bench/$load/$deadline/$rt
+      rtflag=(); [[ $rt == normal ]] && rtflag=(--no-realtime)
+      rigrt=(); [[ $rt == fifo ]] && rigrt=(--realtime)
+      "$rig" --port 47490 --domain $domain --topic-prefix "$prefix" "${rigrt[@]}" 2>/dev/null & rig_pid=$!
+      sleep 0.2
+      "$ctl" --mode lqr --target 0 --domain $domain --topic-prefix "$prefix" 2>/dev/null & ctl_pid=$!
+      json=$("$bridge" --rig-port 47490 --port 47491 --domain $domain --topic-prefix "$prefix" \
+             --state-deadline-ms "$deadline" --autostart --duration "$secs" "${rtflag[@]}" 2>/dev/null)
+      kill "$ctl_pid" "$rig_pid" || true; wait "$ctl_pid" "$rig_pid" || true
+      for h in "${hogs[@]}"; do kill "$h" || true; done
+      for h in "${hogs[@]}"; do wait "$h" 2>/dev/null || true; done
+      echo "load=$load deadline_ms=$deadline sched=$rt $json"
+    done
+  done
+done

@@ -1,0 +1,357 @@
+// hardware_bridge: the only process that talks to the rig. Every period (1 ms): read the rig's
+// telemetry (UDP, docs/rig_protocol.md) -> publish State (DEADLINE QoS) -> apply the newest
+// Command through the safety governor (safety.h) -> write the command packet; on absolute
+// deadlines, SCHED_FIFO + mlockall when permitted. Loop statistics go to "<prefix>/bridge_stats"
+// and, at exit, as one JSON line on stdout.
+// Exit codes: 0 stopped by a signal or --duration, 2 bad configuration, 1 failure.
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "control/rt_loop.h"
+#include "cyclone/rt_topics.h"
+#include "rig_protocol/encoders.h"
+#include "rig_protocol/packet.h"
+#include "rig_protocol/udp.h"
+#include "services/hardware_bridge/safety.h"
+
+namespace rdip::bridge {
+namespace {
+
+using namespace std::chrono_literals;
+constexpr double kPi = 3.14159265358979323846;
+
+struct Config {
+  std::string bind = "127.0.0.1";
+  int port = 0;  // local UDP port (0: any)
+  std::string rig_ip = "127.0.0.1";
+  int rig_port = 47110;
+  int domain = 60;
+  std::string topic_prefix = "rdip/rt";
+  std::string rig_name = "rig0";
+  double period_ms = 1.0;
+  double state_deadline_ms = 1.0;     // offered DEADLINE of State
+  double command_deadline_ms = 20.0;  // requested DEADLINE of Command (controller at 100 Hz)
+  int rate_window = 10;               // samples in the rate estimate's difference
+  rig::EncoderSpec encoders;
+  double alpha_at_zero = -kPi;        // angles at zero counts (power-up hanging down)
+  double beta_at_zero = 0.0;
+  double theta_at_zero = 0.0;
+  SafetyConfig safety;
+  bool realtime = true;
+  int priority = 80;
+  bool autostart = false;             // ACTIVATE at start
+  double duration = 0.0;              // seconds; 0: until a signal
+  int stats_every = 100;              // publish BridgeStats every this many loops
+
+  std::vector<std::string> validate() const {
+    auto p = safety.validate();
+    if (port < 0 || port > 65535) p.push_back("port must be 0..65535");
+    if (rig_port < 1 || rig_port > 65535) p.push_back("rig_port must be 1..65535");
+    if (domain < 0 || domain > 232) p.push_back("domain must be 0..232");
+    if (!(period_ms >= 0.1 && period_ms <= 100)) p.push_back("period must be in [0.1, 100] ms");
+    if (!(state_deadline_ms >= period_ms)) p.push_back("state_deadline must be >= period");
+    if (!(command_deadline_ms > 0)) p.push_back("command_deadline must be > 0 ms");
+    if (rate_window < 1 || rate_window >= rig::RateEstimator::kMaxWindow)
+      p.push_back("rate_window must be 1.." + std::to_string(rig::RateEstimator::kMaxWindow - 1));
+    if (!(duration >= 0)) p.push_back("duration must be >= 0");
+    if (stats_every < 1) p.push_back("stats_every must be >= 1");
+    if (rig_name.empty() || rig_name.size() > 32) p.push_back("rig name must be 1..32 characters");
+    return p;
+  }
+};
+
+template <class T>
+struct Endpoint {
+  std::optional<cyclone::Topic> topic;
+  std::optional<T> ep;
+  T* operator->() { return &*ep; }
+};
+
+class BridgeService {
+ public:
+  explicit BridgeService(const Config& c)
+      : c_(c), gov_(c.safety, c.period_ms * 1e-3), rt_(c.rate_window), ra_(c.rate_window),
+        rb_(c.rate_window) {}
+
+  Status init() {
+    auto s = rig::UdpSocket::bind(c_.bind, c_.port);
+    if (!s) return s.status();
+    sock_.emplace(std::move(*s));
+    auto peer = rig::make_endpoint(c_.rig_ip, c_.rig_port);
+    if (!peer) return peer.status();
+    rig_ = *peer;
+    auto p = cyclone::Participant::create(c_.domain);
+    if (!p) return p.status();
+    dp_.emplace(std::move(*p));
+    const cyclone::RtTopicNames n{c_.topic_prefix};
+    const auto ns = [](double ms) { return std::chrono::nanoseconds(static_cast<long long>(ms * 1e6)); };
+    if (auto st = make_writer(state_, &rdip_rt_State_desc, n.state(), cyclone::qos::state(ns(c_.state_deadline_ms))); !st) return st;
+    if (auto st = make_writer(stats_, &rdip_rt_BridgeStats_desc, n.stats(), cyclone::qos::stats()); !st) return st;
+    if (auto st = make_reader(command_, &rdip_rt_Command_desc, n.command(), cyclone::qos::command(ns(c_.command_deadline_ms))); !st) return st;
+    if (auto st = make_reader(estop_, &rdip_rt_EStop_desc, n.estop(), cyclone::qos::latched()); !st) return st;
+    if (auto st = make_reader(lifecycle_, &rdip_rt_LifecycleRequest_desc, n.lifecycle(), cyclone::qos::event()); !st) return st;
+    return Status::Ok();
+  }
+
+  int run(std::atomic<bool>& stop) {
+    const auto period_ns = static_cast<std::int64_t>(c_.period_ms * 1e6);
+    const double dt = c_.period_ms * 1e-3;
+    control::PeriodicTimer timer(period_ns);
+    const auto limit = static_cast<std::uint64_t>(c_.duration / dt);
+    std::optional<Transition> pending = c_.autostart ? std::optional(Transition::kActivate) : std::nullopt;
+    rdip_rt_State st{};
+    cyclone::set_string(st.rig, c_.rig_name);
+    rdip_rt_Command cmd{};
+    rdip_rt_EStop es{};
+    rdip_rt_LifecycleRequest lr{};
+    std::optional<double> command_u;
+    std::int64_t command_at = 0, telemetry_at = control::monotonic_ns(), last_start = 0;
+    bool estop = false, rig_fault = false;
+    rig::Buffer buf;
+    std::uint32_t tx_seq = 0;
+
+    for (std::uint64_t k = 0; !stop.load(std::memory_order_relaxed); ++k) {
+      if (limit > 0 && k >= limit) break;
+      const std::int64_t start = control::monotonic_ns();
+      loops_ = k + 1;
+      if (last_start != 0) period_hist_.add(start - last_start);
+      last_start = start;
+
+      // 1. Read: drain telemetry, keep the newest valid packet.
+      rig::Endpoint from;
+      for (long n; (n = sock_->recv(buf, from)) >= 0;) {
+        ++rx_packets_;
+        if (from.addr.sin_addr.s_addr != rig_.addr.sin_addr.s_addr) {
+          ++rx_malformed_;  // not from the rig
+          continue;
+        }
+        rig::TelemetryPacket t;
+        const auto e = n > static_cast<long>(buf.size())
+                           ? rig::DecodeError::kWrongSize
+                           : rig::decode({buf.data(), static_cast<std::size_t>(n)}, t);
+        if (e == rig::DecodeError::kBadChecksum) { ++rx_bad_checksum_; continue; }
+        if (e != rig::DecodeError::kNone) { ++rx_malformed_; continue; }
+        const auto v = seq_.accept(t.seq);
+        if (v == rig::SequenceTracker::Verdict::kOutOfOrder || v == rig::SequenceTracker::Verdict::kDuplicate) continue;
+        telemetry_at = start;
+        rig_fault = t.status & (rig::kStatusSpeedTrip | rig::kStatusFault);
+        st.rig_stamp_ns = t.stamp_ns;
+        st.theta = c_.theta_at_zero + rig::counts_to_angle(t.counts_theta, c_.encoders.counts_theta);
+        st.alpha = c_.alpha_at_zero + rig::counts_to_angle(t.counts_alpha, c_.encoders.counts_alpha);
+        st.beta = c_.beta_at_zero + rig::counts_to_angle(t.counts_beta, c_.encoders.counts_beta);
+        st.dtheta = rt_.add(t.stamp_ns, st.theta);
+        st.dalpha = ra_.add(t.stamp_ns, st.alpha);
+        st.dbeta = rb_.add(t.stamp_ns, st.beta);
+      }
+
+      // 2. The newest Command, E-stop and lifecycle requests for this rig.
+      if (command_->take_latest(cmd) > 0 && c_.rig_name == cmd.rig) {
+        command_u = cmd.u;
+        command_at = start;
+        latency_hist_.add(start - cmd.state_stamp_ns);
+        compute_hist_.add(cmd.stamp_ns - cmd.state_stamp_ns);
+      }
+      if (estop_->take_latest(es) > 0 && c_.rig_name == es.rig) estop = es.engaged;
+      while (lifecycle_->take_one(lr))
+        if (c_.rig_name == lr.rig) pending = static_cast<Transition>(lr.transition);
+
+      // 3. Safety governor.
+      SafetyInputs in;
+      in.dtheta = st.dtheta;
+      in.command = command_u;
+      in.command_age = 1e-9 * static_cast<double>(start - command_at);
+      in.telemetry_age = 1e-9 * static_cast<double>(start - telemetry_at);
+      in.rig_fault = rig_fault;
+      in.estop = estop;
+      in.request = pending;
+      pending.reset();
+      const SafetyOutput out = gov_.step(in);
+
+      // 4. Publish State (what the controller sees: the measurement and the u about to apply).
+      st.seq = k;
+      st.stamp_ns = control::monotonic_ns();
+      st.u = out.enable ? out.u : 0.0;
+      st.lifecycle = static_cast<rdip_rt_LifecycleState>(out.state);
+      st.flags = out.flags;
+      state_->write(st);
+
+      // 5. Write the command packet; a disabled motor still gets packets (keeps the link alive).
+      rig::CommandPacket p;
+      p.seq = ++tx_seq;
+      p.stamp_ns = st.stamp_ns;
+      p.mode = rig::CommandMode::kAcceleration;
+      p.flags = out.enable ? rig::kCommandEnableMotor : 0;
+      p.value = static_cast<float>(st.u);
+      p.ack_seq = 0;
+      const std::size_t n = rig::encode(p, buf);
+      sock_->send({buf.data(), n}, rig_);
+
+      if (k % static_cast<std::uint64_t>(c_.stats_every) == 0) publish_stats(timer, k + 1);
+      timer.wait();
+    }
+    publish_stats(timer, 0);
+    print_summary(timer);
+    return 0;
+  }
+
+ private:
+  template <class W>
+  Status make_writer(Endpoint<W>& e, const dds_topic_descriptor_t* d, const std::string& name, const cyclone::QosSpec& q) {
+    auto t = cyclone::Topic::create(*dp_, d, name);
+    if (!t) return t.status();
+    e.topic.emplace(std::move(*t));
+    auto w = W::create(*dp_, *e.topic, q);
+    if (!w) return w.status();
+    e.ep.emplace(std::move(*w));
+    return Status::Ok();
+  }
+  template <class R>
+  Status make_reader(Endpoint<R>& e, const dds_topic_descriptor_t* d, const std::string& name, const cyclone::QosSpec& q) {
+    return make_writer(e, d, name, q);  // same shape
+  }
+
+  void fill_stats(const control::PeriodicTimer& timer, std::uint64_t loops, rdip_rt_BridgeStats& s) {
+    cyclone::set_string(s.rig, c_.rig_name);
+    s.lifecycle = static_cast<rdip_rt_LifecycleState>(gov_.state());
+    (void)loops;
+    s.loops = loops_;
+    s.overruns = timer.overruns();
+    s.state_deadline_missed = state_.ep->deadline_missed();
+    s.command_deadline_missed = command_.ep->deadline_missed();
+    const auto& n = gov_.counters();
+    s.stale_events = n.stale_events;
+    s.speed_trips = n.speed_trips;
+    s.accel_clamps = n.accel_clamps;
+    s.estops = n.estops;
+    s.rx_packets = rx_packets_;
+    s.rx_malformed = rx_malformed_;
+    s.rx_bad_checksum = rx_bad_checksum_;
+    s.rx_out_of_order = seq_.out_of_order() + seq_.duplicates();
+    s.rx_lost = seq_.lost();
+    s.period_p50_ns = period_hist_.quantile(0.5);
+    s.period_p99_ns = period_hist_.quantile(0.99);
+    s.period_p999_ns = period_hist_.quantile(0.999);
+    s.period_max_ns = period_hist_.max();
+    s.latency_p50_ns = latency_hist_.quantile(0.5);
+    s.latency_p99_ns = latency_hist_.quantile(0.99);
+    s.latency_max_ns = latency_hist_.max();
+    s.realtime = realtime_;
+  }
+  void publish_stats(const control::PeriodicTimer& timer, std::uint64_t loops) {
+    rdip_rt_BridgeStats s{};
+    fill_stats(timer, loops, s);
+    stats_.ep->write(s);
+  }
+  void print_summary(const control::PeriodicTimer& timer) {
+    rdip_rt_BridgeStats s{};
+    fill_stats(timer, 0, s);
+    std::printf(
+        "{\"loops\": %llu, \"overruns\": %llu, \"state_deadline_missed\": %llu, "
+        "\"command_deadline_missed\": %llu, \"stale_events\": %llu, \"speed_trips\": %llu, "
+        "\"accel_clamps\": %llu, \"estops\": %llu, \"rx_packets\": %llu, \"rx_malformed\": %llu, "
+        "\"rx_bad_checksum\": %llu, \"rx_out_of_order\": %llu, \"rx_lost\": %llu, "
+        "\"period_p50_us\": %.1f, \"period_p99_us\": %.1f, \"period_p999_us\": %.1f, "
+        "\"period_max_us\": %.1f, \"latency_p50_us\": %.1f, \"latency_p99_us\": %.1f, "
+        "\"latency_max_us\": %.1f, \"latency_samples\": %llu, \"link_losses\": %llu, \"controller_p50_us\": %.1f, "
+        "\"controller_p99_us\": %.1f, \"controller_max_us\": %.1f, \"realtime\": %s, \"lifecycle\": \"%s\"}\n",
+        (unsigned long long)s.loops, (unsigned long long)s.overruns,
+        (unsigned long long)s.state_deadline_missed, (unsigned long long)s.command_deadline_missed,
+        (unsigned long long)s.stale_events, (unsigned long long)s.speed_trips,
+        (unsigned long long)s.accel_clamps, (unsigned long long)s.estops,
+        (unsigned long long)s.rx_packets, (unsigned long long)s.rx_malformed,
+        (unsigned long long)s.rx_bad_checksum, (unsigned long long)s.rx_out_of_order,
+        (unsigned long long)s.rx_lost, 1e-3 * s.period_p50_ns, 1e-3 * s.period_p99_ns,
+        1e-3 * s.period_p999_ns, 1e-3 * s.period_max_ns, 1e-3 * s.latency_p50_ns,
+        1e-3 * s.latency_p99_ns, 1e-3 * s.latency_max_ns,
+        (unsigned long long)latency_hist_.count(), (unsigned long long)gov_.counters().link_losses,
+        1e-3 * compute_hist_.quantile(0.5),
+        1e-3 * compute_hist_.quantile(0.99), 1e-3 * compute_hist_.max(), realtime_ ? "true" : "false",
+        to_string(gov_.state()));
+    std::fflush(stdout);
+  }
+
+ public:
+  bool realtime_ = false;
+
+ private:
+  Config c_;
+  SafetyGovernor gov_;
+  rig::RateEstimator rt_, ra_, rb_;
+  std::optional<rig::UdpSocket> sock_;
+  rig::Endpoint rig_;
+  rig::SequenceTracker seq_;
+  std::uint64_t rx_packets_ = 0, rx_malformed_ = 0, rx_bad_checksum_ = 0, loops_ = 0;
+  // latency_hist_: State stamp -> the Command answering it taken by this loop (includes the wait
+  // for the next bridge period); compute_hist_: State stamp -> the controller's Command stamp
+  // (DDS delivery + the controller's computation).
+  control::DurationHistogram period_hist_, latency_hist_, compute_hist_;
+  std::optional<cyclone::Participant> dp_;
+  Endpoint<cyclone::Writer<rdip_rt_State>> state_;
+  Endpoint<cyclone::Writer<rdip_rt_BridgeStats>> stats_;
+  Endpoint<cyclone::Reader<rdip_rt_Command>> command_;
+  Endpoint<cyclone::Reader<rdip_rt_EStop>> estop_;
+  Endpoint<cyclone::Reader<rdip_rt_LifecycleRequest>> lifecycle_;
+};
+
+}  // namespace
+}  // namespace rdip::bridge
+
+int main(int argc, char** argv) {
+  using namespace rdip;
+  using namespace rdip::bridge;
+  Config c;
+  CLI::App app{"RDIP hardware bridge: rig UDP <-> Cyclone DDS at 1 kHz", "hardware_bridge"};
+  app.add_option("--bind", c.bind, "local address");
+  app.add_option("--port", c.port, "local UDP port (0: any)");
+  app.add_option("--rig-ip", c.rig_ip, "rig address");
+  app.add_option("--rig-port", c.rig_port, "rig UDP port");
+  app.add_option("--domain", c.domain, "DDS domain");
+  app.add_option("--topic-prefix", c.topic_prefix, "DDS topic prefix");
+  app.add_option("--rig", c.rig_name, "rig name (DDS key)");
+  app.add_option("--period-ms", c.period_ms, "loop period [ms]");
+  app.add_option("--state-deadline-ms", c.state_deadline_ms, "offered DEADLINE of State [ms]");
+  app.add_option("--command-deadline-ms", c.command_deadline_ms, "requested DEADLINE of Command [ms]");
+  app.add_option("--rate-window", c.rate_window, "samples in the rate difference");
+  app.add_option("--u-max", c.safety.u_max, "arm acceleration limit [rad/s^2]");
+  app.add_option("--max-arm-speed", c.safety.max_arm_speed, "arm speed trip [rad/s]");
+  app.add_option("--stop-decel", c.safety.stop_decel, "ramp-to-rest deceleration [rad/s^2]");
+  app.add_option("--stale-timeout-ms", c.safety.stale_timeout, "stale command timeout [ms]")
+      ->transform([](std::string s) { return std::to_string(std::stod(s) * 1e-3); });
+  app.add_option("--link-timeout-ms", c.safety.link_timeout, "telemetry timeout [ms]")
+      ->transform([](std::string s) { return std::to_string(std::stod(s) * 1e-3); });
+  app.add_flag("!--no-realtime", c.realtime, "do not request SCHED_FIFO + mlockall");
+  app.add_option("--priority", c.priority, "SCHED_FIFO priority");
+  app.add_flag("--autostart", c.autostart, "ACTIVATE at start");
+  app.add_option("--duration", c.duration, "stop after this many seconds (0: until a signal)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(stderr, "hardware_bridge: %s\n", e.what());
+    return 2;
+  }
+  if (auto p = c.validate(); !p.empty()) {
+    std::fprintf(stderr, "hardware_bridge: %s\n", join_problems(p).c_str());
+    return 2;
+  }
+  std::atomic<bool> stop{false};
+  control::install_stop_signals(&stop);
+  BridgeService service(c);
+  if (auto st = service.init(); !st) {
+    std::fprintf(stderr, "hardware_bridge: %s\n", st.message().c_str());
+    return 1;
+  }
+  if (c.realtime) {
+    if (auto st = control::enable_realtime(c.priority); !st)
+      std::fprintf(stderr, "hardware_bridge: warning: %s; running without real-time scheduling\n",
+                   st.message().c_str());
+    else
+      service.realtime_ = true;
+  }
+  return service.run(stop);
+}

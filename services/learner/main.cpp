@@ -1,0 +1,87 @@
+// learner: the training plane's TQC learner (learner.h). The TQC options have the names of
+// `rdip train`'s. Every option can also come from a TOML/INI file (--config). Exit status: 0
+// stopped or done (checkpoint written); 2 a config error (one line, before anything starts);
+// 3 a failure while running (a refused sample request among them).
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+
+#include "bus/cli.h"
+#include "learner.h"
+
+namespace {
+// Installed before the service exists, so that a signal during start-up is not fatal (the
+// participant must be deleted): it is remembered and stops the service as soon as it runs.
+std::atomic<rdip::learner::Learner*> g_service{nullptr};
+volatile std::sig_atomic_t g_stop_requested = 0;
+extern "C" void on_signal(int) {
+  g_stop_requested = 1;
+  if (auto* s = g_service.load()) s->stop();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace rdip;
+  learner::LearnerConfig c;
+  std::string ep_encoding = "scalar";
+  float lr = c.tqc.actor_lr;
+  CLI::App app{"rdip learner: TQC fed by the replay buffer, publishing policy versions", "learner"};
+  app.set_config("--config", "", "TOML/INI file with any of these options");
+  bus::add_bus_options(app, c.bus);
+  app.add_option("--name", c.name, "Name of this learner (its key in credits and metrics)")->capture_default_str();
+  app.add_option("--run-dir", c.run_dir, "Run directory: agent.ckpt, learner.state, policy.rdpol")->required();
+  app.add_flag("--resume", c.resume, "Continue from the run directory's checkpoint");
+  app.add_option("--ep-encoding", ep_encoding, "scalar (obs 10) or onehot (obs 13)")->check(CLI::IsMember({"scalar", "onehot"}))->capture_default_str();
+  app.add_option("--rate-scale", c.rate_scale, "Observation rate factor (recorded in policy.rdpol)")->capture_default_str();
+  app.add_option("--seed", c.tqc.seed, "Agent seed")->capture_default_str();
+  app.add_option("--batch", c.tqc.batch_size, "Minibatch size")->capture_default_str();
+  app.add_option("--actor-hidden", c.tqc.actor_hidden, "Actor hidden layer sizes")->delimiter(',')->capture_default_str();
+  app.add_option("--critic-hidden", c.tqc.critic_hidden, "Critic hidden layer sizes")->delimiter(',')->capture_default_str();
+  app.add_option("--critics", c.tqc.n_critics, "Number of critics N")->capture_default_str();
+  app.add_option("--quantiles", c.tqc.n_quantiles, "Quantiles per critic M")->capture_default_str();
+  app.add_option("--drop", c.tqc.quantiles_to_drop, "Top quantiles dropped per critic d")->capture_default_str();
+  app.add_option("--lr", lr, "Learning rate of actor, critics and entropy coefficient")->capture_default_str();
+  app.add_option("--gamma", c.tqc.gamma, "Discount")->capture_default_str();
+  app.add_option("--tau", c.tqc.tau, "Polyak factor")->capture_default_str();
+  app.add_option("--publish-every", c.publish_every, "Updates per policy version")->capture_default_str();
+  app.add_option("--prefetch", c.prefetch, "Batches requested ahead")->capture_default_str();
+  app.add_option("--checkpoint-every", c.checkpoint_every_s, "Seconds between checkpoints")->capture_default_str();
+  app.add_option("--metrics-every", c.metrics_every_s, "Seconds between metrics")->capture_default_str();
+  app.add_option("--total-steps", c.total_steps, "Stop once the buffer has inserted this many transitions (0: never)")->capture_default_str();
+  app.add_option("--max-updates", c.max_updates, "Stop after this many updates (0: never)")->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(stderr, "learner: %s\n", e.what());
+    return 2;
+  }
+  c.ep_one_hot = ep_encoding == "onehot";
+  c.tqc.obs_size = c.ep_one_hot ? 13 : 10;
+  c.tqc.act_size = 1;
+  c.tqc.actor_lr = c.tqc.critic_lr = c.tqc.alpha_lr = lr;
+  if (auto p = c.validate(); !p.empty()) {
+    std::fprintf(stderr, "learner: config: %s\n", join_problems(p).c_str());
+    return 2;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  auto service = learner::Learner::create(c);
+  if (!service) {
+    std::fprintf(stderr, "learner: %s\n", service.message().c_str());
+    return 2;
+  }
+  g_service = service->get();
+  if (g_stop_requested) (*service)->stop();
+  auto sum = (*service)->run();
+  g_service = nullptr;
+  if (!sum) {
+    std::fprintf(stderr, "learner: %s\n", sum.message().c_str());
+    return 3;
+  }
+  std::printf("learner: %s: %lld updates, policy version %u, buffer inserted %llu\n", sum->done ? "done" : "stopped",
+              static_cast<long long>(sum->updates), sum->policy_version, static_cast<unsigned long long>(sum->inserted));
+  return 0;
+}

@@ -1,0 +1,110 @@
+#include "monitor_command.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+#include "bus/cli.h"
+#include "cli.h"
+#include "monitor.h"
+
+namespace rdip::cli {
+
+namespace {
+
+constexpr const char* kWho = "rdip monitor";
+
+struct MonitorArgs {
+  bus::BusOptions bus;
+  bool once = false;
+  double wait_s = 10;
+  double every_s = 1;
+  double duration_s = 0;
+  std::string csv;
+};
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_monitor_signal(int) { g_stop.store(true); }
+
+int run_monitor(MonitorArgs a) {
+  if (!(a.wait_s > 0) || !(a.every_s > 0) || a.duration_s < 0) {
+    report_error(kWho, "--wait and --every must be > 0 and --duration >= 0");
+    return kBadInput;
+  }
+  a.bus.name = "rdip_monitor";
+  if (auto p = a.bus.validate(); !p.empty()) {
+    report_error(kWho, join_problems(p));
+    return kBadInput;
+  }
+  std::ofstream csv;
+  if (!a.csv.empty()) {
+    csv.open(a.csv, std::ios::app);
+    if (!csv) {
+      report_error(kWho, "cannot write '" + a.csv + "'");
+      return kOutputFailed;
+    }
+    if (csv.tellp() == 0) csv << PlaneMonitor::csv_header() << "\n";
+  }
+  auto mon = PlaneMonitor::create(a.bus);
+  if (!mon) {
+    report_error(kWho, mon.message());
+    return kBadInput;
+  }
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  auto since = [&](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
+  std::signal(SIGINT, on_monitor_signal);
+  std::signal(SIGTERM, on_monitor_signal);
+  if (a.once) {
+    // The latest of every publisher arrives at match (TRANSIENT_LOCAL); wait for the three kinds,
+    // then a little longer for the other workers' discovery.
+    while (!g_stop.load() && since(t0) < a.wait_s && !((*mon)->has("learner") && (*mon)->has("buffer") && (*mon)->has("worker")))
+      (*mon)->poll(50);
+    const auto t1 = clock::now();
+    while (since(t1) < 1.0) (*mon)->poll(50);
+    const auto r = (*mon)->reports();
+    std::fputs(PlaneMonitor::view(r).c_str(), stdout);
+    if (csv) csv << PlaneMonitor::csv_rows(since(t0), r);
+    if (r.empty()) {
+      report_error(kWho, "nothing heard within " + std::to_string(a.wait_s) + " s on domain " + std::to_string(a.bus.domain_id));
+      return kSimulationFailed;
+    }
+    return kOk;
+  }
+  const bool tty = ::isatty(STDOUT_FILENO);
+  auto last = clock::now();
+  while (!g_stop.load() && (a.duration_s == 0 || since(t0) < a.duration_s)) {
+    (*mon)->poll(50);
+    if (since(last) < a.every_s) continue;
+    last = clock::now();
+    const auto r = (*mon)->reports();
+    if (tty) std::fputs("\033[H\033[2J", stdout);
+    std::printf("rdip monitor: domain %d, %.0f s\n%s", a.bus.domain_id, since(t0), PlaneMonitor::view(r).c_str());
+    std::fflush(stdout);
+    if (csv) csv << PlaneMonitor::csv_rows(since(t0), r) << std::flush;
+  }
+  return kOk;
+}
+
+}  // namespace
+
+void add_monitor_command(CLI::App& app, int& exit_code) {
+  auto a = std::make_shared<MonitorArgs>();
+  CLI::App* c = app.add_subcommand("monitor", "Show the training plane's metrics (learner, buffer, workers)");
+  c->footer("Output: one line per publisher, 'KIND NAME field=value ...'. Exit status: 0; 2 bad input; "
+            "1 the CSV could not be written; 3 --once heard nothing.");
+  bus::add_bus_options(*c, a->bus);
+  c->add_flag("--once", a->once, "Print one snapshot and exit");
+  c->add_option("--wait", a->wait_s, "With --once: seconds to wait for the learner, buffer and a worker")->capture_default_str();
+  c->add_option("--every", a->every_s, "Seconds between views")->capture_default_str();
+  c->add_option("--duration", a->duration_s, "Stop after this many seconds (0: at Ctrl-C)")->capture_default_str();
+  c->add_option("--csv", a->csv, "Append every view to this CSV file");
+  c->callback([a, &exit_code] { exit_code = run_monitor(*a); });
+}
+
+}  // namespace rdip::cli

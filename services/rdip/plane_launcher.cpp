@@ -1,0 +1,332 @@
+#include "plane_launcher.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "cli.h"
+#include "monitor.h"
+
+extern char** environ;
+
+namespace rdip::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr const char* kWho = "rdip train";
+using clock = std::chrono::steady_clock;
+double seconds_since(clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); }
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_plane_signal(int) { g_stop.store(true); }
+
+enum class Role { kBuffer, kLearner, kWorker };
+
+struct Child {
+  Role role;
+  std::string name;  // also the log file's stem (slashes become underscores)
+  std::vector<std::string> argv;
+  pid_t pid = -1;
+  int restarts = 0;
+  int quick_failures = 0;  // deaths in a row within 2 s of starting
+  clock::time_point started;
+};
+
+std::string join(const std::vector<int>& v) {
+  std::string s;
+  for (int x : v) s += (s.empty() ? "" : ",") + std::to_string(x);
+  return s;
+}
+
+// The service binaries: $RDIP_SERVICE_DIR, beside rdip (an installed layout), or in the build
+// tree's services/NAME/NAME.
+std::string service_binary(const std::string& name) {
+  std::vector<fs::path> candidates;
+  if (const char* d = std::getenv("RDIP_SERVICE_DIR"); d && *d) candidates.push_back(fs::path(d) / name);
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec).parent_path();
+  candidates.push_back(self / name);
+  candidates.push_back(self.parent_path() / name / name);
+  for (const auto& c : candidates)
+    if (fs::is_regular_file(c)) return c.string();
+  return {};
+}
+
+pid_t spawn(const Child& c, const std::string& log) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  // Own process group: a terminal's Ctrl-C reaches only the launcher, which stops the services
+  // in order (workers, learner, buffer).
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attr, 0);
+  std::vector<char*> args;
+  for (const auto& a : c.argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, args[0], &fa, &attr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
+  return rc == 0 ? pid : -1;
+}
+
+std::string describe(int status) {
+  if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return "was killed by signal " + std::to_string(WTERMSIG(status));
+  return "stopped";
+}
+
+struct Plane {
+  PlaneLaunch l;
+  std::vector<Child> children;
+  std::string logs;
+
+  std::string log_of(const Child& c) const {
+    std::string n = c.name;
+    for (auto& ch : n)
+      if (ch == '/') ch = '_';
+    return (fs::path(logs) / (n + ".log")).string();
+  }
+
+  void write_pids() const {
+    std::ofstream out(fs::path(l.run_dir) / "plane.pids.tmp");
+    for (const auto& c : children) out << c.name << " " << c.pid << "\n";
+    out.close();
+    std::error_code ec;
+    fs::rename(fs::path(l.run_dir) / "plane.pids.tmp", fs::path(l.run_dir) / "plane.pids", ec);
+  }
+
+  bool start(Child& c) {
+    c.pid = spawn(c, log_of(c));
+    c.started = clock::now();
+    return c.pid > 0;
+  }
+
+  // Sends SIGTERM to every child of `role` and waits up to `limit_s`, then SIGKILL.
+  void stop_role(Role role, double limit_s) {
+    for (auto& c : children)
+      if (c.role == role && c.pid > 0) ::kill(c.pid, SIGTERM);
+    const auto t0 = clock::now();
+    for (auto& c : children) {
+      if (c.role != role || c.pid <= 0) continue;
+      int status = 0;
+      while (::waitpid(c.pid, &status, WNOHANG) == 0) {
+        if (seconds_since(t0) > limit_s) {
+          std::fprintf(stderr, "%s: %s did not stop within %.0f s: killed\n", kWho, c.name.c_str(), limit_s);
+          ::kill(c.pid, SIGKILL);
+          ::waitpid(c.pid, &status, 0);
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      c.pid = -1;
+    }
+  }
+
+  void stop_all() {
+    stop_role(Role::kWorker, 15);
+    stop_role(Role::kLearner, 120);
+    stop_role(Role::kBuffer, 300);
+  }
+};
+
+std::string progress_line(double wall, const std::vector<Report>& r, int workers) {
+  double inserted = 0, size = 0, capacity = 0, updates = 0, ups = 0, version = 0, ret = 0, steps = 0;
+  int rets = 0, seen_workers = 0;
+  for (const auto& x : r) {
+    if (x.kind == "buffer") inserted = x.get("inserted"), size = x.get("size"), capacity = x.get("capacity");
+    if (x.kind == "learner") updates = x.get("updates"), ups = x.get("updates_per_s"), version = x.get("policy_version");
+    if (x.kind == "worker") {
+      ++seen_workers;
+      steps += x.get("steps");
+      const double m = x.get("mean_return", NAN);
+      if (std::isfinite(m)) ret += m, ++rets;
+    }
+  }
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "[%7.0fs] inserted %.0f  worker steps %.0f  return %.1f  updates %.0f (%.0f/s)  policy v%.0f  "
+                "buffer %.0f/%.0f  workers %d/%d",
+                wall, inserted, steps, rets ? ret / rets : NAN, updates, ups, version, size, capacity, seen_workers, workers);
+  return buf;
+}
+
+}  // namespace
+
+int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
+  const int obs = l.ep_encoding == "onehot" ? 13 : 10;
+  std::vector<std::string> problems;
+  if (l.workers < 1 || l.workers > 256) problems.push_back("--workers must be in [1, 256], got " + std::to_string(l.workers));
+  if (l.batch > 1024 || l.batch * obs > 16384)
+    problems.push_back("--batch must be at most 1024 and batch x observation size at most 16384 (the SampleBatch bound), got " +
+                       std::to_string(l.batch));
+  if (l.publish_every < 1) problems.push_back("--publish-every must be >= 1");
+  if (l.domain < 0 || l.domain > 232) problems.push_back("--domain must be in [0, 232]");
+  Plane p{l, {}, (fs::path(l.run_dir) / "logs").string()};
+  std::string bins[3];
+  const char* names[3] = {"replay_buffer", "learner", "sim_worker"};
+  for (int i = 0; i < 3; ++i) {
+    bins[i] = service_binary(names[i]);
+    if (bins[i].empty()) problems.push_back(std::string("cannot find the ") + names[i] + " binary (set RDIP_SERVICE_DIR)");
+  }
+  const bool has_ckpt = fs::exists(fs::path(l.run_dir) / "agent.ckpt");
+  if (!l.resume && has_ckpt) problems.push_back("run directory '" + l.run_dir + "' already holds a run: resume it (--resume) or choose another");
+  if (l.resume && !has_ckpt) problems.push_back("nothing to resume in '" + l.run_dir + "' (no agent.ckpt)");
+  if (!problems.empty()) {
+    report_error(kWho, join_problems(problems));
+    return kBadInput;
+  }
+  if (!before_start()) return kOutputFailed;
+  std::error_code ec;
+  fs::create_directories(p.logs, ec);
+  if (ec) {
+    report_error(kWho, "cannot create '" + p.logs + "': " + ec.message());
+    return kOutputFailed;
+  }
+
+  std::vector<std::string> bus = {"--domain", std::to_string(l.domain)};
+  if (!l.discovery_server.empty()) bus.insert(bus.end(), {"--discovery-server", l.discovery_server});
+  auto with_bus = [&](std::vector<std::string> a) {
+    a.insert(a.begin() + 1, bus.begin(), bus.end());
+    return a;
+  };
+  const double spi = l.updates_per_step * l.batch;
+  const int publish_batch = 256;
+  const double tolerance = spi * publish_batch * 2.0 * l.workers + 16.0 * l.batch;
+  const std::int64_t min_size = std::max<std::int64_t>(l.learning_starts, l.batch);
+  p.children.push_back({Role::kBuffer, "replay_buffer",
+                        with_bus({bins[0], "--capacity", std::to_string(l.buffer), "--obs-size", std::to_string(obs),
+                                  "--min-size", std::to_string(min_size), "--samples-per-insert", std::to_string(spi),
+                                  "--tolerance", std::to_string(tolerance), "--seed", std::to_string(l.seed),
+                                  "--snapshot", (fs::path(l.run_dir) / "buffer.snapshot").string(),
+                                  "--snapshot-every", std::to_string(l.checkpoint_every)})});
+  std::vector<std::string> learner = {bins[1], "--run-dir", l.run_dir, "--ep-encoding", l.ep_encoding,
+                                      "--rate-scale", std::to_string(l.rate_scale), "--seed", std::to_string(l.seed),
+                                      "--batch", std::to_string(l.batch), "--actor-hidden", join(l.actor_hidden),
+                                      "--critic-hidden", join(l.critic_hidden), "--critics", std::to_string(l.critics),
+                                      "--quantiles", std::to_string(l.quantiles), "--drop", std::to_string(l.drop),
+                                      "--lr", std::to_string(l.lr), "--gamma", std::to_string(l.gamma), "--tau",
+                                      std::to_string(l.tau), "--publish-every", std::to_string(l.publish_every),
+                                      "--checkpoint-every", std::to_string(l.checkpoint_every), "--total-steps",
+                                      std::to_string(l.steps)};
+  if (l.resume) learner.push_back("--resume");
+  p.children.push_back({Role::kLearner, "learner", with_bus(learner)});
+  for (int k = 0; k < l.workers; ++k) {
+    std::vector<std::string> w = {bins[2], "--index", std::to_string(k), "--envs", std::to_string(l.envs), "--seed",
+                                  std::to_string(l.seed), "--actor-hidden", join(l.actor_hidden), "--ep-encoding",
+                                  l.ep_encoding, "--reward", l.reward, "--rate-scale", std::to_string(l.rate_scale),
+                                  "--max-arm-speed", std::to_string(l.max_arm_speed), "--episode-steps",
+                                  std::to_string(l.episode_steps), "--publish-batch", std::to_string(publish_batch)};
+    if (!l.params_path.empty()) w.insert(w.end(), {"--params", l.params_path});
+    for (const auto& s : l.sets) w.insert(w.end(), {"--set", s});
+    p.children.push_back({Role::kWorker, "sim_worker/" + std::to_string(k), with_bus(w)});
+  }
+
+  bus::BusOptions mo;
+  mo.domain_id = l.domain;
+  mo.name = "rdip_train";
+  mo.discovery_server = l.discovery_server;
+  auto monitor = PlaneMonitor::create(mo);
+  if (!monitor) {
+    report_error(kWho, monitor.message());
+    return kBadInput;
+  }
+  g_stop.store(false);
+  std::signal(SIGINT, on_plane_signal);
+  std::signal(SIGTERM, on_plane_signal);
+  for (auto& c : p.children)
+    if (!p.start(c)) {
+      report_error(kWho, "cannot start " + c.argv[0]);
+      p.stop_all();
+      return kOutputFailed;
+    }
+  p.write_pids();
+  std::printf("training plane: buffer, learner and %d workers on domain %d; logs in %s\n", l.workers, l.domain, p.logs.c_str());
+  std::fflush(stdout);
+
+  std::ofstream csv(fs::path(l.run_dir) / "plane_progress.csv", std::ios::app);
+  if (csv.tellp() == 0) csv << PlaneMonitor::csv_header() << "\n";
+  const auto t0 = clock::now();
+  auto last_progress = clock::now();
+  int exit_code = kOk;
+  bool learner_done = false;
+  while (!g_stop.load() && !learner_done) {
+    (*monitor)->poll(100);
+    int status = 0;
+    for (pid_t pid; (pid = ::waitpid(-1, &status, WNOHANG)) > 0;) {
+      for (auto& c : p.children) {
+        if (c.pid != pid) continue;
+        c.pid = -1;
+        const bool config_error = WIFEXITED(status) && WEXITSTATUS(status) == kBadInput;
+        if (c.role == Role::kLearner) {
+          if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+            learner_done = true;
+          } else {
+            report_error(kWho, "the learner " + describe(status) + " (see " + p.log_of(c) + ")");
+            exit_code = config_error ? kBadInput : kSimulationFailed;
+          }
+        } else if (config_error) {
+          report_error(kWho, c.name + " refused its configuration (see " + p.log_of(c) + ")");
+          exit_code = kBadInput;
+        } else if ((c.quick_failures = seconds_since(c.started) < 2 ? c.quick_failures + 1 : 0) >= 5) {
+          report_error(kWho, c.name + " died 5 times in a row within 2 s of starting: giving up (see " + p.log_of(c) + ")");
+          exit_code = kSimulationFailed;
+        } else {
+          // A process killed by a signal could not delete its participant: remove its shared
+          // memory files (Fast DDS's own tool only removes those no live process holds).
+          if (WIFSIGNALED(status) && fs::exists("/usr/bin/fastdds")) {
+            Child clean{Role::kWorker, "shm_clean", {"/usr/bin/fastdds", "shm", "clean"}};
+            if (const pid_t cp = spawn(clean, p.log_of(clean)); cp > 0) ::waitpid(cp, nullptr, 0);
+          }
+          std::printf("%s %s: restarting it (restart %d)\n", c.name.c_str(), describe(status).c_str(), ++c.restarts);
+          std::fflush(stdout);
+          if (!p.start(c)) exit_code = kOutputFailed;
+          p.write_pids();
+        }
+      }
+    }
+    if (exit_code != kOk) break;
+    if (seconds_since(last_progress) >= l.progress_every) {
+      last_progress = clock::now();
+      const auto r = (*monitor)->reports();
+      std::printf("%s\n", progress_line(seconds_since(t0), r, l.workers).c_str());
+      std::fflush(stdout);
+      csv << PlaneMonitor::csv_rows(seconds_since(t0), r) << std::flush;
+    }
+  }
+  std::printf("training plane: stopping (workers, then learner checkpoint, then buffer snapshot)\n");
+  std::fflush(stdout);
+  p.stop_all();
+  p.write_pids();
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  (*monitor)->poll(10);
+  const auto r = (*monitor)->reports();
+  std::printf("%s\n", progress_line(seconds_since(t0), r, l.workers).c_str());
+  if (exit_code != kOk) return exit_code;
+  if (learner_done) {
+    std::printf("done: the learner reached %lld transitions; policy %s/policy.rdpol\n", static_cast<long long>(l.steps),
+                l.run_dir.c_str());
+  } else {
+    std::printf("stopped; continue with: rdip train --resume --run-dir %s\n", l.run_dir.c_str());
+  }
+  return kOk;
+}
+
+}  // namespace rdip::cli

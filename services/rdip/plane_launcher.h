@@ -1,0 +1,47 @@
+// `rdip train --workers N`: the whole training plane on this machine. Starts the replay buffer,
+// the learner and N simulation workers as their own processes (binaries beside `rdip`, or in
+// $RDIP_SERVICE_DIR), each in its own process group and logging to RUN_DIR/logs/NAME.log;
+// restarts a worker or the buffer that dies (the buffer restores its snapshot); shows progress
+// from the plane's metrics; on SIGINT/SIGTERM stops the workers, then the learner (checkpoint),
+// then the buffer (snapshot). The run ends when the learner reports the step budget done.
+// RUN_DIR/plane.pids lists "NAME PID" of the running services (rewritten on every change).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace rdip::cli {
+
+// What the launcher passes on to the services (from `rdip train`'s options).
+struct PlaneLaunch {
+  int workers = 1;
+  bool resume = false;
+  std::string run_dir;
+  int domain = 0;
+  std::string discovery_server;
+  std::int64_t steps = 0;
+  int envs = 16;
+  std::uint64_t seed = 0;
+  std::int64_t learning_starts = 0;
+  double updates_per_step = 1;
+  std::int64_t buffer = 1'000'000;
+  int batch = 256;
+  std::vector<int> actor_hidden, critic_hidden;
+  int critics = 2, quantiles = 25, drop = 2;
+  float lr = 3e-4f, gamma = 0.99f, tau = 0.005f;
+  std::string ep_encoding = "scalar", reward = "corrected";
+  double rate_scale = 1, max_arm_speed = 25;
+  int episode_steps = 1000;
+  std::string params_path;
+  std::vector<std::string> sets;
+  double checkpoint_every = 300, progress_every = 10;
+  int publish_every = 100;
+};
+
+// Runs the plane to the end or to a signal; returns the exit status (cli.h). `before_start` runs
+// once the launch is validated, before any directory is made or process started; false aborts.
+int run_plane(const PlaneLaunch& launch, const std::function<bool()>& before_start);
+
+}  // namespace rdip::cli

@@ -1,0 +1,354 @@
+#include "replay_buffer.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <map>
+
+#include "bus/plane.h"
+#include "core/binary_io.h"
+#include "core/rng.h"
+#include "fastdds/healthPubSubTypes.h"
+#include "fastdds/trainPubSubTypes.h"
+#include "replay/replay_store.h"
+
+namespace rdip::replay_buffer {
+
+namespace {
+constexpr std::uint64_t kSnapshotMagic = 0x31534252'50494452ULL;  // "RDIPRBS1"
+constexpr std::uint32_t kSnapshotVersion = 1;
+using clock = std::chrono::steady_clock;
+double seconds_since(clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); }
+}  // namespace
+
+std::vector<std::string> BufferConfig::validate() const {
+  std::vector<std::string> p = bus.validate();
+  for (auto& s : rate.validate()) p.push_back("rate limiter: " + s);
+  if (obs_size < 1 || obs_size > static_cast<int>(idl::kMaxObsSize))
+    p.push_back("obs_size must be in [1, " + std::to_string(idl::kMaxObsSize) + "], got " + std::to_string(obs_size));
+  if (act_size < 1 || act_size > static_cast<int>(idl::kMaxActSize))
+    p.push_back("act_size must be in [1, " + std::to_string(idl::kMaxActSize) + "], got " + std::to_string(act_size));
+  if (capacity < 1 || capacity > (std::int64_t{1} << 28))
+    p.push_back("capacity must be in [1, 2^28] transitions, got " + std::to_string(capacity));
+  if (!(obs_limit > 0)) p.push_back("obs_limit must be > 0");
+  if (!(snapshot_every_s > 0)) p.push_back("snapshot_every_s must be > 0");
+  if (!(stats_every_s > 0)) p.push_back("stats_every_s must be > 0");
+  if (name.empty() || name.size() > 63) p.push_back("name must have 1 to 63 characters");
+  if (!snapshot_path.empty()) {
+    const auto dir = std::filesystem::path(snapshot_path).parent_path();
+    if (!dir.empty() && !std::filesystem::is_directory(dir))
+      p.push_back("snapshot_path's folder '" + dir.string() + "' does not exist");
+  }
+  return p;
+}
+
+BatchCheck check_batch(const idl::TransitionBatch& b, int obs_size, int act_size, double obs_limit) {
+  BatchCheck c;
+  const std::size_t n = b.reward().size();
+  c.size = static_cast<int>(n);
+  const bool shaped = b.obs_size() == obs_size && b.act_size() == act_size && n <= idl::kMaxTransitionsPerBatch &&
+                      b.obs().size() == n * obs_size && b.next_obs().size() == n * obs_size &&
+                      b.act().size() == n * act_size && b.terminal().size() == n;
+  if (!shaped) {
+    c.out_of_range = std::max<std::uint64_t>(n, 1);
+    return c;
+  }
+  c.ok.assign(n, 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    bool finite = std::isfinite(b.reward()[i]), range = b.terminal()[i] <= 1;
+    for (int j = 0; j < obs_size; ++j) {
+      const float o = b.obs()[i * obs_size + j], no = b.next_obs()[i * obs_size + j];
+      finite = finite && std::isfinite(o) && std::isfinite(no);
+      range = range && std::abs(o) <= obs_limit && std::abs(no) <= obs_limit;
+    }
+    for (int j = 0; j < act_size; ++j) {
+      const float a = b.act()[i * act_size + j];
+      finite = finite && std::isfinite(a);
+      range = range && std::abs(a) <= 1.0f;
+    }
+    // Non-finite first: a NaN also fails the range tests and is counted once, as non-finite.
+    if (!finite) {
+      ++c.nonfinite, c.ok[i] = 0;
+    } else if (!range) {
+      ++c.out_of_range, c.ok[i] = 0;
+    }
+  }
+  return c;
+}
+
+struct ReplayBuffer::Impl {
+  BufferConfig cfg;
+  bus::Participant participant;
+  bus::Reader<idl::TransitionBatch> transitions;
+  bus::Reader<idl::SampleRequest> requests;
+  bus::Writer<idl::SampleBatch> batches;
+  bus::Writer<idl::BufferStats> stats_writer;
+  bus::Writer<idl::Heartbeat> health;
+  bus::Writer<idl::InsertFlow> flow;
+  replay::ReplayStore store;
+  RateLimiter limiter;
+  Rng rng;
+  struct Credit {
+    std::uint32_t batch_size = 0;
+    std::uint64_t credits = 0;
+    std::uint64_t seq = 0;
+  };
+  std::map<std::string, Credit> credit;
+  idl::BufferStats stats;
+  std::uint64_t heartbeats = 0;
+  replay::Batch batch;
+
+  Impl(const BufferConfig& c, bus::Participant p, bus::Reader<idl::TransitionBatch> t, bus::Reader<idl::SampleRequest> r,
+       bus::Writer<idl::SampleBatch> b, bus::Writer<idl::BufferStats> s, bus::Writer<idl::Heartbeat> h,
+       bus::Writer<idl::InsertFlow> f, replay::ReplayStore st)
+      : cfg(c), participant(std::move(p)), transitions(std::move(t)), requests(std::move(r)), batches(std::move(b)),
+        stats_writer(std::move(s)), health(std::move(h)), flow(std::move(f)), store(std::move(st)), limiter(c.rate),
+        rng(c.seed ^ 0xb0ffe5) {
+    stats.buffer(cfg.name);
+    stats.capacity(static_cast<std::uint64_t>(cfg.capacity));
+  }
+
+  void save(BinaryWriter& w) const {
+    w.put(kSnapshotMagic);
+    w.put(kSnapshotVersion);
+    for (std::uint64_t v : {stats.inserted(), stats.rejected_nonfinite(), stats.rejected_range(), stats.sampled(),
+                            stats.refused_requests(), limiter.inserts(), limiter.samples()})
+      w.put(v);
+    w.put(rng.state());
+    store.save(w);
+  }
+
+  Status load(const std::string& path) {
+    auto bytes = read_file(path);
+    if (!bytes) return Error{bytes.message()};
+    BinaryReader r(std::move(*bytes), path);
+    std::uint64_t magic = 0, v[7] = {};
+    std::uint32_t version = 0;
+    Rng::State st{};
+    Status s = r.get(magic);
+    if (s && magic != kSnapshotMagic) return Error{path + ": not a replay buffer snapshot"};
+    if (s) s = r.get(version);
+    if (s && version != kSnapshotVersion) return Error{path + ": snapshot version " + std::to_string(version) + ", this build reads 1"};
+    for (auto& x : v)
+      if (s) s = r.get(x);
+    if (s) s = r.get(st);
+    if (s) s = store.load(r);
+    if (!s) return s;
+    stats.inserted(v[0]), stats.rejected_nonfinite(v[1]), stats.rejected_range(v[2]), stats.sampled(v[3]);
+    stats.refused_requests(v[4]);
+    limiter.set_counts(v[5], v[6]);
+    rng.set_state(st);
+    return Status::Ok();
+  }
+
+  Status snapshot() {
+    if (cfg.snapshot_path.empty()) return Status::Ok();
+    const auto t0 = clock::now();
+    BinaryWriter w;
+    save(w);
+    if (auto s = write_file_atomically(cfg.snapshot_path, w.bytes()); !s) return s;
+    stats.snapshots(stats.snapshots() + 1);
+    stats.last_snapshot_s(seconds_since(t0));
+    return Status::Ok();
+  }
+
+  void ingest(const idl::TransitionBatch& b) {
+    const BatchCheck c = check_batch(b, cfg.obs_size, cfg.act_size, cfg.obs_limit);
+    stats.rejected_range(stats.rejected_range() + c.out_of_range);
+    stats.rejected_nonfinite(stats.rejected_nonfinite() + c.nonfinite);
+    std::uint64_t added = 0;
+    const int O = cfg.obs_size, A = cfg.act_size;
+    for (std::size_t i = 0; i < c.ok.size(); ++i) {
+      if (!c.ok[i]) continue;
+      // The store checks finiteness again; check_batch has already counted any such refusal.
+      if (store.add(b.obs().data() + i * O, b.act().data() + i * A, b.reward()[i], b.next_obs().data() + i * O,
+                    b.terminal()[i] != 0))
+        ++added;
+    }
+    stats.inserted(stats.inserted() + added);
+    limiter.inserted(added);
+  }
+
+  void refuse(const std::string& learner, std::uint64_t seq, const std::string& why) {
+    idl::SampleBatch sb;
+    sb.learner(learner);
+    sb.request_seq(seq);
+    sb.status(idl::SAMPLE_REFUSED);
+    sb.reason(why.substr(0, 255));
+    stats.refused_requests(stats.refused_requests() + 1);
+    (void)batches.write(sb);
+  }
+
+  void on_request(const idl::SampleRequest& q) {
+    const std::string learner = q.learner().to_string();
+    const std::uint64_t n = q.batch_size();
+    std::string why;
+    if (n < 1 || n > idl::kMaxSampleBatch)
+      why = "batch_size " + std::to_string(n) + " is outside [1, " + std::to_string(idl::kMaxSampleBatch) + "]";
+    else if (n * cfg.obs_size > 16384 || n * cfg.act_size > 4096)
+      why = "batch_size " + std::to_string(n) + " x obs_size " + std::to_string(cfg.obs_size) +
+            " exceeds the SampleBatch bound of 16384 floats";
+    if (!why.empty()) {
+      credit.erase(learner);
+      refuse(learner, q.seq(), why);
+      return;
+    }
+    Credit& c = credit[learner];
+    c.batch_size = q.batch_size();
+    c.credits = q.reset() ? q.credits() : c.credits + q.credits();
+    c.seq = q.seq();
+  }
+
+  // Sends what credits and the rate limiter allow; true when it sent anything.
+  bool serve() {
+    bool sent = false, blocked = false;
+    for (auto& [learner, c] : credit) {
+      while (c.credits > 0) {
+        if (store.size() == 0 || !limiter.can_sample(c.batch_size)) {
+          blocked = true;
+          break;
+        }
+        store.sample(rng, static_cast<int>(c.batch_size), batch);
+        idl::SampleBatch sb;
+        sb.learner(learner);
+        sb.request_seq(c.seq);
+        sb.status(idl::SAMPLE_OK);
+        sb.size(c.batch_size);
+        sb.obs_size(static_cast<std::uint16_t>(cfg.obs_size));
+        sb.act_size(static_cast<std::uint16_t>(cfg.act_size));
+        sb.buffer_size(store.size());
+        sb.inserted(stats.inserted());
+        // Swapped in and out rather than copied: the store's batch buffers are reused.
+        sb.obs().swap(batch.obs), sb.act().swap(batch.act), sb.reward().swap(batch.reward);
+        sb.next_obs().swap(batch.next_obs), sb.terminal().swap(batch.terminal);
+        const Status s = batches.write(sb);
+        sb.obs().swap(batch.obs), sb.act().swap(batch.act), sb.reward().swap(batch.reward);
+        sb.next_obs().swap(batch.next_obs), sb.terminal().swap(batch.terminal);
+        if (!s) {
+          blocked = true;
+          break;
+        }
+        limiter.sampled(c.batch_size);
+        stats.sampled(stats.sampled() + c.batch_size);
+        --c.credits;
+        sent = true;
+      }
+    }
+    if (blocked) stats.sample_blocked(stats.sample_blocked() + 1);
+    return sent;
+  }
+
+  void publish(double interval_s, std::uint64_t inserted_before, std::uint64_t sampled_before, bool stopping) {
+    stats.stamp_ns(bus::monotonic_ns());
+    stats.size(store.size());
+    const double ins = static_cast<double>(stats.inserted() - inserted_before);
+    stats.inserts_per_s(ins / std::max(1e-9, interval_s));
+    stats.samples_per_insert(ins > 0 ? static_cast<double>(stats.sampled() - sampled_before) / ins : 0.0);
+    (void)stats_writer.write(stats);
+    idl::Heartbeat h;
+    h.process(cfg.name);
+    h.role("replay_buffer");
+    h.count(++heartbeats);
+    h.stamp_ns(stats.stamp_ns());
+    h.state(stopping ? idl::PROCESS_STOPPING : idl::PROCESS_RUNNING);
+    (void)health.write(h);
+  }
+};
+
+Result<std::unique_ptr<ReplayBuffer>> ReplayBuffer::create(const BufferConfig& c) {
+  if (auto p = c.validate(); !p.empty()) return Error{"replay buffer config: " + join_problems(p)};
+  auto store = replay::ReplayStore::create({c.obs_size, c.act_size}, static_cast<std::size_t>(c.capacity));
+  if (!store) return Error{store.message()};
+  bus::BusOptions bo = c.bus;
+  bo.name = c.name;
+  auto p = bus::Participant::create(bo);
+  if (!p) return Error{p.message()};
+  namespace pl = bus::plane;
+  auto t = p->reader<idl::TransitionBatch, idl::TransitionBatchPubSubType>(pl::kTransitions, pl::kTransitionsReader);
+  auto r = p->reader<idl::SampleRequest, idl::SampleRequestPubSubType>(pl::kSampleRequest, pl::kSampleRequestReader);
+  auto b = p->writer<idl::SampleBatch, idl::SampleBatchPubSubType>(pl::kSampleBatch, pl::kSampleBatchWriter);
+  auto s = p->writer<idl::BufferStats, idl::BufferStatsPubSubType>(pl::kBufferStats, pl::kStatsWriter);
+  auto h = p->writer<idl::Heartbeat, idl::HeartbeatPubSubType>(pl::kHealth, pl::kStatsWriter);
+  auto f = p->writer<idl::InsertFlow, idl::InsertFlowPubSubType>(pl::kInsertFlow, pl::kStatsWriter);
+  for (const Status& st : {t.status(), r.status(), b.status(), s.status(), h.status(), f.status()})
+    if (!st) return Error{st.message()};
+  auto impl = std::make_unique<Impl>(c, std::move(*p), std::move(*t), std::move(*r), std::move(*b), std::move(*s),
+                                     std::move(*h), std::move(*f), std::move(*store));
+  if (!c.snapshot_path.empty() && std::filesystem::exists(c.snapshot_path)) {
+    const auto t0 = clock::now();
+    if (auto st = impl->load(c.snapshot_path); !st) return Error{"cannot restore the snapshot: " + st.message()};
+    std::printf("replay_buffer: restored %zu transitions (%llu inserted in all) from %s in %.2f s\n", impl->store.size(),
+                static_cast<unsigned long long>(impl->stats.inserted()), c.snapshot_path.c_str(), seconds_since(t0));
+    std::fflush(stdout);
+  }
+  return std::unique_ptr<ReplayBuffer>(new ReplayBuffer(std::move(impl)));
+}
+
+ReplayBuffer::ReplayBuffer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+ReplayBuffer::~ReplayBuffer() = default;
+
+Result<BufferSummary> ReplayBuffer::run() {
+  Impl& m = *impl_;
+  bus::WaitSet ws;
+  ws.attach(m.transitions);
+  ws.attach(m.requests);
+  // Batches taken while the rate limiter holds inserts back wait here; the workers stop sending
+  // once insert_flow says closed, so this holds a few batches per worker at most.
+  std::deque<idl::TransitionBatch> queued;
+  bool open = true;
+  auto last_flow = clock::now() - std::chrono::hours(1);
+  auto last_stats = clock::now(), last_snapshot = clock::now();
+  std::uint64_t inserted_mark = m.stats.inserted(), sampled_mark = m.stats.sampled();
+  idl::TransitionBatch tb;
+  idl::SampleRequest req;
+  m.publish(0, inserted_mark, sampled_mark, false);
+  auto publish_flow = [&] {
+    idl::InsertFlow f;
+    f.buffer(m.cfg.name);
+    f.open(open);
+    f.inserted(m.stats.inserted());
+    f.stamp_ns(bus::monotonic_ns());
+    (void)m.flow.write(f);
+    last_flow = clock::now();
+  };
+  while (!stop_.load()) {
+    ws.wait(std::chrono::milliseconds(20));
+    while (m.requests.take(req)) m.on_request(req);
+    for (int i = 0; i < 64 && m.transitions.take(tb); ++i) queued.push_back(std::move(tb));
+    for (int i = 0; !queued.empty() && m.limiter.can_insert(1); ++i) {
+      m.ingest(queued.front());
+      queued.pop_front();
+      if (i % 8 == 7) m.serve();
+    }
+    m.serve();
+    const bool now_open = queued.empty() && m.limiter.can_insert(1);
+    if (open && !now_open) m.stats.insert_blocked(m.stats.insert_blocked() + 1);
+    if (now_open != open || seconds_since(last_flow) >= 0.5) {
+      open = now_open;
+      publish_flow();
+    }
+    if (seconds_since(last_stats) >= m.cfg.stats_every_s) {
+      m.publish(seconds_since(last_stats), inserted_mark, sampled_mark, false);
+      inserted_mark = m.stats.inserted(), sampled_mark = m.stats.sampled();
+      last_stats = clock::now();
+    }
+    if (!m.cfg.snapshot_path.empty() && seconds_since(last_snapshot) >= m.cfg.snapshot_every_s) {
+      if (auto s = m.snapshot(); !s) return Error{"snapshot: " + s.message()};
+      last_snapshot = clock::now();
+    }
+  }
+  m.publish(seconds_since(last_stats), inserted_mark, sampled_mark, true);
+  if (auto s = m.snapshot(); !s) return Error{"snapshot: " + s.message()};
+  BufferSummary sum;
+  sum.size = m.store.size();
+  sum.inserted = m.stats.inserted();
+  sum.rejected_nonfinite = m.stats.rejected_nonfinite();
+  sum.rejected_range = m.stats.rejected_range();
+  sum.sampled = m.stats.sampled();
+  sum.snapshots = m.stats.snapshots();
+  return sum;
+}
+
+}  // namespace rdip::replay_buffer

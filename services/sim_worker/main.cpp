@@ -1,0 +1,95 @@
+// sim_worker: one simulation worker of the training plane (sim_worker.h). The environment
+// options have the names of `rdip train`'s. Every option can also come from a TOML/INI file
+// (--config). Exit status: 0 stopped; 2 a config error (one line, before anything starts);
+// 3 a failure while running.
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+
+#include "bus/cli.h"
+#include "model/params.h"
+#include "sim_worker.h"
+
+namespace {
+// Installed before the service exists, so that a signal during start-up is not fatal (the
+// participant must be deleted): it is remembered and stops the service as soon as it runs.
+std::atomic<rdip::sim_worker::SimWorker*> g_service{nullptr};
+volatile std::sig_atomic_t g_stop_requested = 0;
+extern "C" void on_signal(int) {
+  g_stop_requested = 1;
+  if (auto* s = g_service.load()) s->stop();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace rdip;
+  sim_worker::WorkerConfig c;
+  std::string ep_encoding = "scalar", reward = "corrected", params_path;
+  std::vector<std::string> sets;
+  CLI::App app{"rdip simulation worker: batched environments acting with the latest policy", "sim_worker"};
+  app.set_config("--config", "", "TOML/INI file with any of these options");
+  bus::add_bus_options(app, c.bus);
+  app.add_option("--index", c.index, "Worker index k (name sim_worker/k, seeds)")->capture_default_str();
+  app.add_option("--envs", c.num_envs, "Environments stepped together")->capture_default_str();
+  app.add_option("--seed", c.env.seed, "Run seed (instance i of worker k uses seed + k * envs + i)")->capture_default_str();
+  app.add_option("--actor-hidden", c.actor_hidden, "Actor hidden layer sizes (as the learner's)")->delimiter(',')->capture_default_str();
+  app.add_option("--ep-encoding", ep_encoding, "scalar or onehot")->check(CLI::IsMember({"scalar", "onehot"}))->capture_default_str();
+  app.add_option("--reward", reward, "corrected or printed")->check(CLI::IsMember({"corrected", "printed"}))->capture_default_str();
+  app.add_option("--rate-scale", c.env.rate_scale, "Factor on the rates in the observation")->capture_default_str();
+  app.add_option("--max-arm-speed", c.env.limits.max_arm_speed, "Arm speed limit [rad/s]; 0 disables")->capture_default_str();
+  app.add_option("--episode-steps", c.env.episode_steps, "Agent steps per episode")->capture_default_str();
+  app.add_option("--params", params_path, "Model parameter YAML (over Table 2)");
+  app.add_option("--set", sets, "NAME=VALUE model parameter override; repeatable");
+  app.add_option("--publish-batch", c.publish_batch, "Transitions per TransitionBatch")->capture_default_str();
+  app.add_option("--cvode-fraction", c.cvode_fraction, "Fraction of episodes checked against CVODE")->capture_default_str();
+  app.add_option("--cvode-seconds", c.cvode_seconds, "Seconds of each checked episode")->capture_default_str();
+  app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str();
+  app.add_option("--max-steps", c.max_steps, "Stop after this many transitions (0: until stopped)")->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(stderr, "sim_worker: %s\n", e.what());
+    return 2;
+  }
+  c.env.ep_encoding = ep_encoding == "onehot" ? env::EpEncoding::kOneHot : env::EpEncoding::kScalar;
+  c.env.reward = reward == "printed" ? env::RewardForm::kPrinted : env::RewardForm::kCorrected;
+  if (!params_path.empty()) {
+    auto p = model::load_params_yaml(params_path);
+    if (!p) {
+      std::fprintf(stderr, "sim_worker: %s\n", p.message().c_str());
+      return 2;
+    }
+    c.env.params = *p;
+  }
+  for (const auto& s : sets)
+    if (auto st = model::set_param(c.env.params, s); !st) {
+      std::fprintf(stderr, "sim_worker: %s\n", st.message().c_str());
+      return 2;
+    }
+  if (auto p = c.validate(); !p.empty()) {
+    std::fprintf(stderr, "sim_worker: config: %s\n", join_problems(p).c_str());
+    return 2;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  auto service = sim_worker::SimWorker::create(c);
+  if (!service) {
+    std::fprintf(stderr, "sim_worker: %s\n", service.message().c_str());
+    return 2;
+  }
+  g_service = service->get();
+  if (g_stop_requested) (*service)->stop();
+  auto sum = (*service)->run();
+  g_service = nullptr;
+  if (!sum) {
+    std::fprintf(stderr, "sim_worker: %s\n", sum.message().c_str());
+    return 3;
+  }
+  std::printf("%s: stopped: %llu steps, %llu episodes, %llu batches, policy version %u\n", c.name().c_str(),
+              static_cast<unsigned long long>(sum->steps), static_cast<unsigned long long>(sum->episodes),
+              static_cast<unsigned long long>(sum->batches), sum->policy_version);
+  return 0;
+}

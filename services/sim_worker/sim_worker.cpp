@@ -1,0 +1,298 @@
+#include "sim_worker.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <thread>
+
+#include "bus/plane.h"
+#include "bus/policy_chunks.h"
+#include "core/rng.h"
+#include "env/batch_env.h"
+#include "fastdds/healthPubSubTypes.h"
+#include "fastdds/trainPubSubTypes.h"
+#include "model/cvode_check.h"
+#include "tqc/agent.h"
+
+namespace rdip::sim_worker {
+
+namespace {
+using clock = std::chrono::steady_clock;
+double seconds_since(clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); }
+constexpr int kReturnWindow = 100;
+}  // namespace
+
+std::vector<std::string> WorkerConfig::validate() const {
+  std::vector<std::string> p = bus.validate();
+  for (auto& s : env.validate()) p.push_back("env: " + s);
+  if (index < 0 || index > 9999) p.push_back("index must be in [0, 9999], got " + std::to_string(index));
+  if (num_envs < 1 || num_envs > 4096) p.push_back("num_envs must be in [1, 4096], got " + std::to_string(num_envs));
+  const int obs = env::observation_size(env.ep_encoding);
+  const int max_batch = static_cast<int>(std::min(idl::kMaxTransitionsPerBatch, 8192 / static_cast<std::uint32_t>(obs)));
+  if (publish_batch < 1 || publish_batch > max_batch)
+    p.push_back("publish_batch must be in [1, " + std::to_string(max_batch) + "] (TransitionBatch bound), got " +
+                std::to_string(publish_batch));
+  if (actor_hidden.empty()) p.push_back("actor_hidden must list at least one layer size");
+  for (int h : actor_hidden)
+    if (h < 1) p.push_back("actor_hidden sizes must be >= 1");
+  if (!(cvode_fraction >= 0 && cvode_fraction <= 1)) p.push_back("cvode_fraction must be in [0, 1]");
+  if (!(cvode_seconds > 0)) p.push_back("cvode_seconds must be > 0");
+  if (!(stats_every_s > 0)) p.push_back("stats_every_s must be > 0");
+  if (max_steps < 0) p.push_back("max_steps must be >= 0");
+  return p;
+}
+
+struct SimWorker::Impl {
+  WorkerConfig cfg;
+  bus::Participant participant;
+  bus::Writer<idl::TransitionBatch> transitions;
+  bus::Reader<idl::PolicyWeights> policy;
+  bus::Writer<idl::WorkerStats> stats_writer;
+  bus::Writer<idl::Heartbeat> health;
+  bus::Reader<idl::InsertFlow> flow;
+  bool flow_open = true;
+  env::BatchEnv env;
+  tqc::Agent agent;
+  model::Coefficients h;
+  bus::PolicyAssembler assembler;
+  std::uint32_t version = 0;  // the version acted with now
+  Rng explore, check_rng;
+  idl::TransitionBatch pending;
+  std::uint64_t seq = 0, steps = 0, episodes = 0, heartbeats = 0;
+  std::deque<float> returns;
+  idl::WorkerStats stats;
+  // CVODE check recording per instance: start state and held inputs, empty when not recording.
+  struct Recording {
+    bool on = false;
+    model::State x0{};
+    model::InputSignal input;
+  };
+  std::vector<Recording> rec;
+
+  Impl(const WorkerConfig& c, bus::Participant p, bus::Writer<idl::TransitionBatch> t, bus::Reader<idl::PolicyWeights> pw,
+       bus::Writer<idl::WorkerStats> s, bus::Writer<idl::Heartbeat> hb, bus::Reader<idl::InsertFlow> f, env::BatchEnv e,
+       tqc::Agent a)
+      : cfg(c), participant(std::move(p)), transitions(std::move(t)), policy(std::move(pw)), stats_writer(std::move(s)),
+        health(std::move(hb)), flow(std::move(f)), env(std::move(e)), agent(std::move(a)), h(model::coefficients(c.env.params)),
+        explore((c.env.seed + static_cast<std::uint64_t>(c.index)) ^ 0x5eed), check_rng(c.env.seed * 31 + c.index),
+        rec(static_cast<std::size_t>(c.num_envs)) {
+    pending.worker(cfg.name());
+    pending.obs_size(static_cast<std::uint16_t>(env.obs_size()));
+    pending.act_size(env::BatchEnv::kActionSize);
+    stats.worker(cfg.name());
+    for (int i = 0; i < cfg.num_envs; ++i) maybe_record(i);
+  }
+
+  double mean_return() const {
+    if (returns.empty()) return NAN;
+    double s = 0;
+    for (float r : returns) s += r;
+    return s / static_cast<double>(returns.size());
+  }
+
+  void maybe_record(int i) {
+    Recording& r = rec[static_cast<std::size_t>(i)];
+    r.on = cfg.cvode_fraction > 0 && check_rng.uniform() < cfg.cvode_fraction;
+    r.input.clear();
+    if (r.on) r.x0 = env.state(i);
+  }
+
+  void finish_recording(int i) {
+    Recording& r = rec[static_cast<std::size_t>(i)];
+    if (!r.on || r.input.empty()) return;
+    r.on = false;
+    model::DivergenceOptions o;
+    o.dt = cfg.env.dt;
+    o.sample = cfg.env.dt * cfg.env.substeps;
+    const double duration = o.sample * static_cast<double>(r.input.size());
+    auto rep = model::cvode_check(h, r.x0, r.input, duration, o);
+    if (!rep) return;  // a CVODE failure is not the worker's to fix; the next check will tell
+    stats.cvode_checks(stats.cvode_checks() + 1);
+    stats.cvode_max_angle_error(rep->max_angle_error);
+    stats.cvode_max_rate_error(rep->max_rate_error);
+    if (rep->exceeded) stats.cvode_exceeded(stats.cvode_exceeded() + 1);
+  }
+
+  // Writes the pending transitions; retries while the buffer holds them back (a full reliable
+  // history blocks each write at most the profile's max_blocking_time).
+  void flush(const std::atomic<bool>& stop) {
+    if (pending.reward().empty()) return;
+    pending.seq(seq++);
+    pending.policy_version(version);
+    // Held back while the buffer's rate limiter is closed; statistics go on meanwhile.
+    for (take_flow(); !flow_open && !stop.load(); take_flow()) {
+      tick();
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    while (!transitions.write(pending) && !stop.load()) tick();
+    pending.obs().clear(), pending.act().clear(), pending.reward().clear();
+    pending.next_obs().clear(), pending.terminal().clear();
+  }
+
+  void take_flow() {
+    idl::InsertFlow f;
+    while (flow.take(f)) flow_open = f.open();
+  }
+
+  void take_policy() {
+    idl::PolicyWeights w;
+    while (policy.take(w)) (void)assembler.add(w);
+  }
+
+  // Applies the assembled version when it is newer than the one in use and fits the actor.
+  void apply_policy() {
+    if (assembler.version() <= version) return;
+    auto& actor = agent.actor();
+    const auto dims = actor.shape().dims();
+    bool fits = assembler.params().size() == static_cast<std::size_t>(actor.num_params()) && assembler.dims().size() == dims.size();
+    for (std::size_t i = 0; fits && i < dims.size(); ++i) fits = assembler.dims()[i] == static_cast<std::uint32_t>(dims[i]);
+    if (!fits) {
+      std::fprintf(stderr, "%s: policy version %u does not fit this worker's actor (check --actor-hidden); ignored\n",
+                   cfg.name().c_str(), assembler.version());
+      version = assembler.version();  // do not retry the same version
+      return;
+    }
+    std::copy(assembler.params().begin(), assembler.params().end(), actor.params().data());
+    version = assembler.version();
+  }
+
+  // Statistics when due, and policy chunks: called every step and while a write is held back.
+  clock::time_point last_stats = clock::now();
+  std::uint64_t steps_mark = 0;
+  void tick() {
+    take_policy();
+    if (seconds_since(last_stats) >= cfg.stats_every_s) {
+      publish_stats(seconds_since(last_stats), steps_mark, false);
+      steps_mark = steps, last_stats = clock::now();
+    }
+  }
+
+  void publish_stats(double interval_s, std::uint64_t steps_before, bool stopping) {
+    stats.stamp_ns(bus::monotonic_ns());
+    stats.steps(steps);
+    stats.episodes(episodes);
+    stats.mean_return(mean_return());
+    stats.policy_version(version);
+    stats.latest_version(assembler.latest_seen());
+    stats.steps_per_s(static_cast<double>(steps - steps_before) / std::max(1e-9, interval_s));
+    stats.nonfinite_resets(env.stats().nonfinite_resets);
+    (void)stats_writer.write(stats);
+    idl::Heartbeat hb;
+    hb.process(cfg.name());
+    hb.role("sim_worker");
+    hb.count(++heartbeats);
+    hb.stamp_ns(stats.stamp_ns());
+    hb.state(stopping ? idl::PROCESS_STOPPING : idl::PROCESS_RUNNING);
+    (void)health.write(hb);
+  }
+};
+
+Result<std::unique_ptr<SimWorker>> SimWorker::create(const WorkerConfig& c) {
+  if (auto p = c.validate(); !p.empty()) return Error{"sim worker config: " + join_problems(p)};
+  env::EnvOptions eo = c.env;
+  eo.seed = c.env.seed + static_cast<std::uint64_t>(c.index) * static_cast<std::uint64_t>(c.num_envs);
+  auto e = env::BatchEnv::create(eo, c.num_envs);
+  if (!e) return Error{e.message()};
+  // Only the actor is used; the critics are the smallest the options allow.
+  tqc::TqcOptions to;
+  to.obs_size = e->obs_size();
+  to.act_size = env::BatchEnv::kActionSize;
+  to.actor_hidden = c.actor_hidden;
+  to.critic_hidden = {1};
+  to.n_critics = 1;
+  to.n_quantiles = 1;
+  to.quantiles_to_drop = 0;
+  to.batch_size = 1;
+  to.seed = c.env.seed + static_cast<std::uint64_t>(c.index);
+  auto agent = tqc::Agent::create(to);
+  if (!agent) return Error{agent.message()};
+  bus::BusOptions bo = c.bus;
+  bo.name = c.name();
+  auto p = bus::Participant::create(bo);
+  if (!p) return Error{p.message()};
+  namespace pl = bus::plane;
+  auto t = p->writer<idl::TransitionBatch, idl::TransitionBatchPubSubType>(pl::kTransitions, pl::kTransitionsWriter);
+  auto pw = p->reader<idl::PolicyWeights, idl::PolicyWeightsPubSubType>(pl::kPolicy, pl::kPolicyReader);
+  auto s = p->writer<idl::WorkerStats, idl::WorkerStatsPubSubType>(pl::kWorkerStats, pl::kStatsWriter);
+  auto hb = p->writer<idl::Heartbeat, idl::HeartbeatPubSubType>(pl::kHealth, pl::kStatsWriter);
+  auto f = p->reader<idl::InsertFlow, idl::InsertFlowPubSubType>(pl::kInsertFlow, pl::kStatsReader);
+  for (const Status& st : {t.status(), pw.status(), s.status(), hb.status(), f.status()})
+    if (!st) return Error{st.message()};
+  auto impl = std::make_unique<Impl>(c, std::move(*p), std::move(*t), std::move(*pw), std::move(*s), std::move(*hb),
+                                     std::move(*f), std::move(*e), std::move(*agent));
+  return std::unique_ptr<SimWorker>(new SimWorker(std::move(impl)));
+}
+
+SimWorker::SimWorker(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+SimWorker::~SimWorker() = default;
+
+Result<WorkerSummary> SimWorker::run() {
+  Impl& m = *impl_;
+  const WorkerConfig& c = m.cfg;
+  const int N = m.env.size(), O = m.env.obs_size(), A = env::BatchEnv::kActionSize;
+  std::vector<float> obs(static_cast<std::size_t>(N) * O), actions(static_cast<std::size_t>(N) * A);
+  env::StepOutput out;
+  const double step_s = c.env.dt * c.env.substeps;
+  const auto record_limit = static_cast<std::size_t>(std::ceil(c.cvode_seconds / step_s));
+  m.publish_stats(0, 0, false);
+  while (!stop_.load() && (c.max_steps == 0 || m.steps < static_cast<std::uint64_t>(c.max_steps))) {
+    m.tick();
+    // Without a buffer the transitions would be lost: wait for one (also while it restarts).
+    if (m.transitions.matched() == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      continue;
+    }
+    std::copy_n(m.env.observations(), obs.size(), obs.data());
+    if (m.version == 0) {
+      for (auto& a : actions) a = static_cast<float>(m.explore.uniform(-1, 1));
+    } else {
+      m.agent.act(obs.data(), N, actions.data(), false, m.explore);
+    }
+    for (int i = 0; i < N; ++i) {
+      auto& r = m.rec[static_cast<std::size_t>(i)];
+      if (r.on) r.input.push_back({step_s * static_cast<double>(r.input.size()), c.env.u_max * std::clamp(actions[i * A], -1.0f, 1.0f)});
+    }
+    m.env.step(actions.data(), out);
+    bool episode_ended = false;
+    auto& p = m.pending;
+    for (int i = 0; i < N; ++i) {
+      auto& r = m.rec[static_cast<std::size_t>(i)];
+      if (out.end[i] == env::EndReason::kNonFinite) {  // counted by the environment
+        r.on = false;
+        m.maybe_record(i);
+        continue;
+      }
+      p.obs().insert(p.obs().end(), obs.begin() + i * O, obs.begin() + (i + 1) * O);
+      p.act().insert(p.act().end(), actions.begin() + i * A, actions.begin() + (i + 1) * A);
+      p.reward().push_back(out.reward[i]);
+      p.next_obs().insert(p.next_obs().end(), out.next_obs.begin() + i * O, out.next_obs.begin() + (i + 1) * O);
+      p.terminal().push_back(out.terminal(i) ? 1 : 0);
+      if (r.on && r.input.size() >= record_limit) m.finish_recording(i);
+      if (out.done(i)) {
+        episode_ended = true;
+        ++m.episodes;
+        m.returns.push_back(out.episode_return[i]);
+        if (static_cast<int>(m.returns.size()) > kReturnWindow) m.returns.pop_front();
+        m.finish_recording(i);
+        m.maybe_record(i);
+      }
+      if (static_cast<int>(p.reward().size()) >= c.publish_batch) m.flush(stop_);
+    }
+    m.steps += static_cast<std::uint64_t>(N);
+    if (episode_ended && m.assembler.version() > m.version) {
+      m.flush(stop_);  // a batch never mixes versions
+      m.apply_policy();
+    }
+  }
+  m.flush(stop_);
+  m.publish_stats(seconds_since(m.last_stats), m.steps_mark, true);
+  WorkerSummary sum;
+  sum.steps = m.steps;
+  sum.episodes = m.episodes;
+  sum.batches = m.seq;
+  sum.policy_version = m.version;
+  return sum;
+}
+
+}  // namespace rdip::sim_worker

@@ -1,0 +1,198 @@
+// virtual_rig: the emulated RDIP behind the rig's UDP protocol (docs/rig_protocol.md), for the
+// hardware bridge, tests and the scenario runner. Receives command packets on --bind:--port,
+// answers with telemetry at 1 kHz to the sender of the newest valid command, and takes
+// disturbances (impulses, set-state) from the DDS topic "<prefix>/disturbance".
+// Exit codes: 0 stopped by a signal or --duration, 2 bad configuration, 1 failure.
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "control/rt_loop.h"
+#include "cyclone/rt_topics.h"
+#include "model/params.h"
+#include "rig_protocol/udp.h"
+#include "services/virtual_rig/rig_sim.h"
+
+namespace rdip::virtual_rig {
+namespace {
+
+struct Config {
+  RigOptions rig;
+  std::string bind = "127.0.0.1";
+  int port = 47110;
+  int domain = 60;
+  std::string topic_prefix = "rdip/rt";
+  std::string rig_name = "rig0";
+  bool dds = true;            // subscribe to disturbances
+  double latency_ms = 0.0;    // converted to rig.latency_cycles
+  double duration = 0.0;      // seconds; 0: until a signal
+  bool realtime = false;
+  int hold_cycles = 100;      // a set-state disturbance holds the rig this long before release
+
+  std::vector<std::string> validate() const {
+    auto p = rig.validate();
+    if (port < 1 || port > 65535) p.push_back("port must be 1..65535");
+    if (domain < 0 || domain > 232) p.push_back("domain must be 0..232");
+    if (!(duration >= 0)) p.push_back("duration must be >= 0");
+    if (!(latency_ms >= 0)) p.push_back("latency must be >= 0 ms");
+    return p;
+  }
+};
+
+class VirtualRigService {
+ public:
+  VirtualRigService(const Config& c, rig::UdpSocket sock) : c_(c), sock_(std::move(sock)), sim_(c.rig) {}
+
+  Status init_dds() {
+    if (!c_.dds) return Status::Ok();
+    auto p = cyclone::Participant::create(c_.domain);
+    if (!p) return p.status();
+    participant_.emplace(std::move(*p));
+    cyclone::RtTopicNames names{c_.topic_prefix};
+    auto t = cyclone::Topic::create(*participant_, &rdip_rt_Disturbance_desc, names.disturbance());
+    if (!t) return t.status();
+    topic_.emplace(std::move(*t));
+    auto r = cyclone::Reader<rdip_rt_Disturbance>::create(*participant_, *topic_, cyclone::qos::event());
+    if (!r) return r.status();
+    reader_.emplace(std::move(*r));
+    return Status::Ok();
+  }
+
+  int run(std::atomic<bool>& stop) {
+    control::PeriodicTimer timer(static_cast<std::int64_t>(c_.rig.dt * 1e9));
+    const std::int64_t t0 = control::monotonic_ns();
+    const auto limit = static_cast<std::uint64_t>(c_.duration / c_.rig.dt);
+    rig::Endpoint peer;
+    rig::Buffer buf;
+    for (std::uint64_t k = 0; !stop.load(std::memory_order_relaxed); ++k) {
+      if (limit > 0 && k >= limit) break;
+      rig::Endpoint from;
+      for (long n; (n = sock_.recv(buf, from)) >= 0;) {
+        ++rx_;
+        rig::CommandPacket cmd;
+        const auto e = n > static_cast<long>(buf.size())
+                           ? rig::DecodeError::kWrongSize
+                           : rig::decode({buf.data(), static_cast<std::size_t>(n)}, cmd);
+        if (e != rig::DecodeError::kNone) {
+          ++malformed_;
+          continue;
+        }
+        const auto v = seq_.accept(cmd.seq);
+        if (v == rig::SequenceTracker::Verdict::kOutOfOrder ||
+            v == rig::SequenceTracker::Verdict::kDuplicate)
+          continue;
+        sim_.receive(cmd);
+        peer = from;
+      }
+      poll_disturbances();
+      // The rig's clock is its sample clock: t0 + k * dt.
+      const rig::TelemetryPacket t = sim_.step(t0 + static_cast<std::int64_t>((k + 1) * c_.rig.dt * 1e9));
+      const std::size_t n = rig::encode(t, buf);
+      if (peer.valid) sock_.send({buf.data(), n}, peer);
+      timer.wait();
+    }
+    std::fprintf(stderr,
+                 "virtual_rig: %llu packets received, %llu malformed, %llu out of order, %llu "
+                 "duplicate, %llu lost, %llu overruns\n",
+                 static_cast<unsigned long long>(rx_), static_cast<unsigned long long>(malformed_),
+                 static_cast<unsigned long long>(seq_.out_of_order()),
+                 static_cast<unsigned long long>(seq_.duplicates()),
+                 static_cast<unsigned long long>(seq_.lost()),
+                 static_cast<unsigned long long>(timer.overruns()));
+    return 0;
+  }
+
+ private:
+  void poll_disturbances() {
+    if (!reader_) return;
+    rdip_rt_Disturbance d;
+    while (reader_->take_one(d)) {
+      if (c_.rig_name != d.rig) continue;
+      if (d.kind == rdip_rt_DISTURBANCE_IMPULSE)
+        sim_.impulse(d.dalpha, d.dbeta);
+      else
+        sim_.set_state({d.theta, d.alpha, d.beta, d.dtheta, d.dalpha, d.dbeta}, c_.hold_cycles);
+    }
+  }
+
+  Config c_;
+  rig::UdpSocket sock_;
+  RigSim sim_;
+  rig::SequenceTracker seq_;
+  std::uint64_t rx_ = 0, malformed_ = 0;
+  std::optional<cyclone::Participant> participant_;
+  std::optional<cyclone::Topic> topic_;
+  std::optional<cyclone::Reader<rdip_rt_Disturbance>> reader_;
+};
+
+int fail_config(const std::string& what) {
+  std::fprintf(stderr, "virtual_rig: %s\n", what.c_str());
+  return 2;
+}
+
+}  // namespace
+}  // namespace rdip::virtual_rig
+
+int main(int argc, char** argv) {
+  using namespace rdip;
+  using namespace rdip::virtual_rig;
+  Config c;
+  std::vector<std::string> sets;
+  std::string params_file, x0;
+  CLI::App app{"Emulated RDIP behind the rig UDP protocol", "virtual_rig"};
+  app.add_option("--bind", c.bind, "address to listen on");
+  app.add_option("--port", c.port, "UDP port for command packets");
+  app.add_option("--domain", c.domain, "DDS domain for the disturbance topic");
+  app.add_option("--topic-prefix", c.topic_prefix, "DDS topic prefix");
+  app.add_option("--rig", c.rig_name, "rig name (DDS key)");
+  app.add_flag("!--no-dds", c.dds, "do not subscribe to disturbances");
+  app.add_option("--params", params_file, "true plant parameters (YAML, libs/model format)");
+  app.add_option("--set", sets, "NAME=VALUE: parameter error on the true plant");
+  app.add_option("--latency-ms", c.latency_ms, "command latency [ms]");
+  app.add_option("--count-noise", c.rig.count_noise, "encoder noise std-dev [counts]");
+  app.add_option("--velocity-gain", c.rig.velocity_gain, "arm velocity loop gain [1/s]");
+  app.add_option("--trip-speed", c.rig.trip_speed, "rig arm-speed protection [rad/s]");
+  app.add_option("--x0", x0, "initial state theta,alpha,beta,dtheta,dalpha,dbeta");
+  app.add_option("--seed", c.rig.seed, "noise seed");
+  app.add_option("--duration", c.duration, "stop after this many seconds (0: run until a signal)");
+  app.add_option("--hold-ms", c.hold_cycles, "set-state hold time [ms at 1 kHz]");
+  app.add_flag("--realtime", c.realtime, "SCHED_FIFO + mlockall");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    return fail_config(e.what());
+  }
+  if (!params_file.empty()) {
+    auto p = model::load_params_yaml(params_file);
+    if (!p) return fail_config(p.message());
+    c.rig.params = *p;
+  }
+  for (const auto& s : sets)
+    if (auto st = model::set_param(c.rig.params, s); !st) return fail_config(st.message());
+  if (!x0.empty()) {
+    double v[6];
+    if (std::sscanf(x0.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5]) != 6)
+      return fail_config("--x0 needs six comma-separated numbers");
+    c.rig.initial = {v[0], v[1], v[2], v[3], v[4], v[5]};
+  }
+  c.rig.latency_cycles = static_cast<int>(std::lround(c.latency_ms * 1e-3 / c.rig.dt));
+  if (auto p = c.validate(); !p.empty()) return fail_config(join_problems(p));
+  auto sock = rig::UdpSocket::bind(c.bind, c.port);
+  if (!sock) return fail_config(sock.message());
+
+  std::atomic<bool> stop{false};
+  control::install_stop_signals(&stop);
+  if (c.realtime)
+    if (auto st = control::enable_realtime(80); !st)
+      std::fprintf(stderr, "virtual_rig: warning: %s; running without real-time scheduling\n", st.message().c_str());
+  VirtualRigService service(c, std::move(*sock));
+  if (auto st = service.init_dds(); !st) {
+    std::fprintf(stderr, "virtual_rig: %s\n", st.message().c_str());
+    return 1;
+  }
+  return service.run(stop);
+}

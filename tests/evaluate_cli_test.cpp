@@ -1,0 +1,71 @@
+// `rdip evaluate` end to end: the real binary on an exported policy, its report files, the bar
+// check's exit status, and bad input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "test_util/run_command.h"
+#include "tqc/agent.h"
+#include "tqc/policy.h"
+
+namespace rdip {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_command;
+using test::split_lines;
+
+// A policy whose action is always 0.
+std::string zero_policy(const std::string& name) {
+  tqc::TqcOptions o;
+  o.obs_size = 10;
+  o.actor_hidden = {8};
+  o.critic_hidden = {8};
+  o.batch_size = 4;
+  auto agent = std::move(tqc::Agent::create(o)).value();
+  agent.actor().params().setZero();
+  const std::string path = testing::TempDir() + name;
+  EXPECT_TRUE(tqc::Policy::from_agent(agent, {}).save(path).ok());
+  return path;
+}
+
+TEST(EvaluateCli, WritesTheReportAndChecksTheBar) {
+  const std::string policy = zero_policy("evaluate_cli_zero.rdpol");
+  const std::string dir = testing::TempDir() + "evaluate_cli_out";
+  fs::remove_all(dir);
+  const auto r = run_command({RDIP_BIN, "evaluate", policy, "--trials", "2", "--reward-episodes", "4", "--out-dir", dir});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("worst transition 0.00"), std::string::npos) << r.out;
+  std::ifstream json(fs::path(dir) / "report.json");
+  const std::string text((std::istreambuf_iterator<char>(json)), {});
+  EXPECT_NE(text.find("\"matrix\""), std::string::npos);
+  EXPECT_NE(text.find("\"mean_reward\""), std::string::npos);
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "matrix.csv"));
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "heatmap.png"));
+  const auto bar = run_command({RDIP_BIN, "evaluate", policy, "--trials", "2", "--reward-episodes", "4", "--min-success", "0.95"});
+  EXPECT_EQ(bar.exit_code, 4);
+  EXPECT_NE(bar.err.find("below the bar"), std::string::npos) << bar.err;
+}
+
+TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
+  const std::string junk = testing::TempDir() + "evaluate_cli_junk.rdpol";
+  std::ofstream(junk) << "this is not a policy file, only some text";
+  for (const auto& [args, text] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{junk}, "bad magic"},
+           {{testing::TempDir() + "missing.rdpol"}, "cannot open"},
+           {{zero_policy("evaluate_cli_z2.rdpol"), "--set", "M1=0"}, "M1 must be > 0"},
+           {{zero_policy("evaluate_cli_z3.rdpol"), "--trials", "0"}, "trials must be >= 1"},
+       }) {
+    std::vector<std::string> argv{RDIP_BIN, "evaluate"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const auto r = run_command(argv);
+    EXPECT_EQ(r.exit_code, 2) << text;
+    const auto lines = split_lines(r.err);
+    ASSERT_EQ(lines.size(), 1u) << r.err;
+    EXPECT_NE(lines[0].find(text), std::string::npos) << lines[0];
+  }
+}
+
+}  // namespace
+}  // namespace rdip

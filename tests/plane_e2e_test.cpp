@@ -1,0 +1,348 @@
+// The training plane end to end with the real binaries (issue 4): `rdip train --workers` runs
+// buffer, learner and workers; transitions flow, the learner updates, workers act with new
+// policy versions and `rdip monitor --once` sees all of it; a worker killed with SIGKILL is
+// restarted while the learner goes on; a buffer killed with SIGKILL comes back with its snapshot;
+// Ctrl-C checkpoints and --resume continues from the checkpoint. Bad input: malformed, non-finite
+// and out-of-range transitions are counted and never stored, an oversize sample request is
+// refused, and config errors stop everything before it starts. Domains 20-22.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "bus/bus.h"
+#include "bus/plane.h"
+#include "fastdds/trainPubSubTypes.h"
+#include "test_util/run_command.h"
+
+extern char** environ;
+
+namespace rdip {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using test::run_command;
+
+std::string fresh_dir(const std::string& name) {
+  const std::string d = testing::TempDir() + "plane_e2e_" + name;
+  fs::remove_all(d);
+  return d;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// A child process writing stdout and stderr to a file; killed and reaped when destroyed.
+class Child {
+ public:
+  Child(const std::vector<std::string>& argv, const std::string& out) : out_(out) {
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    if (posix_spawn(&pid_, args[0], &fa, nullptr, args.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&fa);
+  }
+  // A test that fails midway still stops the plane in order (the launcher's SIGTERM path), so
+  // that no service outlives it; SIGKILL only when that takes too long.
+  ~Child() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGTERM);
+    if (wait(std::chrono::seconds(60)) < 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  pid_t pid() const { return pid_; }
+  std::string output() const { return slurp(out_); }
+  // The exit status (128 + N when killed by N), or -1 when it did not exit within `limit`.
+  int wait(std::chrono::seconds limit) {
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    return -1;
+  }
+  void signal(int sig) const { ::kill(pid_, sig); }
+
+ private:
+  pid_t pid_ = -1;
+  std::string out_;
+};
+
+bool eventually(const std::function<bool()>& done, std::chrono::seconds limit) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (done()) return true;
+    std::this_thread::sleep_for(200ms);
+  }
+  return done();
+}
+
+struct Seen {
+  std::string kind, key;
+  std::map<std::string, double> f;
+};
+
+std::vector<Seen> monitor_once(int domain) {
+  const auto r = run_command({RDIP_BIN, "monitor", "--once", "--domain", std::to_string(domain), "--wait", "5"});
+  std::vector<Seen> seen;
+  for (const auto& line : test::split_lines(r.out)) {
+    std::istringstream in(line);
+    Seen s;
+    in >> s.kind >> s.key;
+    for (std::string kv; in >> kv;) {
+      const auto eq = kv.find('=');
+      if (eq != std::string::npos) s.f[kv.substr(0, eq)] = std::strtod(kv.c_str() + eq + 1, nullptr);
+    }
+    seen.push_back(s);
+  }
+  return seen;
+}
+
+double field(const std::vector<Seen>& seen, const std::string& kind, const std::string& name) {
+  for (const auto& s : seen)
+    if (s.kind == kind && s.f.count(name)) return s.f.at(name);
+  return -1;
+}
+
+pid_t pid_of(const std::string& run_dir, const std::string& name) {
+  std::istringstream in(slurp(run_dir + "/plane.pids"));
+  std::string n;
+  pid_t pid;
+  while (in >> n >> pid)
+    if (n == name) return pid;
+  return -1;
+}
+
+// SIGKILL leaves the killed processes' Fast DDS shared memory behind (notes/dds.md): once the
+// plane is down, Fast DDS's own cleaner removes unused segments, and the port files of this
+// test's domain (7400 + 250 d ... + 249: no other test uses the domain) go too.
+void clean_shared_memory(int domain) {
+  if (fs::exists("/usr/bin/fastdds")) (void)run_command({"/usr/bin/fastdds", "shm", "clean"});
+  const int first = 7400 + 250 * domain;
+  for (int port = first; port < first + 250; ++port)
+    for (const std::string f : {"/dev/shm/fastrtps_port" + std::to_string(port),
+                                "/dev/shm/sem.fastrtps_port" + std::to_string(port) + "_mutex"}) {
+      std::error_code ec;
+      fs::remove(f, ec);
+    }
+}
+
+std::vector<std::string> plane_run(const std::string& dir, int domain, const std::string& steps) {
+  return {RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--domain", std::to_string(domain), "--steps", steps,
+          "--envs", "4", "--learning-starts", "500", "--batch", "32", "--actor-hidden", "32,32", "--critic-hidden",
+          "32,32", "--buffer", "20000", "--episode-steps", "100", "--publish-every", "20", "--progress-every", "0.5",
+          "--checkpoint-every", "1"};
+}
+
+TEST(PlaneE2E, TrainsRestartsAndResumes) {
+  constexpr int kDomain = 20;
+  const std::string dir = fresh_dir("run");
+  Child plane(plane_run(dir, kDomain, "100000000"), testing::TempDir() + "plane_e2e_run.out");
+  ASSERT_GT(plane.pid(), 0);
+
+  // Transitions flow, the learner updates, both workers act with a published version.
+  std::vector<Seen> seen;
+  ASSERT_TRUE(eventually([&] {
+    seen = monitor_once(kDomain);
+    int acting = 0;
+    for (const auto& s : seen)
+      if (s.kind == "worker" && s.f.count("policy_version") && s.f.at("policy_version") >= 1) ++acting;
+    return field(seen, "buffer", "inserted") > 500 && field(seen, "learner", "updates") > 0 && acting == 2;
+  }, 90s)) << plane.output();
+  EXPECT_GE(field(seen, "learner", "policy_version"), 1);
+  // --csv records the same snapshot: a header and one row per publisher.
+  const std::string csv = dir + "_monitor.csv";
+  fs::remove(csv);
+  const auto m = run_command({RDIP_BIN, "monitor", "--once", "--domain", std::to_string(kDomain), "--csv", csv});
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  const auto rows = test::split_lines(slurp(csv));
+  ASSERT_GE(rows.size(), 5u) << slurp(csv);  // header, learner, buffer, two workers
+  EXPECT_EQ(rows[0].rfind("t_s,kind,key,steps,", 0), 0u) << rows[0];
+
+  // kill -9 of a worker: the launcher restarts it, the learner keeps updating.
+  const pid_t w0 = pid_of(dir, "sim_worker/0");
+  ASSERT_GT(w0, 0);
+  const double updates_before = field(seen, "learner", "updates");
+  ASSERT_EQ(::kill(w0, SIGKILL), 0);
+  EXPECT_TRUE(eventually([&] { return pid_of(dir, "sim_worker/0") > 0 && pid_of(dir, "sim_worker/0") != w0; }, 20s));
+  EXPECT_TRUE(eventually([&] { return field(monitor_once(kDomain), "learner", "updates") > updates_before + 50; }, 30s));
+  EXPECT_NE(plane.output().find("sim_worker/0 was killed by signal 9: restarting it"), std::string::npos) << plane.output();
+
+  // kill -9 of the buffer once a snapshot exists: it is restarted and restores the snapshot.
+  ASSERT_TRUE(eventually([&] { return fs::exists(dir + "/buffer.snapshot"); }, 20s));
+  const pid_t b0 = pid_of(dir, "replay_buffer");
+  ASSERT_EQ(::kill(b0, SIGKILL), 0);
+  EXPECT_TRUE(eventually([&] { return slurp(dir + "/logs/replay_buffer.log").find("replay_buffer: restored ") != std::string::npos; }, 30s))
+      << slurp(dir + "/logs/replay_buffer.log");
+  const double updates_mid = field(monitor_once(kDomain), "learner", "updates");
+  EXPECT_TRUE(eventually([&] { return field(monitor_once(kDomain), "learner", "updates") > updates_mid + 50; }, 30s));
+
+  // Ctrl-C: everything stops cleanly, with a checkpoint and a snapshot.
+  plane.signal(SIGINT);
+  ASSERT_EQ(plane.wait(120s), 0) << plane.output();
+  EXPECT_NE(plane.output().find("stopped; continue with: rdip train --resume"), std::string::npos) << plane.output();
+  for (const char* f : {"agent.ckpt", "learner.state", "policy.rdpol", "buffer.snapshot"}) EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  const std::string learner_log = slurp(dir + "/logs/learner.log");
+  const auto at = learner_log.rfind("learner: stopped: ");
+  ASSERT_NE(at, std::string::npos) << learner_log;
+  const long long stopped_updates = std::atoll(learner_log.c_str() + at + 18);
+  EXPECT_GT(stopped_updates, 0);
+
+  // --resume continues from the checkpoint (the update count goes on) and the buffer's
+  // contents come back; a budget already reached ends the run after the first batch.
+  const auto resumed = run_command({RDIP_BIN, "train", "--resume", "--run-dir", dir, "--steps", "1", "--progress-every", "0.5"});
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.out << resumed.err;
+  EXPECT_NE(resumed.out.find("done: the learner reached"), std::string::npos) << resumed.out;
+  const std::string log2 = slurp(dir + "/logs/learner.log");
+  const auto done_at = log2.rfind("learner: done: ");
+  ASSERT_NE(done_at, std::string::npos) << log2;
+  EXPECT_GT(std::atoll(log2.c_str() + done_at + 15), stopped_updates);
+  clean_shared_memory(kDomain);
+}
+
+TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
+  const std::string dir = fresh_dir("bad_config");
+  auto r = run_command({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--batch", "5000", "--buffer", "10000"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(test::split_lines(r.err).size(), 1u) << r.err;
+  EXPECT_NE(r.err.find("--batch"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/logs"));
+  r = run_command({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--envs", "0"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("num_envs"), std::string::npos) << r.err;
+  for (const std::vector<std::string>& argv :
+       {std::vector<std::string>{RDIP_BUFFER, "--capacity", "0"}, {RDIP_BUFFER, "--samples-per-insert", "8", "--tolerance", "1"},
+        {RDIP_LEARNER, "--run-dir", dir, "--batch", "0"}, {RDIP_LEARNER, "--run-dir", dir, "--batch", "2000"},
+        {RDIP_WORKER, "--envs", "0"}, {RDIP_WORKER, "--publish-batch", "100000"}, {RDIP_WORKER, "--no-such-flag"},
+        {RDIP_BUFFER, "--qos-file", "/nonexistent.xml"}}) {
+    const auto s = run_command(argv);
+    EXPECT_EQ(s.exit_code, 2) << argv[0] << " " << argv[1] << ": " << s.err;
+    EXPECT_EQ(test::split_lines(s.err).size(), 1u) << s.err;
+  }
+}
+
+idl::TransitionBatch good_batch(int n) {
+  idl::TransitionBatch b;
+  b.worker("plane_e2e");
+  b.obs_size(10);
+  b.act_size(1);
+  b.obs(std::vector<float>(n * 10, 0.5f));
+  b.next_obs(std::vector<float>(n * 10, 0.25f));
+  b.act(std::vector<float>(n, 0.5f));
+  b.reward(std::vector<float>(n, 1.0f));
+  b.terminal(std::vector<std::uint8_t>(n, 0));
+  return b;
+}
+
+struct Stats {
+  bus::Participant p;
+  bus::Reader<idl::BufferStats> r;
+  idl::BufferStats last;
+  bool wait_for(const std::function<bool(const idl::BufferStats&)>& ok, std::chrono::seconds limit) {
+    return eventually([&] {
+      for (idl::BufferStats s; r.take(s);) last = s;
+      return ok(last);
+    }, limit);
+  }
+};
+
+TEST(PlaneE2E, BufferRejectsBadTransitionsRefusesOversizeSamplesAndRestoresItsSnapshot) {
+  constexpr int kDomain = 21;
+  const std::string dir = fresh_dir("buffer");
+  fs::create_directories(dir);
+  const std::string snap = dir + "/buffer.snapshot";
+  const std::vector<std::string> argv = {RDIP_BUFFER, "--domain", std::to_string(kDomain), "--capacity", "1000",
+                                         "--min-size", "1", "--snapshot", snap, "--stats-every", "0.2"};
+  auto buffer = std::make_unique<Child>(argv, dir + "/buffer1.out");
+
+  bus::BusOptions o;
+  o.domain_id = kDomain;
+  o.name = "plane_e2e_client";
+  auto p = bus::Participant::create(o);
+  ASSERT_TRUE(p.ok()) << p.message();
+  namespace pl = bus::plane;
+  auto tw = p->writer<idl::TransitionBatch, idl::TransitionBatchPubSubType>(pl::kTransitions, pl::kTransitionsWriter);
+  auto rq = p->writer<idl::SampleRequest, idl::SampleRequestPubSubType>(pl::kSampleRequest, pl::kSampleRequestWriter);
+  auto sb = p->reader<idl::SampleBatch, idl::SampleBatchPubSubType>(pl::kSampleBatch, pl::kSampleBatchReader);
+  auto sr = p->reader<idl::BufferStats, idl::BufferStatsPubSubType>(pl::kBufferStats, pl::kStatsReader);
+  ASSERT_TRUE(tw.ok() && rq.ok() && sb.ok() && sr.ok());
+  ASSERT_TRUE(eventually([&] { return tw->matched() == 1 && rq->matched() == 1 && sb->matched() == 1; }, 20s)) << buffer->output();
+
+  auto b = good_batch(8);
+  b.obs()[0] = NAN;                // transition 0: non-finite
+  b.reward()[1] = INFINITY;        // transition 1: non-finite
+  b.act()[2] = 2.0f;               // transition 2: action outside [-1, 1]
+  b.next_obs()[3 * 10 + 4] = 1e9f; // transition 3: observation out of range
+  ASSERT_TRUE(tw->write(b).ok());
+  auto malformed = good_batch(5);
+  malformed.obs_size(12);          // wrong observation size: all 5 refused
+  ASSERT_TRUE(tw->write(malformed).ok());
+
+  Stats stats{std::move(*p), std::move(*sr), {}};
+  EXPECT_TRUE(stats.wait_for([](const idl::BufferStats& s) { return s.inserted() == 4 && s.rejected_range() == 7; }, 20s))
+      << "inserted " << stats.last.inserted() << " range " << stats.last.rejected_range();
+  EXPECT_EQ(stats.last.rejected_nonfinite(), 2u);
+  EXPECT_EQ(stats.last.size(), 4u);
+
+  // A sample over the SampleBatch bound is refused with the reason; a fitting one is served.
+  idl::SampleRequest q;
+  q.learner("plane_e2e");
+  q.seq(1);
+  q.batch_size(5000);
+  q.credits(1);
+  q.reset(true);
+  ASSERT_TRUE(rq->write(q).ok());
+  idl::SampleBatch got;
+  ASSERT_TRUE(eventually([&] { return sb->take(got); }, 10s));
+  EXPECT_EQ(got.status(), idl::SAMPLE_REFUSED);
+  EXPECT_NE(got.reason().to_string().find("5000"), std::string::npos) << got.reason().to_string();
+  q.seq(2);
+  q.batch_size(3);
+  ASSERT_TRUE(rq->write(q).ok());
+  ASSERT_TRUE(eventually([&] { return sb->take(got); }, 10s));
+  EXPECT_EQ(got.status(), idl::SAMPLE_OK);
+  EXPECT_EQ(got.size(), 3u);
+  ASSERT_EQ(got.obs().size(), 30u);
+  for (float v : got.obs()) EXPECT_EQ(v, 0.5f);  // only the good transitions were stored
+  for (float v : got.act()) EXPECT_EQ(v, 0.5f);
+
+  // SIGTERM writes the snapshot; a new buffer on the same file has the same contents.
+  buffer->signal(SIGTERM);
+  ASSERT_EQ(buffer->wait(30s), 0) << buffer->output();
+  EXPECT_NE(buffer->output().find("4 stored, 4 inserted, 2 rejected (non-finite), 7 rejected (range)"), std::string::npos)
+      << buffer->output();
+  buffer = std::make_unique<Child>(argv, dir + "/buffer2.out");
+  EXPECT_TRUE(eventually([&] { return buffer->output().find("restored 4 transitions") != std::string::npos; }, 20s))
+      << buffer->output();
+  EXPECT_TRUE(stats.wait_for([](const idl::BufferStats& s) { return s.size() == 4 && s.stamp_ns() > 0 && s.rejected_range() == 7; }, 20s));
+  buffer->signal(SIGTERM);
+  EXPECT_EQ(buffer->wait(30s), 0) << buffer->output();
+}
+
+}  // namespace
+}  // namespace rdip

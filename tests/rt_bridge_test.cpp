@@ -1,0 +1,388 @@
+// The real-time plane end to end, with the real processes: virtual_rig and hardware_bridge over
+// UDP on loopback, the test standing in for the controller over Cyclone DDS; and the whole chain
+// runner -> controller -> bridge -> virtual rig for an LQR hold-and-recover scenario.
+// Domains 70..79, one per test; UDP ports 6200..6279, one pair per test (below every DDS port).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <regex>
+#include <thread>
+
+#include "cyclone/rt_topics.h"
+#include "rig_protocol/packet.h"
+#include "rig_protocol/udp.h"
+#include "rt_process.h"
+#include "test_util/run_command.h"
+#include "env/observation.h"
+#include "model/fast_trig.h"
+#include "tqc/agent.h"
+#include "tqc/policy.h"
+
+namespace rdip::test {
+namespace {
+
+using namespace std::chrono_literals;
+
+bool eventually(const std::function<bool()>& f, std::chrono::milliseconds limit) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    if (f()) return true;
+    std::this_thread::sleep_for(2ms);
+  }
+  return false;
+}
+
+// The number after "key": in the bridge's exit JSON, -1 when absent.
+double json_number(const std::string& json, const std::string& key) {
+  std::smatch m;
+  if (!std::regex_search(json, m, std::regex("\"" + key + "\": ([-0-9.e]+)"))) return -1;
+  return std::stod(m[1]);
+}
+
+template <class T>
+T must(Result<T> r) {
+  if (!r) ADD_FAILURE() << r.message();
+  return std::move(r).value();
+}
+
+// A rig and a bridge, and a DDS client that plays the controller and the operator.
+class Rig {
+ public:
+  Rig(int domain, int port, std::vector<std::string> bridge_args = {}) : domain_(domain), port_(port) {
+    use_loopback_cyclone();
+    prefix_ = "rt_test/" + std::to_string(domain);
+    rig_.emplace(std::vector<std::string>{RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain",
+                                          std::to_string(domain), "--topic-prefix", prefix_});
+    std::vector<std::string> b{RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1),
+                               "--domain", std::to_string(domain), "--topic-prefix", prefix_, "--no-realtime",
+                               // a loaded test machine may stall the rig for tens of ms
+                               "--link-timeout-ms", "500"};
+    b.insert(b.end(), bridge_args.begin(), bridge_args.end());
+    std::this_thread::sleep_for(100ms);
+    bridge_.emplace(b);
+    auto p = cyclone::Participant::create(domain);
+    EXPECT_TRUE(p) << p.message();
+    dp_.emplace(std::move(*p));
+    const cyclone::RtTopicNames n{prefix_};
+    auto topic = [&](const dds_topic_descriptor_t* d, const std::string& name) {
+      auto t = cyclone::Topic::create(*dp_, d, name);
+      EXPECT_TRUE(t) << t.message();
+      return std::move(*t);
+    };
+    ts_.emplace(topic(&rdip_rt_State_desc, n.state()));
+    tc_.emplace(topic(&rdip_rt_Command_desc, n.command()));
+    tl_.emplace(topic(&rdip_rt_LifecycleRequest_desc, n.lifecycle()));
+    te_.emplace(topic(&rdip_rt_EStop_desc, n.estop()));
+    tstat_.emplace(topic(&rdip_rt_BridgeStats_desc, n.stats()));
+    state_.emplace(must(cyclone::Reader<rdip_rt_State>::create(*dp_, *ts_, cyclone::qos::state(50ms))));
+    command_.emplace(must(cyclone::Writer<rdip_rt_Command>::create(*dp_, *tc_, cyclone::qos::command(20ms))));
+    lifecycle_.emplace(must(cyclone::Writer<rdip_rt_LifecycleRequest>::create(*dp_, *tl_, cyclone::qos::event())));
+    estop_.emplace(must(cyclone::Writer<rdip_rt_EStop>::create(*dp_, *te_, cyclone::qos::latched())));
+    stats_.emplace(must(cyclone::Reader<rdip_rt_BridgeStats>::create(*dp_, *tstat_, cyclone::qos::stats())));
+    EXPECT_TRUE(eventually([&] { return latest().has_value(); }, 5000ms)) << "no State from the bridge";
+    EXPECT_TRUE(eventually([&] { return lifecycle_->matched_readers() > 0 && command_->matched_readers() > 0; }, 3000ms));
+  }
+  ~Rig() {
+    dp_.reset();
+    if (bridge_) bridge_->stop();
+    if (rig_) rig_->stop();
+  }
+
+  std::optional<rdip_rt_State> latest() {
+    rdip_rt_State s;
+    if (state_->take_latest(s) > 0) last_ = s;
+    return last_;
+  }
+  // Waits until the newest State satisfies `f`.
+  bool until(const std::function<bool(const rdip_rt_State&)>& f, std::chrono::milliseconds limit,
+             const std::function<void()>& each = {}) {
+    return eventually([&] {
+      if (each) each();
+      auto s = latest();
+      return s && f(*s);
+    }, limit);
+  }
+  void request(rdip_rt_LifecycleTransition t) {
+    rdip_rt_LifecycleRequest r{};
+    cyclone::set_string(r.rig, "rig0");
+    r.seq = ++seq_;
+    r.transition = t;
+    lifecycle_->write(r);
+  }
+  void estop(bool engaged) {
+    rdip_rt_EStop e{};
+    cyclone::set_string(e.rig, "rig0");
+    e.engaged = engaged;
+    estop_->write(e);
+  }
+  void command(double u) {
+    rdip_rt_Command c{};
+    cyclone::set_string(c.rig, "rig0");
+    c.seq = ++seq_;
+    c.u = u;
+    c.stamp_ns = c.state_stamp_ns = last_ ? last_->stamp_ns : 0;
+    command_->write(c);
+  }
+  std::optional<rdip_rt_BridgeStats> stats() {
+    rdip_rt_BridgeStats s;
+    if (stats_->take_latest(s) > 0) last_stats_ = s;
+    return last_stats_;
+  }
+  // Stops the bridge; its exit JSON.
+  std::string stop_bridge() {
+    EXPECT_EQ(bridge_->stop(), 0) << bridge_->err();
+    return bridge_->out();
+  }
+  Process& rig_process() { return *rig_; }
+  cyclone::Participant& participant() { return *dp_; }
+  cyclone::Topic& state_topic() { return *ts_; }
+  cyclone::Topic& command_topic() { return *tc_; }
+  int port() const { return port_; }
+  int domain() const { return domain_; }
+  const std::string& prefix() const { return prefix_; }
+
+ private:
+  int domain_, port_;
+  std::string prefix_;
+  std::optional<Process> rig_, bridge_;
+  std::optional<cyclone::Participant> dp_;
+  std::optional<cyclone::Topic> ts_, tc_, tl_, te_, tstat_;
+  std::optional<cyclone::Reader<rdip_rt_State>> state_;
+  std::optional<cyclone::Writer<rdip_rt_Command>> command_;
+  std::optional<cyclone::Writer<rdip_rt_LifecycleRequest>> lifecycle_;
+  std::optional<cyclone::Writer<rdip_rt_EStop>> estop_;
+  std::optional<cyclone::Reader<rdip_rt_BridgeStats>> stats_;
+  std::optional<rdip_rt_State> last_;
+  std::optional<rdip_rt_BridgeStats> last_stats_;
+  unsigned long long seq_ = 0;
+};
+
+constexpr unsigned kMotor = rdip_rt_STATE_FLAG_MOTOR_ENABLED;
+
+TEST(RtBridge, LifecycleDrivesTheMotorOnlyWhenActive) {
+  Rig r(70, 6200);
+  ASSERT_TRUE(r.until([](const auto& s) { return s.lifecycle == rdip_rt_LIFECYCLE_INACTIVE && !(s.flags & kMotor); }, 2000ms));
+  r.command(10.0);  // ignored while INACTIVE
+  std::this_thread::sleep_for(100ms);
+  EXPECT_LT(std::abs(r.latest()->dtheta), 0.05);
+  r.request(rdip_rt_TRANSITION_ACTIVATE);
+  ASSERT_TRUE(r.until([](const auto& s) { return s.lifecycle == rdip_rt_LIFECYCLE_ACTIVE; }, 2000ms));
+  ASSERT_TRUE(r.until([](const auto& s) { return s.dtheta > 0.5 && (s.flags & kMotor); }, 2000ms, [&] { r.command(10.0); }));
+  r.request(rdip_rt_TRANSITION_DEACTIVATE);
+  ASSERT_TRUE(r.until([](const auto& s) { return s.lifecycle == rdip_rt_LIFECYCLE_INACTIVE && !(s.flags & kMotor); }, 3000ms));
+  EXPECT_LT(std::abs(r.latest()->dtheta), 0.2);
+}
+
+TEST(RtBridge, StaleCommandBringsTheArmToRestUnderTheBoundedDeceleration) {
+  Rig r(71, 6210, {"--stale-timeout-ms", "50", "--stop-decel", "20"});
+  r.request(rdip_rt_TRANSITION_ACTIVATE);
+  ASSERT_TRUE(r.until([](const auto& s) { return s.lifecycle == rdip_rt_LIFECYCLE_ACTIVE; }, 2000ms));
+  ASSERT_TRUE(r.until([](const auto& s) { return s.dtheta > 4.0; }, 5000ms, [&] {
+    r.command(20.0);
+    std::this_thread::sleep_for(8ms);
+  })) << "lifecycle " << r.latest()->lifecycle << " flags " << r.latest()->flags << " dtheta " << r.latest()->dtheta;
+  // No more commands: after 50 ms the bridge ramps down at 20 rad/s^2: 4 rad/s in about 0.2 s.
+  double max_u_stale = 0.0;
+  bool stale_seen = false;
+  ASSERT_TRUE(r.until([&](const auto& s) {
+    if (s.flags & rdip_rt_STATE_FLAG_COMMAND_STALE) stale_seen = true, max_u_stale = std::max(max_u_stale, std::abs(s.u));
+    return stale_seen && std::abs(s.dtheta) < 0.1;
+  }, 3000ms));
+  EXPECT_LE(max_u_stale, 20.0 + 1e-9);
+  EXPECT_EQ(r.latest()->lifecycle, rdip_rt_LIFECYCLE_ACTIVE);
+  ASSERT_TRUE(eventually([&] { auto s = r.stats(); return s && s->stale_events >= 2; }, 2000ms));  // start + this
+}
+
+TEST(RtBridge, SpeedLimitTripsToFaultAndResetNeedsRest) {
+  Rig r(72, 6220, {"--max-arm-speed", "3"});
+  r.request(rdip_rt_TRANSITION_ACTIVATE);
+  ASSERT_TRUE(r.until([](const auto& s) { return s.lifecycle == rdip_rt_LIFECYCLE_ACTIVE; }, 2000ms));
+  ASSERT_TRUE(r.until([](const auto& s) { return s.lifecycle == rdip_rt_LIFECYCLE_FAULT; }, 3000ms, [&] {
+    r.command(30.0);
+    std::this_thread::sleep_for(5ms);
+  }));
+  EXPECT_TRUE(r.latest()->flags & rdip_rt_STATE_FLAG_SPEED_TRIP);
+  r.request(rdip_rt_TRANSITION_ACTIVATE);  // refused in FAULT
+  ASSERT_TRUE(r.until([](const auto& s) { return std::abs(s.dtheta) < 0.05 && !(s.flags & kMotor); }, 3000ms,
+                      [&] { r.command(30.0); }));
+  EXPECT_EQ(r.latest()->lifecycle, rdip_rt_LIFECYCLE_FAULT);
+  r.request(rdip_rt_TRANSITION_RESET);
+  ASSERT_TRUE(r.until([](const auto& s) { return s.lifecycle == rdip_rt_LIFECYCLE_INACTIVE; }, 2000ms));
+  const std::string json = r.stop_bridge();
+  EXPECT_EQ(json_number(json, "speed_trips"), 1) << json;
+}
+
+TEST(RtBridge, EStopLatchesRampsToRestAndNeedsReleaseAndActivate) {
+  Rig r(73, 6230);
+  r.request(rdip_rt_TRANSITION_ACTIVATE);
+  ASSERT_TRUE(r.until([](const auto& s) { return s.dtheta > 2.0; }, 3000ms, [&] {
+    r.command(20.0);
+    std::this_thread::sleep_for(5ms);
+  }));
+  r.estop(true);
+  ASSERT_TRUE(r.until([](const auto& s) { return s.lifecycle == rdip_rt_LIFECYCLE_ESTOP; }, 2000ms, [&] { r.command(20.0); }));
+  ASSERT_TRUE(r.until([](const auto& s) { return std::abs(s.dtheta) < 0.05 && !(s.flags & kMotor); }, 3000ms,
+                      [&] { r.command(20.0); }));
+  r.request(rdip_rt_TRANSITION_ACTIVATE);  // refused while engaged
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(r.latest()->lifecycle, rdip_rt_LIFECYCLE_ESTOP);
+  r.estop(false);
+  ASSERT_TRUE(r.until([](const auto& s) { return s.lifecycle == rdip_rt_LIFECYCLE_INACTIVE; }, 2000ms));
+  r.request(rdip_rt_TRANSITION_ACTIVATE);
+  ASSERT_TRUE(r.until([](const auto& s) { return s.lifecycle == rdip_rt_LIFECYCLE_ACTIVE; }, 2000ms));
+  EXPECT_EQ(json_number(r.stop_bridge(), "estops"), 1);
+}
+
+TEST(RtBridge, MalformedAndOutOfOrderPacketsAreRefusedAndCounted) {
+  Rig r(74, 6240);
+  auto sock = rig::UdpSocket::bind("127.0.0.1", 0);
+  ASSERT_TRUE(sock);
+  auto bridge = rig::make_endpoint("127.0.0.1", r.port() + 1);
+  auto rig_ep = rig::make_endpoint("127.0.0.1", r.port());
+  ASSERT_TRUE(bridge && rig_ep);
+  rig::Buffer b;
+  // To the bridge: a short packet, a corrupted one, and telemetry with an old sequence number.
+  const std::uint8_t junk[5] = {1, 2, 3, 4, 5};
+  sock->send(junk, *bridge);
+  std::size_t n = rig::encode(rig::TelemetryPacket{.seq = 1}, b);
+  b[20] ^= 0x40;
+  sock->send({b.data(), n}, *bridge);
+  for (int i = 0; i < 3; ++i) {
+    n = rig::encode(rig::TelemetryPacket{.seq = 1u + static_cast<std::uint32_t>(i)}, b);
+    sock->send({b.data(), n}, *bridge);
+  }
+  // To the rig: the same kinds of damage on command packets.
+  sock->send(junk, *rig_ep);
+  n = rig::encode(rig::CommandPacket{.seq = 1}, b);
+  b[n - 1] ^= 1;
+  sock->send({b.data(), n}, *rig_ep);
+  std::this_thread::sleep_for(200ms);
+  // The link keeps working.
+  EXPECT_TRUE(r.until([](const auto& s) { return !(s.flags & rdip_rt_STATE_FLAG_RIG_LINK_LOST); }, 1000ms));
+  const std::string json = r.stop_bridge();
+  EXPECT_GE(json_number(json, "rx_malformed"), 1) << json;
+  EXPECT_GE(json_number(json, "rx_bad_checksum"), 1) << json;
+  EXPECT_GE(json_number(json, "rx_out_of_order"), 3) << json;
+  r.rig_process().stop();
+  const std::string summary = r.rig_process().err();
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(summary, m, std::regex("(\\d+) malformed"))) << summary;
+  EXPECT_GE(std::stoi(m[1]), 2) << summary;
+}
+
+TEST(RtBridge, BadConfigurationsExitWithStatus2AndOneLine) {
+  auto r = run_command({RDIP_BRIDGE, "--stop-decel", "100", "--no-realtime"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("stop_decel"), std::string::npos) << r.err;
+  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
+  r = run_command({RDIP_VIRTUAL_RIG, "--x0", "1,2"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--x0"), std::string::npos) << r.err;
+  r = run_command({RDIP_CONTROLLER, "--mode", "policy"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--policy"), std::string::npos) << r.err;
+  r = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", "/nonexistent.rdpol"});
+  EXPECT_EQ(r.exit_code, 2);
+  const std::string bad = (std::filesystem::temp_directory_path() / "rt_bad_scenario.yaml").string();
+  std::ofstream(bad) << "name: x\nduration: 5\nevents: [{at: 7, target: 9}]\n";
+  r = run_command({RDIP_RUNNER, bad});
+  std::filesystem::remove(bad);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("events[0].at = 7 is outside [0, 5]"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("events[0].target = 9"), std::string::npos) << r.err;
+}
+
+// Policy mode: the controller runs an exported policy on the Eq. 13 observation of the State it
+// answers; the test rebuilds that observation (libs/env/observation.h) and checks the action.
+TEST(RtController, PolicyModeActsOnTheEq13ObservationOfTheState) {
+  tqc::TqcOptions o;
+  o.obs_size = 10;
+  o.actor_hidden = {16, 16};
+  o.critic_hidden = {16, 16};
+  auto agent = tqc::Agent::create(o);
+  ASSERT_TRUE(agent) << agent.message();
+  tqc::PolicyInfo info;
+  info.rate_scale = 0.5f;
+  auto policy = tqc::Policy::from_agent(*agent, info);
+  const std::string path = (std::filesystem::temp_directory_path() / "rt_policy_test.rdpol").string();
+  ASSERT_TRUE(policy.save(path).ok());
+
+  Rig r(77, 6270);
+  auto states = must(cyclone::Reader<rdip_rt_State>::create(
+      r.participant(), r.state_topic(),
+      {cyclone::QosSpec::Reliability::kBestEffort, cyclone::QosSpec::Durability::kVolatile, 512, std::nullopt}));
+  auto commands = must(cyclone::Reader<rdip_rt_Command>::create(r.participant(), r.command_topic(),
+                                                                {cyclone::QosSpec::Reliability::kReliable,
+                                                                 cyclone::QosSpec::Durability::kVolatile, 64, std::nullopt}));
+  Process controller({RDIP_CONTROLLER, "--mode", "policy", "--policy", path, "--no-fallback", "--target", "3",
+                      "--domain", "77", "--topic-prefix", r.prefix()});
+  std::vector<rdip_rt_State> seen;
+  int checked = 0;
+  const auto end = std::chrono::steady_clock::now() + 10s;
+  while (checked < 20 && std::chrono::steady_clock::now() < end) {
+    rdip_rt_State st;
+    while (states.take_one(st)) seen.push_back(st);
+    rdip_rt_Command c;
+    while (commands.take_one(c)) {
+      ASSERT_EQ(c.mode, 1);
+      ASSERT_EQ(c.target_ep, 3);
+      for (auto it = seen.rbegin(); it != seen.rend(); ++it) {
+        if (it->stamp_ns != c.state_stamp_ns) continue;
+        float obs[10], a = 0;
+        env::write_observation<model::FastTrig>({it->theta, it->alpha, it->beta, it->dtheta, it->dalpha, it->dbeta},
+                                                3, env::EpEncoding::kScalar, 0.5, obs);
+        policy.act(obs, 1, &a);
+        EXPECT_NEAR(c.u, 50.0 * a, 1e-4);
+        ++checked;
+        break;
+      }
+    }
+    std::this_thread::sleep_for(2ms);
+  }
+  EXPECT_GE(checked, 20);
+  EXPECT_EQ(controller.stop(), 0) << controller.err();
+  // A policy whose input size does not fit the observation is refused at start.
+  o.obs_size = 7;
+  auto wrong = tqc::Agent::create(o);
+  ASSERT_TRUE(wrong);
+  ASSERT_TRUE(tqc::Policy::from_agent(*wrong, {}).save(path).ok());
+  auto bad = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", path});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("has 7 inputs"), std::string::npos) << bad.err;
+  std::filesystem::remove(path);
+}
+
+// The whole chain over DDS and UDP: scenario_runner -> controller (LQR) -> hardware_bridge ->
+// virtual_rig, on the shipped EP3 hold-and-recover scenario.
+TEST(RtEndToEnd, LqrHoldAndRecoverScenarioPasses) {
+  use_loopback_cyclone();
+  const std::string d = "75", prefix = "rt_test/75", port = "6250";
+  Process rig({RDIP_VIRTUAL_RIG, "--port", port, "--domain", d, "--topic-prefix", prefix});
+  std::this_thread::sleep_for(100ms);
+  Process bridge({RDIP_BRIDGE, "--rig-port", port, "--port", "6251", "--domain", d, "--topic-prefix", prefix});
+  Process controller({RDIP_CONTROLLER, "--mode", "lqr", "--domain", d, "--topic-prefix", prefix});
+  const auto out = std::filesystem::temp_directory_path() / "rt_e2e_ep3";
+  std::filesystem::remove_all(out);
+  auto r = run_command({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/lqr_hold_recover_ep3.yaml", "--domain", d,
+                        "--topic-prefix", prefix, "--out", out.string()});
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("PASS  recovers EP3 after the impulse"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(out / "report.json"));
+  EXPECT_GT(std::filesystem::file_size(out / "run.csv"), 10000u);
+  EXPECT_TRUE(std::filesystem::exists(out / "plot.png"));
+  EXPECT_EQ(controller.stop(), 0);
+  EXPECT_EQ(bridge.stop(), 0);
+  const std::string json = bridge.out();
+  EXPECT_EQ(json_number(json, "speed_trips"), 0) << json;
+  EXPECT_GT(json_number(json, "latency_samples"), 400) << json;
+  EXPECT_EQ(rig.stop(), 0);
+  std::filesystem::remove_all(out);
+}
+
+}  // namespace
+}  // namespace rdip::test

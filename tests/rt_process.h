@@ -1,0 +1,40 @@
+// A service process for the real-time plane's end-to-end tests: started in the background with
+// posix_spawn (no shell), stdout and stderr captured to unlinked files, stopped with SIGTERM (then
+// SIGKILL after a grace period) by stop() or the destructor, so no test leaves a process behind.
+// Also: the Cyclone loopback configuration every rt test uses.
+#pragma once
+
+#include <sys/types.h>
+
+#include <string>
+#include <vector>
+
+namespace rdip::test {
+
+// Points CYCLONEDDS_URI at deploy/cyclone/loopback.xml (children inherit it).
+void use_loopback_cyclone();
+
+class Process {
+ public:
+  explicit Process(const std::vector<std::string>& argv);
+  Process(const Process&) = delete;
+  Process& operator=(const Process&) = delete;
+  ~Process();
+
+  bool started() const { return pid_ > 0; }
+  // True while the process has not exited (non-blocking).
+  bool running();
+  // SIGTERM, wait up to grace_s, then SIGKILL. Returns the exit code (128 + N if killed by N).
+  int stop(double grace_s = 5.0);
+  // Waits for a natural exit up to timeout_s (then stops it); the exit code.
+  int wait(double timeout_s);
+  std::string out() const;
+  std::string err() const;
+
+ private:
+  pid_t pid_ = -1;
+  int out_fd_ = -1, err_fd_ = -1;
+  int exit_code_ = -1;
+};
+
+}  // namespace rdip::test
