@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "core/stop_signal.h"
 #include "model/params.h"
 #include "plane_launcher.h"
 #include "trainer/local_trainer.h"
@@ -168,10 +169,7 @@ Status save_args(const std::string& run_dir, const std::vector<std::string>& arg
   return out ? Status::Ok() : Status(Error{"cannot write " + std::string(kArgsFile) + " in '" + run_dir + "'"});
 }
 
-trainer::LocalTrainer* g_trainer = nullptr;
-extern "C" void on_signal(int) {
-  if (g_trainer) g_trainer->stop();
-}
+using TrainerSignals = StopOnSignal<trainer::LocalTrainer>;
 
 PlaneLaunch to_launch(const TrainArgs& a) {
   PlaneLaunch l;
@@ -243,13 +241,12 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
       return kOutputFailed;
     }
   }
-  g_trainer = &*trainer;
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  TrainerSignals::install();
+  TrainerSignals::attach(&*trainer);
   auto summary = trainer->run([](const trainer::ProgressRow& row) { std::printf("%s\n", row.line().c_str()); std::fflush(stdout); });
+  TrainerSignals::detach();
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
-  g_trainer = nullptr;
   if (!summary) {
     report_error(kWho, "training failed: " + summary.message());
     return kSimulationFailed;

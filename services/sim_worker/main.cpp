@@ -4,24 +4,14 @@
 // 3 a failure while running.
 #include <CLI/CLI.hpp>
 
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 
 #include "bus/cli.h"
+#include "core/stop_signal.h"
 #include "model/params.h"
 #include "sim_worker.h"
 
-namespace {
-// Installed before the service exists, so that a signal during start-up is not fatal (the
-// participant must be deleted): it is remembered and stops the service as soon as it runs.
-std::atomic<rdip::sim_worker::SimWorker*> g_service{nullptr};
-volatile std::sig_atomic_t g_stop_requested = 0;
-extern "C" void on_signal(int) {
-  g_stop_requested = 1;
-  if (auto* s = g_service.load()) s->stop();
-}
-}  // namespace
+using Signals = rdip::StopOnSignal<rdip::sim_worker::SimWorker>;
 
 int main(int argc, char** argv) {
   using namespace rdip;
@@ -73,17 +63,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sim_worker: config: %s\n", join_problems(p).c_str());
     return 2;
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  Signals::install();
   auto service = sim_worker::SimWorker::create(c);
   if (!service) {
     std::fprintf(stderr, "sim_worker: %s\n", service.message().c_str());
     return 2;
   }
-  g_service = service->get();
-  if (g_stop_requested) (*service)->stop();
+  Signals::attach(service->get());
   auto sum = (*service)->run();
-  g_service = nullptr;
+  Signals::detach();
   if (!sum) {
     std::fprintf(stderr, "sim_worker: %s\n", sum.message().c_str());
     return 3;
