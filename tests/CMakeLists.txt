@@ -50,3 +50,13 @@ add_dependencies(plane_e2e_test rdip replay_buffer learner sim_worker)
 rdip_add_test(evaluate_cli_test SOURCES evaluate_cli_test.cpp LIBS rdip::test_util rdip::tqc)
 target_compile_definitions(evaluate_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
 add_dependencies(evaluate_cli_test rdip)
+
+# The training plane across hosts on one machine (issue 4): network namespaces as hosts (learner
+# and buffer in one, a worker in each of two others) joined through the Fast DDS discovery server;
+# a worker host's link goes down and up. Needs root for `ip netns`; skipped (and says why) where
+# the machine does not permit it. Domain 23.
+rdip_add_test(plane_netns_test SOURCES plane_netns_test.cpp LIBS rdip::test_util TIMEOUT 240 LABELS dds)
+target_compile_definitions(plane_netns_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
+  RDIP_BUFFER="$<TARGET_FILE:replay_buffer>" RDIP_LEARNER="$<TARGET_FILE:learner>"
+  RDIP_WORKER="$<TARGET_FILE:sim_worker>")
+add_dependencies(plane_netns_test rdip replay_buffer learner sim_worker)

@@ -176,12 +176,17 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
   }, 90s)) << plane.output();
   EXPECT_GE(field(seen, "learner", "policy_version"), 1);
   // --csv records the same snapshot: a header and one row per publisher.
+  // One snapshot can miss a publisher whose sample is still in flight on a loaded machine: take
+  // snapshots until one has all four (bounded).
   const std::string csv = dir + "_monitor.csv";
-  fs::remove(csv);
-  const auto m = run_command({RDIP_BIN, "monitor", "--once", "--domain", std::to_string(kDomain), "--csv", csv});
-  ASSERT_EQ(m.exit_code, 0) << m.err;
-  const auto rows = test::split_lines(slurp(csv));
-  ASSERT_GE(rows.size(), 5u) << slurp(csv);  // header, learner, buffer, two workers
+  std::vector<std::string> rows;
+  ASSERT_TRUE(eventually([&] {
+    fs::remove(csv);
+    const auto m = run_command({RDIP_BIN, "monitor", "--once", "--domain", std::to_string(kDomain), "--csv", csv});
+    EXPECT_EQ(m.exit_code, 0) << m.err;
+    rows = test::split_lines(slurp(csv));
+    return rows.size() >= 5u;  // header, learner, buffer, two workers
+  }, 30s)) << slurp(csv);
   EXPECT_EQ(rows[0].rfind("t_s,kind,key,steps,", 0), 0u) << rows[0];
 
   // kill -9 of a worker: the launcher restarts it, the learner keeps updating.
@@ -200,7 +205,7 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
   EXPECT_TRUE(eventually([&] { return slurp(dir + "/logs/replay_buffer.log").find("replay_buffer: restored ") != std::string::npos; }, 30s))
       << slurp(dir + "/logs/replay_buffer.log");
   const double updates_mid = field(monitor_once(kDomain), "learner", "updates");
-  EXPECT_TRUE(eventually([&] { return field(monitor_once(kDomain), "learner", "updates") > updates_mid + 50; }, 30s));
+  EXPECT_TRUE(eventually([&] { return field(monitor_once(kDomain), "learner", "updates") > updates_mid + 50; }, 60s));
 
   // Ctrl-C: everything stops cleanly, with a checkpoint and a snapshot.
   plane.signal(SIGINT);

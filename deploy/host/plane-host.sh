@@ -12,12 +12,17 @@ find_bin() { if [[ -x $bin/$1 ]]; then echo "$bin/$1"; else echo "$bin/$1/$1"; f
 role=${1:?learner or workers}; server=${2:?discovery server IP}
 export RDIP_QOS_PROFILES=${RDIP_QOS_PROFILES:-$here/qos/rdip_fastdds_profiles.xml}
 common=(--participant-profile rdip_participant_network --discovery-server "$server:11811")
-pids=()
-stop() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; wait; }
+pids=(); server_pid=
+# The discovery server cleans up its shared memory on SIGINT only (SIGTERM leaves it in /dev/shm).
+stop() {
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+  if [[ -n $server_pid ]]; then kill -INT "$server_pid" 2>/dev/null || true; fi
+  wait
+}
 trap stop INT TERM
 case $role in
 learner)
-  fast-discovery-server -i 0 -l "$server" -p 11811 & pids+=($!)
+  fast-discovery-server -i 0 -l "$server" -p 11811 & server_pid=$!
   "$(find_bin replay_buffer)" --config "$here/config/replay_buffer.toml" "${common[@]}" & pids+=($!)
   "$(find_bin learner)" --config "$here/config/learner.toml" "${common[@]}" ${RESUME:+--resume} & pids+=($!)
   ;;
