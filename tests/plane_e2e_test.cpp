@@ -33,6 +33,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+using test::eventually;
 using test::run_command;
 
 std::string fresh_dir(const std::string& name) {
@@ -92,15 +93,6 @@ class Child {
   pid_t pid_ = -1;
   std::string out_;
 };
-
-bool eventually(const std::function<bool()>& done, std::chrono::seconds limit) {
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (done()) return true;
-    std::this_thread::sleep_for(200ms);
-  }
-  return done();
-}
 
 struct Seen {
   std::string kind, key;

@@ -37,6 +37,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+using test::eventually;
 using test::run_command;
 
 constexpr int kDomain = 23;
@@ -63,15 +64,6 @@ const std::string& ip_bin() {
 test::CommandResult ip(std::vector<std::string> args) {
   args.insert(args.begin(), ip_bin());
   return run_command(args);
-}
-
-bool eventually(const std::function<bool()>& done, std::chrono::seconds limit) {
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (done()) return true;
-    std::this_thread::sleep_for(200ms);
-  }
-  return done();
 }
 
 // Namespaces left by an earlier run that was killed (ctest's timeout: no destructor ran): their

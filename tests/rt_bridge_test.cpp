@@ -28,13 +28,9 @@ namespace {
 
 using namespace std::chrono_literals;
 
+// The bridge runs at 1 kHz: poll every 2 ms.
 bool eventually(const std::function<bool()>& f, std::chrono::milliseconds limit) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < end) {
-    if (f()) return true;
-    std::this_thread::sleep_for(2ms);
-  }
-  return false;
+  return test::eventually(f, limit, 2ms);
 }
 
 // The number after "key": in the bridge's exit JSON, -1 when absent.

@@ -3,6 +3,8 @@
 // Blocks until the program exits; a hung program is left to ctest's timeout.
 #pragma once
 
+#include <chrono>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,10 @@ struct CommandResult {
 // argv[0] is the program's path. A program that cannot be started gives exit code 127 and the
 // reason in `err`.
 CommandResult run_command(const std::vector<std::string>& argv);
+
+// Polls `done` every `poll` until it holds or `limit` has passed; then one last look.
+bool eventually(const std::function<bool()>& done, std::chrono::milliseconds limit,
+                std::chrono::milliseconds poll = std::chrono::milliseconds(200));
 
 // The lines of `text` without their '\n' (a last line without one counts too).
 std::vector<std::string> split_lines(const std::string& text);
