@@ -9,7 +9,7 @@ target_compile_definitions(rdip_bus PRIVATE
 
 rdip_add_test(bus_test SOURCES bus_test.cpp LIBS rdip::bus rdip::bus_plane rdip::idl_train_fastdds TIMEOUT 60)
 
-# rdip::bus_plane — helpers on the training plane's generated types (policy chunking).
+# rdip::bus_plane — helpers on the training plane's generated types (policy chunking, heartbeats).
 add_library(rdip_bus_plane policy_chunks.cpp)
 add_library(rdip::bus_plane ALIAS rdip_bus_plane)
-target_link_libraries(rdip_bus_plane PUBLIC rdip::bus rdip::idl_train_fastdds)
+target_link_libraries(rdip_bus_plane PUBLIC rdip::bus rdip::idl_train_fastdds rdip::idl_health_fastdds)

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "bus/heartbeat.h"
 #include "bus/plane.h"
 #include "bus/policy_chunks.h"
 #include "core/binary_io.h"
@@ -141,13 +142,7 @@ struct Learner::Impl {
     m.batches_received(received);
     m.batches_refused(refused);
     (void)metrics_writer.write(m);
-    idl::Heartbeat h;
-    h.process(cfg.name);
-    h.role("learner");
-    h.count(++heartbeats);
-    h.stamp_ns(m.stamp_ns());
-    h.state(stopping ? idl::PROCESS_STOPPING : idl::PROCESS_RUNNING);
-    (void)health.write(h);
+    (void)health.write(bus::next_heartbeat(cfg.name, "learner", heartbeats, m.stamp_ns(), stopping));
   }
 };
 

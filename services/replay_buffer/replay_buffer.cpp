@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <map>
 
+#include "bus/heartbeat.h"
 #include "bus/plane.h"
 #include "core/binary_io.h"
 #include "core/rng.h"
@@ -247,13 +248,7 @@ struct ReplayBuffer::Impl {
     stats.inserts_per_s(ins / std::max(1e-9, interval_s));
     stats.samples_per_insert(ins > 0 ? static_cast<double>(stats.sampled() - sampled_before) / ins : 0.0);
     (void)stats_writer.write(stats);
-    idl::Heartbeat h;
-    h.process(cfg.name);
-    h.role("replay_buffer");
-    h.count(++heartbeats);
-    h.stamp_ns(stats.stamp_ns());
-    h.state(stopping ? idl::PROCESS_STOPPING : idl::PROCESS_RUNNING);
-    (void)health.write(h);
+    (void)health.write(bus::next_heartbeat(cfg.name, "replay_buffer", heartbeats, stats.stamp_ns(), stopping));
   }
 };
 

@@ -6,6 +6,7 @@
 #include <deque>
 #include <thread>
 
+#include "bus/heartbeat.h"
 #include "bus/plane.h"
 #include "bus/policy_chunks.h"
 #include "core/rng.h"
@@ -178,13 +179,7 @@ struct SimWorker::Impl {
     stats.steps_per_s(static_cast<double>(steps - steps_before) / std::max(1e-9, interval_s));
     stats.nonfinite_resets(env.stats().nonfinite_resets);
     (void)stats_writer.write(stats);
-    idl::Heartbeat hb;
-    hb.process(cfg.name());
-    hb.role("sim_worker");
-    hb.count(++heartbeats);
-    hb.stamp_ns(stats.stamp_ns());
-    hb.state(stopping ? idl::PROCESS_STOPPING : idl::PROCESS_RUNNING);
-    (void)health.write(hb);
+    (void)health.write(bus::next_heartbeat(cfg.name(), "sim_worker", heartbeats, stats.stamp_ns(), stopping));
   }
 };
 
