@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 
+#include "core/command_line.h"
 #include "control/lqr.h"
 #include "control/rt_loop.h"
 #include "cyclone/rt_topics.h"
@@ -184,12 +185,7 @@ int main(int argc, char** argv) {
   app.add_option("--lqr-q", q, "six state weights")->expected(6);
   app.add_option("--lqr-r", c.lqr.r, "input weight");
   app.add_option("--set", sets, "NAME=VALUE: model parameter for the LQR design");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    return bad_config(e.what());
-  }
+  if (auto exit_status = rdip::parse_command_line(app, argc, argv, "controller")) return *exit_status;
   if (!q.empty())
     for (int i = 0; i < 6; ++i) c.lqr.q[i] = q[i];
   c.lqr.dt = c.period_ms * 1e-3;

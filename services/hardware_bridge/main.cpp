@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 
+#include "core/command_line.h"
 #include "control/rt_loop.h"
 #include "cyclone/rt_topics.h"
 #include "rig_protocol/encoders.h"
@@ -328,13 +329,7 @@ int main(int argc, char** argv) {
   app.add_option("--priority", c.priority, "SCHED_FIFO priority");
   app.add_flag("--autostart", c.autostart, "ACTIVATE at start");
   app.add_option("--duration", c.duration, "stop after this many seconds (0: until a signal)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    std::fprintf(stderr, "hardware_bridge: %s\n", e.what());
-    return 2;
-  }
+  if (auto exit_status = rdip::parse_command_line(app, argc, argv, "hardware_bridge")) return *exit_status;
   if (auto p = c.validate(); !p.empty()) {
     std::fprintf(stderr, "hardware_bridge: %s\n", join_problems(p).c_str());
     return 2;

@@ -6,6 +6,7 @@
 
 #include <cstdio>
 
+#include "core/command_line.h"
 #include "bus/cli.h"
 #include "core/stop_signal.h"
 #include "learner.h"
@@ -41,13 +42,7 @@ int main(int argc, char** argv) {
   app.add_option("--metrics-every", c.metrics_every_s, "Seconds between metrics")->capture_default_str();
   app.add_option("--total-steps", c.total_steps, "Stop once the buffer has inserted this many transitions (0: never)")->capture_default_str();
   app.add_option("--max-updates", c.max_updates, "Stop after this many updates (0: never)")->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    std::fprintf(stderr, "learner: %s\n", e.what());
-    return 2;
-  }
+  if (auto exit_status = rdip::parse_command_line(app, argc, argv, "learner")) return *exit_status;
   c.ep_one_hot = ep_encoding == "onehot";
   c.tqc.obs_size = c.ep_one_hot ? 13 : 10;
   c.tqc.act_size = 1;

@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 
+#include "core/command_line.h"
 #include "bus/cli.h"
 #include "core/stop_signal.h"
 #include "replay_buffer.h"
@@ -31,13 +32,7 @@ int main(int argc, char** argv) {
   app.add_option("--snapshot-every", c.snapshot_every_s, "Seconds between snapshots")->capture_default_str();
   app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str();
   app.add_option("--seed", c.seed, "Sampling seed")->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    std::fprintf(stderr, "replay_buffer: %s\n", e.what());
-    return 2;
-  }
+  if (auto exit_status = rdip::parse_command_line(app, argc, argv, "replay_buffer")) return *exit_status;
   if (auto p = c.validate(); !p.empty()) {
     std::fprintf(stderr, "replay_buffer: config: %s\n", rdip::join_problems(p).c_str());
     return 2;

@@ -14,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "core/command_line.h"
 #include "control/rt_loop.h"
 #include "cyclone/rt_topics.h"
 #include "services/scenario_runner/scenario.h"
@@ -285,13 +286,7 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-activate", c.activate, "do not ACTIVATE/DEACTIVATE the bridge");
   app.add_option("--wait", c.wait, "seconds to wait for the bridge");
   app.add_flag("!--no-plot", c.plot, "skip plot.png");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    std::fprintf(stderr, "scenario_runner: %s\n", e.what());
-    return 2;
-  }
+  if (auto exit_status = rdip::parse_command_line(app, argc, argv, "scenario_runner")) return *exit_status;
   if (auto p = c.validate(); !p.empty()) {
     std::fprintf(stderr, "scenario_runner: %s\n", join_problems(p).c_str());
     return 2;

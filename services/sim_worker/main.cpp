@@ -6,6 +6,7 @@
 
 #include <cstdio>
 
+#include "core/command_line.h"
 #include "bus/cli.h"
 #include "core/stop_signal.h"
 #include "model/params.h"
@@ -37,13 +38,7 @@ int main(int argc, char** argv) {
   app.add_option("--cvode-seconds", c.cvode_seconds, "Seconds of each checked episode")->capture_default_str();
   app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str();
   app.add_option("--max-steps", c.max_steps, "Stop after this many transitions (0: until stopped)")->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    std::fprintf(stderr, "sim_worker: %s\n", e.what());
-    return 2;
-  }
+  if (auto exit_status = rdip::parse_command_line(app, argc, argv, "sim_worker")) return *exit_status;
   c.env.ep_encoding = ep_encoding == "onehot" ? env::EpEncoding::kOneHot : env::EpEncoding::kScalar;
   c.env.reward = reward == "printed" ? env::RewardForm::kPrinted : env::RewardForm::kCorrected;
   if (!params_path.empty()) {

@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 
+#include "core/command_line.h"
 #include "control/rt_loop.h"
 #include "cyclone/rt_topics.h"
 #include "model/params.h"
@@ -160,12 +161,7 @@ int main(int argc, char** argv) {
   app.add_option("--duration", c.duration, "stop after this many seconds (0: run until a signal)");
   app.add_option("--hold-ms", c.hold_cycles, "set-state hold time [ms at 1 kHz]");
   app.add_flag("--realtime", c.realtime, "SCHED_FIFO + mlockall");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    return fail_config(e.what());
-  }
+  if (auto exit_status = rdip::parse_command_line(app, argc, argv, "virtual_rig")) return *exit_status;
   if (!params_file.empty()) {
     auto p = model::load_params_yaml(params_file);
     if (!p) return fail_config(p.message());
