@@ -40,7 +40,8 @@ add_dependencies(rt_cross_vendor_test virtual_rig hardware_bridge controller)
 # The DDS training plane end to end (issue 4): rdip train --workers, rdip monitor and the
 # services' binaries; domains 20-22.
 rdip_add_test(plane_e2e_test SOURCES plane_e2e_test.cpp
-              LIBS rdip::test_util rdip::bus rdip::idl_train_fastdds TIMEOUT 400 LABELS dds)
+              LIBS rdip::test_util rdip::bus rdip::idl_train_fastdds TIMEOUT 400 LABELS dds
+              RESOURCE_LOCK training_plane)
 target_compile_definitions(plane_e2e_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
   RDIP_BUFFER="$<TARGET_FILE:replay_buffer>" RDIP_LEARNER="$<TARGET_FILE:learner>"
   RDIP_WORKER="$<TARGET_FILE:sim_worker>")
@@ -55,7 +56,8 @@ add_dependencies(evaluate_cli_test rdip)
 # and buffer in one, a worker in each of two others) joined through the Fast DDS discovery server;
 # a worker host's link goes down and up. Needs root for `ip netns`; skipped (and says why) where
 # the machine does not permit it. Domain 23.
-rdip_add_test(plane_netns_test SOURCES plane_netns_test.cpp LIBS rdip::test_util TIMEOUT 240 LABELS dds)
+rdip_add_test(plane_netns_test SOURCES plane_netns_test.cpp LIBS rdip::test_util TIMEOUT 240 LABELS dds
+              RESOURCE_LOCK training_plane)
 target_compile_definitions(plane_netns_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
   RDIP_BUFFER="$<TARGET_FILE:replay_buffer>" RDIP_LEARNER="$<TARGET_FILE:learner>"
   RDIP_WORKER="$<TARGET_FILE:sim_worker>")

@@ -6,7 +6,6 @@
 #include <fstream>
 
 #include "test_util/run_command.h"
-#include "tqc/agent.h"
 #include "tqc/policy.h"
 
 namespace rdip {
@@ -18,15 +17,8 @@ using test::split_lines;
 
 // A policy whose action is always 0.
 std::string zero_policy(const std::string& name) {
-  tqc::TqcOptions o;
-  o.obs_size = 10;
-  o.actor_hidden = {8};
-  o.critic_hidden = {8};
-  o.batch_size = 4;
-  auto agent = std::move(tqc::Agent::create(o)).value();
-  agent.actor().params().setZero();
   const std::string path = testing::TempDir() + name;
-  EXPECT_TRUE(tqc::Policy::from_agent(agent, {}).save(path).ok());
+  EXPECT_TRUE(tqc::Policy::zero(10, 1).save(path).ok());
   return path;
 }
 

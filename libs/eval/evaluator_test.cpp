@@ -8,16 +8,7 @@ namespace rdip::eval {
 namespace {
 
 // A policy that always outputs 0: the pendulums swing freely.
-tqc::Policy zero_policy() {
-  tqc::TqcOptions o;
-  o.obs_size = 10;
-  o.actor_hidden = {8};
-  o.critic_hidden = {8};
-  o.batch_size = 4;
-  auto agent = std::move(tqc::Agent::create(o)).value();
-  agent.actor().params().setZero();
-  return tqc::Policy::from_agent(agent, {});
-}
+tqc::Policy zero_policy() { return tqc::Policy::zero(10, 1); }
 
 TEST(Evaluator, DoingNothingHoldsDownDownOnly) {
   tqc::Policy policy = zero_policy();

@@ -38,6 +38,12 @@ Policy Policy::from_agent(const Agent& agent, const PolicyInfo& info) {
   return Policy(std::move(mlp), info);
 }
 
+Policy Policy::zero(int obs_size, int act_size, const PolicyInfo& info) {
+  nn::Mlp<float> mlp({obs_size, {1}, act_size}, 1);
+  mlp.params().setZero();
+  return Policy(std::move(mlp), info);
+}
+
 Status Policy::save(const std::string& path) const {
   BinaryWriter w;
   for (char c : kMagic) w.put(c);

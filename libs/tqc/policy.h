@@ -30,6 +30,8 @@ class Policy {
   static Result<Policy> load(const std::string& path);
   // The deterministic actor of `agent`.
   static Policy from_agent(const Agent& agent, const PolicyInfo& info);
+  // The do-nothing baseline: action 0 for every observation (a one-unit network of zeros).
+  static Policy zero(int obs_size, int act_size, const PolicyInfo& info = {});
 
   Status save(const std::string& path) const;
 

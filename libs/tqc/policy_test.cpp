@@ -44,6 +44,19 @@ TEST(Policy, ExportedPolicyActsAsTheAgentsDeterministicActor) {
   for (int i = 0; i < 6; ++i) EXPECT_FLOAT_EQ(a[i], b[i]);
 }
 
+TEST(Policy, ZeroPolicyAlwaysActsZeroAndRoundTrips) {
+  const std::string path = testing::TempDir() + "policy_zero.rdpol";
+  ASSERT_TRUE(Policy::zero(4, 2).save(path).ok());
+  auto p = Policy::load(path);
+  ASSERT_TRUE(p.ok()) << p.message();
+  EXPECT_EQ(p->obs_size(), 4);
+  EXPECT_EQ(p->act_size(), 2);
+  const float obs[8] = {5, -3, 0.5f, 1, -7, 2, 0, 9};
+  float a[4] = {1, 1, 1, 1};
+  p->act(obs, 2, a);
+  for (float v : a) EXPECT_EQ(v, 0.0f);
+}
+
 TEST(Policy, CorruptTruncatedOrForeignFilesAreClearErrors) {
   Agent agent = small_agent();
   const std::string path = testing::TempDir() + "policy_corrupt.rdpol";
