@@ -37,6 +37,15 @@ target_compile_definitions(rt_cross_vendor_test PRIVATE
   RDIP_CONTROLLER="$<TARGET_FILE:controller>")
 add_dependencies(rt_cross_vendor_test virtual_rig hardware_bridge controller)
 
+# `rdip record` end to end (issue 6): excitation programs through the real hardware_bridge and
+# virtual_rig, recordings read back with libs/sysid (domains 80..83, UDP ports 6300..6331). The
+# lock keeps the two 1 kHz recordings from loading the machine at the same time.
+rdip_add_test(record_cli_test SOURCES record_cli_test.cpp
+  LIBS rdip::test_util rdip_rt_test_util rdip::sysid TIMEOUT 120 LABELS rt RESOURCE_LOCK rt_recording)
+target_compile_definitions(record_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
+  RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>" RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>")
+add_dependencies(record_cli_test rdip virtual_rig hardware_bridge)
+
 # The DDS training plane end to end (issue 4): rdip train --workers, rdip monitor and the
 # services' binaries; domains 20-22.
 rdip_add_test(plane_e2e_test SOURCES plane_e2e_test.cpp
@@ -62,3 +71,11 @@ target_compile_definitions(plane_netns_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip
   RDIP_BUFFER="$<TARGET_FILE:replay_buffer>" RDIP_LEARNER="$<TARGET_FILE:learner>"
   RDIP_WORKER="$<TARGET_FILE:sim_worker>")
 add_dependencies(plane_netns_test rdip replay_buffer learner sim_worker)
+
+# System identification from in-process virtual-rig recordings (issue 6): least squares, the
+# Ceres fit and the identifiability report against a perturbed plant.
+rdip_add_test(sysid_identify_test SOURCES sysid_identify_test.cpp
+              LIBS rdip::sysid rdip_virtual_rig_sim rdip::test_util TIMEOUT 300)
+target_include_directories(sysid_identify_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(sysid_identify_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
+add_dependencies(sysid_identify_test rdip)

@@ -1,7 +1,7 @@
 // The real-time plane end to end, with the real processes: virtual_rig and hardware_bridge over
 // UDP on loopback, the test standing in for the controller over Cyclone DDS; and the whole chain
 // runner -> controller -> bridge -> virtual rig for an LQR hold-and-recover scenario.
-// Domains 70..79, one per test; UDP ports 6200..6279, one pair per test (below every DDS port).
+// Domains 70..79, one per test; UDP ports 6200..6299, one pair per test (below every DDS port).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -378,6 +378,43 @@ TEST(RtEndToEnd, LqrHoldAndRecoverScenarioPasses) {
   EXPECT_GT(json_number(json, "latency_samples"), 400) << json;
   EXPECT_EQ(rig.stop(), 0);
   std::filesystem::remove_all(out);
+}
+
+// Policy mode hands over to the LQR inside the catch region (services/controller): with a
+// policy that does nothing, the EP2 scenario passes only because the fallback takes over; with
+// --no-fallback the same scenario fails.
+TEST(RtEndToEnd, PolicyModeFallsBackToTheLqrInsideTheCatchRegion) {
+  use_loopback_cyclone();
+  const std::string path = (std::filesystem::temp_directory_path() / "rt_zero_policy.rdpol").string();
+  ASSERT_TRUE(tqc::Policy::zero(10, 1).save(path).ok());
+  const std::string d = "78", prefix = "rt_test/78";
+  auto run = [&](bool fallback, int port) {
+    Process rig({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", d, "--topic-prefix", prefix});
+    std::this_thread::sleep_for(100ms);
+    Process bridge({RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1), "--domain", d,
+                    "--topic-prefix", prefix});
+    std::vector<std::string> c{RDIP_CONTROLLER, "--mode", "policy", "--policy", path, "--domain", d, "--topic-prefix", prefix};
+    if (!fallback) c.push_back("--no-fallback");
+    Process controller(c);
+    const auto out = std::filesystem::temp_directory_path() / ("rt_fallback_" + std::to_string(port));
+    auto r = run_command({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/lqr_hold_recover_ep2.yaml", "--domain", d,
+                          "--topic-prefix", prefix, "--no-plot", "--out", out.string()});
+    std::filesystem::remove_all(out);
+    EXPECT_EQ(controller.stop(), 0);
+    EXPECT_EQ(bridge.stop(), 0);
+    EXPECT_EQ(rig.stop(), 0);
+    return std::pair{r, controller.err()};
+  };
+  auto [with, with_log] = run(true, 6280);
+  EXPECT_EQ(with.exit_code, 0) << with.out << with.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(with_log, m, std::regex("(\\d+) mode switches"))) << with_log;
+  EXPECT_GE(std::stoi(m[1]), 1) << with_log;
+  auto [without, without_log] = run(false, 6290);
+  EXPECT_NE(without.exit_code, 0) << without.out;
+  EXPECT_NE(without.out.find("FAIL"), std::string::npos) << without.out;
+  EXPECT_NE(without_log.find(" 0 mode switches"), std::string::npos) << without_log;
+  std::filesystem::remove(path);
 }
 
 }  // namespace

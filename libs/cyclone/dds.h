@@ -128,6 +128,30 @@ class Reader {
     }
     return n;
   }
+  // Takes up to `max` pending valid samples in arrival order into out[0..max) (caller storage:
+  // no allocation); returns how many. With a deep history (qos::state_all) a reader woken late
+  // gets every sample it slept through, not just the newest.
+  int take_many(T* out, int max) {
+    constexpr int kChunk = 64;
+    int n = 0;
+    while (n < max) {
+      const int want = max - n < kChunk ? max - n : kChunk;
+      void* ptrs[kChunk];
+      dds_sample_info_t info[kChunk];
+      for (int i = 0; i < want; ++i) ptrs[i] = &out[n + i];
+      const dds_return_t r = dds_take(e_.handle(), ptrs, info, static_cast<size_t>(want), static_cast<uint32_t>(want));
+      if (r <= 0) break;
+      int kept = n;  // compact away invalid samples (disposals, unregistrations)
+      for (int i = 0; i < r; ++i)
+        if (info[i].valid_data) {
+          if (kept != n + i) out[kept] = out[n + i];
+          ++kept;
+        }
+      n = kept;
+      if (r < want) break;
+    }
+    return n;
+  }
   // Takes one valid sample in arrival order; false when none is pending.
   bool take_one(T& out) {
     for (;;) {

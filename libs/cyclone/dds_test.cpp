@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <thread>
+#include <vector>
 
 #include "cyclone/rt_topics.h"
 
@@ -79,6 +80,29 @@ TEST_F(CycloneTest, GuardConditionWakesTheWaitSet) {
   EXPECT_EQ(ws->wait(2s), 1);
   t.join();
   EXPECT_TRUE(g->triggered());
+}
+
+TEST_F(CycloneTest, TakeManyReturnsEveryPendingSampleInOrder) {
+  auto p = Participant::create(63);
+  ASSERT_TRUE(p);
+  auto t = Topic::create(*p, &rdip_rt_State_desc, "rt_test/cyclone/state_all");
+  ASSERT_TRUE(t);
+  auto w = Writer<rdip_rt_State>::create(*p, *t, qos::state(1ms));
+  auto r = Reader<rdip_rt_State>::create(*p, *t, qos::state_all(50ms));
+  ASSERT_TRUE(w && r);
+  ASSERT_TRUE(eventually([&] { return w->matched_readers() == 1; }));
+  rdip_rt_State s{};
+  set_string(s.rig, "r");
+  for (int i = 0; i < 300; ++i) {  // more than one chunk of dds_take
+    s.seq = static_cast<unsigned long long>(i);
+    ASSERT_TRUE(w->write(s));
+  }
+  std::vector<rdip_rt_State> got(500);
+  int n = 0;
+  ASSERT_TRUE(eventually([&] { return (n += r->take_many(got.data() + n, 500 - n)) >= 300; }));
+  ASSERT_EQ(n, 300);
+  for (int i = 0; i < n; ++i) ASSERT_EQ(got[static_cast<std::size_t>(i)].seq, static_cast<unsigned long long>(i));
+  EXPECT_EQ(r->take_many(got.data(), 10), 0);
 }
 
 TEST_F(CycloneTest, BadDomainIsAnErrorValue) {

@@ -30,6 +30,11 @@ using D = QosSpec::Durability;
 inline QosSpec state(std::chrono::nanoseconds deadline) {
   return {R::kBestEffort, D::kVolatile, 1, deadline};
 }
+// State for a recorder (rdip record): every sample. Best effort to match the writer; a history
+// of 2 s at 1 kHz so that a reader woken late (a loaded machine) still takes all it missed.
+inline QosSpec state_all(std::chrono::nanoseconds deadline) {
+  return {R::kBestEffort, D::kVolatile, 2000, deadline};
+}
 // Commands: newest only, reliable on loopback, read with the requested deadline.
 inline QosSpec command(std::optional<std::chrono::nanoseconds> deadline) {
   return {R::kReliable, D::kVolatile, 1, deadline};

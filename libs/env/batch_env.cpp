@@ -42,6 +42,17 @@ void BatchEnv::reset_all() {
 void BatchEnv::reset(int i) {
   Rng& r = rng_[i];
   const StartDistribution& s = options_.start;
+  // No draw at all when the option is off, so runs without it are as before.
+  if (s.at_equilibrium > 0 && r.uniform(0.0, 1.0) < s.at_equilibrium) {
+    State x = model::equilibrium_state(static_cast<Equilibrium>(r.below(4)));
+    const double a = s.near_angle, v = s.near_rate;
+    x.theta += r.uniform(-a, a), x.alpha += r.uniform(-a, a), x.beta += r.uniform(-a, a);
+    x.dtheta += r.uniform(-v, v), x.dalpha += r.uniform(-v, v), x.dbeta += r.uniform(-v, v);
+    const auto ep = options_.fixed_target >= 0 ? static_cast<Equilibrium>(options_.fixed_target)
+                                               : static_cast<Equilibrium>(r.below(4));
+    reset_to(i, x, ep);
+    return;
+  }
   // Eq. (15)
   const State x{r.uniform(-s.theta, s.theta),   r.uniform(-s.alpha, s.alpha),
                 r.uniform(-s.beta, s.beta),     r.uniform(-s.dtheta, s.dtheta),

@@ -99,6 +99,32 @@ TEST(BatchEnv, StartDistributionOfEq15) {
   for (int t : targets) EXPECT_NEAR(t, n / 4.0, 0.05 * n);
 }
 
+// The option beyond Eq. (15): a fraction of starts at rest near a random equilibrium.
+TEST(BatchEnv, StartsAtEquilibriumForTheGivenFraction) {
+  EnvOptions o;
+  o.episode_steps = 1;
+  o.start.at_equilibrium = 0.4;
+  BatchEnv env = make(o, 64);
+  StepOutput out;
+  std::vector<float> zeros(64, 0.0f);
+  int near = 0, n = 0, at[4] = {};
+  for (int k = 0; k < 100; ++k, env.step(zeros.data(), out))
+    for (int i = 0; i < 64; ++i, ++n) {
+      const State x = env.state(i);
+      for (int e = 0; e < 4; ++e) {
+        const State q = model::equilibrium_state(static_cast<model::Equilibrium>(e));
+        if (std::abs(model::wrap_angle(x.alpha - q.alpha)) <= 0.05 && std::abs(model::wrap_angle(x.beta - q.beta)) <= 0.05 &&
+            std::abs(x.theta) <= 0.05 && std::abs(x.dtheta) <= 0.05 && std::abs(x.dalpha) <= 0.05 &&
+            std::abs(x.dbeta) <= 0.05)
+          ++near, ++at[e];
+      }
+    }
+  EXPECT_NEAR(near, 0.4 * n, 0.04 * n);  // an Eq. (15) draw lands this close with probability ~1e-9
+  for (int c : at) EXPECT_NEAR(c, 0.1 * n, 0.03 * n);
+  o.start.at_equilibrium = 1.5;
+  EXPECT_FALSE(o.validate().empty());
+}
+
 std::vector<float> run_episode(const EnvOptions& o, int n, int steps, int watch) {
   BatchEnv env = make(o, n);
   StepOutput out;

@@ -25,6 +25,10 @@ std::vector<std::string> EnvOptions::validate() const {
   non_negative("start.dtheta", start.dtheta);
   non_negative("start.dalpha", start.dalpha);
   non_negative("start.dbeta", start.dbeta);
+  non_negative("start.near_angle", start.near_angle);
+  non_negative("start.near_rate", start.near_rate);
+  if (!(start.at_equilibrium >= 0 && start.at_equilibrium <= 1))
+    p.push_back("start.at_equilibrium must be in [0, 1], got " + format_number(start.at_equilibrium));
   non_negative("limits.max_arm_speed", limits.max_arm_speed);
   non_negative("limits.max_arm_angle", limits.max_arm_angle);
   non_negative("limits.max_pendulum_speed", limits.max_pendulum_speed);

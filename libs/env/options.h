@@ -28,6 +28,13 @@ struct StartDistribution {
   double dtheta = 7.0;
   double dalpha = 10.0;
   double dbeta = 20.0;
+  // Beyond Eq. (15): this fraction of episodes instead starts at rest near a uniformly random
+  // equilibrium (each angle within +-near_angle of it, each rate within +-near_rate), the starts
+  // of issue 7's transition matrix, which Eq. (15)'s uniform draw almost never produces (a start
+  // within 0.3 rad of EP3 with small rates is ~1e-4 of its draws). 0: the paper's starts only.
+  double at_equilibrium = 0.0;
+  double near_angle = 0.05;  // [rad]
+  double near_rate = 0.05;   // [rad/s]
 };
 
 // Physical limits whose violation terminates the episode (the paper says only that violations

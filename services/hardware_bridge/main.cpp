@@ -123,8 +123,12 @@ class BridgeService {
       if (last_start != 0) period_hist_.add(start - last_start);
       last_start = start;
 
-      // 1. Read: drain telemetry, keep the newest valid packet.
+      // 1. Read: drain telemetry, keep the newest valid packet. The rig's clock and ours drift in
+      // phase, so a loop now and then finds two packets (and the next none): the older one is
+      // published too, with the u the last loop applied (what the rig ran during it), so that
+      // the State stream carries every rig sample (a recorder needs them all).
       rig::Endpoint from;
+      bool fresh = false;
       for (long n; (n = sock_->recv(buf, from)) >= 0;) {
         ++rx_packets_;
         if (from.addr.sin_addr.s_addr != rig_.addr.sin_addr.s_addr) {
@@ -139,6 +143,12 @@ class BridgeService {
         if (e != rig::DecodeError::kNone) { ++rx_malformed_; continue; }
         const auto v = seq_.accept(t.seq);
         if (v == rig::SequenceTracker::Verdict::kOutOfOrder || v == rig::SequenceTracker::Verdict::kDuplicate) continue;
+        if (fresh) {
+          st.seq = ++state_seq_;
+          st.stamp_ns = control::monotonic_ns();
+          state_->write(st);
+        }
+        fresh = true;
         telemetry_at = start;
         rig_fault = t.status & (rig::kStatusSpeedTrip | rig::kStatusFault);
         st.rig_stamp_ns = t.stamp_ns;
@@ -174,7 +184,7 @@ class BridgeService {
       const SafetyOutput out = gov_.step(in);
 
       // 4. Publish State (what the controller sees: the measurement and the u about to apply).
-      st.seq = k;
+      st.seq = ++state_seq_;
       st.stamp_ns = control::monotonic_ns();
       st.u = out.enable ? out.u : 0.0;
       st.lifecycle = static_cast<rdip_rt_LifecycleState>(out.state);
@@ -286,7 +296,7 @@ class BridgeService {
   std::optional<rig::UdpSocket> sock_;
   rig::Endpoint rig_;
   rig::SequenceTracker seq_;
-  std::uint64_t rx_packets_ = 0, rx_malformed_ = 0, rx_bad_checksum_ = 0, loops_ = 0;
+  std::uint64_t rx_packets_ = 0, rx_malformed_ = 0, rx_bad_checksum_ = 0, loops_ = 0, state_seq_ = 0;
   // latency_hist_: State stamp -> the Command answering it taken by this loop (includes the wait
   // for the next bridge period); compute_hist_: State stamp -> the controller's Command stamp
   // (DDS delivery + the controller's computation).

@@ -14,6 +14,7 @@ enum ExitCode : int {
   kOutputFailed = 1,      // the output could not be written (disk full, no such directory, ...)
   kBadInput = 2,          // anything wrong with the command line or the files it names
   kSimulationFailed = 3,  // the state went non-finite, or the integrator gave up
+  kRunFailed = 3,         // the same status for a run on a rig (rdip record): no data, a refusal
 };
 
 // Prints "WHO: MESSAGE" on stderr as exactly one line (line breaks inside MESSAGE, as some

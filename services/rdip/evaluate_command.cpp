@@ -1,8 +1,5 @@
 #include "evaluate_command.h"
 
-#include <spawn.h>
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,11 +8,10 @@
 #include <vector>
 
 #include "cli.h"
+#include "gnuplot.h"
 #include "core/binary_io.h"
 #include "eval/evaluator.h"
 #include "model/params.h"
-
-extern char** environ;
 
 namespace rdip::cli {
 
@@ -66,13 +62,7 @@ void plot_heatmap(const std::filesystem::path& dir) {
      << "plot '" << (dir / "matrix.csv").string() << "' using 1:2:3 with image notitle, "
      << "'' using 1:2:(sprintf('%.2f', $3)) with labels notitle\n";
   gp.close();
-  std::string gnuplot = "gnuplot", path = script.string();
-  char* argv[] = {gnuplot.data(), path.data(), nullptr};
-  pid_t pid;
-  int status = 0;
-  if (posix_spawnp(&pid, "gnuplot", nullptr, nullptr, argv, environ) != 0 || waitpid(pid, &status, 0) != pid ||
-      !WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    std::fprintf(stderr, "%s: warning: gnuplot failed; no heatmap.png\n", kWho);
+  run_gnuplot(script.string(), kWho, "heatmap.png");
 }
 
 int run_evaluate(EvaluateArgs a) {

@@ -7,7 +7,10 @@
 
 #include "cli.h"
 #include "monitor_command.h"
+#include "record_command.h"
 #include "evaluate_command.h"
+#include "identify_command.h"
+#include "validate_command.h"
 #include "sim_command.h"
 #include "train_command.h"
 
@@ -19,6 +22,9 @@ int main(int argc, char** argv) {
   rdip::cli::add_train_command(app, exit_code);
   rdip::cli::add_monitor_command(app, exit_code);
   rdip::cli::add_evaluate_command(app, exit_code);
+  rdip::cli::add_identify_command(app, exit_code);
+  rdip::cli::add_validate_command(app, exit_code);
+  rdip::cli::add_record_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

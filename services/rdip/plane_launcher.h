@@ -32,7 +32,7 @@ struct PlaneLaunch {
   int critics = 2, quantiles = 25, drop = 2;
   float lr = 3e-4f, gamma = 0.99f, tau = 0.005f;
   std::string ep_encoding = "scalar", reward = "corrected";
-  double rate_scale = 1, max_arm_speed = 25;
+  double rate_scale = 1, max_arm_speed = 25, start_at_equilibrium = 0;
   int episode_steps = 1000;
   std::string params_path;
   std::vector<std::string> sets;

@@ -46,6 +46,7 @@ struct TrainArgs {
   std::string reward = "corrected";
   double rate_scale = 1.0;
   double max_arm_speed = env::Limits{}.max_arm_speed;
+  double start_at_equilibrium = env::StartDistribution{}.at_equilibrium;
   int episode_steps = env::EnvOptions{}.episode_steps;
   std::string params_path;
   std::vector<std::string> sets;
@@ -94,6 +95,8 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
               ->check(CLI::IsMember({"corrected", "printed"})));
   shaping(c->add_option("--rate-scale", a.rate_scale, "Factor on the rates in the observation"));
   shaping(c->add_option("--max-arm-speed", a.max_arm_speed, "Arm speed limit that terminates an episode [rad/s]; 0 disables"));
+  shaping(c->add_option("--start-at-equilibrium", a.start_at_equilibrium,
+                        "Fraction of episodes that start at rest near a random equilibrium instead of Eq. (15)"));
   shaping(c->add_option("--episode-steps", a.episode_steps, "Agent steps per episode (10 ms each)"));
   shaping(c->add_option("--params", a.params_path, "Model parameter YAML (over Table 2)"));
   shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
@@ -120,6 +123,7 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.env.reward = a.reward == "printed" ? env::RewardForm::kPrinted : env::RewardForm::kCorrected;
   c.env.rate_scale = a.rate_scale;
   c.env.limits.max_arm_speed = a.max_arm_speed;
+  c.env.start.at_equilibrium = a.start_at_equilibrium;
   c.env.episode_steps = a.episode_steps;
   if (!a.params_path.empty()) {
     auto p = model::load_params_yaml(a.params_path);
@@ -179,7 +183,7 @@ PlaneLaunch to_launch(const TrainArgs& a) {
   l.batch = a.batch, l.actor_hidden = a.actor_hidden, l.critic_hidden = a.critic_hidden;
   l.critics = a.critics, l.quantiles = a.quantiles, l.drop = a.drop, l.lr = a.lr, l.gamma = a.gamma, l.tau = a.tau;
   l.ep_encoding = a.ep_encoding, l.reward = a.reward, l.rate_scale = a.rate_scale;
-  l.max_arm_speed = a.max_arm_speed, l.episode_steps = a.episode_steps, l.params_path = a.params_path;
+  l.max_arm_speed = a.max_arm_speed, l.start_at_equilibrium = a.start_at_equilibrium, l.episode_steps = a.episode_steps, l.params_path = a.params_path;
   l.sets = a.sets, l.checkpoint_every = a.checkpoint_every, l.progress_every = a.progress_every;
   l.publish_every = a.publish_every;
   return l;

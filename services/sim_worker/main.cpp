@@ -30,6 +30,8 @@ int main(int argc, char** argv) {
   app.add_option("--reward", reward, "corrected or printed")->check(CLI::IsMember({"corrected", "printed"}))->capture_default_str();
   app.add_option("--rate-scale", c.env.rate_scale, "Factor on the rates in the observation")->capture_default_str();
   app.add_option("--max-arm-speed", c.env.limits.max_arm_speed, "Arm speed limit [rad/s]; 0 disables")->capture_default_str();
+  app.add_option("--start-at-equilibrium", c.env.start.at_equilibrium,
+                 "Fraction of episodes starting at rest near a random equilibrium")->capture_default_str();
   app.add_option("--episode-steps", c.env.episode_steps, "Agent steps per episode")->capture_default_str();
   app.add_option("--params", params_path, "Model parameter YAML (over Table 2)");
   app.add_option("--set", sets, "NAME=VALUE model parameter override; repeatable");

@@ -1,0 +1,12 @@
+// Plots for the subcommands' reports: gnuplot runs a script the subcommand wrote. A missing or
+// failing gnuplot is a warning (the report's data files are still written), never an error.
+#pragma once
+
+#include <string>
+
+namespace rdip::cli {
+
+// Runs `gnuplot SCRIPT`; on failure prints "WHO: warning: gnuplot failed; no WHAT" and returns false.
+bool run_gnuplot(const std::string& script, const std::string& who, const std::string& what);
+
+}  // namespace rdip::cli
