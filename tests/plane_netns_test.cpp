@@ -6,7 +6,8 @@
 // shared memory does not cross namespaces (../shared/notes/dds.md), so the plane's traffic really
 // goes over the veth links. Asserted: transitions of both worker hosts reach the buffer and the
 // learner updates; while H1's link is down the learner keeps updating on H2's data and nothing new
-// of H1 is heard; once it is up again H1's worker contributes again. Nothing is left behind:
+// of H1 is heard; once it is up again H1's worker contributes again; then H2's link is down for
+// 26 s, past Fast DDS's 20 s participant lease, and its worker rejoins and contributes. Nothing is left behind:
 // namespaces deleted and processes ended (also when the test fails), no Fast DDS shared memory
 // left in /dev/shm.
 // Needs root (CAP_SYS_ADMIN and CAP_NET_ADMIN for `ip netns add` and veth): where the machine does
@@ -422,6 +423,33 @@ TEST(PlaneNetns, PoolSurvivesAWorkerHostLinkGoingDownAndUp) {
                   "buffer %.0f inserted, learner %.0f updates\n", heard_after, w1_heard_again, get(u, kW1, "steps"),
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - up_at).count(), buffer_inserted(u),
                   learner_updates(u));
+    // 3b. H2's link down for longer than Fast DDS's participant lease (20 s): the server and the
+    // buffer drop H2's participant; when the link is back, worker 2 rediscovers and contributes.
+    ASSERT_TRUE(hosts.set_link(2, false));
+    const auto long_down_at = std::chrono::steady_clock::now();
+    std::this_thread::sleep_for(26s);
+    const double w1_before_up = get(monitor_once(h0, &raw), kW1, "steps");
+    ASSERT_TRUE(hosts.set_link(2, true));
+    const auto long_up_at = std::chrono::steady_clock::now();
+    const double inserted_long = buffer_inserted(monitor_once(h0, &raw));
+    double w2_heard = -1, w2_heard_after = 0;
+    Snapshot l;
+    const bool rejoined = eventually([&] {
+      l = monitor_once(h0, &raw);
+      if (w2_heard < 0) {
+        w2_heard = get(l, kW2, "steps");
+        w2_heard_after = std::chrono::duration<double>(std::chrono::steady_clock::now() - long_up_at).count();
+        return false;
+      }
+      return get(l, kW2, "steps") > w2_heard + 500 && buffer_inserted(l) > inserted_long + 1000;
+    }, 60s);
+    EXPECT_TRUE(rejoined) << "after H2's 26 s outage, last monitor view:\n" << raw << logs();
+    EXPECT_GT(get(l, kW1, "steps"), w1_before_up) << "worker 1 stopped during H2's outage";
+    std::printf("plane_netns_test: H2 down %.1f s (past the 20 s lease), up: worker 2 heard again after %.1f s at "
+                "%.0f steps, %.0f after %.1f s\n",
+                std::chrono::duration<double>(long_up_at - long_down_at).count(), w2_heard_after, w2_heard,
+                get(l, kW2, "steps"), std::chrono::duration<double>(std::chrono::steady_clock::now() - long_up_at).count());
+
     for (Child* c : {&server, &buffer, &learner, &w1, &w2}) EXPECT_TRUE(c->running()) << logs();
 
     note_shm();
