@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libsundials-dev libyaml-cpp-dev libcli11-dev libspdlog-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libceres-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libceres-dev libonnx-dev libprotobuf-dev
   gnuplot-nox
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools
 )

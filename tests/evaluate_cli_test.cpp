@@ -61,3 +61,25 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
 
 }  // namespace
 }  // namespace rdip
+
+namespace rdip::test {
+namespace {
+
+// `rdip export-onnx`: writes the model and checks the graph against the policy (issue 7).
+TEST(ExportOnnxCli, WritesAndChecksTheModel) {
+  const auto dir = std::filesystem::temp_directory_path() / "rdip_export_onnx_cli";
+  std::filesystem::create_directories(dir);
+  const std::string policy = (dir / "zero.rdpol").string(), out = (dir / "zero.onnx").string();
+  ASSERT_TRUE(tqc::Policy::zero(13, 1).save(policy).ok());
+  const auto r = run_command({RDIP_BIN, "export-onnx", policy, out});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("differ from the policy's by at most 0"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(out));
+  const auto bad = run_command({RDIP_BIN, "export-onnx", (dir / "missing.rdpol").string(), out});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("missing.rdpol"), std::string::npos) << bad.err;
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace rdip::test

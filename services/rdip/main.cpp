@@ -9,6 +9,7 @@
 #include "monitor_command.h"
 #include "record_command.h"
 #include "evaluate_command.h"
+#include "export_onnx_command.h"
 #include "identify_command.h"
 #include "validate_command.h"
 #include "sim_command.h"
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
   rdip::cli::add_evaluate_command(app, exit_code);
   rdip::cli::add_identify_command(app, exit_code);
   rdip::cli::add_validate_command(app, exit_code);
+  rdip::cli::add_export_onnx_command(app, exit_code);
   rdip::cli::add_record_command(app, exit_code);
   try {
     app.parse(argc, argv);
