@@ -4,7 +4,8 @@
 // restarted while the learner goes on; a buffer killed with SIGKILL comes back with its snapshot;
 // Ctrl-C checkpoints and --resume continues from the checkpoint. Bad input: malformed, non-finite
 // and out-of-range transitions are counted and never stored, an oversize sample request is
-// refused, and config errors stop everything before it starts. Domains 20-22.
+// refused, and config errors stop everything before it starts. With --prioritized the buffer
+// samples by priority and applies the learner's priority updates. Domains 20-22.
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -222,6 +223,37 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
   clean_shared_memory(kDomain);
 }
 
+// --prioritized: the launcher starts a prioritized buffer, whose batches carry ids and weights;
+// the learner updates with them and sends the TD errors back, and the buffer applies them.
+TEST(PlaneE2E, PrioritizedRunAppliesPriorityUpdates) {
+  constexpr int kDomain = 22;
+  const std::string dir = fresh_dir("prioritized");
+  std::vector<std::string> argv = plane_run(dir, kDomain, "100000000");
+  argv[3] = "1";  // one worker
+  argv.insert(argv.end(), {"--prioritized", "--per-beta-updates", "2000"});
+  Child plane(argv, testing::TempDir() + "plane_e2e_prioritized.out");
+  ASSERT_GT(plane.pid(), 0);
+  std::vector<Seen> seen;
+  ASSERT_TRUE(eventually([&] {
+    seen = monitor_once(kDomain);
+    return field(seen, "learner", "updates") > 50 && field(seen, "buffer", "priorities_applied") > 0;
+  }, 90s)) << plane.output();
+  EXPECT_EQ(field(seen, "buffer", "prioritized"), 1);
+  EXPECT_EQ(field(seen, "buffer", "priority_updates_refused"), 0);
+  // Both go on: more updates, more priorities applied.
+  const double updates = field(seen, "learner", "updates"), applied = field(seen, "buffer", "priorities_applied");
+  EXPECT_TRUE(eventually([&] {
+    seen = monitor_once(kDomain);
+    return field(seen, "learner", "updates") > updates + 20 && field(seen, "buffer", "priorities_applied") > applied;
+  }, 60s)) << plane.output();
+  plane.signal(SIGINT);
+  ASSERT_EQ(plane.wait(120s), 0) << plane.output();
+  EXPECT_NE(slurp(dir + "/logs/replay_buffer.log").find("replay_buffer: priorities: "), std::string::npos)
+      << slurp(dir + "/logs/replay_buffer.log");
+  EXPECT_NE(slurp(dir + "/train_args.txt").find("--prioritized"), std::string::npos);  // kept for --resume
+  clean_shared_memory(kDomain);
+}
+
 TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
   const std::string dir = fresh_dir("bad_config");
   auto r = run_command({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--batch", "5000", "--buffer", "10000"});
@@ -232,11 +264,14 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
   r = run_command({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--envs", "0"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("num_envs"), std::string::npos) << r.err;
+  r = run_command({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--prioritized", "--per-alpha", "3"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("per_alpha"), std::string::npos) << r.err;
   for (const std::vector<std::string>& argv :
        {std::vector<std::string>{RDIP_BUFFER, "--capacity", "0"}, {RDIP_BUFFER, "--samples-per-insert", "8", "--tolerance", "1"},
         {RDIP_LEARNER, "--run-dir", dir, "--batch", "0"}, {RDIP_LEARNER, "--run-dir", dir, "--batch", "2000"},
         {RDIP_WORKER, "--envs", "0"}, {RDIP_WORKER, "--publish-batch", "100000"}, {RDIP_WORKER, "--no-such-flag"},
-        {RDIP_BUFFER, "--qos-file", "/nonexistent.xml"}}) {
+        {RDIP_BUFFER, "--qos-file", "/nonexistent.xml"}, {RDIP_BUFFER, "--prioritized", "--per-eps", "0"}}) {
     const auto s = run_command(argv);
     EXPECT_EQ(s.exit_code, 2) << argv[0] << " " << argv[1] << ": " << s.err;
     EXPECT_EQ(test::split_lines(s.err).size(), 1u) << s.err;
@@ -339,6 +374,76 @@ TEST(PlaneE2E, BufferRejectsBadTransitionsRefusesOversizeSamplesAndRestoresItsSn
   EXPECT_TRUE(stats.wait_for([](const idl::BufferStats& s) { return s.size() == 4 && s.stamp_ns() > 0 && s.rejected_range() == 7; }, 20s));
   buffer->signal(SIGTERM);
   EXPECT_EQ(buffer->wait(30s), 0) << buffer->output();
+}
+
+// A prioritized buffer as a learner sees it: batches carry transition ids and weights; a priority
+// update is applied, except one of another buffer epoch, the ids overwritten since (stale), and one
+// with a non-finite TD error (refused whole).
+TEST(PlaneE2E, PrioritizedBufferAppliesOnlyCurrentPriorityUpdates) {
+  constexpr int kDomain = 21;
+  const std::string dir = fresh_dir("prioritized_buffer");
+  fs::create_directories(dir);
+  Child buffer({RDIP_BUFFER, "--domain", std::to_string(kDomain), "--name", "per_buffer", "--capacity", "10",
+                "--min-size", "1", "--stats-every", "0.2", "--prioritized"},
+               dir + "/buffer.out");
+  bus::BusOptions o;
+  o.domain_id = kDomain;
+  o.name = "plane_e2e_per_client";
+  auto p = bus::Participant::create(o);
+  ASSERT_TRUE(p.ok()) << p.message();
+  namespace pl = bus::plane;
+  auto tw = p->writer<idl::TransitionBatch, idl::TransitionBatchPubSubType>(pl::kTransitions, pl::kTransitionsWriter);
+  auto rq = p->writer<idl::SampleRequest, idl::SampleRequestPubSubType>(pl::kSampleRequest, pl::kSampleRequestWriter);
+  auto sb = p->reader<idl::SampleBatch, idl::SampleBatchPubSubType>(pl::kSampleBatch, pl::kSampleBatchReader);
+  auto pw = p->writer<idl::PriorityUpdate, idl::PriorityUpdatePubSubType>(pl::kPriorityUpdate, pl::kPriorityUpdateWriter);
+  auto sr = p->reader<idl::BufferStats, idl::BufferStatsPubSubType>(pl::kBufferStats, pl::kStatsReader);
+  ASSERT_TRUE(tw.ok() && rq.ok() && sb.ok() && pw.ok() && sr.ok());
+  ASSERT_TRUE(eventually([&] { return tw->matched() == 1 && rq->matched() == 1 && sb->matched() == 1 && pw->matched() == 1; },
+                         20s)) << buffer.output();
+  Stats stats{std::move(*p), std::move(*sr), {}};
+  ASSERT_TRUE(tw->write(good_batch(8)).ok());  // ids 0..7
+  ASSERT_TRUE(stats.wait_for([](const idl::BufferStats& s) { return s.inserted() == 8; }, 20s));
+  EXPECT_TRUE(stats.last.prioritized());
+
+  idl::SampleRequest q;
+  q.learner("plane_e2e_per");
+  q.seq(1);
+  q.batch_size(4);
+  q.credits(1);
+  q.reset(true);
+  ASSERT_TRUE(rq->write(q).ok());
+  idl::SampleBatch got;
+  ASSERT_TRUE(eventually([&] { return sb->take(got); }, 10s));
+  ASSERT_EQ(got.status(), idl::SAMPLE_OK);
+  ASSERT_EQ(got.ids().size(), 4u);
+  ASSERT_EQ(got.weights().size(), 4u);
+  EXPECT_NE(got.epoch(), 0u);
+  for (std::size_t j = 0; j < 4; ++j) {
+    EXPECT_LT(got.ids()[j], 8u);
+    EXPECT_EQ(got.weights()[j], 1.0f);  // every priority is still the initial one
+  }
+  auto update = [&](std::uint64_t epoch, std::vector<std::uint64_t> ids, float td) {
+    idl::PriorityUpdate u;
+    u.learner("plane_e2e_per");
+    u.epoch(epoch);
+    u.td_errors(std::vector<float>(ids.size(), td));
+    u.ids(std::move(ids));
+    return pw->write(u).ok();
+  };
+  ASSERT_TRUE(update(got.epoch(), got.ids(), 0.5f));      // applied: 4
+  ASSERT_TRUE(update(got.epoch() + 1, got.ids(), 0.5f));  // another epoch: 4 stale
+  ASSERT_TRUE(update(got.epoch(), got.ids(), NAN));       // refused
+  EXPECT_TRUE(stats.wait_for([](const idl::BufferStats& s) {
+    return s.priorities_applied() == 4 && s.priorities_stale() == 4 && s.priority_updates_refused() == 1;
+  }, 20s)) << stats.last.priorities_applied() << " " << stats.last.priorities_stale();
+  ASSERT_TRUE(tw->write(good_batch(8)).ok());  // ids 8..15: 0..5 overwritten (capacity 10)
+  ASSERT_TRUE(stats.wait_for([](const idl::BufferStats& s) { return s.inserted() == 16; }, 20s));
+  ASSERT_TRUE(update(got.epoch(), {0, 1, 9}, 2.0f));  // 9 applied, 0 and 1 stale
+  EXPECT_TRUE(stats.wait_for([](const idl::BufferStats& s) { return s.priorities_applied() == 5 && s.priorities_stale() == 6; },
+                             20s)) << stats.last.priorities_applied() << " " << stats.last.priorities_stale();
+  buffer.signal(SIGTERM);
+  ASSERT_EQ(buffer.wait(30s), 0) << buffer.output();
+  EXPECT_NE(buffer.output().find("priorities: 5 applied, 6 stale, 1 updates refused"), std::string::npos) << buffer.output();
 }
 
 }  // namespace

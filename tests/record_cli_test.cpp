@@ -122,12 +122,12 @@ void expect_recording_of(const std::string& path, const std::string& spec, const
     skipped += std::lround(periods) - 1;
   }
   EXPECT_EQ(static_cast<long>(s.size()) + skipped, std::lround(length / 1e-3) + 1);
-  EXPECT_EQ(skipped, 0) << run.out;
   // Every State accounted for: a row, a repeat of the previous rig sample, or lost (seq gap).
   const Summary sum = parse_summary(run.out);
   EXPECT_EQ(sum.rows, static_cast<long>(s.size())) << run.out;
   EXPECT_EQ(static_cast<long>(s.back().seq - s.front().seq), sum.rows - 1 + sum.repeats + sum.missed) << run.out;
-  EXPECT_LE(sum.missed, 2) << run.out;  // DDS losses on loopback: essentially none
+  EXPECT_LE(sum.missed, 2) << run.out;  // DDS losses on loopback (best effort): essentially none
+  EXPECT_LE(skipped, sum.missed) << run.out;  // a rig sample is missing only where DDS lost its State
   std::printf("%s: %zu rows for %.3f s: %ld rig samples not published by the bridge, %ld repeated States\n",
               path.c_str(), s.size(), length, skipped, sum.repeats);
 

@@ -91,6 +91,34 @@ TEST(TrainCli, SigtermCheckpointsAndResumeContinues) {
   EXPECT_NE(more.out.find("done after 20000 steps"), std::string::npos) << more.out;
 }
 
+// --prioritized and its options are saved with the run: --resume continues it exactly (the
+// resumed agent equals the uninterrupted one byte for byte) and refuses to change them.
+TEST(TrainCli, PrioritizedRunResumesWithItsOptionsExactly) {
+  auto run = [](const std::string& dir, const std::string& steps) {
+    auto argv = small_run(dir, steps);
+    argv.insert(argv.end(), {"--prioritized", "--per-alpha", "0.7", "--per-beta", "0.5", "--per-beta-updates", "300",
+                             "--per-eps", "1e-4"});
+    return argv;
+  };
+  const std::string straight = fresh_dir("per_straight"), split = fresh_dir("per_split");
+  auto r = run_command(run(straight, "2000"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_command(run(split, "1000"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", split, "--per-alpha", "0.5"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--per-alpha"), std::string::npos) << r.err;
+  r = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", split, "--steps", "2000"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("done after 2000 steps"), std::string::npos) << r.out;
+  auto bytes = [](const std::string& dir) {
+    std::ifstream in(fs::path(dir) / "agent.ckpt", std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), {});
+  };
+  EXPECT_FALSE(bytes(straight).empty());
+  EXPECT_TRUE(bytes(straight) == bytes(split)) << "the resumed prioritized run differs from the uninterrupted one";
+}
+
 TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
   const std::string dir = fresh_dir("bad");
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
@@ -104,6 +132,10 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--set", "M1=-1"}, "M1 must be > 0"},
       {{"--local", "--run-dir", dir, "--actor-hidden", "256,x"}, "--actor-hidden"},
       {{"--local", "--resume", "--run-dir", dir}, "nothing to resume"},
+      {{"--local", "--run-dir", dir, "--prioritized", "--per-alpha", "2"}, "per_alpha must be in [0, 1]"},
+      {{"--local", "--run-dir", dir, "--prioritized", "--per-eps", "0"}, "per_eps must be > 0"},
+      {{"--local", "--run-dir", dir, "--prioritized", "--per-beta-updates", "0"}, "per_beta_updates must be >= 1"},
+      {{"--local", "--run-dir", dir, "--per-alpha", "0.5"}, "--per-alpha takes effect only with --prioritized"},
   };
   for (const auto& [args, text] : cases) {
     std::vector<std::string> argv{RDIP_BIN, "train"};

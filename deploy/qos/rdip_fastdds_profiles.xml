@@ -15,6 +15,9 @@
                      worker's writer blocked for good after the limiter had held it (measured).
        sample_request reliable, volatile, KEEP_LAST 64: credits learner -> buffer.
        sample_batch  reliable, volatile, KEEP_ALL bounded to 32 per learner: batches buffer -> learner.
+       priority_update reliable, volatile, KEEP_LAST 64: TD errors learner -> buffer (prioritized
+                     replay). KEEP_LAST, so the learner never blocks on it: a late or lost update
+                     only leaves a priority older (the buffer restarted, or 64 behind).
        policy        reliable, TRANSIENT_LOCAL, KEEP_LAST 1 per chunk (keyed): a late worker
                      receives the latest weights.
        stats         reliable, TRANSIENT_LOCAL, KEEP_LAST 1 per key: metrics, statistics and
@@ -98,6 +101,17 @@
     </data_writer>
     <data_reader profile_name="sample_batch_reader">
       <topic><historyQos><kind>KEEP_ALL</kind></historyQos><resourceLimitsQos><max_samples>4096</max_samples><max_instances>64</max_instances><max_samples_per_instance>32</max_samples_per_instance><allocated_samples>4</allocated_samples></resourceLimitsQos></topic>
+      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>VOLATILE</kind></durability></qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
+    <data_writer profile_name="priority_update_writer">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos></topic>
+      <qos><reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability><durability><kind>VOLATILE</kind></durability></qos>
+      <times><heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod></times>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="priority_update_reader">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos></topic>
       <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>VOLATILE</kind></durability></qos>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>

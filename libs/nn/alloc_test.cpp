@@ -148,5 +148,19 @@ TEST(nnAlloc, SmallerBatchAfterWarmUpDoesNotAllocate) {
   EXPECT_EQ(stop_counting_allocations(), 0);
 }
 
+// Prioritized replay's weighted loss with its per-sample |delta| output does not allocate either.
+TEST(nnAlloc, WeightedLossDoesNotAllocate) {
+  Rng rng(3);
+  QuantileHuberLoss<float> loss({1, 25, false});
+  const Matrix<float> pred = random_matrix<float>(rng, 25, 256), target = random_matrix<float>(rng, 46, 256);
+  Matrix<float> d(25, 256);
+  Vector<float> w = Vector<float>::Constant(256, 0.5f), abs_delta(256);
+  loss.evaluate_weighted(pred, target, w.data(), d, abs_delta.data());
+  start_counting_allocations();
+  loss.evaluate_weighted(pred, target, w.data(), d, abs_delta.data());
+  loss.evaluate_weighted(pred, target, nullptr, d, abs_delta.data());
+  EXPECT_EQ(stop_counting_allocations(), 0);
+}
+
 }  // namespace
 }  // namespace rdip::nn

@@ -75,27 +75,33 @@ Agent::Agent(const TqcOptions& o)
   d_log_prob_.resize(1, B);
   q_mean_.resize(1, B);
   log_alpha_grad_.resize(1);
+  abs_td_.resize(B);
 }
 
 float Agent::alpha() const { return std::exp(log_alpha_); }
 
-Status Agent::update(const BatchView& b, UpdateStats* stats) {
+Status Agent::update(const BatchView& b, UpdateStats* stats, float* td_errors) {
   for (nn::Index j = 0; j < noise_pi_.size(); ++j) noise_pi_.data()[j] = static_cast<float>(rng_.normal());
   for (nn::Index j = 0; j < noise_next_.size(); ++j) noise_next_.data()[j] = static_cast<float>(rng_.normal());
-  return update_with_noise(b, noise_pi_.data(), noise_next_.data(), stats);
+  return update_with_noise(b, noise_pi_.data(), noise_next_.data(), stats, td_errors);
 }
 
 Status Agent::update_with_noise(const BatchView& b, const float* noise_pi, const float* noise_next,
-                                UpdateStats* stats) {
+                                UpdateStats* stats, float* td_errors) {
   if (b.size != o_.batch_size)
     return Error{"TQC update: batch of " + std::to_string(b.size) + " where batch_size is " +
                  std::to_string(o_.batch_size)};
+  if (b.weight != nullptr)
+    for (int j = 0; j < b.size; ++j)
+      if (!(b.weight[j] >= 0) || !std::isfinite(b.weight[j]))
+        return Error{"TQC update: importance weight " + std::to_string(j) + " is " + std::to_string(b.weight[j]) +
+                     " (must be finite and >= 0)"};
   UpdateStats st;
   // sb3: ent_coef = exp(log_ent_coef) before its optimizer step, used by targets and actor loss.
   const float alpha = std::exp(log_alpha_);
   st.alpha = alpha;
   compute_targets(b, noise_next, alpha);
-  st.critic_loss = critic_step(b);
+  st.critic_loss = critic_step(b, td_errors);
   actor_and_alpha_step(b, noise_pi, alpha, st);
   for (int n = 0; n < o_.n_critics; ++n)
     nn::polyak_update<float>(targets_[n].params(), critics_[n].params(), o_.tau);
@@ -132,16 +138,25 @@ void Agent::compute_targets(const BatchView& b, const float* noise_next, float a
 
 // Each critic against the same targets. The loss is the mean over critics of each critic's
 // mean pairwise loss (identical to the mean over the pooled (B, N, M, K) tensor), so each critic
-// runs forward, loss, backward and its Adam step in turn on one workspace.
-float Agent::critic_step(const BatchView& b) {
+// runs forward, loss, backward and its Adam step in turn on one workspace. The weighted loss is
+// likewise the mean over critics of each critic's L_w; the TD error the mean of their mean |delta|.
+float Agent::critic_step(const BatchView& b, float* td_errors) {
   const nn::Index B = b.size, A = o_.act_size, O = o_.obs_size;
   sa_.topRows(O) = nn::ConstMatrixMap<float>(b.obs, O, B);
   sa_.bottomRows(A) = nn::ConstMatrixMap<float>(b.act, A, B);
   double total = 0;
   const float inv_n = 1.0f / static_cast<float>(o_.n_critics);
+  const bool prioritized = b.weight != nullptr || td_errors != nullptr;
+  if (td_errors != nullptr) std::fill_n(td_errors, B, 0.0f);
   for (int n = 0; n < o_.n_critics; ++n) {
     const auto q = critics_[n].forward(sa_, critic_ws_);
-    total += loss_.evaluate(q, target_atoms_, d_q_);
+    if (!prioritized) {
+      total += loss_.evaluate(q, target_atoms_, d_q_);
+    } else {
+      total += loss_.evaluate_weighted(q, target_atoms_, b.weight, d_q_, td_errors ? abs_td_.data() : nullptr);
+      if (td_errors != nullptr)
+        for (nn::Index j = 0; j < B; ++j) td_errors[j] += inv_n * abs_td_[j];
+    }
     d_q_ *= inv_n;
     critics_[n].backward(d_q_, critic_ws_, nn::ParamGrad::kOverwrite, nn::InputGrad::kSkip);
     nn::adam_step<float>(critic_adam_o_, critic_adam_[n], critics_[n].params(), critics_[n].grads());

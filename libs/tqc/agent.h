@@ -9,6 +9,12 @@
 //   4. entropy: loss -mean(log_alpha (log pi(a~|s) + target_entropy)), one Adam step on log_alpha;
 //      alpha = exp(log_alpha) taken before this step is the one used in 1 and 3, as in sb3;
 //   5. Polyak averaging of the target critics with tau.
+// Prioritized replay (Schaul et al. 2016), optional: with importance weights w_b given, step 2's
+// loss is each sample's quantile Huber loss times w_b, averaged (nn/quantile_huber.h, L_w); the
+// actor and entropy steps are unweighted. Each sample's TD error, for its new priority, is the
+// mean absolute quantile TD error, mean over critics n, quantiles i and target atoms k of
+// |z_k - Q_ni(s, a)| (the critics before this step). Without weights the update is sb3-contrib's,
+// bit for bit (weights of exactly 1 give the same bits too).
 // All buffers are sized at creation for options.batch_size: update() does not allocate.
 // Not thread-safe.
 #pragma once
@@ -35,6 +41,7 @@ struct BatchView {
   const float* reward = nullptr;    // size
   const float* next_obs = nullptr;  // obs_size x size
   const float* terminal = nullptr;  // size, 1 where the next state's value is 0
+  const float* weight = nullptr;    // size, importance weights (prioritized replay); null: all 1
 };
 
 struct UpdateStats {
@@ -57,12 +64,14 @@ class Agent {
   float alpha() const;
   float log_alpha() const { return log_alpha_; }
 
-  // One gradient step. batch.size must equal options().batch_size.
-  Status update(const BatchView& batch, UpdateStats* stats = nullptr);
+  // One gradient step. batch.size must equal options().batch_size; batch.weight, when given,
+  // must be finite and >= 0 (else an error, and nothing changes). td_errors (batch.size), when
+  // not null, receives each sample's TD error (see above).
+  Status update(const BatchView& batch, UpdateStats* stats = nullptr, float* td_errors = nullptr);
   // The same step with the reparameterisation noise given (act_size x batch each, standard
   // normal): for golden tests against a reference implementation.
   Status update_with_noise(const BatchView& batch, const float* noise_pi, const float* noise_next,
-                           UpdateStats* stats = nullptr);
+                           UpdateStats* stats = nullptr, float* td_errors = nullptr);
 
   // Actions in [-1, 1] for n observations (obs_size x n): tanh(mean) when deterministic, else a
   // sample of the squashed Gaussian with noise from `rng`. Buffers grow once to the largest n.
@@ -85,7 +94,7 @@ class Agent {
  private:
   explicit Agent(const TqcOptions& o);
   void compute_targets(const BatchView& b, const float* noise_next, float alpha);
-  float critic_step(const BatchView& b);
+  float critic_step(const BatchView& b, float* td_errors);
   void actor_and_alpha_step(const BatchView& b, const float* noise_pi, float alpha, UpdateStats& st);
 
   TqcOptions o_;
@@ -113,6 +122,7 @@ class Agent {
   nn::Matrix<float> d_log_prob_;             // 1 x B
   nn::Matrix<float> q_mean_;                 // 1 x B
   nn::Vector<float> log_alpha_grad_;         // 1
+  nn::Vector<float> abs_td_;                 // B: one critic's mean |TD error| per sample
 };
 
 }  // namespace rdip::tqc

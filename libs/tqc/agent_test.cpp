@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -151,6 +152,99 @@ TEST(Agent, CheckpointOfAnotherShapeIsRefusedAndChangesNothing) {
   EXPECT_NE(s.message().find("shape"), std::string::npos) << s.message();
   EXPECT_EQ(all_params(b, wider), before);
   EXPECT_FALSE(b.load_checkpoint(testing::TempDir() + "missing.ckpt").ok());
+}
+
+// Prioritized replay: weights of exactly 1 are the unweighted update bit for bit, TD errors or not.
+TEST(Agent, WeightsOfOneAreTheUnweightedUpdate) {
+  const TqcOptions o = small_options();
+  BatchMaker bm(o);
+  Agent plain = make(o), weighted = make(o);
+  const std::vector<float> ones(o.batch_size, 1.0f);
+  std::vector<float> td(o.batch_size);
+  UpdateStats a, b;
+  for (int k = 0; k < 10; ++k) {
+    ASSERT_TRUE(plain.update(bm.make(k), &a).ok());
+    BatchView v = bm.make(k);
+    v.weight = ones.data();
+    ASSERT_TRUE(weighted.update(v, &b, td.data()).ok());
+    EXPECT_EQ(a.critic_loss, b.critic_loss);
+  }
+  const auto pa = all_params(plain, o), pb = all_params(weighted, o);
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t i = 0; i < pa.size(); ++i) ASSERT_EQ(pa[i], pb[i]) << "parameter " << i;
+}
+
+// With every transition terminal the targets are the rewards (no bootstrap): each sample's TD
+// error is then mean_{n,i} |r - Q_ni(s, a)|, with the critics before the update.
+TEST(Agent, TdErrorIsTheMeanAbsoluteQuantileError) {
+  const TqcOptions o = small_options();
+  BatchMaker bm(o);
+  Agent agent = make(o);
+  BatchView v = bm.make(3);
+  std::fill(bm.terminal.begin(), bm.terminal.end(), 1.0f);
+  const int B = o.batch_size;
+  nn::Matrix<float> sa(o.obs_size + o.act_size, B);
+  sa.topRows(o.obs_size) = nn::ConstMatrixMap<float>(v.obs, o.obs_size, B);
+  sa.bottomRows(o.act_size) = nn::ConstMatrixMap<float>(v.act, o.act_size, B);
+  std::vector<double> expect(B, 0.0);
+  for (int n = 0; n < o.n_critics; ++n) {
+    const nn::Matrix<float> q = agent.critic(n).forward(sa);
+    for (int j = 0; j < B; ++j)
+      for (int i = 0; i < o.n_quantiles; ++i)
+        expect[j] += std::abs(static_cast<double>(v.reward[j]) - q(i, j)) / (o.n_critics * o.n_quantiles);
+  }
+  std::vector<float> td(B);
+  ASSERT_TRUE(agent.update(v, nullptr, td.data()).ok());
+  for (int j = 0; j < B; ++j) EXPECT_NEAR(td[j], expect[j], 1e-5 * (1 + expect[j])) << j;
+}
+
+// The weights scale each sample's critic loss: all 2 doubles the loss; a weight of 0 takes the
+// sample out of the critic step (its reward no longer matters to any parameter).
+TEST(Agent, WeightsScaleEachSamplesCriticLoss) {
+  const TqcOptions o = small_options();
+  BatchMaker bm(o);
+  const int B = o.batch_size;
+  UpdateStats one, two;
+  Agent a = make(o), b = make(o);
+  ASSERT_TRUE(a.update(bm.make(0), &one).ok());
+  const std::vector<float> twos(B, 2.0f);
+  BatchView v = bm.make(0);
+  v.weight = twos.data();
+  ASSERT_TRUE(b.update(v, &two).ok());
+  EXPECT_EQ(two.critic_loss, 2.0f * one.critic_loss);
+
+  // Adam's first step is lr sign(g): two plain updates first, so that the tested (third) step
+  // depends on the gradients' magnitudes too.
+  std::vector<float> w(B, 1.0f);
+  w[0] = 0.0f;
+  auto third = [&](bool zero_weight, float extra_reward) {
+    Agent x = make(o);
+    for (int k = 0; k < 2; ++k) EXPECT_TRUE(x.update(bm.make(10 + k)).ok());
+    BatchView t = bm.make(1);
+    bm.reward[0] += extra_reward;
+    if (zero_weight) t.weight = w.data();
+    EXPECT_TRUE(x.update(t).ok());
+    return all_params(x, o);
+  };
+  EXPECT_EQ(third(true, 0.0f), third(true, 100.0f));
+  // And without the weights the same change of reward does change the critics.
+  EXPECT_NE(third(false, 0.0f), third(false, 100.0f));
+}
+
+TEST(Agent, NegativeOrNonFiniteWeightsAreRefused) {
+  const TqcOptions o = small_options();
+  BatchMaker bm(o);
+  Agent agent = make(o);
+  std::vector<float> w(o.batch_size, 1.0f);
+  w[5] = -0.5f;
+  BatchView v = bm.make(0);
+  v.weight = w.data();
+  const Status s = agent.update(v);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("importance weight 5"), std::string::npos) << s.message();
+  w[5] = NAN;
+  EXPECT_FALSE(agent.update(v).ok());
+  EXPECT_EQ(agent.updates(), 0);
 }
 
 }  // namespace

@@ -2,7 +2,8 @@
 //   build/libs/tqc/tqc_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 // Default: sb3-contrib's sizes for the RDIP observation (10) and action (1): 2 critics x
 // [256, 256] x 25 quantiles, actor [256, 256], batch 256. Large: 3 critics x [512, 512, 512],
-// actor [512, 512]. The fraction of time in matrix products comes from a profile (see
+// actor [512, 512]. DefaultWeighted: the default update with prioritized replay's importance weights
+// in and per-sample TD errors out. The fraction of time in matrix products comes from a profile (see
 // docs/benchmarks.md).
 #include <benchmark/benchmark.h>
 
@@ -13,7 +14,7 @@
 
 namespace {
 
-void run(benchmark::State& state, rdip::tqc::TqcOptions o) {
+void run(benchmark::State& state, rdip::tqc::TqcOptions o, bool weighted = false) {
   o.obs_size = 10;
   o.act_size = 1;
   auto agent = std::move(rdip::tqc::Agent::create(o)).value();
@@ -23,13 +24,18 @@ void run(benchmark::State& state, rdip::tqc::TqcOptions o) {
   for (auto* v : {&obs, &next}) for (auto& x : *v) x = static_cast<float>(r.uniform(-1, 1));
   for (auto& x : act) x = static_cast<float>(r.uniform(-1, 1));
   for (auto& x : rew) x = static_cast<float>(r.uniform(0, 1));
-  const rdip::tqc::BatchView b{B, obs.data(), act.data(), rew.data(), next.data(), term.data()};
-  for (int i = 0; i < 3; ++i) (void)agent.update(b);  // warm-up: workspaces, kernel choice
-  for (auto _ : state) (void)agent.update(b);
+  std::vector<float> weight(B), td(B);
+  for (auto& x : weight) x = static_cast<float>(r.uniform(0.1, 1));
+  const rdip::tqc::BatchView b{B, obs.data(), act.data(), rew.data(), next.data(), term.data(),
+                               weighted ? weight.data() : nullptr};
+  float* td_out = weighted ? td.data() : nullptr;
+  for (int i = 0; i < 3; ++i) (void)agent.update(b, nullptr, td_out);  // warm-up: workspaces, kernel choice
+  for (auto _ : state) (void)agent.update(b, nullptr, td_out);
   state.counters["updates/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void BM_TqcUpdateDefault(benchmark::State& s) { run(s, {}); }
+void BM_TqcUpdateDefaultWeighted(benchmark::State& s) { run(s, {}, true); }
 
 void BM_TqcUpdateLarge(benchmark::State& s) {
   rdip::tqc::TqcOptions o;
@@ -40,6 +46,7 @@ void BM_TqcUpdateLarge(benchmark::State& s) {
 }
 
 BENCHMARK(BM_TqcUpdateDefault)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_TqcUpdateDefaultWeighted)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_TqcUpdateLarge)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 }  // namespace

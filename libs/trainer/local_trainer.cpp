@@ -11,6 +11,7 @@
 #include "core/binary_io.h"
 #include "env/batch_env.h"
 #include "replay/replay_store.h"
+#include "trainer/learn_step.h"
 #include "tqc/agent.h"
 #include "tqc/policy.h"
 
@@ -29,6 +30,8 @@ std::vector<std::string> TrainConfig::validate() const {
   if (learning_starts < 0) p.push_back("learning_starts must be >= 0");
   if (!(updates_per_step > 0) || !std::isfinite(updates_per_step))
     p.push_back("updates_per_step must be > 0, got " + std::to_string(updates_per_step));
+  if (per.enabled)
+    for (auto& s : per.validate()) p.push_back(s);
   if (replay_capacity < tqc.batch_size)
     p.push_back("replay_capacity must be >= batch_size (" + std::to_string(tqc.batch_size) + ")");
   if (run_dir.empty()) p.push_back("run_dir must be given");
@@ -86,8 +89,11 @@ struct LocalTrainer::Impl {
     return s / static_cast<double>(returns.size());
   }
 
+  // trainer.state format: 1 before prioritized replay, 2 with the store's priority section.
+  static constexpr std::uint32_t kStateVersion = 2;
+
   void save_state(BinaryWriter& w, double wall) const {
-    w.put<std::uint32_t>(1);  // trainer.state format version
+    w.put<std::uint32_t>(kStateVersion);
     w.put<std::int64_t>(agent.updates());
     w.put(steps);
     w.put(episodes);
@@ -109,7 +115,8 @@ struct LocalTrainer::Impl {
     Rng::State st{};
     std::vector<float> rets;
     Status s = r.get(version);
-    if (s && version != 1) return Error{file + ": format version " + std::to_string(version) + ", this build reads 1"};
+    if (s && version != 1 && version != 2)
+      return Error{file + ": format version " + std::to_string(version) + ", this build reads 1 and 2"};
     if (s) s = r.get(updates);
     if (s && updates != agent.updates())
       return Error{file + " belongs with " + std::to_string(updates) + " updates but agent.ckpt has " +
@@ -121,7 +128,7 @@ struct LocalTrainer::Impl {
     if (s) s = r.get(st);
     if (s) s = r.get_vector(rets, 1u << 20);
     if (s) s = env.load(r);
-    if (s) s = store.load(r);
+    if (s) s = store.load(r, version);  // trainer.state 1 holds a replay snapshot of format 1
     if (!s) return s;
     explore.set_state(st);
     returns.assign(rets.begin(), rets.end());
@@ -168,7 +175,7 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
   cfg.tqc.obs_size = env->obs_size();
   cfg.tqc.act_size = env::BatchEnv::kActionSize;
   auto store = replay::ReplayStore::create({cfg.tqc.obs_size, cfg.tqc.act_size},
-                                           static_cast<std::size_t>(cfg.replay_capacity));
+                                           static_cast<std::size_t>(cfg.replay_capacity), cfg.per);
   if (!store) return Error{store.message()};
   auto agent = tqc::Agent::create(cfg.tqc);
   if (!agent) return Error{agent.message()};
@@ -196,7 +203,7 @@ Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRo
   const int N = m.env.size(), O = m.env.obs_size(), A = env::BatchEnv::kActionSize;
   std::vector<float> obs(static_cast<std::size_t>(N) * O), actions(static_cast<std::size_t>(N) * A);
   env::StepOutput out;
-  replay::Batch batch;
+  LearnBuffers learn;
   tqc::UpdateStats st;
 
   const bool fresh_csv = !fs::exists(m.path("progress.csv"));
@@ -246,10 +253,7 @@ Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRo
     if (m.steps >= c.learning_starts && m.store.size() >= static_cast<std::size_t>(c.tqc.batch_size)) {
       m.update_credit += N * c.updates_per_step;
       while (m.update_credit >= 1.0) {
-        m.store.sample(m.explore, c.tqc.batch_size, batch);
-        const tqc::BatchView view{batch.size, batch.obs.data(), batch.act.data(), batch.reward.data(),
-                                  batch.next_obs.data(), batch.terminal.data()};
-        if (auto s = m.agent.update(view, &st); !s) return Error{s.message()};
+        if (auto s = learn_step(m.store, m.agent, m.explore, c.per, learn, &st); !s) return Error{s.message()};
         m.update_credit -= 1.0;
       }
     }

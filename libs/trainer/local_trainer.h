@@ -6,7 +6,8 @@
 // Run directory:
 //   progress.csv    one row per progress interval (see ProgressRow)
 //   agent.ckpt      the TQC checkpoint (tqc/agent.h)
-//   trainer.state   environments, exploration generator, counters and the replay store
+//   trainer.state   environments, exploration generator, counters and the replay store (with its
+//                   priorities when prioritized)
 //   policy.rdpol    the deterministic policy (docs/policy_format.md), at every checkpoint and at the end
 // Checkpoints are written every checkpoint_every_s, when stop() is called, and at the end; each
 // file atomically, the agent last, so a crash mid-checkpoint leaves the previous pair usable
@@ -24,6 +25,7 @@
 
 #include "core/result.h"
 #include "env/options.h"
+#include "replay/priority.h"
 #include "tqc/options.h"
 
 namespace rdip::trainer {
@@ -36,6 +38,8 @@ struct TrainConfig {
   std::int64_t learning_starts = 10'000;  // transitions with uniform random actions first
   double updates_per_step = 1.0;          // TQC updates per transition after learning_starts
   std::int64_t replay_capacity = 1'000'000;
+  // Prioritized replay (replay/priority.h) when per.enabled; beta anneals over agent updates.
+  replay::PriorityOptions per;
   std::string run_dir;
   double checkpoint_every_s = 300;
   double progress_every_s = 10;

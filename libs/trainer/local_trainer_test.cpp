@@ -80,6 +80,37 @@ TEST(LocalTrainer, ResumeContinuesExactly) {
   EXPECT_TRUE(*a == *b) << "resumed run's agent differs from the uninterrupted run's";
 }
 
+// The same with prioritized replay: the priorities travel in trainer.state, so the resumed run
+// samples exactly as the uninterrupted one; and prioritized sampling does change the run.
+TEST(LocalTrainer, PrioritizedResumeContinuesExactly) {
+  auto prioritized = [](const std::string& name) {
+    TrainConfig c = tiny(name);
+    c.per.enabled = true;
+    c.per.beta_updates = 200;  // beta reaches 1 within the run
+    return c;
+  };
+  const TrainConfig straight = prioritized("per_straight");
+  ASSERT_TRUE(make(straight, false).run().ok());
+
+  TrainConfig split = prioritized("per_split");
+  split.total_steps = 1000;
+  ASSERT_TRUE(make(split, false).run().ok());
+  split.total_steps = 2000;
+  auto resumed = make(split, true).run();
+  ASSERT_TRUE(resumed.ok()) << resumed.message();
+  EXPECT_EQ(resumed->updates, (2000 - 800) / 4 + 1);
+
+  auto a = read_file((fs::path(straight.run_dir) / "agent.ckpt").string());
+  auto b = read_file((fs::path(split.run_dir) / "agent.ckpt").string());
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_TRUE(*a == *b) << "resumed prioritized run's agent differs from the uninterrupted run's";
+  const TrainConfig u = tiny("per_uniform");
+  ASSERT_TRUE(make(u, false).run().ok());
+  auto uniform = read_file((fs::path(u.run_dir) / "agent.ckpt").string());
+  ASSERT_TRUE(uniform.ok());
+  EXPECT_FALSE(*a == *uniform) << "prioritized and uniform runs gave the same agent";
+}
+
 TEST(LocalTrainer, StopCheckpointsAndReportsEarlyStop) {
   TrainConfig c = tiny("stop");
   c.total_steps = 1'000'000;
@@ -113,9 +144,11 @@ TEST(LocalTrainer, InvalidConfigIsReportedBeforeAnythingStarts) {
   c.num_envs = 0;
   c.updates_per_step = -1;
   c.tqc.gamma = 2;
+  c.per.enabled = true;
+  c.per.alpha = 1.5;
   auto t = LocalTrainer::create(c, false);
   ASSERT_FALSE(t.ok());
-  for (const char* s : {"num_envs", "updates_per_step", "gamma"})
+  for (const char* s : {"num_envs", "updates_per_step", "gamma", "per_alpha"})
     EXPECT_NE(t.message().find(s), std::string::npos) << t.message();
   EXPECT_FALSE(fs::exists(fs::path(c.run_dir) / "agent.ckpt"));
 }

@@ -49,6 +49,7 @@ struct Learner::Impl {
   bus::Participant participant;
   bus::Writer<idl::SampleRequest> requests;
   bus::Reader<idl::SampleBatch> batches;
+  bus::Writer<idl::PriorityUpdate> priorities;
   bus::Writer<idl::PolicyWeights> policy;
   bus::Writer<idl::LearnerMetrics> metrics_writer;
   bus::Writer<idl::Heartbeat> health;
@@ -58,11 +59,35 @@ struct Learner::Impl {
   int outstanding = 0;
   double wall_before = 0;
   tqc::UpdateStats st;
+  idl::PriorityUpdate priority_update;  // its sequences keep their capacity between batches
+  std::uint64_t priority_seq = 0;
 
   Impl(const LearnerConfig& c, bus::Participant p, bus::Writer<idl::SampleRequest> rq, bus::Reader<idl::SampleBatch> b,
-       bus::Writer<idl::PolicyWeights> pw, bus::Writer<idl::LearnerMetrics> m, bus::Writer<idl::Heartbeat> h, tqc::Agent a)
-      : cfg(c), participant(std::move(p)), requests(std::move(rq)), batches(std::move(b)), policy(std::move(pw)),
-        metrics_writer(std::move(m)), health(std::move(h)), agent(std::move(a)) {}
+       bus::Writer<idl::PriorityUpdate> pu, bus::Writer<idl::PolicyWeights> pw, bus::Writer<idl::LearnerMetrics> m,
+       bus::Writer<idl::Heartbeat> h, tqc::Agent a)
+      : cfg(c), participant(std::move(p)), requests(std::move(rq)), batches(std::move(b)), priorities(std::move(pu)),
+        policy(std::move(pw)), metrics_writer(std::move(m)), health(std::move(h)), agent(std::move(a)) {
+    priority_update.learner(cfg.name);
+  }
+
+  // One update on a SampleBatch; a prioritized one (ids and weights) is weighted and its TD
+  // errors are sent back. A lost PriorityUpdate only leaves those priorities older.
+  Status learn(idl::SampleBatch& sb) {
+    const bool prioritized = !sb.ids().empty();
+    const tqc::BatchView view{static_cast<int>(sb.size()), sb.obs().data(), sb.act().data(), sb.reward().data(),
+                              sb.next_obs().data(), sb.terminal().data(), prioritized ? sb.weights().data() : nullptr};
+    auto& td = priority_update.td_errors();
+    td.resize(prioritized ? sb.size() : 0);
+    if (auto s = agent.update(view, &st, prioritized ? td.data() : nullptr); !s) return s;
+    if (prioritized) {
+      priority_update.seq(++priority_seq);
+      priority_update.epoch(sb.epoch());
+      priority_update.ids().swap(sb.ids());
+      (void)priorities.write(priority_update);
+      priority_update.ids().swap(sb.ids());
+    }
+    return Status::Ok();
+  }
 
   std::string path(const char* name) const { return (fs::path(cfg.run_dir) / name).string(); }
 
@@ -164,13 +189,14 @@ Result<std::unique_ptr<Learner>> Learner::create(const LearnerConfig& c) {
   namespace pl = bus::plane;
   auto rq = p->writer<idl::SampleRequest, idl::SampleRequestPubSubType>(pl::kSampleRequest, pl::kSampleRequestWriter);
   auto b = p->reader<idl::SampleBatch, idl::SampleBatchPubSubType>(pl::kSampleBatch, pl::kSampleBatchReader);
+  auto pu = p->writer<idl::PriorityUpdate, idl::PriorityUpdatePubSubType>(pl::kPriorityUpdate, pl::kPriorityUpdateWriter);
   auto pw = p->writer<idl::PolicyWeights, idl::PolicyWeightsPubSubType>(pl::kPolicy, pl::kPolicyWriter);
   auto m = p->writer<idl::LearnerMetrics, idl::LearnerMetricsPubSubType>(pl::kLearnerMetrics, pl::kStatsWriter);
   auto h = p->writer<idl::Heartbeat, idl::HeartbeatPubSubType>(pl::kHealth, pl::kStatsWriter);
-  for (const Status& st : {rq.status(), b.status(), pw.status(), m.status(), h.status()})
+  for (const Status& st : {rq.status(), b.status(), pu.status(), pw.status(), m.status(), h.status()})
     if (!st) return Error{st.message()};
-  auto impl = std::make_unique<Impl>(c, std::move(*p), std::move(*rq), std::move(*b), std::move(*pw), std::move(*m),
-                                     std::move(*h), std::move(*agent));
+  auto impl = std::make_unique<Impl>(c, std::move(*p), std::move(*rq), std::move(*b), std::move(*pu), std::move(*pw),
+                                     std::move(*m), std::move(*h), std::move(*agent));
   if (c.resume) {
     if (auto s = impl->agent.load_checkpoint(ckpt.string()); !s) return Error{s.message()};
     if (auto s = impl->load_state(); !s) return Error{"cannot resume: " + s.message()};
@@ -215,11 +241,10 @@ Result<LearnerSummary> Learner::run() {
                           sb.obs().size() == static_cast<std::size_t>(c.tqc.obs_size) * sb.size() &&
                           sb.next_obs().size() == sb.obs().size() &&
                           sb.act().size() == static_cast<std::size_t>(c.tqc.act_size) * sb.size() &&
-                          sb.reward().size() == sb.size() && sb.terminal().size() == sb.size();
+                          sb.reward().size() == sb.size() && sb.terminal().size() == sb.size() &&
+                          sb.weights().size() == sb.ids().size() && (sb.ids().empty() || sb.ids().size() == sb.size());
       if (!shaped) return Error{"a SampleBatch does not match this learner's sizes (obs_size, act_size, batch_size)"};
-      const tqc::BatchView view{static_cast<int>(sb.size()), sb.obs().data(), sb.act().data(), sb.reward().data(),
-                                sb.next_obs().data(), sb.terminal().data()};
-      if (auto s = m.agent.update(view, &m.st); !s) return Error{s.message()};
+      if (auto s = m.learn(sb); !s) return Error{s.message()};
       if (m.agent.updates() % c.publish_every == 0) m.publish_policy();
       if (m.outstanding <= c.prefetch / 2) m.credit(static_cast<std::uint32_t>(c.prefetch - m.outstanding), false);
       done = (c.total_steps > 0 && m.inserted >= static_cast<std::uint64_t>(c.total_steps)) ||

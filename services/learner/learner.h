@@ -4,6 +4,9 @@
 // request_timeout_s), runs one update per batch, publishes the actor's weights every
 // publish_every updates as a new policy version (chunked PolicyWeights, TRANSIENT_LOCAL), and
 // LearnerMetrics every metrics_every_s. The buffer's rate limiter paces it against the workers.
+// A prioritized buffer's SampleBatch carries transition ids and importance weights: the update
+// is then weighted and the samples' TD errors go back to the buffer as a PriorityUpdate (the
+// buffer decides; the learner follows what each batch carries).
 // Run directory: agent.ckpt, learner.state (policy version and counters, written first: a
 // pair whose update counts disagree is refused on resume), policy.rdpol; written every
 // checkpoint_every_s and when stopped. Stops by itself once the buffer reports total_steps

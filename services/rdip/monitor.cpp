@@ -18,7 +18,8 @@ const std::vector<std::string> kColumns = {
     "cvode_checks", "cvode_max_angle_error", "cvode_max_rate_error", "cvode_exceeded", "updates", "updates_per_s",
     "critic_loss", "actor_loss", "alpha", "q_mean", "entropy", "batches_received", "size", "capacity", "inserted",
     "rejected_nonfinite", "rejected_range", "sampled", "refused_requests", "inserts_per_s", "samples_per_insert",
-    "insert_blocked", "sample_blocked", "snapshots", "last_snapshot_s"};
+    "insert_blocked", "sample_blocked", "snapshots", "last_snapshot_s", "prioritized", "priorities_applied",
+    "priorities_stale", "priority_updates_refused"};
 
 Report from(const idl::LearnerMetrics& m) {
   return {"learner", m.learner().to_string(),
@@ -36,7 +37,10 @@ Report from(const idl::BufferStats& s) {
            {"refused_requests", static_cast<double>(s.refused_requests())}, {"inserts_per_s", s.inserts_per_s()},
            {"samples_per_insert", s.samples_per_insert()}, {"insert_blocked", static_cast<double>(s.insert_blocked())},
            {"sample_blocked", static_cast<double>(s.sample_blocked())}, {"snapshots", static_cast<double>(s.snapshots())},
-           {"last_snapshot_s", s.last_snapshot_s()}}};
+           {"last_snapshot_s", s.last_snapshot_s()}, {"prioritized", s.prioritized() ? 1.0 : 0.0},
+           {"priorities_applied", static_cast<double>(s.priorities_applied())},
+           {"priorities_stale", static_cast<double>(s.priorities_stale())},
+           {"priority_updates_refused", static_cast<double>(s.priority_updates_refused())}}};
 }
 
 Report from(const idl::WorkerStats& w) {

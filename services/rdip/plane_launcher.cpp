@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "cli.h"
+#include "core/format.h"
 #include "monitor.h"
 
 extern char** environ;
@@ -216,6 +217,13 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
                                   "--tolerance", std::to_string(tolerance), "--seed", std::to_string(l.seed),
                                   "--snapshot", (fs::path(l.run_dir) / "buffer.snapshot").string(),
                                   "--snapshot-every", std::to_string(l.checkpoint_every)})});
+  if (l.prioritized) {
+    // format_number(_, 17): the options reach the buffer as the exact doubles given.
+    std::vector<std::string>& b = p.children.back().argv;
+    b.insert(b.end(), {"--prioritized", "--per-alpha", format_number(l.per_alpha, 17), "--per-beta",
+                       format_number(l.per_beta, 17), "--per-beta-updates", std::to_string(l.per_beta_updates),
+                       "--per-eps", format_number(l.per_eps, 17)});
+  }
   std::vector<std::string> learner = {bins[1], "--run-dir", l.run_dir, "--ep-encoding", l.ep_encoding,
                                       "--rate-scale", std::to_string(l.rate_scale), "--seed", std::to_string(l.seed),
                                       "--batch", std::to_string(l.batch), "--actor-hidden", join(l.actor_hidden),

@@ -27,6 +27,9 @@ struct PlaneLaunch {
   std::int64_t learning_starts = 0;
   double updates_per_step = 1;
   std::int64_t buffer = 1'000'000;
+  bool prioritized = false;  // the buffer samples prioritized (replay/priority.h)
+  double per_alpha = 0.6, per_beta = 0.4, per_eps = 1e-6;
+  std::int64_t per_beta_updates = 1'000'000;
   int batch = 256;
   std::vector<int> actor_hidden, critic_hidden;
   int critics = 2, quantiles = 25, drop = 2;

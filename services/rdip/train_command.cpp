@@ -33,6 +33,11 @@ struct TrainArgs {
   std::int64_t learning_starts = trainer::TrainConfig{}.learning_starts;
   double updates_per_step = trainer::TrainConfig{}.updates_per_step;
   std::int64_t buffer = trainer::TrainConfig{}.replay_capacity;
+  bool prioritized = false;
+  double per_alpha = replay::PriorityOptions{}.alpha;
+  double per_beta = replay::PriorityOptions{}.beta0;
+  std::int64_t per_beta_updates = replay::PriorityOptions{}.beta_updates;
+  double per_eps = replay::PriorityOptions{}.eps;
   int batch = tqc::TqcOptions{}.batch_size;
   std::vector<int> actor_hidden = tqc::TqcOptions{}.actor_hidden;
   std::vector<int> critic_hidden = tqc::TqcOptions{}.critic_hidden;
@@ -65,6 +70,7 @@ struct TrainOptions {
   CLI::Option* domain = nullptr;
   CLI::Option* discovery_server = nullptr;
   std::vector<CLI::Option*> run_shaping;  // options a resumed run takes from its saved command
+  std::vector<CLI::Option*> per;          // --per-*: only with --prioritized
 };
 
 TrainOptions add_options(CLI::App* c, TrainArgs& a) {
@@ -80,6 +86,14 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--learning-starts", a.learning_starts, "Transitions with uniform random actions before learning"));
   shaping(c->add_option("--updates-per-step", a.updates_per_step, "TQC updates per environment transition"));
   shaping(c->add_option("--buffer", a.buffer, "Replay capacity [transitions]"));
+  shaping(c->add_flag("--prioritized", a.prioritized,
+                      "Proportional prioritized replay (Schaul et al. 2016) instead of uniform sampling"));
+  auto per = [&](CLI::Option* o) { shaping(o), t.per.push_back(o); };
+  per(c->add_option("--per-alpha", a.per_alpha, "With --prioritized: priority exponent alpha, P(i) ~ p_i^alpha"));
+  per(c->add_option("--per-beta", a.per_beta, "With --prioritized: importance-sampling exponent beta at the start"));
+  per(c->add_option("--per-beta-updates", a.per_beta_updates,
+                    "With --prioritized: learner updates over which beta rises linearly to 1"));
+  per(c->add_option("--per-eps", a.per_eps, "With --prioritized: p_i = |TD error| + eps"));
   shaping(c->add_option("--batch", a.batch, "Minibatch size"));
   shaping(c->add_option("--actor-hidden", a.actor_hidden, "Actor hidden layer sizes, e.g. 256,256")->delimiter(','));
   shaping(c->add_option("--critic-hidden", a.critic_hidden, "Critic hidden layer sizes, e.g. 256,256")->delimiter(','));
@@ -116,6 +130,11 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.learning_starts = a.learning_starts;
   c.updates_per_step = a.updates_per_step;
   c.replay_capacity = a.buffer;
+  c.per.enabled = a.prioritized;
+  c.per.alpha = a.per_alpha;
+  c.per.beta0 = a.per_beta;
+  c.per.beta_updates = a.per_beta_updates;
+  c.per.eps = a.per_eps;
   c.checkpoint_every_s = a.checkpoint_every;
   c.progress_every_s = a.progress_every;
   c.env.seed = a.seed;
@@ -180,6 +199,8 @@ PlaneLaunch to_launch(const TrainArgs& a) {
   l.workers = a.workers, l.resume = a.resume, l.run_dir = a.run_dir, l.domain = a.domain;
   l.discovery_server = a.discovery_server, l.steps = a.steps, l.envs = a.envs, l.seed = a.seed;
   l.learning_starts = a.learning_starts, l.updates_per_step = a.updates_per_step, l.buffer = a.buffer;
+  l.prioritized = a.prioritized, l.per_alpha = a.per_alpha, l.per_beta = a.per_beta;
+  l.per_beta_updates = a.per_beta_updates, l.per_eps = a.per_eps;
   l.batch = a.batch, l.actor_hidden = a.actor_hidden, l.critic_hidden = a.critic_hidden;
   l.critics = a.critics, l.quantiles = a.quantiles, l.drop = a.drop, l.lr = a.lr, l.gamma = a.gamma, l.tau = a.tau;
   l.ep_encoding = a.ep_encoding, l.reward = a.reward, l.rate_scale = a.rate_scale;
@@ -194,6 +215,12 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     report_error(kWho, "give --local (one process) or --workers N (the DDS training plane), not both");
     return kBadInput;
   }
+  if (!args.resume && !args.prioritized)
+    for (const CLI::Option* o : given.per)
+      if (o->count() > 0) {
+        report_error(kWho, o->get_name() + " takes effect only with --prioritized");
+        return kBadInput;
+      }
   if (args.resume) {
     for (const CLI::Option* o : given.run_shaping)
       if (o->count() > 0) {

@@ -2,8 +2,8 @@
 add_library(rdip_replay_buffer_lib STATIC rate_limiter.cpp replay_buffer.cpp)
 target_include_directories(rdip_replay_buffer_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rdip_replay_buffer_lib
-  PUBLIC rdip::bus rdip::core
-  PRIVATE rdip::replay rdip::idl_train_fastdds rdip::idl_health_fastdds)
+  PUBLIC rdip::bus rdip::core rdip::replay
+  PRIVATE rdip::idl_train_fastdds rdip::idl_health_fastdds)
 
 add_executable(replay_buffer main.cpp)
 target_link_libraries(replay_buffer PRIVATE rdip_replay_buffer_lib CLI11::CLI11)

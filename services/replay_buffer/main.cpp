@@ -28,6 +28,11 @@ int main(int argc, char** argv) {
   app.add_option("--samples-per-insert", c.rate.samples_per_insert, "Sampled per inserted transitions (0: no rate limit)")->capture_default_str();
   app.add_option("--tolerance", c.rate.tolerance, "Rate limiter tolerance [sampled transitions]")->capture_default_str();
   app.add_option("--min-size", c.rate.min_size_to_sample, "Transitions stored before sampling starts")->capture_default_str();
+  app.add_flag("--prioritized", c.per.enabled, "Proportional prioritized sampling (Schaul et al. 2016) instead of uniform");
+  app.add_option("--per-alpha", c.per.alpha, "With --prioritized: priority exponent alpha")->capture_default_str();
+  app.add_option("--per-beta", c.per.beta0, "With --prioritized: importance-sampling exponent beta at the start")->capture_default_str();
+  app.add_option("--per-beta-updates", c.per.beta_updates, "With --prioritized: batches served over which beta rises to 1")->capture_default_str();
+  app.add_option("--per-eps", c.per.eps, "With --prioritized: p_i = |TD error| + eps")->capture_default_str();
   app.add_option("--snapshot", c.snapshot_path, "Snapshot file: restored on start when present, written periodically and on SIGTERM");
   app.add_option("--snapshot-every", c.snapshot_every_s, "Seconds between snapshots")->capture_default_str();
   app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str();
@@ -55,5 +60,10 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(sum->size), static_cast<unsigned long long>(sum->inserted),
               static_cast<unsigned long long>(sum->rejected_nonfinite), static_cast<unsigned long long>(sum->rejected_range),
               static_cast<unsigned long long>(sum->sampled), static_cast<unsigned long long>(sum->snapshots));
+  if (c.per.enabled)
+    std::printf("replay_buffer: priorities: %llu applied, %llu stale, %llu updates refused\n",
+                static_cast<unsigned long long>(sum->priorities_applied),
+                static_cast<unsigned long long>(sum->priorities_stale),
+                static_cast<unsigned long long>(sum->priority_updates_refused));
   return 0;
 }

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <map>
 
+#include <unistd.h>
+
 #include "bus/heartbeat.h"
 #include "bus/plane.h"
 #include "core/binary_io.h"
@@ -19,7 +21,9 @@ namespace rdip::replay_buffer {
 
 namespace {
 constexpr std::uint64_t kSnapshotMagic = 0x31534252'50494452ULL;  // "RDIPRBS1"
-constexpr std::uint32_t kSnapshotVersion = 1;
+// 1: before prioritized replay; 2: adds the prioritized batch count and priority counters, and the
+// store's snapshot of format 2 (its priorities).
+constexpr std::uint32_t kSnapshotVersion = 2;
 using clock = std::chrono::steady_clock;
 double seconds_since(clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); }
 }  // namespace
@@ -34,6 +38,8 @@ std::vector<std::string> BufferConfig::validate() const {
   if (capacity < 1 || capacity > (std::int64_t{1} << 28))
     p.push_back("capacity must be in [1, 2^28] transitions, got " + std::to_string(capacity));
   if (!(obs_limit > 0)) p.push_back("obs_limit must be > 0");
+  if (per.enabled)
+    for (auto& s : per.validate()) p.push_back(s);
   if (!(snapshot_every_s > 0)) p.push_back("snapshot_every_s must be > 0");
   if (!(stats_every_s > 0)) p.push_back("stats_every_s must be > 0");
   if (name.empty() || name.size() > 63) p.push_back("name must have 1 to 63 characters");
@@ -84,6 +90,7 @@ struct ReplayBuffer::Impl {
   bus::Participant participant;
   bus::Reader<idl::TransitionBatch> transitions;
   bus::Reader<idl::SampleRequest> requests;
+  bus::Reader<idl::PriorityUpdate> priority_updates;
   bus::Writer<idl::SampleBatch> batches;
   bus::Writer<idl::BufferStats> stats_writer;
   bus::Writer<idl::Heartbeat> health;
@@ -99,16 +106,22 @@ struct ReplayBuffer::Impl {
   std::map<std::string, Credit> credit;
   idl::BufferStats stats;
   std::uint64_t heartbeats = 0;
+  std::uint64_t prioritized_batches = 0;  // served, all time: beta anneals over it
+  // Names this process in prioritized batches: a PriorityUpdate of another epoch answers a batch
+  // of an earlier buffer process, whose ids may since name other transitions.
+  const std::uint64_t epoch =
+      static_cast<std::uint64_t>(bus::monotonic_ns()) ^ (static_cast<std::uint64_t>(::getpid()) << 40);
   replay::Batch batch;
 
   Impl(const BufferConfig& c, bus::Participant p, bus::Reader<idl::TransitionBatch> t, bus::Reader<idl::SampleRequest> r,
-       bus::Writer<idl::SampleBatch> b, bus::Writer<idl::BufferStats> s, bus::Writer<idl::Heartbeat> h,
-       bus::Writer<idl::InsertFlow> f, replay::ReplayStore st)
-      : cfg(c), participant(std::move(p)), transitions(std::move(t)), requests(std::move(r)), batches(std::move(b)),
-        stats_writer(std::move(s)), health(std::move(h)), flow(std::move(f)), store(std::move(st)), limiter(c.rate),
-        rng(c.seed ^ 0xb0ffe5) {
+       bus::Reader<idl::PriorityUpdate> pu, bus::Writer<idl::SampleBatch> b, bus::Writer<idl::BufferStats> s,
+       bus::Writer<idl::Heartbeat> h, bus::Writer<idl::InsertFlow> f, replay::ReplayStore st)
+      : cfg(c), participant(std::move(p)), transitions(std::move(t)), requests(std::move(r)),
+        priority_updates(std::move(pu)), batches(std::move(b)), stats_writer(std::move(s)), health(std::move(h)),
+        flow(std::move(f)), store(std::move(st)), limiter(c.rate), rng(c.seed ^ 0xb0ffe5) {
     stats.buffer(cfg.name);
     stats.capacity(static_cast<std::uint64_t>(cfg.capacity));
+    stats.prioritized(cfg.per.enabled);
   }
 
   void save(BinaryWriter& w) const {
@@ -118,6 +131,9 @@ struct ReplayBuffer::Impl {
                             stats.refused_requests(), limiter.inserts(), limiter.samples()})
       w.put(v);
     w.put(rng.state());
+    for (std::uint64_t v : {prioritized_batches, stats.priorities_applied(), stats.priorities_stale(),
+                            stats.priority_updates_refused()})
+      w.put(v);
     store.save(w);
   }
 
@@ -125,18 +141,23 @@ struct ReplayBuffer::Impl {
     auto bytes = read_file(path);
     if (!bytes) return Error{bytes.message()};
     BinaryReader r(std::move(*bytes), path);
-    std::uint64_t magic = 0, v[7] = {};
+    std::uint64_t magic = 0, v[7] = {}, per[4] = {};
     std::uint32_t version = 0;
     Rng::State st{};
     Status s = r.get(magic);
     if (s && magic != kSnapshotMagic) return Error{path + ": not a replay buffer snapshot"};
     if (s) s = r.get(version);
-    if (s && version != kSnapshotVersion) return Error{path + ": snapshot version " + std::to_string(version) + ", this build reads 1"};
+    if (s && version != 1 && version != 2)
+      return Error{path + ": snapshot version " + std::to_string(version) + ", this build reads 1 and 2"};
     for (auto& x : v)
       if (s) s = r.get(x);
     if (s) s = r.get(st);
-    if (s) s = store.load(r);
+    for (auto& x : per)
+      if (s && version >= 2) s = r.get(x);
+    if (s) s = store.load(r, version);  // snapshot version n holds a store of format n
     if (!s) return s;
+    prioritized_batches = per[0];
+    stats.priorities_applied(per[1]), stats.priorities_stale(per[2]), stats.priority_updates_refused(per[3]);
     stats.inserted(v[0]), stats.rejected_nonfinite(v[1]), stats.rejected_range(v[2]), stats.sampled(v[3]);
     stats.refused_requests(v[4]);
     limiter.set_counts(v[5], v[6]);
@@ -202,6 +223,26 @@ struct ReplayBuffer::Impl {
     c.seq = q.seq();
   }
 
+  // Prioritized replay: the TD errors of a batch this buffer served set its transitions' priorities.
+  void on_priorities(const idl::PriorityUpdate& u) {
+    const std::size_t n = u.ids().size();
+    if (!store.prioritized() || u.td_errors().size() != n) {
+      stats.priority_updates_refused(stats.priority_updates_refused() + 1);
+      return;
+    }
+    if (u.epoch() != epoch) {
+      stats.priorities_stale(stats.priorities_stale() + n);
+      return;
+    }
+    auto applied = store.update_priorities(u.ids().data(), u.td_errors().data(), static_cast<int>(n));
+    if (!applied) {
+      stats.priority_updates_refused(stats.priority_updates_refused() + 1);
+      return;
+    }
+    stats.priorities_applied(stats.priorities_applied() + *applied);
+    stats.priorities_stale(stats.priorities_stale() + (n - *applied));
+  }
+
   // Sends what credits and the rate limiter allow; true when it sent anything.
   bool serve() {
     bool sent = false, blocked = false;
@@ -211,7 +252,13 @@ struct ReplayBuffer::Impl {
           blocked = true;
           break;
         }
-        store.sample(rng, static_cast<int>(c.batch_size), batch);
+        if (!store.prioritized()) {
+          store.sample(rng, static_cast<int>(c.batch_size), batch);
+        } else if (!store.sample_prioritized(rng, static_cast<int>(c.batch_size),
+                                             cfg.per.beta(static_cast<std::int64_t>(prioritized_batches)), batch)) {
+          blocked = true;  // not reached: the store holds transitions and beta is in [0, 1]
+          break;
+        }
         idl::SampleBatch sb;
         sb.learner(learner);
         sb.request_seq(c.seq);
@@ -221,18 +268,23 @@ struct ReplayBuffer::Impl {
         sb.act_size(static_cast<std::uint16_t>(cfg.act_size));
         sb.buffer_size(store.size());
         sb.inserted(stats.inserted());
+        sb.epoch(store.prioritized() ? epoch : 0);
         // Swapped in and out rather than copied: the store's batch buffers are reused.
-        sb.obs().swap(batch.obs), sb.act().swap(batch.act), sb.reward().swap(batch.reward);
-        sb.next_obs().swap(batch.next_obs), sb.terminal().swap(batch.terminal);
+        auto swap_fields = [&] {
+          sb.obs().swap(batch.obs), sb.act().swap(batch.act), sb.reward().swap(batch.reward);
+          sb.next_obs().swap(batch.next_obs), sb.terminal().swap(batch.terminal);
+          if (store.prioritized()) sb.ids().swap(batch.ids), sb.weights().swap(batch.weights);
+        };
+        swap_fields();
         const Status s = batches.write(sb);
-        sb.obs().swap(batch.obs), sb.act().swap(batch.act), sb.reward().swap(batch.reward);
-        sb.next_obs().swap(batch.next_obs), sb.terminal().swap(batch.terminal);
+        swap_fields();
         if (!s) {
           blocked = true;
           break;
         }
         limiter.sampled(c.batch_size);
         stats.sampled(stats.sampled() + c.batch_size);
+        if (store.prioritized()) ++prioritized_batches;
         --c.credits;
         sent = true;
       }
@@ -254,7 +306,7 @@ struct ReplayBuffer::Impl {
 
 Result<std::unique_ptr<ReplayBuffer>> ReplayBuffer::create(const BufferConfig& c) {
   if (auto p = c.validate(); !p.empty()) return Error{"replay buffer config: " + join_problems(p)};
-  auto store = replay::ReplayStore::create({c.obs_size, c.act_size}, static_cast<std::size_t>(c.capacity));
+  auto store = replay::ReplayStore::create({c.obs_size, c.act_size}, static_cast<std::size_t>(c.capacity), c.per);
   if (!store) return Error{store.message()};
   bus::BusOptions bo = c.bus;
   bo.name = c.name;
@@ -263,14 +315,15 @@ Result<std::unique_ptr<ReplayBuffer>> ReplayBuffer::create(const BufferConfig& c
   namespace pl = bus::plane;
   auto t = p->reader<idl::TransitionBatch, idl::TransitionBatchPubSubType>(pl::kTransitions, pl::kTransitionsReader);
   auto r = p->reader<idl::SampleRequest, idl::SampleRequestPubSubType>(pl::kSampleRequest, pl::kSampleRequestReader);
+  auto pu = p->reader<idl::PriorityUpdate, idl::PriorityUpdatePubSubType>(pl::kPriorityUpdate, pl::kPriorityUpdateReader);
   auto b = p->writer<idl::SampleBatch, idl::SampleBatchPubSubType>(pl::kSampleBatch, pl::kSampleBatchWriter);
   auto s = p->writer<idl::BufferStats, idl::BufferStatsPubSubType>(pl::kBufferStats, pl::kStatsWriter);
   auto h = p->writer<idl::Heartbeat, idl::HeartbeatPubSubType>(pl::kHealth, pl::kStatsWriter);
   auto f = p->writer<idl::InsertFlow, idl::InsertFlowPubSubType>(pl::kInsertFlow, pl::kStatsWriter);
-  for (const Status& st : {t.status(), r.status(), b.status(), s.status(), h.status(), f.status()})
+  for (const Status& st : {t.status(), r.status(), pu.status(), b.status(), s.status(), h.status(), f.status()})
     if (!st) return Error{st.message()};
-  auto impl = std::make_unique<Impl>(c, std::move(*p), std::move(*t), std::move(*r), std::move(*b), std::move(*s),
-                                     std::move(*h), std::move(*f), std::move(*store));
+  auto impl = std::make_unique<Impl>(c, std::move(*p), std::move(*t), std::move(*r), std::move(*pu), std::move(*b),
+                                     std::move(*s), std::move(*h), std::move(*f), std::move(*store));
   if (!c.snapshot_path.empty() && std::filesystem::exists(c.snapshot_path)) {
     const auto t0 = clock::now();
     if (auto st = impl->load(c.snapshot_path); !st) return Error{"cannot restore the snapshot: " + st.message()};
@@ -289,6 +342,7 @@ Result<BufferSummary> ReplayBuffer::run() {
   bus::WaitSet ws;
   ws.attach(m.transitions);
   ws.attach(m.requests);
+  ws.attach(m.priority_updates);
   // Batches taken while the rate limiter holds inserts back wait here; the workers stop sending
   // once insert_flow says closed, so this holds a few batches per worker at most.
   std::deque<idl::TransitionBatch> queued;
@@ -298,6 +352,7 @@ Result<BufferSummary> ReplayBuffer::run() {
   std::uint64_t inserted_mark = m.stats.inserted(), sampled_mark = m.stats.sampled();
   idl::TransitionBatch tb;
   idl::SampleRequest req;
+  idl::PriorityUpdate pu;
   m.publish(0, inserted_mark, sampled_mark, false);
   auto publish_flow = [&] {
     idl::InsertFlow f;
@@ -311,6 +366,7 @@ Result<BufferSummary> ReplayBuffer::run() {
   while (!stop_.load()) {
     ws.wait(std::chrono::milliseconds(20));
     while (m.requests.take(req)) m.on_request(req);
+    while (m.priority_updates.take(pu)) m.on_priorities(pu);
     for (int i = 0; i < 64 && m.transitions.take(tb); ++i) queued.push_back(std::move(tb));
     for (int i = 0; !queued.empty() && m.limiter.can_insert(1); ++i) {
       m.ingest(queued.front());
@@ -343,6 +399,9 @@ Result<BufferSummary> ReplayBuffer::run() {
   sum.rejected_range = m.stats.rejected_range();
   sum.sampled = m.stats.sampled();
   sum.snapshots = m.stats.snapshots();
+  sum.priorities_applied = m.stats.priorities_applied();
+  sum.priorities_stale = m.stats.priorities_stale();
+  sum.priority_updates_refused = m.stats.priority_updates_refused();
   return sum;
 }
 

@@ -2,9 +2,12 @@
 // workers, validates every transition (sizes, finiteness, |action| <= 1, |observation| <=
 // obs_limit, terminal 0/1: a bad one is counted and never stored), keeps them in a
 // replay::ReplayStore ring, and answers learners' credits (SampleRequest) with uniformly sampled
-// SampleBatch, paced by a samples-per-insert rate limiter (rate_limiter.h). Snapshots the store
-// and its counters to `snapshot_path` every snapshot_every_s and when stopped, and restores it
-// on start when the file exists.
+// SampleBatch, paced by a samples-per-insert rate limiter (rate_limiter.h). With
+// per.enabled it samples prioritized (replay/priority.h): each SampleBatch carries the ids and
+// importance weights (beta annealed over the prioritized batches it has served), and the
+// learners' PriorityUpdate messages set the priorities (ids overwritten since are skipped).
+// Snapshots the store (priorities included) and its counters to `snapshot_path` every
+// snapshot_every_s and when stopped, and restores it on start when the file exists.
 // Thread-safety: run() on one thread; stop() from any thread or a signal handler (atomic flag;
 // run() notices within 20 ms).
 #pragma once
@@ -18,6 +21,7 @@
 #include "bus/bus.h"
 #include "core/result.h"
 #include "rate_limiter.h"
+#include "replay/priority.h"
 
 namespace rdip::idl {
 class TransitionBatch;
@@ -33,6 +37,7 @@ struct BufferConfig {
   std::int64_t capacity = 1'000'000;
   double obs_limit = 1e4;  // |observation entry| above this is out of range
   RateLimiterOptions rate;
+  replay::PriorityOptions per;  // prioritized sampling when per.enabled
   std::string snapshot_path;  // empty: no snapshots
   double snapshot_every_s = 300;
   double stats_every_s = 1;
@@ -53,6 +58,7 @@ BatchCheck check_batch(const idl::TransitionBatch& b, int obs_size, int act_size
 struct BufferSummary {
   std::uint64_t size = 0, inserted = 0, rejected_nonfinite = 0, rejected_range = 0, sampled = 0;
   std::uint64_t snapshots = 0;
+  std::uint64_t priorities_applied = 0, priorities_stale = 0, priority_updates_refused = 0;
 };
 
 class ReplayBuffer {

@@ -1,0 +1,27 @@
+// One learning step of `rdip train --local`: a minibatch from the replay store, one TQC update,
+// and with prioritized replay (Schaul et al. 2016) the importance weights in and the samples' TD
+// errors back as their new priorities. Shared by LocalTrainer and its benchmark.
+#pragma once
+
+#include <vector>
+
+#include "core/result.h"
+#include "core/rng.h"
+#include "replay/replay_store.h"
+#include "tqc/agent.h"
+
+namespace rdip::trainer {
+
+// Buffers reused between steps (no allocation once they hold a batch).
+struct LearnBuffers {
+  replay::Batch batch;
+  std::vector<float> td_errors;
+};
+
+// Samples with `rng` (uniform, or prioritized when the store is, beta from the agent's update
+// count and `per`), updates `agent`, and sets the priorities. Errors: those of the agent's update
+// (the store is unchanged then).
+Status learn_step(replay::ReplayStore& store, tqc::Agent& agent, Rng& rng, const replay::PriorityOptions& per,
+                  LearnBuffers& buffers, tqc::UpdateStats* stats);
+
+}  // namespace rdip::trainer
