@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "json_text.h"
 #include "core/binary_io.h"
 #include "core/format.h"
 #include "model/params.h"
@@ -38,15 +39,6 @@ struct IdentifyArgs {
   bool no_fit = false;
 };
 
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (c == '\n') { o += "\\n"; continue; }
-    o += c;
-  }
-  return o + "\"";
-}
 std::string num(double v) { return std::isfinite(v) ? format_number(v, 8) : "null"; }
 
 void print_pendulum(const char* which, const sysid::PendulumEstimate& e, const char* ixx, const char* c) {

@@ -10,6 +10,7 @@
 #include "core/binary_io.h"
 #include "core/format.h"
 #include "gnuplot.h"
+#include "json_text.h"
 #include "model/params.h"
 #include "sysid/dataset.h"
 #include "sysid/validation.h"
@@ -79,8 +80,8 @@ int run_validate(const ValidateArgs& a) {
       return "{\"rms_alpha\": " + format_number(x.rms_alpha) + ", \"rms_beta\": " + format_number(x.rms_beta) +
              ", \"max_alpha\": " + format_number(x.max_alpha) + ", \"max_beta\": " + format_number(x.max_beta) + "}";
     };
-    std::string json = "{\n  \"params\": \"" + a.params + "\",\n  \"recording\": \"" + a.recording +
-                             "\",\n  \"duration_s\": " + format_number(d->t.back()) + ",\n  \"open_loop\": " +
+    std::string json = "{\n  \"params\": " + json_string(a.params) + ",\n  \"recording\": " +
+                             json_string(a.recording) + ",\n  \"duration_s\": " + format_number(d->t.back()) + ",\n  \"open_loop\": " +
                              e(v->open_loop) + ",\n  \"segment_s\": " + format_number(a.segment) +
                              ",\n  \"segmented\": " + e(v->segmented) + "\n}\n";
     for (auto [name, text] : {std::pair{"validate.csv", &csv}, {"validate.json", &json}})
