@@ -54,6 +54,25 @@ TEST(TrainCli, ShortLocalRunWritesItsRunDirectory) {
   EXPECT_NE(more.out.find("done after 3000 steps"), std::string::npos) << more.out;
 }
 
+// A run started from another run's agent, with starts at its targets; its options (the source
+// included) are saved, so --resume replays them, and every checkpoint's policy is kept.
+TEST(TrainCli, InitFromAnotherRunAndResume) {
+  const std::string src = fresh_dir("init_src"), dir = fresh_dir("init_dst");
+  ASSERT_EQ(run_command(small_run(src, "1000")).exit_code, 0);
+  auto argv = small_run(dir, "600");
+  argv.insert(argv.end(), {"--init-from", src, "--start-at-target", "0.5", "--target-start-angle", "0.1"});
+  const auto r = run_command(argv);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto more = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", dir, "--steps", "1200"});
+  ASSERT_EQ(more.exit_code, 0) << more.err;
+  // One update per transition from learning_starts on, in batches of 4 environments: the source
+  // made 4 + 600, this run (its own empty store first filled to 400) 4 + 800 more.
+  EXPECT_NE(more.out.find("done after 1200 steps, 1408 updates"), std::string::npos) << more.out;
+  int kept = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(dir) / "policies")) kept += e.path().extension() == ".rdpol";
+  EXPECT_GE(kept, 2);
+}
+
 TEST(TrainCli, SigtermCheckpointsAndResumeContinues) {
   const std::string dir = fresh_dir("sigterm");
   const std::string out = testing::TempDir() + "train_cli_sigterm.out";
@@ -136,6 +155,10 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--prioritized", "--per-eps", "0"}, "per_eps must be > 0"},
       {{"--local", "--run-dir", dir, "--prioritized", "--per-beta-updates", "0"}, "per_beta_updates must be >= 1"},
       {{"--local", "--run-dir", dir, "--per-alpha", "0.5"}, "--per-alpha takes effect only with --prioritized"},
+      {{"--local", "--run-dir", dir, "--start-at-target", "0.6", "--start-at-equilibrium", "0.6"},
+       "start.at_target + start.at_equilibrium must be at most 1"},
+      {{"--local", "--run-dir", dir, "--init-from", dir + "_none"}, "--init-from"},
+      {{"--workers", "1", "--run-dir", dir, "--init-from", "."}, "--init-from is available with --local only"},
   };
   for (const auto& [args, text] : cases) {
     std::vector<std::string> argv{RDIP_BIN, "train"};

@@ -42,24 +42,33 @@ void BatchEnv::reset_all() {
 void BatchEnv::reset(int i) {
   Rng& r = rng_[i];
   const StartDistribution& s = options_.start;
-  // No draw at all when the option is off, so runs without it are as before.
-  if (s.at_equilibrium > 0 && r.uniform(0.0, 1.0) < s.at_equilibrium) {
-    State x = model::equilibrium_state(static_cast<Equilibrium>(r.below(4)));
-    const double a = s.near_angle, v = s.near_rate;
+  auto pick_target = [&] {
+    return options_.fixed_target >= 0 ? static_cast<Equilibrium>(options_.fixed_target)
+                                      : static_cast<Equilibrium>(r.below(4));
+  };
+  auto near = [&](Equilibrium e, double a, double v) {
+    State x = model::equilibrium_state(e);
     x.theta += r.uniform(-a, a), x.alpha += r.uniform(-a, a), x.beta += r.uniform(-a, a);
     x.dtheta += r.uniform(-v, v), x.dalpha += r.uniform(-v, v), x.dbeta += r.uniform(-v, v);
-    const auto ep = options_.fixed_target >= 0 ? static_cast<Equilibrium>(options_.fixed_target)
-                                               : static_cast<Equilibrium>(r.below(4));
-    reset_to(i, x, ep);
+    return x;
+  };
+  // No draw at all when an option is off, so runs without them are as before.
+  const double pick = s.at_equilibrium > 0 || s.at_target > 0 ? r.uniform(0.0, 1.0) : 1.0;
+  if (pick < s.at_target) {
+    const Equilibrium ep = pick_target();
+    reset_to(i, near(ep, s.target_angle, s.target_rate), ep);
+    return;
+  }
+  if (pick < s.at_target + s.at_equilibrium) {
+    const State x = near(static_cast<Equilibrium>(r.below(4)), s.near_angle, s.near_rate);
+    reset_to(i, x, pick_target());
     return;
   }
   // Eq. (15)
   const State x{r.uniform(-s.theta, s.theta),   r.uniform(-s.alpha, s.alpha),
                 r.uniform(-s.beta, s.beta),     r.uniform(-s.dtheta, s.dtheta),
                 r.uniform(-s.dalpha, s.dalpha), r.uniform(-s.dbeta, s.dbeta)};
-  const auto ep = options_.fixed_target >= 0 ? static_cast<Equilibrium>(options_.fixed_target)
-                                             : static_cast<Equilibrium>(r.below(4));
-  reset_to(i, x, ep);
+  reset_to(i, x, pick_target());
 }
 
 void BatchEnv::reset_to(int i, const State& x, Equilibrium target) {

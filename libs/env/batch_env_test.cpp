@@ -125,6 +125,41 @@ TEST(BatchEnv, StartsAtEquilibriumForTheGivenFraction) {
   EXPECT_FALSE(o.validate().empty());
 }
 
+// The other option beyond Eq. (15): a fraction of starts near the episode's own target.
+TEST(BatchEnv, StartsNearTheTargetForTheGivenFraction) {
+  EnvOptions o;
+  o.episode_steps = 1;
+  o.start.at_target = 0.3;
+  o.start.at_equilibrium = 0.2;
+  o.start.target_angle = 0.2, o.start.target_rate = 0.5;
+  BatchEnv env = make(o, 64);
+  StepOutput out;
+  std::vector<float> zeros(64, 0.0f);
+  int near_target = 0, at_rest_elsewhere = 0, n = 0, per_target[4] = {};
+  for (int k = 0; k < 100; ++k, env.step(zeros.data(), out))
+    for (int i = 0; i < 64; ++i, ++n) {
+      const State x = env.state(i);
+      const int ep = static_cast<int>(env.target(i));
+      const State q = model::equilibrium_state(env.target(i));
+      const bool wide = std::abs(model::wrap_angle(x.alpha - q.alpha)) <= 0.2 &&
+                        std::abs(model::wrap_angle(x.beta - q.beta)) <= 0.2 && std::abs(x.theta) <= 0.2 &&
+                        std::abs(x.dtheta) <= 0.5 && std::abs(x.dalpha) <= 0.5 && std::abs(x.dbeta) <= 0.5;
+      const bool tight = wide && std::abs(x.dtheta) <= 0.05 && std::abs(x.dalpha) <= 0.05 &&
+                         std::abs(x.dbeta) <= 0.05 && std::abs(x.theta) <= 0.05;
+      if (wide && !tight) ++near_target, ++per_target[ep];
+      if (!wide && std::abs(x.dtheta) <= 0.05 && std::abs(x.dalpha) <= 0.05 && std::abs(x.dbeta) <= 0.05)
+        ++at_rest_elsewhere;
+    }
+  // A wide start is tight with probability (0.1)^4 ~ 1e-4; an at-equilibrium start lands on its
+  // target a quarter of the time, so 0.2 * 3/4 of the starts are at rest elsewhere.
+  EXPECT_NEAR(near_target, 0.3 * n, 0.04 * n);
+  for (int c : per_target) EXPECT_NEAR(c, 0.075 * n, 0.03 * n);
+  EXPECT_NEAR(at_rest_elsewhere, 0.15 * n, 0.03 * n);
+  o.start.at_target = 0.9;
+  ASSERT_FALSE(o.validate().empty());
+  EXPECT_NE(o.validate()[0].find("at most 1"), std::string::npos) << o.validate()[0];
+}
+
 std::vector<float> run_episode(const EnvOptions& o, int n, int steps, int watch) {
   BatchEnv env = make(o, n);
   StepOutput out;

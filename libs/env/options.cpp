@@ -29,6 +29,13 @@ std::vector<std::string> EnvOptions::validate() const {
   non_negative("start.near_rate", start.near_rate);
   if (!(start.at_equilibrium >= 0 && start.at_equilibrium <= 1))
     p.push_back("start.at_equilibrium must be in [0, 1], got " + format_number(start.at_equilibrium));
+  non_negative("start.target_angle", start.target_angle);
+  non_negative("start.target_rate", start.target_rate);
+  if (!(start.at_target >= 0 && start.at_target <= 1))
+    p.push_back("start.at_target must be in [0, 1], got " + format_number(start.at_target));
+  else if (start.at_equilibrium >= 0 && start.at_target + start.at_equilibrium > 1)
+    p.push_back("start.at_target + start.at_equilibrium must be at most 1, got " +
+                format_number(start.at_target + start.at_equilibrium));
   non_negative("limits.max_arm_speed", limits.max_arm_speed);
   non_negative("limits.max_arm_angle", limits.max_arm_angle);
   non_negative("limits.max_pendulum_speed", limits.max_pendulum_speed);

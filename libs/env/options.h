@@ -35,6 +35,14 @@ struct StartDistribution {
   double at_equilibrium = 0.0;
   double near_angle = 0.05;  // [rad]
   double near_rate = 0.05;   // [rad/s]
+  // Also beyond Eq. (15): this fraction of episodes starts near the episode's own target (a
+  // hold), each angle within +-target_angle of it and each rate within +-target_rate. Holding the
+  // unstable equilibria is what the value of every transition into them rests on, and a random
+  // start lands at its own target only a quarter of the time. Drawn before at_equilibrium; the
+  // two fractions together are at most 1. 0: off.
+  double at_target = 0.0;
+  double target_angle = 0.2;  // [rad]
+  double target_rate = 0.5;   // [rad/s]
 };
 
 // Physical limits whose violation terminates the episode (the paper says only that violations

@@ -155,7 +155,16 @@ struct LocalTrainer::Impl {
     std::snprintf(notes, sizeof notes, "rdip train --local: %lld steps, %lld updates, mean return %.1f",
                   static_cast<long long>(steps), static_cast<long long>(agent.updates()), mean_return());
     info.notes = notes;
-    return tqc::Policy::from_agent(agent, info).save(path("policy.rdpol"));
+    const tqc::Policy policy = tqc::Policy::from_agent(agent, info);
+    if (cfg.keep_policies) {
+      std::error_code ec;
+      fs::create_directories(path("policies"), ec);
+      if (ec) return Error{"cannot create '" + path("policies") + "': " + ec.message()};
+      char name[64];
+      std::snprintf(name, sizeof name, "policies/policy-%09lld.rdpol", static_cast<long long>(agent.updates()));
+      if (auto s = policy.save(path(name)); !s) return s;
+    }
+    return policy.save(path("policy.rdpol"));
   }
 };
 
@@ -180,6 +189,12 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
   auto agent = tqc::Agent::create(cfg.tqc);
   if (!agent) return Error{agent.message()};
   auto impl = std::make_unique<Impl>(cfg, std::move(*env), std::move(*store), std::move(*agent));
+  if (!resume && !cfg.init_from.empty()) {
+    fs::path from = cfg.init_from;
+    if (fs::is_directory(from)) from /= "agent.ckpt";
+    if (!fs::exists(from)) return Error{"init_from: no agent checkpoint at '" + from.string() + "'"};
+    if (auto s = impl->agent.load_checkpoint(from.string()); !s) return Error{"init_from: " + s.message()};
+  }
   if (resume) {
     if (!fs::exists(ckpt)) return Error{"nothing to resume in '" + config.run_dir + "' (no agent.ckpt)"};
     if (auto s = impl->agent.load_checkpoint(ckpt.string()); !s) return Error{s.message()};
@@ -233,7 +248,7 @@ Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRo
 
   while (m.steps < c.total_steps && !m.stop.load()) {
     std::copy_n(m.env.observations(), obs.size(), obs.data());
-    if (m.steps < c.learning_starts) {
+    if (m.steps < c.learning_starts && c.init_from.empty()) {
       for (auto& a : actions) a = static_cast<float>(m.explore.uniform(-1, 1));
     } else {
       m.agent.act(obs.data(), N, actions.data(), false, m.explore);

@@ -9,6 +9,9 @@
 //   trainer.state   environments, exploration generator, counters and the replay store (with its
 //                   priorities when prioritized)
 //   policy.rdpol    the deterministic policy (docs/policy_format.md), at every checkpoint and at the end
+//   policies/policy-<updates>.rdpol   the same, kept from every checkpoint (keep_policies): single
+//                   checkpoints swing by whole cells of the transition matrix, so the policy to
+//                   ship is chosen by evaluating them (docs/training.md)
 // Checkpoints are written every checkpoint_every_s, when stop() is called, and at the end; each
 // file atomically, the agent last, so a crash mid-checkpoint leaves the previous pair usable
 // only if both were written: trainer.state carries the update count it belongs with, and resume
@@ -41,6 +44,12 @@ struct TrainConfig {
   // Prioritized replay (replay/priority.h) when per.enabled; beta anneals over agent updates.
   replay::PriorityOptions per;
   std::string run_dir;
+  // A new run may start from another run's agent (its agent.ckpt, or a run directory holding
+  // one): the networks, targets, optimiser state and entropy coefficient, with an empty replay
+  // store and the environment of this config. Its actions come from the loaded policy from the
+  // first step; updates start after learning_starts transitions. Empty: a fresh agent.
+  std::string init_from;
+  bool keep_policies = true;
   double checkpoint_every_s = 300;
   double progress_every_s = 10;
   int return_window = 100;  // episodes in the running mean return

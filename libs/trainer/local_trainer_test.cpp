@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -59,6 +60,53 @@ TEST(LocalTrainer, ShortRunWritesProgressCheckpointAndPolicy) {
   std::string header;
   std::getline(csv, header);
   EXPECT_EQ(header, ProgressRow::csv_header());
+  // Every checkpoint's policy is kept under its update count; the last is policy.rdpol.
+  auto last = read_file((fs::path(c.run_dir) / "policies" / "policy-000000301.rdpol").string());
+  auto current = read_file((fs::path(c.run_dir) / "policy.rdpol").string());
+  ASSERT_TRUE(last.ok()) << last.message();
+  ASSERT_TRUE(current.ok());
+  EXPECT_TRUE(*last == *current);
+}
+
+// A new run started from another run's agent acts with that agent's policy and continues its
+// update count; a missing or mismatching source is refused before anything is written.
+TEST(LocalTrainer, InitFromStartsWithTheOtherRunsAgent) {
+  const TrainConfig source = tiny("init_source");
+  ASSERT_TRUE(make(source, false).run().ok());
+  TrainConfig c = tiny("init_target");
+  c.init_from = source.run_dir;
+  c.total_steps = 400;  // below learning_starts: no update, so the policy is the source's
+  c.env.episode_steps = 50;
+  auto sum = make(c, false).run();
+  ASSERT_TRUE(sum.ok()) << sum.message();
+  EXPECT_EQ(sum->updates, (2000 - 800) / 4 + 1);
+  auto a = tqc::Policy::load((fs::path(source.run_dir) / "policy.rdpol").string());
+  auto b = tqc::Policy::load((fs::path(c.run_dir) / "policy.rdpol").string());
+  ASSERT_TRUE(a.ok() && b.ok());
+  std::vector<float> obs(100), ua(10), ub(10), uf(10);
+  for (int j = 0; j < 100; ++j) obs[j] = std::sin(0.7f * j);
+  a->act(obs.data(), 10, ua.data());
+  b->act(obs.data(), 10, ub.data());
+  EXPECT_EQ(ua, ub);
+  TrainConfig fresh = tiny("init_fresh");
+  fresh.total_steps = 400;
+  ASSERT_TRUE(make(fresh, false).run().ok());
+  auto f = tqc::Policy::load((fs::path(fresh.run_dir) / "policy.rdpol").string());
+  ASSERT_TRUE(f.ok());
+  f->act(obs.data(), 10, uf.data());
+  EXPECT_NE(ua, uf) << "the comparison cannot tell agents apart";
+
+  TrainConfig missing = tiny("init_missing");
+  missing.init_from = testing::TempDir() + "no_such_run";
+  auto m = LocalTrainer::create(missing, false);
+  ASSERT_FALSE(m.ok());
+  EXPECT_NE(m.message().find("init_from"), std::string::npos) << m.message();
+  TrainConfig other = tiny("init_other");
+  other.init_from = source.run_dir;
+  other.tqc.critic_hidden = {16};
+  auto o = LocalTrainer::create(other, false);
+  ASSERT_FALSE(o.ok());
+  EXPECT_NE(o.message().find("shape"), std::string::npos) << o.message();
 }
 
 // Stopping at 1000 steps and resuming to 2000 gives the same agent, byte for byte, as 2000 at once.

@@ -240,7 +240,10 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
                                   std::to_string(l.seed), "--actor-hidden", join(l.actor_hidden), "--ep-encoding",
                                   l.ep_encoding, "--reward", l.reward, "--rate-scale", std::to_string(l.rate_scale),
                                   "--max-arm-speed", std::to_string(l.max_arm_speed), "--start-at-equilibrium",
-                                  std::to_string(l.start_at_equilibrium), "--episode-steps",
+                                  std::to_string(l.start_at_equilibrium), "--start-at-target",
+                                  std::to_string(l.start_at_target), "--target-start-angle",
+                                  std::to_string(l.target_start_angle), "--target-start-rate",
+                                  std::to_string(l.target_start_rate), "--episode-steps",
                                   std::to_string(l.episode_steps), "--publish-batch", std::to_string(publish_batch)};
     if (!l.params_path.empty()) w.insert(w.end(), {"--params", l.params_path});
     for (const auto& s : l.sets) w.insert(w.end(), {"--set", s});

@@ -36,6 +36,7 @@ struct PlaneLaunch {
   float lr = 3e-4f, gamma = 0.99f, tau = 0.005f;
   std::string ep_encoding = "scalar", reward = "corrected";
   double rate_scale = 1, max_arm_speed = 25, start_at_equilibrium = 0;
+  double start_at_target = 0, target_start_angle = 0.2, target_start_rate = 0.5;
   int episode_steps = 1000;
   std::string params_path;
   std::vector<std::string> sets;

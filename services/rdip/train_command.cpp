@@ -52,6 +52,10 @@ struct TrainArgs {
   double rate_scale = 1.0;
   double max_arm_speed = env::Limits{}.max_arm_speed;
   double start_at_equilibrium = env::StartDistribution{}.at_equilibrium;
+  double start_at_target = env::StartDistribution{}.at_target;
+  double target_start_angle = env::StartDistribution{}.target_angle;
+  double target_start_rate = env::StartDistribution{}.target_rate;
+  std::string init_from;
   int episode_steps = env::EnvOptions{}.episode_steps;
   std::string params_path;
   std::vector<std::string> sets;
@@ -111,6 +115,15 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--max-arm-speed", a.max_arm_speed, "Arm speed limit that terminates an episode [rad/s]; 0 disables"));
   shaping(c->add_option("--start-at-equilibrium", a.start_at_equilibrium,
                         "Fraction of episodes that start at rest near a random equilibrium instead of Eq. (15)"));
+  shaping(c->add_option("--start-at-target", a.start_at_target,
+                        "Fraction of episodes that start near their own target (a hold), within "
+                        "--target-start-angle and --target-start-rate"));
+  shaping(c->add_option("--target-start-angle", a.target_start_angle, "With --start-at-target: angle range [rad]"));
+  shaping(c->add_option("--target-start-rate", a.target_start_rate, "With --start-at-target: rate range [rad/s]"));
+  shaping(c->add_option("--init-from", a.init_from,
+                        "--local: start from the agent of another run (a run directory or agent.ckpt), "
+                        "with an empty replay store")
+              ->check(CLI::ExistingPath));
   shaping(c->add_option("--episode-steps", a.episode_steps, "Agent steps per episode (10 ms each)"));
   shaping(c->add_option("--params", a.params_path, "Model parameter YAML (over Table 2)"));
   shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
@@ -143,6 +156,10 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.env.rate_scale = a.rate_scale;
   c.env.limits.max_arm_speed = a.max_arm_speed;
   c.env.start.at_equilibrium = a.start_at_equilibrium;
+  c.env.start.at_target = a.start_at_target;
+  c.env.start.target_angle = a.target_start_angle;
+  c.env.start.target_rate = a.target_start_rate;
+  c.init_from = a.init_from;
   c.env.episode_steps = a.episode_steps;
   if (!a.params_path.empty()) {
     auto p = model::load_params_yaml(a.params_path);
@@ -205,6 +222,8 @@ PlaneLaunch to_launch(const TrainArgs& a) {
   l.critics = a.critics, l.quantiles = a.quantiles, l.drop = a.drop, l.lr = a.lr, l.gamma = a.gamma, l.tau = a.tau;
   l.ep_encoding = a.ep_encoding, l.reward = a.reward, l.rate_scale = a.rate_scale;
   l.max_arm_speed = a.max_arm_speed, l.start_at_equilibrium = a.start_at_equilibrium, l.episode_steps = a.episode_steps, l.params_path = a.params_path;
+  l.start_at_target = a.start_at_target, l.target_start_angle = a.target_start_angle;
+  l.target_start_rate = a.target_start_rate;
   l.sets = a.sets, l.checkpoint_every = a.checkpoint_every, l.progress_every = a.progress_every;
   l.publish_every = a.publish_every;
   return l;
@@ -248,6 +267,10 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     return kBadInput;
   }
   if (args.workers > 0 && !args.local) {
+    if (!args.init_from.empty()) {
+      report_error(kWho, "--init-from is available with --local only (the plane's learner starts fresh or resumes)");
+      return kBadInput;
+    }
     // The same options as --local, checked the same way before anything starts.
     trainer::TrainConfig check = *config;
     if (auto problems = check.validate(); !problems.empty()) {

@@ -32,6 +32,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-arm-speed", c.env.limits.max_arm_speed, "Arm speed limit [rad/s]; 0 disables")->capture_default_str();
   app.add_option("--start-at-equilibrium", c.env.start.at_equilibrium,
                  "Fraction of episodes starting at rest near a random equilibrium")->capture_default_str();
+  app.add_option("--start-at-target", c.env.start.at_target,
+                 "Fraction of episodes starting near their own target")->capture_default_str();
+  app.add_option("--target-start-angle", c.env.start.target_angle, "Angle range of those starts [rad]")->capture_default_str();
+  app.add_option("--target-start-rate", c.env.start.target_rate, "Rate range of those starts [rad/s]")->capture_default_str();
   app.add_option("--episode-steps", c.env.episode_steps, "Agent steps per episode")->capture_default_str();
   app.add_option("--params", params_path, "Model parameter YAML (over Table 2)");
   app.add_option("--set", sets, "NAME=VALUE model parameter override; repeatable");
