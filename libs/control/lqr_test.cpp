@@ -99,6 +99,10 @@ TEST(Lqr, CatchRegionUsesWrappedErrors) {
 }  // namespace
 }  // namespace rdip::control
 
+#include <sched.h>
+
+#include <thread>
+
 #include "control/rt_loop.h"
 
 namespace rdip::control {
@@ -116,6 +120,24 @@ TEST(RtLoop, HistogramQuantilesAndTimerKeepTheSchedule) {
   const double ms = 1e-6 * static_cast<double>(monotonic_ns() - start);
   EXPECT_GE(ms, 19.0);
   EXPECT_LT(ms, 200.0);
+}
+
+// Pinning runs the calling thread on that CPU only (checked in a thread of its own, so the test
+// process keeps its mask); a CPU that is not there is refused with a message naming it.
+TEST(RtLoop, PinToCpuSetsTheThreadsAffinity) {
+  std::thread t([] {
+    ASSERT_TRUE(pin_to_cpu(0).ok());
+    cpu_set_t set;
+    ASSERT_EQ(sched_getaffinity(0, sizeof set, &set), 0);
+    EXPECT_EQ(CPU_COUNT(&set), 1);
+    EXPECT_TRUE(CPU_ISSET(0, &set));
+    EXPECT_EQ(sched_getcpu(), 0);
+  });
+  t.join();
+  const Status bad = pin_to_cpu(CPU_SETSIZE - 1);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("cpu 1023"), std::string::npos) << bad.message();
+  EXPECT_FALSE(pin_to_cpu(-1).ok());
 }
 
 }  // namespace

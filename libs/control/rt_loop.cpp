@@ -87,6 +87,16 @@ Status enable_realtime(int priority) {
   return Status::Ok();
 }
 
+Status pin_to_cpu(int cpu) {
+  if (cpu < 0 || cpu >= CPU_SETSIZE) return Error{"cpu " + std::to_string(cpu) + " is out of range"};
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  if (sched_setaffinity(0, sizeof set, &set) != 0)
+    return Error{"pinning to cpu " + std::to_string(cpu) + " refused: " + std::strerror(errno)};
+  return Status::Ok();
+}
+
 void install_stop_signals(std::atomic<bool>* flag) {
   g_stop = flag;
   struct sigaction sa {};

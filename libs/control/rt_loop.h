@@ -53,6 +53,11 @@ class DurationHistogram {
 // (the caller warns and runs on without). Call before starting the loop.
 Status enable_realtime(int priority);
 
+// Pins the calling thread to one CPU (sched_setaffinity); threads it creates afterwards inherit
+// the mask, threads created before keep theirs. An error names the CPU and why (the caller
+// warns and runs on unpinned).
+Status pin_to_cpu(int cpu);
+
 // SIGINT and SIGTERM set `flag` (and nothing else). One flag per process.
 void install_stop_signals(std::atomic<bool>* flag);
 

@@ -4,7 +4,8 @@
 # and 2 ms, with and without SCHED_FIFO + mlockall, with the machine otherwise as it is ("idle")
 # and with one busy loop per core ("loaded"). Prints one line per configuration with the bridge's
 # exit JSON. Usage: bench_bridge.sh BUILD_DIR [SECONDS=600]; LOADS, DEADLINES, SCHEDS (space-
-# separated) select configurations, e.g. LOADS=idle DEADLINES=1 SCHEDS=fifo.
+# separated) select configurations, e.g. LOADS=idle DEADLINES=1 SCHEDS=fifo; PIN=N pins the 1 kHz
+# loops of the rig and the bridge to CPU N (sched_setaffinity).
 set -euo pipefail
 build=${1:?build dir}
 secs=${2:-600}
@@ -24,15 +25,16 @@ for load in ${LOADS:-idle loaded}; do
       prefix=bench/$load/$deadline/$rt
       rtflag=(); [[ $rt == normal ]] && rtflag=(--no-realtime)
       rigrt=(); [[ $rt == fifo ]] && rigrt=(--realtime)
-      "$rig" --port 47490 --domain $domain --topic-prefix "$prefix" "${rigrt[@]}" 2>/dev/null & rig_pid=$!
+      pin=(); [[ -n ${PIN:-} ]] && pin=(--cpu "$PIN")
+      "$rig" --port 47490 --domain $domain --topic-prefix "$prefix" "${rigrt[@]}" "${pin[@]}" 2>/dev/null & rig_pid=$!
       sleep 0.2
       "$ctl" --mode lqr --target 0 --domain $domain --topic-prefix "$prefix" 2>/dev/null & ctl_pid=$!
       json=$("$bridge" --rig-port 47490 --port 47491 --domain $domain --topic-prefix "$prefix" \
-             --state-deadline-ms "$deadline" --autostart --duration "$secs" "${rtflag[@]}" 2>/dev/null)
+             --state-deadline-ms "$deadline" --autostart --duration "$secs" "${rtflag[@]}" "${pin[@]}" 2>/dev/null)
       kill "$ctl_pid" "$rig_pid" || true; wait "$ctl_pid" "$rig_pid" || true
       for h in "${hogs[@]}"; do kill "$h" || true; done
       for h in "${hogs[@]}"; do wait "$h" 2>/dev/null || true; done
-      echo "load=$load deadline_ms=$deadline sched=$rt $json"
+      echo "load=$load deadline_ms=$deadline sched=$rt pin=${PIN:-none} $json"
     done
   done
 done

@@ -337,6 +337,8 @@ int main(int argc, char** argv) {
       ->transform([](std::string s) { return std::to_string(std::stod(s) * 1e-3); });
   app.add_flag("!--no-realtime", c.realtime, "do not request SCHED_FIFO + mlockall");
   app.add_option("--priority", c.priority, "SCHED_FIFO priority");
+  int cpu = -1;
+  app.add_option("--cpu", cpu, "pin the 1 kHz loop to this CPU (-1: not pinned)");
   app.add_flag("--autostart", c.autostart, "ACTIVATE at start");
   app.add_option("--duration", c.duration, "stop after this many seconds (0: until a signal)");
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "hardware_bridge")) return *exit_status;
@@ -358,5 +360,8 @@ int main(int argc, char** argv) {
     else
       service.realtime_ = true;
   }
+  if (cpu >= 0)
+    if (auto st = control::pin_to_cpu(cpu); !st)
+      std::fprintf(stderr, "hardware_bridge: warning: %s; running unpinned\n", st.message().c_str());
   return service.run(stop);
 }

@@ -245,11 +245,15 @@ class Runner {
     {
       std::ofstream gp(script);
       gp << "set terminal pngcairo size 1000,900 noenhanced\nset output '" << dir << "plot.png'\nset datafile separator ','\n"
+         // Angles wrapped to [-pi/2, 3pi/2): up is 0 and down is pi, so neither equilibrium
+         // sits on the cut (plain wrapping to [-pi, pi] draws every hanging pendulum as a
+         // square wave between -pi and pi).
+         << "w(x) = atan2(sin(x - pi/2), cos(x - pi/2)) + pi/2\n"
          << "set multiplot layout 4,1 title '" << s_.name << "'\nset grid\nunset key\n"
          << "set ylabel 'theta [rad]'\nplot '" << dir << "run.csv' every ::1 using 1:2 with lines lw 1.5\n"
-         << "set ylabel 'alpha [rad]'\nplot '" << dir << "run.csv' every ::1 using 1:(atan2(sin($3),cos($3))) with lines lw 1.5\n"
-         << "set ylabel 'beta [rad]'\nplot '" << dir << "run.csv' every ::1 using 1:(atan2(sin($4),cos($4))) with lines lw 1.5\n"
-         << "set ylabel 'u [rad/s^2]'\nset xlabel 't [s]'\nplot '" << dir << "run.csv' every ::1 using 1:8 with lines lw 1.5\n"
+         << "set ylabel 'alpha [rad] (0 up, pi down)'\nset yrange [-pi/2:3*pi/2]\nset ytics ('-pi/2' -pi/2, '0' 0, 'pi/2' pi/2, 'pi' pi, '3pi/2' 3*pi/2)\nplot '" << dir << "run.csv' every ::1 using 1:(w($3)) with lines lw 1.5\n"
+         << "set ylabel 'beta [rad] (0 in line)'\nplot '" << dir << "run.csv' every ::1 using 1:(w($4)) with lines lw 1.5\n"
+         << "set autoscale y\nset ytics auto\nset ylabel 'u [rad/s^2]'\nset xlabel 't [s]'\nplot '" << dir << "run.csv' every ::1 using 1:8 with lines lw 1.5\n"
          << "unset multiplot\n";
     }
     const std::string cmd = "gnuplot '" + script + "' 2>/dev/null";

@@ -161,6 +161,8 @@ int main(int argc, char** argv) {
   app.add_option("--duration", c.duration, "stop after this many seconds (0: run until a signal)");
   app.add_option("--hold-ms", c.hold_cycles, "set-state hold time [ms at 1 kHz]");
   app.add_flag("--realtime", c.realtime, "SCHED_FIFO + mlockall");
+  int cpu = -1;
+  app.add_option("--cpu", cpu, "pin the 1 kHz loop to this CPU (-1: not pinned)");
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "virtual_rig")) return *exit_status;
   if (!params_file.empty()) {
     auto p = model::load_params_yaml(params_file);
@@ -190,5 +192,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "virtual_rig: %s\n", st.message().c_str());
     return 1;
   }
+  if (cpu >= 0)
+    if (auto st = control::pin_to_cpu(cpu); !st)
+      std::fprintf(stderr, "virtual_rig: warning: %s; running unpinned\n", st.message().c_str());
   return service.run(stop);
 }

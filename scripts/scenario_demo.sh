@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Runs a scenario end to end on the real-time plane, each piece its own process as on the rig:
+# virtual_rig (the model behind the rig's UDP protocol, encoders quantised) <- UDP ->
+# hardware_bridge (1 kHz, deadline QoS) <- Cyclone DDS -> controller (the policy at 100 Hz, the
+# LQR catching near the target) and scenario_runner (targets, disturbances, checks, report).
+# Usage: scenario_demo.sh [SCENARIO=scenarios/paper_sequence_60s.yaml] [POLICY=policies/rdip.rdpol]
+#        [OUT=out/scenario]
+# Environment: RDIP_BUILD_DIR (build), RDIP_DOMAIN (DDS domain, 120), RDIP_PORT (rig UDP port;
+# the bridge uses the next, 47610), CONTROLLER_ARGS (extra controller options, e.g. --no-fallback).
+# Writes OUT/report.json, run.csv, plot.png (scenario_runner) and the services' logs; exits with
+# the runner's status (non-zero when a check fails).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scenario=${1:-scenarios/paper_sequence_60s.yaml}
+policy=${2:-policies/rdip.rdpol}
+out=${3:-out/scenario}
+build=${RDIP_BUILD_DIR:-build}
+domain=${RDIP_DOMAIN:-120}
+port=${RDIP_PORT:-47610}
+prefix=demo/$domain
+for f in "$scenario" "$policy"; do
+  [[ -r $f ]] || { echo "scenario_demo: cannot read '$f'" >&2; exit 2; }
+done
+for b in virtual_rig/virtual_rig hardware_bridge/hardware_bridge controller/controller scenario_runner/scenario_runner; do
+  [[ -x $build/services/$b ]] || { echo "scenario_demo: $build/services/$b not found; build first (scripts/build.sh)" >&2; exit 1; }
+done
+export CYCLONEDDS_URI=file://$PWD/deploy/cyclone/loopback.xml
+mkdir -p "$out"
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+}
+trap cleanup EXIT
+common=(--domain "$domain" --topic-prefix "$prefix")
+"$build/services/virtual_rig/virtual_rig" --port "$port" "${common[@]}" >"$out/virtual_rig.log" 2>&1 & pids+=($!)
+sleep 0.2
+# A shared machine can stall a process for tens of ms: a generous link timeout keeps the demo
+# from tripping on that (the rig default, 50 ms, is for real hardware).
+"$build/services/hardware_bridge/hardware_bridge" --rig-port "$port" --port $((port + 1)) "${common[@]}" \
+  --link-timeout-ms 500 >"$out/hardware_bridge.log" 2>&1 & pids+=($!)
+# shellcheck disable=SC2086
+"$build/services/controller/controller" --mode policy --policy "$policy" "${common[@]}" ${CONTROLLER_ARGS:-} \
+  >"$out/controller.log" 2>&1 & pids+=($!)
+status=0
+"$build/services/scenario_runner/scenario_runner" "$scenario" "${common[@]}" --out "$out" || status=$?
+cleanup
+trap - EXIT
+echo "scenario_demo: $scenario with $policy: exit $status; report in $out/ (report.json, run.csv, plot.png)"
+exit "$status"
