@@ -3,7 +3,8 @@
 // training), in one of two modes:
 //   lqr     the LQR stabiliser about the target (libs/control/lqr.h), the baseline;
 //   policy  an exported TQC policy (docs/policy_format.md) on the Eq. 13 observation built by
-//           libs/env/observation.h, with the LQR as fallback inside its catch region.
+//           libs/env/observation.h, with the LQR as fallback inside its catch region
+//           (libs/control/policy_controller.h, the decision the evaluator also runs).
 // Exit codes: 0 stopped by a signal or --duration, 2 bad configuration, 1 failure.
 #include <CLI/CLI.hpp>
 
@@ -14,10 +15,10 @@
 
 #include "core/command_line.h"
 #include "control/lqr.h"
+#include "control/policy_controller.h"
 #include "control/rt_loop.h"
 #include "cyclone/rt_topics.h"
 #include "env/observation.h"
-#include "model/fast_trig.h"
 #include "tqc/policy.h"
 
 namespace rdip::controller {
@@ -56,7 +57,7 @@ struct Config {
 class ControllerService {
  public:
   ControllerService(const Config& c, control::LqrController lqr, std::optional<tqc::Policy> policy)
-      : c_(c), lqr_(std::move(lqr)), policy_(std::move(policy)) {}
+      : c_(c), ctl_(std::move(lqr), std::move(policy), {c.fallback, c.catch_angle, c.catch_rate}) {}
 
   Status init() {
     auto p = cyclone::Participant::create(c_.domain);
@@ -96,8 +97,7 @@ class ControllerService {
     rdip_rt_Command cmd{};
     cyclone::set_string(cmd.rig, c_.rig_name);
     std::int64_t last = 0;
-    bool lqr_active = c_.mode == "lqr";
-    std::uint64_t commands = 0, switches = 0;
+    std::uint64_t commands = 0;
     while (!stop.load(std::memory_order_relaxed)) {
       if (end && control::monotonic_ns() > end) break;
       ws_->wait(100ms);
@@ -109,46 +109,23 @@ class ControllerService {
       if (ep < 0) continue;  // no target yet: no command (the bridge holds the arm at rest)
       const model::State x{st.theta, st.alpha, st.beta, st.dtheta, st.dalpha, st.dbeta};
       const auto target = static_cast<model::Equilibrium>(ep);
-      if (c_.mode == "policy" && c_.fallback) {
-        // Hysteresis: enter the LQR inside the catch region, leave it outside twice its size.
-        const bool inside = control::in_catch_region(x, target, c_.catch_angle, c_.catch_rate);
-        const bool outside = !control::in_catch_region(x, target, 2 * c_.catch_angle, 2 * c_.catch_rate);
-        if ((!lqr_active && inside) || (lqr_active && outside)) {
-          lqr_active = !lqr_active;
-          ++switches;
-        }
-      }
-      double u;
-      if (lqr_active) {
-        u = lqr_.control(x, target);
-      } else {
-        env::write_observation<model::FastTrig>(
-            x, ep,
-            policy_->info().ep_encoding == tqc::PolicyInfo::EpEncoding::kOneHot ? env::EpEncoding::kOneHot
-                                                                               : env::EpEncoding::kScalar,
-            policy_->info().rate_scale, obs_);
-        float a = 0;
-        policy_->act(obs_, 1, &a);
-        u = static_cast<double>(a) * policy_->info().u_max;
-      }
+      const double u = ctl_.command(x, target);
       cmd.seq = ++commands;
       cmd.stamp_ns = control::monotonic_ns();
       cmd.state_stamp_ns = st.stamp_ns;
       cmd.u = u;
       cmd.target_ep = ep;
-      cmd.mode = lqr_active ? 0 : 1;
+      cmd.mode = ctl_.lqr_active() ? 0 : 1;
       command_->write(cmd);
     }
     std::fprintf(stderr, "controller: %llu commands, %llu mode switches\n",
-                 static_cast<unsigned long long>(commands), static_cast<unsigned long long>(switches));
+                 static_cast<unsigned long long>(commands), static_cast<unsigned long long>(ctl_.switches()));
     return 0;
   }
 
  private:
   Config c_;
-  control::LqrController lqr_;
-  std::optional<tqc::Policy> policy_;
-  float obs_[16] = {};
+  control::PolicyController ctl_;
   std::optional<cyclone::Participant> dp_;
   std::optional<cyclone::Topic> ts_, tc_, tt_;
   std::optional<cyclone::Reader<rdip_rt_State>> state_;

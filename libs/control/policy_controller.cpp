@@ -1,0 +1,33 @@
+#include "control/policy_controller.h"
+
+#include "env/observation.h"
+#include "model/fast_trig.h"
+
+namespace rdip::control {
+
+PolicyController::PolicyController(LqrController lqr, std::optional<tqc::Policy> policy,
+                                   const PolicyControllerOptions& o)
+    : lqr_(std::move(lqr)), policy_(std::move(policy)), o_(o), lqr_active_(!policy_) {}
+
+void PolicyController::reset() { lqr_active_ = !policy_; }
+
+double PolicyController::command(const model::State& x, model::Equilibrium target) {
+  if (policy_ && o_.fallback) {
+    const bool inside = in_catch_region(x, target, o_.catch_angle, o_.catch_rate);
+    const bool outside = !in_catch_region(x, target, 2 * o_.catch_angle, 2 * o_.catch_rate);
+    if ((!lqr_active_ && inside) || (lqr_active_ && outside)) {
+      lqr_active_ = !lqr_active_;
+      ++switches_;
+    }
+  }
+  if (lqr_active_) return lqr_.control(x, target);
+  const tqc::PolicyInfo& info = policy_->info();
+  const env::EpEncoding enc = info.ep_encoding == tqc::PolicyInfo::EpEncoding::kOneHot ? env::EpEncoding::kOneHot
+                                                                                       : env::EpEncoding::kScalar;
+  env::write_observation<model::FastTrig>(x, static_cast<int>(target), enc, info.rate_scale, obs_);
+  float a = 0;
+  policy_->act(obs_, 1, &a);
+  return static_cast<double>(a) * info.u_max;
+}
+
+}  // namespace rdip::control

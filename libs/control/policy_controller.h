@@ -1,0 +1,49 @@
+// The deployed controller's decision, one call per control period (10 ms): an exported TQC
+// policy (docs/policy_format.md) on the Eq. (13) observation, or the LQR of lqr.h, or the policy
+// with the LQR as a fallback that catches the pendulums near the target. The fallback switches
+// with hysteresis: to the LQR inside the catch region (in_catch_region with catch_angle and
+// catch_rate), back to the policy only outside twice its size. The controller service
+// (services/controller) and the evaluator (libs/eval, --lqr-catch) run this same code, so what
+// the evaluator measures is what the rig runs.
+// Not thread-safe (the policy's workspace); no allocation in command().
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+#include "control/lqr.h"
+#include "model/dynamics.h"
+#include "tqc/policy.h"
+
+namespace rdip::control {
+
+struct PolicyControllerOptions {
+  bool fallback = true;       // with a policy: the LQR inside the catch region
+  double catch_angle = 0.35;  // [rad]
+  double catch_rate = 4.0;    // [rad/s]
+};
+
+class PolicyController {
+ public:
+  // Without a policy it is the LQR alone.
+  PolicyController(LqrController lqr, std::optional<tqc::Policy> policy, const PolicyControllerOptions& o);
+
+  // The arm acceleration u [rad/s^2] for state x toward target.
+  double command(const model::State& x, model::Equilibrium target);
+  // Forget the mode (a new episode or trial): start with the policy again.
+  void reset();
+
+  bool lqr_active() const { return lqr_active_; }
+  std::uint64_t switches() const { return switches_; }
+  bool has_policy() const { return policy_.has_value(); }
+
+ private:
+  LqrController lqr_;
+  std::optional<tqc::Policy> policy_;
+  PolicyControllerOptions o_;
+  bool lqr_active_;
+  std::uint64_t switches_ = 0;
+  float obs_[16] = {};
+};
+
+}  // namespace rdip::control
