@@ -159,6 +159,7 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
        "start.at_target + start.at_equilibrium must be at most 1"},
       {{"--local", "--run-dir", dir, "--init-from", dir + "_none"}, "--init-from"},
       {{"--workers", "1", "--run-dir", dir, "--init-from", "."}, "--init-from is available with --local only"},
+      {{"--local", "--run-dir", dir, "--fixed-target", "4"}, "fixed_target must be -1 (random) or 0..3"},
   };
   for (const auto& [args, text] : cases) {
     std::vector<std::string> argv{RDIP_BIN, "train"};

@@ -56,6 +56,7 @@ struct TrainArgs {
   double target_start_angle = env::StartDistribution{}.target_angle;
   double target_start_rate = env::StartDistribution{}.target_rate;
   std::string init_from;
+  int fixed_target = env::EnvOptions{}.fixed_target;
   int episode_steps = env::EnvOptions{}.episode_steps;
   std::string params_path;
   std::vector<std::string> sets;
@@ -120,6 +121,8 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
                         "--target-start-angle and --target-start-rate"));
   shaping(c->add_option("--target-start-angle", a.target_start_angle, "With --start-at-target: angle range [rad]"));
   shaping(c->add_option("--target-start-rate", a.target_start_rate, "With --start-at-target: rate range [rad/s]"));
+  shaping(c->add_option("--fixed-target", a.fixed_target,
+                        "Train toward this EP (0..3) only, for experiments; -1: a random EP every episode"));
   shaping(c->add_option("--init-from", a.init_from,
                         "--local: start from the agent of another run (a run directory or agent.ckpt), "
                         "with an empty replay store")
@@ -160,6 +163,7 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.env.start.target_angle = a.target_start_angle;
   c.env.start.target_rate = a.target_start_rate;
   c.init_from = a.init_from;
+  c.env.fixed_target = a.fixed_target;
   c.env.episode_steps = a.episode_steps;
   if (!a.params_path.empty()) {
     auto p = model::load_params_yaml(a.params_path);
@@ -267,8 +271,9 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     return kBadInput;
   }
   if (args.workers > 0 && !args.local) {
-    if (!args.init_from.empty()) {
-      report_error(kWho, "--init-from is available with --local only (the plane's learner starts fresh or resumes)");
+    if (!args.init_from.empty() || args.fixed_target != -1) {
+      report_error(kWho, std::string(args.init_from.empty() ? "--fixed-target" : "--init-from") +
+                             " is available with --local only");
       return kBadInput;
     }
     // The same options as --local, checked the same way before anything starts.
