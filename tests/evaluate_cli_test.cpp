@@ -40,6 +40,60 @@ TEST(EvaluateCli, WritesTheReportAndChecksTheBar) {
   EXPECT_NE(bar.err.find("below the bar"), std::string::npos) << bar.err;
 }
 
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  return {(std::istreambuf_iterator<char>(in)), {}};
+}
+
+// --robustness: the matrix and recovery under each condition in report.json, a heat map per
+// condition, a summary table; --min-success looks at the main matrix, --min-robust-success at
+// every condition's.
+TEST(EvaluateCli, WritesTheRobustnessSectionAndAHeatMapPerCondition) {
+  const std::string policy = zero_policy("evaluate_cli_robust.rdpol");
+  const std::string dir = testing::TempDir() + "evaluate_cli_robust";
+  fs::remove_all(dir);
+  const std::vector<std::string> base{RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--robustness"};
+  auto args = base;
+  args.insert(args.end(), {"--out-dir", dir, "--min-success", "0", "--min-robust-success", "0"});
+  const auto r = run_command(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string json = read_text(fs::path(dir) / "report.json");
+  EXPECT_NE(json.find("\"robustness\""), std::string::npos) << json;
+  for (const char* name : {"nominal", "params10", "encoders", "latency1ms", "latency2ms", "combined"}) {
+    EXPECT_NE(json.find(std::string("\"name\": \"") + name + "\""), std::string::npos) << name;
+    EXPECT_TRUE(fs::exists(fs::path(dir) / ("heatmap_" + std::string(name) + ".png"))) << name;
+    EXPECT_TRUE(fs::exists(fs::path(dir) / ("matrix_" + std::string(name) + ".csv"))) << name;
+  }
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "heatmap.png"));
+  for (const char* row : {"robustness (1 trials", "nominal  ", "params +-10 %", "latency 2 ms", "combined (+-10 %, encoders, 2 ms)"})
+    EXPECT_NE(r.out.find(row), std::string::npos) << row << "\n" << r.out;
+  // The zero policy holds EP0 only: every condition is below 0.5, the main bar of 0 is met.
+  args = base;
+  args.insert(args.end(), {"--min-success", "0", "--min-robust-success", "0.5"});
+  const auto bar = run_command(args);
+  EXPECT_EQ(bar.exit_code, 4);
+  EXPECT_NE(bar.err.find("--min-robust-success (nominal 0)"), std::string::npos) << bar.err;
+  EXPECT_NE(bar.err.find("combined 0"), std::string::npos) << bar.err;
+  EXPECT_EQ(bar.err.find("--min-success"), std::string::npos) << bar.err;
+}
+
+// The deployed-path options on the main evaluation, printed and in report.json.
+TEST(EvaluateCli, DeployedPathOptionsApplyToTheMainEvaluation) {
+  const std::string policy = zero_policy("evaluate_cli_path.rdpol");
+  const std::string dir = testing::TempDir() + "evaluate_cli_path";
+  fs::remove_all(dir);
+  const auto r = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--encoders",
+                              "--latency-ms", "2", "--param-spread", "0.1", "--out-dir", dir});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("deployed path: encoders 20000/8192/4096 counts, latency 2 ms, parameter spread +-10 %"),
+            std::string::npos) << r.out;
+  EXPECT_NE(read_text(fs::path(dir) / "report.json")
+                .find("\"deployed_path\": {\"encoder_counts\": [20000, 8192, 4096], \"rate_window\": 10, "
+                      "\"latency_ms\": 2, \"param_spread\": 0.1}"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "heatmap_nominal.png"));  // no --robustness
+}
+
 TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
   const std::string junk = testing::TempDir() + "evaluate_cli_junk.rdpol";
   std::ofstream(junk) << "this is not a policy file, only some text";
@@ -48,6 +102,12 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{testing::TempDir() + "missing.rdpol"}, "cannot open"},
            {{zero_policy("evaluate_cli_z2.rdpol"), "--set", "M1=0"}, "M1 must be > 0"},
            {{zero_policy("evaluate_cli_z3.rdpol"), "--trials", "0"}, "trials must be >= 1"},
+           {{zero_policy("evaluate_cli_z4.rdpol"), "--latency-ms", "10"}, "--latency-ms must be in [0, 9]"},
+           {{zero_policy("evaluate_cli_z5.rdpol"), "--latency-ms", "-1"}, "--latency-ms must be in [0, 9]"},
+           {{zero_policy("evaluate_cli_z6.rdpol"), "--param-spread", "1"}, "--param-spread must be in [0, 1)"},
+           {{zero_policy("evaluate_cli_z7.rdpol"), "--param-spread", "ten"}, "--param-spread"},
+           {{zero_policy("evaluate_cli_z8.rdpol"), "--min-robust-success", "0.5"}, "requires --robustness"},
+           {{zero_policy("evaluate_cli_z9.rdpol"), "--robustness", "--min-robust-success", "2"}, "--min-robust-success"},
        }) {
     std::vector<std::string> argv{RDIP_BIN, "evaluate"};
     argv.insert(argv.end(), args.begin(), args.end());

@@ -12,6 +12,30 @@ namespace rdip::env {
 using model::Equilibrium;
 using model::State;
 
+namespace {
+
+// The angle the rig reports at `angle`: the count of an ideal encoder, back in radians, as the
+// bridge converts it. Non-finite angles (caught by step()) and angles past the int32 count range
+// (over 10^5 turns) pass through unchanged rather than overflow the count.
+double encoder_angle(double angle, int per_rev) {
+  if (!(std::abs(angle) * per_rev < 2e9 * 2 * 3.14159265358979323846)) return angle;
+  return rig::counts_to_angle(rig::angle_to_counts(angle, per_rev), per_rev);
+}
+
+// The three encoder axes: an angle, its rate and its counts per revolution (0: exact).
+struct Axis {
+  double State::*angle;
+  double State::*rate;
+  int Encoders::*counts;
+};
+constexpr Axis kAxes[3] = {{&State::theta, &State::dtheta, &Encoders::counts_theta},
+                           {&State::alpha, &State::dalpha, &Encoders::counts_alpha},
+                           {&State::beta, &State::dbeta, &Encoders::counts_beta}};
+
+std::int64_t nanoseconds(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
+
+}  // namespace
+
 Result<BatchEnv> BatchEnv::create(const EnvOptions& options, int num_envs) {
   if (auto problems = options.validate(); !problems.empty())
     return Error{"environment options: " + model::join_problems(problems)};
@@ -32,6 +56,19 @@ BatchEnv::BatchEnv(const EnvOptions& options, int num_envs)
       obs_(static_cast<std::size_t>(num_envs) * obs_size_, 0.0f) {
   rng_.reserve(num_envs);
   for (int k = 0; k < num_envs; ++k) rng_.emplace_back(options.seed + static_cast<std::uint64_t>(k));
+  const std::size_t n = static_cast<std::size_t>(num_envs);
+  if (options.param_spread > 0) {
+    params_.assign(n, options.params);
+    hb_.resize(n);
+    hb_.printed_d2 = h_.printed_d2;
+  }
+  if (options.latency_steps > 0) u_next_.assign(n, 0.0);
+  if (options.encoders.on()) {
+    const rig::RateEstimator est(options.encoders.rate_window);
+    measured_.assign(n, State{});
+    samples_.assign(n, 0);
+    rate_.assign(n, {est, est, est});
+  }
   reset_all();
 }
 
@@ -76,15 +113,112 @@ void BatchEnv::reset_to(int i, const State& x, Equilibrium target) {
   target_[i] = target;
   t_[i] = 0;
   return_[i] = 0.0;
+  u_[i] = 0.0;  // a new episode starts with the motor idle (held over the first latency_steps)
+  if (!params_.empty()) draw_params(i);
+  if (!measured_.empty()) prime_encoders(i);
   write_observation(i, obs_.data() + static_cast<std::size_t>(i) * obs_size_);
+}
+
+void BatchEnv::set_state(int i, const State& x) {
+  x_.set(static_cast<std::size_t>(i), x);
+  if (!measured_.empty()) sense(i, false);
+  write_observation(i, obs_.data() + static_cast<std::size_t>(i) * obs_size_);
+}
+
+State BatchEnv::measured(int i) const { return measured_.empty() ? state(i) : measured_[i]; }
+
+const model::Params& BatchEnv::params(int i) const { return params_.empty() ? options_.params : params_[i]; }
+
+// Each physical parameter times its own U(1 - s, 1 + s); g is a constant of nature, not an
+// identified value. A draw that model::validate rejects (the pendulums' mass matrix singular,
+// possible only for large s) is drawn again; after 100 such draws the nominal parameters stand.
+void BatchEnv::draw_params(int i) {
+  const double s = options_.param_spread;
+  model::Params p = options_.params;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    model::Params q = options_.params;
+    for (const model::FieldInfo& f : model::param_fields())
+      if (f.kind != model::FieldKind::kGravity) q.*f.member *= rng_[i].uniform(1.0 - s, 1.0 + s);
+    if (model::validate(q).empty()) {
+      p = q;
+      break;
+    }
+  }
+  params_[i] = p;
+  hb_.set(static_cast<std::size_t>(i), model::coefficients(p));
+}
+
+// The estimator's window is filled with the samples the start state would have given over the
+// last rate_window ms moving at its own rates: a start is seen as on a running rig.
+void BatchEnv::prime_encoders(int i) {
+  const Encoders& e = options_.encoders;
+  const State x = state(i);
+  State m = x;
+  for (int j = 0; j < 3; ++j) {
+    const Axis& a = kAxes[j];
+    const int counts = e.*a.counts;
+    if (counts <= 0) continue;
+    rig::RateEstimator& est = rate_[i][j];
+    est.reset();
+    for (int k = -e.rate_window; k <= 0; ++k)
+      m.*a.rate = est.add(k * nanoseconds(options_.dt), encoder_angle(x.*a.angle + x.*a.rate * (k * options_.dt), counts));
+    m.*a.angle = encoder_angle(x.*a.angle, counts);
+  }
+  samples_[i] = 0;
+  measured_[i] = m;
+}
+
+// One encoder reading of instance i's state, as the bridge makes it every 1 ms; without a new
+// sample (set_state) the estimated rates stay as they were.
+void BatchEnv::sense(int i, bool new_sample) {
+  const State x = state(i);
+  State& m = measured_[i];
+  const std::int64_t t = new_sample ? ++samples_[i] * nanoseconds(options_.dt) : 0;
+  for (int j = 0; j < 3; ++j) {
+    const Axis& a = kAxes[j];
+    const int counts = options_.encoders.*a.counts;
+    if (counts <= 0) {
+      m.*a.angle = x.*a.angle, m.*a.rate = x.*a.rate;
+      continue;
+    }
+    m.*a.angle = encoder_angle(x.*a.angle, counts);
+    if (new_sample) m.*a.rate = rate_[i][j].add(t, m.*a.angle);
+  }
 }
 
 // Eq. (13), through the function the controller shares (observation.h).
 void BatchEnv::write_observation(int i, float* o) const {
   const std::size_t k = static_cast<std::size_t>(i);
-  const model::State x{x_.theta[k], x_.alpha[k], x_.beta[k], x_.dtheta[k], x_.dalpha[k], x_.dbeta[k]};
+  const model::State x = measured_.empty()
+                             ? model::State{x_.theta[k], x_.alpha[k], x_.beta[k], x_.dtheta[k], x_.dalpha[k], x_.dbeta[k]}
+                             : measured_[k];
   env::write_observation<model::FastTrig>(x, static_cast<int>(target_[i]), options_.ep_encoding,
                                           options_.rate_scale, o);
+}
+
+// `steps` physics steps with u held; with encoders, one at a time, each followed by a reading.
+void BatchEnv::advance(const double* u, int steps) {
+  auto integrate = [&](int k) {
+    if (params_.empty()) {
+      if (options_.reference_kernel)
+        model::rk4_steps_reference(h_, x_, u, k, options_.dt);
+      else
+        model::rk4_steps(h_, x_, u, k, options_.dt);
+    } else {
+      if (options_.reference_kernel)
+        model::rk4_steps_reference(hb_, x_, u, k, options_.dt);
+      else
+        model::rk4_steps(hb_, x_, u, k, options_.dt);
+    }
+  };
+  if (measured_.empty()) {
+    integrate(steps);
+    return;
+  }
+  for (int s = 0; s < steps; ++s) {
+    integrate(1);
+    for (int i = 0; i < n_; ++i) sense(i, true);
+  }
 }
 
 void BatchEnv::step(const float* actions, StepOutput& out) {
@@ -95,15 +229,19 @@ void BatchEnv::step(const float* actions, StepOutput& out) {
   out.episode_return.resize(n);
   out.episode_length.resize(n);
 
+  // With latency the new actions wait in u_next_ while u_ is held for latency_steps.
+  const int delay = options_.latency_steps;
+  double* u_new = delay > 0 ? u_next_.data() : u_.data();
   for (std::size_t i = 0; i < n; ++i) {
     // A NaN action stays NaN (and is caught below as a non-finite state).
     const double a = std::isnan(actions[i]) ? actions[i] : std::clamp(actions[i], -1.0f, 1.0f);
-    u_[i] = a * options_.u_max;
+    u_new[i] = a * options_.u_max;
   }
-  if (options_.reference_kernel)
-    model::rk4_steps_reference(h_, x_, u_.data(), options_.substeps, options_.dt);
-  else
-    model::rk4_steps(h_, x_, u_.data(), options_.substeps, options_.dt);
+  if (delay > 0) {
+    advance(u_.data(), delay);
+    u_.swap(u_next_);
+  }
+  advance(u_.data(), options_.substeps - delay);
 
   const Limits& lim = options_.limits;
   for (std::size_t i = 0; i < n; ++i) {
@@ -163,6 +301,13 @@ void BatchEnv::save(BinaryWriter& w) const {
   for (const Rng& r : rng_) w.put(r.state());
   w.put_vector(obs_);
   w.put(stats_);
+  // Only with the options that need them, so a default snapshot is as before.
+  if (!params_.empty()) w.put_vector(params_);
+  if (!measured_.empty()) {
+    w.put_vector(measured_);
+    w.put_vector(samples_);
+    w.put_vector(rate_);
+  }
 }
 
 Status BatchEnv::load(BinaryReader& r) {
@@ -189,6 +334,13 @@ Status BatchEnv::load(BinaryReader& r) {
   }
   if (s) s = r.get_array(tmp.obs_.data(), tmp.obs_.size());
   if (s) s = r.get(tmp.stats_);
+  if (s && !tmp.params_.empty()) {
+    s = r.get_array(tmp.params_.data(), N);
+    for (std::size_t i = 0; s && i < N; ++i) tmp.hb_.set(i, model::coefficients(tmp.params_[i]));
+  }
+  if (s && !tmp.measured_.empty()) s = r.get_array(tmp.measured_.data(), N);
+  if (s && !tmp.samples_.empty()) s = r.get_array(tmp.samples_.data(), N);
+  if (s && !tmp.rate_.empty()) s = r.get_array(tmp.rate_.data(), N);
   if (!s) return s;
   *this = std::move(tmp);
   return Status::Ok();

@@ -10,8 +10,12 @@
 // A state that turns NaN or Inf flags the transition `nonfinite` (its next observation and reward
 // are zeroed: nothing non-finite leaves the environment), resets that instance and is counted;
 // it never aborts. Not thread-safe; one BatchEnv per thread.
+//
+// Options beyond the paper (EnvOptions: encoders, latency_steps, param_spread; all off by
+// default) model the deployed path and randomise the physics per episode; off, they cost nothing.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -64,12 +68,23 @@ class BatchEnv {
   // Applies actions in [-1, 1] (clipped; scaled by u_max) for one agent step.
   void step(const float* actions, StepOutput& out);
 
-  // Starts instance i afresh from `x` toward `target` (evaluation and scenarios).
+  // Starts instance i afresh from `x` toward `target` (evaluation and scenarios): a new episode,
+  // so with param_spread it draws the episode's parameters.
   void reset_to(int i, const model::State& x, model::Equilibrium target);
+  // Changes instance i's state within its episode (an impulse): its step count, return,
+  // parameters, held action and the encoders' rate history go on. The observation follows as
+  // if the state were sensed now without a new sample: exact axes at once, quantised angles
+  // re-read, estimated rates from the next 1 ms sample on.
+  void set_state(int i, const model::State& x);
   // Starts every instance afresh from its own generator: a new Eq. (15) start and target.
   void reset_all();
 
   model::State state(int i) const { return x_.get(static_cast<std::size_t>(i)); }
+  // What the observation was built from: the state as the encoders report it (encoders), else
+  // the true state.
+  model::State measured(int i) const;
+  // Instance i's physical parameters this episode (options().params without param_spread).
+  const model::Params& params(int i) const;
   model::Equilibrium target(int i) const { return target_[i]; }
   int episode_step(int i) const { return t_[i]; }
   const EnvStats& stats() const { return stats_; }
@@ -85,6 +100,10 @@ class BatchEnv {
   BatchEnv(const EnvOptions& options, int num_envs);
   void reset(int i);
   void write_observation(int i, float* dst) const;
+  void draw_params(int i);
+  void prime_encoders(int i);
+  void sense(int i, bool new_sample);
+  void advance(const double* u, int steps);
 
   EnvOptions options_;
   model::Coefficients h_;
@@ -98,6 +117,16 @@ class BatchEnv {
   std::vector<Rng> rng_;
   std::vector<float> obs_;
   EnvStats stats_;
+  // param_spread > 0 only: each instance's parameters and their coefficients.
+  std::vector<model::Params> params_;
+  model::CoefficientBatch hb_;
+  // latency_steps > 0 only: the new actions while the previous ones (u_) are still held.
+  std::vector<double> u_next_;
+  // encoders.on() only: per instance the measured state, the samples since the episode began and
+  // the rate estimators of theta, alpha, beta.
+  std::vector<model::State> measured_;
+  std::vector<std::int64_t> samples_;
+  std::vector<std::array<rig::RateEstimator, 3>> rate_;
 };
 
 }  // namespace rdip::env

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "env/reward.h"
+#include "rig_protocol/encoders.h"
 
 namespace rdip::env {
 namespace {
@@ -307,6 +308,239 @@ TEST(BatchEnv, SnapshotResumesTheSameEpisodes) {
   BatchEnv c = make(o, 3);
   BinaryReader r2(w.bytes());
   EXPECT_FALSE(c.load(r2).ok());
+}
+
+// --- The deployed path and domain randomisation (EnvOptions::encoders, latency_steps,
+// param_spread).
+
+double on_grid(double angle, int per_rev) { return angle * per_rev / (2 * kPi); }
+
+// Angles are the encoders' counts in radians and rates are the bridge's estimator fed with them
+// every 1 ms (substeps = 1: every sample is an agent step here), primed at the start with the
+// samples of the start state moving at its own rates. The reward stays on the true state.
+TEST(BatchEnv, EncodersQuantiseAnglesAndEstimateRatesLikeTheBridge) {
+  EnvOptions o;
+  o.substeps = 1;
+  o.encoders = rig_encoders();
+  BatchEnv env = make(o, 2);
+  const State x0{0.3, -2.0, 1.5, 4.0, -6.0, 9.0};
+  env.reset_to(1, x0, Equilibrium::kUpUp);
+  const int counts[3] = {20000, 8192, 4096};
+  auto q = [](double a, int c) { return rig::counts_to_angle(rig::angle_to_counts(a, c), c); };
+  rig::RateEstimator est[3] = {rig::RateEstimator(10), rig::RateEstimator(10), rig::RateEstimator(10)};
+  const double a0[3] = {x0.theta, x0.alpha, x0.beta}, v0[3] = {x0.dtheta, x0.dalpha, x0.dbeta};
+  for (int j = 0; j < 3; ++j)
+    for (int k = -10; k <= 0; ++k) est[j].add(k * 1'000'000LL, q(a0[j] + v0[j] * k * 1e-3, counts[j]));
+  StepOutput out;
+  const float act[2] = {0.0f, 0.4f};
+  int off_grid_truth = 0;
+  for (int k = 1; k <= 300; ++k) {
+    env.step(act, out);
+    ASSERT_EQ(out.end[1], EndReason::kNone) << k;
+    const State x = env.state(1), m = env.measured(1);
+    const double a[3] = {x.theta, x.alpha, x.beta}, ma[3] = {m.theta, m.alpha, m.beta};
+    const double mv[3] = {m.dtheta, m.dalpha, m.dbeta};
+    for (int j = 0; j < 3; ++j) {
+      const double g = on_grid(ma[j], counts[j]);
+      EXPECT_NEAR(g, std::round(g), 1e-6) << "axis " << j << " step " << k;
+      EXPECT_LE(std::abs(ma[j] - a[j]), 2 * kPi / counts[j]) << "axis " << j;
+      const double qa = q(a[j], counts[j]);
+      EXPECT_EQ(ma[j], qa) << "axis " << j << " step " << k;
+      EXPECT_EQ(mv[j], est[j].add(k * 1'000'000LL, qa)) << "axis " << j << " step " << k;
+      if (ma[j] != a[j]) ++off_grid_truth;
+    }
+    const float* ob = out.next_obs.data() + 10;
+    EXPECT_NEAR(ob[2], std::sin(m.alpha), 1e-6);
+    EXPECT_NEAR(ob[3], std::cos(m.alpha), 1e-6);
+    EXPECT_EQ(ob[7], static_cast<float>(m.dalpha));
+    EXPECT_NEAR(out.reward[1], reward(x, 0.4 * 50, Equilibrium::kUpUp, RewardForm::kCorrected), 1e-6);
+  }
+  EXPECT_GT(off_grid_truth, 800);  // the true state is (almost) never on the grid
+  // Without encoders the same instance sees the true state.
+  BatchEnv exact = make(EnvOptions{}, 1);
+  exact.reset_to(0, x0, Equilibrium::kUpUp);
+  EXPECT_EQ(exact.measured(0).alpha, x0.alpha);
+  EXPECT_EQ(exact.measured(0).dbeta, x0.dbeta);
+}
+
+// The encoders are read every physics step, not every agent step: one 10 ms agent step sees
+// what ten 1 ms agent steps see. A count of 0 keeps that axis exact.
+TEST(BatchEnv, EncodersAreReadEveryMillisecondAndZeroCountsAreExact) {
+  EnvOptions o;
+  o.encoders = rig_encoders();
+  o.encoders.counts_beta = 0;
+  o.encoders.rate_window = 5;
+  EnvOptions fine = o;
+  fine.substeps = 1;
+  BatchEnv a = make(o, 1), b = make(fine, 1);
+  const State x0{0.0, -3.0, 0.5, 1.0, 2.0, -3.0};
+  a.reset_to(0, x0, Equilibrium::kDownDown);
+  b.reset_to(0, x0, Equilibrium::kDownDown);
+  StepOutput out;
+  const float act = -0.7f;
+  for (int k = 0; k < 20; ++k) {
+    a.step(&act, out);
+    for (int j = 0; j < 10; ++j) b.step(&act, out);
+    const State ma = a.measured(0), mb = b.measured(0);
+    EXPECT_EQ(ma.alpha, mb.alpha) << k;
+    EXPECT_EQ(ma.dalpha, mb.dalpha) << k;
+    EXPECT_EQ(ma.dtheta, mb.dtheta) << k;
+    EXPECT_EQ(ma.beta, a.state(0).beta) << k;  // exact axis
+    EXPECT_EQ(ma.dbeta, a.state(0).dbeta) << k;
+    EXPECT_NE(ma.dalpha, a.state(0).dalpha) << k;  // estimated axis
+  }
+}
+
+// latency_steps = k: each agent step is driven for its first k ms by the previous action (0 at
+// an episode's start) and then by the new one: the same trajectory as 1 ms steps with the
+// actions applied k steps later.
+TEST(BatchEnv, LatencyHoldsThePreviousActionForTheFirstSteps) {
+  for (int k : {1, 2, 7}) {
+    EnvOptions o;
+    o.latency_steps = k;
+    EnvOptions fine;
+    fine.substeps = 1;
+    BatchEnv a = make(o, 3), b = make(fine, 3);
+    const State x0{0.1, 0.2, -0.1, 0.5, -1.0, 2.0};
+    StepOutput out;
+    std::vector<float> now(3, 0.0f), before(3, 0.0f);
+    for (int episode = 0; episode < 2; ++episode) {  // the second starts after actions were held
+      for (int i = 0; i < 3; ++i) a.reset_to(i, x0, Equilibrium::kUpUp), b.reset_to(i, x0, Equilibrium::kUpUp);
+      std::fill(before.begin(), before.end(), 0.0f);
+      for (int step = 0; step < 30; ++step) {
+        for (int i = 0; i < 3; ++i) now[i] = std::sin(0.7f * step + i + episode);
+        a.step(now.data(), out);
+        for (int ms = 0; ms < 10; ++ms) b.step(ms < k ? before.data() : now.data(), out);
+        before = now;
+        for (int i = 0; i < 3; ++i) {
+          const State xa = a.state(i), xb = b.state(i);
+          ASSERT_EQ(xa.theta, xb.theta) << "k " << k << " episode " << episode << " step " << step;
+          ASSERT_EQ(xa.alpha, xb.alpha) << "k " << k << " episode " << episode << " step " << step;
+          ASSERT_EQ(xa.dbeta, xb.dbeta) << "k " << k << " episode " << episode << " step " << step;
+        }
+      }
+    }
+    // And not the trajectory without latency.
+    BatchEnv c = make(EnvOptions{}, 3);
+    for (int i = 0; i < 3; ++i) c.reset_to(i, x0, Equilibrium::kUpUp);
+    for (int step = 0; step < 30; ++step) {
+      for (int i = 0; i < 3; ++i) now[i] = std::sin(0.7f * step + i + 1);
+      c.step(now.data(), out);
+    }
+    EXPECT_NE(c.state(0).dtheta, a.state(0).dtheta) << k;
+  }
+}
+
+// param_spread: every episode each parameter but g is its nominal value times U(1 - s, 1 + s),
+// a new draw every episode and for every instance, reproducible by seed, and the physics runs
+// on the instance's own parameters.
+TEST(BatchEnv, ParamSpreadDrawsEachEpisodeWithinTheRangeBySeed) {
+  EnvOptions o;
+  o.episode_steps = 1;  // a new episode every step
+  o.param_spread = 0.1;
+  o.seed = 5;
+  const model::Params nominal;
+  auto trace = [&](const EnvOptions& opt) {
+    BatchEnv env = make(opt, 4);
+    StepOutput out;
+    std::vector<float> zeros(4, 0.0f);
+    std::vector<model::Params> seen;
+    for (int k = 0; k < 200; ++k, env.step(zeros.data(), out))
+      for (int i = 0; i < 4; ++i) seen.push_back(env.params(i));
+    return seen;
+  };
+  const auto seen = trace(o);
+  double lo = 2, hi = 0;
+  for (const model::FieldInfo& f : model::param_fields())
+    for (const model::Params& p : seen) {
+      if (f.kind == model::FieldKind::kGravity) {
+        EXPECT_EQ(p.*f.member, nominal.*f.member);
+        continue;
+      }
+      const double ratio = p.*f.member / (nominal.*f.member);
+      ASSERT_GE(ratio, 0.9 - 1e-12) << f.name;
+      ASSERT_LE(ratio, 1.1 + 1e-12) << f.name;
+      lo = std::min(lo, ratio), hi = std::max(hi, ratio);
+    }
+  EXPECT_LT(lo, 0.901);
+  EXPECT_GT(hi, 1.099);
+  for (std::size_t k = 4; k < seen.size(); ++k) EXPECT_NE(seen[k].M1, seen[k - 4].M1) << k;  // per episode
+  EXPECT_NE(seen[0].M1, seen[1].M1);                                                      // per instance
+  const auto again = trace(o);
+  for (std::size_t k = 0; k < seen.size(); ++k) ASSERT_EQ(seen[k].l2, again[k].l2) << k;
+  o.seed = 6;
+  EXPECT_NE(trace(o)[0].l2, seen[0].l2);
+
+  // The physics is the instance's own: the same as an environment with those parameters fixed.
+  EnvOptions spread;
+  spread.param_spread = 0.1;
+  BatchEnv a = make(spread, 3);
+  const State x0{0.0, 0.3, -0.2, 0.0, 1.0, 0.0};
+  a.reset_to(2, x0, Equilibrium::kUpUp);
+  EnvOptions fixed;
+  fixed.params = a.params(2);
+  BatchEnv b = make(fixed, 3);
+  b.reset_to(2, x0, Equilibrium::kUpUp);
+  StepOutput out;
+  const float act[3] = {0.2f, 0.2f, 0.2f};
+  for (int k = 0; k < 50; ++k) a.step(act, out), b.step(act, out);
+  EXPECT_NEAR(a.state(2).alpha, b.state(2).alpha, 1e-9);
+  EXPECT_GT(std::abs(a.state(2).alpha - a.state(0).alpha), 1e-6);
+  // reset_to starts a new episode (new parameters); set_state does not.
+  const model::Params before = a.params(2);
+  a.set_state(2, x0);
+  EXPECT_EQ(a.params(2).M2, before.M2);
+  EXPECT_EQ(a.episode_step(2), 50);
+  a.reset_to(2, x0, Equilibrium::kUpUp);
+  EXPECT_NE(a.params(2).M2, before.M2);
+}
+
+// All three options on: a snapshot resumes the same episodes (parameters, held actions and the
+// estimators' histories included).
+TEST(BatchEnv, SnapshotResumesWithTheDeployedPathOptions) {
+  EnvOptions o;
+  o.seed = 4;
+  o.episode_steps = 30;
+  o.encoders = rig_encoders();
+  o.latency_steps = 2;
+  o.param_spread = 0.1;
+  BatchEnv a = make(o, 3), b = make(o, 3);
+  StepOutput oa, ob;
+  std::vector<float> act(3);
+  for (int k = 0; k < 45; ++k) {
+    for (int i = 0; i < 3; ++i) act[i] = std::sin(0.3f * k + i);
+    a.step(act.data(), oa);
+  }
+  BinaryWriter w;
+  a.save(w);
+  BinaryReader r(w.bytes());
+  ASSERT_TRUE(b.load(r).ok());
+  for (int k = 0; k < 60; ++k) {
+    for (int i = 0; i < 3; ++i) act[i] = std::cos(0.2f * k + i);
+    a.step(act.data(), oa);
+    b.step(act.data(), ob);
+    ASSERT_EQ(oa.next_obs, ob.next_obs) << k;
+    ASSERT_EQ(oa.reward, ob.reward) << k;
+  }
+}
+
+TEST(BatchEnv, InvalidDeployedPathOptionsAreNamed) {
+  EnvOptions o;
+  o.encoders.counts_alpha = -1;
+  o.encoders.rate_window = 64;
+  o.latency_steps = 10;
+  o.param_spread = 1.0;
+  auto env = BatchEnv::create(o, 1);
+  ASSERT_FALSE(env.ok());
+  for (const char* s : {"encoders.counts_alpha must be >= 0", "encoders.rate_window must be in [1, 63]",
+                        "latency_steps must be in [0, substeps - 1 = 9], got 10", "param_spread must be in [0, 1)"})
+    EXPECT_NE(env.message().find(s), std::string::npos) << env.message();
+  o = EnvOptions{};
+  o.latency_steps = -1;
+  EXPECT_NE(o.validate().at(0).find("latency_steps"), std::string::npos);
+  o = EnvOptions{};
+  o.param_spread = -0.1;
+  EXPECT_NE(o.validate().at(0).find("param_spread"), std::string::npos);
 }
 
 TEST(BatchEnv, InvalidOptionsAreNamed) {

@@ -1,5 +1,6 @@
 // Agent steps per second of the training environment on one core (issue: >= 1M/s batched).
 // One agent step = 10 RK4 steps of Eq. (6) + observation + reward + limits + auto-reset.
+// The *Spread/Encoders/Latency cases price the deployed-path options (docs/environment.md).
 //   build/libs/env/env_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -9,9 +10,7 @@
 
 namespace {
 
-void run(benchmark::State& state, bool reference) {
-  rdip::env::EnvOptions o;
-  o.reference_kernel = reference;
+void run(benchmark::State& state, rdip::env::EnvOptions o) {
   const int n = static_cast<int>(state.range(0));
   auto env = rdip::env::BatchEnv::create(o, n);
   std::vector<float> actions(n);
@@ -25,10 +24,30 @@ void run(benchmark::State& state, bool reference) {
       benchmark::Counter(static_cast<double>(state.iterations()) * n, benchmark::Counter::kIsRate);
 }
 
-void BM_EnvStep(benchmark::State& s) { run(s, false); }
-void BM_EnvStepReferenceKernel(benchmark::State& s) { run(s, true); }
+rdip::env::EnvOptions with(void (*f)(rdip::env::EnvOptions&)) {
+  rdip::env::EnvOptions o;
+  f(o);
+  return o;
+}
+
+void BM_EnvStep(benchmark::State& s) { run(s, {}); }
+void BM_EnvStepReferenceKernel(benchmark::State& s) {
+  run(s, with([](rdip::env::EnvOptions& o) { o.reference_kernel = true; }));
+}
+void BM_EnvStepParamSpread(benchmark::State& s) {
+  run(s, with([](rdip::env::EnvOptions& o) { o.param_spread = 0.1; }));
+}
+void BM_EnvStepEncoders(benchmark::State& s) {
+  run(s, with([](rdip::env::EnvOptions& o) { o.encoders = rdip::env::rig_encoders(); }));
+}
+void BM_EnvStepLatency(benchmark::State& s) {
+  run(s, with([](rdip::env::EnvOptions& o) { o.latency_steps = 2; }));
+}
 
 BENCHMARK(BM_EnvStep)->Arg(1)->Arg(16)->Arg(256)->Arg(1024);
 BENCHMARK(BM_EnvStepReferenceKernel)->Arg(1)->Arg(1024);
+BENCHMARK(BM_EnvStepParamSpread)->Arg(16)->Arg(1024);
+BENCHMARK(BM_EnvStepEncoders)->Arg(16)->Arg(1024);
+BENCHMARK(BM_EnvStepLatency)->Arg(16)->Arg(1024);
 
 }  // namespace

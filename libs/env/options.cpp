@@ -1,6 +1,7 @@
 #include "env/options.h"
 
 #include <cmath>
+#include <utility>
 
 #include "core/format.h"
 
@@ -40,6 +41,18 @@ std::vector<std::string> EnvOptions::validate() const {
   non_negative("limits.max_arm_angle", limits.max_arm_angle);
   non_negative("limits.max_pendulum_speed", limits.max_pendulum_speed);
   if (!std::isfinite(termination_reward)) p.push_back("termination_reward must be finite");
+  for (auto [name, counts] : {std::pair{"encoders.counts_theta", encoders.counts_theta},
+                               {"encoders.counts_alpha", encoders.counts_alpha},
+                               {"encoders.counts_beta", encoders.counts_beta}})
+    if (counts < 0) p.push_back(std::string(name) + " must be >= 0 (0: exact), got " + std::to_string(counts));
+  if (encoders.rate_window < 1 || encoders.rate_window >= rig::RateEstimator::kMaxWindow)
+    p.push_back("encoders.rate_window must be in [1, " + std::to_string(rig::RateEstimator::kMaxWindow - 1) +
+                "], got " + std::to_string(encoders.rate_window));
+  if (latency_steps < 0 || (substeps >= 1 && latency_steps >= substeps))
+    p.push_back("latency_steps must be in [0, substeps - 1 = " + std::to_string(substeps - 1) + "], got " +
+                std::to_string(latency_steps));
+  if (!(param_spread >= 0 && param_spread < 1))
+    p.push_back("param_spread must be in [0, 1), got " + format_number(param_spread));
   if (fixed_target < -1 || fixed_target > 3)
     p.push_back("fixed_target must be -1 (random) or 0..3, got " + std::to_string(fixed_target));
   return p;

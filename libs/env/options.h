@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "model/params.h"
+#include "rig_protocol/encoders.h"
 
 namespace rdip::env {
 
@@ -56,6 +57,30 @@ struct Limits {
   double max_pendulum_speed = 100.0;  // |alpha'|, |beta'| [rad/s]
 };
 
+// The deployed sensing path (paper §2; the hardware bridge, docs/realtime.md): the observation is
+// built from what the rig's encoders report, sampled every physics step (1 ms), instead of the
+// exact state. Each angle is the count an ideal encoder gives at it, converted back to radians
+// (rig::angle_to_counts, rig::counts_to_angle); each rate is the bridge's windowed backward
+// difference of those angles (rig::RateEstimator over the last rate_window samples). At an
+// episode's start the estimator holds the rate_window samples the start state would have given
+// moving at its own rates (so a start's rates are seen, quantised, as on a running rig). A
+// count of 0 keeps that axis (angle and rate) exact. The reward, the limits and the success
+// rules of evaluation stay on the true state.
+struct Encoders {
+  int counts_theta = 0;  // counts per revolution of the arm's encoder; the rig's: 20000
+  int counts_alpha = 0;  // pendulum 1; the rig's: 8192
+  int counts_beta = 0;   // pendulum 2; the rig's: 4096
+  int rate_window = 10;  // samples in the rate difference (the bridge's --rate-window default)
+  bool on() const { return counts_theta > 0 || counts_alpha > 0 || counts_beta > 0; }
+};
+// The rig's encoders (paper §2), with the bridge's rate window.
+inline Encoders rig_encoders() {
+  const rig::EncoderSpec spec;
+  Encoders e;
+  e.counts_theta = spec.counts_theta, e.counts_alpha = spec.counts_alpha, e.counts_beta = spec.counts_beta;
+  return e;
+}
+
 struct EnvOptions {
   model::Params params;
   double dt = 1e-3;           // physics step (RK4), §3.1
@@ -70,6 +95,15 @@ struct EnvOptions {
   double rate_scale = 1.0;          // observation carries rates times this (1: as printed)
   int fixed_target = -1;            // -1: a uniformly random EP every episode; 0..3: always that
   std::uint64_t seed = 0;           // instance k of a batch draws from Rng(seed + k)
+  // The deployed path and domain randomisation (docs/environment.md); all off by default, and
+  // off they change nothing (no draw, no extra work).
+  Encoders encoders;                // quantised encoders and estimated rates in the observation
+  int latency_steps = 0;            // the new action takes effect this many physics steps into
+                                    // the agent step; the previous one is held until then
+                                    // (a controller's 1-2 ms of delay: 1 or 2 at dt = 1 ms)
+  double param_spread = 0.0;        // s: every episode, each physical parameter of `params`
+                                    // (all but g) times its own U(1 - s, 1 + s) from the
+                                    // instance's Rng; 0.1 is +-10 %
   bool reference_kernel = false;    // std::sin RK4 instead of the SIMD kernel (for tests)
 
   // Every problem, naming the field and the allowed range; empty when valid.

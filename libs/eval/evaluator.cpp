@@ -95,9 +95,8 @@ int steps_of(double seconds, const env::EnvOptions& e) {
   return static_cast<int>(std::llround(seconds / (e.dt * e.substeps)));
 }
 
-}  // namespace
-
-Result<EvalReport> evaluate(tqc::Policy& policy, const EvalOptions& options) {
+// The matrix, the mean reward (unless !with_reward) and recovery, in that order from one Rng.
+Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& options, bool with_reward) {
   if (auto p = options.validate(); !p.empty()) return Error{"evaluation options: " + join_problems(p)};
   EvalOptions o = options;
   const tqc::PolicyInfo& info = policy.info();
@@ -137,7 +136,7 @@ Result<EvalReport> evaluate(tqc::Policy& policy, const EvalOptions& options) {
     }
   }
 
-  {  // Mean episode reward over Eq. (15) starts and random targets, as in training.
+  if (with_reward) {  // Mean episode reward over Eq. (15) starts and random targets, as in training.
     env::EnvOptions e = o.env;
     e.seed = o.seed + 1000003;
     auto env = env::BatchEnv::create(e, o.reward_episodes);
@@ -171,7 +170,7 @@ Result<EvalReport> evaluate(tqc::Policy& policy, const EvalOptions& options) {
       State x = roll.env().state(i);
       const bool on_beta = (i / o.trials) % 2 == 1;
       (on_beta ? x.dbeta : x.dalpha) += on_beta ? o.impulse_dbeta : o.impulse_dalpha;
-      roll.env().reset_to(i, x, targets[i]);
+      roll.env().set_state(i, x);  // the same episode: its parameters and sensors go on
       roll.reset_inside(i);
     }
     roll.run(after, targets, o.tolerance);
@@ -184,7 +183,69 @@ Result<EvalReport> evaluate(tqc::Policy& policy, const EvalOptions& options) {
   return report;
 }
 
-std::string EvalReport::to_json(const EvalOptions& o, const std::string& policy_path) const {
+// "[[r, r, r, r], ...]" (4 x 4) and "[[a, b], ...]" (4 x 2) of success rates.
+template <std::size_t Cols>
+std::string rate_rows(const std::array<std::array<Cell, Cols>, 4>& cells, const char* row_sep) {
+  std::string s = "[";
+  char buf[32];
+  for (int i = 0; i < 4; ++i) {
+    s += i ? row_sep : "";
+    s += "[";
+    for (std::size_t j = 0; j < Cols; ++j) {
+      std::snprintf(buf, sizeof buf, "%s%.4f", j ? ", " : "", cells[i][j].rate());
+      s += buf;
+    }
+    s += "]";
+  }
+  return s + "]";
+}
+
+// The deployed-path options an evaluation ran under.
+std::string deployed_path_json(const env::Encoders& e, int latency_steps, double dt, double spread) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "\"encoder_counts\": [%d, %d, %d], \"rate_window\": %d, \"latency_ms\": %g, \"param_spread\": %g",
+                e.counts_theta, e.counts_alpha, e.counts_beta, e.rate_window, latency_steps * dt * 1e3, spread);
+  return buf;
+}
+
+}  // namespace
+
+Result<EvalReport> evaluate(tqc::Policy& policy, const EvalOptions& options) {
+  return run_evaluation(policy, options, true);
+}
+
+std::vector<Condition> robustness_conditions(const env::EnvOptions& e) {
+  const int one_ms = static_cast<int>(std::llround(1e-3 / e.dt));
+  Condition nominal{"nominal", "nominal", {}, 0, 0.0};
+  Condition params = nominal, encoders = nominal, lat1 = nominal, lat2 = nominal, all = nominal;
+  params.name = "params10", params.label = "params +-10 %", params.param_spread = 0.1;
+  encoders.name = "encoders", encoders.label = "encoders", encoders.encoders = env::rig_encoders();
+  lat1.name = "latency1ms", lat1.label = "latency 1 ms", lat1.latency_steps = one_ms;
+  lat2.name = "latency2ms", lat2.label = "latency 2 ms", lat2.latency_steps = 2 * one_ms;
+  all.name = "combined", all.label = "combined (+-10 %, encoders, 2 ms)", all.param_spread = 0.1;
+  all.encoders = env::rig_encoders(), all.latency_steps = 2 * one_ms;
+  return {nominal, params, encoders, lat1, lat2, all};
+}
+
+Result<std::vector<ConditionReport>> evaluate_robustness(tqc::Policy& policy, const EvalOptions& options,
+                                                         const std::vector<Condition>& conditions) {
+  std::vector<ConditionReport> out;
+  for (const Condition& c : conditions) {
+    EvalOptions o = options;
+    o.env.encoders = c.encoders;
+    o.env.latency_steps = c.latency_steps;
+    o.env.param_spread = c.param_spread;
+    auto r = run_evaluation(policy, o, false);
+    if (!r) return Error{c.name + ": " + r.message()};
+    out.push_back({c, *r});
+  }
+  return out;
+}
+
+std::string to_json(const EvalReport& report, const EvalOptions& o, const std::string& policy_path,
+                    const std::vector<ConditionReport>& robustness) {
+  const EvalReport& r = report;
   std::string s = "{\n  \"policy\": \"" + policy_path + "\",\n";
   char buf[256];
   std::snprintf(buf, sizeof buf,
@@ -193,30 +254,34 @@ std::string EvalReport::to_json(const EvalOptions& o, const std::string& policy_
                 o.tolerance.angle, o.tolerance.rate, o.tolerance.arm_speed, o.horizon_s, o.hold_s,
                 o.start_angle_noise, o.start_rate_noise);
   s += buf;
-  s += "  \"trials\": " + std::to_string(o.trials) + ",\n  \"matrix\": [\n";
-  for (int i = 0; i < 4; ++i) {
-    s += "    [";
-    for (int j = 0; j < 4; ++j) {
-      std::snprintf(buf, sizeof buf, "%s%.4f", j ? ", " : "", matrix[i][j].rate());
-      s += buf;
-    }
-    s += i < 3 ? "],\n" : "]\n";
-  }
+  s += "  \"deployed_path\": {" +
+       deployed_path_json(o.env.encoders, o.env.latency_steps, o.env.dt, o.env.param_spread) + "},\n";
+  s += "  \"trials\": " + std::to_string(o.trials) + ",\n  \"matrix\": " + rate_rows(r.matrix, ",\n             ");
   std::snprintf(buf, sizeof buf,
-                "  ],\n  \"matrix_rows\": \"from EP0..EP3\", \"matrix_cols\": \"to EP0..EP3\",\n"
+                ",\n  \"matrix_rows\": \"from EP0..EP3\", \"matrix_cols\": \"to EP0..EP3\",\n"
                 "  \"worst_transition\": %.4f,\n  \"worst_hold\": %.4f,\n"
                 "  \"mean_reward\": %.2f,\n  \"reward_episodes\": %d,\n",
-                worst_transition_rate(), worst_hold_rate(), mean_reward, reward_episodes);
+                r.worst_transition_rate(), r.worst_hold_rate(), r.mean_reward, r.reward_episodes);
   s += buf;
-  std::snprintf(buf, sizeof buf, "  \"recovery\": {\"impulse_dalpha\": %g, \"impulse_dbeta\": %g, \"recover_s\": %g, \"rates\": [",
+  std::snprintf(buf, sizeof buf, "  \"recovery\": {\"impulse_dalpha\": %g, \"impulse_dbeta\": %g, \"recover_s\": %g, \"rates\": ",
                 o.impulse_dalpha, o.impulse_dbeta, o.recover_s);
-  s += buf;
-  for (int e = 0; e < 4; ++e) {
-    std::snprintf(buf, sizeof buf, "%s[%.4f, %.4f]", e ? ", " : "", recovery[e][0].rate(), recovery[e][1].rate());
-    s += buf;
+  s += buf + rate_rows(r.recovery, ", ") + "}";
+  if (!robustness.empty()) {
+    s += ",\n  \"robustness\": {\"recovery_rates\": \"[EP][alpha', beta' impulse]\", \"conditions\": [";
+    for (std::size_t k = 0; k < robustness.size(); ++k) {
+      const Condition& c = robustness[k].condition;
+      const EvalReport& cr = robustness[k].report;
+      s += k ? ",\n" : "\n";
+      s += "    {\"name\": \"" + c.name + "\", \"label\": \"" + c.label + "\", " +
+           deployed_path_json(c.encoders, c.latency_steps, o.env.dt, c.param_spread) + ",\n     \"matrix\": " +
+           rate_rows(cr.matrix, ", ");
+      std::snprintf(buf, sizeof buf, ",\n     \"worst_transition\": %.4f, \"worst_hold\": %.4f, \"recovery_rates\": ",
+                    cr.worst_transition_rate(), cr.worst_hold_rate());
+      s += buf + rate_rows(cr.recovery, ", ") + "}";
+    }
+    s += "\n  ]}";
   }
-  s += "]}\n}\n";
-  return s;
+  return s + "\n}\n";
 }
 
 }  // namespace rdip::eval

@@ -6,12 +6,16 @@
 //  - recovery: an impulse on alpha' and on beta' at each equilibrium, recovered within
 //    recover_s and held for hold_s.
 // The environment is the training one (libs/env) with the policy's observation encoding, rate
-// scale and action scale, so the policy sees exactly what it saw in training.
+// scale and action scale, so the policy sees exactly what it saw in training; its deployed-path
+// options (quantised encoders, latency, parameter spread) are the robustness part: the same
+// matrix and recovery under each of a list of conditions (evaluate_robustness).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/result.h"
 #include "env/options.h"
@@ -21,7 +25,8 @@
 namespace rdip::eval {
 
 struct EvalOptions {
-  env::EnvOptions env;              // physics, limits, parameters; encoding taken from the policy
+  env::EnvOptions env;              // physics, limits, parameters, encoders, latency, spread;
+                                    // observation encoding and scales taken from the policy
   int trials = 20;                  // per cell of the matrix and per recovery case
   double start_angle_noise = 0.05;  // [rad], uniform +- on alpha, beta (and theta) at the start
   double start_rate_noise = 0.05;   // [rad/s], uniform +- on the three rates
@@ -47,14 +52,42 @@ struct Cell {
 struct EvalReport {
   std::array<std::array<Cell, 4>, 4> matrix{};   // [from][to]
   double mean_reward = 0;                         // over reward_episodes Eq. (15) episodes
-  int reward_episodes = 0;
+  int reward_episodes = 0;                        // 0: not measured (robustness conditions)
   std::array<std::array<Cell, 2>, 4> recovery{};  // [equilibrium][0: alpha', 1: beta']
   double worst_transition_rate() const;           // min over the 12 off-diagonal cells
   double worst_hold_rate() const;                 // min over the 4 diagonal cells
-  std::string to_json(const EvalOptions& o, const std::string& policy_path) const;
+  double worst_cell_rate() const { return std::min(worst_transition_rate(), worst_hold_rate()); }
 };
 
 // Errors: invalid options, or a policy whose observation size does not fit its encoding.
 Result<EvalReport> evaluate(tqc::Policy& policy, const EvalOptions& options);
+
+// A robustness condition: the deployed-path options the matrix and recovery run under. They
+// replace those of EvalOptions::env; everything else (parameters, limits, seed) stays.
+struct Condition {
+  std::string name;   // file-name safe: "nominal", "params10", "encoders", "latency1ms", ...
+  std::string label;  // for people: "params +-10 %"
+  env::Encoders encoders;
+  int latency_steps = 0;
+  double param_spread = 0.0;
+};
+// Issue 7's list: nominal, parameters +-10 %, the rig's encoders, 1 ms and 2 ms of latency, and
+// all combined (+-10 %, encoders, 2 ms); latency in physics steps of `e.dt`.
+std::vector<Condition> robustness_conditions(const env::EnvOptions& e);
+
+struct ConditionReport {
+  Condition condition;
+  EvalReport report;  // matrix and recovery; no mean reward
+};
+// The matrix and recovery under each condition, with the same seed (the same start
+// perturbations) for all, so that the conditions differ only in what they change.
+// Errors: as evaluate().
+Result<std::vector<ConditionReport>> evaluate_robustness(tqc::Policy& policy, const EvalOptions& options,
+                                                         const std::vector<Condition>& conditions);
+
+// report.json: the report, the rule and options it was made with, and the robustness section
+// when `robustness` is not empty.
+std::string to_json(const EvalReport& report, const EvalOptions& o, const std::string& policy_path,
+                    const std::vector<ConditionReport>& robustness = {});
 
 }  // namespace rdip::eval

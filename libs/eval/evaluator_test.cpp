@@ -30,7 +30,7 @@ TEST(Evaluator, DoingNothingHoldsDownDownOnly) {
   // An impulse at EP0 leaves an undamped swing much larger than the tolerance: no recovery.
   EXPECT_EQ(r->recovery[0][0].successes, 0);
   EXPECT_EQ(r->recovery[3][1].successes, 0);
-  const std::string json = r->to_json(o, "zero.rdpol");
+  const std::string json = to_json(*r, o, "zero.rdpol");
   EXPECT_NE(json.find("\"worst_transition\": 0.0000"), std::string::npos) << json;
 }
 
@@ -45,6 +45,77 @@ TEST(Evaluator, RejectsAPolicyOfTheWrongShape) {
   auto r = evaluate(p, {});
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.message().find("takes 7 observations"), std::string::npos) << r.message();
+}
+
+// Issue 7's robustness list, in its order, with the rig's encoders and latency in 1 ms steps.
+TEST(Evaluator, RobustnessConditionsAreIssue7s) {
+  env::EnvOptions e;
+  const auto c = robustness_conditions(e);
+  ASSERT_EQ(c.size(), 6u);
+  const char* names[6] = {"nominal", "params10", "encoders", "latency1ms", "latency2ms", "combined"};
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(c[k].name, names[k]);
+  EXPECT_FALSE(c[0].encoders.on());
+  EXPECT_EQ(c[0].latency_steps, 0);
+  EXPECT_EQ(c[0].param_spread, 0.0);
+  EXPECT_EQ(c[1].param_spread, 0.1);
+  EXPECT_EQ(c[2].encoders.counts_theta, 20000);
+  EXPECT_EQ(c[2].encoders.counts_alpha, 8192);
+  EXPECT_EQ(c[2].encoders.counts_beta, 4096);
+  EXPECT_EQ(c[3].latency_steps, 1);
+  EXPECT_EQ(c[4].latency_steps, 2);
+  EXPECT_EQ(c[5].param_spread, 0.1);
+  EXPECT_EQ(c[5].latency_steps, 2);
+  EXPECT_EQ(c[5].encoders.counts_beta, 4096);
+  e.dt = 5e-4;  // latency is in physics steps
+  EXPECT_EQ(robustness_conditions(e)[4].latency_steps, 4);
+}
+
+// The nominal condition is evaluate()'s matrix and recovery (same seed, same starts: the
+// skipped mean reward does not shift them); every condition is in the report.
+TEST(Evaluator, RobustnessRunsTheMatrixAndRecoveryPerCondition) {
+  tqc::Policy policy = zero_policy();
+  EvalOptions o;
+  o.trials = 2;
+  o.reward_episodes = 2;
+  o.seed = 3;
+  auto base = evaluate(policy, o);
+  ASSERT_TRUE(base.ok()) << base.message();
+  const auto conditions = robustness_conditions(o.env);
+  auto r = evaluate_robustness(policy, o, conditions);
+  ASSERT_TRUE(r.ok()) << r.message();
+  ASSERT_EQ(r->size(), conditions.size());
+  const EvalReport& nominal = (*r)[0].report;
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) EXPECT_EQ(nominal.matrix[i][j].successes, base->matrix[i][j].successes);
+    for (int k = 0; k < 2; ++k) EXPECT_EQ(nominal.recovery[i][k].trials, 2);
+  }
+  EXPECT_EQ(nominal.reward_episodes, 0);
+  for (const auto& c : *r) {
+    EXPECT_EQ(c.report.matrix[0][0].trials, 2) << c.condition.name;
+    EXPECT_EQ(c.report.matrix[0][0].successes, 2) << c.condition.name;  // EP0 holds itself
+  }
+  const std::string json = to_json(*base, o, "zero.rdpol", *r);
+  EXPECT_NE(json.find("\"robustness\""), std::string::npos);
+  for (const auto& c : conditions) EXPECT_NE(json.find("\"name\": \"" + c.name + "\""), std::string::npos) << c.name;
+  EXPECT_NE(json.find("\"encoder_counts\": [20000, 8192, 4096], \"rate_window\": 10, \"latency_ms\": 2, \"param_spread\": 0.1"),
+            std::string::npos) << json;
+  EXPECT_EQ(to_json(*base, o, "zero.rdpol").find("\"robustness\""), std::string::npos);
+}
+
+// Each of a condition's settings reaches the environment: an invalid one is refused, naming the
+// condition and the field.
+TEST(Evaluator, RobustnessConditionsReachTheEnvironment) {
+  tqc::Policy policy = zero_policy();
+  EvalOptions o;
+  o.trials = 1;
+  Condition late{"late", "late", {}, 10, 0.0}, spread{"wide", "wide", {}, 0, 1.5}, enc{"enc", "enc", {}, 0, 0.0};
+  enc.encoders.counts_alpha = -4;
+  for (const auto& [c, text] : {std::pair{late, "latency_steps"}, {spread, "param_spread"}, {enc, "encoders.counts_alpha"}}) {
+    auto r = evaluate_robustness(policy, o, {c});
+    ASSERT_FALSE(r.ok()) << c.name;
+    EXPECT_EQ(r.message().rfind(c.name + ": ", 0), 0u) << r.message();
+    EXPECT_NE(r.message().find(text), std::string::npos) << r.message();
+  }
 }
 
 }  // namespace

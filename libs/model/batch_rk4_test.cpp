@@ -73,5 +73,38 @@ TEST(BatchRk4, OneStepAgreesToRounding) {
   EXPECT_NEAR(fast.get(0).dalpha, ref.get(0).dalpha, 1e-13);
 }
 
+// Each system with coefficients of its own (the environment's parameter spread): the fast
+// per-lane kernel agrees with the reference on every lane, and each lane follows its own
+// coefficients (a kernel that used one lane's for all would be far off the others).
+TEST(BatchRk4, PerSystemCoefficientsFollowEachSystemsOwn) {
+  Rng rng(9);
+  const std::size_t n = 37;
+  CoefficientBatch hb(n);
+  StateBatch fast(n), ref(n), shared(n);
+  std::vector<double> u(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    Params p;
+    p.M2 *= 0.8 + 0.02 * static_cast<double>(i % 20);
+    p.l1 *= 1.1 - 0.01 * static_cast<double>(i);
+    hb.set(i, coefficients(p));
+    EXPECT_EQ(hb.get(i).h4, coefficients(p).h4);
+    const State x{0.1, 2.0, -1.0, 3.0, -4.0, 5.0};  // the same start everywhere
+    fast.set(i, x), ref.set(i, x), shared.set(i, x);
+  }
+  for (int k = 0; k < 50; ++k) {
+    for (auto& v : u) v = rng.uniform(-50, 50);
+    rk4_steps(hb, fast, u.data(), 10, 1e-3);
+    rk4_steps_reference(hb, ref, u.data(), 10, 1e-3);
+    rk4_steps(hb.get(0), shared, u.data(), 10, 1e-3);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_NEAR(fast.get(i).alpha, ref.get(i).alpha, 1e-8) << i;
+    EXPECT_NEAR(fast.get(i).dbeta, ref.get(i).dbeta, 1e-7) << i;
+    if (i > 0) EXPECT_GT(std::abs(fast.get(i).alpha - shared.get(i).alpha), 1e-6) << i;
+  }
+  // Lane 0's own coefficients are the shared kernel's: the same to rounding.
+  EXPECT_NEAR(fast.get(0).alpha, shared.get(0).alpha, 1e-9);
+}
+
 }  // namespace
 }  // namespace rdip::model

@@ -1,5 +1,6 @@
 #include "evaluate_command.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include "cli.h"
 #include "gnuplot.h"
 #include "core/binary_io.h"
+#include "core/format.h"
 #include "eval/evaluator.h"
 #include "model/params.h"
 
@@ -28,11 +30,21 @@ struct EvaluateArgs {
   std::vector<std::string> sets;
   double min_success = -1;  // fail (exit 4) below this success rate in any of the 16 cells
   double min_reward = -1;   // fail (exit 4) below this mean reward
+  // The deployed path for the main evaluation (EnvOptions::encoders, latency_steps, param_spread).
+  bool encoders = false;
+  int latency_ms = 0;
+  double param_spread = 0;
+  bool robustness = false;         // also the matrix and recovery under eval::robustness_conditions
+  double min_robust_success = -1;  // fail (exit 4) below this rate in any cell of any condition
 };
 
 const char* kNames[4] = {"EP0 down-down", "EP1 down-up", "EP2 up-down", "EP3 up-up"};
 
-void print_report(const eval::EvalReport& r) {
+void print_report(const eval::EvalReport& r, const env::EnvOptions& e) {
+  if (e.encoders.on() || e.latency_steps > 0 || e.param_spread > 0)
+    std::printf("deployed path: encoders %d/%d/%d counts, latency %g ms, parameter spread +-%g %%\n",
+                e.encoders.counts_theta, e.encoders.counts_alpha, e.encoders.counts_beta, e.latency_steps * e.dt * 1e3,
+                100 * e.param_spread);
   std::printf("success rate, from (rows) to (columns):\n%16s", "");
   for (int j = 0; j < 4; ++j) std::printf("%15s", kNames[j]);
   std::printf("\n");
@@ -48,21 +60,67 @@ void print_report(const eval::EvalReport& r) {
   std::printf("\n");
 }
 
-// The heat map, drawn by gnuplot from matrix.csv. A missing gnuplot is a warning, not an error.
-void plot_heatmap(const std::filesystem::path& dir) {
-  const auto script = dir / "heatmap.gp";
+// Over the 12 off-diagonal cells.
+double mean_transition_rate(const eval::EvalReport& r) {
+  double sum = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      if (i != j) sum += r.matrix[i][j].rate();
+  return sum / 12;
+}
+
+void print_robustness(const std::vector<eval::ConditionReport>& conditions, int trials) {
+  std::printf("robustness (%d trials per cell and recovery case):\n", trials);
+  std::printf("  %-34s  transitions  holds                 recovery\n", "condition");
+  std::printf("  %-34s  mean  worst  EP0  EP1  EP2  EP3    mean\n", "");
+  for (const auto& [c, r] : conditions) {
+    double recovered = 0;
+    for (const auto& e : r.recovery) recovered += e[0].rate() + e[1].rate();
+    std::printf("  %-34s  %4.2f  %4.2f   %4.2f %4.2f %4.2f %4.2f   %4.2f\n", c.label.c_str(), mean_transition_rate(r),
+                r.worst_transition_rate(), r.matrix[0][0].rate(), r.matrix[1][1].rate(), r.matrix[2][2].rate(),
+                r.matrix[3][3].rate(), recovered / 8);
+  }
+}
+
+// "# from to success_rate" rows for gnuplot's image plot (x = target, y = start).
+std::string matrix_csv(const eval::EvalReport& r) {
+  std::string csv = "# from to success_rate\n";
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) csv += std::to_string(j) + " " + std::to_string(i) + " " + std::to_string(r.matrix[i][j].rate()) + "\n";
+  return csv;
+}
+
+// A heat map `stem`.png, drawn by gnuplot from `csv` (in dir). A missing gnuplot is a warning,
+// not an error.
+void plot_heatmap(const std::filesystem::path& dir, const std::string& csv, const std::string& stem,
+                  const std::string& title) {
+  const auto script = dir / (stem + ".gp");
   std::ofstream gp(script);
   gp << "set terminal pngcairo size 640,560 font ',11'\n"
-     << "set output '" << (dir / "heatmap.png").string() << "'\n"
-     << "set title 'Transition success rate (from row to column)'\n"
+     << "set output '" << (dir / (stem + ".png")).string() << "'\n"
+     << "set title '" << title << "'\n"
      << "set xlabel 'target'\nset ylabel 'start'\n"
      << "set xtics ('EP0' 0, 'EP1' 1, 'EP2' 2, 'EP3' 3)\nset ytics ('EP0' 0, 'EP1' 1, 'EP2' 2, 'EP3' 3)\n"
      << "set yrange [3.5:-0.5]\nset xrange [-0.5:3.5]\nset cbrange [0:1]\n"
      << "set palette defined (0 '#b2182b', 0.5 '#f7f7f7', 1 '#2166ac')\n"
-     << "plot '" << (dir / "matrix.csv").string() << "' using 1:2:3 with image notitle, "
+     << "plot '" << (dir / csv).string() << "' using 1:2:3 with image notitle, "
      << "'' using 1:2:(sprintf('%.2f', $3)) with labels notitle\n";
   gp.close();
-  run_gnuplot(script.string(), kWho, "heatmap.png");
+  run_gnuplot(script.string(), kWho, stem + ".png");
+}
+
+// The deployed-path options, checked here so that the message names the flag.
+Status apply_deployed_path(const EvaluateArgs& a, env::EnvOptions& e) {
+  const int period_ms = static_cast<int>(std::llround(e.substeps * e.dt * 1e3));
+  if (a.latency_ms < 0 || a.latency_ms >= period_ms)
+    return Error{"--latency-ms must be in [0, " + std::to_string(period_ms - 1) + "] (within the " +
+                 std::to_string(period_ms) + " ms agent step), got " + std::to_string(a.latency_ms)};
+  if (!(a.param_spread >= 0 && a.param_spread < 1))
+    return Error{"--param-spread must be in [0, 1) (0.1: +-10 %), got " + format_number(a.param_spread)};
+  if (a.encoders) e.encoders = env::rig_encoders();
+  e.latency_steps = static_cast<int>(std::llround(a.latency_ms * 1e-3 / e.dt));
+  e.param_spread = a.param_spread;
+  return Status::Ok();
 }
 
 int run_evaluate(EvaluateArgs a) {
@@ -84,33 +142,63 @@ int run_evaluate(EvaluateArgs a) {
       report_error(kWho, st.message());
       return kBadInput;
     }
+  if (auto st = apply_deployed_path(a, a.eval.env); !st) {
+    report_error(kWho, st.message());
+    return kBadInput;
+  }
   auto report = eval::evaluate(*policy, a.eval);
   if (!report) {
     report_error(kWho, report.message());
     return kBadInput;
   }
-  print_report(*report);
+  print_report(*report, a.eval.env);
+  std::vector<eval::ConditionReport> robust;
+  if (a.robustness) {
+    // The main evaluation on the nominal path is the nominal condition already (same seed, same
+    // starts; evaluator_test checks it): it is not run twice.
+    const env::EnvOptions& e = a.eval.env;
+    const bool main_is_nominal = !e.encoders.on() && e.latency_steps == 0 && e.param_spread == 0;
+    auto conditions = eval::robustness_conditions(e);
+    if (main_is_nominal) {
+      robust.push_back({conditions.front(), *report});
+      conditions.erase(conditions.begin());
+    }
+    auto rest = eval::evaluate_robustness(*policy, a.eval, conditions);
+    if (!rest) {
+      report_error(kWho, rest.message());
+      return kBadInput;
+    }
+    robust.insert(robust.end(), rest->begin(), rest->end());
+    print_robustness(robust, a.eval.trials);
+  }
   if (!a.out_dir.empty()) {
     namespace fs = std::filesystem;
     std::error_code ec;
     fs::create_directories(a.out_dir, ec);
     const fs::path dir(a.out_dir);
-    const std::string json = report->to_json(a.eval, a.policy);
-    std::string csv = "# from to success_rate\n";
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) csv += std::to_string(j) + " " + std::to_string(i) + " " + std::to_string(report->matrix[i][j].rate()) + "\n";
-    for (auto [name, text] : {std::pair{"report.json", &json}, {"matrix.csv", &csv}})
-      if (auto s = write_file_atomically((dir / name).string(), {text->begin(), text->end()}); !s) {
+    std::vector<std::pair<std::string, std::string>> files{{"report.json", eval::to_json(*report, a.eval, a.policy, robust)},
+                                                           {"matrix.csv", matrix_csv(*report)}};
+    for (const auto& c : robust) files.emplace_back("matrix_" + c.condition.name + ".csv", matrix_csv(c.report));
+    for (const auto& [name, text] : files)
+      if (auto s = write_file_atomically((dir / name).string(), {text.begin(), text.end()}); !s) {
         report_error(kWho, s.message());
         return kOutputFailed;
       }
-    plot_heatmap(dir);
-    std::printf("wrote %s/report.json, matrix.csv, heatmap.png\n", a.out_dir.c_str());
+    plot_heatmap(dir, "matrix.csv", "heatmap", "Transition success rate (from row to column)");
+    for (const auto& c : robust)
+      plot_heatmap(dir, "matrix_" + c.condition.name + ".csv", "heatmap_" + c.condition.name,
+                   "Transition success rate, " + c.condition.label);
+    std::printf("wrote %s/report.json, matrix.csv, heatmap.png%s\n", a.out_dir.c_str(),
+                robust.empty() ? "" : " and matrix_CONDITION.csv, heatmap_CONDITION.png per condition");
   }
-  const bool below = (a.min_success >= 0 && std::min(report->worst_transition_rate(), report->worst_hold_rate()) < a.min_success) ||
-                     (a.min_reward >= 0 && report->mean_reward < a.min_reward);
-  if (below) {
-    report_error(kWho, "below the bar (--min-success / --min-reward)");
+  std::string below;
+  if (a.min_success >= 0 && report->worst_cell_rate() < a.min_success) below += " --min-success";
+  if (a.min_reward >= 0 && report->mean_reward < a.min_reward) below += " --min-reward";
+  for (const auto& c : robust)
+    if (a.min_robust_success >= 0 && c.report.worst_cell_rate() < a.min_robust_success)
+      below += " --min-robust-success (" + c.condition.name + " " + format_number(c.report.worst_cell_rate(), 2) + ")";
+  if (!below.empty()) {
+    report_error(kWho, "below the bar:" + below);
     return kBelowBar;
   }
   return kOk;
@@ -121,9 +209,9 @@ int run_evaluate(EvaluateArgs a) {
 void add_evaluate_command(CLI::App& app, int& exit_code) {
   auto a = std::make_shared<EvaluateArgs>();
   CLI::App* c = app.add_subcommand("evaluate", "Evaluate an exported policy: transition matrix, mean reward, recovery");
-  c->footer("Exit status: 0 done; 2 bad input; 1 the report could not be written; 4 below --min-success or --min-reward.");
+  c->footer("Exit status: 0 done; 2 bad input; 1 the report could not be written; 4 below --min-success, --min-reward or --min-robust-success.");
   c->add_option("policy", a->policy, "Exported policy file (.rdpol)")->required();
-  c->add_option("--out-dir", a->out_dir, "Write report.json, matrix.csv and heatmap.png here");
+  c->add_option("--out-dir", a->out_dir, "Write report.json, matrix.csv and heatmap.png here (and per robustness condition)");
   c->add_option("--trials", a->eval.trials, "Trials per transition, hold and recovery case")->capture_default_str();
   c->add_option("--reward-episodes", a->eval.reward_episodes, "Eq. (15) episodes for the mean reward")->capture_default_str();
   c->add_option("--seed", a->eval.seed, "Seed of the start perturbations and episodes")->capture_default_str();
@@ -132,8 +220,16 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
   c->add_option("--max-arm-speed", a->eval.env.limits.max_arm_speed, "Arm speed limit that fails a trial [rad/s]")->capture_default_str();
   c->add_option("--params", a->params_path, "Model parameter YAML (robustness: evaluate off the training model)");
   c->add_option("--set", a->sets, "NAME=VALUE model parameter override; repeatable");
-  c->add_option("--min-success", a->min_success, "Exit 4 when any of the 16 cells is below this rate");
+  c->add_flag("--encoders", a->encoders, "Observe through the rig's encoders (20000/8192/4096 counts, rates by the bridge's estimator)");
+  c->add_option("--latency-ms", a->latency_ms, "The new action takes effect this many ms into each 10 ms step")->capture_default_str();
+  c->add_option("--param-spread", a->param_spread, "Each parameter times U(1-S, 1+S) per trial (0.1: +-10 %)")->capture_default_str();
+  auto* robust = c->add_flag("--robustness", a->robustness,
+                             "Also the matrix and recovery under: nominal, params +-10 %, encoders, latency 1 ms, 2 ms, all combined");
+  c->add_option("--min-success", a->min_success, "Exit 4 when any of the 16 cells is below this rate (the main matrix)");
   c->add_option("--min-reward", a->min_reward, "Exit 4 when the mean reward is below this");
+  c->add_option("--min-robust-success", a->min_robust_success, "Exit 4 when any cell of any robustness condition is below this rate")
+      ->check(CLI::Range(0.0, 1.0))
+      ->needs(robust);
   c->callback([a, &exit_code] { exit_code = run_evaluate(*a); });
 }
 
