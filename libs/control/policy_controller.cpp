@@ -7,20 +7,23 @@ namespace rdip::control {
 
 PolicyController::PolicyController(LqrController lqr, std::optional<tqc::Policy> policy,
                                    const PolicyControllerOptions& o)
-    : lqr_(std::move(lqr)), policy_(std::move(policy)), o_(o), lqr_active_(!policy_) {}
+    : lqr_(std::move(lqr)), policy_(std::move(policy)), o_(o), catch_(o) {}
 
-void PolicyController::reset() { lqr_active_ = !policy_; }
+bool CatchSwitch::update(const model::State& x, model::Equilibrium target) {
+  // Hysteresis: enter the LQR inside the catch region, leave it outside twice its size.
+  const bool inside = in_catch_region(x, target, o_.catch_angle, o_.catch_rate);
+  const bool outside = !in_catch_region(x, target, 2 * o_.catch_angle, 2 * o_.catch_rate);
+  if ((!lqr_active_ && inside) || (lqr_active_ && outside)) {
+    lqr_active_ = !lqr_active_;
+    ++switches_;
+  }
+  return lqr_active_;
+}
+
+void PolicyController::reset() { catch_.reset(); }
 
 double PolicyController::command(const model::State& x, model::Equilibrium target) {
-  if (policy_ && o_.fallback) {
-    const bool inside = in_catch_region(x, target, o_.catch_angle, o_.catch_rate);
-    const bool outside = !in_catch_region(x, target, 2 * o_.catch_angle, 2 * o_.catch_rate);
-    if ((!lqr_active_ && inside) || (lqr_active_ && outside)) {
-      lqr_active_ = !lqr_active_;
-      ++switches_;
-    }
-  }
-  if (lqr_active_) return lqr_.control(x, target);
+  if (!policy_ || (o_.fallback && catch_.update(x, target))) return lqr_.control(x, target);
   const tqc::PolicyInfo& info = policy_->info();
   const env::EpEncoding enc = info.ep_encoding == tqc::PolicyInfo::EpEncoding::kOneHot ? env::EpEncoding::kOneHot
                                                                                        : env::EpEncoding::kScalar;

@@ -23,6 +23,22 @@ struct PolicyControllerOptions {
   double catch_rate = 4.0;    // [rad/s]
 };
 
+// The fallback's switching rule alone, one per controlled instance (the evaluator keeps one per
+// trial): true while the LQR should act.
+class CatchSwitch {
+ public:
+  explicit CatchSwitch(const PolicyControllerOptions& o = {}) : o_(o) {}
+  bool update(const model::State& x, model::Equilibrium target);
+  void reset() { lqr_active_ = false; }
+  bool lqr_active() const { return lqr_active_; }
+  std::uint64_t switches() const { return switches_; }
+
+ private:
+  PolicyControllerOptions o_;
+  bool lqr_active_ = false;
+  std::uint64_t switches_ = 0;
+};
+
 class PolicyController {
  public:
   // Without a policy it is the LQR alone.
@@ -33,16 +49,15 @@ class PolicyController {
   // Forget the mode (a new episode or trial): start with the policy again.
   void reset();
 
-  bool lqr_active() const { return lqr_active_; }
-  std::uint64_t switches() const { return switches_; }
+  bool lqr_active() const { return !policy_ || catch_.lqr_active(); }
+  std::uint64_t switches() const { return catch_.switches(); }
   bool has_policy() const { return policy_.has_value(); }
 
  private:
   LqrController lqr_;
   std::optional<tqc::Policy> policy_;
   PolicyControllerOptions o_;
-  bool lqr_active_;
-  std::uint64_t switches_ = 0;
+  CatchSwitch catch_;
   float obs_[16] = {};
 };
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <vector>
 
 #include "core/rng.h"
@@ -45,9 +46,12 @@ namespace {
 // environment's own time limit is set past the horizon so that it never resets one mid-trial.
 class Rollout {
  public:
-  Rollout(tqc::Policy& policy, env::BatchEnv env) : policy_(policy), env_(std::move(env)),
-      alive_(env_.size(), 1), inside_(env_.size(), 0), returns_(env_.size(), 0.0),
-      actions_(env_.size()) {}
+  // With `lqr` the policy's action is replaced by the LQR's wherever the instance's catch switch
+  // says so (the deployed controller); without, the policy alone.
+  Rollout(tqc::Policy& policy, env::BatchEnv env, const control::LqrController* lqr = nullptr,
+          const control::PolicyControllerOptions& catch_options = {})
+      : policy_(policy), env_(std::move(env)), lqr_(lqr), switches_(env_.size(), control::CatchSwitch(catch_options)),
+        alive_(env_.size(), 1), inside_(env_.size(), 0), returns_(env_.size(), 0.0), actions_(env_.size()) {}
 
   env::BatchEnv& env() { return env_; }
 
@@ -57,6 +61,12 @@ class Rollout {
     env::StepOutput out;
     for (int k = 0; k < steps; ++k) {
       policy_.act(env_.observations(), env_.size(), actions_.data());
+      if (lqr_)
+        for (int i = 0; i < env_.size(); ++i) {
+          const State x = env_.measured(i);
+          if (alive_[i] && switches_[i].update(x, targets[i]))
+            actions_[i] = static_cast<float>(lqr_->control(x, targets[i]) / env_.options().u_max);
+        }
       env_.step(actions_.data(), out);
       for (int i = 0; i < env_.size(); ++i) {
         if (!alive_[i]) continue;
@@ -77,6 +87,8 @@ class Rollout {
  private:
   tqc::Policy& policy_;
   env::BatchEnv env_;
+  const control::LqrController* lqr_;
+  std::vector<control::CatchSwitch> switches_;
   std::vector<char> alive_;
   std::vector<int> inside_;
   std::vector<double> returns_;
@@ -109,6 +121,16 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
                  std::to_string(policy.act_size()) + " actions; the environment has " +
                  std::to_string(env::observation_size(o.env.ep_encoding)) + " and 1"};
   const int horizon = steps_of(o.horizon_s, o.env), hold = steps_of(o.hold_s, o.env);
+  std::optional<control::LqrController> lqr;
+  if (o.lqr_catch) {
+    control::LqrOptions lo = o.lqr;
+    lo.dt = o.env.dt * o.env.substeps;
+    lo.u_max = o.env.u_max;
+    auto c = control::LqrController::create(model::Params{}, lo);
+    if (!c) return Error{"LQR of the catch: " + c.message()};
+    lqr.emplace(std::move(*c));
+  }
+  const control::LqrController* catcher = lqr ? &*lqr : nullptr;
   Rng rng(o.seed);
   EvalReport report;
 
@@ -119,7 +141,7 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
     const int n = 16 * o.trials;
     auto env = env::BatchEnv::create(e, n);
     if (!env) return Error{env.message()};
-    Rollout roll(policy, std::move(*env));
+    Rollout roll(policy, std::move(*env), catcher, o.catch_options);
     std::vector<Equilibrium> targets(n);
     for (int i = 0; i < n; ++i) {
       const int cell = i / o.trials;
@@ -141,7 +163,7 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
     e.seed = o.seed + 1000003;
     auto env = env::BatchEnv::create(e, o.reward_episodes);
     if (!env) return Error{env.message()};
-    Rollout roll(policy, std::move(*env));
+    Rollout roll(policy, std::move(*env), catcher, o.catch_options);
     std::vector<Equilibrium> targets(o.reward_episodes);
     for (int i = 0; i < o.reward_episodes; ++i) targets[i] = roll.env().target(i);
     roll.run(e.episode_steps, targets, o.tolerance);
@@ -159,7 +181,7 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
     const int n = 8 * o.trials;
     auto env = env::BatchEnv::create(e, n);
     if (!env) return Error{env.message()};
-    Rollout roll(policy, std::move(*env));
+    Rollout roll(policy, std::move(*env), catcher, o.catch_options);
     std::vector<Equilibrium> targets(n);
     for (int i = 0; i < n; ++i) {
       targets[i] = static_cast<Equilibrium>(i / (2 * o.trials));
@@ -256,6 +278,9 @@ std::string to_json(const EvalReport& report, const EvalOptions& o, const std::s
   s += buf;
   s += "  \"deployed_path\": {" +
        deployed_path_json(o.env.encoders, o.env.latency_steps, o.env.dt, o.env.param_spread) + "},\n";
+  std::snprintf(buf, sizeof buf, "  \"controller\": \"%s\", \"catch_angle_rad\": %g, \"catch_rate_rad_s\": %g,\n",
+                o.lqr_catch ? "policy + LQR catch" : "policy", o.catch_options.catch_angle, o.catch_options.catch_rate);
+  s += buf;
   s += "  \"trials\": " + std::to_string(o.trials) + ",\n  \"matrix\": " + rate_rows(r.matrix, ",\n             ");
   std::snprintf(buf, sizeof buf,
                 ",\n  \"matrix_rows\": \"from EP0..EP3\", \"matrix_cols\": \"to EP0..EP3\",\n"

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "control/policy_controller.h"
 #include "core/result.h"
 #include "env/options.h"
 #include "eval/success.h"
@@ -39,6 +40,14 @@ struct EvalOptions {
   double settle_s = 2.0;        // at the equilibrium before the impulse
   double recover_s = 3.0;       // back within tolerance by then, and held for hold_s after
   std::uint64_t seed = 0;
+  // The deployed controller instead of the policy alone: the policy with the LQR catching near
+  // the target (control::PolicyController's rule, the controller service's default), the LQR
+  // designed on Table 2 as the controller service's is (not on env.params: the deployed
+  // controller does not know the plant's error), at the agent period, and fed what the policy
+  // is fed (the measured state when encoders are on).
+  bool lqr_catch = false;
+  control::PolicyControllerOptions catch_options;
+  control::LqrOptions lqr;
 
   std::vector<std::string> validate() const;
 };

@@ -34,6 +34,26 @@ TEST(Evaluator, DoingNothingHoldsDownDownOnly) {
   EXPECT_NE(json.find("\"worst_transition\": 0.0000"), std::string::npos) << json;
 }
 
+// The deployed controller: with the LQR catching near the target, the do-nothing policy holds
+// every equilibrium (each start is inside the catch region) and still reaches no other one;
+// under the rig's encoders too (the catch is fed the measured state).
+TEST(Evaluator, LqrCatchHoldsEveryEquilibriumWithADoNothingPolicy) {
+  tqc::Policy policy = zero_policy();
+  EvalOptions o;
+  o.trials = 3;
+  o.reward_episodes = 4;
+  o.lqr_catch = true;
+  for (bool encoders : {false, true}) {
+    if (encoders) o.env.encoders = env::rig_encoders();
+    auto r = evaluate(policy, o);
+    ASSERT_TRUE(r.ok()) << r.message();
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j)
+        EXPECT_EQ(r->matrix[i][j].successes, i == j ? 3 : 0) << i << "->" << j << " encoders " << encoders;
+    EXPECT_NE(to_json(*r, o, "zero.rdpol").find("\"controller\": \"policy + LQR catch\""), std::string::npos);
+  }
+}
+
 TEST(Evaluator, RejectsAPolicyOfTheWrongShape) {
   tqc::TqcOptions o;
   o.obs_size = 7;

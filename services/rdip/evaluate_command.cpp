@@ -40,7 +40,8 @@ struct EvaluateArgs {
 
 const char* kNames[4] = {"EP0 down-down", "EP1 down-up", "EP2 up-down", "EP3 up-up"};
 
-void print_report(const eval::EvalReport& r, const env::EnvOptions& e) {
+void print_report(const eval::EvalReport& r, const env::EnvOptions& e, bool lqr_catch) {
+  if (lqr_catch) std::printf("controller: the policy with the LQR catching near the target (--lqr-catch)\n");
   if (e.encoders.on() || e.latency_steps > 0 || e.param_spread > 0)
     std::printf("deployed path: encoders %d/%d/%d counts, latency %g ms, parameter spread +-%g %%\n",
                 e.encoders.counts_theta, e.encoders.counts_alpha, e.encoders.counts_beta, e.latency_steps * e.dt * 1e3,
@@ -151,7 +152,7 @@ int run_evaluate(EvaluateArgs a) {
     report_error(kWho, report.message());
     return kBadInput;
   }
-  print_report(*report, a.eval.env);
+  print_report(*report, a.eval.env, a.eval.lqr_catch);
   std::vector<eval::ConditionReport> robust;
   if (a.robustness) {
     // The main evaluation on the nominal path is the nominal condition already (same seed, same
@@ -220,6 +221,8 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
   c->add_option("--max-arm-speed", a->eval.env.limits.max_arm_speed, "Arm speed limit that fails a trial [rad/s]")->capture_default_str();
   c->add_option("--params", a->params_path, "Model parameter YAML (robustness: evaluate off the training model)");
   c->add_option("--set", a->sets, "NAME=VALUE model parameter override; repeatable");
+  c->add_flag("--lqr-catch", a->eval.lqr_catch,
+              "Evaluate the deployed controller: the policy with the LQR catching near the target (as the controller service runs it)");
   c->add_flag("--encoders", a->encoders, "Observe through the rig's encoders (20000/8192/4096 counts, rates by the bridge's estimator)");
   c->add_option("--latency-ms", a->latency_ms, "The new action takes effect this many ms into each 10 ms step")->capture_default_str();
   c->add_option("--param-spread", a->param_spread, "Each parameter times U(1-S, 1+S) per trial (0.1: +-10 %)")->capture_default_str();
