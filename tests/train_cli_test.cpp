@@ -160,6 +160,7 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--init-from", dir + "_none"}, "--init-from"},
       {{"--workers", "1", "--run-dir", dir, "--init-from", "."}, "--init-from is available with --local only"},
       {{"--local", "--run-dir", dir, "--fixed-target", "4"}, "fixed_target must be -1 (random) or 0..3"},
+      {{"--local", "--run-dir", dir, "--target-entropy", "low"}, "--target-entropy must be a number or auto"},
   };
   for (const auto& [args, text] : cases) {
     std::vector<std::string> argv{RDIP_BIN, "train"};

@@ -1,6 +1,8 @@
 #include "train_command.h"
 
+#include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -47,6 +49,7 @@ struct TrainArgs {
   float lr = tqc::TqcOptions{}.actor_lr;
   float gamma = tqc::TqcOptions{}.gamma;
   float tau = tqc::TqcOptions{}.tau;
+  std::string target_entropy = "auto";
   std::string ep_encoding = "scalar";
   std::string reward = "corrected";
   double rate_scale = 1.0;
@@ -108,6 +111,8 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--lr", a.lr, "Learning rate of actor, critics and entropy coefficient"));
   shaping(c->add_option("--gamma", a.gamma, "Discount"));
   shaping(c->add_option("--tau", a.tau, "Polyak factor of the target critics"));
+  shaping(c->add_option("--target-entropy", a.target_entropy,
+                        "Entropy the automatic coefficient aims for: a number, or auto (-dim(A) = -1)"));
   shaping(c->add_option("--ep-encoding", a.ep_encoding, "Target EP in the observation: scalar (Eq. 13 as printed) or onehot")
               ->check(CLI::IsMember({"scalar", "onehot"})));
   shaping(c->add_option("--reward", a.reward, "Eq. (16) corrected (ERRATA.md) or printed")
@@ -182,6 +187,14 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.tqc.actor_lr = c.tqc.critic_lr = c.tqc.alpha_lr = a.lr;
   c.tqc.gamma = a.gamma;
   c.tqc.tau = a.tau;
+  if (a.target_entropy != "auto") {
+    char* end = nullptr;
+    const float h = std::strtof(a.target_entropy.c_str(), &end);
+    if (end == a.target_entropy.c_str() || *end != '\0' || !std::isfinite(h))
+      return Error{"--target-entropy must be a number or auto, got '" + a.target_entropy + "'"};
+    c.tqc.target_entropy_auto = false;
+    c.tqc.target_entropy = h;
+  }
   return c;
 }
 
@@ -271,9 +284,12 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     return kBadInput;
   }
   if (args.workers > 0 && !args.local) {
-    if (!args.init_from.empty() || args.fixed_target != -1) {
-      report_error(kWho, std::string(args.init_from.empty() ? "--fixed-target" : "--init-from") +
-                             " is available with --local only");
+    const char* local_only = !args.init_from.empty()       ? "--init-from"
+                             : args.fixed_target != -1         ? "--fixed-target"
+                             : args.target_entropy != "auto"   ? "--target-entropy"
+                                                               : nullptr;
+    if (local_only) {
+      report_error(kWho, std::string(local_only) + " is available with --local only");
       return kBadInput;
     }
     // The same options as --local, checked the same way before anything starts.
