@@ -6,13 +6,14 @@
 # Usage: eval_checkpoints.sh RDIP_BIN RUN_DIR [TRIALS=10] [REWARD_EPISODES=50] [EVERY=1]
 # EVERY=k evaluates every k-th checkpoint. Already evaluated checkpoints are skipped when
 # RUN_DIR/checkpoints_eval.txt holds them (rerun to extend the table as the run goes on).
+# EVAL_ARGS adds options to rdip evaluate (e.g. --lqr-catch) and TABLE names the table file.
 set -euo pipefail
 rdip=${1:?rdip binary}
 run=${2:?run directory}
 trials=${3:-10}
 episodes=${4:-50}
 every=${5:-1}
-table=$run/checkpoints_eval.txt
+table=$run/${TABLE:-checkpoints_eval.txt}
 touch "$table"
 i=0
 for p in "$run"/policies/policy-*.rdpol; do
@@ -21,7 +22,8 @@ for p in "$run"/policies/policy-*.rdpol; do
   (( (i - 1) % every == 0 )) || continue
   updates=$(basename "$p" .rdpol); updates=$((10#${updates#policy-}))
   grep -q "^$updates " "$table" && continue
-  out=$("$rdip" evaluate "$p" --trials "$trials" --reward-episodes "$episodes")
+  # shellcheck disable=SC2086
+  out=$("$rdip" evaluate "$p" --trials "$trials" --reward-episodes "$episodes" ${EVAL_ARGS:-})
   cells=$(echo "$out" | awk '/^ +EP[0-3] / && $NF ~ /^[0-9.]+$/ {for (k = NF - 3; k <= NF; ++k) printf "%s ", $k}')
   worst=$(echo "$out" | awk '/^worst transition/{gsub(",", ""); print $3, $6}')
   reward=$(echo "$out" | awk '/^mean episode reward/{print $(NF - 2)}')

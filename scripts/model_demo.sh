@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 rdip=${RDIP_BUILD_DIR:-build}/services/rdip/rdip
-out=out/demo
+out=out/model_demo
 if [[ ! -x $rdip ]]; then
   echo "demo: $rdip not found; build first (scripts/build.sh)" >&2
   exit 1

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# The learning curve of a run as a PNG: the mean return of the last 100 training episodes
+# against updates (progress.csv; any number of runs, e.g. a run and the run it was started
+# from), and, per kept checkpoint, how many of the 16 cells reach 0.95 (the bar) in the tables
+# of deploy/bench/eval_checkpoints.sh, for the policy alone and with --lqr-catch.
+# Usage: plot_training.sh OUT.png RUN_DIR... (tables: RUN_DIR/checkpoints_eval.txt, catch_eval.txt)
+set -euo pipefail
+out=${1:?output png}; shift
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+curves=""; cells=""
+for run in "$@"; do
+  name=$(basename "$run")
+  curves+="'$run/progress.csv' every ::1 using 4:5 with lines lw 1.5 title 'run $name: mean return (training episodes)', "
+  for t in checkpoints_eval catch_eval; do
+    [[ -s $run/$t.txt ]] || continue
+    awk '{n = 0; for (k = 2; k <= 17; ++k) n += ($k >= 0.95); print $1, n}' "$run/$t.txt" | sort -n >"$tmp/$name.$t"
+    label=$([[ $t == catch_eval ]] && echo "policy + LQR catch" || echo "policy alone")
+    cells+="'$tmp/$name.$t' using 1:2 with linespoints pt 7 ps 0.6 title 'run $name: cells >= 0.95, $label', "
+  done
+done
+term=png; gnuplot -e 'set terminal pngcairo' 2>/dev/null && term=pngcairo
+gnuplot <<GNUPLOT
+set terminal $term size 1000,700 noenhanced
+set output '$out.tmp'
+set datafile separator whitespace
+set multiplot layout 2,1
+set grid
+set key bottom right
+set datafile separator ','
+set ylabel 'mean return'
+plot ${curves%, }
+set datafile separator whitespace
+set ylabel 'cells at >= 0.95 (of 16)'
+set xlabel 'TQC updates'
+set yrange [0:16.5]
+plot ${cells%, }
+unset multiplot
+GNUPLOT
+mv "$out.tmp" "$out"
+echo "wrote $out"

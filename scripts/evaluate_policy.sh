@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# The evaluation report of a policy (issue 7), as shipped in policies/report/: the transition
+# matrix (20 trials per cell), the mean reward over 100 Eq. (15) episodes, recovery, and the
+# robustness conditions (parameters +-10 %, the rig's encoders, 1 and 2 ms latency, all
+# combined), once for the policy alone and once for the deployed controller (the policy with
+# the LQR catching near the target, --lqr-catch). Deterministic for a given seed.
+# Usage: evaluate_policy.sh [POLICY=policies/rdip.rdpol] [OUT=policies/report] [SEED=0]
+# Writes OUT/policy/ and OUT/deployed/ (report.json, matrix.csv, heatmap*.png each) and
+# OUT/summary.txt (both printouts). Run after scripts/build.sh (RDIP_BUILD_DIR, default build).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+policy=${1:-policies/rdip.rdpol}
+out=${2:-policies/report}
+seed=${3:-0}
+rdip=${RDIP_BUILD_DIR:-build}/services/rdip/rdip
+[[ -x $rdip ]] || { echo "evaluate_policy: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }
+mkdir -p "$out/policy" "$out/deployed"
+{
+  echo "# rdip evaluate $policy --trials 20 --reward-episodes 100 --robustness --seed $seed"
+  "$rdip" evaluate "$policy" --trials 20 --reward-episodes 100 --robustness --seed "$seed" --out-dir "$out/policy"
+  echo
+  echo "# the same with --lqr-catch (the deployed controller)"
+  "$rdip" evaluate "$policy" --trials 20 --reward-episodes 100 --robustness --seed "$seed" --lqr-catch \
+    --out-dir "$out/deployed"
+} | tee "$out/summary.txt"

@@ -1,0 +1,105 @@
+// The shipped policy (policies/, issue 7): its ONNX export gives its actions; it passes a reduced
+// transition matrix as the deployed controller (the policy with the LQR catching near the target)
+// and the cells it is documented to do alone (policies/README.md); and the paper's 60 s sequence
+// passes end to end through the real processes (scenario_runner -> controller -> hardware_bridge
+// -> virtual_rig over UDP), as the README's main job runs it. Domain 84, UDP ports 6340/6341.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <regex>
+#include <thread>
+
+#include "core/rng.h"
+#include "policy_onnx/onnx_policy.h"
+#include "rt_process.h"
+#include "test_util/run_command.h"
+#include "tqc/policy.h"
+
+namespace rdip::test {
+namespace {
+
+using namespace std::chrono_literals;
+
+const std::string kPolicy = RDIP_SOURCE_DIR "/policies/rdip.rdpol";
+const std::string kOnnx = RDIP_SOURCE_DIR "/policies/rdip.onnx";
+
+// The 16 cells of `rdip evaluate`'s printout, rows from EP0..EP3, columns to EP0..EP3.
+std::vector<double> cells(const std::string& out) {
+  std::vector<double> c;
+  const std::regex row("EP[0-3] [a-z-]+ +([0-9.]+) +([0-9.]+) +([0-9.]+) +([0-9.]+)");
+  for (std::sregex_iterator it(out.begin(), out.end(), row), end; it != end; ++it)
+    for (int k = 1; k <= 4; ++k) c.push_back(std::stod((*it)[k]));
+  return c;
+}
+
+TEST(ShippedPolicy, OnnxGraphGivesThePolicysActions) {
+  auto policy = tqc::Policy::load(kPolicy);
+  ASSERT_TRUE(policy) << policy.message();
+  auto onnx = policy_onnx::OnnxPolicy::load(kOnnx);
+  ASSERT_TRUE(onnx) << onnx.message();
+  ASSERT_EQ(onnx->obs_size(), policy->obs_size());
+  EXPECT_EQ(onnx->metadata().at("ep_encoding"), "onehot");
+  // Observations as the controller builds them: sin/cos of angles, scaled rates, one-hot EP.
+  const int n = 2000, d = policy->obs_size();
+  Rng r(11);
+  std::vector<float> x(static_cast<std::size_t>(n * d), 0.0f), want(n), got(n);
+  for (int k = 0; k < n; ++k) {
+    float* o = x.data() + k * d;
+    for (int j = 0; j < 3; ++j) {
+      const double a = r.uniform(-M_PI, M_PI);
+      o[2 * j] = static_cast<float>(std::sin(a)), o[2 * j + 1] = static_cast<float>(std::cos(a));
+    }
+    for (int j = 6; j < 9; ++j) o[j] = static_cast<float>(r.uniform(-2, 2));
+    o[9 + r.below(4)] = 1.0f;
+  }
+  policy->act(x.data(), n, want.data());
+  onnx->act(x.data(), n, got.data());
+  double worst = 0, spread = 0;
+  for (int k = 0; k < n; ++k)
+    worst = std::max(worst, static_cast<double>(std::abs(want[k] - got[k]))),
+    spread = std::max(spread, static_cast<double>(std::abs(want[k])));
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_GT(spread, 0.5);  // a trained policy acts: the comparison means something
+}
+
+// 5 trials per cell (the full report, policies/report/, has 20). The report's figures with the
+// margin 5 trials need (the GEMM kernel is chosen per CPU, so another machine's trials may part
+// from these): the deployed controller >= 0.9 everywhere -> here >= 0.8; the policy alone 1.00 in
+// the ten cells outside the EP3 row and column -> >= 0.8, EP3 -> EP1 and EP3 -> EP2 0.8 ->
+// >= 0.4, and nothing into EP3.
+TEST(ShippedPolicy, PassesTheReducedMatrix) {
+  const auto deployed = run_command({RDIP_BIN, "evaluate", kPolicy, "--trials", "5", "--reward-episodes", "20",
+                                     "--lqr-catch", "--min-success", "0.8"});
+  EXPECT_EQ(deployed.exit_code, 0) << deployed.out << deployed.err;
+  const auto alone = run_command({RDIP_BIN, "evaluate", kPolicy, "--trials", "5", "--reward-episodes", "20"});
+  ASSERT_EQ(alone.exit_code, 0) << alone.err;
+  const auto c = cells(alone.out);
+  ASSERT_EQ(c.size(), 16u) << alone.out;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 3; ++j)
+      EXPECT_GE(c[4 * i + j], i == 3 && j > 0 ? 0.4 : 0.8) << "EP" << i << " -> EP" << j << "\n" << alone.out;
+}
+
+TEST(ShippedPolicy, PaperSequencePassesThroughTheRealProcesses) {
+  use_loopback_cyclone();
+  const std::string d = "84", prefix = "rt_test/84";
+  Process rig({RDIP_VIRTUAL_RIG, "--port", "6340", "--domain", d, "--topic-prefix", prefix});
+  std::this_thread::sleep_for(100ms);
+  Process bridge({RDIP_BRIDGE, "--rig-port", "6340", "--port", "6341", "--domain", d, "--topic-prefix", prefix,
+                  "--link-timeout-ms", "500"});
+  Process controller({RDIP_CONTROLLER, "--mode", "policy", "--policy", kPolicy, "--domain", d, "--topic-prefix", prefix});
+  const auto out = std::filesystem::temp_directory_path() / "rdip_shipped_paper_sequence";
+  const auto r = run_command({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/paper_sequence_60s.yaml", "--domain", d,
+                              "--topic-prefix", prefix, "--no-plot", "--out", out.string()});
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("PASS  reaches EP3"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(out / "report.json"));
+  std::filesystem::remove_all(out);
+  EXPECT_EQ(controller.stop(), 0);
+  EXPECT_EQ(bridge.stop(), 0);
+  EXPECT_EQ(rig.stop(), 0);
+}
+
+}  // namespace
+}  // namespace rdip::test
