@@ -60,7 +60,8 @@ TEST(TrainCli, InitFromAnotherRunAndResume) {
   const std::string src = fresh_dir("init_src"), dir = fresh_dir("init_dst");
   ASSERT_EQ(run_command(small_run(src, "1000")).exit_code, 0);
   auto argv = small_run(dir, "600");
-  argv.insert(argv.end(), {"--init-from", src, "--start-at-target", "0.5", "--target-start-angle", "0.1"});
+  argv.insert(argv.end(), {"--init-from", src, "--start-at-target", "0.5", "--target-start-angle", "0.1",
+                           "--encoders", "--latency-ms", "2", "--param-spread", "0.1"});
   const auto r = run_command(argv);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto more = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", dir, "--steps", "1200"});
@@ -161,6 +162,9 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--workers", "1", "--run-dir", dir, "--init-from", "."}, "--init-from is available with --local only"},
       {{"--local", "--run-dir", dir, "--fixed-target", "4"}, "fixed_target must be -1 (random) or 0..3"},
       {{"--local", "--run-dir", dir, "--target-entropy", "low"}, "--target-entropy must be a number or auto"},
+      {{"--local", "--run-dir", dir, "--latency-ms", "12"}, "latency_steps"},
+      {{"--local", "--run-dir", dir, "--param-spread", "1.5"}, "param_spread"},
+      {{"--workers", "1", "--run-dir", dir, "--encoders"}, "--encoders is available with --local only"},
   };
   for (const auto& [args, text] : cases) {
     std::vector<std::string> argv{RDIP_BIN, "train"};

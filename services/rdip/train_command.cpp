@@ -60,6 +60,10 @@ struct TrainArgs {
   double target_start_rate = env::StartDistribution{}.target_rate;
   std::string init_from;
   int fixed_target = env::EnvOptions{}.fixed_target;
+  // Domain randomisation / the deployed path (libs/env: encoders, latency_steps, param_spread).
+  bool encoders = false;
+  int latency_ms = 0;
+  double param_spread = 0;
   int episode_steps = env::EnvOptions{}.episode_steps;
   std::string params_path;
   std::vector<std::string> sets;
@@ -128,6 +132,11 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--target-start-rate", a.target_start_rate, "With --start-at-target: rate range [rad/s]"));
   shaping(c->add_option("--fixed-target", a.fixed_target,
                         "Train toward this EP (0..3) only, for experiments; -1: a random EP every episode"));
+  shaping(c->add_flag("--encoders", a.encoders,
+                      "Observe through the rig's encoders (20000/8192/4096 counts, the bridge's rate estimator)"));
+  shaping(c->add_option("--latency-ms", a.latency_ms, "The new action takes effect this many ms into each 10 ms step"));
+  shaping(c->add_option("--param-spread", a.param_spread,
+                        "Domain randomisation: each parameter times U(1-S, 1+S) per episode (0.1: +-10 %)"));
   shaping(c->add_option("--init-from", a.init_from,
                         "--local: start from the agent of another run (a run directory or agent.ckpt), "
                         "with an empty replay store")
@@ -169,6 +178,9 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.env.start.target_rate = a.target_start_rate;
   c.init_from = a.init_from;
   c.env.fixed_target = a.fixed_target;
+  if (a.encoders) c.env.encoders = env::rig_encoders();
+  c.env.latency_steps = static_cast<int>(std::llround(a.latency_ms * 1e-3 / c.env.dt));
+  c.env.param_spread = a.param_spread;
   c.env.episode_steps = a.episode_steps;
   if (!a.params_path.empty()) {
     auto p = model::load_params_yaml(a.params_path);
@@ -287,6 +299,9 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     const char* local_only = !args.init_from.empty()       ? "--init-from"
                              : args.fixed_target != -1         ? "--fixed-target"
                              : args.target_entropy != "auto"   ? "--target-entropy"
+                             : args.encoders                   ? "--encoders"
+                             : args.latency_ms != 0            ? "--latency-ms"
+                             : args.param_spread != 0          ? "--param-spread"
                                                                : nullptr;
     if (local_only) {
       report_error(kWho, std::string(local_only) + " is available with --local only");
