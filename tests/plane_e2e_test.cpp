@@ -230,7 +230,9 @@ TEST(PlaneE2E, PrioritizedRunAppliesPriorityUpdates) {
   const std::string dir = fresh_dir("prioritized");
   std::vector<std::string> argv = plane_run(dir, kDomain, "100000000");
   argv[3] = "1";  // one worker
-  argv.insert(argv.end(), {"--prioritized", "--per-beta-updates", "2000"});
+  // With domain randomisation and the deployed path in the workers' environments, too.
+  argv.insert(argv.end(), {"--prioritized", "--per-beta-updates", "2000", "--param-spread", "0.1", "--encoders",
+                           "--latency-ms", "1", "--start-at-target", "0.3"});
   Child plane(argv, testing::TempDir() + "plane_e2e_prioritized.out");
   ASSERT_GT(plane.pid(), 0);
   std::vector<Seen> seen;
@@ -251,6 +253,7 @@ TEST(PlaneE2E, PrioritizedRunAppliesPriorityUpdates) {
   EXPECT_NE(slurp(dir + "/logs/replay_buffer.log").find("replay_buffer: priorities: "), std::string::npos)
       << slurp(dir + "/logs/replay_buffer.log");
   EXPECT_NE(slurp(dir + "/train_args.txt").find("--prioritized"), std::string::npos);  // kept for --resume
+  EXPECT_NE(slurp(dir + "/train_args.txt").find("--param-spread"), std::string::npos);
   clean_shared_memory(kDomain);
 }
 

@@ -245,6 +245,8 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
                                   std::to_string(l.target_start_angle), "--target-start-rate",
                                   std::to_string(l.target_start_rate), "--episode-steps",
                                   std::to_string(l.episode_steps), "--publish-batch", std::to_string(publish_batch)};
+    w.insert(w.end(), {"--latency-ms", std::to_string(l.latency_ms), "--param-spread", std::to_string(l.param_spread)});
+    if (l.encoders) w.push_back("--encoders");
     if (!l.params_path.empty()) w.insert(w.end(), {"--params", l.params_path});
     for (const auto& s : l.sets) w.insert(w.end(), {"--set", s});
     p.children.push_back({Role::kWorker, "sim_worker/" + std::to_string(k), with_bus(w)});

@@ -253,6 +253,7 @@ PlaneLaunch to_launch(const TrainArgs& a) {
   l.max_arm_speed = a.max_arm_speed, l.start_at_equilibrium = a.start_at_equilibrium, l.episode_steps = a.episode_steps, l.params_path = a.params_path;
   l.start_at_target = a.start_at_target, l.target_start_angle = a.target_start_angle;
   l.target_start_rate = a.target_start_rate;
+  l.encoders = a.encoders, l.latency_ms = a.latency_ms, l.param_spread = a.param_spread;
   l.sets = a.sets, l.checkpoint_every = a.checkpoint_every, l.progress_every = a.progress_every;
   l.publish_every = a.publish_every;
   return l;
@@ -299,9 +300,6 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     const char* local_only = !args.init_from.empty()       ? "--init-from"
                              : args.fixed_target != -1         ? "--fixed-target"
                              : args.target_entropy != "auto"   ? "--target-entropy"
-                             : args.encoders                   ? "--encoders"
-                             : args.latency_ms != 0            ? "--latency-ms"
-                             : args.param_spread != 0          ? "--param-spread"
                                                                : nullptr;
     if (local_only) {
       report_error(kWho, std::string(local_only) + " is available with --local only");

@@ -4,6 +4,7 @@
 // 3 a failure while running.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
 
 #include "core/command_line.h"
@@ -36,6 +37,11 @@ int main(int argc, char** argv) {
                  "Fraction of episodes starting near their own target")->capture_default_str();
   app.add_option("--target-start-angle", c.env.start.target_angle, "Angle range of those starts [rad]")->capture_default_str();
   app.add_option("--target-start-rate", c.env.start.target_rate, "Rate range of those starts [rad/s]")->capture_default_str();
+  bool encoders = false;
+  int latency_ms = 0;
+  app.add_flag("--encoders", encoders, "Observe through the rig's encoders and the bridge's rate estimator");
+  app.add_option("--latency-ms", latency_ms, "The new action takes effect this many ms into each step")->capture_default_str();
+  app.add_option("--param-spread", c.env.param_spread, "Each parameter times U(1-S, 1+S) per episode")->capture_default_str();
   app.add_option("--episode-steps", c.env.episode_steps, "Agent steps per episode")->capture_default_str();
   app.add_option("--params", params_path, "Model parameter YAML (over Table 2)");
   app.add_option("--set", sets, "NAME=VALUE model parameter override; repeatable");
@@ -45,6 +51,8 @@ int main(int argc, char** argv) {
   app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str();
   app.add_option("--max-steps", c.max_steps, "Stop after this many transitions (0: until stopped)")->capture_default_str();
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "sim_worker")) return *exit_status;
+  if (encoders) c.env.encoders = env::rig_encoders();
+  c.env.latency_steps = static_cast<int>(std::lround(latency_ms * 1e-3 / c.env.dt));
   c.env.ep_encoding = ep_encoding == "onehot" ? env::EpEncoding::kOneHot : env::EpEncoding::kScalar;
   c.env.reward = reward == "printed" ? env::RewardForm::kPrinted : env::RewardForm::kCorrected;
   if (!params_path.empty()) {

@@ -63,10 +63,12 @@ struct SimWorker::Impl {
   std::uint64_t seq = 0, steps = 0, episodes = 0, heartbeats = 0;
   std::deque<float> returns;
   idl::WorkerStats stats;
-  // CVODE check recording per instance: start state and held inputs, empty when not recording.
+  // CVODE check recording per instance: start state, the episode's coefficients (its own with
+  // param_spread) and held inputs, empty when not recording.
   struct Recording {
     bool on = false;
     model::State x0{};
+    model::Coefficients h{};
     model::InputSignal input;
   };
   std::vector<Recording> rec;
@@ -95,8 +97,11 @@ struct SimWorker::Impl {
   void maybe_record(int i) {
     Recording& r = rec[static_cast<std::size_t>(i)];
     r.on = cfg.cvode_fraction > 0 && check_rng.uniform() < cfg.cvode_fraction;
+    // With latency the input changes inside an agent step, so the held inputs recorded here are
+    // not what the model saw: no check then.
+    if (cfg.env.latency_steps > 0) r.on = false;
     r.input.clear();
-    if (r.on) r.x0 = env.state(i);
+    if (r.on) r.x0 = env.state(i), r.h = cfg.env.param_spread > 0 ? model::coefficients(env.params(i)) : h;
   }
 
   void finish_recording(int i) {
@@ -107,7 +112,7 @@ struct SimWorker::Impl {
     o.dt = cfg.env.dt;
     o.sample = cfg.env.dt * cfg.env.substeps;
     const double duration = o.sample * static_cast<double>(r.input.size());
-    auto rep = model::cvode_check(h, r.x0, r.input, duration, o);
+    auto rep = model::cvode_check(r.h, r.x0, r.input, duration, o);
     if (!rep) return;  // a CVODE failure is not the worker's to fix; the next check will tell
     stats.cvode_checks(stats.cvode_checks() + 1);
     stats.cvode_max_angle_error(rep->max_angle_error);
