@@ -108,6 +108,7 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{zero_policy("evaluate_cli_z7.rdpol"), "--param-spread", "ten"}, "--param-spread"},
            {{zero_policy("evaluate_cli_z8.rdpol"), "--min-robust-success", "0.5"}, "requires --robustness"},
            {{zero_policy("evaluate_cli_z9.rdpol"), "--robustness", "--min-robust-success", "2"}, "--min-robust-success"},
+           {{zero_policy("evaluate_cli_z10.rdpol"), "--lqr-catch", "--catch-angle", "0"}, "catch_angle must be in (0, pi]"},
        }) {
     std::vector<std::string> argv{RDIP_BIN, "evaluate"};
     argv.insert(argv.end(), args.begin(), args.end());

@@ -5,6 +5,13 @@
 
 namespace rdip::control {
 
+std::vector<std::string> PolicyControllerOptions::validate() const {
+  std::vector<std::string> p;
+  if (!(catch_angle > 0 && catch_angle <= 3.15)) p.push_back("catch_angle must be in (0, pi] rad");
+  if (!(catch_rate > 0 && catch_rate < 1e3)) p.push_back("catch_rate must be > 0 rad/s");
+  return p;
+}
+
 PolicyController::PolicyController(LqrController lqr, std::optional<tqc::Policy> policy,
                                    const PolicyControllerOptions& o)
     : lqr_(std::move(lqr)), policy_(std::move(policy)), o_(o), catch_(o) {}

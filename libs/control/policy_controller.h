@@ -10,6 +10,8 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "control/lqr.h"
 #include "model/dynamics.h"
@@ -21,6 +23,9 @@ struct PolicyControllerOptions {
   bool fallback = true;       // with a policy: the LQR inside the catch region
   double catch_angle = 0.35;  // [rad]
   double catch_rate = 4.0;    // [rad/s]
+
+  // Every problem, naming the field; empty when valid.
+  std::vector<std::string> validate() const;
 };
 
 // The fallback's switching rule alone, one per controlled instance (the evaluator keeps one per

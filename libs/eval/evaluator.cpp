@@ -22,6 +22,8 @@ std::vector<std::string> EvalOptions::validate() const {
   if (!(tolerance.angle > 0) || !(tolerance.rate > 0) || !(tolerance.arm_speed > 0))
     p.push_back("tolerances must be > 0");
   if (start_angle_noise < 0 || start_rate_noise < 0) p.push_back("start noise must be >= 0");
+  if (lqr_catch)
+    for (auto& q : catch_options.validate()) p.push_back(q);
   return p;
 }
 

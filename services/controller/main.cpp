@@ -50,6 +50,7 @@ struct Config {
     if (!(command_deadline_ms >= period_ms)) p.push_back("command_deadline must be >= period");
     if (initial_target < -1 || initial_target > 3) p.push_back("target must be -1..3");
     if (!(duration >= 0)) p.push_back("duration must be >= 0");
+    for (auto& q : control::PolicyControllerOptions{fallback, catch_angle, catch_rate}.validate()) p.push_back(q);
     return p;
   }
 };
@@ -152,6 +153,8 @@ int main(int argc, char** argv) {
   app.add_option("--mode", c.mode, "lqr | policy");
   app.add_option("--policy", c.policy, "exported policy (.rdpol)");
   app.add_flag("!--no-fallback", c.fallback, "policy mode: never switch to the LQR");
+  app.add_option("--catch-angle", c.catch_angle, "policy mode: the LQR takes over within this of the target's angles [rad]");
+  app.add_option("--catch-rate", c.catch_rate, "policy mode: ... and with the pendulum rates below this [rad/s]");
   app.add_option("--domain", c.domain, "DDS domain");
   app.add_option("--topic-prefix", c.topic_prefix, "DDS topic prefix");
   app.add_option("--rig", c.rig_name, "rig name (DDS key)");
