@@ -158,7 +158,7 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--per-alpha", "0.5"}, "--per-alpha takes effect only with --prioritized"},
       {{"--local", "--run-dir", dir, "--start-at-target", "0.6", "--start-at-equilibrium", "0.6"},
        "start.at_target + start.at_equilibrium must be at most 1"},
-      {{"--local", "--run-dir", dir, "--init-from", dir + "_none"}, "--init-from"},
+      {{"--local", "--run-dir", dir, "--init-from", dir + "_none"}, "init_from: no agent checkpoint at"},
       {{"--workers", "1", "--run-dir", dir, "--init-from", "."}, "--init-from is available with --local only"},
       {{"--local", "--run-dir", dir, "--fixed-target", "4"}, "fixed_target must be -1 (random) or 0..3"},
       {{"--local", "--run-dir", dir, "--target-entropy", "low"}, "--target-entropy must be a number or auto"},

@@ -139,8 +139,7 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
                         "Domain randomisation: each parameter times U(1-S, 1+S) per episode (0.1: +-10 %)"));
   shaping(c->add_option("--init-from", a.init_from,
                         "--local: start from the agent of another run (a run directory or agent.ckpt), "
-                        "with an empty replay store")
-              ->check(CLI::ExistingPath));
+                        "with an empty replay store (checked at the start; --resume does not read it again)"));
   shaping(c->add_option("--episode-steps", a.episode_steps, "Agent steps per episode (10 ms each)"));
   shaping(c->add_option("--params", a.params_path, "Model parameter YAML (over Table 2)"));
   shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
