@@ -65,9 +65,8 @@ TEST(ShippedPolicy, OnnxGraphGivesThePolicysActions) {
 
 // 5 trials per cell (the full report, policies/report/, has 20). The report's figures with the
 // margin 5 trials need (the GEMM kernel is chosen per CPU, so another machine's trials may part
-// from these): the deployed controller >= 0.9 everywhere -> here >= 0.8; the policy alone 1.00 in
-// the ten cells outside the EP3 row and column -> >= 0.8, EP3 -> EP1 and EP3 -> EP2 0.8 ->
-// >= 0.4, and nothing into EP3.
+// from these): the deployed controller >= 0.95 everywhere on four seeds -> here >= 0.8; the
+// policy alone 1.00 in the twelve cells outside the EP3 column -> >= 0.8.
 TEST(ShippedPolicy, PassesTheReducedMatrix) {
   const auto deployed = run_command({RDIP_BIN, "evaluate", kPolicy, "--trials", "5", "--reward-episodes", "20",
                                      "--lqr-catch", "--min-success", "0.8"});
@@ -78,7 +77,7 @@ TEST(ShippedPolicy, PassesTheReducedMatrix) {
   ASSERT_EQ(c.size(), 16u) << alone.out;
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 3; ++j)
-      EXPECT_GE(c[4 * i + j], i == 3 && j > 0 ? 0.4 : 0.8) << "EP" << i << " -> EP" << j << "\n" << alone.out;
+      EXPECT_GE(c[4 * i + j], 0.8) << "EP" << i << " -> EP" << j << "\n" << alone.out;
 }
 
 TEST(ShippedPolicy, PaperSequencePassesThroughTheRealProcesses) {
