@@ -81,11 +81,13 @@ target_compile_definitions(sysid_identify_test PRIVATE RDIP_BIN="$<TARGET_FILE:r
 add_dependencies(sysid_identify_test rdip)
 
 # The shipped policy (issue 7): ONNX equality, the reduced matrix, and the paper's 60 s sequence
-# through the real processes (domain 84, UDP ports 6340/6341).
+# through the real processes (domain 84, UDP ports 6340/6341). Its 60 s of three 1 kHz processes
+# share the recordings' lock: together they overload a 2-core machine (a recording then misses
+# its timing checks).
 rdip_add_test(shipped_policy_test SOURCES shipped_policy_test.cpp
-  LIBS rdip::test_util rdip_rt_test_util rdip::policy_onnx rdip::tqc TIMEOUT 240 LABELS rt)
-target_compile_definitions(shipped_policy_test PRIVATE RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>"
+  LIBS rdip::test_util rdip_rt_test_util rdip::policy_onnx rdip::tqc TIMEOUT 240 LABELS rt
+  RESOURCE_LOCK rt_recording)
+target_compile_definitions(shipped_policy_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>"
   RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>" RDIP_CONTROLLER="$<TARGET_FILE:controller>"
   RDIP_RUNNER="$<TARGET_FILE:scenario_runner>")
 add_dependencies(shipped_policy_test rdip virtual_rig hardware_bridge controller scenario_runner)
