@@ -1,4 +1,7 @@
 # Cross-cutting tests (end-to-end runs of the binaries) live here; unit tests sit beside the code.
+# The lock busy_processes: the tests that start several busy processes at once (the training
+# plane's, the 1 kHz recordings', the shipped policy's 60 s scenario) run one at a time; two of
+# them together overload a 2-core machine and the recordings miss their timing checks.
 if(NOT RDIP_BUILD_TESTS)
   return()
 endif()
@@ -38,10 +41,9 @@ target_compile_definitions(rt_cross_vendor_test PRIVATE
 add_dependencies(rt_cross_vendor_test virtual_rig hardware_bridge controller)
 
 # `rdip record` end to end (issue 6): excitation programs through the real hardware_bridge and
-# virtual_rig, recordings read back with libs/sysid (domains 80..83, UDP ports 6300..6331). The
-# lock keeps the two 1 kHz recordings from loading the machine at the same time.
+# virtual_rig, recordings read back with libs/sysid (domains 80..83, UDP ports 6300..6331).
 rdip_add_test(record_cli_test SOURCES record_cli_test.cpp
-  LIBS rdip::test_util rdip_rt_test_util rdip::sysid TIMEOUT 120 LABELS rt RESOURCE_LOCK rt_recording)
+  LIBS rdip::test_util rdip_rt_test_util rdip::sysid TIMEOUT 120 LABELS rt RESOURCE_LOCK busy_processes)
 target_compile_definitions(record_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
   RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>" RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>")
 add_dependencies(record_cli_test rdip virtual_rig hardware_bridge)
@@ -50,7 +52,7 @@ add_dependencies(record_cli_test rdip virtual_rig hardware_bridge)
 # services' binaries; domains 20-22.
 rdip_add_test(plane_e2e_test SOURCES plane_e2e_test.cpp
               LIBS rdip::test_util rdip::bus rdip::idl_train_fastdds TIMEOUT 400 LABELS dds
-              RESOURCE_LOCK training_plane)
+              RESOURCE_LOCK busy_processes)
 target_compile_definitions(plane_e2e_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
   RDIP_BUFFER="$<TARGET_FILE:replay_buffer>" RDIP_LEARNER="$<TARGET_FILE:learner>"
   RDIP_WORKER="$<TARGET_FILE:sim_worker>")
@@ -66,7 +68,7 @@ add_dependencies(evaluate_cli_test rdip)
 # a worker host's link goes down and up. Needs root for `ip netns`; skipped (and says why) where
 # the machine does not permit it. Domain 23.
 rdip_add_test(plane_netns_test SOURCES plane_netns_test.cpp LIBS rdip::test_util TIMEOUT 240 LABELS dds
-              RESOURCE_LOCK training_plane)
+              RESOURCE_LOCK busy_processes)
 target_compile_definitions(plane_netns_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
   RDIP_BUFFER="$<TARGET_FILE:replay_buffer>" RDIP_LEARNER="$<TARGET_FILE:learner>"
   RDIP_WORKER="$<TARGET_FILE:sim_worker>")
@@ -81,12 +83,10 @@ target_compile_definitions(sysid_identify_test PRIVATE RDIP_BIN="$<TARGET_FILE:r
 add_dependencies(sysid_identify_test rdip)
 
 # The shipped policy (issue 7): ONNX equality, the reduced matrix, and the paper's 60 s sequence
-# through the real processes (domain 84, UDP ports 6340/6341). Its 60 s of three 1 kHz processes
-# share the recordings' lock: together they overload a 2-core machine (a recording then misses
-# its timing checks).
+# through the real processes (domain 84, UDP ports 6340/6341).
 rdip_add_test(shipped_policy_test SOURCES shipped_policy_test.cpp
   LIBS rdip::test_util rdip_rt_test_util rdip::policy_onnx rdip::tqc TIMEOUT 240 LABELS rt
-  RESOURCE_LOCK rt_recording)
+  RESOURCE_LOCK busy_processes)
 target_compile_definitions(shipped_policy_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>"
   RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>" RDIP_CONTROLLER="$<TARGET_FILE:controller>"
   RDIP_RUNNER="$<TARGET_FILE:scenario_runner>")
