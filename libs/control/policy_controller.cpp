@@ -32,9 +32,8 @@ void PolicyController::reset() { catch_.reset(); }
 double PolicyController::command(const model::State& x, model::Equilibrium target) {
   if (!policy_ || (o_.fallback && catch_.update(x, target))) return lqr_.control(x, target);
   const tqc::PolicyInfo& info = policy_->info();
-  const env::EpEncoding enc = info.ep_encoding == tqc::PolicyInfo::EpEncoding::kOneHot ? env::EpEncoding::kOneHot
-                                                                                       : env::EpEncoding::kScalar;
-  env::write_observation<model::FastTrig>(x, static_cast<int>(target), enc, info.rate_scale, obs_);
+  env::write_observation<model::FastTrig>(x, static_cast<int>(target), observation_encoding(info), info.rate_scale,
+                                          obs_);
   float a = 0;
   policy_->act(obs_, 1, &a);
   return static_cast<double>(a) * info.u_max;

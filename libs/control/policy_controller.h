@@ -14,10 +14,17 @@
 #include <vector>
 
 #include "control/lqr.h"
+#include "env/options.h"
 #include "model/dynamics.h"
 #include "tqc/policy.h"
 
 namespace rdip::control {
+
+// The observation encoding a policy was trained with (its PolicyInfo), as libs/env names it.
+inline env::EpEncoding observation_encoding(const tqc::PolicyInfo& info) {
+  return info.ep_encoding == tqc::PolicyInfo::EpEncoding::kOneHot ? env::EpEncoding::kOneHot
+                                                                  : env::EpEncoding::kScalar;
+}
 
 struct PolicyControllerOptions {
   bool fallback = true;       // with a policy: the LQR inside the catch region

@@ -114,8 +114,7 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
   if (auto p = options.validate(); !p.empty()) return Error{"evaluation options: " + join_problems(p)};
   EvalOptions o = options;
   const tqc::PolicyInfo& info = policy.info();
-  o.env.ep_encoding = info.ep_encoding == tqc::PolicyInfo::EpEncoding::kOneHot ? env::EpEncoding::kOneHot
-                                                                              : env::EpEncoding::kScalar;
+  o.env.ep_encoding = control::observation_encoding(info);
   o.env.rate_scale = info.rate_scale;
   o.env.u_max = info.u_max;
   if (policy.obs_size() != env::observation_size(o.env.ep_encoding) || policy.act_size() != 1)

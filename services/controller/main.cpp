@@ -180,8 +180,7 @@ int main(int argc, char** argv) {
   if (c.mode == "policy") {
     auto p = tqc::Policy::load(c.policy);
     if (!p) return bad_config(p.message());
-    const auto enc = p->info().ep_encoding == tqc::PolicyInfo::EpEncoding::kOneHot ? env::EpEncoding::kOneHot
-                                                                                  : env::EpEncoding::kScalar;
+    const auto enc = control::observation_encoding(p->info());
     if (p->obs_size() != env::observation_size(enc) || p->act_size() != 1)
       return bad_config("policy " + c.policy + " has " + std::to_string(p->obs_size()) + " inputs and " +
                         std::to_string(p->act_size()) + " outputs; expected " +
