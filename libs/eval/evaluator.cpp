@@ -7,6 +7,7 @@
 
 #include "core/rng.h"
 #include "env/batch_env.h"
+#include "env/reward.h"
 
 namespace rdip::eval {
 
@@ -57,6 +58,10 @@ class Rollout {
 
   env::BatchEnv& env() { return env_; }
 
+  // Also accumulate the reward breakdown (reward episodes only): steps from `final_from` on
+  // count toward the final factors.
+  void track(RewardBreakdown* b, int final_from) { breakdown_ = b, final_from_ = final_from; }
+
   // Steps `steps` agent steps; counts, per instance, the trailing steps within tolerance of
   // `targets[i]` (reset to 0 whenever it leaves).
   void run(int steps, const std::vector<Equilibrium>& targets, const Tolerance& tol) {
@@ -73,13 +78,33 @@ class Rollout {
       for (int i = 0; i < env_.size(); ++i) {
         if (!alive_[i]) continue;
         returns_[i] += out.reward[i];
+        if (breakdown_) add_to_per_second(k, out.reward[i]);
         if (out.done(i)) {
           alive_[i] = 0;
+          if (breakdown_ && out.end[i] == env::EndReason::kTerminated) ++breakdown_->terminated;
           continue;
         }
         inside_[i] = within(env_.state(i), targets[i], tol) ? inside_[i] + 1 : 0;
+        if (breakdown_ && k >= final_from_) add_to_final(i, out.reward[i], targets[i]);
       }
     }
+  }
+  // The breakdown's sums turned into means; call once after the last run().
+  void finish_breakdown(const std::vector<Equilibrium>& targets) {
+    if (!breakdown_) return;
+    RewardBreakdown& b = *breakdown_;
+    const int per_s = steps_per_second();
+    for (std::size_t s = 0; s < b.per_second.size(); ++s) b.per_second[s] /= double(env_.size()) * per_s;
+    if (final_steps_ > 0) {
+      for (double& f : b.final_factors) f /= final_steps_;
+      b.final_reward /= final_steps_;
+    }
+    for (int i = 0; i < env_.size(); ++i) {
+      const int t = static_cast<int>(targets[i]);
+      b.return_by_target[t] += returns_[i], ++b.episodes_by_target[t];
+    }
+    for (int t = 0; t < 4; ++t)
+      if (b.episodes_by_target[t]) b.return_by_target[t] /= b.episodes_by_target[t];
   }
   bool alive(int i) const { return alive_[i] != 0; }
   int inside(int i) const { return inside_[i]; }
@@ -87,6 +112,25 @@ class Rollout {
   double episode_return(int i) const { return returns_[i]; }
 
  private:
+  int steps_per_second() const {
+    return std::max(1, static_cast<int>(std::llround(1.0 / (env_.options().dt * env_.options().substeps))));
+  }
+  void add_to_per_second(int k, double r) {
+    std::vector<double>& p = breakdown_->per_second;
+    const std::size_t sec = static_cast<std::size_t>(k / steps_per_second());
+    if (p.size() <= sec) p.resize(sec + 1, 0.0);
+    p[sec] += r;
+  }
+  void add_to_final(int i, double r, Equilibrium target) {
+    RewardBreakdown& b = *breakdown_;
+    const double u = std::clamp(static_cast<double>(actions_[i]), -1.0, 1.0) * env_.options().u_max;
+    const env::RewardFactors f = env::reward_factors(env_.state(i), u, target);
+    const double fs[7] = {f.u, f.theta, f.alpha, f.beta, f.dtheta, f.dalpha, f.dbeta};
+    for (int j = 0; j < 7; ++j) b.final_factors[j] += fs[j];
+    b.final_reward += r;
+    ++final_steps_;
+  }
+
   tqc::Policy& policy_;
   env::BatchEnv env_;
   const control::LqrController* lqr_;
@@ -95,6 +139,9 @@ class Rollout {
   std::vector<int> inside_;
   std::vector<double> returns_;
   std::vector<float> actions_;
+  RewardBreakdown* breakdown_ = nullptr;
+  int final_from_ = 0;
+  long final_steps_ = 0;
 };
 
 State perturbed(Equilibrium ep, const EvalOptions& o, Rng& r) {
@@ -167,7 +214,9 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
     Rollout roll(policy, std::move(*env), catcher, o.catch_options);
     std::vector<Equilibrium> targets(o.reward_episodes);
     for (int i = 0; i < o.reward_episodes; ++i) targets[i] = roll.env().target(i);
+    roll.track(&report.reward_breakdown, e.episode_steps - steps_of(o.hold_s, e));
     roll.run(e.episode_steps, targets, o.tolerance);
+    roll.finish_breakdown(targets);
     double sum = 0;
     for (int i = 0; i < o.reward_episodes; ++i) sum += roll.episode_return(i);
     report.mean_reward = sum / o.reward_episodes;
@@ -232,6 +281,29 @@ std::string deployed_path_json(const env::Encoders& e, int latency_steps, double
   return buf;
 }
 
+std::string numbers(const double* v, std::size_t n) {
+  std::string s = "[";
+  char buf[32];
+  for (std::size_t i = 0; i < n; ++i) {
+    std::snprintf(buf, sizeof buf, "%s%.4f", i ? ", " : "", v[i]);
+    s += buf;
+  }
+  return s + "]";
+}
+
+std::string breakdown_json(const RewardBreakdown& b, double hold_s) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "{\"terminated_episodes\": %d, \"final_s\": %g, \"final_reward_per_step\": %.4f,\n", b.terminated,
+                hold_s, b.final_reward);
+  std::string s = buf;
+  s += "    \"per_second_reward_per_step\": " + numbers(b.per_second.data(), b.per_second.size()) + ",\n";
+  s += "    \"final_factors\": {\"names\": [\"u\", \"theta\", \"alpha\", \"beta\", \"dtheta\", \"dalpha\", \"dbeta\"], \"means\": " +
+       numbers(b.final_factors.data(), 7) + "},\n";
+  s += "    \"return_by_target\": " + numbers(b.return_by_target.data(), 4) + ", \"episodes_by_target\": [";
+  for (int t = 0; t < 4; ++t) s += (t ? ", " : "") + std::to_string(b.episodes_by_target[t]);
+  return s + "]}";
+}
+
 }  // namespace
 
 Result<EvalReport> evaluate(tqc::Policy& policy, const EvalOptions& options) {
@@ -292,6 +364,7 @@ std::string to_json(const EvalReport& report, const EvalOptions& o, const std::s
   std::snprintf(buf, sizeof buf, "  \"recovery\": {\"impulse_dalpha\": %g, \"impulse_dbeta\": %g, \"recover_s\": %g, \"rates\": ",
                 o.impulse_dalpha, o.impulse_dbeta, o.recover_s);
   s += buf + rate_rows(r.recovery, ", ") + "}";
+  if (r.reward_episodes > 0) s += ",\n  \"reward_breakdown\": " + breakdown_json(r.reward_breakdown, o.hold_s);
   if (!robustness.empty()) {
     s += ",\n  \"robustness\": {\"recovery_rates\": \"[EP][alpha', beta' impulse]\", \"conditions\": [";
     for (std::size_t k = 0; k < robustness.size(); ++k) {

@@ -58,10 +58,23 @@ struct Cell {
   double rate() const { return trials ? static_cast<double>(successes) / trials : 0.0; }
 };
 
+// Where the mean reward goes: the reward episodes' per-step reward second by second, the
+// factors of Eq. (16) over their last hold_s, the return per target and the episodes a limit
+// ended. A step after an episode ended counts 0 in the per-second means (that is its loss).
+struct RewardBreakdown {
+  std::vector<double> per_second;      // mean per-step reward in each second of the episode
+  std::array<double, 7> final_factors{};  // u, theta, alpha, beta, theta', alpha', beta' (means)
+  double final_reward = 0;             // mean per-step reward over the last hold_s (survivors)
+  std::array<double, 4> return_by_target{};  // mean return toward EP0..EP3 (0 where none)
+  std::array<int, 4> episodes_by_target{};
+  int terminated = 0;                  // episodes a limit ended
+};
+
 struct EvalReport {
   std::array<std::array<Cell, 4>, 4> matrix{};   // [from][to]
   double mean_reward = 0;                         // over reward_episodes Eq. (15) episodes
   int reward_episodes = 0;                        // 0: not measured (robustness conditions)
+  RewardBreakdown reward_breakdown;               // of those episodes
   std::array<std::array<Cell, 2>, 4> recovery{};  // [equilibrium][0: alpha', 1: beta']
   double worst_transition_rate() const;           // min over the 12 off-diagonal cells
   double worst_hold_rate() const;                 // min over the 4 diagonal cells

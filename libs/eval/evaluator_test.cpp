@@ -54,6 +54,38 @@ TEST(Evaluator, LqrCatchHoldsEveryEquilibriumWithADoNothingPolicy) {
   }
 }
 
+// The breakdown adds up: its per-second means sum to the mean reward (x steps per second), its
+// per-target returns average to it, and a do-nothing policy aimed at EP0 ends with the
+// pendulums' angle factors far from 1 (an undamped swing from a random start).
+TEST(Evaluator, RewardBreakdownAddsUpToTheMeanReward) {
+  tqc::Policy policy = zero_policy();
+  EvalOptions o;
+  o.trials = 1;
+  o.reward_episodes = 24;
+  auto r = evaluate(policy, o);
+  ASSERT_TRUE(r.ok()) << r.message();
+  const RewardBreakdown& b = r->reward_breakdown;
+  ASSERT_EQ(b.per_second.size(), 10u);  // 1000 steps of 10 ms
+  double per_second_sum = 0;
+  for (double v : b.per_second) per_second_sum += 100 * v;
+  EXPECT_NEAR(per_second_sum, r->mean_reward, 1e-6 * r->mean_reward);
+  double by_target = 0;
+  int episodes = 0;
+  for (int t = 0; t < 4; ++t) by_target += b.return_by_target[t] * b.episodes_by_target[t], episodes += b.episodes_by_target[t];
+  EXPECT_EQ(episodes, 24);
+  EXPECT_NEAR(by_target / episodes, r->mean_reward, 1e-6 * r->mean_reward);
+  EXPECT_EQ(b.final_factors[0], 1.0);  // u = 0 throughout
+  for (double f : b.final_factors) {
+    EXPECT_GT(f, 0.0);
+    EXPECT_LE(f, 1.0);
+  }
+  EXPECT_LT(b.final_factors[2], 0.9);  // alpha: swinging, not at any one target
+  EXPECT_GT(b.final_reward, 0.0);
+  EXPECT_EQ(b.terminated, 0);
+  const std::string json = to_json(*r, o, "zero.rdpol");
+  EXPECT_NE(json.find("\"reward_breakdown\": {\"terminated_episodes\": 0"), std::string::npos) << json;
+}
+
 TEST(Evaluator, RejectsAPolicyOfTheWrongShape) {
   tqc::TqcOptions o;
   o.obs_size = 7;

@@ -7,6 +7,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include "core/binary_io.h"
 #include "env/batch_env.h"
@@ -38,6 +39,8 @@ std::vector<std::string> TrainConfig::validate() const {
   if (!(checkpoint_every_s > 0)) p.push_back("checkpoint_every_s must be > 0");
   if (!(progress_every_s > 0)) p.push_back("progress_every_s must be > 0");
   if (return_window < 1) p.push_back("return_window must be >= 1");
+  if (lqr_catch)
+    for (auto& s : catch_options.validate()) p.push_back(s);
   return p;
 }
 
@@ -77,8 +80,27 @@ struct LocalTrainer::Impl {
   double wall_before = 0;  // wall time of earlier sessions of this run
   std::atomic<bool> stop{false};
 
+  // With cfg.lqr_catch: the catching LQR and one switch per instance.
+  std::optional<control::LqrController> lqr;
+  std::vector<control::CatchSwitch> switches;
+  std::int64_t caught_steps = 0;
+
   Impl(const TrainConfig& c, env::BatchEnv e, replay::ReplayStore s, tqc::Agent a)
       : cfg(c), env(std::move(e)), store(std::move(s)), agent(std::move(a)), explore(c.env.seed ^ 0x5eed) {}
+
+  // The actions the environment receives: the policy's, or the LQR's where the switch is on.
+  void apply_catch(const float* actions, float* applied) {
+    const int n = env.size();
+    std::copy_n(actions, n * env::BatchEnv::kActionSize, applied);
+    if (!lqr) return;
+    for (int i = 0; i < n; ++i) {
+      const model::State x = env.measured(i);
+      if (switches[i].update(x, env.target(i))) {
+        applied[i] = static_cast<float>(lqr->control(x, env.target(i)) / cfg.env.u_max);
+        ++caught_steps;
+      }
+    }
+  }
 
   std::string path(const char* name) const { return (fs::path(cfg.run_dir) / name).string(); }
 
@@ -189,6 +211,15 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
   auto agent = tqc::Agent::create(cfg.tqc);
   if (!agent) return Error{agent.message()};
   auto impl = std::make_unique<Impl>(cfg, std::move(*env), std::move(*store), std::move(*agent));
+  if (cfg.lqr_catch) {
+    control::LqrOptions lo;
+    lo.dt = cfg.env.dt * cfg.env.substeps;
+    lo.u_max = cfg.env.u_max;
+    auto c = control::LqrController::create(model::Params{}, lo);
+    if (!c) return Error{"LQR of the catch: " + c.message()};
+    impl->lqr.emplace(std::move(*c));
+    impl->switches.assign(static_cast<std::size_t>(cfg.num_envs), control::CatchSwitch(cfg.catch_options));
+  }
   if (!resume && !cfg.init_from.empty()) {
     fs::path from = cfg.init_from;
     if (fs::is_directory(from)) from /= "agent.ckpt";
@@ -216,7 +247,8 @@ Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRo
   const auto t0 = clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - t0).count(); };
   const int N = m.env.size(), O = m.env.obs_size(), A = env::BatchEnv::kActionSize;
-  std::vector<float> obs(static_cast<std::size_t>(N) * O), actions(static_cast<std::size_t>(N) * A);
+  std::vector<float> obs(static_cast<std::size_t>(N) * O), actions(static_cast<std::size_t>(N) * A),
+      applied(actions.size());
   env::StepOutput out;
   LearnBuffers learn;
   tqc::UpdateStats st;
@@ -253,8 +285,10 @@ Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRo
     } else {
       m.agent.act(obs.data(), N, actions.data(), false, m.explore);
     }
-    m.env.step(actions.data(), out);
+    m.apply_catch(actions.data(), applied.data());
+    m.env.step(applied.data(), out);
     for (int i = 0; i < N; ++i) {
+      if (!m.switches.empty() && out.done(i)) m.switches[i].reset();  // a new episode
       if (out.end[i] == env::EndReason::kNonFinite) continue;  // counted by the environment
       (void)m.store.add(obs.data() + i * O, actions.data() + i * A, out.reward[i],
                         out.next_obs.data() + i * O, out.terminal(i));

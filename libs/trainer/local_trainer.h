@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "control/policy_controller.h"
 #include "core/result.h"
 #include "env/options.h"
 #include "replay/priority.h"
@@ -49,6 +50,15 @@ struct TrainConfig {
   // store and the environment of this config. Its actions come from the loaded policy from the
   // first step; updates start after learning_starts transitions. Empty: a fresh agent.
   std::string init_from;
+  // The deployed controller in the loop (control::PolicyController's rule): wherever an
+  // instance's catch switch is on, the LQR (designed on Table 2, at the agent period, as the
+  // controller service's) acts instead of the policy. The replay store keeps the policy's own
+  // action for those steps, which the environment then ignored: to the critic, the catch is part
+  // of the environment, so the policy learns what the deployed controller needs of it: bring the
+  // pendulums into the catch region. The switches are not checkpointed (a resumed instance starts
+  // with the policy; the next step re-decides).
+  bool lqr_catch = false;
+  control::PolicyControllerOptions catch_options;
   bool keep_policies = true;
   double checkpoint_every_s = 300;
   double progress_every_s = 10;

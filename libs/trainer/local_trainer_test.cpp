@@ -201,5 +201,30 @@ TEST(LocalTrainer, InvalidConfigIsReportedBeforeAnythingStarts) {
   EXPECT_FALSE(fs::exists(fs::path(c.run_dir) / "agent.ckpt"));
 }
 
+// With the catch in the loop the LQR acts wherever its switch is on: episodes that start near
+// EP3 (up-up) under uniformly random actions hold it; without, the same episodes fall.
+TEST(LocalTrainer, LqrCatchInTheLoopHoldsWhatRandomActionsDrop) {
+  auto run = [](bool lqr_catch) {
+    TrainConfig c = tiny(lqr_catch ? "catch_on" : "catch_off");
+    c.total_steps = 400;  // all below learning_starts: uniformly random actions
+    c.env.fixed_target = 3;
+    c.env.start.at_target = 1.0;
+    c.env.start.target_angle = 0.05, c.env.start.target_rate = 0.05;
+    c.lqr_catch = lqr_catch;
+    auto sum = make(c, false).run();
+    EXPECT_TRUE(sum.ok()) << sum.message();
+    return sum.ok() ? sum->mean_return : NAN;
+  };
+  const double with = run(true), without = run(false);
+  EXPECT_GT(with, 80.0);  // of 100 steps (~0.9 per step from the LQR)
+  EXPECT_LT(without, 60.0);
+  TrainConfig bad = tiny("catch_bad");
+  bad.lqr_catch = true;
+  bad.catch_options.catch_angle = -1;
+  auto t = LocalTrainer::create(bad, false);
+  ASSERT_FALSE(t.ok());
+  EXPECT_NE(t.message().find("catch_angle"), std::string::npos) << t.message();
+}
+
 }  // namespace
 }  // namespace rdip::trainer

@@ -56,6 +56,14 @@ void print_report(const eval::EvalReport& r, const env::EnvOptions& e, bool lqr_
   }
   std::printf("worst transition %.2f, worst hold %.2f\n", r.worst_transition_rate(), r.worst_hold_rate());
   std::printf("mean episode reward over %d Eq. (15) episodes: %.1f (paper: 897)\n", r.reward_episodes, r.mean_reward);
+  const eval::RewardBreakdown& b = r.reward_breakdown;
+  std::printf("  per-step reward by second:");
+  for (double v : b.per_second) std::printf(" %.2f", v);
+  std::printf("\n  return by target: EP0 %.0f, EP1 %.0f, EP2 %.0f, EP3 %.0f; %d episodes ended by a limit\n",
+              b.return_by_target[0], b.return_by_target[1], b.return_by_target[2], b.return_by_target[3], b.terminated);
+  std::printf("  last 2 s, per step: reward %.3f; factors u %.3f theta %.3f alpha %.3f beta %.3f theta' %.3f alpha' %.3f beta' %.3f\n",
+              b.final_reward, b.final_factors[0], b.final_factors[1], b.final_factors[2], b.final_factors[3],
+              b.final_factors[4], b.final_factors[5], b.final_factors[6]);
   std::printf("recovery (alpha', beta' impulse):");
   for (int e = 0; e < 4; ++e) std::printf("  EP%d %.2f/%.2f", e, r.recovery[e][0].rate(), r.recovery[e][1].rate());
   std::printf("\n");

@@ -59,6 +59,9 @@ struct TrainArgs {
   double target_start_angle = env::StartDistribution{}.target_angle;
   double target_start_rate = env::StartDistribution{}.target_rate;
   std::string init_from;
+  bool lqr_catch = false;
+  double catch_angle = control::PolicyControllerOptions{}.catch_angle;
+  double catch_rate = control::PolicyControllerOptions{}.catch_rate;
   int fixed_target = env::EnvOptions{}.fixed_target;
   // Domain randomisation / the deployed path (libs/env: encoders, latency_steps, param_spread).
   bool encoders = false;
@@ -140,6 +143,11 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--init-from", a.init_from,
                         "--local: start from the agent of another run (a run directory or agent.ckpt), "
                         "with an empty replay store (checked at the start; --resume does not read it again)"));
+  shaping(c->add_flag("--lqr-catch", a.lqr_catch,
+                      "--local: train the deployed controller: the LQR acts wherever it would catch the "
+                      "pendulums near the target (the controller service's rule); the policy learns to get there"));
+  shaping(c->add_option("--catch-angle", a.catch_angle, "With --lqr-catch: catch region's angle [rad]"));
+  shaping(c->add_option("--catch-rate", a.catch_rate, "With --lqr-catch: catch region's pendulum rate [rad/s]"));
   shaping(c->add_option("--episode-steps", a.episode_steps, "Agent steps per episode (10 ms each)"));
   shaping(c->add_option("--params", a.params_path, "Model parameter YAML (over Table 2)"));
   shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
@@ -176,6 +184,9 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.env.start.target_angle = a.target_start_angle;
   c.env.start.target_rate = a.target_start_rate;
   c.init_from = a.init_from;
+  c.lqr_catch = a.lqr_catch;
+  c.catch_options.catch_angle = a.catch_angle;
+  c.catch_options.catch_rate = a.catch_rate;
   c.env.fixed_target = a.fixed_target;
   if (a.encoders) c.env.encoders = env::rig_encoders();
   c.env.latency_steps = static_cast<int>(std::llround(a.latency_ms * 1e-3 / c.env.dt));
@@ -297,6 +308,7 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
   }
   if (args.workers > 0 && !args.local) {
     const char* local_only = !args.init_from.empty()       ? "--init-from"
+                             : args.lqr_catch                  ? "--lqr-catch"
                              : args.fixed_target != -1         ? "--fixed-target"
                              : args.target_entropy != "auto"   ? "--target-entropy"
                                                                : nullptr;
