@@ -164,6 +164,8 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--target-entropy", "low"}, "--target-entropy must be a number or auto"},
       {{"--local", "--run-dir", dir, "--latency-ms", "12"}, "latency_steps"},
       {{"--local", "--run-dir", dir, "--param-spread", "1.5"}, "param_spread"},
+      {{"--workers", "1", "--run-dir", dir, "--lqr-catch"}, "--lqr-catch is available with --local only"},
+      {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-rate", "0"}, "catch_rate must be > 0"},
   };
   for (const auto& [args, text] : cases) {
     std::vector<std::string> argv{RDIP_BIN, "train"};
