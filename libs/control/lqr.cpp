@@ -28,7 +28,7 @@ Discretization discretize(const model::Linearization& lin, double dt) {
   return {e.topLeftCorner<6, 6>(), e.topRightCorner<6, 1>()};
 }
 
-Result<Gain> dlqr(const Discretization& d, const LqrOptions& o) {
+Result<Dlqr> dlqr(const Discretization& d, const LqrOptions& o) {
   model::Matrix6 Q = model::Matrix6::Zero();
   for (int i = 0; i < 6; ++i) Q(i, i) = o.q[i];
   const auto& A = d.Ad;
@@ -42,7 +42,7 @@ Result<Gain> dlqr(const Discretization& d, const LqrOptions& o) {
     const double change = (next - P).norm() / std::max(1.0, next.norm());
     P = next;
     if (!P.allFinite()) return Error{"the Riccati iteration diverged"};
-    if (change < o.tolerance) return Gain((B.transpose() * P * A) / (o.r + (B.transpose() * P * B)(0, 0)));
+    if (change < o.tolerance) return Dlqr{Gain((B.transpose() * P * A) / (o.r + (B.transpose() * P * B)(0, 0))), P};
   }
   return Error{"the Riccati iteration did not converge in " + std::to_string(o.max_iterations) +
                " iterations"};
@@ -66,11 +66,20 @@ Result<LqrController> LqrController::create(const model::Params& params, const L
     const auto d = discretize(model::linearize(h, model::equilibrium_state(ep), 0.0), o.dt);
     auto k = dlqr(d, o);
     if (!k) return Error{"LQR about EP" + std::to_string(i) + ": " + k.message()};
-    c.k_[i] = *k;
-    const model::Matrix6 cl = d.Ad - d.Bd * *k;
+    c.k_[i] = k->K;
+    c.p_[i] = k->P;
+    c.level_[i] = o.u_max * o.u_max / (k->K * k->P.inverse() * k->K.transpose())(0, 0);
+    const model::Matrix6 cl = d.Ad - d.Bd * k->K;
     c.radius_[i] = cl.eigenvalues().cwiseAbs().maxCoeff();
   }
   return c;
+}
+
+double LqrController::catch_level(const model::State& x, model::Equilibrium ep) const {
+  const int i = static_cast<int>(ep);
+  const model::Vector6 e = state_error(x, ep);
+  const double v = (e.transpose() * p_[i] * e)(0, 0) / level_[i];
+  return std::isfinite(v) ? v : INFINITY;
 }
 
 double LqrController::control(const model::State& x, model::Equilibrium ep) const {

@@ -38,8 +38,13 @@ struct Discretization {
 // Zero-order-hold discretisation: exp([[A, B], [0, 0]] dt).
 Discretization discretize(const model::Linearization& lin, double dt);
 
-// The DARE's stabilising gain for (Ad, Bd, Q, R); an error when the iteration does not converge.
-Result<Gain> dlqr(const Discretization& d, const LqrOptions& o);
+// The DARE's stabilising solution for (Ad, Bd, Q, R): the gain K and the cost-to-go matrix P
+// (the closed loop's Lyapunov function e'Pe); an error when the iteration does not converge.
+struct Dlqr {
+  Gain K;
+  model::Matrix6 P;
+};
+Result<Dlqr> dlqr(const Discretization& d, const LqrOptions& o);
 
 // e = x - x* with the angles wrapped to [-pi, pi).
 model::Vector6 state_error(const model::State& x, model::Equilibrium ep);
@@ -51,12 +56,18 @@ class LqrController {
   // u = clamp(-K e, +-u_max).
   double control(const model::State& x, model::Equilibrium ep) const;
   const Gain& gain(model::Equilibrium ep) const { return k_[static_cast<int>(ep)]; }
+  // e'Pe / c*, where c* = u_max^2 / (K P^-1 K') is the largest level of the Lyapunov function
+  // whose ellipsoid lies where the LQR does not saturate (|K e| <= u_max): below 1 the linearised
+  // closed loop stays unsaturated and converges, so the level is where the LQR can catch.
+  double catch_level(const model::State& x, model::Equilibrium ep) const;
   // Spectral radius of Ad - Bd K (below 1: the closed loop is stable).
   double closed_loop_radius(model::Equilibrium ep) const { return radius_[static_cast<int>(ep)]; }
 
  private:
   LqrController() = default;
   std::array<Gain, 4> k_;
+  std::array<model::Matrix6, 4> p_;
+  std::array<double, 4> level_{};  // c* per equilibrium
   std::array<double, 4> radius_{};
   double u_max_ = 50.0;
 };

@@ -96,6 +96,39 @@ TEST(Lqr, CatchRegionUsesWrappedErrors) {
   EXPECT_FALSE(in_catch_region(x, Equilibrium::kUpUp));
 }
 
+// The catch level is 0 at the equilibrium, wraps like the state error, and below 1 the LQR's
+// input never saturates (the ellipsoid e'Pe <= c* lies within |K e| <= u_max) while just above
+// 1 some states do: c* is the largest such level.
+TEST(Lqr, CatchLevelOneIsTheLargestUnsaturatedEllipsoid) {
+  const LqrController c = make();
+  for (int i = 0; i < 4; ++i) {
+    const auto ep = static_cast<Equilibrium>(i);
+    const model::State x0 = model::equilibrium_state(ep);
+    EXPECT_NEAR(c.catch_level(x0, ep), 0.0, 1e-12);
+    model::State wrapped = x0;
+    wrapped.alpha += 2 * 3.14159265358979323846;
+    EXPECT_NEAR(c.catch_level(wrapped, ep), 0.0, 1e-9);
+    double max_u_inside = 0, max_u_near = 0;
+    unsigned seed = 12345u + i;
+    auto uniform = [&](double a) {
+      seed = seed * 1664525u + 1013904223u;
+      return a * (2.0 * (seed >> 8) / double(1u << 24) - 1.0);
+    };
+    for (int k = 0; k < 200000; ++k) {
+      model::State x = x0;
+      const double s = 0.02 * (1 + k % 50);  // many scales, so that some land near level 1
+      x.theta += uniform(10 * s), x.alpha += uniform(s), x.beta += uniform(s);
+      x.dtheta += uniform(50 * s), x.dalpha += uniform(50 * s), x.dbeta += uniform(50 * s);
+      const double level = c.catch_level(x, ep);
+      const double u = std::abs((c.gain(ep) * state_error(x, ep))(0, 0));
+      if (level < 1.0) max_u_inside = std::max(max_u_inside, u);
+      if (level >= 1.0 && level < 1.05) max_u_near = std::max(max_u_near, u);
+    }
+    EXPECT_LE(max_u_inside, 50.0 + 1e-9) << "EP" << i;
+    EXPECT_GT(max_u_near, 45.0) << "EP" << i;  // the bound is nearly reached just outside
+  }
+}
+
 }  // namespace
 }  // namespace rdip::control
 

@@ -1,8 +1,11 @@
 // The deployed controller's decision, one call per control period (10 ms): an exported TQC
 // policy (docs/policy_format.md) on the Eq. (13) observation, or the LQR of lqr.h, or the policy
 // with the LQR as a fallback that catches the pendulums near the target. The fallback switches
-// with hysteresis: to the LQR inside the catch region (in_catch_region with catch_angle and
-// catch_rate), back to the policy only outside twice its size. The controller service
+// with hysteresis: to the LQR inside the catch region, back to the policy only outside twice its
+// size. The region is either a box (in_catch_region with catch_angle and catch_rate) or a level
+// of the LQR's own Lyapunov function (LqrController::catch_level below catch_level; twice the
+// size is four times the level), which follows the LQR's basin: from the 0.35 rad / 4 rad/s box
+// about EP3 the LQR holds 14 % of uniform starts, below level 2 all of them (docs/training.md). The controller service
 // (services/controller) and the evaluator (libs/eval, --lqr-catch) run this same code, so what
 // the evaluator measures is what the rig runs.
 // Not thread-safe (the policy's workspace); no allocation in command().
@@ -26,10 +29,18 @@ inline env::EpEncoding observation_encoding(const tqc::PolicyInfo& info) {
                                                                   : env::EpEncoding::kScalar;
 }
 
+// The catch region's shape.
+enum class CatchRule {
+  kBox,    // both pendulum angle errors below catch_angle, both pendulum rates below catch_rate
+  kLevel,  // the LQR's Lyapunov level e'Pe / c* below catch_level (LqrController::catch_level)
+};
+
 struct PolicyControllerOptions {
   bool fallback = true;       // with a policy: the LQR inside the catch region
-  double catch_angle = 0.35;  // [rad]
-  double catch_rate = 4.0;    // [rad/s]
+  double catch_angle = 0.35;  // [rad]   (kBox)
+  double catch_rate = 4.0;    // [rad/s] (kBox)
+  CatchRule rule = CatchRule::kLevel;  // the box was the default before session 4
+  double catch_level = 2.0;   // (kLevel)
 
   // Every problem, naming the field; empty when valid.
   std::vector<std::string> validate() const;
@@ -40,7 +51,8 @@ struct PolicyControllerOptions {
 class CatchSwitch {
  public:
   explicit CatchSwitch(const PolicyControllerOptions& o = {}) : o_(o) {}
-  bool update(const model::State& x, model::Equilibrium target);
+  // `lqr` is the controller that would catch (its Lyapunov function, for kLevel).
+  bool update(const model::State& x, model::Equilibrium target, const LqrController& lqr);
   void reset() { lqr_active_ = false; }
   bool lqr_active() const { return lqr_active_; }
   std::uint64_t switches() const { return switches_; }

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 
 namespace rdip::control {
 namespace {
@@ -26,10 +27,12 @@ State run(PolicyController& c, State x, Equilibrium ep, double seconds) {
 }
 
 // With the do-nothing policy the pendulum falls from near EP3 unless the fallback catches it;
-// the switch back to the policy needs the state outside twice the catch region.
+// the switch back to the policy needs the state outside twice the catch region (the box rule).
 TEST(PolicyController, FallbackCatchesNearTheTargetWithHysteresis) {
   const State start{0.0, 0.1, -0.1, 0.0, 0.0, 0.0};
-  PolicyController with(lqr(), tqc::Policy::zero(13, 1), {});
+  PolicyControllerOptions box;
+  box.rule = CatchRule::kBox;
+  PolicyController with(lqr(), tqc::Policy::zero(13, 1), box);
   EXPECT_FALSE(with.lqr_active());
   const State held = run(with, start, Equilibrium::kUpUp, 3.0);
   EXPECT_TRUE(with.lqr_active());
@@ -44,12 +47,64 @@ TEST(PolicyController, FallbackCatchesNearTheTargetWithHysteresis) {
   with.reset();
   EXPECT_FALSE(with.lqr_active());
 
-  PolicyControllerOptions off;
+  PolicyControllerOptions off = box;
   off.fallback = false;
   PolicyController without(lqr(), tqc::Policy::zero(13, 1), off);
   const State fallen = run(without, start, Equilibrium::kUpUp, 3.0);
   EXPECT_FALSE(without.lqr_active());
   EXPECT_FALSE(in_catch_region(fallen, Equilibrium::kUpUp));
+}
+
+// The level rule: the switch enters below catch_level and leaves only above 4x it.
+TEST(CatchSwitch, LevelRuleEntersBelowTheLevelAndLeavesAboveFourTimesIt) {
+  const LqrController c = lqr();
+  PolicyControllerOptions o;
+  o.rule = CatchRule::kLevel;
+  o.catch_level = 2.0;
+  CatchSwitch sw(o);
+  const Equilibrium ep = Equilibrium::kUpUp;
+  // States along one direction, with level growing as the square of the offset.
+  auto at_level = [&](double level) {
+    const State unit{0.0, 0.01, 0.0, 0.0, 0.0, 0.0};
+    const double s = std::sqrt(level / c.catch_level(unit, ep));
+    return State{0.0, 0.01 * s, 0.0, 0.0, 0.0, 0.0};
+  };
+  EXPECT_FALSE(sw.update(at_level(2.5), ep, c));
+  EXPECT_TRUE(sw.update(at_level(1.5), ep, c));
+  EXPECT_TRUE(sw.update(at_level(7.5), ep, c));
+  EXPECT_FALSE(sw.update(at_level(8.5), ep, c));
+  EXPECT_EQ(sw.switches(), 2u);
+  o.catch_level = 0;
+  EXPECT_FALSE(o.validate().empty());
+}
+
+// The level rule follows the LQR's basin where the box does not: about EP3 the LQR, on the
+// nonlinear model with the input held 10 ms, holds every start below level 2, but only a part
+// of the starts in the default 0.35 rad / 4 rad/s box.
+TEST(CatchSwitch, BelowLevelTwoTheLqrHoldsEp3WhereTheBoxOftenFails) {
+  const LqrController c = lqr();
+  const auto h = model::coefficients(model::Params{});
+  const Equilibrium ep = Equilibrium::kUpUp;
+  unsigned seed = 7u;
+  auto uniform = [&](double a) {
+    seed = seed * 1664525u + 1013904223u;
+    return a * (2.0 * (seed >> 8) / double(1u << 24) - 1.0);
+  };
+  auto holds = [&](State x) {
+    for (int k = 0; k < 300; ++k) {
+      const double u = c.control(x, ep);
+      for (int j = 0; j < 10; ++j) x = model::rk4_step(h, x, u, 1e-3);
+    }
+    return in_catch_region(x, ep, 0.05, 0.5);
+  };
+  int level_starts = 0, level_held = 0, box_starts = 0, box_held = 0;
+  while (level_starts < 40 || box_starts < 40) {
+    const State x{uniform(0.35), uniform(0.35), uniform(0.35), uniform(4.0), uniform(4.0), uniform(4.0)};
+    if (c.catch_level(x, ep) < 2.0 && level_starts < 40) ++level_starts, level_held += holds(x);
+    if (in_catch_region(x, ep) && box_starts < 40) ++box_starts, box_held += holds(x);
+  }
+  EXPECT_EQ(level_held, level_starts);
+  EXPECT_LT(box_held, box_starts / 2);
 }
 
 // Without a policy it is the LQR: the same command as LqrController.

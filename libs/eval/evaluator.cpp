@@ -71,7 +71,7 @@ class Rollout {
       if (lqr_)
         for (int i = 0; i < env_.size(); ++i) {
           const State x = env_.measured(i);
-          if (alive_[i] && switches_[i].update(x, targets[i]))
+          if (alive_[i] && switches_[i].update(x, targets[i], *lqr_))
             actions_[i] = static_cast<float>(lqr_->control(x, targets[i]) / env_.options().u_max);
         }
       env_.step(actions_.data(), out);
@@ -351,8 +351,12 @@ std::string to_json(const EvalReport& report, const EvalOptions& o, const std::s
   s += buf;
   s += "  \"deployed_path\": {" +
        deployed_path_json(o.env.encoders, o.env.latency_steps, o.env.dt, o.env.param_spread) + "},\n";
-  std::snprintf(buf, sizeof buf, "  \"controller\": \"%s\", \"catch_angle_rad\": %g, \"catch_rate_rad_s\": %g,\n",
-                o.lqr_catch ? "policy + LQR catch" : "policy", o.catch_options.catch_angle, o.catch_options.catch_rate);
+  std::snprintf(buf, sizeof buf,
+                "  \"controller\": \"%s\", \"catch_rule\": \"%s\", \"catch_angle_rad\": %g, \"catch_rate_rad_s\": %g, "
+                "\"catch_level\": %g,\n",
+                o.lqr_catch ? "policy + LQR catch" : "policy",
+                o.catch_options.rule == control::CatchRule::kLevel ? "level" : "box", o.catch_options.catch_angle,
+                o.catch_options.catch_rate, o.catch_options.catch_level);
   s += buf;
   s += "  \"trials\": " + std::to_string(o.trials) + ",\n  \"matrix\": " + rate_rows(r.matrix, ",\n             ");
   std::snprintf(buf, sizeof buf,

@@ -95,7 +95,7 @@ struct LocalTrainer::Impl {
     if (!lqr) return;
     for (int i = 0; i < n; ++i) {
       const model::State x = env.measured(i);
-      if (switches[i].update(x, env.target(i))) {
+      if (switches[i].update(x, env.target(i), *lqr)) {
         applied[i] = static_cast<float>(lqr->control(x, env.target(i)) / cfg.env.u_max);
         ++caught_steps;
       }

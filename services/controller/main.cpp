@@ -19,6 +19,7 @@
 #include "control/rt_loop.h"
 #include "cyclone/rt_topics.h"
 #include "env/observation.h"
+#include "shared/catch_options.h"
 #include "tqc/policy.h"
 
 namespace rdip::controller {
@@ -29,9 +30,7 @@ using namespace std::chrono_literals;
 struct Config {
   std::string mode = "lqr";  // lqr | policy
   std::string policy;        // .rdpol path (policy mode)
-  bool fallback = true;      // policy mode: LQR inside the catch region
-  double catch_angle = 0.35;  // [rad] see control::in_catch_region
-  double catch_rate = 4.0;    // [rad/s]
+  control::PolicyControllerOptions catching;  // policy mode: the LQR inside the catch region
   int domain = 60;
   std::string topic_prefix = "rdip/rt";
   std::string rig_name = "rig0";
@@ -50,7 +49,7 @@ struct Config {
     if (!(command_deadline_ms >= period_ms)) p.push_back("command_deadline must be >= period");
     if (initial_target < -1 || initial_target > 3) p.push_back("target must be -1..3");
     if (!(duration >= 0)) p.push_back("duration must be >= 0");
-    for (auto& q : control::PolicyControllerOptions{fallback, catch_angle, catch_rate}.validate()) p.push_back(q);
+    for (auto& q : catching.validate()) p.push_back(q);
     return p;
   }
 };
@@ -58,7 +57,7 @@ struct Config {
 class ControllerService {
  public:
   ControllerService(const Config& c, control::LqrController lqr, std::optional<tqc::Policy> policy)
-      : c_(c), ctl_(std::move(lqr), std::move(policy), {c.fallback, c.catch_angle, c.catch_rate}) {}
+      : c_(c), ctl_(std::move(lqr), std::move(policy), c.catching) {}
 
   Status init() {
     auto p = cyclone::Participant::create(c_.domain);
@@ -152,9 +151,8 @@ int main(int argc, char** argv) {
   CLI::App app{"RDIP controller: exported policy or LQR at 100 Hz", "controller"};
   app.add_option("--mode", c.mode, "lqr | policy");
   app.add_option("--policy", c.policy, "exported policy (.rdpol)");
-  app.add_flag("!--no-fallback", c.fallback, "policy mode: never switch to the LQR");
-  app.add_option("--catch-angle", c.catch_angle, "policy mode: the LQR takes over within this of the target's angles [rad]");
-  app.add_option("--catch-rate", c.catch_rate, "policy mode: ... and with the pendulum rates below this [rad/s]");
+  app.add_flag("!--no-fallback", c.catching.fallback, "policy mode: never switch to the LQR");
+  cli::add_catch_options(app, c.catching, "policy mode: ");
   app.add_option("--domain", c.domain, "DDS domain");
   app.add_option("--topic-prefix", c.topic_prefix, "DDS topic prefix");
   app.add_option("--rig", c.rig_name, "rig name (DDS key)");

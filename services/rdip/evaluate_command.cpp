@@ -14,6 +14,7 @@
 #include "core/format.h"
 #include "eval/evaluator.h"
 #include "model/params.h"
+#include "shared/catch_options.h"
 
 namespace rdip::cli {
 
@@ -231,8 +232,7 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
   c->add_option("--set", a->sets, "NAME=VALUE model parameter override; repeatable");
   c->add_flag("--lqr-catch", a->eval.lqr_catch,
               "Evaluate the deployed controller: the policy with the LQR catching near the target (as the controller service runs it)");
-  c->add_option("--catch-angle", a->eval.catch_options.catch_angle, "With --lqr-catch: catch region's angle [rad]")->capture_default_str();
-  c->add_option("--catch-rate", a->eval.catch_options.catch_rate, "With --lqr-catch: catch region's pendulum rate [rad/s]")->capture_default_str();
+  cli::add_catch_options(*c, a->eval.catch_options, "With --lqr-catch: ");
   c->add_flag("--encoders", a->encoders, "Observe through the rig's encoders (20000/8192/4096 counts, rates by the bridge's estimator)");
   c->add_option("--latency-ms", a->latency_ms, "The new action takes effect this many ms into each 10 ms step")->capture_default_str();
   c->add_option("--param-spread", a->param_spread, "Each parameter times U(1-S, 1+S) per trial (0.1: +-10 %)")->capture_default_str();

@@ -14,6 +14,7 @@
 #include "core/stop_signal.h"
 #include "model/params.h"
 #include "plane_launcher.h"
+#include "shared/catch_options.h"
 #include "trainer/local_trainer.h"
 
 namespace rdip::cli {
@@ -60,8 +61,7 @@ struct TrainArgs {
   double target_start_rate = env::StartDistribution{}.target_rate;
   std::string init_from;
   bool lqr_catch = false;
-  double catch_angle = control::PolicyControllerOptions{}.catch_angle;
-  double catch_rate = control::PolicyControllerOptions{}.catch_rate;
+  control::PolicyControllerOptions catching;
   int fixed_target = env::EnvOptions{}.fixed_target;
   // Domain randomisation / the deployed path (libs/env: encoders, latency_steps, param_spread).
   bool encoders = false;
@@ -146,8 +146,7 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_flag("--lqr-catch", a.lqr_catch,
                       "--local: train the deployed controller: the LQR acts wherever it would catch the "
                       "pendulums near the target (the controller service's rule); the policy learns to get there"));
-  shaping(c->add_option("--catch-angle", a.catch_angle, "With --lqr-catch: catch region's angle [rad]"));
-  shaping(c->add_option("--catch-rate", a.catch_rate, "With --lqr-catch: catch region's pendulum rate [rad/s]"));
+  for (CLI::Option* o : cli::add_catch_options(*c, a.catching, "With --lqr-catch: ")) t.run_shaping.push_back(o);
   shaping(c->add_option("--episode-steps", a.episode_steps, "Agent steps per episode (10 ms each)"));
   shaping(c->add_option("--params", a.params_path, "Model parameter YAML (over Table 2)"));
   shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
@@ -185,8 +184,7 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.env.start.target_rate = a.target_start_rate;
   c.init_from = a.init_from;
   c.lqr_catch = a.lqr_catch;
-  c.catch_options.catch_angle = a.catch_angle;
-  c.catch_options.catch_rate = a.catch_rate;
+  c.catch_options = a.catching;
   c.env.fixed_target = a.fixed_target;
   if (a.encoders) c.env.encoders = env::rig_encoders();
   c.env.latency_steps = static_cast<int>(std::llround(a.latency_ms * 1e-3 / c.env.dt));

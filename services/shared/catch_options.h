@@ -1,0 +1,35 @@
+// The deployed controller's catch-region options on a command line, one spelling for every
+// binary that runs or evaluates it (controller, rdip evaluate, rdip train --lqr-catch).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "control/policy_controller.h"
+
+namespace rdip::cli {
+
+// --catch-rule box|level, --catch-angle, --catch-rate (box), --catch-level (level); `prefix`
+// starts each description ("policy mode: ", "With --lqr-catch: "). Returns the options added.
+inline std::vector<CLI::Option*> add_catch_options(CLI::App& app, control::PolicyControllerOptions& o,
+                                                   const std::string& prefix) {
+  const std::map<std::string, control::CatchRule> rules{{"box", control::CatchRule::kBox},
+                                                        {"level", control::CatchRule::kLevel}};
+  std::vector<CLI::Option*> added;
+  added.push_back(app.add_option("--catch-rule", o.rule,
+                 prefix + "the catch region: box (pendulum angles and rates) or level (the LQR's Lyapunov level); "
+                 "default " + std::string(o.rule == control::CatchRule::kLevel ? "level" : "box"))
+      ->transform(CLI::CheckedTransformer(rules, CLI::ignore_case)));
+  added.push_back(app.add_option("--catch-angle", o.catch_angle, prefix + "box: the pendulums' angle errors below this [rad]")
+                      ->capture_default_str());
+  added.push_back(
+      app.add_option("--catch-rate", o.catch_rate, prefix + "box: the pendulum rates below this [rad/s]")->capture_default_str());
+  added.push_back(app.add_option("--catch-level", o.catch_level,
+                                 prefix + "level: e'Pe / c* below this (1: the largest unsaturated Lyapunov ellipsoid)")
+                      ->capture_default_str());
+  return added;
+}
+
+}  // namespace rdip::cli
