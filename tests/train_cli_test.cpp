@@ -166,6 +166,8 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--param-spread", "1.5"}, "param_spread"},
       {{"--workers", "1", "--run-dir", dir, "--lqr-catch"}, "--lqr-catch is available with --local only"},
       {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-rate", "0"}, "catch_rate must be > 0"},
+      {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-rule", "round"}, "--catch-rule"},
+      {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-level", "-1"}, "catch_level must be > 0"},
   };
   for (const auto& [args, text] : cases) {
     std::vector<std::string> argv{RDIP_BIN, "train"};
