@@ -33,6 +33,13 @@ TEST(EvaluateCli, WritesTheReportAndChecksTheBar) {
   const std::string text((std::istreambuf_iterator<char>(json)), {});
   EXPECT_NE(text.find("\"matrix\""), std::string::npos);
   EXPECT_NE(text.find("\"mean_reward\""), std::string::npos);
+  EXPECT_NE(text.find("\"reward_form\": \"corrected\""), std::string::npos);
+  EXPECT_NE(text.find("\"reward_breakdown\""), std::string::npos);
+  EXPECT_NE(r.out.find("per-step reward by second:"), std::string::npos) << r.out;
+  // The printed Eq. (16) (no R_beta, no R_theta', R_beta' twice) on request, named as such.
+  const auto printed = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "4", "--reward", "printed"});
+  ASSERT_EQ(printed.exit_code, 0) << printed.err;
+  EXPECT_NE(printed.out.find("Eq. (16) as printed"), std::string::npos) << printed.out;
   EXPECT_TRUE(fs::exists(fs::path(dir) / "matrix.csv"));
   EXPECT_TRUE(fs::exists(fs::path(dir) / "heatmap.png"));
   const auto bar = run_command({RDIP_BIN, "evaluate", policy, "--trials", "2", "--reward-episodes", "4", "--min-success", "0.95"});
@@ -109,6 +116,8 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{zero_policy("evaluate_cli_z8.rdpol"), "--min-robust-success", "0.5"}, "requires --robustness"},
            {{zero_policy("evaluate_cli_z9.rdpol"), "--robustness", "--min-robust-success", "2"}, "--min-robust-success"},
            {{zero_policy("evaluate_cli_z10.rdpol"), "--lqr-catch", "--catch-angle", "0"}, "catch_angle must be in (0, pi]"},
+           {{zero_policy("evaluate_cli_z11.rdpol"), "--lqr-catch", "--catch-rule", "ball"}, "--catch-rule"},
+           {{zero_policy("evaluate_cli_z12.rdpol"), "--reward", "shaped"}, "--reward"},
        }) {
     std::vector<std::string> argv{RDIP_BIN, "evaluate"};
     argv.insert(argv.end(), args.begin(), args.end());

@@ -362,8 +362,9 @@ std::string to_json(const EvalReport& report, const EvalOptions& o, const std::s
   std::snprintf(buf, sizeof buf,
                 ",\n  \"matrix_rows\": \"from EP0..EP3\", \"matrix_cols\": \"to EP0..EP3\",\n"
                 "  \"worst_transition\": %.4f,\n  \"worst_hold\": %.4f,\n"
-                "  \"mean_reward\": %.2f,\n  \"reward_episodes\": %d,\n",
-                r.worst_transition_rate(), r.worst_hold_rate(), r.mean_reward, r.reward_episodes);
+                "  \"mean_reward\": %.2f,\n  \"reward_episodes\": %d,\n  \"reward_form\": \"%s\",\n",
+                r.worst_transition_rate(), r.worst_hold_rate(), r.mean_reward, r.reward_episodes,
+                o.env.reward == env::RewardForm::kPrinted ? "printed" : "corrected");
   s += buf;
   std::snprintf(buf, sizeof buf, "  \"recovery\": {\"impulse_dalpha\": %g, \"impulse_dbeta\": %g, \"recover_s\": %g, \"rates\": ",
                 o.impulse_dalpha, o.impulse_dbeta, o.recover_s);

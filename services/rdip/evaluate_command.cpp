@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -56,7 +57,8 @@ void print_report(const eval::EvalReport& r, const env::EnvOptions& e, bool lqr_
     std::printf("\n");
   }
   std::printf("worst transition %.2f, worst hold %.2f\n", r.worst_transition_rate(), r.worst_hold_rate());
-  std::printf("mean episode reward over %d Eq. (15) episodes: %.1f (paper: 897)\n", r.reward_episodes, r.mean_reward);
+  std::printf("mean episode reward over %d Eq. (15) episodes: %.1f (paper: 897)%s\n", r.reward_episodes, r.mean_reward,
+              e.reward == env::RewardForm::kPrinted ? ", Eq. (16) as printed" : "");
   const eval::RewardBreakdown& b = r.reward_breakdown;
   std::printf("  per-step reward by second:");
   for (double v : b.per_second) std::printf(" %.2f", v);
@@ -230,6 +232,10 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
   c->add_option("--max-arm-speed", a->eval.env.limits.max_arm_speed, "Arm speed limit that fails a trial [rad/s]")->capture_default_str();
   c->add_option("--params", a->params_path, "Model parameter YAML (robustness: evaluate off the training model)");
   c->add_option("--set", a->sets, "NAME=VALUE model parameter override; repeatable");
+  c->add_option("--reward", a->eval.env.reward,
+                "The mean reward's Eq. (16): corrected (ERRATA.md, as trained) or printed (to compare with the paper's figure)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, env::RewardForm>{{"corrected", env::RewardForm::kCorrected},
+                                                                                 {"printed", env::RewardForm::kPrinted}}));
   c->add_flag("--lqr-catch", a->eval.lqr_catch,
               "Evaluate the deployed controller: the policy with the LQR catching near the target (as the controller service runs it)");
   cli::add_catch_options(*c, a->eval.catch_options, "With --lqr-catch: ");
