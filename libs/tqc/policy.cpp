@@ -44,7 +44,9 @@ Policy Policy::zero(int obs_size, int act_size, const PolicyInfo& info) {
   return Policy(std::move(mlp), info);
 }
 
-Status Policy::save(const std::string& path) const {
+Status Policy::save(const std::string& path) const { return write_file_atomically(path, serialize()); }
+
+std::vector<std::uint8_t> Policy::serialize() const {
   BinaryWriter w;
   for (char c : kMagic) w.put(c);
   w.put(kVersion);
@@ -61,7 +63,7 @@ Status Policy::save(const std::string& path) const {
   const std::uint64_t sum = fnv1a(bytes.data(), bytes.size());
   const auto* p = reinterpret_cast<const std::uint8_t*>(&sum);
   bytes.insert(bytes.end(), p, p + sizeof sum);
-  return write_file_atomically(path, bytes);
+  return bytes;
 }
 
 Result<Policy> Policy::load(const std::string& path) {

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/result.h"
 #include "nn/mlp.h"
@@ -34,6 +35,8 @@ class Policy {
   static Policy zero(int obs_size, int act_size, const PolicyInfo& info = {});
 
   Status save(const std::string& path) const;
+  // The file's bytes (what save writes).
+  std::vector<std::uint8_t> serialize() const;
 
   int obs_size() const { return static_cast<int>(mlp_.shape().input); }
   int act_size() const { return static_cast<int>(mlp_.shape().output); }

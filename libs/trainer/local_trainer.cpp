@@ -177,16 +177,16 @@ struct LocalTrainer::Impl {
     std::snprintf(notes, sizeof notes, "rdip train --local: %lld steps, %lld updates, mean return %.1f",
                   static_cast<long long>(steps), static_cast<long long>(agent.updates()), mean_return());
     info.notes = notes;
-    const tqc::Policy policy = tqc::Policy::from_agent(agent, info);
+    const std::vector<std::uint8_t> bytes = tqc::Policy::from_agent(agent, info).serialize();
     if (cfg.keep_policies) {
       std::error_code ec;
       fs::create_directories(path("policies"), ec);
       if (ec) return Error{"cannot create '" + path("policies") + "': " + ec.message()};
       char name[64];
       std::snprintf(name, sizeof name, "policies/policy-%09lld.rdpol", static_cast<long long>(agent.updates()));
-      if (auto s = policy.save(path(name)); !s) return s;
+      if (auto s = write_file_atomically(path(name), bytes); !s) return s;
     }
-    return policy.save(path("policy.rdpol"));
+    return write_file_atomically(path("policy.rdpol"), bytes);
   }
 };
 
