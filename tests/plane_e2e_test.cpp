@@ -19,6 +19,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -294,13 +295,48 @@ idl::TransitionBatch good_batch(int n) {
   return b;
 }
 
-struct Stats {
+// The buffer as workers and a learner see it: one participant with the transitions and
+// sample-request writers, the sample and stats readers, and with `prioritized` the
+// priority-update writer; connect() waits until the buffer has matched them.
+struct BufferClient {
   bus::Participant p;
-  bus::Reader<idl::BufferStats> r;
+  bus::Writer<idl::TransitionBatch> tw;
+  bus::Writer<idl::SampleRequest> rq;
+  bus::Reader<idl::SampleBatch> sb;
+  bus::Reader<idl::BufferStats> sr;
+  std::optional<bus::Writer<idl::PriorityUpdate>> pw;
   idl::BufferStats last;
+
+  static Result<BufferClient> connect(int domain, const std::string& name, bool prioritized) {
+    bus::BusOptions o;
+    o.domain_id = domain;
+    o.name = name;
+    auto p = bus::Participant::create(o);
+    if (!p) return Error{p.message()};
+    namespace pl = bus::plane;
+    auto tw = p->writer<idl::TransitionBatch, idl::TransitionBatchPubSubType>(pl::kTransitions, pl::kTransitionsWriter);
+    auto rq = p->writer<idl::SampleRequest, idl::SampleRequestPubSubType>(pl::kSampleRequest, pl::kSampleRequestWriter);
+    auto sb = p->reader<idl::SampleBatch, idl::SampleBatchPubSubType>(pl::kSampleBatch, pl::kSampleBatchReader);
+    auto sr = p->reader<idl::BufferStats, idl::BufferStatsPubSubType>(pl::kBufferStats, pl::kStatsReader);
+    if (!tw || !rq || !sb || !sr) return Error{"cannot create the client's endpoints"};
+    std::optional<bus::Writer<idl::PriorityUpdate>> pw;
+    if (prioritized) {
+      auto w = p->writer<idl::PriorityUpdate, idl::PriorityUpdatePubSubType>(pl::kPriorityUpdate, pl::kPriorityUpdateWriter);
+      if (!w) return Error{w.message()};
+      pw.emplace(std::move(*w));
+    }
+    BufferClient c{std::move(*p), std::move(*tw), std::move(*rq), std::move(*sb), std::move(*sr), std::move(pw), {}};
+    if (!eventually([&] {
+          return c.tw.matched() == 1 && c.rq.matched() == 1 && c.sb.matched() == 1 && (!c.pw || c.pw->matched() == 1);
+        }, 20s))
+      return Error{"the buffer did not match the client within 20 s"};
+    return c;
+  }
+
+  // Until the latest BufferStats satisfies ok (kept in `last`).
   bool wait_for(const std::function<bool(const idl::BufferStats&)>& ok, std::chrono::seconds limit) {
     return eventually([&] {
-      for (idl::BufferStats s; r.take(s);) last = s;
+      for (idl::BufferStats s; sr.take(s);) last = s;
       return ok(last);
     }, limit);
   }
@@ -314,19 +350,12 @@ TEST(PlaneE2E, BufferRejectsBadTransitionsRefusesOversizeSamplesAndRestoresItsSn
   const std::vector<std::string> argv = {RDIP_BUFFER, "--domain", std::to_string(kDomain), "--capacity", "1000",
                                          "--min-size", "1", "--snapshot", snap, "--stats-every", "0.2"};
   auto buffer = std::make_unique<Child>(argv, dir + "/buffer1.out");
-
-  bus::BusOptions o;
-  o.domain_id = kDomain;
-  o.name = "plane_e2e_client";
-  auto p = bus::Participant::create(o);
-  ASSERT_TRUE(p.ok()) << p.message();
-  namespace pl = bus::plane;
-  auto tw = p->writer<idl::TransitionBatch, idl::TransitionBatchPubSubType>(pl::kTransitions, pl::kTransitionsWriter);
-  auto rq = p->writer<idl::SampleRequest, idl::SampleRequestPubSubType>(pl::kSampleRequest, pl::kSampleRequestWriter);
-  auto sb = p->reader<idl::SampleBatch, idl::SampleBatchPubSubType>(pl::kSampleBatch, pl::kSampleBatchReader);
-  auto sr = p->reader<idl::BufferStats, idl::BufferStatsPubSubType>(pl::kBufferStats, pl::kStatsReader);
-  ASSERT_TRUE(tw.ok() && rq.ok() && sb.ok() && sr.ok());
-  ASSERT_TRUE(eventually([&] { return tw->matched() == 1 && rq->matched() == 1 && sb->matched() == 1; }, 20s)) << buffer->output();
+  auto client = BufferClient::connect(kDomain, "plane_e2e_client", false);
+  ASSERT_TRUE(client.ok()) << client.message() << "\n" << buffer->output();
+  BufferClient& stats = *client;
+  auto* tw = &client->tw;
+  auto* rq = &client->rq;
+  auto* sb = &client->sb;
 
   auto b = good_batch(8);
   b.obs()[0] = NAN;                // transition 0: non-finite
@@ -338,7 +367,6 @@ TEST(PlaneE2E, BufferRejectsBadTransitionsRefusesOversizeSamplesAndRestoresItsSn
   malformed.obs_size(12);          // wrong observation size: all 5 refused
   ASSERT_TRUE(tw->write(malformed).ok());
 
-  Stats stats{std::move(*p), std::move(*sr), {}};
   EXPECT_TRUE(stats.wait_for([](const idl::BufferStats& s) { return s.inserted() == 4 && s.rejected_range() == 7; }, 20s))
       << "inserted " << stats.last.inserted() << " range " << stats.last.rejected_range();
   EXPECT_EQ(stats.last.rejected_nonfinite(), 2u);
@@ -389,21 +417,13 @@ TEST(PlaneE2E, PrioritizedBufferAppliesOnlyCurrentPriorityUpdates) {
   Child buffer({RDIP_BUFFER, "--domain", std::to_string(kDomain), "--name", "per_buffer", "--capacity", "10",
                 "--min-size", "1", "--stats-every", "0.2", "--prioritized"},
                dir + "/buffer.out");
-  bus::BusOptions o;
-  o.domain_id = kDomain;
-  o.name = "plane_e2e_per_client";
-  auto p = bus::Participant::create(o);
-  ASSERT_TRUE(p.ok()) << p.message();
-  namespace pl = bus::plane;
-  auto tw = p->writer<idl::TransitionBatch, idl::TransitionBatchPubSubType>(pl::kTransitions, pl::kTransitionsWriter);
-  auto rq = p->writer<idl::SampleRequest, idl::SampleRequestPubSubType>(pl::kSampleRequest, pl::kSampleRequestWriter);
-  auto sb = p->reader<idl::SampleBatch, idl::SampleBatchPubSubType>(pl::kSampleBatch, pl::kSampleBatchReader);
-  auto pw = p->writer<idl::PriorityUpdate, idl::PriorityUpdatePubSubType>(pl::kPriorityUpdate, pl::kPriorityUpdateWriter);
-  auto sr = p->reader<idl::BufferStats, idl::BufferStatsPubSubType>(pl::kBufferStats, pl::kStatsReader);
-  ASSERT_TRUE(tw.ok() && rq.ok() && sb.ok() && pw.ok() && sr.ok());
-  ASSERT_TRUE(eventually([&] { return tw->matched() == 1 && rq->matched() == 1 && sb->matched() == 1 && pw->matched() == 1; },
-                         20s)) << buffer.output();
-  Stats stats{std::move(*p), std::move(*sr), {}};
+  auto client = BufferClient::connect(kDomain, "plane_e2e_per_client", true);
+  ASSERT_TRUE(client.ok()) << client.message() << "\n" << buffer.output();
+  BufferClient& stats = *client;
+  auto* tw = &client->tw;
+  auto* rq = &client->rq;
+  auto* sb = &client->sb;
+  auto* pw = &*client->pw;
   ASSERT_TRUE(tw->write(good_batch(8)).ok());  // ids 0..7
   ASSERT_TRUE(stats.wait_for([](const idl::BufferStats& s) { return s.inserted() == 8; }, 20s));
   EXPECT_TRUE(stats.last.prioritized());
