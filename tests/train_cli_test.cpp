@@ -167,6 +167,7 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--workers", "1", "--run-dir", dir, "--lqr-catch"}, "--lqr-catch is available with --local only"},
       {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-rate", "0"}, "catch_rate must be > 0"},
       {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-rule", "round"}, "--catch-rule"},
+      {{"--local", "--run-dir", dir, "--catch-level", "3"}, "--catch-level takes effect only with --lqr-catch"},
       {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-level", "-1"}, "catch_level must be > 0"},
   };
   for (const auto& [args, text] : cases) {

@@ -86,6 +86,7 @@ struct TrainOptions {
   CLI::Option* discovery_server = nullptr;
   std::vector<CLI::Option*> run_shaping;  // options a resumed run takes from its saved command
   std::vector<CLI::Option*> per;          // --per-*: only with --prioritized
+  std::vector<CLI::Option*> catching;     // --catch-*: only with --lqr-catch
 };
 
 TrainOptions add_options(CLI::App* c, TrainArgs& a) {
@@ -146,7 +147,7 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_flag("--lqr-catch", a.lqr_catch,
                       "--local: train the deployed controller: the LQR acts wherever it would catch the "
                       "pendulums near the target (the controller service's rule); the policy learns to get there"));
-  for (CLI::Option* o : cli::add_catch_options(*c, a.catching, "With --lqr-catch: ")) t.run_shaping.push_back(o);
+  for (CLI::Option* o : cli::add_catch_options(*c, a.catching, "With --lqr-catch: ")) t.run_shaping.push_back(o), t.catching.push_back(o);
   shaping(c->add_option("--episode-steps", a.episode_steps, "Agent steps per episode (10 ms each)"));
   shaping(c->add_option("--params", a.params_path, "Model parameter YAML (over Table 2)"));
   shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
@@ -276,6 +277,12 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     for (const CLI::Option* o : given.per)
       if (o->count() > 0) {
         report_error(kWho, o->get_name() + " takes effect only with --prioritized");
+        return kBadInput;
+      }
+  if (!args.resume && !args.lqr_catch)
+    for (const CLI::Option* o : given.catching)
+      if (o->count() > 0) {
+        report_error(kWho, o->get_name() + " takes effect only with --lqr-catch");
         return kBadInput;
       }
   if (args.resume) {
