@@ -118,6 +118,7 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{zero_policy("evaluate_cli_z10.rdpol"), "--lqr-catch", "--catch-angle", "0"}, "catch_angle must be in (0, pi]"},
            {{zero_policy("evaluate_cli_z11.rdpol"), "--lqr-catch", "--catch-rule", "ball"}, "--catch-rule"},
            {{zero_policy("evaluate_cli_z12.rdpol"), "--reward", "shaped"}, "--reward"},
+           {{zero_policy("evaluate_cli_z13.rdpol"), "--catch-level", "3"}, "--catch-level requires --lqr-catch"},
        }) {
     std::vector<std::string> argv{RDIP_BIN, "evaluate"};
     argv.insert(argv.end(), args.begin(), args.end());

@@ -236,9 +236,10 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
                 "The mean reward's Eq. (16): corrected (ERRATA.md, as trained) or printed (to compare with the paper's figure)")
       ->transform(CLI::CheckedTransformer(std::map<std::string, env::RewardForm>{{"corrected", env::RewardForm::kCorrected},
                                                                                  {"printed", env::RewardForm::kPrinted}}));
-  c->add_flag("--lqr-catch", a->eval.lqr_catch,
-              "Evaluate the deployed controller: the policy with the LQR catching near the target (as the controller service runs it)");
-  cli::add_catch_options(*c, a->eval.catch_options, "With --lqr-catch: ");
+  auto* lqr_catch = c->add_flag("--lqr-catch", a->eval.lqr_catch,
+                                "Evaluate the deployed controller: the policy with the LQR catching near the target (as the "
+                                "controller service runs it)");
+  for (CLI::Option* o : cli::add_catch_options(*c, a->eval.catch_options, "With --lqr-catch: ")) o->needs(lqr_catch);
   c->add_flag("--encoders", a->encoders, "Observe through the rig's encoders (20000/8192/4096 counts, rates by the bridge's estimator)");
   c->add_option("--latency-ms", a->latency_ms, "The new action takes effect this many ms into each 10 ms step")->capture_default_str();
   c->add_option("--param-spread", a->param_spread, "Each parameter times U(1-S, 1+S) per trial (0.1: +-10 %)")->capture_default_str();
