@@ -1,5 +1,6 @@
 #include "trainer/local_trainer.h"
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -39,8 +40,12 @@ std::vector<std::string> TrainConfig::validate() const {
   if (!(checkpoint_every_s > 0)) p.push_back("checkpoint_every_s must be > 0");
   if (!(progress_every_s > 0)) p.push_back("progress_every_s must be > 0");
   if (return_window < 1) p.push_back("return_window must be >= 1");
-  if (lqr_catch)
+  if (lqr_catch) {
     for (auto& s : catch_options.validate()) p.push_back(s);
+    if (catch_targets.empty()) p.push_back("catch_targets must name at least one EP");
+    for (int t : catch_targets)
+      if (t < 0 || t > 3) p.push_back("catch_targets must be EPs 0..3, got " + std::to_string(t));
+  }
   return p;
 }
 
@@ -83,6 +88,7 @@ struct LocalTrainer::Impl {
   // With cfg.lqr_catch: the catching LQR and one switch per instance.
   std::optional<control::LqrController> lqr;
   std::vector<control::CatchSwitch> switches;
+  std::array<bool, 4> catch_for{};  // per target EP: the catch acts
   std::int64_t caught_steps = 0;
 
   Impl(const TrainConfig& c, env::BatchEnv e, replay::ReplayStore s, tqc::Agent a)
@@ -94,6 +100,7 @@ struct LocalTrainer::Impl {
     std::copy_n(actions, n * env::BatchEnv::kActionSize, applied);
     if (!lqr) return;
     for (int i = 0; i < n; ++i) {
+      if (!catch_for[static_cast<int>(env.target(i))]) continue;
       const model::State x = env.measured(i);
       if (switches[i].update(x, env.target(i), *lqr)) {
         applied[i] = static_cast<float>(lqr->control(x, env.target(i)) / cfg.env.u_max);
@@ -219,6 +226,7 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
     if (!c) return Error{"LQR of the catch: " + c.message()};
     impl->lqr.emplace(std::move(*c));
     impl->switches.assign(static_cast<std::size_t>(cfg.num_envs), control::CatchSwitch(cfg.catch_options));
+    for (int t : cfg.catch_targets) impl->catch_for[static_cast<std::size_t>(t)] = true;
   }
   if (!resume && !cfg.init_from.empty()) {
     fs::path from = cfg.init_from;

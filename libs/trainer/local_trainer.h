@@ -59,6 +59,10 @@ struct TrainConfig {
   // with the policy; the next step re-decides).
   bool lqr_catch = false;
   control::PolicyControllerOptions catch_options;
+  // The targets the catch acts for (EP0..EP3); toward the others the policy acts alone, so it
+  // keeps holding those itself (the catch for all four trains a policy that leaves every hold to
+  // the LQR: docs/training.md, run J).
+  std::vector<int> catch_targets = {0, 1, 2, 3};
   bool keep_policies = true;
   double checkpoint_every_s = 300;
   double progress_every_s = 10;

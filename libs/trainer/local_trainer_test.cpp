@@ -202,10 +202,12 @@ TEST(LocalTrainer, InvalidConfigIsReportedBeforeAnythingStarts) {
 }
 
 // With the catch in the loop the LQR acts wherever its switch is on: episodes that start near
-// EP3 (up-up) under uniformly random actions hold it; without, the same episodes fall.
+// EP3 (up-up) under uniformly random actions hold it; without, or with the catch for other
+// targets only, the same episodes fall.
 TEST(LocalTrainer, LqrCatchInTheLoopHoldsWhatRandomActionsDrop) {
-  auto run = [](bool lqr_catch) {
-    TrainConfig c = tiny(lqr_catch ? "catch_on" : "catch_off");
+  auto run = [](bool lqr_catch, std::vector<int> targets = {0, 1, 2, 3}) {
+    TrainConfig c = tiny(lqr_catch ? "catch_on" + std::to_string(targets.size()) : "catch_off");
+    c.catch_targets = targets;
     c.total_steps = 400;  // all below learning_starts: uniformly random actions
     c.env.fixed_target = 3;
     c.env.start.at_target = 1.0;
@@ -215,15 +217,18 @@ TEST(LocalTrainer, LqrCatchInTheLoopHoldsWhatRandomActionsDrop) {
     EXPECT_TRUE(sum.ok()) << sum.message();
     return sum.ok() ? sum->mean_return : NAN;
   };
-  const double with = run(true), without = run(false);
+  const double with = run(true), without = run(false), elsewhere = run(true, {1, 2});
   EXPECT_GT(with, 80.0);  // of 100 steps (~0.9 per step from the LQR)
   EXPECT_LT(without, 60.0);
+  EXPECT_EQ(elsewhere, without);  // catch_targets without EP3: the same episodes as without the catch
   TrainConfig bad = tiny("catch_bad");
   bad.lqr_catch = true;
   bad.catch_options.catch_angle = -1;
+  bad.catch_targets = {4};
   auto t = LocalTrainer::create(bad, false);
   ASSERT_FALSE(t.ok());
   EXPECT_NE(t.message().find("catch_angle"), std::string::npos) << t.message();
+  EXPECT_NE(t.message().find("catch_targets must be EPs 0..3, got 4"), std::string::npos) << t.message();
 }
 
 }  // namespace

@@ -62,6 +62,7 @@ struct TrainArgs {
   std::string init_from;
   bool lqr_catch = false;
   control::PolicyControllerOptions catching;
+  std::vector<int> catch_targets = trainer::TrainConfig{}.catch_targets;
   int fixed_target = env::EnvOptions{}.fixed_target;
   // Domain randomisation / the deployed path (libs/env: encoders, latency_steps, param_spread).
   bool encoders = false;
@@ -148,6 +149,11 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
                       "--local: train the deployed controller: the LQR acts wherever it would catch the "
                       "pendulums near the target (the controller service's rule); the policy learns to get there"));
   for (CLI::Option* o : cli::add_catch_options(*c, a.catching, "With --lqr-catch: ")) t.run_shaping.push_back(o), t.catching.push_back(o);
+  CLI::Option* targets = c->add_option("--catch-targets", a.catch_targets,
+                                       "With --lqr-catch: the target EPs the catch acts for, e.g. 3 (toward the others the "
+                                       "policy acts alone)")
+                             ->delimiter(',');
+  shaping(targets), t.catching.push_back(targets);
   shaping(c->add_option("--episode-steps", a.episode_steps, "Agent steps per episode (10 ms each)"));
   shaping(c->add_option("--params", a.params_path, "Model parameter YAML (over Table 2)"));
   shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
@@ -186,6 +192,7 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.init_from = a.init_from;
   c.lqr_catch = a.lqr_catch;
   c.catch_options = a.catching;
+  c.catch_targets = a.catch_targets;
   c.env.fixed_target = a.fixed_target;
   if (a.encoders) c.env.encoders = env::rig_encoders();
   c.env.latency_steps = static_cast<int>(std::llround(a.latency_ms * 1e-3 / c.env.dt));
