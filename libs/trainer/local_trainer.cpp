@@ -89,7 +89,6 @@ struct LocalTrainer::Impl {
   std::optional<control::LqrController> lqr;
   std::vector<control::CatchSwitch> switches;
   std::array<bool, 4> catch_for{};  // per target EP: the catch acts
-  std::int64_t caught_steps = 0;
 
   Impl(const TrainConfig& c, env::BatchEnv e, replay::ReplayStore s, tqc::Agent a)
       : cfg(c), env(std::move(e)), store(std::move(s)), agent(std::move(a)), explore(c.env.seed ^ 0x5eed) {}
@@ -102,10 +101,8 @@ struct LocalTrainer::Impl {
     for (int i = 0; i < n; ++i) {
       if (!catch_for[static_cast<int>(env.target(i))]) continue;
       const model::State x = env.measured(i);
-      if (switches[i].update(x, env.target(i), *lqr)) {
+      if (switches[i].update(x, env.target(i), *lqr))
         applied[i] = static_cast<float>(lqr->control(x, env.target(i)) / cfg.env.u_max);
-        ++caught_steps;
-      }
     }
   }
 
