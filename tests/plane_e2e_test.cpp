@@ -139,7 +139,7 @@ void clean_shared_memory(int domain) {
   if (fs::exists("/usr/bin/fastdds")) (void)run_command({"/usr/bin/fastdds", "shm", "clean"});
   const int first = 7400 + 250 * domain;
   for (int port = first; port < first + 250; ++port)
-    for (const std::string f : {"/dev/shm/fastrtps_port" + std::to_string(port),
+    for (const std::string& f : {"/dev/shm/fastrtps_port" + std::to_string(port),
                                 "/dev/shm/sem.fastrtps_port" + std::to_string(port) + "_mutex"}) {
       std::error_code ec;
       fs::remove(f, ec);
