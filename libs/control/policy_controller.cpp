@@ -13,6 +13,14 @@ std::vector<std::string> PolicyControllerOptions::validate() const {
   return p;
 }
 
+Result<LqrController> catch_lqr(const env::EnvOptions& e, LqrOptions o) {
+  o.dt = e.dt * e.substeps;
+  o.u_max = e.u_max;
+  auto c = LqrController::create(model::Params{}, o);
+  if (!c) return Error{"LQR of the catch: " + c.message()};
+  return c;
+}
+
 PolicyController::PolicyController(LqrController lqr, std::optional<tqc::Policy> policy,
                                    const PolicyControllerOptions& o)
     : lqr_(std::move(lqr)), policy_(std::move(policy)), o_(o), catch_(o) {}

@@ -5,9 +5,9 @@
 // size. The region is either a box (in_catch_region with catch_angle and catch_rate) or a level
 // of the LQR's own Lyapunov function (LqrController::catch_level below catch_level; twice the
 // size is four times the level), which follows the LQR's basin: from the 0.35 rad / 4 rad/s box
-// about EP3 the LQR holds 14 % of uniform starts, below level 2 all of them (docs/training.md). The controller service
-// (services/controller) and the evaluator (libs/eval, --lqr-catch) run this same code, so what
-// the evaluator measures is what the rig runs.
+// about EP3 the LQR holds 14 % of uniform starts, below level 2 all of them (docs/training.md).
+// The controller service (services/controller), the evaluator (libs/eval, --lqr-catch) and the
+// trainer (--lqr-catch) run this same code, so what the evaluator measures is what the rig runs.
 // Not thread-safe (the policy's workspace); no allocation in command().
 #pragma once
 
@@ -46,6 +46,11 @@ struct PolicyControllerOptions {
   std::vector<std::string> validate() const;
 };
 
+// The LQR the deployed controller catches with, for an environment `e`: designed on Table 2 (the
+// controller does not know the plant's error) at the agent period, clamped to its action scale.
+// The evaluator (--lqr-catch) and the trainer (--lqr-catch) build theirs so.
+Result<LqrController> catch_lqr(const env::EnvOptions& e, LqrOptions o = {});
+
 // The fallback's switching rule alone, one per controlled instance (the evaluator keeps one per
 // trial): true while the LQR should act.
 class CatchSwitch {
@@ -62,6 +67,13 @@ class CatchSwitch {
   bool lqr_active_ = false;
   std::uint64_t switches_ = 0;
 };
+
+// A policy's normalised action `a` (u / u_max) as the deployed controller applies it: the LQR's
+// (over u_max) while the switch is on, updated here once per control period with state x.
+inline float apply_catch(CatchSwitch& sw, const LqrController& lqr, const model::State& x, model::Equilibrium target,
+                         double u_max, float a) {
+  return sw.update(x, target, lqr) ? static_cast<float>(lqr.control(x, target) / u_max) : a;
+}
 
 class PolicyController {
  public:

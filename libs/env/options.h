@@ -3,6 +3,7 @@
 // printed form available, and the default is documented beside it.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -109,6 +110,9 @@ struct EnvOptions {
   // Every problem, naming the field and the allowed range; empty when valid.
   std::vector<std::string> validate() const;
 };
+
+// A latency in milliseconds as EnvOptions::latency_steps: whole physics steps of dt seconds.
+inline int latency_steps_for(double ms, double dt) { return static_cast<int>(std::llround(ms * 1e-3 / dt)); }
 
 // Observation length for an encoding: 9 state entries of Eq. (13) plus the EP part.
 inline int observation_size(EpEncoding e) { return e == EpEncoding::kScalar ? 10 : 13; }

@@ -69,11 +69,10 @@ class Rollout {
     for (int k = 0; k < steps; ++k) {
       policy_.act(env_.observations(), env_.size(), actions_.data());
       if (lqr_)
-        for (int i = 0; i < env_.size(); ++i) {
-          const State x = env_.measured(i);
-          if (alive_[i] && switches_[i].update(x, targets[i], *lqr_))
-            actions_[i] = static_cast<float>(lqr_->control(x, targets[i]) / env_.options().u_max);
-        }
+        for (int i = 0; i < env_.size(); ++i)
+          if (alive_[i])
+            actions_[i] = control::apply_catch(switches_[i], *lqr_, env_.measured(i), targets[i], env_.options().u_max,
+                                               actions_[i]);
       env_.step(actions_.data(), out);
       for (int i = 0; i < env_.size(); ++i) {
         if (!alive_[i]) continue;
@@ -171,11 +170,8 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
   const int horizon = steps_of(o.horizon_s, o.env), hold = steps_of(o.hold_s, o.env);
   std::optional<control::LqrController> lqr;
   if (o.lqr_catch) {
-    control::LqrOptions lo = o.lqr;
-    lo.dt = o.env.dt * o.env.substeps;
-    lo.u_max = o.env.u_max;
-    auto c = control::LqrController::create(model::Params{}, lo);
-    if (!c) return Error{"LQR of the catch: " + c.message()};
+    auto c = control::catch_lqr(o.env, o.lqr);
+    if (!c) return Error{c.message()};
     lqr.emplace(std::move(*c));
   }
   const control::LqrController* catcher = lqr ? &*lqr : nullptr;
@@ -311,7 +307,7 @@ Result<EvalReport> evaluate(tqc::Policy& policy, const EvalOptions& options) {
 }
 
 std::vector<Condition> robustness_conditions(const env::EnvOptions& e) {
-  const int one_ms = static_cast<int>(std::llround(1e-3 / e.dt));
+  const int one_ms = env::latency_steps_for(1.0, e.dt);
   Condition nominal{"nominal", "nominal", {}, 0, 0.0};
   Condition params = nominal, encoders = nominal, lat1 = nominal, lat2 = nominal, all = nominal;
   params.name = "params10", params.label = "params +-10 %", params.param_spread = 0.1;

@@ -98,12 +98,9 @@ struct LocalTrainer::Impl {
     const int n = env.size();
     std::copy_n(actions, n * env::BatchEnv::kActionSize, applied);
     if (!lqr) return;
-    for (int i = 0; i < n; ++i) {
-      if (!catch_for[static_cast<int>(env.target(i))]) continue;
-      const model::State x = env.measured(i);
-      if (switches[i].update(x, env.target(i), *lqr))
-        applied[i] = static_cast<float>(lqr->control(x, env.target(i)) / cfg.env.u_max);
-    }
+    for (int i = 0; i < n; ++i)
+      if (catch_for[static_cast<int>(env.target(i))])
+        applied[i] = control::apply_catch(switches[i], *lqr, env.measured(i), env.target(i), cfg.env.u_max, applied[i]);
   }
 
   std::string path(const char* name) const { return (fs::path(cfg.run_dir) / name).string(); }
@@ -216,11 +213,8 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
   if (!agent) return Error{agent.message()};
   auto impl = std::make_unique<Impl>(cfg, std::move(*env), std::move(*store), std::move(*agent));
   if (cfg.lqr_catch) {
-    control::LqrOptions lo;
-    lo.dt = cfg.env.dt * cfg.env.substeps;
-    lo.u_max = cfg.env.u_max;
-    auto c = control::LqrController::create(model::Params{}, lo);
-    if (!c) return Error{"LQR of the catch: " + c.message()};
+    auto c = control::catch_lqr(cfg.env);
+    if (!c) return Error{c.message()};
     impl->lqr.emplace(std::move(*c));
     impl->switches.assign(static_cast<std::size_t>(cfg.num_envs), control::CatchSwitch(cfg.catch_options));
     for (int t : cfg.catch_targets) impl->catch_for[static_cast<std::size_t>(t)] = true;

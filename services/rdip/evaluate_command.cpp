@@ -130,7 +130,7 @@ Status apply_deployed_path(const EvaluateArgs& a, env::EnvOptions& e) {
   if (!(a.param_spread >= 0 && a.param_spread < 1))
     return Error{"--param-spread must be in [0, 1) (0.1: +-10 %), got " + format_number(a.param_spread)};
   if (a.encoders) e.encoders = env::rig_encoders();
-  e.latency_steps = static_cast<int>(std::llround(a.latency_ms * 1e-3 / e.dt));
+  e.latency_steps = env::latency_steps_for(a.latency_ms, e.dt);
   e.param_spread = a.param_spread;
   return Status::Ok();
 }

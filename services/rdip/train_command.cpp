@@ -195,7 +195,7 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.catch_targets = a.catch_targets;
   c.env.fixed_target = a.fixed_target;
   if (a.encoders) c.env.encoders = env::rig_encoders();
-  c.env.latency_steps = static_cast<int>(std::llround(a.latency_ms * 1e-3 / c.env.dt));
+  c.env.latency_steps = env::latency_steps_for(a.latency_ms, c.env.dt);
   c.env.param_spread = a.param_spread;
   c.env.episode_steps = a.episode_steps;
   if (!a.params_path.empty()) {

@@ -4,7 +4,6 @@
 // 3 a failure while running.
 #include <CLI/CLI.hpp>
 
-#include <cmath>
 #include <cstdio>
 
 #include "core/command_line.h"
@@ -52,7 +51,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-steps", c.max_steps, "Stop after this many transitions (0: until stopped)")->capture_default_str();
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "sim_worker")) return *exit_status;
   if (encoders) c.env.encoders = env::rig_encoders();
-  c.env.latency_steps = static_cast<int>(std::lround(latency_ms * 1e-3 / c.env.dt));
+  c.env.latency_steps = env::latency_steps_for(latency_ms, c.env.dt);
   c.env.ep_encoding = ep_encoding == "onehot" ? env::EpEncoding::kOneHot : env::EpEncoding::kScalar;
   c.env.reward = reward == "printed" ? env::RewardForm::kPrinted : env::RewardForm::kCorrected;
   if (!params_path.empty()) {
