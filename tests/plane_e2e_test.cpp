@@ -199,7 +199,13 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
   EXPECT_TRUE(eventually([&] { return slurp(dir + "/logs/replay_buffer.log").find("replay_buffer: restored ") != std::string::npos; }, 30s))
       << slurp(dir + "/logs/replay_buffer.log");
   const double updates_mid = field(monitor_once(kDomain), "learner", "updates");
-  EXPECT_TRUE(eventually([&] { return field(monitor_once(kDomain), "learner", "updates") > updates_mid + 50; }, 60s));
+  // On failure: the launcher's progress lines (inserted, updates, workers) and the three logs show
+  // which side stalled (seen once in CI on a loaded machine; recovery takes ~2 s alone).
+  EXPECT_TRUE(eventually([&] { return field(monitor_once(kDomain), "learner", "updates") > updates_mid + 50; }, 60s))
+      << "updates before: " << updates_mid << "\n" << plane.output() << "\n--- buffer\n"
+      << slurp(dir + "/logs/replay_buffer.log") << "--- learner\n" << slurp(dir + "/logs/learner.log")
+      << "--- sim_worker/0\n" << slurp(dir + "/logs/sim_worker_0.log") << "--- sim_worker/1\n"
+      << slurp(dir + "/logs/sim_worker_1.log");
 
   // Ctrl-C: everything stops cleanly, with a checkpoint and a snapshot.
   plane.signal(SIGINT);
