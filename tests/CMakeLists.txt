@@ -91,3 +91,8 @@ target_compile_definitions(shipped_policy_test PRIVATE RDIP_BIN="$<TARGET_FILE:r
   RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>" RDIP_CONTROLLER="$<TARGET_FILE:controller>"
   RDIP_RUNNER="$<TARGET_FILE:scenario_runner>")
 add_dependencies(shipped_policy_test rdip virtual_rig hardware_bridge controller scenario_runner)
+
+# `rdip demos` (the MPPI teacher) and `rdip train --local --demos`.
+rdip_add_test(demos_cli_test SOURCES demos_cli_test.cpp LIBS rdip::test_util rdip::trainer TIMEOUT 300)
+target_compile_definitions(demos_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(demos_cli_test rdip)

@@ -1,13 +1,26 @@
 #include "trainer/learn_step.h"
 
+#include <algorithm>
+#include <utility>
+
 namespace rdip::trainer {
 
 Status learn_step(replay::ReplayStore& store, tqc::Agent& agent, Rng& rng, const replay::PriorityOptions& per,
-                  LearnBuffers& buf, tqc::UpdateStats* stats) {
+                  LearnBuffers& buf, tqc::UpdateStats* stats, const DemoMix& demos) {
   const int B = agent.options().batch_size;
   replay::Batch& b = buf.batch;
   const bool prioritized = store.prioritized();
-  if (!prioritized) {
+  if (demos.store && demos.per_batch > 0 && !prioritized) {
+    // Columns [0, B - D) from the agent's replay, [B - D, B) from the demonstrations.
+    const int D = std::min(demos.per_batch, B - 1);
+    store.sample(rng, B - D, b);
+    demos.store->sample(rng, D, buf.demo_batch);
+    const replay::Batch& d = buf.demo_batch;
+    for (auto [to, from] : {std::pair{&b.obs, &d.obs}, {&b.act, &d.act}, {&b.reward, &d.reward},
+                            {&b.next_obs, &d.next_obs}, {&b.terminal, &d.terminal}})
+      to->insert(to->end(), from->begin(), from->end());  // no allocation after the first step
+    b.size = B;
+  } else if (!prioritized) {
     store.sample(rng, B, b);
   } else if (auto s = store.sample_prioritized(rng, B, per.beta(agent.updates()), b); !s) {
     return s;

@@ -13,6 +13,7 @@
 #include "core/binary_io.h"
 #include "env/batch_env.h"
 #include "replay/replay_store.h"
+#include "trainer/demos.h"
 #include "trainer/learn_step.h"
 #include "tqc/agent.h"
 #include "tqc/policy.h"
@@ -40,6 +41,11 @@ std::vector<std::string> TrainConfig::validate() const {
   if (!(checkpoint_every_s > 0)) p.push_back("checkpoint_every_s must be > 0");
   if (!(progress_every_s > 0)) p.push_back("progress_every_s must be > 0");
   if (return_window < 1) p.push_back("return_window must be >= 1");
+  if (!demos.empty()) {
+    if (!(demo_fraction > 0 && demo_fraction < 1))
+      p.push_back("demo_fraction must be in (0, 1), got " + std::to_string(demo_fraction));
+    if (per.enabled) p.push_back("demonstrations are mixed into uniform replay only (not with prioritized replay)");
+  }
   if (lqr_catch) {
     for (auto& s : catch_options.validate()) p.push_back(s);
     if (catch_targets.empty()) p.push_back("catch_targets must name at least one EP");
@@ -89,6 +95,10 @@ struct LocalTrainer::Impl {
   std::optional<control::LqrController> lqr;
   std::vector<control::CatchSwitch> switches;
   std::array<bool, 4> catch_for{};  // per target EP: the catch acts
+
+  // With cfg.demos: all their transitions, and how many of each minibatch come from them.
+  std::optional<replay::ReplayStore> demo_store;
+  DemoMix demo_mix;
 
   Impl(const TrainConfig& c, env::BatchEnv e, replay::ReplayStore s, tqc::Agent a)
       : cfg(c), env(std::move(e)), store(std::move(s)), agent(std::move(a)), explore(c.env.seed ^ 0x5eed) {}
@@ -219,6 +229,29 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
     impl->switches.assign(static_cast<std::size_t>(cfg.num_envs), control::CatchSwitch(cfg.catch_options));
     for (int t : cfg.catch_targets) impl->catch_for[static_cast<std::size_t>(t)] = true;
   }
+  if (!cfg.demos.empty()) {
+    std::vector<Demos> all;
+    std::size_t total = 0;
+    for (const std::string& f : cfg.demos) {
+      auto d = load_demos(f);
+      if (!d) return Error{"demos: " + d.message()};
+      if (const std::string m = d->mismatch(cfg.env, cfg.tqc.obs_size); !m.empty())
+        return Error{"demos: " + f + " does not fit this environment: " + m};
+      total += d->size();
+      all.push_back(std::move(*d));
+    }
+    if (total == 0) return Error{"demos: the files hold no transitions"};
+    auto ds = replay::ReplayStore::create({cfg.tqc.obs_size, cfg.tqc.act_size}, total);
+    if (!ds) return Error{ds.message()};
+    for (const Demos& d : all)
+      for (std::size_t i = 0; i < d.size(); ++i) {
+        const std::size_t O = static_cast<std::size_t>(d.obs_size), A = static_cast<std::size_t>(d.act_size);
+        (void)ds->add(&d.obs[i * O], &d.act[i * A], d.reward[i], &d.next_obs[i * O], d.terminal[i] > 0.5f);
+      }
+    impl->demo_store.emplace(std::move(*ds));
+    impl->demo_mix = {&*impl->demo_store,
+                      std::max(1, static_cast<int>(std::lround(cfg.demo_fraction * cfg.tqc.batch_size)))};
+  }
   if (!resume && !cfg.init_from.empty()) {
     fs::path from = cfg.init_from;
     if (fs::is_directory(from)) from /= "agent.ckpt";
@@ -301,7 +334,7 @@ Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRo
     if (m.steps >= c.learning_starts && m.store.size() >= static_cast<std::size_t>(c.tqc.batch_size)) {
       m.update_credit += N * c.updates_per_step;
       while (m.update_credit >= 1.0) {
-        if (auto s = learn_step(m.store, m.agent, m.explore, c.per, learn, &st); !s) return Error{s.message()};
+        if (auto s = learn_step(m.store, m.agent, m.explore, c.per, learn, &st, m.demo_mix); !s) return Error{s.message()};
         m.update_credit -= 1.0;
       }
     }

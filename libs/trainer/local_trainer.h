@@ -63,6 +63,12 @@ struct TrainConfig {
   // keeps holding those itself (the catch for all four trains a policy that leaves every hold to
   // the LQR: docs/training.md, run J).
   std::vector<int> catch_targets = {0, 1, 2, 3};
+  // Demonstrations (trainer/demos.h files, e.g. from `rdip demos`): demo_fraction of every
+  // minibatch is drawn from them (RLPD's symmetric sampling is 0.5). They must be in this
+  // environment's observation encoding; they are read at every start (not checkpointed), so a
+  // resumed run needs the same files. Not with prioritized replay.
+  std::vector<std::string> demos;
+  double demo_fraction = 0.25;
   bool keep_policies = true;
   double checkpoint_every_s = 300;
   double progress_every_s = 10;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli.h"
+#include "demos_command.h"
 #include "monitor_command.h"
 #include "record_command.h"
 #include "evaluate_command.h"
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   rdip::cli::add_validate_command(app, exit_code);
   rdip::cli::add_export_onnx_command(app, exit_code);
   rdip::cli::add_record_command(app, exit_code);
+  rdip::cli::add_demos_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -60,6 +60,8 @@ struct TrainArgs {
   double target_start_angle = env::StartDistribution{}.target_angle;
   double target_start_rate = env::StartDistribution{}.target_rate;
   std::string init_from;
+  std::vector<std::string> demos;
+  double demo_fraction = trainer::TrainConfig{}.demo_fraction;
   bool lqr_catch = false;
   control::PolicyControllerOptions catching;
   std::vector<int> catch_targets = trainer::TrainConfig{}.catch_targets;
@@ -88,6 +90,7 @@ struct TrainOptions {
   std::vector<CLI::Option*> run_shaping;  // options a resumed run takes from its saved command
   std::vector<CLI::Option*> per;          // --per-*: only with --prioritized
   std::vector<CLI::Option*> catching;     // --catch-*: only with --lqr-catch
+  CLI::Option* demo_fraction = nullptr;    // only with --demos
 };
 
 TrainOptions add_options(CLI::App* c, TrainArgs& a) {
@@ -145,6 +148,12 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--init-from", a.init_from,
                         "--local: start from the agent of another run (a run directory or agent.ckpt), "
                         "with an empty replay store (checked at the start; --resume does not read it again)"));
+  shaping(c->add_option("--demos", a.demos,
+                        "--local: demonstrations files (rdip demos) mixed into every minibatch; read again on --resume")
+              ->delimiter(','));
+  t.demo_fraction = c->add_option("--demo-fraction", a.demo_fraction,
+                                  "With --demos: fraction of each minibatch drawn from the demonstrations");
+  shaping(t.demo_fraction);
   shaping(c->add_flag("--lqr-catch", a.lqr_catch,
                       "--local: train the deployed controller: the LQR acts wherever it would catch the "
                       "pendulums near the target (the controller service's rule); the policy learns to get there"));
@@ -190,6 +199,8 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.env.start.target_angle = a.target_start_angle;
   c.env.start.target_rate = a.target_start_rate;
   c.init_from = a.init_from;
+  c.demos = a.demos;
+  c.demo_fraction = a.demo_fraction;
   c.lqr_catch = a.lqr_catch;
   c.catch_options = a.catching;
   c.catch_targets = a.catch_targets;
@@ -292,6 +303,10 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
         report_error(kWho, o->get_name() + " takes effect only with --lqr-catch");
         return kBadInput;
       }
+  if (!args.resume && args.demos.empty() && given.demo_fraction->count() > 0) {
+    report_error(kWho, "--demo-fraction takes effect only with --demos");
+    return kBadInput;
+  }
   if (args.resume) {
     for (const CLI::Option* o : given.run_shaping)
       if (o->count() > 0) {
@@ -320,6 +335,7 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
   }
   if (args.workers > 0 && !args.local) {
     const char* local_only = !args.init_from.empty()       ? "--init-from"
+                             : !args.demos.empty()             ? "--demos"
                              : args.lqr_catch                  ? "--lqr-catch"
                              : args.fixed_target != -1         ? "--fixed-target"
                              : args.target_entropy != "auto"   ? "--target-entropy"

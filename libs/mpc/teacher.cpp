@@ -1,0 +1,83 @@
+#include "mpc/teacher.h"
+
+#include <algorithm>
+#include <vector>
+
+#include "env/batch_env.h"
+
+namespace rdip::mpc {
+
+Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trainer::Demos& out,
+                              const std::atomic<bool>& stop,
+                              const std::function<void(const TeacherProgress&)>& on_episode) {
+  env::EnvOptions e = o.env;
+  e.ep_encoding = control::observation_encoding(policy.info());
+  e.rate_scale = policy.info().rate_scale;
+  e.u_max = policy.info().u_max;
+  if (policy.obs_size() != env::observation_size(e.ep_encoding) || policy.act_size() != 1)
+    return Error{"the policy's sizes (obs " + std::to_string(policy.obs_size()) + ", act " +
+                 std::to_string(policy.act_size()) + ") do not fit the environment"};
+  if (o.steps < 1) return Error{"steps must be >= 1"};
+  if (o.lqr_catch)
+    if (auto p = o.catch_options.validate(); !p.empty()) return Error{"catch options: " + p.front()};
+  auto world = env::BatchEnv::create(e, 1);
+  if (!world) return Error{world.message()};
+  const int O = world->obs_size();
+  if (out.size() == 0) {
+    out.obs_size = O, out.act_size = 1, out.ep_encoding = e.ep_encoding, out.rate_scale = e.rate_scale, out.u_max = e.u_max;
+  } else if (const std::string m = out.mismatch(e, O); !m.empty()) {
+    return Error{"the demonstrations to append to differ from this policy's environment: " + m};
+  }
+  std::optional<control::LqrController> lqr;
+  if (o.lqr_catch) {
+    auto c = control::catch_lqr(e);
+    if (!c) return Error{c.message()};
+    lqr.emplace(std::move(*c));
+  }
+  // The prior in the planner's rollouts: the policy, and the catch with one switch per sample.
+  std::vector<control::CatchSwitch> switches(static_cast<std::size_t>(o.mppi.samples),
+                                             control::CatchSwitch(o.catch_options));
+  Prior prior = [&](const env::BatchEnv& env, bool restart, float* a, char* locked) {
+    policy.act(env.observations(), env.size(), a);
+    for (int i = 0; i < env.size(); ++i) {
+      locked[i] = 0;
+      if (!lqr) continue;
+      if (restart) switches[i].reset();
+      a[i] = control::apply_catch(switches[i], *lqr, env.state(i), env.target(i), e.u_max, a[i]);
+      locked[i] = switches[i].lqr_active() ? 1 : 0;
+    }
+  };
+  auto planner = Mppi::create(e, o.mppi, prior);
+  if (!planner) return Error{planner.message()};
+
+  control::CatchSwitch sw(o.catch_options);
+  TeacherProgress p;
+  double return_sum = 0;
+  std::vector<float> obs(static_cast<std::size_t>(O));
+  env::StepOutput step;
+  for (std::int64_t k = 0; k < o.steps && !stop.load(); ++k) {
+    std::copy_n(world->observations(), O, obs.data());
+    float base = 0;
+    policy.act(obs.data(), 1, &base);
+    bool locked = false;
+    if (lqr) {
+      base = control::apply_catch(sw, *lqr, world->measured(0), world->target(0), e.u_max, base);
+      locked = sw.lqr_active();
+    }
+    const float a = static_cast<float>(planner->act(world->state(0), world->target(0), base, locked));
+    world->step(&a, step);
+    ++p.steps;
+    if (step.end[0] != env::EndReason::kNonFinite) out.add(obs.data(), &a, step.reward[0], step.next_obs.data(), step.terminal(0));
+    if (step.done(0)) {
+      ++p.episodes;
+      return_sum += step.episode_return[0];
+      p.mean_return = return_sum / static_cast<double>(p.episodes);
+      planner->reset();
+      sw.reset();
+      if (on_episode) on_episode(p);
+    }
+  }
+  return p;
+}
+
+}  // namespace rdip::mpc

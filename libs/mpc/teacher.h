@@ -1,0 +1,43 @@
+// The demonstrations teacher of `rdip demos`: the deployed controller (a policy, with the LQR
+// catch when asked) refined by the MPPI planner (mpc/mppi.h) with the policy as its prior, run on
+// the training environment's episodes; every transition goes to a trainer::Demos in the policy's
+// observation encoding. Where the catch is on, the LQR acts as it does in `rdip train
+// --lqr-catch` (no planning there). The planner plans with the exact model and state: the
+// teacher is an offline tool, not a controller for the rig.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+
+#include "control/policy_controller.h"
+#include "core/result.h"
+#include "env/options.h"
+#include "mpc/mppi.h"
+#include "trainer/demos.h"
+#include "tqc/policy.h"
+
+namespace rdip::mpc {
+
+struct TeacherOptions {
+  env::EnvOptions env;  // starts, episode length, seed, physics, limits (encoding: the policy's)
+  MppiOptions mppi;
+  bool lqr_catch = false;
+  control::PolicyControllerOptions catch_options;
+  std::int64_t steps = 100'000;  // transitions to add
+};
+
+struct TeacherProgress {
+  std::int64_t steps = 0, episodes = 0;
+  double mean_return = 0;  // of the episodes finished so far (0 before the first)
+};
+
+// Runs until o.steps transitions were added to `out` or `stop`; `on_episode` after every
+// finished episode. `out` must be empty or already in the policy's encoding (it is appended to).
+// Errors: invalid options, a policy that does not fit the environment, `out` in another encoding.
+Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trainer::Demos& out,
+                              const std::atomic<bool>& stop,
+                              const std::function<void(const TeacherProgress&)>& on_episode = {});
+
+}  // namespace rdip::mpc

@@ -1,0 +1,101 @@
+#include "trainer/demos.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "core/binary_io.h"
+
+namespace rdip::trainer {
+namespace {
+constexpr char kMagic[8] = {'R', 'D', 'I', 'P', 'D', 'E', 'M', 'O'};
+constexpr std::uint32_t kVersion = 1;
+constexpr std::uint64_t kMaxTransitions = 1ull << 26;
+}  // namespace
+
+void Demos::add(const float* o, const float* a, float r, const float* next, bool term) {
+  obs.insert(obs.end(), o, o + obs_size);
+  act.insert(act.end(), a, a + act_size);
+  reward.push_back(r);
+  next_obs.insert(next_obs.end(), next, next + obs_size);
+  terminal.push_back(term ? 1.0f : 0.0f);
+}
+
+std::string Demos::mismatch(const env::EnvOptions& e, int env_obs_size) const {
+  std::string m;
+  auto add = [&](const std::string& s) { m += (m.empty() ? "" : "; ") + s; };
+  if (obs_size != env_obs_size)
+    add("obs_size " + std::to_string(obs_size) + " (the environment's: " + std::to_string(env_obs_size) + ")");
+  if (ep_encoding != e.ep_encoding) add("a different EP encoding");
+  // The policy file stores its scales as float: equal to 1e-6 relative.
+  auto differs = [](double a, double b) { return std::abs(a - b) > 1e-6 * std::max(std::abs(a), std::abs(b)); };
+  if (differs(rate_scale, e.rate_scale))
+    add("rate_scale " + std::to_string(rate_scale) + " (the environment's: " + std::to_string(e.rate_scale) + ")");
+  if (differs(u_max, e.u_max))
+    add("u_max " + std::to_string(u_max) + " (the environment's: " + std::to_string(e.u_max) + ")");
+  if (act_size != 1) add("act_size " + std::to_string(act_size) + " (the environment's: 1)");
+  return m;
+}
+
+Status save_demos(const std::string& path, const Demos& d) {
+  BinaryWriter w;
+  for (char c : kMagic) w.put(c);
+  w.put<std::uint32_t>(kVersion);
+  w.put<std::int32_t>(d.obs_size);
+  w.put<std::int32_t>(d.act_size);
+  w.put<std::uint32_t>(d.ep_encoding == env::EpEncoding::kOneHot ? 1u : 0u);
+  w.put<double>(d.rate_scale);
+  w.put<double>(d.u_max);
+  w.put_string(d.notes);
+  w.put<std::uint64_t>(d.size());
+  w.put_array(d.obs.data(), d.obs.size());
+  w.put_array(d.act.data(), d.act.size());
+  w.put_array(d.reward.data(), d.reward.size());
+  w.put_array(d.next_obs.data(), d.next_obs.size());
+  w.put_array(d.terminal.data(), d.terminal.size());
+  return write_file_atomically(path, w.bytes());
+}
+
+Result<Demos> load_demos(const std::string& path) {
+  auto bytes = read_file(path);
+  if (!bytes) return Error{bytes.message()};
+  BinaryReader r(std::move(*bytes), path);
+  char magic[8] = {};
+  std::uint32_t version = 0, encoding = 0;
+  std::uint64_t n = 0;
+  Demos d;
+  bool read = true;
+  for (char& c : magic) read = read && r.get(c).ok();
+  if (!read || std::memcmp(magic, kMagic, 8) != 0)
+    return Error{path + ": not a demonstrations file (no RDIPDEMO header)"};
+  Status s = r.get(version);
+  if (s && version != kVersion)
+    return Error{path + ": demonstrations format " + std::to_string(version) + ", this build reads 1"};
+  if (s) s = r.get(d.obs_size);
+  if (s) s = r.get(d.act_size);
+  if (s) s = r.get(encoding);
+  if (s) s = r.get(d.rate_scale);
+  if (s) s = r.get(d.u_max);
+  if (s) s = r.get_string(d.notes);
+  if (s) s = r.get(n);
+  if (!s) return Error{s.message()};
+  if (d.obs_size < 1 || d.obs_size > 64 || d.act_size < 1 || d.act_size > 8 || encoding > 1 || n > kMaxTransitions)
+    return Error{path + ": inconsistent header (obs_size " + std::to_string(d.obs_size) + ", act_size " +
+                 std::to_string(d.act_size) + ", encoding " + std::to_string(encoding) + ", " + std::to_string(n) +
+                 " transitions)"};
+  d.ep_encoding = encoding == 1 ? env::EpEncoding::kOneHot : env::EpEncoding::kScalar;
+  const std::size_t no = n * static_cast<std::size_t>(d.obs_size), na = n * static_cast<std::size_t>(d.act_size);
+  d.obs.resize(no), d.act.resize(na), d.reward.resize(n), d.next_obs.resize(no), d.terminal.resize(n);
+  s = r.get_array(d.obs.data(), no);
+  if (s) s = r.get_array(d.act.data(), na);
+  if (s) s = r.get_array(d.reward.data(), n);
+  if (s) s = r.get_array(d.next_obs.data(), no);
+  if (s) s = r.get_array(d.terminal.data(), n);
+  if (!s) return Error{s.message()};
+  for (const auto* v : {&d.obs, &d.act, &d.reward, &d.next_obs, &d.terminal})
+    for (float x : *v)
+      if (!std::isfinite(x)) return Error{path + ": holds a non-finite value"};
+  return d;
+}
+
+}  // namespace rdip::trainer

@@ -1,0 +1,41 @@
+// Demonstrations: transitions a teacher produced (`rdip demos`: the MPPI planner of libs/mpc
+// refining a policy), in a trainer's observation encoding, which `rdip train --local --demos`
+// mixes into every minibatch (a fixed fraction of each batch from them, the rest from the
+// agent's own replay: RLPD, Ball et al. 2023, "Efficient online RL with offline data").
+//
+// File (little-endian, core/binary_io.h: each array and string is its u64 length, then its
+// elements): the 8 bytes "RDIPDEMO", u32 version 1, i32 obs_size, i32 act_size, u32 ep_encoding
+// (0 scalar, 1 one-hot), f64 rate_scale, f64 u_max, string notes, u64 n, then the n transitions
+// field by field as arrays: obs (n x obs_size f32), act (n x act_size f32), reward (n f32),
+// next_obs (n x obs_size f32), terminal (n f32, 1 where no bootstrap).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/result.h"
+#include "env/options.h"
+
+namespace rdip::trainer {
+
+struct Demos {
+  int obs_size = 0, act_size = 1;
+  env::EpEncoding ep_encoding = env::EpEncoding::kScalar;
+  double rate_scale = 1.0, u_max = 50.0;
+  std::string notes;  // who made them: the teacher and its options
+  std::vector<float> obs, act, reward, next_obs, terminal;
+
+  std::size_t size() const { return reward.size(); }
+  void add(const float* o, const float* a, float r, const float* next, bool term);
+  // What the trainer's environment must match: "" when it does, else what differs.
+  std::string mismatch(const env::EnvOptions& e, int obs_size) const;
+};
+
+// Atomically (a reader never sees half a file). Errors: the file cannot be written.
+Status save_demos(const std::string& path, const Demos& d);
+// Errors: unreadable, wrong magic or version, truncated, inconsistent sizes, non-finite values;
+// each names the file.
+Result<Demos> load_demos(const std::string& path);
+
+}  // namespace rdip::trainer

@@ -1,0 +1,146 @@
+#include "demos_command.h"
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "cli.h"
+#include "core/stop_signal.h"
+#include "mpc/teacher.h"
+#include "shared/catch_options.h"
+
+namespace rdip::cli {
+
+namespace {
+
+constexpr const char* kWho = "rdip demos";
+
+struct DemosArgs {
+  std::string policy, out;
+  bool append = false;
+  mpc::TeacherOptions teacher;
+  double save_every = 60;
+};
+
+// What SIGINT/SIGTERM stop (StopOnSignal wants a stop()).
+struct StopFlag {
+  std::atomic<bool> flag{false};
+  void stop() { flag.store(true); }
+};
+
+std::string describe(const DemosArgs& a) {
+  const mpc::MppiOptions& m = a.teacher.mppi;
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "rdip demos %s: MPPI %d samples, horizon %d, sigma %g, temperature %g, %d iteration(s); %s; "
+                "episodes of %d steps, %g at equilibrium, %g at target, seed %llu",
+                a.policy.c_str(), m.samples, m.horizon, m.sigma, m.temperature, m.iterations,
+                a.teacher.lqr_catch ? "with the LQR catch" : "policy alone", a.teacher.env.episode_steps,
+                a.teacher.env.start.at_equilibrium, a.teacher.env.start.at_target,
+                static_cast<unsigned long long>(a.teacher.env.seed));
+  return buf;
+}
+
+int run_demos(DemosArgs a) {
+  auto policy = tqc::Policy::load(a.policy);
+  if (!policy) {
+    report_error(kWho, policy.message());
+    return kBadInput;
+  }
+  trainer::Demos demos;
+  if (std::filesystem::exists(a.out)) {
+    if (!a.append) {
+      report_error(kWho, "'" + a.out + "' exists: give --append to add to it, or another --out");
+      return kBadInput;
+    }
+    auto d = trainer::load_demos(a.out);
+    if (!d) {
+      report_error(kWho, d.message());
+      return kBadInput;
+    }
+    demos = std::move(*d);
+    // Other starts than the file's earlier episodes.
+    a.teacher.env.seed += static_cast<std::uint64_t>(demos.size());
+  }
+  a.teacher.mppi.seed = a.teacher.env.seed;
+  demos.notes += (demos.notes.empty() ? "" : "\n") + describe(a);
+  StopFlag stop;
+  StopOnSignal<StopFlag>::install();
+  StopOnSignal<StopFlag>::attach(&stop);
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  auto last_save = t0;
+  Status saved = Status::Ok();
+  auto on_episode = [&](const mpc::TeacherProgress& p) {
+    const double now = std::chrono::duration<double>(clock::now() - t0).count();
+    if (std::chrono::duration<double>(clock::now() - last_save).count() < a.save_every) return;
+    saved = trainer::save_demos(a.out, demos);
+    last_save = clock::now();
+    std::printf("[%7.0fs] %lld steps, %lld episodes, mean return %.1f; %zu transitions in %s\n", now,
+                static_cast<long long>(p.steps), static_cast<long long>(p.episodes), p.mean_return, demos.size(),
+                a.out.c_str());
+    std::fflush(stdout);
+  };
+  auto result = mpc::teach(*policy, a.teacher, demos, stop.flag, on_episode);
+  StopOnSignal<StopFlag>::detach();
+  if (!result) {
+    report_error(kWho, result.message());
+    return kBadInput;
+  }
+  if (!saved || !(saved = trainer::save_demos(a.out, demos))) {
+    report_error(kWho, saved.message());
+    return kOutputFailed;
+  }
+  std::printf("%s: %lld steps, %lld episodes, mean return %.1f; %zu transitions in %s\n",
+              stop.flag.load() ? "stopped" : "done", static_cast<long long>(result->steps),
+              static_cast<long long>(result->episodes), result->mean_return, demos.size(), a.out.c_str());
+  return kOk;
+}
+
+}  // namespace
+
+void add_demos_command(CLI::App& app, int& exit_code) {
+  auto a = std::make_shared<DemosArgs>();
+  CLI::App* c = app.add_subcommand("demos", "Demonstrations for rdip train --demos: a policy refined by MPPI");
+  c->footer("SIGINT or SIGTERM saves what was made and stops. Exit status: 0 done or stopped; 2 bad input "
+            "(one line on stderr); 1 the file could not be written.");
+  mpc::TeacherOptions& t = a->teacher;
+  mpc::MppiOptions& m = t.mppi;
+  env::EnvOptions& e = t.env;
+  c->add_option("policy", a->policy, "The prior: an exported policy (.rdpol)")->required();
+  c->add_option("--out", a->out, "Demonstrations file to write")->required();
+  c->add_flag("--append", a->append, "Add to --out when it exists (its encoding must be the policy's)");
+  c->add_option("--steps", t.steps, "Transitions to add")->capture_default_str();
+  c->add_option("--episode-steps", e.episode_steps, "Agent steps per episode (10 ms each)")->capture_default_str();
+  c->add_option("--start-at-equilibrium", e.start.at_equilibrium,
+                "Fraction of episodes that start at rest near a random equilibrium instead of Eq. (15)")
+      ->capture_default_str();
+  c->add_option("--start-at-target", e.start.at_target, "Fraction of episodes that start near their own target")
+      ->capture_default_str();
+  c->add_option("--seed", e.seed, "Seed of the starts and of the planner's noise")->capture_default_str();
+  c->add_option("--samples", m.samples, "MPPI: sampled input sequences per step")->capture_default_str();
+  c->add_option("--horizon", m.horizon, "MPPI: agent steps planned ahead")->capture_default_str();
+  c->add_option("--sigma", m.sigma, "MPPI: noise std on the policy's action (action units)")->capture_default_str();
+  c->add_option("--temperature", m.temperature, "MPPI: softmax temperature in standard deviations of the scores")
+      ->capture_default_str();
+  c->add_option("--iterations", m.iterations, "MPPI: plan refinements per step")->capture_default_str();
+  c->add_option("--knot-steps", m.knot_steps, "MPPI: agent steps between noise knots")->capture_default_str();
+  c->add_flag("--lqr-catch", t.lqr_catch, "The deployed controller: the LQR catches near the target (as rdip train --lqr-catch)");
+  std::vector<CLI::Option*> catching = add_catch_options(*c, t.catch_options, "With --lqr-catch: ");
+  c->add_option("--save-every", a->save_every, "Seconds between saves of --out")->capture_default_str();
+  c->callback([a, catching, &exit_code] {
+    if (!a->teacher.lqr_catch)
+      for (const CLI::Option* o : catching)
+        if (o->count() > 0) {
+          report_error(kWho, o->get_name() + " takes effect only with --lqr-catch");
+          exit_code = kBadInput;
+          return;
+        }
+    exit_code = run_demos(*a);
+  });
+}
+
+}  // namespace rdip::cli

@@ -1,0 +1,108 @@
+// `rdip demos` and `rdip train --local --demos` end to end: the real binary writes
+// demonstrations from the shipped policy refined by MPPI, appends to them, and a training run
+// mixes them into its batches; bad input gets one line and exit status 2, nothing stored is lost.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "test_util/run_command.h"
+#include "trainer/demos.h"
+
+namespace rdip {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_command;
+
+const std::string kPolicy = RDIP_SOURCE_DIR "/policies/rdip.rdpol";
+
+std::string fresh(const std::string& name) {
+  const std::string p = testing::TempDir() + "demos_cli_" + name;
+  fs::remove_all(p);
+  return p;
+}
+
+std::vector<std::string> demos_run(const std::string& out, const std::string& steps) {
+  return {RDIP_BIN, "demos", kPolicy, "--out", out, "--steps", steps, "--episode-steps", "25", "--samples", "8",
+          "--horizon", "10", "--lqr-catch", "--start-at-equilibrium", "0.5", "--seed", "4"};
+}
+
+std::vector<std::string> train_run(const std::string& dir, const std::string& demos) {
+  return {RDIP_BIN, "train", "--local", "--run-dir", dir, "--steps", "800", "--envs", "4", "--learning-starts", "400",
+          "--batch", "32", "--actor-hidden", "32,32", "--critic-hidden", "32,32", "--buffer", "10000",
+          "--progress-every", "0.2", "--demos", demos, "--demo-fraction", "0.5"};
+}
+
+TEST(DemosCli, WritesAppendsAndTrainsWithThem) {
+  const std::string f = fresh("d.bin");
+  const auto r = run_command(demos_run(f, "60"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("done: 60 steps"), std::string::npos) << r.out;
+  auto d = trainer::load_demos(f);
+  ASSERT_TRUE(d.ok()) << d.message();
+  EXPECT_EQ(d->size(), 60u);
+  EXPECT_EQ(d->ep_encoding, env::EpEncoding::kOneHot);  // the shipped policy's
+  EXPECT_EQ(d->obs_size, 13);  // sin, cos of three angles, three rates, a one-hot EP
+  EXPECT_NE(d->notes.find("MPPI 8 samples, horizon 10"), std::string::npos) << d->notes;
+  for (float a : d->act) EXPECT_LE(std::abs(a), 1.0f);
+
+  // The file exists: refused without --append (unchanged), added to with it.
+  const auto again = run_command(demos_run(f, "10"));
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("exists"), std::string::npos) << again.err;
+  EXPECT_EQ(trainer::load_demos(f)->size(), 60u);
+  auto more = demos_run(f, "20");
+  more.push_back("--append");
+  const auto appended = run_command(more);
+  ASSERT_EQ(appended.exit_code, 0) << appended.err;
+  EXPECT_EQ(trainer::load_demos(f)->size(), 80u);
+
+  // Training in another encoding than the demonstrations' is refused, naming the file.
+  const std::string dir = fresh("run");
+  const auto wrong = run_command(train_run(dir, f));
+  EXPECT_EQ(wrong.exit_code, 2);
+  EXPECT_NE(wrong.err.find(f), std::string::npos) << wrong.err;
+  EXPECT_NE(wrong.err.find("EP encoding"), std::string::npos) << wrong.err;
+  // In theirs it trains, and --resume reads them again.
+  auto right = train_run(dir, f);
+  for (const char* a : {"--ep-encoding", "onehot", "--rate-scale", "0.1"}) right.push_back(a);
+  const auto trained = run_command(right);
+  ASSERT_EQ(trained.exit_code, 0) << trained.err;
+  EXPECT_NE(trained.out.find("done after 800 steps"), std::string::npos) << trained.out;
+  const auto resumed = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", dir, "--steps", "1200"});
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_NE(resumed.out.find("done after 1200 steps"), std::string::npos) << resumed.out;
+}
+
+TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
+  const std::string junk = fresh("junk.bin");
+  std::ofstream(junk) << "junk";
+  struct Case {
+    std::vector<std::string> args;
+    std::string says;
+  };
+  const std::string dir = fresh("bad_run");
+  const std::vector<Case> cases = {
+      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("x.bin"), "--catch-level", "3"}, "only with --lqr-catch"},
+      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("y.bin"), "--samples", "1"}, "samples must be >= 2"},
+      {{RDIP_BIN, "demos", fresh("none.rdpol"), "--out", fresh("z.bin")}, "none.rdpol"},
+      {{RDIP_BIN, "demos", kPolicy, "--out", junk, "--append"}, "not a demonstrations file"},
+      {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demo-fraction", "0.5"}, "only with --demos"},
+      {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk}, "not a demonstrations file"},
+      {{RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--demos", junk}, "--local only"},
+      {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--demo-fraction", "1.5"},
+       "demo_fraction must be in (0, 1)"},
+      {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--prioritized"}, "not with prioritized replay"},
+  };
+  for (const Case& c : cases) {
+    const auto r = run_command(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.says << ": " << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+    EXPECT_EQ(test::split_lines(r.err).size(), 1u) << r.err;
+  }
+  EXPECT_EQ(std::ifstream(junk).get(), 'j');  // the bad file is left as it was
+}
+
+}  // namespace
+}  // namespace rdip
