@@ -39,6 +39,7 @@ TEST(DemosCli, WritesAppendsAndTrainsWithThem) {
   const auto r = run_command(demos_run(f, "60"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("done: 60 steps"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("without the planner, same starts: "), std::string::npos) << r.out;
   auto d = trainer::load_demos(f);
   ASSERT_TRUE(d.ok()) << d.message();
   EXPECT_EQ(d->size(), 60u);

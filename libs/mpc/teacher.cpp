@@ -50,9 +50,29 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
   auto planner = Mppi::create(e, o.mppi, prior);
   if (!planner) return Error{planner.message()};
 
+  // The prior alone on the episode `world` has just started (the paired comparison).
+  auto alone = env::BatchEnv::create(e, 1);
+  if (!alone) return Error{alone.message()};
+  control::CatchSwitch alone_switch(o.catch_options);
+  auto prior_return = [&] {
+    alone->reset_to(0, world->state(0), world->target(0));
+    alone_switch.reset();
+    env::StepOutput s;
+    double ret = 0;
+    for (int k = 0; k < e.episode_steps; ++k) {
+      float a = 0;
+      policy.act(alone->observations(), 1, &a);
+      if (lqr) a = control::apply_catch(alone_switch, *lqr, alone->measured(0), alone->target(0), e.u_max, a);
+      alone->step(&a, s);
+      ret += s.reward[0];
+      if (s.done(0)) break;
+    }
+    return ret;
+  };
+
   control::CatchSwitch sw(o.catch_options);
   TeacherProgress p;
-  double return_sum = 0;
+  double return_sum = 0, prior_sum = 0, prior_now = prior_return();
   std::vector<float> obs(static_cast<std::size_t>(O));
   env::StepOutput step;
   for (std::int64_t k = 0; k < o.steps && !stop.load(); ++k) {
@@ -72,6 +92,9 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
       ++p.episodes;
       return_sum += step.episode_return[0];
       p.mean_return = return_sum / static_cast<double>(p.episodes);
+      prior_sum += prior_now;
+      p.prior_mean_return = prior_sum / static_cast<double>(p.episodes);
+      prior_now = prior_return();  // of the episode the environment has just started
       planner->reset();
       sw.reset();
       if (on_episode) on_episode(p);

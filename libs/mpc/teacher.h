@@ -2,7 +2,8 @@
 // catch when asked) refined by the MPPI planner (mpc/mppi.h) with the policy as its prior, run on
 // the training environment's episodes; every transition goes to a trainer::Demos in the policy's
 // observation encoding. Where the catch is on, the LQR acts as it does in `rdip train
-// --lqr-catch` (no planning there). The planner plans with the exact model and state: the
+// --lqr-catch` (no planning there). Every episode is also run by the prior alone from the same
+// start, so the two mean returns compare on the same episodes. The planner plans with the exact model and state: the
 // teacher is an offline tool, not a controller for the rig.
 #pragma once
 
@@ -30,7 +31,8 @@ struct TeacherOptions {
 
 struct TeacherProgress {
   std::int64_t steps = 0, episodes = 0;
-  double mean_return = 0;  // of the episodes finished so far (0 before the first)
+  double mean_return = 0;        // of the episodes finished so far (0 before the first)
+  double prior_mean_return = 0;  // the prior alone (policy, and catch) from the same starts
 };
 
 // Runs until o.steps transitions were added to `out` or `stop`; `on_episode` after every

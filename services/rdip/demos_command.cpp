@@ -79,9 +79,9 @@ int run_demos(DemosArgs a) {
     if (std::chrono::duration<double>(clock::now() - last_save).count() < a.save_every) return;
     saved = trainer::save_demos(a.out, demos);
     last_save = clock::now();
-    std::printf("[%7.0fs] %lld steps, %lld episodes, mean return %.1f; %zu transitions in %s\n", now,
-                static_cast<long long>(p.steps), static_cast<long long>(p.episodes), p.mean_return, demos.size(),
-                a.out.c_str());
+    std::printf("[%7.0fs] %lld steps, %lld episodes, mean return %.1f (without the planner: %.1f); %zu transitions in %s\n",
+                now, static_cast<long long>(p.steps), static_cast<long long>(p.episodes), p.mean_return,
+                p.prior_mean_return, demos.size(), a.out.c_str());
     std::fflush(stdout);
   };
   auto result = mpc::teach(*policy, a.teacher, demos, stop.flag, on_episode);
@@ -94,9 +94,11 @@ int run_demos(DemosArgs a) {
     report_error(kWho, saved.message());
     return kOutputFailed;
   }
-  std::printf("%s: %lld steps, %lld episodes, mean return %.1f; %zu transitions in %s\n",
+  std::printf("%s: %lld steps, %lld episodes, mean return %.1f (without the planner, same starts: %.1f); "
+              "%zu transitions in %s\n",
               stop.flag.load() ? "stopped" : "done", static_cast<long long>(result->steps),
-              static_cast<long long>(result->episodes), result->mean_return, demos.size(), a.out.c_str());
+              static_cast<long long>(result->episodes), result->mean_return, result->prior_mean_return, demos.size(),
+              a.out.c_str());
   return kOk;
 }
 
