@@ -31,7 +31,7 @@ std::vector<std::string> demos_run(const std::string& out, const std::string& st
 std::vector<std::string> train_run(const std::string& dir, const std::string& demos) {
   return {RDIP_BIN, "train", "--local", "--run-dir", dir, "--steps", "800", "--envs", "4", "--learning-starts", "400",
           "--batch", "32", "--actor-hidden", "32,32", "--critic-hidden", "32,32", "--buffer", "10000",
-          "--progress-every", "0.2", "--demos", demos, "--demo-fraction", "0.5"};
+          "--progress-every", "0.2", "--demos", demos, "--demo-fraction", "0.5", "--bc-weight", "0.1"};
 }
 
 TEST(DemosCli, WritesAppendsAndTrainsWithThem) {
@@ -90,6 +90,8 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
       {{RDIP_BIN, "demos", fresh("none.rdpol"), "--out", fresh("z.bin")}, "none.rdpol"},
       {{RDIP_BIN, "demos", kPolicy, "--out", junk, "--append"}, "not a demonstrations file"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demo-fraction", "0.5"}, "only with --demos"},
+      {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--bc-weight", "0.1"}, "only with --demos"},
+      {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--bc-weight", "-1"}, "bc_weight must be >= 0"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk}, "not a demonstrations file"},
       {{RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--demos", junk}, "--local only"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--demo-fraction", "1.5"},

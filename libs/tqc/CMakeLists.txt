@@ -4,6 +4,6 @@ add_library(rdip::tqc ALIAS rdip_tqc)
 target_include_directories(rdip_tqc PUBLIC ${PROJECT_SOURCE_DIR}/libs)
 target_link_libraries(rdip_tqc PUBLIC rdip::nn rdip::core)
 
-rdip_add_test(tqc_test SOURCES agent_test.cpp policy_test.cpp golden_test.cpp LIBS rdip::tqc)
+rdip_add_test(tqc_test SOURCES agent_test.cpp policy_test.cpp golden_test.cpp bc_test.cpp LIBS rdip::tqc)
 rdip_add_test(tqc_learning_test SOURCES learning_test.cpp LIBS rdip::tqc rdip::replay)
 rdip_add_benchmark(tqc_bench SOURCES tqc_bench.cpp LIBS rdip::tqc)

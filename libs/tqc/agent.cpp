@@ -7,6 +7,7 @@
 #include "core/binary_io.h"
 #include "nn/polyak.h"
 #include "nn/serialize.h"
+#include "tqc/bc.h"
 
 namespace rdip::tqc {
 
@@ -188,6 +189,11 @@ void Agent::actor_and_alpha_step(const BatchView& b, const float* noise_pi, floa
   st.actor_loss = (alpha * log_prob - q_mean_).mean();
   st.q_mean = q_mean_.mean();
   st.entropy = -log_prob.mean();
+  if (o_.bc_weight > 0.0f && b.demo_from >= 0) {
+    // Treated as a constant; at least bc_weight (a fresh critic's |Q| is near 0).
+    const float lambda = o_.bc_weight * std::max(1.0f, q_mean_.cwiseAbs().mean());
+    st.bc_error = add_bc_gradient(head_pi_.action(), b.act, b.demo_from, lambda, d_action_);
+  }
   d_log_prob_.setConstant(alpha / static_cast<float>(B));
   const auto d_head = head_pi_.backward(d_action_, d_log_prob_);
   actor_.backward(d_head, actor_ws_, nn::ParamGrad::kOverwrite, nn::InputGrad::kSkip);

@@ -42,6 +42,8 @@ struct BatchView {
   const float* next_obs = nullptr;  // obs_size x size
   const float* terminal = nullptr;  // size, 1 where the next state's value is 0
   const float* weight = nullptr;    // size, importance weights (prioritized replay); null: all 1
+  int demo_from = -1;               // columns [demo_from, size) are demonstrations (behaviour
+                                    // cloning with TqcOptions::bc_weight); -1: none
 };
 
 struct UpdateStats {
@@ -49,6 +51,7 @@ struct UpdateStats {
   float actor_loss = 0;
   float alpha = 0;        // the entropy coefficient this update used
   float alpha_loss = 0;
+  float bc_error = 0;     // mean ||a - a_demo||^2 over the demonstration columns (0: none)
   float q_mean = 0;       // mean over batch, critics and atoms of Q(s, a~)
   float entropy = 0;      // -mean log pi(a~|s)
 };

@@ -32,6 +32,7 @@ std::vector<std::string> TqcOptions::validate() const {
     p.push_back("initial_alpha must be > 0, got " + std::to_string(initial_alpha));
   if (!std::isfinite(target_entropy)) p.push_back("target_entropy must be finite");
   if (!(log_std_min < log_std_max)) p.push_back("log_std_min must be < log_std_max");
+  if (!(bc_weight >= 0.0f) || !std::isfinite(bc_weight)) p.push_back(std::string("bc_weight must be >= 0, got ") + std::to_string(bc_weight));
   return p;
 }
 

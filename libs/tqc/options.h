@@ -30,6 +30,9 @@ struct TqcOptions {
   float log_std_min = -20.0f;
   float log_std_max = 2.0f;
   std::uint64_t seed = 0;
+  // Behaviour cloning on a batch's demonstration columns (BatchView::demo_from; tqc/bc.h): the
+  // weight times the critics' mean |Q| (TD3+BC's normalisation), or the weight where |Q| < 1. 0: off.
+  float bc_weight = 0.0f;
 
   float resolved_target_entropy() const {
     return target_entropy_auto ? -static_cast<float>(act_size) : target_entropy;

@@ -25,8 +25,9 @@ Status learn_step(replay::ReplayStore& store, tqc::Agent& agent, Rng& rng, const
   } else if (auto s = store.sample_prioritized(rng, B, per.beta(agent.updates()), b); !s) {
     return s;
   }
-  const tqc::BatchView view{b.size, b.obs.data(), b.act.data(), b.reward.data(), b.next_obs.data(),
-                            b.terminal.data(), prioritized ? b.weights.data() : nullptr};
+  tqc::BatchView view{b.size, b.obs.data(), b.act.data(), b.reward.data(), b.next_obs.data(),
+                      b.terminal.data(), prioritized ? b.weights.data() : nullptr};
+  if (demos.store && demos.per_batch > 0 && !prioritized) view.demo_from = B - std::min(demos.per_batch, B - 1);
   buf.td_errors.resize(prioritized ? static_cast<std::size_t>(B) : 0);
   if (auto s = agent.update(view, stats, prioritized ? buf.td_errors.data() : nullptr); !s) return s;
   if (prioritized) return store.update_priorities(b.ids.data(), buf.td_errors.data(), B).status();

@@ -20,7 +20,8 @@ struct LearnBuffers {
 };
 
 // Demonstrations mixed into each minibatch: `per_batch` of its transitions drawn uniformly from
-// `store` (uniform replay only), the rest from the agent's own.
+// `store` (uniform replay only), the rest from the agent's own; the agent sees which columns
+// they are (BatchView::demo_from: behaviour cloning when its bc_weight > 0).
 struct DemoMix {
   const replay::ReplayStore* store = nullptr;
   int per_batch = 0;

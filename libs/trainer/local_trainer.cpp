@@ -45,6 +45,8 @@ std::vector<std::string> TrainConfig::validate() const {
     if (!(demo_fraction > 0 && demo_fraction < 1))
       p.push_back("demo_fraction must be in (0, 1), got " + std::to_string(demo_fraction));
     if (per.enabled) p.push_back("demonstrations are mixed into uniform replay only (not with prioritized replay)");
+  } else if (tqc.bc_weight > 0) {
+    p.push_back("bc_weight needs demonstrations (demos) to clone");
   }
   if (lqr_catch) {
     for (auto& s : catch_options.validate()) p.push_back(s);

@@ -66,7 +66,8 @@ struct TrainConfig {
   // Demonstrations (trainer/demos.h files, e.g. from `rdip demos`): demo_fraction of every
   // minibatch is drawn from them (RLPD's symmetric sampling is 0.5). They must be in this
   // environment's observation encoding; they are read at every start (not checkpointed), so a
-  // resumed run needs the same files. Not with prioritized replay.
+  // resumed run needs the same files. Not with prioritized replay. tqc.bc_weight > 0 adds
+  // behaviour cloning toward them to the actor's loss (tqc/bc.h).
   std::vector<std::string> demos;
   double demo_fraction = 0.25;
   bool keep_policies = true;

@@ -62,6 +62,7 @@ struct TrainArgs {
   std::string init_from;
   std::vector<std::string> demos;
   double demo_fraction = trainer::TrainConfig{}.demo_fraction;
+  float bc_weight = tqc::TqcOptions{}.bc_weight;
   bool lqr_catch = false;
   control::PolicyControllerOptions catching;
   std::vector<int> catch_targets = trainer::TrainConfig{}.catch_targets;
@@ -91,6 +92,7 @@ struct TrainOptions {
   std::vector<CLI::Option*> per;          // --per-*: only with --prioritized
   std::vector<CLI::Option*> catching;     // --catch-*: only with --lqr-catch
   CLI::Option* demo_fraction = nullptr;    // only with --demos
+  CLI::Option* bc_weight = nullptr;        // only with --demos
 };
 
 TrainOptions add_options(CLI::App* c, TrainArgs& a) {
@@ -154,6 +156,10 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   t.demo_fraction = c->add_option("--demo-fraction", a.demo_fraction,
                                   "With --demos: fraction of each minibatch drawn from the demonstrations");
   shaping(t.demo_fraction);
+  t.bc_weight = c->add_option("--bc-weight", a.bc_weight,
+                              "With --demos: behaviour cloning toward them in the actor's loss, times the critics' "
+                              "mean |Q| (TD3+BC's scale; 0: off)");
+  shaping(t.bc_weight);
   shaping(c->add_flag("--lqr-catch", a.lqr_catch,
                       "--local: train the deployed controller: the LQR acts wherever it would catch the "
                       "pendulums near the target (the controller service's rule); the policy learns to get there"));
@@ -226,6 +232,7 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.tqc.actor_lr = c.tqc.critic_lr = c.tqc.alpha_lr = a.lr;
   c.tqc.gamma = a.gamma;
   c.tqc.tau = a.tau;
+  c.tqc.bc_weight = a.bc_weight;
   if (a.target_entropy != "auto") {
     char* end = nullptr;
     const float h = std::strtof(a.target_entropy.c_str(), &end);
@@ -303,10 +310,12 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
         report_error(kWho, o->get_name() + " takes effect only with --lqr-catch");
         return kBadInput;
       }
-  if (!args.resume && args.demos.empty() && given.demo_fraction->count() > 0) {
-    report_error(kWho, "--demo-fraction takes effect only with --demos");
-    return kBadInput;
-  }
+  if (!args.resume && args.demos.empty())
+    for (const CLI::Option* o : {given.demo_fraction, given.bc_weight})
+      if (o->count() > 0) {
+        report_error(kWho, o->get_name() + " takes effect only with --demos");
+        return kBadInput;
+      }
   if (args.resume) {
     for (const CLI::Option* o : given.run_shaping)
       if (o->count() > 0) {
