@@ -74,6 +74,9 @@ Agent::Agent(const TqcOptions& o)
   d_q_.resize(o.n_quantiles, B);
   d_action_.resize(A, B);
   d_log_prob_.resize(1, B);
+  d_head_bc_.resize(2 * A, B);
+  bc_action_.resize(A, B);
+  bc_grad_.resize(A, B);
   q_mean_.resize(1, B);
   log_alpha_grad_.resize(1);
   abs_td_.resize(B);
@@ -189,14 +192,19 @@ void Agent::actor_and_alpha_step(const BatchView& b, const float* noise_pi, floa
   st.actor_loss = (alpha * log_prob - q_mean_).mean();
   st.q_mean = q_mean_.mean();
   st.entropy = -log_prob.mean();
-  if (o_.bc_weight > 0.0f && b.demo_from >= 0) {
-    // Treated as a constant; at least bc_weight (a fresh critic's |Q| is near 0).
-    const float lambda = o_.bc_weight * std::max(1.0f, q_mean_.cwiseAbs().mean());
-    st.bc_error = add_bc_gradient(head_pi_.action(), b.act, b.demo_from, lambda, d_action_);
-  }
   d_log_prob_.setConstant(alpha / static_cast<float>(B));
   const auto d_head = head_pi_.backward(d_action_, d_log_prob_);
-  actor_.backward(d_head, actor_ws_, nn::ParamGrad::kOverwrite, nn::InputGrad::kSkip);
+  if (o_.bc_weight > 0.0f && b.demo_from >= 0) {
+    // Behaviour cloning on the mean rows of the head. lambda is treated as a constant; at least
+    // bc_weight (a fresh critic's |Q| is near 0).
+    const float lambda = o_.bc_weight * std::max(1.0f, q_mean_.cwiseAbs().mean());
+    d_head_bc_ = d_head;
+    auto d_mean = d_head_bc_.topRows(A);
+    st.bc_error = add_bc_gradient_on_mean(head.topRows(A), b.act, b.demo_from, lambda, bc_action_, bc_grad_, d_mean);
+    actor_.backward(d_head_bc_, actor_ws_, nn::ParamGrad::kOverwrite, nn::InputGrad::kSkip);
+  } else {
+    actor_.backward(d_head, actor_ws_, nn::ParamGrad::kOverwrite, nn::InputGrad::kSkip);
+  }
   nn::adam_step<float>(actor_adam_o_, actor_adam_, actor_.params(), actor_.grads());
 
   // Entropy coefficient: loss = -mean(log_alpha (log pi + target_entropy)).

@@ -123,6 +123,8 @@ class Agent {
   nn::Matrix<float> d_q_;                    // M x B
   nn::Matrix<float> d_action_;               // act x B
   nn::Matrix<float> d_log_prob_;             // 1 x B
+  nn::Matrix<float> d_head_bc_;              // 2 act x B: d_head with behaviour cloning
+  nn::Matrix<float> bc_action_, bc_grad_;    // act x B: tanh(mean) and dL_bc/da
   nn::Matrix<float> q_mean_;                 // 1 x B
   nn::Vector<float> log_alpha_grad_;         // 1
   nn::Vector<float> abs_td_;                 // B: one critic's mean |TD error| per sample

@@ -45,6 +45,31 @@ TEST(BehaviourCloning, GradientMatchesFiniteDifferences) {
   EXPECT_EQ(none.norm(), 0.0f);
 }
 
+// Through tanh: against central differences of L_bc(tanh(mean)) with respect to the mean.
+TEST(BehaviourCloning, GradientOnTheMeanMatchesFiniteDifferences) {
+  Rng r(6);
+  const int A = 2, B = 5, from = 1;
+  const float lambda = 1.3f;
+  nn::Matrix<float> m(A, B), a_work, g_work, g = nn::Matrix<float>::Zero(A, B);
+  std::vector<float> d(A * B);
+  for (int k = 0; k < A * B; ++k) m.data()[k] = float(r.uniform(-2, 2)), d[k] = float(r.uniform(-1, 1));
+  add_bc_gradient_on_mean(m, d.data(), from, lambda, a_work, g_work, g);
+  auto loss = [&](const nn::Matrix<float>& mean) {
+    nn::Matrix<float> a = mean.array().tanh().matrix();
+    return bc_loss(a, d, from, lambda);
+  };
+  for (int j = 0; j < B; ++j)
+    for (int i = 0; i < A; ++i) {
+      const float h = 1e-3f, x = m(i, j);
+      m(i, j) = x + h;
+      const double up = loss(m);
+      m(i, j) = x - h;
+      const double down = loss(m);
+      m(i, j) = x;
+      EXPECT_NEAR(g(i, j), (up - down) / (2 * h), 2e-4) << i << "," << j;
+    }
+}
+
 // In the agent: updates on a batch whose demonstration columns all say action 0.9 move the
 // deterministic action at those states toward it, much more than the same updates without BC
 // (measured: mean |a - 0.9| 0.017 with, 1.316 without).
