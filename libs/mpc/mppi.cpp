@@ -87,11 +87,12 @@ void Mppi::iterate(const model::State& x0, model::Equilibrium target) {
     env_.step(actions_.data(), out_);
     for (int k = 0; k < K; ++k) {
       if (!alive_[k]) continue;
-      if (out_.end[k] == env::EndReason::kTerminated || out_.end[k] == env::EndReason::kNonFinite) {
+      if (out_.end[k] == env::EndReason::kNonFinite) {
         alive_[k] = 0;  // the environment restarted it; its score stops here
         continue;
       }
-      scores_[k] += out_.reward[k];
+      scores_[k] += out_.reward[k];  // a violated limit's step earns the termination reward
+      if (out_.end[k] == env::EndReason::kTerminated) alive_[k] = 0;
     }
   }
   // Softmax weights with a temperature in units of the scores' spread.

@@ -25,6 +25,7 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
   const int O = world->obs_size();
   if (out.size() == 0) {
     out.obs_size = O, out.act_size = 1, out.ep_encoding = e.ep_encoding, out.rate_scale = e.rate_scale, out.u_max = e.u_max;
+    out.environment = trainer::environment_key(e);
   } else if (const std::string m = out.mismatch(e, O); !m.empty()) {
     return Error{"the demonstrations to append to differ from this policy's environment: " + m};
   }
@@ -75,7 +76,7 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
   double return_sum = 0, prior_sum = 0, prior_now = prior_return();
   std::vector<float> obs(static_cast<std::size_t>(O));
   env::StepOutput step;
-  for (std::int64_t k = 0; k < o.steps && !stop.load(); ++k) {
+  while (p.steps < o.steps && !stop.load()) {
     std::copy_n(world->observations(), O, obs.data());
     float base = 0;
     policy.act(obs.data(), 1, &base);
@@ -86,8 +87,10 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
     }
     const float a = static_cast<float>(planner->act(world->state(0), world->target(0), base, locked));
     world->step(&a, step);
-    ++p.steps;
-    if (step.end[0] != env::EndReason::kNonFinite) out.add(obs.data(), &a, step.reward[0], step.next_obs.data(), step.terminal(0));
+    if (step.end[0] != env::EndReason::kNonFinite) {  // (counted by the environment; nothing to store)
+      out.add(obs.data(), &a, step.reward[0], step.next_obs.data(), step.terminal(0));
+      ++p.steps;
+    }
     if (step.done(0)) {
       ++p.episodes;
       return_sum += step.episode_return[0];

@@ -26,7 +26,7 @@ struct TeacherOptions {
   MppiOptions mppi;
   bool lqr_catch = false;
   control::PolicyControllerOptions catch_options;
-  std::int64_t steps = 100'000;  // transitions to add
+  std::int64_t steps = 100'000;  // transitions to add (a non-finite step adds none)
 };
 
 struct TeacherProgress {
@@ -36,7 +36,8 @@ struct TeacherProgress {
 };
 
 // Runs until o.steps transitions were added to `out` or `stop`; `on_episode` after every
-// finished episode. `out` must be empty or already in the policy's encoding (it is appended to).
+// finished episode. `out` must be empty or from the same environment (trainer::Demos::mismatch;
+// it is appended to).
 // Errors: invalid options, a policy that does not fit the environment, `out` in another encoding.
 Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trainer::Demos& out,
                               const std::atomic<bool>& stop,

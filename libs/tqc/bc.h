@@ -4,12 +4,15 @@
 //   L_bc = (lambda / B) * sum over columns j in [from, B) of ||a_j - d_j||^2,
 // a_j = tanh(mean_j), the actor's deterministic action (the exported policy's; cloning the
 // reparameterised sample instead would also shrink the policy's spread and fight the entropy
-// term), d_j the demonstrated one.
+// term), d_j the demonstrated one (clamped to +-0.999, which tanh can reach). The sum is over
+// B, so the weight of the term grows with the demonstrations' share of the batch.
 // add_bc_gradient: the gradient with respect to a, added to d_action (act_size x B).
 // add_bc_gradient_on_mean: the same through tanh, added to d_mean (act_size x B) for
 // mean (act_size x B). Both return the mean of ||a_j - d_j||^2 over those columns (for progress
 // reports; 0 when there are none).
 #pragma once
+
+#include <algorithm>
 
 #include "nn/types.h"
 
@@ -23,7 +26,9 @@ float add_bc_gradient(const ActionMatrix& action, const float* demo_act, int fro
   const float scale = 2.0f * lambda / static_cast<float>(B);
   for (nn::Index j = from; j < B; ++j)
     for (nn::Index a = 0; a < A; ++a) {
-      const float e = action(a, j) - demo_act[j * A + a];
+      // tanh never reaches +-1 (a planner's clamped actions often are): aim just inside.
+      const float target = std::clamp(demo_act[j * A + a], -0.999f, 0.999f);
+      const float e = action(a, j) - target;
       sq += static_cast<double>(e) * e;
       d_action(a, j) += scale * e;
     }

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -15,7 +16,8 @@ namespace {
 double bc_loss(const nn::Matrix<float>& a, const std::vector<float>& d, int from, float lambda) {
   double s = 0;
   for (nn::Index j = from; j < a.cols(); ++j)
-    for (nn::Index i = 0; i < a.rows(); ++i) s += std::pow(double(a(i, j)) - d[j * a.rows() + i], 2);
+    for (nn::Index i = 0; i < a.rows(); ++i)
+      s += std::pow(double(a(i, j)) - std::clamp(d[j * a.rows() + i], -0.999f, 0.999f), 2);
   return lambda * s / a.cols();
 }
 
@@ -28,6 +30,7 @@ TEST(BehaviourCloning, GradientMatchesFiniteDifferences) {
   nn::Matrix<float> a(A, B), g = nn::Matrix<float>::Constant(A, B, 0.25f);
   std::vector<float> d(A * B);
   for (int k = 0; k < A * B; ++k) a.data()[k] = float(r.uniform(-1, 1)), d[k] = float(r.uniform(-1, 1));
+  d[3] = 1.0f;  // a clamped demonstration: the target is 0.999
   const float mse = add_bc_gradient(a, d.data(), from, lambda, g);
   EXPECT_NEAR(mse, bc_loss(a, d, from, 1.0f) * B / (B - from), 1e-6);
   for (int j = 0; j < B; ++j)

@@ -2,14 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <sstream>
 
 #include "core/binary_io.h"
+#include "model/params.h"
 
 namespace rdip::trainer {
 namespace {
 constexpr char kMagic[8] = {'R', 'D', 'I', 'P', 'D', 'E', 'M', 'O'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;
 constexpr std::uint64_t kMaxTransitions = 1ull << 26;
 }  // namespace
 
@@ -19,6 +22,19 @@ void Demos::add(const float* o, const float* a, float r, const float* next, bool
   reward.push_back(r);
   next_obs.insert(next_obs.end(), next, next + obs_size);
   terminal.push_back(term ? 1.0f : 0.0f);
+}
+
+std::string environment_key(const env::EnvOptions& e) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "reward=%s\ndt=%.17g\nsubsteps=%d\nu_max=%.17g\nmax_arm_speed=%.17g\nmax_arm_angle=%.17g\n"
+                "max_pendulum_speed=%.17g\ntermination_reward=%.17g\nencoders=%d/%d/%d/%d\nlatency_steps=%d\n"
+                "param_spread=%.17g\n",
+                e.reward == env::RewardForm::kPrinted ? "printed" : "corrected", e.dt, e.substeps, e.u_max,
+                e.limits.max_arm_speed, e.limits.max_arm_angle, e.limits.max_pendulum_speed, e.termination_reward,
+                e.encoders.counts_theta, e.encoders.counts_alpha, e.encoders.counts_beta,
+                e.encoders.on() ? e.encoders.rate_window : 0, e.latency_steps, e.param_spread);
+  return buf + model::to_yaml(e.params);
 }
 
 std::string Demos::mismatch(const env::EnvOptions& e, int env_obs_size) const {
@@ -34,6 +50,22 @@ std::string Demos::mismatch(const env::EnvOptions& e, int env_obs_size) const {
   if (differs(u_max, e.u_max))
     add("u_max " + std::to_string(u_max) + " (the environment's: " + std::to_string(e.u_max) + ")");
   if (act_size != 1) add("act_size " + std::to_string(act_size) + " (the environment's: 1)");
+  // The first line of the environment keys that differs.
+  const std::string here = environment_key(e);
+  if (environment != here) {
+    std::istringstream a(environment), b(here);
+    std::string la, lb;
+    for (;;) {
+      const bool more_a = static_cast<bool>(std::getline(a, la)), more_b = static_cast<bool>(std::getline(b, lb));
+      if (!more_a && !more_b) break;
+      if (!more_a) la.clear();
+      if (!more_b) lb.clear();
+      if (la != lb) {
+        add("made with '" + la + "' where this environment has '" + lb + "'");
+        break;
+      }
+    }
+  }
   return m;
 }
 
@@ -47,6 +79,7 @@ Status save_demos(const std::string& path, const Demos& d) {
   w.put<double>(d.rate_scale);
   w.put<double>(d.u_max);
   w.put_string(d.notes);
+  w.put_string(d.environment);
   w.put<std::uint64_t>(d.size());
   w.put_array(d.obs.data(), d.obs.size());
   w.put_array(d.act.data(), d.act.size());
@@ -69,20 +102,27 @@ Result<Demos> load_demos(const std::string& path) {
   if (!read || std::memcmp(magic, kMagic, 8) != 0)
     return Error{path + ": not a demonstrations file (no RDIPDEMO header)"};
   Status s = r.get(version);
-  if (s && version != kVersion)
-    return Error{path + ": demonstrations format " + std::to_string(version) + ", this build reads 1"};
+  if (s && version != 1 && version != kVersion)
+    return Error{path + ": demonstrations format " + std::to_string(version) + ", this build reads 1 and 2"};
   if (s) s = r.get(d.obs_size);
   if (s) s = r.get(d.act_size);
   if (s) s = r.get(encoding);
   if (s) s = r.get(d.rate_scale);
   if (s) s = r.get(d.u_max);
   if (s) s = r.get_string(d.notes);
+  if (s && version >= 2) s = r.get_string(d.environment);
   if (s) s = r.get(n);
   if (!s) return Error{s.message()};
   if (d.obs_size < 1 || d.obs_size > 64 || d.act_size < 1 || d.act_size > 8 || encoding > 1 || n > kMaxTransitions)
     return Error{path + ": inconsistent header (obs_size " + std::to_string(d.obs_size) + ", act_size " +
                  std::to_string(d.act_size) + ", encoding " + std::to_string(encoding) + ", " + std::to_string(n) +
                  " transitions)"};
+  // Before allocating: the transitions the header promises must be in the file (each array's
+  // length word aside).
+  const std::uint64_t per = 4ull * (2ull * static_cast<std::uint64_t>(d.obs_size) + d.act_size + 2);
+  if (n * per > r.left())
+    return Error{path + ": truncated: the header says " + std::to_string(n) + " transitions, the file holds fewer"};
+  if (version == 1) d.environment = environment_key(env::EnvOptions{});  // all rdip demos made then
   d.ep_encoding = encoding == 1 ? env::EpEncoding::kOneHot : env::EpEncoding::kScalar;
   const std::size_t no = n * static_cast<std::size_t>(d.obs_size), na = n * static_cast<std::size_t>(d.act_size);
   d.obs.resize(no), d.act.resize(na), d.reward.resize(n), d.next_obs.resize(no), d.terminal.resize(n);

@@ -4,10 +4,12 @@
 // agent's own replay: RLPD, Ball et al. 2023, "Efficient online RL with offline data").
 //
 // File (little-endian, core/binary_io.h: each array and string is its u64 length, then its
-// elements): the 8 bytes "RDIPDEMO", u32 version 1, i32 obs_size, i32 act_size, u32 ep_encoding
-// (0 scalar, 1 one-hot), f64 rate_scale, f64 u_max, string notes, u64 n, then the n transitions
-// field by field as arrays: obs (n x obs_size f32), act (n x act_size f32), reward (n f32),
-// next_obs (n x obs_size f32), terminal (n f32, 1 where no bootstrap).
+// elements): the 8 bytes "RDIPDEMO", u32 version 2, i32 obs_size, i32 act_size, u32 ep_encoding
+// (0 scalar, 1 one-hot), f64 rate_scale, f64 u_max, string notes, string environment (version 2:
+// environment_key() of the environment they were made in), u64 n, then the n transitions field
+// by field as arrays: obs (n x obs_size f32), act (n x act_size f32), reward (n f32), next_obs
+// (n x obs_size f32), terminal (n f32, 1 where no bootstrap). Version 1 (no environment) still
+// loads, as made in the default environment (all `rdip demos` could make then).
 #pragma once
 
 #include <cstdint>
@@ -23,7 +25,8 @@ struct Demos {
   int obs_size = 0, act_size = 1;
   env::EpEncoding ep_encoding = env::EpEncoding::kScalar;
   double rate_scale = 1.0, u_max = 50.0;
-  std::string notes;  // who made them: the teacher and its options
+  std::string notes;        // who made them: the teacher and its options
+  std::string environment;  // environment_key() of the environment they were made in
   std::vector<float> obs, act, reward, next_obs, terminal;
 
   std::size_t size() const { return reward.size(); }
@@ -31,6 +34,11 @@ struct Demos {
   // What the trainer's environment must match: "" when it does, else what differs.
   std::string mismatch(const env::EnvOptions& e, int obs_size) const;
 };
+
+// What makes transitions of two environments alike beyond the observation's form: the reward
+// form, time steps, limits, termination reward, encoders, latency, parameter spread and the
+// model parameters, one "name=value" per line (the parameters as model::to_yaml writes them).
+std::string environment_key(const env::EnvOptions& e);
 
 // Atomically (a reader never sees half a file). Errors: the file cannot be written.
 Status save_demos(const std::string& path, const Demos& d);

@@ -17,6 +17,7 @@ namespace {
 Demos three(int obs_size) {
   Demos d;
   d.obs_size = obs_size, d.ep_encoding = env::EpEncoding::kOneHot, d.rate_scale = 0.1, d.notes = "test";
+  d.environment = environment_key(env::EnvOptions{});
   std::vector<float> o(obs_size), n(obs_size);
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < obs_size; ++j) o[j] = float(i + j), n[j] = float(i - j);
@@ -39,6 +40,7 @@ TEST(Demos, RoundTripsExactly) {
   EXPECT_EQ(r->next_obs, d.next_obs);
   EXPECT_EQ(r->terminal, d.terminal);
   EXPECT_EQ(r->notes, "test");
+  EXPECT_EQ(r->environment, d.environment);
   EXPECT_EQ(r->ep_encoding, env::EpEncoding::kOneHot);
   EXPECT_DOUBLE_EQ(r->rate_scale, 0.1);
 }
@@ -76,6 +78,23 @@ TEST(Demos, MismatchNamesWhatDiffers) {
   e.rate_scale = 1.0, e.ep_encoding = env::EpEncoding::kScalar;
   const std::string m = d.mismatch(e, 13);
   for (const char* w : {"obs_size 16", "EP encoding", "rate_scale"}) EXPECT_NE(m.find(w), std::string::npos) << m;
+}
+
+// Transitions of another reward, limit or model are refused, naming the first difference.
+TEST(Demos, MismatchNamesADifferentEnvironment) {
+  const Demos d = three(16);
+  env::EnvOptions e;
+  e.ep_encoding = env::EpEncoding::kOneHot, e.rate_scale = 0.1;
+  e.reward = env::RewardForm::kPrinted;
+  EXPECT_NE(d.mismatch(e, 16).find("made with 'reward=corrected' where this environment has 'reward=printed'"),
+            std::string::npos)
+      << d.mismatch(e, 16);
+  e.reward = env::RewardForm::kCorrected;
+  e.params.M1 *= 1.1;
+  EXPECT_NE(d.mismatch(e, 16).find("M1"), std::string::npos) << d.mismatch(e, 16);
+  e.params = {};
+  e.limits.max_arm_speed = 30;
+  EXPECT_NE(d.mismatch(e, 16).find("max_arm_speed=30"), std::string::npos) << d.mismatch(e, 16);
 }
 
 // The demonstrations fill the last per_batch columns of every minibatch; the rest are the agent's.

@@ -64,9 +64,10 @@ struct TrainConfig {
   // the LQR: docs/training.md, run J).
   std::vector<int> catch_targets = {0, 1, 2, 3};
   // Demonstrations (trainer/demos.h files, e.g. from `rdip demos`): demo_fraction of every
-  // minibatch is drawn from them (RLPD's symmetric sampling is 0.5). They must be in this
-  // environment's observation encoding; they are read at every start (not checkpointed), so a
-  // resumed run needs the same files. Not with prioritized replay. tqc.bc_weight > 0 adds
+  // minibatch is drawn from them (RLPD's symmetric sampling is 0.5). They must come from this
+  // environment (Demos::mismatch); they are read at every start, not checkpointed: a resumed
+  // run reads the files again as they are then (grown, if `rdip demos --append` added to
+  // them). Not with prioritized replay. tqc.bc_weight > 0 adds
   // behaviour cloning toward them to the actor's loss (tqc/bc.h).
   std::vector<std::string> demos;
   double demo_fraction = 0.25;

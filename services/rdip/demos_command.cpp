@@ -65,7 +65,7 @@ int run_demos(DemosArgs a) {
     // Other starts than the file's earlier episodes.
     a.teacher.env.seed += static_cast<std::uint64_t>(demos.size());
   }
-  a.teacher.mppi.seed = a.teacher.env.seed;
+  a.teacher.mppi.seed = a.teacher.env.seed ^ 0x6d707069;  // not the starts' generator
   demos.notes += (demos.notes.empty() ? "" : "\n") + describe(a);
   StopFlag stop;
   StopOnSignal<StopFlag>::install();
@@ -73,12 +73,14 @@ int run_demos(DemosArgs a) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   auto last_save = t0;
-  Status saved = Status::Ok();
   auto on_episode = [&](const mpc::TeacherProgress& p) {
     const double now = std::chrono::duration<double>(clock::now() - t0).count();
     if (std::chrono::duration<double>(clock::now() - last_save).count() < a.save_every) return;
-    saved = trainer::save_demos(a.out, demos);
     last_save = clock::now();
+    if (const Status s = trainer::save_demos(a.out, demos); !s) {  // reported; the run goes on
+      report_error(kWho, "cannot save (will try again): " + s.message());
+      return;
+    }
     std::printf("[%7.0fs] %lld steps, %lld episodes, mean return %.1f (without the planner: %.1f); %zu transitions in %s\n",
                 now, static_cast<long long>(p.steps), static_cast<long long>(p.episodes), p.mean_return,
                 p.prior_mean_return, demos.size(), a.out.c_str());
@@ -90,8 +92,8 @@ int run_demos(DemosArgs a) {
     report_error(kWho, result.message());
     return kBadInput;
   }
-  if (!saved || !(saved = trainer::save_demos(a.out, demos))) {
-    report_error(kWho, saved.message());
+  if (const Status s = trainer::save_demos(a.out, demos); !s) {
+    report_error(kWho, s.message());
     return kOutputFailed;
   }
   std::printf("%s: %lld steps, %lld episodes, mean return %.1f (without the planner, same starts: %.1f); "

@@ -150,15 +150,17 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--init-from", a.init_from,
                         "--local: start from the agent of another run (a run directory or agent.ckpt), "
                         "with an empty replay store (checked at the start; --resume does not read it again)"));
+  // Absolute, so that the saved command resumes from any directory.
   shaping(c->add_option("--demos", a.demos,
                         "--local: demonstrations files (rdip demos) mixed into every minibatch; read again on --resume")
-              ->delimiter(','));
+              ->delimiter(',')
+              ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path"));
   t.demo_fraction = c->add_option("--demo-fraction", a.demo_fraction,
                                   "With --demos: fraction of each minibatch drawn from the demonstrations");
   shaping(t.demo_fraction);
   t.bc_weight = c->add_option("--bc-weight", a.bc_weight,
                               "With --demos: behaviour cloning toward them in the actor's loss, times the critics' "
-                              "mean |Q| (TD3+BC's scale; 0: off)");
+                              "mean |Q| (TD3+BC's scale; summed over the batch, so it grows with --demo-fraction; 0: off)");
   shaping(t.bc_weight);
   shaping(c->add_flag("--lqr-catch", a.lqr_catch,
                       "--local: train the deployed controller: the LQR acts wherever it would catch the "
