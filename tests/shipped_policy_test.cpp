@@ -65,20 +65,19 @@ TEST(ShippedPolicy, OnnxGraphGivesThePolicysActions) {
 
 // 5 trials per cell (the full report, policies/report/, has 20). The report's figures with the
 // margin 5 trials need (the GEMM kernel is chosen per CPU, so another machine's trials may part
-// from these): the deployed controller 1.00 everywhere on four seeds -> here >= 0.8, and its
-// mean reward 769-781 over 100 episodes -> >= 700 over 20; the policy alone (trained with the
-// catch in the loop, it leaves the holds of EP1 and EP3 to the LQR) 1.00 in the EP0 and EP2
-// columns -> >= 0.8.
+// from these): the deployed controller 1.00 everywhere on three seeds and 0.95 at worst on the
+// fourth -> here >= 0.8, and its mean reward 797-817 over 100 episodes -> >= 750 over 20 (825
+// here); the policy alone (trained with the catch in the loop, it leaves the holds of EP1, EP2
+// and EP3 to the LQR) 1.00 in the EP0 column -> >= 0.8.
 TEST(ShippedPolicy, PassesTheReducedMatrix) {
   const auto deployed = run_command({RDIP_BIN, "evaluate", kPolicy, "--trials", "5", "--reward-episodes", "20",
-                                     "--lqr-catch", "--min-success", "0.8", "--min-reward", "700"});
+                                     "--lqr-catch", "--min-success", "0.8", "--min-reward", "750"});
   EXPECT_EQ(deployed.exit_code, 0) << deployed.out << deployed.err;
   const auto alone = run_command({RDIP_BIN, "evaluate", kPolicy, "--trials", "5", "--reward-episodes", "20"});
   ASSERT_EQ(alone.exit_code, 0) << alone.err;
   const auto c = cells(alone.out);
   ASSERT_EQ(c.size(), 16u) << alone.out;
-  for (int i = 0; i < 4; ++i)
-    for (int j : {0, 2}) EXPECT_GE(c[4 * i + j], 0.8) << "EP" << i << " -> EP" << j << "\n" << alone.out;
+  for (int i = 0; i < 4; ++i) EXPECT_GE(c[4 * i], 0.8) << "EP" << i << " -> EP0\n" << alone.out;
 }
 
 TEST(ShippedPolicy, PaperSequencePassesThroughTheRealProcesses) {
