@@ -71,6 +71,7 @@ TEST(DemosCli, WritesAppendsAndTrainsWithThem) {
   const auto trained = run_command(right);
   ASSERT_EQ(trained.exit_code, 0) << trained.err;
   EXPECT_NE(trained.out.find("done after 800 steps"), std::string::npos) << trained.out;
+  EXPECT_NE(trained.out.find("  bc "), std::string::npos) << trained.out;  // the cloning error is reported
   const auto resumed = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", dir, "--steps", "1200"});
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_NE(resumed.out.find("done after 1200 steps"), std::string::npos) << resumed.out;

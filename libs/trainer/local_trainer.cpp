@@ -78,7 +78,12 @@ std::string ProgressRow::line() const {
                 "critic %.4g  actor %.4g  alpha %.3g  q %.3g",
                 wall_s, static_cast<long long>(steps), static_cast<long long>(episodes), mean_return,
                 static_cast<long long>(updates), updates_per_s, critic_loss, actor_loss, alpha, q_mean);
-  return buf;
+  std::string s = buf;
+  if (bc_error > 0) {
+    std::snprintf(buf, sizeof buf, "  bc %.3g", bc_error);
+    s += buf;
+  }
+  return s;
 }
 
 struct LocalTrainer::Impl {
@@ -301,7 +306,7 @@ Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRo
     row.episodes = m.episodes;
     row.updates = m.agent.updates();
     row.mean_return = m.mean_return();
-    row.critic_loss = st.critic_loss, row.actor_loss = st.actor_loss, row.alpha = st.alpha;
+    row.critic_loss = st.critic_loss, row.actor_loss = st.actor_loss, row.alpha = st.alpha, row.bc_error = st.bc_error;
     row.q_mean = st.q_mean, row.entropy = st.entropy;
     const double dt = std::max(1e-9, now - last_progress);
     row.updates_per_s = static_cast<double>(row.updates - updates_mark) / dt;

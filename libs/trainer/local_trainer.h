@@ -84,6 +84,7 @@ struct ProgressRow {
   std::int64_t steps = 0, episodes = 0, updates = 0;
   double mean_return = 0;  // over the last return_window episodes (NaN before the first)
   double critic_loss = 0, actor_loss = 0, alpha = 0, q_mean = 0, entropy = 0;
+  double bc_error = 0;  // with behaviour cloning: mean ||a - a_demo||^2 (the line only, not the CSV)
   double updates_per_s = 0, steps_per_s = 0;  // over the last interval
   std::int64_t nonfinite = 0;
   static std::string csv_header();
