@@ -42,6 +42,7 @@ Mppi::Mppi(env::BatchEnv rollouts, const MppiOptions& o, Prior prior)
   actions_.assign(o_.samples, 0.0f);
   alive_.assign(o_.samples, 1);
   locked_.assign(o_.samples, 0);
+  knots_.assign(static_cast<std::size_t>(o_.horizon / o_.knot_steps + 2), 0.0);
 }
 
 void Mppi::reset() { plan_.assign(o_.horizon, 0.0); }
@@ -58,7 +59,6 @@ double Mppi::act(const model::State& x, model::Equilibrium target, double base, 
 
 void Mppi::iterate(const model::State& x0, model::Equilibrium target) {
   const int K = o_.samples, H = o_.horizon, S = o_.knot_steps;
-  std::vector<double> knot(static_cast<std::size_t>(H / S + 2));
   // Sample k's inputs: the plan plus noise interpolated between knots (0: the plan, 1: zero).
   for (int k = 0; k < K; ++k) {
     double* in = &inputs_[static_cast<std::size_t>(k) * H];
@@ -67,10 +67,10 @@ void Mppi::iterate(const model::State& x0, model::Equilibrium target) {
       else std::fill(in, in + H, 0.0);
       continue;
     }
-    for (double& v : knot) v = o_.sigma * rng_.normal();
+    for (double& v : knots_) v = o_.sigma * rng_.normal();
     for (int t = 0; t < H; ++t) {
       const double f = static_cast<double>(t % S) / S;
-      in[t] = plan_[t] + (1 - f) * knot[t / S] + f * knot[t / S + 1];
+      in[t] = plan_[t] + (1 - f) * knots_[t / S] + f * knots_[t / S + 1];
     }
   }
   for (int k = 0; k < K; ++k) env_.reset_to(k, x0, target);

@@ -75,7 +75,7 @@ class Mppi {
   Rng rng_;
   std::vector<double> plan_;    // horizon, action units
   std::vector<double> inputs_;  // samples x horizon, action units (residual with a prior), sample-major
-  std::vector<double> scores_, weights_;
+  std::vector<double> scores_, weights_, knots_;
   std::vector<float> base_, actions_;
   std::vector<char> alive_, locked_;
   env::StepOutput out_;

@@ -51,6 +51,14 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
   auto planner = Mppi::create(e, o.mppi, prior);
   if (!planner) return Error{planner.message()};
 
+  // The deployed controller's action for the one instance of `env` (the policy, then the catch).
+  auto deployed = [&](const env::BatchEnv& env, control::CatchSwitch& sw) {
+    float a = 0;
+    policy.act(env.observations(), 1, &a);
+    if (lqr) a = control::apply_catch(sw, *lqr, env.measured(0), env.target(0), e.u_max, a);
+    return a;
+  };
+
   // The prior alone on the episode `world` has just started (the paired comparison).
   auto alone = env::BatchEnv::create(e, 1);
   if (!alone) return Error{alone.message()};
@@ -61,9 +69,7 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
     env::StepOutput s;
     double ret = 0;
     for (int k = 0; k < e.episode_steps; ++k) {
-      float a = 0;
-      policy.act(alone->observations(), 1, &a);
-      if (lqr) a = control::apply_catch(alone_switch, *lqr, alone->measured(0), alone->target(0), e.u_max, a);
+      const float a = deployed(*alone, alone_switch);
       alone->step(&a, s);
       ret += s.reward[0];
       if (s.done(0)) break;
@@ -78,14 +84,8 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
   env::StepOutput step;
   while (p.steps < o.steps && !stop.load()) {
     std::copy_n(world->observations(), O, obs.data());
-    float base = 0;
-    policy.act(obs.data(), 1, &base);
-    bool locked = false;
-    if (lqr) {
-      base = control::apply_catch(sw, *lqr, world->measured(0), world->target(0), e.u_max, base);
-      locked = sw.lqr_active();
-    }
-    const float a = static_cast<float>(planner->act(world->state(0), world->target(0), base, locked));
+    const float base = deployed(*world, sw);
+    const float a = static_cast<float>(planner->act(world->state(0), world->target(0), base, lqr && sw.lqr_active()));
     world->step(&a, step);
     if (step.end[0] != env::EndReason::kNonFinite) {  // (counted by the environment; nothing to store)
       out.add(obs.data(), &a, step.reward[0], step.next_obs.data(), step.terminal(0));

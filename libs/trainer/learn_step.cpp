@@ -10,9 +10,9 @@ Status learn_step(replay::ReplayStore& store, tqc::Agent& agent, Rng& rng, const
   const int B = agent.options().batch_size;
   replay::Batch& b = buf.batch;
   const bool prioritized = store.prioritized();
-  if (demos.store && demos.per_batch > 0 && !prioritized) {
-    // Columns [0, B - D) from the agent's replay, [B - D, B) from the demonstrations.
-    const int D = std::min(demos.per_batch, B - 1);
+  // Columns [0, B - D) from the agent's replay, [B - D, B) from the demonstrations.
+  const int D = demos.store && demos.per_batch > 0 && !prioritized ? std::min(demos.per_batch, B - 1) : 0;
+  if (D > 0) {
     store.sample(rng, B - D, b);
     demos.store->sample(rng, D, buf.demo_batch);
     const replay::Batch& d = buf.demo_batch;
@@ -27,7 +27,7 @@ Status learn_step(replay::ReplayStore& store, tqc::Agent& agent, Rng& rng, const
   }
   tqc::BatchView view{b.size, b.obs.data(), b.act.data(), b.reward.data(), b.next_obs.data(),
                       b.terminal.data(), prioritized ? b.weights.data() : nullptr};
-  if (demos.store && demos.per_batch > 0 && !prioritized) view.demo_from = B - std::min(demos.per_batch, B - 1);
+  if (D > 0) view.demo_from = B - D;
   buf.td_errors.resize(prioritized ? static_cast<std::size_t>(B) : 0);
   if (auto s = agent.update(view, stats, prioritized ? buf.td_errors.data() : nullptr); !s) return s;
   if (prioritized) return store.update_priorities(b.ids.data(), buf.td_errors.data(), B).status();
