@@ -77,6 +77,55 @@ TEST(DemosCli, WritesAppendsAndTrainsWithThem) {
   EXPECT_NE(resumed.out.find("done after 1200 steps"), std::string::npos) << resumed.out;
 }
 
+// DAgger: the deployed controller acts and the planner labels; the labels train a policy with
+// rdip distill, not a critic (rdip train refuses them).
+TEST(DemosCli, LabelsOnlyFeedDistillNotTrain) {
+  const std::string f = fresh("labels.bin");
+  auto args = demos_run(f, "100");
+  args.push_back("--label-only");
+  const auto r = run_command(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("the deployed controller's mean return"), std::string::npos) << r.out;
+  auto d = trainer::load_demos(f);
+  ASSERT_TRUE(d.ok()) << d.message();
+  EXPECT_TRUE(d->labels_only);
+  ASSERT_EQ(d->size(), 100u);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < d->size(); ++i) differ += d->act[i] != d->label[i];
+  EXPECT_GT(differ, 10u) << "the planner's labels should differ from the deployed actions";
+  // Labels and planner transitions do not mix in one file.
+  const std::string planned = fresh("planned.bin");
+  ASSERT_EQ(run_command(demos_run(planned, "20")).exit_code, 0);
+  auto mixed = demos_run(f, "10");
+  mixed.push_back("--append");
+  const auto refused = run_command(mixed);
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("labels only"), std::string::npos) << refused.err;
+  EXPECT_EQ(trainer::load_demos(f)->size(), 100u);
+
+  auto train = train_run(fresh("labels_run"), f);
+  for (const char* a : {"--ep-encoding", "onehot", "--rate-scale", "0.1"}) train.push_back(a);
+  const auto trained = run_command(train);
+  EXPECT_EQ(trained.exit_code, 2);
+  EXPECT_NE(trained.err.find("rdip distill"), std::string::npos) << trained.err;
+
+  const std::string out = fresh("distilled.rdpol");
+  const auto distilled = run_command({RDIP_BIN, "distill", kPolicy, "--demos", f + "," + planned, "--out", out,
+                                      "--epochs", "3", "--batch", "16", "--holdout", "0.2", "--holdout-block", "10"});
+  ASSERT_EQ(distilled.exit_code, 0) << distilled.err;
+  EXPECT_NE(distilled.out.find("120 labels from 2 file(s)"), std::string::npos) << distilled.out;
+  EXPECT_NE(distilled.out.find("epoch   3: train mse"), std::string::npos) << distilled.out;
+  EXPECT_NE(distilled.out.find("wrote " + out), std::string::npos) << distilled.out;
+  // The written policy runs (it is evaluated like any other).
+  const auto evaluated = run_command({RDIP_BIN, "evaluate", out, "--trials", "1", "--reward-episodes", "1",
+                                      "--lqr-catch"});
+  EXPECT_EQ(evaluated.exit_code, 0) << evaluated.err;
+  // An existing --out is refused and left as it was.
+  const auto again = run_command({RDIP_BIN, "distill", kPolicy, "--demos", f, "--out", out});
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("exists"), std::string::npos) << again.err;
+}
+
 TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
   const std::string junk = fresh("junk.bin");
   std::ofstream(junk) << "junk";
@@ -98,6 +147,9 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--demo-fraction", "1.5"},
        "demo_fraction must be in (0, 1)"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--prioritized"}, "not with prioritized replay"},
+      {{RDIP_BIN, "distill", kPolicy, "--demos", junk, "--out", fresh("d1.rdpol")}, "not a demonstrations file"},
+      {{RDIP_BIN, "distill", fresh("none.rdpol"), "--demos", junk, "--out", fresh("d2.rdpol")}, "none.rdpol"},
+      {{RDIP_BIN, "distill", kPolicy, "--demos", fresh("gone.bin"), "--out", fresh("d3.rdpol")}, "gone.bin"},
   };
   for (const Case& c : cases) {
     const auto r = run_command(c.args);

@@ -26,8 +26,12 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
   if (out.size() == 0) {
     out.obs_size = O, out.act_size = 1, out.ep_encoding = e.ep_encoding, out.rate_scale = e.rate_scale, out.u_max = e.u_max;
     out.environment = trainer::environment_key(e);
+    out.labels_only = o.label_only;
   } else if (const std::string m = out.mismatch(e, O); !m.empty()) {
     return Error{"the demonstrations to append to differ from this policy's environment: " + m};
+  } else if (out.labels_only != o.label_only) {
+    return Error{std::string("the demonstrations to append to are ") +
+                 (out.labels_only ? "labels only (--label-only)" : "the planner's transitions (no --label-only)")};
   }
   std::optional<control::LqrController> lqr;
   if (o.lqr_catch) {
@@ -51,10 +55,12 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
   auto planner = Mppi::create(e, o.mppi, prior);
   if (!planner) return Error{planner.message()};
 
-  // The deployed controller's action for the one instance of `env` (the policy, then the catch).
-  auto deployed = [&](const env::BatchEnv& env, control::CatchSwitch& sw) {
+  // The deployed controller's action for the one instance of `env` (the policy, then the catch);
+  // `raw`, when given, receives the policy's own.
+  auto deployed = [&](const env::BatchEnv& env, control::CatchSwitch& sw, float* raw = nullptr) {
     float a = 0;
     policy.act(env.observations(), 1, &a);
+    if (raw) *raw = a;
     if (lqr) a = control::apply_catch(sw, *lqr, env.measured(0), env.target(0), e.u_max, a);
     return a;
   };
@@ -64,6 +70,7 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
   if (!alone) return Error{alone.message()};
   control::CatchSwitch alone_switch(o.catch_options);
   auto prior_return = [&] {
+    if (o.label_only) return 0.0;  // the episode itself is the prior's (its return is counted then)
     alone->reset_to(0, world->state(0), world->target(0));
     alone_switch.reset();
     env::StepOutput s;
@@ -84,18 +91,23 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
   env::StepOutput step;
   while (p.steps < o.steps && !stop.load()) {
     std::copy_n(world->observations(), O, obs.data());
-    const float base = deployed(*world, sw);
-    const float a = static_cast<float>(planner->act(world->state(0), world->target(0), base, lqr && sw.lqr_active()));
+    float raw = 0;
+    const float base = deployed(*world, sw, &raw);
+    const bool locked = lqr && sw.lqr_active();
+    if (o.fresh_plans) planner->reset();
+    const float planned = static_cast<float>(planner->act(world->state(0), world->target(0), base, locked));
+    const float label = locked ? raw : planned;
+    const float a = o.label_only ? base : planned;
     world->step(&a, step);
     if (step.end[0] != env::EndReason::kNonFinite) {  // (counted by the environment; nothing to store)
-      out.add(obs.data(), &a, step.reward[0], step.next_obs.data(), step.terminal(0));
+      out.add(obs.data(), &a, step.reward[0], step.next_obs.data(), step.terminal(0), &label);
       ++p.steps;
     }
     if (step.done(0)) {
       ++p.episodes;
       return_sum += step.episode_return[0];
       p.mean_return = return_sum / static_cast<double>(p.episodes);
-      prior_sum += prior_now;
+      prior_sum += o.label_only ? step.episode_return[0] : prior_now;
       p.prior_mean_return = prior_sum / static_cast<double>(p.episodes);
       prior_now = prior_return();  // of the episode the environment has just started
       planner->reset();

@@ -5,6 +5,12 @@
 // --lqr-catch` (no planning there). Every episode is also run by the prior alone from the same
 // start, so the two mean returns compare on the same episodes. The planner plans with the exact model and state: the
 // teacher is an offline tool, not a controller for the rig.
+//
+// With label_only (DAgger, Ross et al. 2011): the deployed controller itself acts and the
+// planner only labels each state it visits with the action it would have taken there; the file
+// is then labels on the student's own states (trainer::Demos::labels_only), for `rdip distill`.
+// Either way a transition's label is the planner's action, or where the catch is on, the
+// policy's own action (which the LQR overrode: there is nothing for the policy to learn).
 #pragma once
 
 #include <atomic>
@@ -27,12 +33,16 @@ struct TeacherOptions {
   bool lqr_catch = false;
   control::PolicyControllerOptions catch_options;
   std::int64_t steps = 100'000;  // transitions to add (a non-finite step adds none)
+  bool label_only = false;       // the deployed controller acts; the planner labels (see above)
+  bool fresh_plans = false;      // forget the plan before every step: each label a function of
+                                 // the state (and the noise), not of the episode's earlier plans
 };
 
 struct TeacherProgress {
   std::int64_t steps = 0, episodes = 0;
   double mean_return = 0;        // of the episodes finished so far (0 before the first)
   double prior_mean_return = 0;  // the prior alone (policy, and catch) from the same starts
+                                 // (with label_only the episodes are the prior's: the same)
 };
 
 // Runs until o.steps transitions were added to `out` or `stop`; `on_episode` after every

@@ -42,6 +42,8 @@ class Policy {
   int act_size() const { return static_cast<int>(mlp_.shape().output); }
   const PolicyInfo& info() const { return info_; }
   const nn::Mlp<float>& mlp() const { return mlp_; }
+  nn::Mlp<float>& mlp() { return mlp_; }  // for training it further (tqc/distill.h)
+  void set_notes(std::string notes) { info_.notes = std::move(notes); }
 
   // actions (act_size x n) = tanh(mlp(obs)) for obs (obs_size x n).
   void act(const float* obs, int n, float* actions);

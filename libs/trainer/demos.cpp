@@ -12,13 +12,15 @@
 namespace rdip::trainer {
 namespace {
 constexpr char kMagic[8] = {'R', 'D', 'I', 'P', 'D', 'E', 'M', 'O'};
-constexpr std::uint32_t kVersion = 2;
+constexpr std::uint32_t kVersion = 3;
 constexpr std::uint64_t kMaxTransitions = 1ull << 26;
 }  // namespace
 
-void Demos::add(const float* o, const float* a, float r, const float* next, bool term) {
+void Demos::add(const float* o, const float* a, float r, const float* next, bool term, const float* l) {
   obs.insert(obs.end(), o, o + obs_size);
   act.insert(act.end(), a, a + act_size);
+  if (l == nullptr) l = a;
+  label.insert(label.end(), l, l + act_size);
   reward.push_back(r);
   next_obs.insert(next_obs.end(), next, next + obs_size);
   terminal.push_back(term ? 1.0f : 0.0f);
@@ -80,12 +82,14 @@ Status save_demos(const std::string& path, const Demos& d) {
   w.put<double>(d.u_max);
   w.put_string(d.notes);
   w.put_string(d.environment);
+  w.put<std::uint32_t>(d.labels_only ? 1u : 0u);
   w.put<std::uint64_t>(d.size());
   w.put_array(d.obs.data(), d.obs.size());
   w.put_array(d.act.data(), d.act.size());
   w.put_array(d.reward.data(), d.reward.size());
   w.put_array(d.next_obs.data(), d.next_obs.size());
   w.put_array(d.terminal.data(), d.terminal.size());
+  w.put_array(d.label.data(), d.label.size());
   return write_file_atomically(path, w.bytes());
 }
 
@@ -94,7 +98,7 @@ Result<Demos> load_demos(const std::string& path) {
   if (!bytes) return Error{bytes.message()};
   BinaryReader r(std::move(*bytes), path);
   char magic[8] = {};
-  std::uint32_t version = 0, encoding = 0;
+  std::uint32_t version = 0, encoding = 0, labels_only = 0;
   std::uint64_t n = 0;
   Demos d;
   bool read = true;
@@ -102,8 +106,8 @@ Result<Demos> load_demos(const std::string& path) {
   if (!read || std::memcmp(magic, kMagic, 8) != 0)
     return Error{path + ": not a demonstrations file (no RDIPDEMO header)"};
   Status s = r.get(version);
-  if (s && version != 1 && version != kVersion)
-    return Error{path + ": demonstrations format " + std::to_string(version) + ", this build reads 1 and 2"};
+  if (s && (version < 1 || version > kVersion))
+    return Error{path + ": demonstrations format " + std::to_string(version) + ", this build reads 1 to 3"};
   if (s) s = r.get(d.obs_size);
   if (s) s = r.get(d.act_size);
   if (s) s = r.get(encoding);
@@ -111,18 +115,22 @@ Result<Demos> load_demos(const std::string& path) {
   if (s) s = r.get(d.u_max);
   if (s) s = r.get_string(d.notes);
   if (s && version >= 2) s = r.get_string(d.environment);
+  if (s && version >= 3) s = r.get(labels_only);
   if (s) s = r.get(n);
   if (!s) return Error{s.message()};
-  if (d.obs_size < 1 || d.obs_size > 64 || d.act_size < 1 || d.act_size > 8 || encoding > 1 || n > kMaxTransitions)
+  if (d.obs_size < 1 || d.obs_size > 64 || d.act_size < 1 || d.act_size > 8 || encoding > 1 || labels_only > 1 ||
+      n > kMaxTransitions)
     return Error{path + ": inconsistent header (obs_size " + std::to_string(d.obs_size) + ", act_size " +
                  std::to_string(d.act_size) + ", encoding " + std::to_string(encoding) + ", " + std::to_string(n) +
                  " transitions)"};
   // Before allocating: the transitions the header promises must be in the file (each array's
   // length word aside).
-  const std::uint64_t per = 4ull * (2ull * static_cast<std::uint64_t>(d.obs_size) + d.act_size + 2);
+  const std::uint64_t per =
+      4ull * (2ull * static_cast<std::uint64_t>(d.obs_size) + (version >= 3 ? 2 : 1) * d.act_size + 2);
   if (n * per > r.left())
     return Error{path + ": truncated: the header says " + std::to_string(n) + " transitions, the file holds fewer"};
   if (version == 1) d.environment = environment_key(env::EnvOptions{});  // all rdip demos made then
+  d.labels_only = labels_only == 1;
   d.ep_encoding = encoding == 1 ? env::EpEncoding::kOneHot : env::EpEncoding::kScalar;
   const std::size_t no = n * static_cast<std::size_t>(d.obs_size), na = n * static_cast<std::size_t>(d.act_size);
   d.obs.resize(no), d.act.resize(na), d.reward.resize(n), d.next_obs.resize(no), d.terminal.resize(n);
@@ -131,8 +139,14 @@ Result<Demos> load_demos(const std::string& path) {
   if (s) s = r.get_array(d.reward.data(), n);
   if (s) s = r.get_array(d.next_obs.data(), no);
   if (s) s = r.get_array(d.terminal.data(), n);
+  if (s && version >= 3) {
+    d.label.resize(na);
+    s = r.get_array(d.label.data(), na);
+  } else {
+    d.label = d.act;
+  }
   if (!s) return Error{s.message()};
-  for (const auto* v : {&d.obs, &d.act, &d.reward, &d.next_obs, &d.terminal})
+  for (const auto* v : {&d.obs, &d.act, &d.reward, &d.next_obs, &d.terminal, &d.label})
     for (float x : *v)
       if (!std::isfinite(x)) return Error{path + ": holds a non-finite value"};
   return d;

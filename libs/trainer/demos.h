@@ -8,8 +8,16 @@
 // (0 scalar, 1 one-hot), f64 rate_scale, f64 u_max, string notes, string environment (version 2:
 // environment_key() of the environment they were made in), u64 n, then the n transitions field
 // by field as arrays: obs (n x obs_size f32), act (n x act_size f32), reward (n f32), next_obs
-// (n x obs_size f32), terminal (n f32, 1 where no bootstrap). Version 1 (no environment) still
-// loads, as made in the default environment (all `rdip demos` could make then).
+// (n x obs_size f32), terminal (n f32, 1 where no bootstrap). Version 3 adds u32 labels_only
+// after the environment and a last array, label (n x act_size f32). Versions 1 (no environment)
+// and 2 still load: version 1 as made in the default environment (all `rdip demos` could make
+// then), both with label = act and labels_only false.
+//
+// act is the action that moved the system (the transition's, for a critic); label is what the
+// teacher says the policy should have output at obs (for `rdip distill` and behaviour cloning).
+// They differ where the LQR catch acted (label: the policy's own action there, which the catch
+// overrode) and in a labels-only file (`rdip demos --label-only`, DAgger): there the deployed
+// controller acted and the planner only labelled the states it visited.
 #pragma once
 
 #include <cstdint>
@@ -27,10 +35,12 @@ struct Demos {
   double rate_scale = 1.0, u_max = 50.0;
   std::string notes;        // who made them: the teacher and its options
   std::string environment;  // environment_key() of the environment they were made in
-  std::vector<float> obs, act, reward, next_obs, terminal;
+  bool labels_only = false;  // the transitions are the deployed controller's, the labels the teacher's
+  std::vector<float> obs, act, reward, next_obs, terminal, label;
 
   std::size_t size() const { return reward.size(); }
-  void add(const float* o, const float* a, float r, const float* next, bool term);
+  // `l`: the label (null: the label is `a`).
+  void add(const float* o, const float* a, float r, const float* next, bool term, const float* l = nullptr);
   // What the trainer's environment must match: "" when it does, else what differs.
   std::string mismatch(const env::EnvOptions& e, int obs_size) const;
 };

@@ -45,6 +45,46 @@ TEST(Demos, RoundTripsExactly) {
   EXPECT_DOUBLE_EQ(r->rate_scale, 0.1);
 }
 
+TEST(Demos, KeepsLabelsApartFromTheActions) {
+  const std::string f = testing::TempDir() + "demos_labels.bin";
+  Demos d = three(4);
+  EXPECT_EQ(d.label, d.act);  // no label given: the action is the label
+  const float o[4] = {1, 2, 3, 4}, a = 0.25f, l = -0.75f;
+  d.add(o, &a, 1.0f, o, false, &l);
+  d.labels_only = true;
+  ASSERT_TRUE(save_demos(f, d).ok());
+  auto r = load_demos(f);
+  ASSERT_TRUE(r.ok()) << r.message();
+  EXPECT_TRUE(r->labels_only);
+  EXPECT_EQ(r->act, (std::vector<float>{0.0f, 0.5f, 1.0f, 0.25f}));
+  EXPECT_EQ(r->label, (std::vector<float>{0.0f, 0.5f, 1.0f, -0.75f}));
+}
+
+// A version-2 file (before labels): its actions are its labels, and it is not labels-only.
+TEST(Demos, ReadsVersionTwoWithTheActionsAsLabels) {
+  const std::string f = testing::TempDir() + "demos_v2.bin";
+  const Demos d = three(4);
+  BinaryWriter w;
+  for (char c : std::string("RDIPDEMO")) w.put(c);
+  w.put<std::uint32_t>(2);
+  w.put<std::int32_t>(4);
+  w.put<std::int32_t>(1);
+  w.put<std::uint32_t>(1);
+  w.put<double>(0.1);
+  w.put<double>(50.0);
+  w.put_string(d.notes);
+  w.put_string(d.environment);
+  w.put<std::uint64_t>(3);
+  for (const auto* v : {&d.obs, &d.act, &d.reward, &d.next_obs, &d.terminal}) w.put_array(v->data(), v->size());
+  ASSERT_TRUE(write_file_atomically(f, w.bytes()).ok());
+  auto r = load_demos(f);
+  ASSERT_TRUE(r.ok()) << r.message();
+  EXPECT_FALSE(r->labels_only);
+  EXPECT_EQ(r->obs, d.obs);
+  EXPECT_EQ(r->label, d.act);
+  EXPECT_EQ(r->environment, d.environment);
+}
+
 TEST(Demos, RefusesWhatIsNotOneNamingTheFile) {
   const std::string f = testing::TempDir() + "demos_bad.bin";
   std::ofstream(f) << "not a demonstrations file at all";

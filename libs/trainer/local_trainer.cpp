@@ -242,6 +242,9 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
     for (const std::string& f : cfg.demos) {
       auto d = load_demos(f);
       if (!d) return Error{"demos: " + d.message()};
+      if (d->labels_only)
+        return Error{"demos: " + f + " holds labels only (rdip demos --label-only: the deployed controller's "
+                     "transitions, not the teacher's): give it to rdip distill"};
       if (const std::string m = d->mismatch(cfg.env, cfg.tqc.obs_size); !m.empty())
         return Error{"demos: " + f + " does not fit this environment: " + m};
       total += d->size();

@@ -35,10 +35,12 @@ std::string describe(const DemosArgs& a) {
   const mpc::MppiOptions& m = a.teacher.mppi;
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "rdip demos %s: MPPI %d samples, horizon %d, sigma %g, temperature %g, %d iteration(s); %s; "
+                "rdip demos %s: MPPI %d samples, horizon %d, sigma %g, temperature %g, %d iteration(s); %s%s%s; "
                 "episodes of %d steps, %g at equilibrium, %g at target, seed %llu",
                 a.policy.c_str(), m.samples, m.horizon, m.sigma, m.temperature, m.iterations,
-                a.teacher.lqr_catch ? "with the LQR catch" : "policy alone", a.teacher.env.episode_steps,
+                a.teacher.lqr_catch ? "with the LQR catch" : "policy alone",
+                a.teacher.label_only ? "; labels only (the deployed controller acts)" : "",
+                a.teacher.fresh_plans ? "; fresh plans" : "", a.teacher.env.episode_steps,
                 a.teacher.env.start.at_equilibrium, a.teacher.env.start.at_target,
                 static_cast<unsigned long long>(a.teacher.env.seed));
   return buf;
@@ -96,11 +98,16 @@ int run_demos(DemosArgs a) {
     report_error(kWho, s.message());
     return kOutputFailed;
   }
-  std::printf("%s: %lld steps, %lld episodes, mean return %.1f (without the planner, same starts: %.1f); "
-              "%zu transitions in %s\n",
-              stop.flag.load() ? "stopped" : "done", static_cast<long long>(result->steps),
-              static_cast<long long>(result->episodes), result->mean_return, result->prior_mean_return, demos.size(),
-              a.out.c_str());
+  const char* how = stop.flag.load() ? "stopped" : "done";
+  if (a.teacher.label_only)
+    std::printf("%s: %lld steps, %lld episodes, the deployed controller's mean return %.1f; %zu labelled transitions in %s\n",
+                how, static_cast<long long>(result->steps), static_cast<long long>(result->episodes),
+                result->mean_return, demos.size(), a.out.c_str());
+  else
+    std::printf("%s: %lld steps, %lld episodes, mean return %.1f (without the planner, same starts: %.1f); "
+                "%zu transitions in %s\n",
+                how, static_cast<long long>(result->steps), static_cast<long long>(result->episodes),
+                result->mean_return, result->prior_mean_return, demos.size(), a.out.c_str());
   return kOk;
 }
 
@@ -108,7 +115,8 @@ int run_demos(DemosArgs a) {
 
 void add_demos_command(CLI::App& app, int& exit_code) {
   auto a = std::make_shared<DemosArgs>();
-  CLI::App* c = app.add_subcommand("demos", "Demonstrations for rdip train --demos: a policy refined by MPPI");
+  CLI::App* c = app.add_subcommand(
+      "demos", "Demonstrations for rdip train --demos, or labels for rdip distill: a policy refined by MPPI");
   c->footer("SIGINT or SIGTERM saves what was made and stops. Exit status: 0 done or stopped; 2 bad input "
             "(one line on stderr); 1 the file could not be written.");
   mpc::TeacherOptions& t = a->teacher;
@@ -118,6 +126,8 @@ void add_demos_command(CLI::App& app, int& exit_code) {
   c->add_option("--out", a->out, "Demonstrations file to write")->required();
   c->add_flag("--append", a->append, "Add to --out when it exists (its encoding must be the policy's)");
   c->add_option("--steps", t.steps, "Transitions to add")->capture_default_str();
+  c->add_flag("--label-only", t.label_only,
+              "DAgger: the deployed controller acts and the planner labels the states it visits (for rdip distill)");
   c->add_option("--episode-steps", e.episode_steps, "Agent steps per episode (10 ms each)")->capture_default_str();
   c->add_option("--start-at-equilibrium", e.start.at_equilibrium,
                 "Fraction of episodes that start at rest near a random equilibrium instead of Eq. (15)")
@@ -125,6 +135,8 @@ void add_demos_command(CLI::App& app, int& exit_code) {
   c->add_option("--start-at-target", e.start.at_target, "Fraction of episodes that start near their own target")
       ->capture_default_str();
   c->add_option("--seed", e.seed, "Seed of the starts and of the planner's noise")->capture_default_str();
+  c->add_flag("--fresh-plans", t.fresh_plans,
+              "Plan from the prior alone at every step (no warm start): labels that depend on the state only");
   c->add_option("--samples", m.samples, "MPPI: sampled input sequences per step")->capture_default_str();
   c->add_option("--horizon", m.horizon, "MPPI: agent steps planned ahead")->capture_default_str();
   c->add_option("--sigma", m.sigma, "MPPI: noise std on the policy's action (action units)")->capture_default_str();

@@ -1,0 +1,113 @@
+#include "distill_command.h"
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli.h"
+#include "control/policy_controller.h"
+#include "core/stop_signal.h"
+#include "trainer/demos.h"
+#include "tqc/distill.h"
+
+namespace rdip::cli {
+
+namespace {
+
+constexpr const char* kWho = "rdip distill";
+
+struct DistillArgs {
+  std::string policy, out;
+  std::vector<std::string> demos;
+  tqc::DistillOptions options;
+};
+
+struct StopFlag {
+  std::atomic<bool> flag{false};
+  void stop() { flag.store(true); }
+};
+
+// "" when the labels of `d` are in the policy's observation and action form, else what differs.
+std::string misfit(const trainer::Demos& d, const tqc::Policy& p) {
+  const auto differs = [](double a, double b) { return std::abs(a - b) > 1e-6 * std::max(std::abs(a), std::abs(b)); };
+  if (d.obs_size != p.obs_size()) return "observations of " + std::to_string(d.obs_size) + " (the policy's: " + std::to_string(p.obs_size()) + ")";
+  if (d.act_size != p.act_size()) return "actions of " + std::to_string(d.act_size) + " (the policy's: " + std::to_string(p.act_size()) + ")";
+  if (d.ep_encoding != control::observation_encoding(p.info())) return "another EP encoding than the policy's";
+  if (differs(d.rate_scale, p.info().rate_scale)) return "rate_scale " + std::to_string(d.rate_scale) + " (the policy's: " + std::to_string(p.info().rate_scale) + ")";
+  if (differs(d.u_max, p.info().u_max)) return "u_max " + std::to_string(d.u_max) + " (the policy's: " + std::to_string(p.info().u_max) + ")";
+  return "";
+}
+
+int run_distill(const DistillArgs& a) {
+  if (std::filesystem::exists(a.out)) return report_error(kWho, "'" + a.out + "' exists: give another --out"), kBadInput;
+  auto policy = tqc::Policy::load(a.policy);
+  if (!policy) return report_error(kWho, policy.message()), kBadInput;
+  std::vector<float> obs, labels;
+  std::string environment;
+  for (const std::string& f : a.demos) {
+    auto d = trainer::load_demos(f);
+    if (!d) return report_error(kWho, d.message()), kBadInput;
+    if (const std::string m = misfit(*d, *policy); !m.empty())
+      return report_error(kWho, f + " does not fit the policy: it has " + m), kBadInput;
+    if (environment.empty()) environment = d->environment;
+    if (d->environment != environment)
+      return report_error(kWho, f + " was made in another environment than " + a.demos.front()), kBadInput;
+    obs.insert(obs.end(), d->obs.begin(), d->obs.end());
+    labels.insert(labels.end(), d->label.begin(), d->label.end());
+  }
+  const std::size_t n = labels.size() / static_cast<std::size_t>(policy->act_size());
+  std::printf("rdip distill %s: %zu labels from %zu file(s); %d epochs, batch %d, lr %g, %g held out in blocks of %d, "
+              "seed %llu\n",
+              a.policy.c_str(), n, a.demos.size(), a.options.epochs, a.options.batch_size, a.options.lr,
+              a.options.holdout, a.options.holdout_block, static_cast<unsigned long long>(a.options.seed));
+  StopFlag stop;
+  StopOnSignal<StopFlag>::install();
+  StopOnSignal<StopFlag>::attach(&stop);
+  auto r = tqc::distill(*policy, obs.data(), labels.data(), n, a.options, &stop.flag, [](const tqc::DistillEpoch& e) {
+    std::printf("epoch %3d: train mse %.5f, held-out mse %.5f\n", e.epoch, e.train_mse, e.holdout_mse);
+    std::fflush(stdout);
+  });
+  StopOnSignal<StopFlag>::detach();
+  if (!r) return report_error(kWho, r.message()), kBadInput;
+  const double before = r->epochs.front().holdout_mse, after = r->epochs[static_cast<std::size_t>(r->best_epoch)].holdout_mse;
+  std::string files;
+  for (const std::string& f : a.demos) files += (files.empty() ? "" : ", ") + std::filesystem::path(f).filename().string();
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "rdip distill: %zu labels (%s), %d epochs of batch %d at lr %g, seed %llu; best epoch %d, "
+                "held-out mse %.5f -> %.5f",
+                n, files.c_str(), a.options.epochs, a.options.batch_size, a.options.lr,
+                static_cast<unsigned long long>(a.options.seed), r->best_epoch, before, after);
+  policy->set_notes(policy->info().notes + (policy->info().notes.empty() ? "" : "\n") + line);
+  if (auto s = policy->save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
+  std::printf("%s: best epoch %d (held-out mse %.5f, was %.5f); wrote %s\n", stop.flag.load() ? "stopped" : "done",
+              r->best_epoch, after, before, a.out.c_str());
+  return kOk;
+}
+
+}  // namespace
+
+void add_distill_command(CLI::App& app, int& exit_code) {
+  auto a = std::make_shared<DistillArgs>();
+  CLI::App* c = app.add_subcommand("distill", "Fit a policy to the labels of demonstrations files (DAgger with rdip demos --label-only)");
+  c->footer("SIGINT or SIGTERM stops after the current minibatch and writes the best epoch so far. Exit status: 0 "
+            "written; 2 bad input (one line on stderr); 1 the policy could not be written.");
+  tqc::DistillOptions& o = a->options;
+  c->add_option("policy", a->policy, "The policy to start from (.rdpol)")->required();
+  c->add_option("--demos", a->demos, "Demonstrations or label files (rdip demos), all of one environment")
+      ->required()->delimiter(',');
+  c->add_option("--out", a->out, "Policy file to write (must not exist)")->required();
+  c->add_option("--epochs", o.epochs, "Passes over the labels")->capture_default_str();
+  c->add_option("--batch", o.batch_size, "Labels per minibatch")->capture_default_str();
+  c->add_option("--lr", o.lr, "Adam's learning rate")->capture_default_str();
+  c->add_option("--holdout", o.holdout, "Share of the labels held out to pick the best epoch by")->capture_default_str();
+  c->add_option("--holdout-block", o.holdout_block,
+                "Consecutive labels held out together (an episode's are alike; 1: one by one)")->capture_default_str();
+  c->add_option("--seed", o.seed, "Seed of the hold-out draw and the shuffles")->capture_default_str();
+  c->callback([a, &exit_code] { exit_code = run_distill(*a); });
+}
+
+}  // namespace rdip::cli
