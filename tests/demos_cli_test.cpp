@@ -126,6 +126,38 @@ TEST(DemosCli, LabelsOnlyFeedDistillNotTrain) {
   EXPECT_NE(again.err.find("exists"), std::string::npos) << again.err;
 }
 
+// The deployed controller as teacher (no planner): it labels its own transitions, or, given a
+// student, the states the student reaches alone.
+TEST(DemosCli, TheDeployedControllerTeachesAStudent) {
+  const std::string own = fresh("deployed.bin"), taught = fresh("student.bin");
+  const std::vector<std::string> base = {RDIP_BIN, "demos", kPolicy, "--teacher", "deployed", "--lqr-catch",
+                                         "--steps", "600", "--episode-steps", "300", "--start-at-equilibrium", "1",
+                                         "--seed", "9"};
+  auto a = base;
+  a.insert(a.end(), {"--out", own});
+  const auto r = run_command(a);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto d = trainer::load_demos(own);
+  ASSERT_TRUE(d.ok()) << d.message();
+  EXPECT_FALSE(d->labels_only);
+  EXPECT_EQ(d->label, d->act);  // it acted as it labels
+  EXPECT_NE(d->notes.find("--teacher deployed"), std::string::npos) << d->notes;
+
+  // The shipped policy alone as the student: it does not hold the upper equilibria the catch
+  // holds, so its actions and the labels part.
+  auto b = base;
+  b.insert(b.end(), {"--out", taught, "--student", kPolicy});
+  const auto s = run_command(b);
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_NE(s.out.find("the student's mean return"), std::string::npos) << s.out;
+  auto l = trainer::load_demos(taught);
+  ASSERT_TRUE(l.ok()) << l.message();
+  EXPECT_TRUE(l->labels_only);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < l->size(); ++i) differ += std::abs(l->act[i] - l->label[i]) > 1e-3f;
+  EXPECT_GT(differ, l->size() / 10) << "the catch's labels should differ from the policy alone";
+}
+
 TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
   const std::string junk = fresh("junk.bin");
   std::ofstream(junk) << "junk";
@@ -147,6 +179,12 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--demo-fraction", "1.5"},
        "demo_fraction must be in (0, 1)"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--prioritized"}, "not with prioritized replay"},
+      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("s.bin"), "--student", kPolicy}, "only with --teacher deployed"},
+      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("t.bin"), "--teacher", "deployed"}, "needs --lqr-catch"},
+      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("u.bin"), "--teacher", "deployed", "--lqr-catch", "--label-only"},
+       "give --student"},
+      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("v.bin"), "--teacher", "deployed", "--lqr-catch", "--student",
+        fresh("nobody.rdpol")}, "nobody.rdpol"},
       {{RDIP_BIN, "distill", kPolicy, "--demos", junk, "--out", fresh("d1.rdpol")}, "not a demonstrations file"},
       {{RDIP_BIN, "distill", fresh("none.rdpol"), "--demos", junk, "--out", fresh("d2.rdpol")}, "none.rdpol"},
       {{RDIP_BIN, "distill", kPolicy, "--demos", fresh("gone.bin"), "--out", fresh("d3.rdpol")}, "gone.bin"},

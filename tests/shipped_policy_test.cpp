@@ -1,8 +1,9 @@
 // The shipped policy (policies/, issue 7): its ONNX export gives its actions; it passes a reduced
 // transition matrix as the deployed controller (the policy with the LQR catching near the target)
-// and the cells it is documented to do alone (policies/README.md); and the paper's 60 s sequence
-// passes end to end through the real processes (scenario_runner -> controller -> hardware_bridge
-// -> virtual_rig over UDP), as the README's main job runs it. Domain 84, UDP ports 6340/6341.
+// and alone (policies/README.md); and the paper's 60 s sequence passes end to end through the
+// real processes (scenario_runner -> controller -> hardware_bridge -> virtual_rig over UDP), as
+// the README's main job runs it, and with the controller's --no-fallback (the policy alone).
+// Domains 84 and 85, UDP ports 6340/6341 and 6342/6343.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -65,30 +66,34 @@ TEST(ShippedPolicy, OnnxGraphGivesThePolicysActions) {
 
 // 5 trials per cell (the full report, policies/report/, has 20). The report's figures with the
 // margin 5 trials need (the GEMM kernel is chosen per CPU, so another machine's trials may part
-// from these): the deployed controller 1.00 everywhere on three seeds and 0.95 at worst on the
-// fourth -> here >= 0.8, and its mean reward 797-817 over 100 episodes -> >= 750 over 20 (825
-// here); the policy alone (trained with the catch in the loop, it leaves the holds of EP1, EP2
-// and EP3 to the LQR) 1.00 in the EP0 column -> >= 0.8.
+// from these): deployed and alone, 1.00 in every cell on three seeds and 0.95 at worst on the
+// fourth -> here >= 0.8 (1.00 here), mean reward 805-818 over 100 episodes -> >= 750 over 20
+// (831 deployed, 825 alone here).
 TEST(ShippedPolicy, PassesTheReducedMatrix) {
   const auto deployed = run_command({RDIP_BIN, "evaluate", kPolicy, "--trials", "5", "--reward-episodes", "20",
                                      "--lqr-catch", "--min-success", "0.8", "--min-reward", "750"});
   EXPECT_EQ(deployed.exit_code, 0) << deployed.out << deployed.err;
-  const auto alone = run_command({RDIP_BIN, "evaluate", kPolicy, "--trials", "5", "--reward-episodes", "20"});
-  ASSERT_EQ(alone.exit_code, 0) << alone.err;
+  const auto alone = run_command({RDIP_BIN, "evaluate", kPolicy, "--trials", "5", "--reward-episodes", "20",
+                                  "--min-success", "0.8", "--min-reward", "750"});
+  EXPECT_EQ(alone.exit_code, 0) << alone.out << alone.err;
   const auto c = cells(alone.out);
   ASSERT_EQ(c.size(), 16u) << alone.out;
-  for (int i = 0; i < 4; ++i) EXPECT_GE(c[4 * i], 0.8) << "EP" << i << " -> EP0\n" << alone.out;
+  for (int i = 0; i < 16; ++i) EXPECT_GE(c[i], 0.8) << "EP" << i / 4 << " -> EP" << i % 4 << "\n" << alone.out;
 }
 
-TEST(ShippedPolicy, PaperSequencePassesThroughTheRealProcesses) {
+// The paper's sequence through the real processes, the controller given `extra` options.
+void paper_sequence(const std::string& d, int port, const std::vector<std::string>& extra) {
   use_loopback_cyclone();
-  const std::string d = "84", prefix = "rt_test/84";
-  Process rig({RDIP_VIRTUAL_RIG, "--port", "6340", "--domain", d, "--topic-prefix", prefix});
+  const std::string prefix = "rt_test/" + d;
+  Process rig({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", d, "--topic-prefix", prefix});
   std::this_thread::sleep_for(100ms);
-  Process bridge({RDIP_BRIDGE, "--rig-port", "6340", "--port", "6341", "--domain", d, "--topic-prefix", prefix,
-                  "--link-timeout-ms", "500"});
-  Process controller({RDIP_CONTROLLER, "--mode", "policy", "--policy", kPolicy, "--domain", d, "--topic-prefix", prefix});
-  const auto out = std::filesystem::temp_directory_path() / "rdip_shipped_paper_sequence";
+  Process bridge({RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1), "--domain", d,
+                  "--topic-prefix", prefix, "--link-timeout-ms", "500"});
+  std::vector<std::string> controller_args = {RDIP_CONTROLLER, "--mode", "policy", "--policy", kPolicy, "--domain", d,
+                                              "--topic-prefix", prefix};
+  controller_args.insert(controller_args.end(), extra.begin(), extra.end());
+  Process controller(controller_args);
+  const auto out = std::filesystem::temp_directory_path() / ("rdip_shipped_paper_sequence_" + d);
   const auto r = run_command({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/paper_sequence_60s.yaml", "--domain", d,
                               "--topic-prefix", prefix, "--no-plot", "--out", out.string()});
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
@@ -99,6 +104,10 @@ TEST(ShippedPolicy, PaperSequencePassesThroughTheRealProcesses) {
   EXPECT_EQ(bridge.stop(), 0);
   EXPECT_EQ(rig.stop(), 0);
 }
+
+TEST(ShippedPolicy, PaperSequencePassesThroughTheRealProcesses) { paper_sequence("84", 6340, {}); }
+
+TEST(ShippedPolicy, PaperSequencePassesWithThePolicyAlone) { paper_sequence("85", 6342, {"--no-fallback"}); }
 
 }  // namespace
 }  // namespace rdip::test

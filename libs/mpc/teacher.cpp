@@ -9,7 +9,16 @@ namespace rdip::mpc {
 
 Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trainer::Demos& out,
                               const std::atomic<bool>& stop,
-                              const std::function<void(const TeacherProgress&)>& on_episode) {
+                              const std::function<void(const TeacherProgress&)>& on_episode,
+                              tqc::Policy* student) {
+  const bool deployed_kind = o.kind == TeacherKind::kDeployed;
+  if (deployed_kind && !o.lqr_catch) return Error{"the deployed controller as teacher needs the LQR catch"};
+  if (student && !deployed_kind) return Error{"a student is for the deployed controller as teacher"};
+  if (student && (student->obs_size() != policy.obs_size() || student->act_size() != policy.act_size() ||
+                  student->info().ep_encoding != policy.info().ep_encoding ||
+                  student->info().rate_scale != policy.info().rate_scale || student->info().u_max != policy.info().u_max))
+    return Error{"the student's observation or action form differs from the teacher policy's"};
+  const bool labels_only = deployed_kind ? student != nullptr : o.label_only;
   env::EnvOptions e = o.env;
   e.ep_encoding = control::observation_encoding(policy.info());
   e.rate_scale = policy.info().rate_scale;
@@ -26,10 +35,10 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
   if (out.size() == 0) {
     out.obs_size = O, out.act_size = 1, out.ep_encoding = e.ep_encoding, out.rate_scale = e.rate_scale, out.u_max = e.u_max;
     out.environment = trainer::environment_key(e);
-    out.labels_only = o.label_only;
+    out.labels_only = labels_only;
   } else if (const std::string m = out.mismatch(e, O); !m.empty()) {
     return Error{"the demonstrations to append to differ from this policy's environment: " + m};
-  } else if (out.labels_only != o.label_only) {
+  } else if (out.labels_only != labels_only) {
     return Error{std::string("the demonstrations to append to are ") +
                  (out.labels_only ? "labels only (--label-only)" : "the planner's transitions (no --label-only)")};
   }
@@ -52,8 +61,12 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
       locked[i] = switches[i].lqr_active() ? 1 : 0;
     }
   };
-  auto planner = Mppi::create(e, o.mppi, prior);
-  if (!planner) return Error{planner.message()};
+  std::optional<Mppi> planner;
+  if (!deployed_kind) {
+    auto m = Mppi::create(e, o.mppi, prior);
+    if (!m) return Error{m.message()};
+    planner.emplace(std::move(*m));
+  }
 
   // The deployed controller's action for the one instance of `env` (the policy, then the catch);
   // `raw`, when given, receives the policy's own.
@@ -70,7 +83,7 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
   if (!alone) return Error{alone.message()};
   control::CatchSwitch alone_switch(o.catch_options);
   auto prior_return = [&] {
-    if (o.label_only) return 0.0;  // the episode itself is the prior's (its return is counted then)
+    if (labels_only && !deployed_kind) return 0.0;  // the episode itself is the prior's (counted then)
     alone->reset_to(0, world->state(0), world->target(0));
     alone_switch.reset();
     env::StepOutput s;
@@ -94,10 +107,15 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
     float raw = 0;
     const float base = deployed(*world, sw, &raw);
     const bool locked = lqr && sw.lqr_active();
-    if (o.fresh_plans) planner->reset();
-    const float planned = static_cast<float>(planner->act(world->state(0), world->target(0), base, locked));
-    const float label = locked ? raw : planned;
-    const float a = o.label_only ? base : planned;
+    float label = base, a = base;  // kDeployed without a student: the deployed controller labels and acts
+    if (planner) {
+      if (o.fresh_plans) planner->reset();
+      const float planned = static_cast<float>(planner->act(world->state(0), world->target(0), base, locked));
+      label = locked ? raw : planned;
+      a = o.label_only ? base : planned;
+    } else if (student) {
+      student->act(world->observations(), 1, &a);
+    }
     world->step(&a, step);
     if (step.end[0] != env::EndReason::kNonFinite) {  // (counted by the environment; nothing to store)
       out.add(obs.data(), &a, step.reward[0], step.next_obs.data(), step.terminal(0), &label);
@@ -107,10 +125,10 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
       ++p.episodes;
       return_sum += step.episode_return[0];
       p.mean_return = return_sum / static_cast<double>(p.episodes);
-      prior_sum += o.label_only ? step.episode_return[0] : prior_now;
+      prior_sum += labels_only && !deployed_kind ? step.episode_return[0] : prior_now;
       p.prior_mean_return = prior_sum / static_cast<double>(p.episodes);
       prior_now = prior_return();  // of the episode the environment has just started
-      planner->reset();
+      if (planner) planner->reset();
       sw.reset();
       if (on_episode) on_episode(p);
     }

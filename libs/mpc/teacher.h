@@ -11,6 +11,13 @@
 // is then labels on the student's own states (trainer::Demos::labels_only), for `rdip distill`.
 // Either way a transition's label is the planner's action, or where the catch is on, the
 // policy's own action (which the LQR overrode: there is nothing for the policy to learn).
+//
+// With kind kDeployed (needs lqr_catch) there is no planner: the label is the deployed
+// controller's action itself (the policy, or the LQR where the catch is on), the teacher for a
+// policy that is the whole controller alone (distilling the catch into the network, so that the
+// exported file and its ONNX graph need no LQR beside them). Given a student, the student alone
+// acts and the deployed controller labels its states (DAgger again; labels_only); without one,
+// the deployed controller acts. The paired return is then the deployed controller's.
 #pragma once
 
 #include <atomic>
@@ -27,7 +34,10 @@
 
 namespace rdip::mpc {
 
+enum class TeacherKind { kPlanner, kDeployed };
+
 struct TeacherOptions {
+  TeacherKind kind = TeacherKind::kPlanner;
   env::EnvOptions env;  // starts, episode length, seed, physics, limits (encoding: the policy's)
   MppiOptions mppi;
   bool lqr_catch = false;
@@ -48,9 +58,11 @@ struct TeacherProgress {
 // Runs until o.steps transitions were added to `out` or `stop`; `on_episode` after every
 // finished episode. `out` must be empty or from the same environment (trainer::Demos::mismatch;
 // it is appended to).
+// `student` (kind kDeployed only; null: none) must have the policy's observation and action form.
 // Errors: invalid options, a policy that does not fit the environment, `out` in another encoding.
 Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trainer::Demos& out,
                               const std::atomic<bool>& stop,
-                              const std::function<void(const TeacherProgress&)>& on_episode = {});
+                              const std::function<void(const TeacherProgress&)>& on_episode = {},
+                              tqc::Policy* student = nullptr);
 
 }  // namespace rdip::mpc

@@ -106,7 +106,7 @@ Status Agent::update_with_noise(const BatchView& b, const float* noise_pi, const
   st.alpha = alpha;
   compute_targets(b, noise_next, alpha);
   st.critic_loss = critic_step(b, td_errors);
-  actor_and_alpha_step(b, noise_pi, alpha, st);
+  if (!actor_frozen_) actor_and_alpha_step(b, noise_pi, alpha, st);
   for (int n = 0; n < o_.n_critics; ++n)
     nn::polyak_update<float>(targets_[n].params(), critics_[n].params(), o_.tau);
   ++updates_;

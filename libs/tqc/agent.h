@@ -93,6 +93,10 @@ class Agent {
   nn::Mlp<float>& critic(int i) { return critics_[static_cast<std::size_t>(i)]; }
   nn::Mlp<float>& target(int i) { return targets_[static_cast<std::size_t>(i)]; }
   void set_log_alpha(float v) { log_alpha_ = v; }
+  // Frozen, update() trains the critics only (steps 1, 2 and 5): the actor and alpha stay as
+  // they are, e.g. while fresh critics learn the value of a policy loaded from a file.
+  void set_actor_frozen(bool frozen) { actor_frozen_ = frozen; }
+  bool actor_frozen() const { return actor_frozen_; }
 
  private:
   explicit Agent(const TqcOptions& o);
@@ -110,6 +114,7 @@ class Agent {
   nn::AdamState<float> alpha_adam_;
   Rng rng_;
   std::int64_t updates_ = 0;
+  bool actor_frozen_ = false;
   nn::QuantileHuberLoss<float> loss_;  // per critic (N = 1); the mean over critics is taken here
 
   // Workspaces, all sized for batch_size at creation.

@@ -119,7 +119,7 @@ Result<DistillResult> distill(Policy& policy, const float* obs, const float* lab
     if (r.epochs.back().holdout_mse < best_mse) best_mse = r.epochs.back().holdout_mse, best = mlp.params(), r.best_epoch = epoch;
     if (on_epoch) on_epoch(r.epochs.back());
   }
-  mlp.params() = best;
+  if (o.keep_best) mlp.params() = best;
   return r;
 }
 

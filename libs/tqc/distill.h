@@ -7,7 +7,8 @@
 // one by one, their neighbours in the fit would flatter the error), is held out: after each
 // epoch its mean squared error is measured, and
 // the weights of the best epoch (the start counts as epoch 0) are the result, so a fit that only
-// overfits leaves the policy as it was. Deterministic for a seed. The exported policy carries no
+// overfits leaves the policy as it was (or, asked, the last epoch's: the held-out error weighs
+// every state alike, and the closed loop may prefer a closer fit near the equilibria). Deterministic for a seed. The exported policy carries no
 // log-std head, so only the deterministic action is fitted.
 #pragma once
 
@@ -28,6 +29,7 @@ struct DistillOptions {
   double lr = 1e-4;       // Adam (PyTorch's other defaults)
   double holdout = 0.1;   // share of the labels kept out of the fit, to choose the epoch by
   int holdout_block = 1000;  // consecutive labels held out together (1: one by one)
+  bool keep_best = true;     // the best epoch's weights; false: the last epoch's
   std::uint64_t seed = 0;
 
   std::vector<std::string> validate() const;  // every problem, naming the field
@@ -41,7 +43,7 @@ struct DistillEpoch {
 
 struct DistillResult {
   std::vector<DistillEpoch> epochs;  // epoch 0 first
-  int best_epoch = 0;                // whose weights the policy now has
+  int best_epoch = 0;                // the lowest held-out error (the policy's weights with keep_best)
   std::size_t train = 0, held_out = 0;
 };
 

@@ -90,6 +90,17 @@ TEST(Distill, KeepsTheBestEpochsWeights) {
     ASSERT_TRUE(distill(b, obs.data(), labels.data(), n, o).ok());
   }
   EXPECT_EQ(a.mlp().params(), b.mlp().params());
+  // Asked for the last epoch, the fit keeps the overfitted weights, not the best ones.
+  Policy c = start;
+  o.epochs = 40, o.keep_best = false;
+  auto last = distill(c, obs.data(), labels.data(), n, o);
+  ASSERT_TRUE(last.ok()) << last.message();
+  EXPECT_EQ(last->best_epoch, r->best_epoch);
+  EXPECT_NE(c.mlp().params(), a.mlp().params());
+  o.epochs = 41;
+  Policy d = start;
+  ASSERT_TRUE(distill(d, obs.data(), labels.data(), n, o).ok());
+  EXPECT_NE(c.mlp().params(), d.mlp().params());  // the 41st epoch moved them on
 }
 
 TEST(Distill, RefusesBadInputLeavingThePolicyAlone) {

@@ -38,6 +38,33 @@ Policy Policy::from_agent(const Agent& agent, const PolicyInfo& info) {
   return Policy(std::move(mlp), info);
 }
 
+Status init_actor(Agent& agent, const Policy& policy, float log_std) {
+  nn::Mlp<float>& actor = agent.actor();
+  const nn::MlpShape& s = actor.shape();
+  const nn::MlpShape& p = policy.mlp().shape();
+  if (p.input != s.input || p.hidden != s.hidden || 2 * p.output != s.output) {
+    auto dims = [](const std::vector<nn::Index>& d) {
+      std::string t;
+      for (auto v : d) t += (t.empty() ? "" : "-") + std::to_string(v);
+      return t;
+    };
+    return Error{"the policy's layers " + dims(p.dims()) + " do not fit the actor's " + dims(s.dims()) +
+                 " (its last layer is the mean and log-std rows)"};
+  }
+  for (nn::Index l = 0; l < actor.num_layers(); ++l) {
+    const auto& src = policy.mlp().layer(l);
+    auto& dst = actor.layer(l);
+    const nn::Index rows = src.out();
+    dst.weight().topRows(rows) = src.weight();
+    dst.bias().head(rows) = src.bias();
+    if (l + 1 == actor.num_layers()) {
+      dst.weight().bottomRows(dst.out() - rows).setZero();
+      dst.bias().tail(dst.out() - rows).setConstant(log_std);
+    }
+  }
+  return Status::Ok();
+}
+
 Policy Policy::zero(int obs_size, int act_size, const PolicyInfo& info) {
   nn::Mlp<float> mlp({obs_size, {1}, act_size}, 1);
   mlp.params().setZero();

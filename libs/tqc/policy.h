@@ -54,4 +54,11 @@ class Policy {
   PolicyInfo info_;
 };
 
+// The reverse of Policy::from_agent: the agent's actor becomes `policy` (its trunk and mean
+// rows), with the log-std rows of the last layer set to the constant `log_std` (weights 0) —
+// the exported file has no spread to restore. The critics, targets and optimiser state are left
+// as they are. Errors: the policy's layer sizes differ from the actor's (naming both); the agent
+// is unchanged then.
+Status init_actor(Agent& agent, const Policy& policy, float log_std);
+
 }  // namespace rdip::tqc

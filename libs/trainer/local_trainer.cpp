@@ -48,6 +48,9 @@ std::vector<std::string> TrainConfig::validate() const {
   } else if (tqc.bc_weight > 0) {
     p.push_back("bc_weight needs demonstrations (demos) to clone");
   }
+  if (actor_freeze < 0) p.push_back("actor_freeze must be >= 0, got " + std::to_string(actor_freeze));
+  if (!(init_log_std >= tqc.log_std_min && init_log_std <= tqc.log_std_max))
+    p.push_back("init_log_std must be in [log_std_min, log_std_max], got " + std::to_string(init_log_std));
   if (lqr_catch) {
     for (auto& s : catch_options.validate()) p.push_back(s);
     if (catch_targets.empty()) p.push_back("catch_targets must name at least one EP");
@@ -264,9 +267,22 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
   }
   if (!resume && !cfg.init_from.empty()) {
     fs::path from = cfg.init_from;
-    if (fs::is_directory(from)) from /= "agent.ckpt";
-    if (!fs::exists(from)) return Error{"init_from: no agent checkpoint at '" + from.string() + "'"};
-    if (auto s = impl->agent.load_checkpoint(from.string()); !s) return Error{"init_from: " + s.message()};
+    if (from.extension() == ".rdpol") {
+      auto policy = tqc::Policy::load(from.string());
+      if (!policy) return Error{"init_from: " + policy.message()};
+      if (control::observation_encoding(policy->info()) != cfg.env.ep_encoding ||
+          std::abs(policy->info().rate_scale - cfg.env.rate_scale) > 1e-6 * cfg.env.rate_scale ||
+          std::abs(policy->info().u_max - cfg.env.u_max) > 1e-6 * cfg.env.u_max)
+        return Error{"init_from: " + from.string() + " observes or acts otherwise than this run (its EP encoding, "
+                     "rate_scale " + std::to_string(policy->info().rate_scale) + ", u_max " +
+                     std::to_string(policy->info().u_max) + ")"};
+      if (auto s = tqc::init_actor(impl->agent, *policy, cfg.init_log_std); !s)
+        return Error{"init_from: " + from.string() + ": " + s.message()};
+    } else {
+      if (fs::is_directory(from)) from /= "agent.ckpt";
+      if (!fs::exists(from)) return Error{"init_from: no agent checkpoint at '" + from.string() + "'"};
+      if (auto s = impl->agent.load_checkpoint(from.string()); !s) return Error{"init_from: " + s.message()};
+    }
   }
   if (resume) {
     if (!fs::exists(ckpt)) return Error{"nothing to resume in '" + config.run_dir + "' (no agent.ckpt)"};
@@ -344,6 +360,7 @@ Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRo
     if (m.steps >= c.learning_starts && m.store.size() >= static_cast<std::size_t>(c.tqc.batch_size)) {
       m.update_credit += N * c.updates_per_step;
       while (m.update_credit >= 1.0) {
+        m.agent.set_actor_frozen(m.agent.updates() < c.actor_freeze);
         if (auto s = learn_step(m.store, m.agent, m.explore, c.per, learn, &st, m.demo_mix); !s) return Error{s.message()};
         m.update_credit -= 1.0;
       }

@@ -49,7 +49,14 @@ struct TrainConfig {
   // one): the networks, targets, optimiser state and entropy coefficient, with an empty replay
   // store and the environment of this config. Its actions come from the loaded policy from the
   // first step; updates start after learning_starts transitions. Empty: a fresh agent.
+  // A policy file (.rdpol, what `rdip train` exports and policies/ ships) instead gives the
+  // actor only (tqc::init_actor: its log-std rows at init_log_std) with fresh critics and
+  // tqc.initial_alpha: how training continues when only the exported policy is left.
   std::string init_from;
+  float init_log_std = -2.0f;
+  // For the first actor_freeze updates of the run only the critics learn (the actor and alpha
+  // stay), so that fresh critics learn the loaded policy's value before it follows them.
+  std::int64_t actor_freeze = 0;
   // The deployed controller in the loop (control::PolicyController's rule): wherever an
   // instance's catch switch is on, the LQR (designed on Table 2, at the agent period, as the
   // controller service's) acts instead of the policy. The replay store keeps the policy's own

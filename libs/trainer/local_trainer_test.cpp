@@ -109,6 +109,53 @@ TEST(LocalTrainer, InitFromStartsWithTheOtherRunsAgent) {
   EXPECT_NE(o.message().find("shape"), std::string::npos) << o.message();
 }
 
+// A run started from an exported policy: the actor is the policy's, the critics fresh; while
+// the actor is frozen the updates train the critics only, so the exported policy is unchanged,
+// and after the freeze the actor learns.
+TEST(LocalTrainer, InitFromAPolicyFileTrainsFreshCriticsFirst) {
+  const TrainConfig source = tiny("policy_source");
+  ASSERT_TRUE(make(source, false).run().ok());
+  const std::string file = (fs::path(source.run_dir) / "policy.rdpol").string();
+  TrainConfig c = tiny("policy_target");
+  c.init_from = file;
+  c.actor_freeze = 1'000'000;
+  c.tqc.initial_alpha = 0.01f;
+  auto sum = make(c, false).run();
+  ASSERT_TRUE(sum.ok()) << sum.message();
+  EXPECT_EQ(sum->updates, (2000 - 800) / 4 + 1);  // a fresh agent's count, all of them critic-only
+  auto a = read_file(file);
+  auto b = tqc::Policy::load((fs::path(c.run_dir) / "policy.rdpol").string());
+  auto src = tqc::Policy::load(file);
+  ASSERT_TRUE(a.ok() && b.ok() && src.ok());
+  EXPECT_EQ(b->mlp().params(), src->mlp().params());
+  // The critics did learn (their checkpoint differs from a fresh agent's of the same seed).
+  TrainConfig thawed = c;
+  thawed.run_dir = testing::TempDir() + "trainer_policy_thawed";
+  fs::remove_all(thawed.run_dir);
+  thawed.actor_freeze = 100;
+  ASSERT_TRUE(make(thawed, false).run().ok());
+  auto t = tqc::Policy::load((fs::path(thawed.run_dir) / "policy.rdpol").string());
+  ASSERT_TRUE(t.ok());
+  EXPECT_NE(t->mlp().params(), src->mlp().params()) << "after the freeze the actor should learn";
+
+  // A policy of other layer sizes, or of another observation, is refused naming what differs.
+  TrainConfig wide = tiny("policy_wide");
+  wide.init_from = file;
+  wide.tqc.actor_hidden = {64, 64};
+  auto w = LocalTrainer::create(wide, false);
+  ASSERT_FALSE(w.ok());
+  EXPECT_NE(w.message().find("10-32-32-1 do not fit the actor's 10-64-64-2"), std::string::npos) << w.message();
+  TrainConfig onehot = tiny("policy_onehot");
+  onehot.init_from = file;
+  onehot.env.ep_encoding = env::EpEncoding::kOneHot;
+  auto h = LocalTrainer::create(onehot, false);
+  ASSERT_FALSE(h.ok());
+  EXPECT_NE(h.message().find("observes or acts otherwise"), std::string::npos) << h.message();
+  TrainConfig bad = tiny("policy_bad");
+  bad.actor_freeze = -1;
+  EXPECT_FALSE(LocalTrainer::create(bad, false).ok());
+}
+
 // Stopping at 1000 steps and resuming to 2000 gives the same agent, byte for byte, as 2000 at once.
 TEST(LocalTrainer, ResumeContinuesExactly) {
   const TrainConfig straight = tiny("straight");

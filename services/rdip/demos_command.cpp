@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "cli.h"
@@ -23,6 +24,8 @@ struct DemosArgs {
   bool append = false;
   mpc::TeacherOptions teacher;
   double save_every = 60;
+  std::optional<std::uint64_t> planner_seed;
+  std::string teacher_kind = "planner", student;
 };
 
 // What SIGINT/SIGTERM stop (StopOnSignal wants a stop()).
@@ -34,6 +37,15 @@ struct StopFlag {
 std::string describe(const DemosArgs& a) {
   const mpc::MppiOptions& m = a.teacher.mppi;
   char buf[512];
+  if (a.teacher.kind == mpc::TeacherKind::kDeployed) {
+    std::snprintf(buf, sizeof buf,
+                  "rdip demos %s --teacher deployed: the policy with the LQR catch labels%s; episodes of %d steps, "
+                  "%g at equilibrium, %g at target, seed %llu",
+                  a.policy.c_str(), a.student.empty() ? " and acts" : (", the student " + a.student + " acts").c_str(),
+                  a.teacher.env.episode_steps, a.teacher.env.start.at_equilibrium, a.teacher.env.start.at_target,
+                  static_cast<unsigned long long>(a.teacher.env.seed));
+    return buf;
+  }
   std::snprintf(buf, sizeof buf,
                 "rdip demos %s: MPPI %d samples, horizon %d, sigma %g, temperature %g, %d iteration(s); %s%s%s; "
                 "episodes of %d steps, %g at equilibrium, %g at target, seed %llu",
@@ -52,6 +64,13 @@ int run_demos(DemosArgs a) {
     report_error(kWho, policy.message());
     return kBadInput;
   }
+  std::optional<tqc::Policy> student;
+  if (!a.student.empty()) {
+    auto s = tqc::Policy::load(a.student);
+    if (!s) return report_error(kWho, s.message()), kBadInput;
+    student.emplace(std::move(*s));
+  }
+  a.teacher.kind = a.teacher_kind == "deployed" ? mpc::TeacherKind::kDeployed : mpc::TeacherKind::kPlanner;
   trainer::Demos demos;
   if (std::filesystem::exists(a.out)) {
     if (!a.append) {
@@ -67,7 +86,8 @@ int run_demos(DemosArgs a) {
     // Other starts than the file's earlier episodes.
     a.teacher.env.seed += static_cast<std::uint64_t>(demos.size());
   }
-  a.teacher.mppi.seed = a.teacher.env.seed ^ 0x6d707069;  // not the starts' generator
+  // Not the starts' generator (unless given: the same states labelled with other noise).
+  a.teacher.mppi.seed = a.planner_seed ? *a.planner_seed : a.teacher.env.seed ^ 0x6d707069;
   demos.notes += (demos.notes.empty() ? "" : "\n") + describe(a);
   StopFlag stop;
   StopOnSignal<StopFlag>::install();
@@ -88,7 +108,7 @@ int run_demos(DemosArgs a) {
                 p.prior_mean_return, demos.size(), a.out.c_str());
     std::fflush(stdout);
   };
-  auto result = mpc::teach(*policy, a.teacher, demos, stop.flag, on_episode);
+  auto result = mpc::teach(*policy, a.teacher, demos, stop.flag, on_episode, student ? &*student : nullptr);
   StopOnSignal<StopFlag>::detach();
   if (!result) {
     report_error(kWho, result.message());
@@ -99,7 +119,12 @@ int run_demos(DemosArgs a) {
     return kOutputFailed;
   }
   const char* how = stop.flag.load() ? "stopped" : "done";
-  if (a.teacher.label_only)
+  if (student)
+    std::printf("%s: %lld steps, %lld episodes, the student's mean return %.1f (the deployed controller's, same "
+                "starts: %.1f); %zu labelled transitions in %s\n",
+                how, static_cast<long long>(result->steps), static_cast<long long>(result->episodes),
+                result->mean_return, result->prior_mean_return, demos.size(), a.out.c_str());
+  else if (a.teacher.label_only)
     std::printf("%s: %lld steps, %lld episodes, the deployed controller's mean return %.1f; %zu labelled transitions in %s\n",
                 how, static_cast<long long>(result->steps), static_cast<long long>(result->episodes),
                 result->mean_return, demos.size(), a.out.c_str());
@@ -126,6 +151,12 @@ void add_demos_command(CLI::App& app, int& exit_code) {
   c->add_option("--out", a->out, "Demonstrations file to write")->required();
   c->add_flag("--append", a->append, "Add to --out when it exists (its encoding must be the policy's)");
   c->add_option("--steps", t.steps, "Transitions to add")->capture_default_str();
+  c->add_option("--teacher", a->teacher_kind,
+                "Who labels: planner (the deployed controller refined by MPPI) or deployed (the policy with the LQR "
+                "catch itself, no planning; needs --lqr-catch)")
+      ->check(CLI::IsMember({"planner", "deployed"}))->capture_default_str();
+  c->add_option("--student", a->student,
+                "With --teacher deployed: this policy acts alone and the deployed controller labels its states");
   c->add_flag("--label-only", t.label_only,
               "DAgger: the deployed controller acts and the planner labels the states it visits (for rdip distill)");
   c->add_option("--episode-steps", e.episode_steps, "Agent steps per episode (10 ms each)")->capture_default_str();
@@ -134,9 +165,19 @@ void add_demos_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   c->add_option("--start-at-target", e.start.at_target, "Fraction of episodes that start near their own target")
       ->capture_default_str();
+  c->add_option("--target-start-angle", e.start.target_angle, "With --start-at-target: angle range [rad]")
+      ->capture_default_str();
+  c->add_option("--target-start-rate", e.start.target_rate,
+                "With --start-at-target: rate range [rad/s] (the evaluator's recovery impulses are 4 and 6)")
+      ->capture_default_str();
+  c->add_option("--param-spread", e.param_spread,
+                "Each parameter times U(1-S, 1+S) per episode (0.1: +-10 %); the planner and the LQR keep Table 2")
+      ->capture_default_str();
   c->add_option("--seed", e.seed, "Seed of the starts and of the planner's noise")->capture_default_str();
   c->add_flag("--fresh-plans", t.fresh_plans,
               "Plan from the prior alone at every step (no warm start): labels that depend on the state only");
+  c->add_option("--planner-seed", a->planner_seed,
+                "Seed of the planner's noise (default: from --seed); with --label-only, the same states labelled anew");
   c->add_option("--samples", m.samples, "MPPI: sampled input sequences per step")->capture_default_str();
   c->add_option("--horizon", m.horizon, "MPPI: agent steps planned ahead")->capture_default_str();
   c->add_option("--sigma", m.sigma, "MPPI: noise std on the policy's action (action units)")->capture_default_str();
@@ -155,6 +196,21 @@ void add_demos_command(CLI::App& app, int& exit_code) {
           exit_code = kBadInput;
           return;
         }
+    if (!a->student.empty() && a->teacher_kind != "deployed") {
+      report_error(kWho, "--student takes effect only with --teacher deployed");
+      exit_code = kBadInput;
+      return;
+    }
+    if (a->teacher_kind == "deployed" && (a->teacher.label_only || a->teacher.fresh_plans)) {
+      report_error(kWho, "--label-only and --fresh-plans are the planner's; with --teacher deployed give --student");
+      exit_code = kBadInput;
+      return;
+    }
+    if (a->teacher_kind == "deployed" && !a->teacher.lqr_catch) {
+      report_error(kWho, "--teacher deployed needs --lqr-catch (the catch is what it teaches)");
+      exit_code = kBadInput;
+      return;
+    }
     exit_code = run_demos(*a);
   });
 }

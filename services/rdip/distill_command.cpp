@@ -23,6 +23,7 @@ struct DistillArgs {
   std::string policy, out;
   std::vector<std::string> demos;
   tqc::DistillOptions options;
+  std::string keep = "best";
 };
 
 struct StopFlag {
@@ -46,15 +47,11 @@ int run_distill(const DistillArgs& a) {
   auto policy = tqc::Policy::load(a.policy);
   if (!policy) return report_error(kWho, policy.message()), kBadInput;
   std::vector<float> obs, labels;
-  std::string environment;
   for (const std::string& f : a.demos) {
     auto d = trainer::load_demos(f);
     if (!d) return report_error(kWho, d.message()), kBadInput;
     if (const std::string m = misfit(*d, *policy); !m.empty())
       return report_error(kWho, f + " does not fit the policy: it has " + m), kBadInput;
-    if (environment.empty()) environment = d->environment;
-    if (d->environment != environment)
-      return report_error(kWho, f + " was made in another environment than " + a.demos.front()), kBadInput;
     obs.insert(obs.end(), d->obs.begin(), d->obs.end());
     labels.insert(labels.end(), d->label.begin(), d->label.end());
   }
@@ -72,19 +69,21 @@ int run_distill(const DistillArgs& a) {
   });
   StopOnSignal<StopFlag>::detach();
   if (!r) return report_error(kWho, r.message()), kBadInput;
-  const double before = r->epochs.front().holdout_mse, after = r->epochs[static_cast<std::size_t>(r->best_epoch)].holdout_mse;
+  const int kept = a.options.keep_best ? r->best_epoch : r->epochs.back().epoch;
+  const double before = r->epochs.front().holdout_mse;
+  const double kept_mse = r->epochs[static_cast<std::size_t>(kept)].holdout_mse;
   std::string files;
   for (const std::string& f : a.demos) files += (files.empty() ? "" : ", ") + std::filesystem::path(f).filename().string();
   char line[512];
   std::snprintf(line, sizeof line,
-                "rdip distill: %zu labels (%s), %d epochs of batch %d at lr %g, seed %llu; best epoch %d, "
+                "rdip distill: %zu labels (%s), %d epochs of batch %d at lr %g, seed %llu; kept epoch %d (%s), "
                 "held-out mse %.5f -> %.5f",
                 n, files.c_str(), a.options.epochs, a.options.batch_size, a.options.lr,
-                static_cast<unsigned long long>(a.options.seed), r->best_epoch, before, after);
+                static_cast<unsigned long long>(a.options.seed), kept, a.keep.c_str(), before, kept_mse);
   policy->set_notes(policy->info().notes + (policy->info().notes.empty() ? "" : "\n") + line);
   if (auto s = policy->save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
-  std::printf("%s: best epoch %d (held-out mse %.5f, was %.5f); wrote %s\n", stop.flag.load() ? "stopped" : "done",
-              r->best_epoch, after, before, a.out.c_str());
+  std::printf("%s: kept epoch %d (held-out mse %.5f, was %.5f; best epoch %d); wrote %s\n",
+              stop.flag.load() ? "stopped" : "done", kept, kept_mse, before, r->best_epoch, a.out.c_str());
   return kOk;
 }
 
@@ -93,11 +92,13 @@ int run_distill(const DistillArgs& a) {
 void add_distill_command(CLI::App& app, int& exit_code) {
   auto a = std::make_shared<DistillArgs>();
   CLI::App* c = app.add_subcommand("distill", "Fit a policy to the labels of demonstrations files (DAgger with rdip demos --label-only)");
-  c->footer("SIGINT or SIGTERM stops after the current minibatch and writes the best epoch so far. Exit status: 0 "
+  c->footer("SIGINT or SIGTERM stops after the current minibatch and writes the epoch --keep says, of those so far. Exit status: 0 "
             "written; 2 bad input (one line on stderr); 1 the policy could not be written.");
   tqc::DistillOptions& o = a->options;
   c->add_option("policy", a->policy, "The policy to start from (.rdpol)")->required();
-  c->add_option("--demos", a->demos, "Demonstrations or label files (rdip demos), all of one environment")
+  c->add_option("--demos", a->demos,
+                "Demonstrations or label files (rdip demos) in the policy's observation form (their environments "
+                "may differ: e.g. labels with and without --param-spread)")
       ->required()->delimiter(',');
   c->add_option("--out", a->out, "Policy file to write (must not exist)")->required();
   c->add_option("--epochs", o.epochs, "Passes over the labels")->capture_default_str();
@@ -106,8 +107,13 @@ void add_distill_command(CLI::App& app, int& exit_code) {
   c->add_option("--holdout", o.holdout, "Share of the labels held out to pick the best epoch by")->capture_default_str();
   c->add_option("--holdout-block", o.holdout_block,
                 "Consecutive labels held out together (an episode's are alike; 1: one by one)")->capture_default_str();
+  c->add_option("--keep", a->keep, "Which epoch's weights to write: best (held-out error) or last")
+      ->check(CLI::IsMember({"best", "last"}))->capture_default_str();
   c->add_option("--seed", o.seed, "Seed of the hold-out draw and the shuffles")->capture_default_str();
-  c->callback([a, &exit_code] { exit_code = run_distill(*a); });
+  c->callback([a, &exit_code] {
+    a->options.keep_best = a->keep == "best";
+    exit_code = run_distill(*a);
+  });
 }
 
 }  // namespace rdip::cli

@@ -60,6 +60,9 @@ struct TrainArgs {
   double target_start_angle = env::StartDistribution{}.target_angle;
   double target_start_rate = env::StartDistribution{}.target_rate;
   std::string init_from;
+  float init_log_std = trainer::TrainConfig{}.init_log_std;
+  std::int64_t actor_freeze = 0;
+  float initial_alpha = tqc::TqcOptions{}.initial_alpha;
   std::vector<std::string> demos;
   double demo_fraction = trainer::TrainConfig{}.demo_fraction;
   float bc_weight = tqc::TqcOptions{}.bc_weight;
@@ -149,7 +152,14 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
                         "Domain randomisation: each parameter times U(1-S, 1+S) per episode (0.1: +-10 %)"));
   shaping(c->add_option("--init-from", a.init_from,
                         "--local: start from the agent of another run (a run directory or agent.ckpt), "
-                        "with an empty replay store (checked at the start; --resume does not read it again)"));
+                        "with an empty replay store (checked at the start; --resume does not read it again); "
+                        "or from an exported policy (.rdpol): its actor, fresh critics")
+              ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path"));
+  shaping(c->add_option("--init-log-std", a.init_log_std,
+                        "With --init-from POLICY.rdpol: the actor's log std to start from (the file has none)"));
+  shaping(c->add_option("--actor-freeze", a.actor_freeze,
+                        "--local: the first N updates train the critics only (fresh critics for a loaded policy)"));
+  shaping(c->add_option("--initial-alpha", a.initial_alpha, "Entropy coefficient to start from"));
   // Absolute, so that the saved command resumes from any directory.
   shaping(c->add_option("--demos", a.demos,
                         "--local: demonstrations files (rdip demos) mixed into every minibatch; read again on --resume")
@@ -235,6 +245,9 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.tqc.gamma = a.gamma;
   c.tqc.tau = a.tau;
   c.tqc.bc_weight = a.bc_weight;
+  c.tqc.initial_alpha = a.initial_alpha;
+  c.init_log_std = a.init_log_std;
+  c.actor_freeze = a.actor_freeze;
   if (a.target_entropy != "auto") {
     char* end = nullptr;
     const float h = std::strtof(a.target_entropy.c_str(), &end);
@@ -346,6 +359,7 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
   }
   if (args.workers > 0 && !args.local) {
     const char* local_only = !args.init_from.empty()       ? "--init-from"
+                             : args.actor_freeze > 0           ? "--actor-freeze"
                              : !args.demos.empty()             ? "--demos"
                              : args.lqr_catch                  ? "--lqr-catch"
                              : args.fixed_target != -1         ? "--fixed-target"
