@@ -95,6 +95,10 @@ int run_demos(DemosArgs a) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   auto last_save = t0;
+  // What the paired return of the progress lines is.
+  const char* paired = a.teacher.kind == mpc::TeacherKind::kDeployed
+                           ? (student ? "the deployed controller, same starts" : "the same episodes")
+                           : (a.teacher.label_only ? "the same episodes" : "without the planner");
   auto on_episode = [&](const mpc::TeacherProgress& p) {
     const double now = std::chrono::duration<double>(clock::now() - t0).count();
     if (std::chrono::duration<double>(clock::now() - last_save).count() < a.save_every) return;
@@ -103,8 +107,8 @@ int run_demos(DemosArgs a) {
       report_error(kWho, "cannot save (will try again): " + s.message());
       return;
     }
-    std::printf("[%7.0fs] %lld steps, %lld episodes, mean return %.1f (without the planner: %.1f); %zu transitions in %s\n",
-                now, static_cast<long long>(p.steps), static_cast<long long>(p.episodes), p.mean_return,
+    std::printf("[%7.0fs] %lld steps, %lld episodes, mean return %.1f (%s: %.1f); %zu transitions in %s\n", now,
+                static_cast<long long>(p.steps), static_cast<long long>(p.episodes), p.mean_return, paired,
                 p.prior_mean_return, demos.size(), a.out.c_str());
     std::fflush(stdout);
   };
@@ -124,6 +128,10 @@ int run_demos(DemosArgs a) {
                 "starts: %.1f); %zu labelled transitions in %s\n",
                 how, static_cast<long long>(result->steps), static_cast<long long>(result->episodes),
                 result->mean_return, result->prior_mean_return, demos.size(), a.out.c_str());
+  else if (a.teacher.kind == mpc::TeacherKind::kDeployed)
+    std::printf("%s: %lld steps, %lld episodes, the deployed controller's mean return %.1f; %zu transitions in %s\n", how,
+                static_cast<long long>(result->steps), static_cast<long long>(result->episodes), result->mean_return,
+                demos.size(), a.out.c_str());
   else if (a.teacher.label_only)
     std::printf("%s: %lld steps, %lld episodes, the deployed controller's mean return %.1f; %zu labelled transitions in %s\n",
                 how, static_cast<long long>(result->steps), static_cast<long long>(result->episodes),
