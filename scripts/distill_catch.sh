@@ -8,14 +8,18 @@
 # default run J at 2 815 680 updates, shipped before session 6, the teacher of rdip.rdpol.
 # Writes WORK/student.rdpol (the last student, v3: policies/rdip.rdpol since session 6), the
 # label files, and each student's evaluation alone (20 trials, 100 reward episodes, seed 0) in
-# WORK/<student>.txt. Deterministic for a build and CPU. Run after scripts/build.sh
-# (RDIP_BUILD_DIR, default build). ~25 min on one core.
+# WORK/<student>.txt. Deterministic for a build and CPU. TEACHER and WORK are relative to the
+# current directory; RDIP_BUILD_DIR (default build), as in the other scripts, to the repository.
+# Run after scripts/build.sh. ~25 min on one core.
 set -euo pipefail
-cd "$(dirname "$0")/.."
-policy=$(realpath "${1:-policies/teacher_j2815680.rdpol}")
-work=${2:-out/distill_catch}
-rdip=$(realpath "${RDIP_BUILD_DIR:-build}/services/rdip/rdip")
+here=$PWD
+root=$(cd "$(dirname "$0")/.." && pwd)
+absolute() { if [[ $1 == /* ]]; then echo "$1"; else echo "$2/$1"; fi; }
+policy=$(absolute "${1:-$root/policies/teacher_j2815680.rdpol}" "$here")
+work=$(absolute "${2:-$root/out/distill_catch}" "$here")
+rdip=$(absolute "${RDIP_BUILD_DIR:-build}" "$root")/services/rdip/rdip
 [[ -x $rdip ]] || { echo "distill_catch: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }
+[[ -r $policy ]] || { echo "distill_catch: cannot read the teacher '$policy'" >&2; exit 2; }
 [[ -e $work ]] && { echo "distill_catch: $work exists; give another WORK" >&2; exit 2; }
 mkdir -p "$work" && cd "$work"
 label() {  # label FILE SEED [STUDENT [START OPTIONS...]] (the starts default to half at rest)

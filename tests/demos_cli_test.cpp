@@ -16,6 +16,7 @@ namespace fs = std::filesystem;
 using test::run_command;
 
 const std::string kPolicy = RDIP_SOURCE_DIR "/policies/rdip.rdpol";
+const std::string kTeacher = RDIP_SOURCE_DIR "/policies/teacher_j2815680.rdpol";
 
 std::string fresh(const std::string& name) {
   const std::string p = testing::TempDir() + "demos_cli_" + name;
@@ -143,10 +144,10 @@ TEST(DemosCli, TheDeployedControllerTeachesAStudent) {
   EXPECT_EQ(d->label, d->act);  // it acted as it labels
   EXPECT_NE(d->notes.find("--teacher deployed"), std::string::npos) << d->notes;
 
-  // The shipped policy alone as the student: it does not hold the upper equilibria the catch
-  // holds, so its actions and the labels part.
+  // The teacher's student: a policy other than the teacher's (the session-5 one, which alone holds
+  // only EP0), so its actions and the labels part.
   auto b = base;
-  b.insert(b.end(), {"--out", taught, "--student", kPolicy});
+  b.insert(b.end(), {"--out", taught, "--student", kTeacher});
   const auto s = run_command(b);
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_NE(s.out.find("the student's mean return"), std::string::npos) << s.out;
@@ -183,6 +184,8 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("t.bin"), "--teacher", "deployed"}, "needs --lqr-catch"},
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("u.bin"), "--teacher", "deployed", "--lqr-catch", "--label-only"},
        "give --student"},
+      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("w.bin"), "--teacher", "deployed", "--lqr-catch", "--samples", "8"},
+       "--samples is the planner's"},
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("v.bin"), "--teacher", "deployed", "--lqr-catch", "--student",
         fresh("nobody.rdpol")}, "nobody.rdpol"},
       {{RDIP_BIN, "distill", kPolicy, "--demos", junk, "--out", fresh("d1.rdpol")}, "not a demonstrations file"},

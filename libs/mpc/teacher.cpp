@@ -7,18 +7,37 @@
 
 namespace rdip::mpc {
 
+std::vector<std::string> TeacherOptions::validate() const {
+  std::vector<std::string> p;
+  if (steps < 1) p.push_back("steps must be >= 1, got " + std::to_string(steps));
+  if (kind == TeacherKind::kDeployed) {
+    if (!lqr_catch) p.push_back("the deployed controller as teacher needs lqr_catch (the catch is what it teaches)");
+    if (label_only) p.push_back("label_only is the planner's (the deployed teacher labels a student's states instead)");
+    if (fresh_plans) p.push_back("fresh_plans is the planner's (the deployed teacher does not plan)");
+  }
+  if (lqr_catch)
+    for (const std::string& c : catch_options.validate()) p.push_back("catch options: " + c);
+  return p;
+}
+
 Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trainer::Demos& out,
                               const std::atomic<bool>& stop,
                               const std::function<void(const TeacherProgress&)>& on_episode,
                               tqc::Policy* student) {
   const bool deployed_kind = o.kind == TeacherKind::kDeployed;
-  if (deployed_kind && !o.lqr_catch) return Error{"the deployed controller as teacher needs the LQR catch"};
+  if (auto p = o.validate(); !p.empty()) {
+    std::string m = p.front();
+    for (std::size_t i = 1; i < p.size(); ++i) m += "; " + p[i];
+    return Error{m};
+  }
   if (student && !deployed_kind) return Error{"a student is for the deployed controller as teacher"};
   if (student && (student->obs_size() != policy.obs_size() || student->act_size() != policy.act_size() ||
                   student->info().ep_encoding != policy.info().ep_encoding ||
                   student->info().rate_scale != policy.info().rate_scale || student->info().u_max != policy.info().u_max))
     return Error{"the student's observation or action form differs from the teacher policy's"};
   const bool labels_only = deployed_kind ? student != nullptr : o.label_only;
+  // The deployed controller (the prior) acts itself: its paired run would be the same episode.
+  const bool prior_acts = deployed_kind ? student == nullptr : o.label_only;
   env::EnvOptions e = o.env;
   e.ep_encoding = control::observation_encoding(policy.info());
   e.rate_scale = policy.info().rate_scale;
@@ -26,9 +45,6 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
   if (policy.obs_size() != env::observation_size(e.ep_encoding) || policy.act_size() != 1)
     return Error{"the policy's sizes (obs " + std::to_string(policy.obs_size()) + ", act " +
                  std::to_string(policy.act_size()) + ") do not fit the environment"};
-  if (o.steps < 1) return Error{"steps must be >= 1"};
-  if (o.lqr_catch)
-    if (auto p = o.catch_options.validate(); !p.empty()) return Error{"catch options: " + p.front()};
   auto world = env::BatchEnv::create(e, 1);
   if (!world) return Error{world.message()};
   const int O = world->obs_size();
@@ -40,7 +56,8 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
     return Error{"the demonstrations to append to differ from this policy's environment: " + m};
   } else if (out.labels_only != labels_only) {
     return Error{std::string("the demonstrations to append to are ") +
-                 (out.labels_only ? "labels only (--label-only)" : "the planner's transitions (no --label-only)")};
+                 (out.labels_only ? "labels only (a student's or the deployed controller's states, labelled)"
+                                  : "the teacher's own transitions (not labels only)")};
   }
   std::optional<control::LqrController> lqr;
   if (o.lqr_catch) {
@@ -83,7 +100,7 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
   if (!alone) return Error{alone.message()};
   control::CatchSwitch alone_switch(o.catch_options);
   auto prior_return = [&] {
-    if (labels_only && !deployed_kind) return 0.0;  // the episode itself is the prior's (counted then)
+    if (prior_acts) return 0.0;  // the episode itself is the prior's (counted then)
     alone->reset_to(0, world->state(0), world->target(0));
     alone_switch.reset();
     env::StepOutput s;
@@ -125,7 +142,7 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
       ++p.episodes;
       return_sum += step.episode_return[0];
       p.mean_return = return_sum / static_cast<double>(p.episodes);
-      prior_sum += labels_only && !deployed_kind ? step.episode_return[0] : prior_now;
+      prior_sum += prior_acts ? step.episode_return[0] : prior_now;
       p.prior_mean_return = prior_sum / static_cast<double>(p.episodes);
       prior_now = prior_return();  // of the episode the environment has just started
       if (planner) planner->reset();

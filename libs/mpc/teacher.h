@@ -24,6 +24,8 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "control/policy_controller.h"
 #include "core/result.h"
@@ -46,13 +48,18 @@ struct TeacherOptions {
   bool label_only = false;       // the deployed controller acts; the planner labels (see above)
   bool fresh_plans = false;      // forget the plan before every step: each label a function of
                                  // the state (and the noise), not of the episode's earlier plans
+
+  // Every problem, naming the field (kDeployed needs lqr_catch and takes neither label_only nor
+  // fresh_plans, which are the planner's); empty when valid. teach() checks it.
+  std::vector<std::string> validate() const;
 };
 
 struct TeacherProgress {
   std::int64_t steps = 0, episodes = 0;
   double mean_return = 0;        // of the episodes finished so far (0 before the first)
   double prior_mean_return = 0;  // the prior alone (policy, and catch) from the same starts
-                                 // (with label_only the episodes are the prior's: the same)
+                                 // (when the prior itself acted, its episodes: the same); with
+                                 // param_spread the paired run draws its own parameters
 };
 
 // Runs until o.steps transitions were added to `out` or `stop`; `on_episode` after every

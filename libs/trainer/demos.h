@@ -13,11 +13,13 @@
 // and 2 still load: version 1 as made in the default environment (all `rdip demos` could make
 // then), both with label = act and labels_only false.
 //
-// act is the action that moved the system (the transition's, for a critic); label is what the
-// teacher says the policy should have output at obs (for `rdip distill` and behaviour cloning).
-// They differ where the LQR catch acted (label: the policy's own action there, which the catch
-// overrode) and in a labels-only file (`rdip demos --label-only`, DAgger): there the deployed
-// controller acted and the planner only labelled the states it visited.
+// act is the action that moved the system (the transition's, for a critic, and what `rdip train
+// --bc-weight` clones); label is what the teacher says the policy should output at obs (what
+// `rdip distill` fits). With the planner as teacher they differ where the LQR catch acted (label:
+// the policy's own action there, which the catch overrode) and in a labels-only file (`rdip
+// demos --label-only`: the deployed controller acted, the planner labelled); with the deployed
+// controller as teacher (`--teacher deployed`) they are the same, unless a student acted
+// (`--student`, labels only).
 #pragma once
 
 #include <cstdint>

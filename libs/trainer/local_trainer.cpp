@@ -49,6 +49,10 @@ std::vector<std::string> TrainConfig::validate() const {
     p.push_back("bc_weight needs demonstrations (demos) to clone");
   }
   if (actor_freeze < 0) p.push_back("actor_freeze must be >= 0, got " + std::to_string(actor_freeze));
+  // The freeze counts the agent's updates from 0: a policy file's fresh agent, not a checkpoint's.
+  const bool from_policy = fs::path(init_from).extension() == ".rdpol";
+  if (actor_freeze > 0 && !from_policy)
+    p.push_back("actor_freeze is for a run started from a policy file (init_from POLICY.rdpol)");
   if (!(init_log_std >= tqc.log_std_min && init_log_std <= tqc.log_std_max))
     p.push_back("init_log_std must be in [log_std_min, log_std_max], got " + std::to_string(init_log_std));
   if (lqr_catch) {

@@ -55,7 +55,8 @@ struct TrainConfig {
   std::string init_from;
   float init_log_std = -2.0f;
   // For the first actor_freeze updates of the run only the critics learn (the actor and alpha
-  // stay), so that fresh critics learn the loaded policy's value before it follows them.
+  // stay), so that fresh critics learn the loaded policy's value before it follows them (with
+  // init_from a policy file only: its agent counts updates from 0, also on resume).
   std::int64_t actor_freeze = 0;
   // The deployed controller in the loop (control::PolicyController's rule): wherever an
   // instance's catch switch is on, the LQR (designed on Table 2, at the agent period, as the

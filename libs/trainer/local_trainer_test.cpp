@@ -120,15 +120,25 @@ TEST(LocalTrainer, InitFromAPolicyFileTrainsFreshCriticsFirst) {
   c.init_from = file;
   c.actor_freeze = 1'000'000;
   c.tqc.initial_alpha = 0.01f;
-  auto sum = make(c, false).run();
+  std::vector<ProgressRow> rows;
+  auto sum = make(c, false).run([&](const ProgressRow& r) { rows.push_back(r); });
   ASSERT_TRUE(sum.ok()) << sum.message();
+  // The critics learn and alpha stays where it started.
+  int learning = 0;
+  for (const ProgressRow& r : rows)
+    if (r.updates > 0) {
+      ++learning;
+      EXPECT_FLOAT_EQ(r.alpha, 0.01f) << r.updates;
+      EXPECT_GT(r.critic_loss, 0.0f) << r.updates;
+    }
+  EXPECT_GT(learning, 0);
   EXPECT_EQ(sum->updates, (2000 - 800) / 4 + 1);  // a fresh agent's count, all of them critic-only
   auto a = read_file(file);
   auto b = tqc::Policy::load((fs::path(c.run_dir) / "policy.rdpol").string());
   auto src = tqc::Policy::load(file);
   ASSERT_TRUE(a.ok() && b.ok() && src.ok());
   EXPECT_EQ(b->mlp().params(), src->mlp().params());
-  // The critics did learn (their checkpoint differs from a fresh agent's of the same seed).
+  // After the freeze the actor follows the critics.
   TrainConfig thawed = c;
   thawed.run_dir = testing::TempDir() + "trainer_policy_thawed";
   fs::remove_all(thawed.run_dir);
@@ -153,7 +163,16 @@ TEST(LocalTrainer, InitFromAPolicyFileTrainsFreshCriticsFirst) {
   EXPECT_NE(h.message().find("observes or acts otherwise"), std::string::npos) << h.message();
   TrainConfig bad = tiny("policy_bad");
   bad.actor_freeze = -1;
-  EXPECT_FALSE(LocalTrainer::create(bad, false).ok());
+  auto neg = LocalTrainer::create(bad, false);
+  ASSERT_FALSE(neg.ok());
+  EXPECT_NE(neg.message().find("actor_freeze must be >= 0"), std::string::npos) << neg.message();
+  // From a checkpoint (whose agent counts on from its own updates) the freeze is refused.
+  bad.actor_freeze = 100;
+  bad.init_from = source.run_dir;
+  auto ckpt = LocalTrainer::create(bad, false);
+  ASSERT_FALSE(ckpt.ok());
+  EXPECT_NE(ckpt.message().find("actor_freeze is for a run started from a policy file"), std::string::npos)
+      << ckpt.message();
 }
 
 // Stopping at 1000 steps and resuming to 2000 gives the same agent, byte for byte, as 2000 at once.

@@ -36,26 +36,26 @@ struct StopFlag {
 
 std::string describe(const DemosArgs& a) {
   const mpc::MppiOptions& m = a.teacher.mppi;
-  char buf[512];
+  const env::EnvOptions& e = a.teacher.env;
+  char buf[256];
+  std::string d = "rdip demos " + a.policy;
   if (a.teacher.kind == mpc::TeacherKind::kDeployed) {
-    std::snprintf(buf, sizeof buf,
-                  "rdip demos %s --teacher deployed: the policy with the LQR catch labels%s; episodes of %d steps, "
-                  "%g at equilibrium, %g at target, seed %llu",
-                  a.policy.c_str(), a.student.empty() ? " and acts" : (", the student " + a.student + " acts").c_str(),
-                  a.teacher.env.episode_steps, a.teacher.env.start.at_equilibrium, a.teacher.env.start.at_target,
-                  static_cast<unsigned long long>(a.teacher.env.seed));
-    return buf;
+    d += " --teacher deployed: the policy with the LQR catch labels";
+    d += a.student.empty() ? " and acts" : ", the student " + a.student + " acts";
+  } else {
+    std::snprintf(buf, sizeof buf, ": MPPI %d samples, horizon %d, sigma %g, temperature %g, %d iteration(s), seed %llu; ",
+                  m.samples, m.horizon, m.sigma, m.temperature, m.iterations, static_cast<unsigned long long>(m.seed));
+    d += buf;
+    d += a.teacher.lqr_catch ? "with the LQR catch" : "policy alone";
+    if (a.teacher.label_only) d += "; labels only (the deployed controller acts)";
+    if (a.teacher.fresh_plans) d += "; fresh plans";
   }
   std::snprintf(buf, sizeof buf,
-                "rdip demos %s: MPPI %d samples, horizon %d, sigma %g, temperature %g, %d iteration(s); %s%s%s; "
-                "episodes of %d steps, %g at equilibrium, %g at target, seed %llu",
-                a.policy.c_str(), m.samples, m.horizon, m.sigma, m.temperature, m.iterations,
-                a.teacher.lqr_catch ? "with the LQR catch" : "policy alone",
-                a.teacher.label_only ? "; labels only (the deployed controller acts)" : "",
-                a.teacher.fresh_plans ? "; fresh plans" : "", a.teacher.env.episode_steps,
-                a.teacher.env.start.at_equilibrium, a.teacher.env.start.at_target,
-                static_cast<unsigned long long>(a.teacher.env.seed));
-  return buf;
+                "; episodes of %d steps, %g at equilibrium, %g at target (angles %g rad, rates %g rad/s), parameter "
+                "spread %g, seed %llu",
+                e.episode_steps, e.start.at_equilibrium, e.start.at_target, e.start.target_angle, e.start.target_rate,
+                e.param_spread, static_cast<unsigned long long>(e.seed));
+  return d + buf;
 }
 
 int run_demos(DemosArgs a) {
@@ -179,24 +179,29 @@ void add_demos_command(CLI::App& app, int& exit_code) {
                 "With --start-at-target: rate range [rad/s] (the evaluator's recovery impulses are 4 and 6)")
       ->capture_default_str();
   c->add_option("--param-spread", e.param_spread,
-                "Each parameter times U(1-S, 1+S) per episode (0.1: +-10 %); the planner and the LQR keep Table 2")
+                "Each parameter times U(1-S, 1+S) per episode (0.1: +-10 %); the planner and the LQR keep Table 2, "
+                "and the paired run draws its own")
       ->capture_default_str();
   c->add_option("--seed", e.seed, "Seed of the starts and of the planner's noise")->capture_default_str();
-  c->add_flag("--fresh-plans", t.fresh_plans,
-              "Plan from the prior alone at every step (no warm start): labels that depend on the state only");
-  c->add_option("--planner-seed", a->planner_seed,
-                "Seed of the planner's noise (default: from --seed); with --label-only, the same states labelled anew");
-  c->add_option("--samples", m.samples, "MPPI: sampled input sequences per step")->capture_default_str();
-  c->add_option("--horizon", m.horizon, "MPPI: agent steps planned ahead")->capture_default_str();
-  c->add_option("--sigma", m.sigma, "MPPI: noise std on the policy's action (action units)")->capture_default_str();
-  c->add_option("--temperature", m.temperature, "MPPI: softmax temperature in standard deviations of the scores")
-      ->capture_default_str();
-  c->add_option("--iterations", m.iterations, "MPPI: plan refinements per step")->capture_default_str();
-  c->add_option("--knot-steps", m.knot_steps, "MPPI: agent steps between noise knots")->capture_default_str();
+  std::vector<CLI::Option*> planning_flags = {
+      c->add_flag("--fresh-plans", t.fresh_plans,
+                  "Plan from the prior alone at every step (no warm start): labels that depend on the state only"),
+      c->add_option("--planner-seed", a->planner_seed,
+                    "Seed of the planner's noise (default: from --seed); with --label-only, the same states labelled "
+                    "anew")};
+  std::vector<CLI::Option*> planning = {
+      c->add_option("--samples", m.samples, "MPPI: sampled input sequences per step")->capture_default_str(),
+      c->add_option("--horizon", m.horizon, "MPPI: agent steps planned ahead")->capture_default_str(),
+      c->add_option("--sigma", m.sigma, "MPPI: noise std on the policy's action (action units)")->capture_default_str(),
+      c->add_option("--temperature", m.temperature, "MPPI: softmax temperature in standard deviations of the scores")
+          ->capture_default_str(),
+      c->add_option("--iterations", m.iterations, "MPPI: plan refinements per step")->capture_default_str(),
+      c->add_option("--knot-steps", m.knot_steps, "MPPI: agent steps between noise knots")->capture_default_str()};
   c->add_flag("--lqr-catch", t.lqr_catch, "The deployed controller: the LQR catches near the target (as rdip train --lqr-catch)");
   std::vector<CLI::Option*> catching = add_catch_options(*c, t.catch_options, "With --lqr-catch: ");
   c->add_option("--save-every", a->save_every, "Seconds between saves of --out")->capture_default_str();
-  c->callback([a, catching, &exit_code] {
+  planning.insert(planning.end(), planning_flags.begin(), planning_flags.end());
+  c->callback([a, catching, planning, &exit_code] {
     if (!a->teacher.lqr_catch)
       for (const CLI::Option* o : catching)
         if (o->count() > 0) {
@@ -209,11 +214,18 @@ void add_demos_command(CLI::App& app, int& exit_code) {
       exit_code = kBadInput;
       return;
     }
-    if (a->teacher_kind == "deployed" && (a->teacher.label_only || a->teacher.fresh_plans)) {
-      report_error(kWho, "--label-only and --fresh-plans are the planner's; with --teacher deployed give --student");
+    if (a->teacher_kind == "deployed" && a->teacher.label_only) {
+      report_error(kWho, "--label-only is the planner's; with --teacher deployed give --student");
       exit_code = kBadInput;
       return;
     }
+    if (a->teacher_kind == "deployed")
+      for (const CLI::Option* o : planning)
+        if (o->count() > 0) {
+          report_error(kWho, o->get_name() + " is the planner's: --teacher deployed does not plan");
+          exit_code = kBadInput;
+          return;
+        }
     if (a->teacher_kind == "deployed" && !a->teacher.lqr_catch) {
       report_error(kWho, "--teacher deployed needs --lqr-catch (the catch is what it teaches)");
       exit_code = kBadInput;

@@ -248,6 +248,12 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.tqc.initial_alpha = a.initial_alpha;
   c.init_log_std = a.init_log_std;
   c.actor_freeze = a.actor_freeze;
+  // A checkpoint brings its own spread and alpha: these would do nothing.
+  const bool from_checkpoint = !a.init_from.empty() && std::filesystem::path(a.init_from).extension() != ".rdpol";
+  if (from_checkpoint && a.init_log_std != trainer::TrainConfig{}.init_log_std)
+    return Error{"--init-log-std is for --init-from POLICY.rdpol (a checkpoint brings the actor's own)"};
+  if (from_checkpoint && a.initial_alpha != tqc::TqcOptions{}.initial_alpha)
+    return Error{"--initial-alpha does nothing with --init-from a checkpoint (it brings its own alpha)"};
   if (a.target_entropy != "auto") {
     char* end = nullptr;
     const float h = std::strtof(a.target_entropy.c_str(), &end);
@@ -360,6 +366,7 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
   if (args.workers > 0 && !args.local) {
     const char* local_only = !args.init_from.empty()       ? "--init-from"
                              : args.actor_freeze > 0           ? "--actor-freeze"
+                             : args.initial_alpha != tqc::TqcOptions{}.initial_alpha ? "--initial-alpha"
                              : !args.demos.empty()             ? "--demos"
                              : args.lqr_catch                  ? "--lqr-catch"
                              : args.fixed_target != -1         ? "--fixed-target"
