@@ -25,11 +25,7 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
                               const std::function<void(const TeacherProgress&)>& on_episode,
                               tqc::Policy* student) {
   const bool deployed_kind = o.kind == TeacherKind::kDeployed;
-  if (auto p = o.validate(); !p.empty()) {
-    std::string m = p.front();
-    for (std::size_t i = 1; i < p.size(); ++i) m += "; " + p[i];
-    return Error{m};
-  }
+  if (auto p = o.validate(); !p.empty()) return Error{join_problems(p)};
   if (student && !deployed_kind) return Error{"a student is for the deployed controller as teacher"};
   if (student && (student->obs_size() != policy.obs_size() || student->act_size() != policy.act_size() ||
                   student->info().ep_encoding != policy.info().ep_encoding ||

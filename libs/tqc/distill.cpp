@@ -34,11 +34,7 @@ void gather(const float* src, nn::Index rows, const std::size_t* idx, std::size_
 Result<DistillResult> distill(Policy& policy, const float* obs, const float* labels, std::size_t n,
                               const DistillOptions& o, const std::atomic<bool>* stop,
                               const std::function<void(const DistillEpoch&)>& on_epoch) {
-  if (auto p = o.validate(); !p.empty()) {
-    std::string m = p.front();
-    for (std::size_t i = 1; i < p.size(); ++i) m += "; " + p[i];
-    return Error{m};
-  }
+  if (auto p = o.validate(); !p.empty()) return Error{join_problems(p)};
   const nn::Index O = policy.obs_size(), A = policy.act_size();
   for (std::size_t i = 0; i < n * static_cast<std::size_t>(O); ++i)
     if (!std::isfinite(obs[i])) return Error{"observation " + std::to_string(i / O) + " is not finite"};

@@ -39,19 +39,27 @@ std::string environment_key(const env::EnvOptions& e) {
   return buf + model::to_yaml(e.params);
 }
 
-std::string Demos::mismatch(const env::EnvOptions& e, int env_obs_size) const {
+std::string Demos::form_mismatch(env::EpEncoding encoding, double other_rate_scale, double other_u_max,
+                                 int other_obs_size, int other_act_size, const std::string& whose) const {
   std::string m;
   auto add = [&](const std::string& s) { m += (m.empty() ? "" : "; ") + s; };
-  if (obs_size != env_obs_size)
-    add("obs_size " + std::to_string(obs_size) + " (the environment's: " + std::to_string(env_obs_size) + ")");
-  if (ep_encoding != e.ep_encoding) add("a different EP encoding");
+  if (obs_size != other_obs_size)
+    add("obs_size " + std::to_string(obs_size) + " (" + whose + ": " + std::to_string(other_obs_size) + ")");
+  if (ep_encoding != encoding) add("a different EP encoding");
   // The policy file stores its scales as float: equal to 1e-6 relative.
   auto differs = [](double a, double b) { return std::abs(a - b) > 1e-6 * std::max(std::abs(a), std::abs(b)); };
-  if (differs(rate_scale, e.rate_scale))
-    add("rate_scale " + std::to_string(rate_scale) + " (the environment's: " + std::to_string(e.rate_scale) + ")");
-  if (differs(u_max, e.u_max))
-    add("u_max " + std::to_string(u_max) + " (the environment's: " + std::to_string(e.u_max) + ")");
-  if (act_size != 1) add("act_size " + std::to_string(act_size) + " (the environment's: 1)");
+  if (differs(rate_scale, other_rate_scale))
+    add("rate_scale " + std::to_string(rate_scale) + " (" + whose + ": " + std::to_string(other_rate_scale) + ")");
+  if (differs(u_max, other_u_max))
+    add("u_max " + std::to_string(u_max) + " (" + whose + ": " + std::to_string(other_u_max) + ")");
+  if (act_size != other_act_size)
+    add("act_size " + std::to_string(act_size) + " (" + whose + ": " + std::to_string(other_act_size) + ")");
+  return m;
+}
+
+std::string Demos::mismatch(const env::EnvOptions& e, int env_obs_size) const {
+  std::string m = form_mismatch(e.ep_encoding, e.rate_scale, e.u_max, env_obs_size, 1, "the environment's");
+  auto add = [&](const std::string& s) { m += (m.empty() ? "" : "; ") + s; };
   // The first line of the environment keys that differs.
   const std::string here = environment_key(e);
   if (environment != here) {

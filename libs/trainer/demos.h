@@ -45,6 +45,10 @@ struct Demos {
   void add(const float* o, const float* a, float r, const float* next, bool term, const float* l = nullptr);
   // What the trainer's environment must match: "" when it does, else what differs.
   std::string mismatch(const env::EnvOptions& e, int obs_size) const;
+  // The observation and action form alone (sizes, EP encoding, rate_scale, u_max): "" when they
+  // are these, else what differs, each with `whose` value (e.g. "the environment's").
+  std::string form_mismatch(env::EpEncoding encoding, double rate_scale, double u_max, int obs_size, int act_size,
+                            const std::string& whose) const;
 };
 
 // What makes transitions of two environments alike beyond the observation's form: the reward

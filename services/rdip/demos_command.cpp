@@ -122,25 +122,17 @@ int run_demos(DemosArgs a) {
     report_error(kWho, s.message());
     return kOutputFailed;
   }
-  const char* how = stop.flag.load() ? "stopped" : "done";
-  if (student)
-    std::printf("%s: %lld steps, %lld episodes, the student's mean return %.1f (the deployed controller's, same "
-                "starts: %.1f); %zu labelled transitions in %s\n",
-                how, static_cast<long long>(result->steps), static_cast<long long>(result->episodes),
-                result->mean_return, result->prior_mean_return, demos.size(), a.out.c_str());
-  else if (a.teacher.kind == mpc::TeacherKind::kDeployed)
-    std::printf("%s: %lld steps, %lld episodes, the deployed controller's mean return %.1f; %zu transitions in %s\n", how,
-                static_cast<long long>(result->steps), static_cast<long long>(result->episodes), result->mean_return,
-                demos.size(), a.out.c_str());
-  else if (a.teacher.label_only)
-    std::printf("%s: %lld steps, %lld episodes, the deployed controller's mean return %.1f; %zu labelled transitions in %s\n",
-                how, static_cast<long long>(result->steps), static_cast<long long>(result->episodes),
-                result->mean_return, demos.size(), a.out.c_str());
-  else
-    std::printf("%s: %lld steps, %lld episodes, mean return %.1f (without the planner, same starts: %.1f); "
-                "%zu transitions in %s\n",
-                how, static_cast<long long>(result->steps), static_cast<long long>(result->episodes),
-                result->mean_return, result->prior_mean_return, demos.size(), a.out.c_str());
+  // Whose episodes the mean return is, and the paired run's, where there is one.
+  const bool deployed = a.teacher.kind == mpc::TeacherKind::kDeployed;
+  const char* whose = student ? "the student's " : deployed || a.teacher.label_only ? "the deployed controller's " : "";
+  char pair[96] = "";
+  if (student || !(deployed || a.teacher.label_only))
+    std::snprintf(pair, sizeof pair, " (%s, same starts: %.1f)",
+                  student ? "the deployed controller's" : "without the planner", result->prior_mean_return);
+  std::printf("%s: %lld steps, %lld episodes, %smean return %.1f%s; %zu %stransitions in %s\n",
+              stop.flag.load() ? "stopped" : "done", static_cast<long long>(result->steps),
+              static_cast<long long>(result->episodes), whose, result->mean_return, pair, demos.size(),
+              student || a.teacher.label_only ? "labelled " : "", a.out.c_str());
   return kOk;
 }
 

@@ -31,17 +31,6 @@ struct StopFlag {
   void stop() { flag.store(true); }
 };
 
-// "" when the labels of `d` are in the policy's observation and action form, else what differs.
-std::string misfit(const trainer::Demos& d, const tqc::Policy& p) {
-  const auto differs = [](double a, double b) { return std::abs(a - b) > 1e-6 * std::max(std::abs(a), std::abs(b)); };
-  if (d.obs_size != p.obs_size()) return "observations of " + std::to_string(d.obs_size) + " (the policy's: " + std::to_string(p.obs_size()) + ")";
-  if (d.act_size != p.act_size()) return "actions of " + std::to_string(d.act_size) + " (the policy's: " + std::to_string(p.act_size()) + ")";
-  if (d.ep_encoding != control::observation_encoding(p.info())) return "another EP encoding than the policy's";
-  if (differs(d.rate_scale, p.info().rate_scale)) return "rate_scale " + std::to_string(d.rate_scale) + " (the policy's: " + std::to_string(p.info().rate_scale) + ")";
-  if (differs(d.u_max, p.info().u_max)) return "u_max " + std::to_string(d.u_max) + " (the policy's: " + std::to_string(p.info().u_max) + ")";
-  return "";
-}
-
 int run_distill(const DistillArgs& a) {
   if (std::filesystem::exists(a.out)) return report_error(kWho, "'" + a.out + "' exists: give another --out"), kBadInput;
   auto policy = tqc::Policy::load(a.policy);
@@ -50,8 +39,11 @@ int run_distill(const DistillArgs& a) {
   for (const std::string& f : a.demos) {
     auto d = trainer::load_demos(f);
     if (!d) return report_error(kWho, d.message()), kBadInput;
-    if (const std::string m = misfit(*d, *policy); !m.empty())
-      return report_error(kWho, f + " does not fit the policy: it has " + m), kBadInput;
+    const tqc::PolicyInfo& info = policy->info();
+    if (const std::string m = d->form_mismatch(control::observation_encoding(info), info.rate_scale, info.u_max,
+                                               policy->obs_size(), policy->act_size(), "the policy's");
+        !m.empty())
+      return report_error(kWho, f + " does not fit the policy: " + m), kBadInput;
     obs.insert(obs.end(), d->obs.begin(), d->obs.end());
     labels.insert(labels.end(), d->label.begin(), d->label.end());
   }
