@@ -10,6 +10,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "test_util/run_command.h"
@@ -52,6 +53,41 @@ TEST(TrainCli, ShortLocalRunWritesItsRunDirectory) {
   const auto more = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", dir, "--steps", "3000"});
   ASSERT_EQ(more.exit_code, 0) << more.err;
   EXPECT_NE(more.out.find("done after 3000 steps"), std::string::npos) << more.out;
+}
+
+// --fixed-alpha keeps the entropy coefficient where --initial-alpha put it; without it the same
+// run tunes it away from there (so the check can fail). --actor-lr is taken and saved for --resume.
+TEST(TrainCli, FixedAlphaStaysAtItsStart) {
+  auto alphas = [](const std::string& dir) {
+    std::ifstream in(fs::path(dir) / "progress.csv");
+    std::string line;
+    std::getline(in, line);  // header: ..., updates (3), ..., alpha (7), ...
+    std::vector<std::string> out;
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      std::stringstream ss(line);
+      for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+      if (f.size() > 7 && std::stoll(f[3]) > 0) out.push_back(f[7]);
+    }
+    return out;
+  };
+  const std::string fixed = fresh_dir("fixed_alpha"), tuned = fresh_dir("tuned_alpha");
+  auto argv = small_run(fixed, "3000");
+  argv.insert(argv.end(), {"--initial-alpha", "0.05", "--fixed-alpha", "--actor-lr", "1e-4"});
+  const auto r = run_command(argv);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto a = alphas(fixed);
+  ASSERT_FALSE(a.empty());
+  for (const auto& x : a) EXPECT_FLOAT_EQ(std::stof(x), 0.05f);
+  auto argv2 = small_run(tuned, "3000");
+  argv2.insert(argv2.end(), {"--initial-alpha", "0.05"});
+  ASSERT_EQ(run_command(argv2).exit_code, 0);
+  const auto b = alphas(tuned);
+  ASSERT_FALSE(b.empty());
+  EXPECT_NE(std::stof(b.back()), 0.05f);
+  const auto more = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", fixed, "--steps", "3500"});
+  ASSERT_EQ(more.exit_code, 0) << more.err;
+  for (const auto& x : alphas(fixed)) EXPECT_FLOAT_EQ(std::stof(x), 0.05f);
 }
 
 // A run started from another run's agent, with starts at its targets; its options (the source
@@ -169,6 +205,11 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-rule", "round"}, "--catch-rule"},
       {{"--local", "--run-dir", dir, "--catch-level", "3"}, "--catch-level takes effect only with --lqr-catch"},
       {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-level", "-1"}, "catch_level must be > 0"},
+      {{"--local", "--run-dir", dir, "--actor-lr", "-1"}, "actor_lr must be > 0"},
+      {{"--local", "--run-dir", dir, "--fixed-alpha", "--target-entropy", "-2"},
+       "--target-entropy does nothing with --fixed-alpha"},
+      {{"--workers", "1", "--run-dir", dir, "--fixed-alpha"}, "--fixed-alpha is available with --local only"},
+      {{"--workers", "1", "--run-dir", dir, "--actor-lr", "1e-4"}, "--actor-lr is available with --local only"},
   };
   for (const auto& [args, text] : cases) {
     std::vector<std::string> argv{RDIP_BIN, "train"};

@@ -48,6 +48,8 @@ struct TrainArgs {
   int quantiles = tqc::TqcOptions{}.n_quantiles;
   int drop = tqc::TqcOptions{}.quantiles_to_drop;
   float lr = tqc::TqcOptions{}.actor_lr;
+  float actor_lr = 0;  // 0: --lr
+  bool fixed_alpha = false;
   float gamma = tqc::TqcOptions{}.gamma;
   float tau = tqc::TqcOptions{}.tau;
   std::string target_entropy = "auto";
@@ -126,6 +128,8 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--quantiles", a.quantiles, "Quantiles per critic M"));
   shaping(c->add_option("--drop", a.drop, "Top quantiles dropped per critic d"));
   shaping(c->add_option("--lr", a.lr, "Learning rate of actor, critics and entropy coefficient"));
+  shaping(c->add_option("--actor-lr", a.actor_lr,
+                        "--local: the actor's learning rate, where it should differ from --lr (0: --lr)"));
   shaping(c->add_option("--gamma", a.gamma, "Discount"));
   shaping(c->add_option("--tau", a.tau, "Polyak factor of the target critics"));
   shaping(c->add_option("--target-entropy", a.target_entropy,
@@ -160,6 +164,8 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--actor-freeze", a.actor_freeze,
                         "--local: the first N updates train the critics only (fresh critics for a loaded policy)"));
   shaping(c->add_option("--initial-alpha", a.initial_alpha, "Entropy coefficient to start from"));
+  shaping(c->add_flag("--fixed-alpha", a.fixed_alpha,
+                      "--local: keep the entropy coefficient at --initial-alpha (no automatic tuning)"));
   // Absolute, so that the saved command resumes from any directory.
   shaping(c->add_option("--demos", a.demos,
                         "--local: demonstrations files (rdip demos) mixed into every minibatch; read again on --resume")
@@ -242,6 +248,8 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.tqc.n_quantiles = a.quantiles;
   c.tqc.quantiles_to_drop = a.drop;
   c.tqc.actor_lr = c.tqc.critic_lr = c.tqc.alpha_lr = a.lr;
+  if (a.actor_lr != 0) c.tqc.actor_lr = a.actor_lr;
+  c.tqc.learn_alpha = !a.fixed_alpha;
   c.tqc.gamma = a.gamma;
   c.tqc.tau = a.tau;
   c.tqc.bc_weight = a.bc_weight;
@@ -254,6 +262,8 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
     return Error{"--init-log-std is for --init-from POLICY.rdpol (a checkpoint brings the actor's own)"};
   if (from_checkpoint && a.initial_alpha != tqc::TqcOptions{}.initial_alpha)
     return Error{"--initial-alpha does nothing with --init-from a checkpoint (it brings its own alpha)"};
+  if (a.fixed_alpha && a.target_entropy != "auto")
+    return Error{"--target-entropy does nothing with --fixed-alpha (alpha is not tuned)"};
   if (a.target_entropy != "auto") {
     char* end = nullptr;
     const float h = std::strtof(a.target_entropy.c_str(), &end);
@@ -371,6 +381,8 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
                              : args.lqr_catch                  ? "--lqr-catch"
                              : args.fixed_target != -1         ? "--fixed-target"
                              : args.target_entropy != "auto"   ? "--target-entropy"
+                             : args.actor_lr != 0              ? "--actor-lr"
+                             : args.fixed_alpha                ? "--fixed-alpha"
                                                                : nullptr;
     if (local_only) {
       report_error(kWho, std::string(local_only) + " is available with --local only");
