@@ -101,6 +101,19 @@ TEST(EvaluateCli, DeployedPathOptionsApplyToTheMainEvaluation) {
   EXPECT_FALSE(fs::exists(fs::path(dir) / "heatmap_nominal.png"));  // no --robustness
 }
 
+// The catch's LQR weights reach the evaluation and its report; the factors by second are printed.
+TEST(EvaluateCli, LqrWeightsAreTakenAndRecorded) {
+  const std::string policy = zero_policy("evaluate_cli_lqr.rdpol");
+  const std::string dir = testing::TempDir() + "evaluate_cli_lqr";
+  fs::remove_all(dir);
+  const auto r = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--lqr-catch",
+                              "--lqr-q", "10", "100", "100", "0.1", "1", "1", "--lqr-r", "0.2", "--out-dir", dir});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(read_text(fs::path(dir) / "report.json").find("\"lqr_q\": [10, 100, 100, 0.1, 1, 1], \"lqr_r\": 0.2"),
+            std::string::npos);
+  EXPECT_NE(r.out.find("Eq. (16)'s factors by second (episodes still running):\n    u      "), std::string::npos) << r.out;
+}
+
 TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
   const std::string junk = testing::TempDir() + "evaluate_cli_junk.rdpol";
   std::ofstream(junk) << "this is not a policy file, only some text";
@@ -119,6 +132,10 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{zero_policy("evaluate_cli_z11.rdpol"), "--lqr-catch", "--catch-rule", "ball"}, "--catch-rule"},
            {{zero_policy("evaluate_cli_z12.rdpol"), "--reward", "shaped"}, "--reward"},
            {{zero_policy("evaluate_cli_z13.rdpol"), "--catch-level", "3"}, "--catch-level requires --lqr-catch"},
+           {{zero_policy("evaluate_cli_z14.rdpol"), "--lqr-catch", "--lqr-r", "0"}, "lqr.r must be finite and > 0"},
+           {{zero_policy("evaluate_cli_z15.rdpol"), "--lqr-catch", "--lqr-q", "1", "100", "100", "0.1", "1", "-1"},
+            "lqr.q[5] must be finite and >= 0"},
+           {{zero_policy("evaluate_cli_z16.rdpol"), "--lqr-r", "0.2"}, "--lqr-r requires --lqr-catch"},
        }) {
     std::vector<std::string> argv{RDIP_BIN, "evaluate"};
     argv.insert(argv.end(), args.begin(), args.end());

@@ -23,8 +23,10 @@ std::vector<std::string> EvalOptions::validate() const {
   if (!(tolerance.angle > 0) || !(tolerance.rate > 0) || !(tolerance.arm_speed > 0))
     p.push_back("tolerances must be > 0");
   if (start_angle_noise < 0 || start_rate_noise < 0) p.push_back("start noise must be >= 0");
-  if (lqr_catch)
+  if (lqr_catch) {
     for (auto& q : catch_options.validate()) p.push_back(q);
+    for (auto& q : lqr.validate()) p.push_back(q);
+  }
   return p;
 }
 
@@ -77,7 +79,8 @@ class Rollout {
       for (int i = 0; i < env_.size(); ++i) {
         if (!alive_[i]) continue;
         returns_[i] += out.reward[i];
-        if (breakdown_) add_to_per_second(k, out.reward[i]);
+        // A step that ended the episode may leave the instance at its next start: no factors.
+        if (breakdown_) add_to_per_second(k, i, out.reward[i], out.done(i) ? nullptr : &targets[i]);
         if (out.done(i)) {
           alive_[i] = 0;
           if (breakdown_ && out.end[i] == env::EndReason::kTerminated) ++breakdown_->terminated;
@@ -93,7 +96,11 @@ class Rollout {
     if (!breakdown_) return;
     RewardBreakdown& b = *breakdown_;
     const int per_s = steps_per_second();
-    for (std::size_t s = 0; s < b.per_second.size(); ++s) b.per_second[s] /= double(env_.size()) * per_s;
+    for (std::size_t s = 0; s < b.per_second.size(); ++s) {
+      b.per_second[s] /= double(env_.size()) * per_s;
+      if (factor_steps_[s] > 0)
+        for (double& f : b.per_second_factors[s]) f /= factor_steps_[s];
+    }
     if (final_steps_ > 0) {
       for (double& f : b.final_factors) f /= final_steps_;
       b.final_reward /= final_steps_;
@@ -114,17 +121,29 @@ class Rollout {
   int steps_per_second() const {
     return std::max(1, static_cast<int>(std::llround(1.0 / (env_.options().dt * env_.options().substeps))));
   }
-  void add_to_per_second(int k, double r) {
-    std::vector<double>& p = breakdown_->per_second;
+  // The step's factors, from the state it ended in (as the reward) under the action it applied.
+  std::array<double, 7> factors(int i, Equilibrium target) const {
+    const double u = std::clamp(static_cast<double>(actions_[i]), -1.0, 1.0) * env_.options().u_max;
+    const env::RewardFactors f = env::reward_factors(env_.state(i), u, target);
+    return {f.u, f.theta, f.alpha, f.beta, f.dtheta, f.dalpha, f.dbeta};
+  }
+  void add_to_per_second(int k, int i, double r, const Equilibrium* target) {
+    RewardBreakdown& b = *breakdown_;
     const std::size_t sec = static_cast<std::size_t>(k / steps_per_second());
-    if (p.size() <= sec) p.resize(sec + 1, 0.0);
-    p[sec] += r;
+    if (b.per_second.size() <= sec) {
+      b.per_second.resize(sec + 1, 0.0);
+      b.per_second_factors.resize(sec + 1, std::array<double, 7>{});
+      factor_steps_.resize(sec + 1, 0);
+    }
+    b.per_second[sec] += r;
+    if (!target) return;
+    const std::array<double, 7> fs = factors(i, *target);
+    for (int j = 0; j < 7; ++j) b.per_second_factors[sec][j] += fs[j];
+    ++factor_steps_[sec];
   }
   void add_to_final(int i, double r, Equilibrium target) {
     RewardBreakdown& b = *breakdown_;
-    const double u = std::clamp(static_cast<double>(actions_[i]), -1.0, 1.0) * env_.options().u_max;
-    const env::RewardFactors f = env::reward_factors(env_.state(i), u, target);
-    const double fs[7] = {f.u, f.theta, f.alpha, f.beta, f.dtheta, f.dalpha, f.dbeta};
+    const std::array<double, 7> fs = factors(i, target);
     for (int j = 0; j < 7; ++j) b.final_factors[j] += fs[j];
     b.final_reward += r;
     ++final_steps_;
@@ -141,6 +160,7 @@ class Rollout {
   RewardBreakdown* breakdown_ = nullptr;
   int final_from_ = 0;
   long final_steps_ = 0;
+  std::vector<long> factor_steps_;  // per second: the steps its factor sums hold
 };
 
 State perturbed(Equilibrium ep, const EvalOptions& o, Rng& r) {
@@ -293,6 +313,10 @@ std::string breakdown_json(const RewardBreakdown& b, double hold_s) {
                 hold_s, b.final_reward);
   std::string s = buf;
   s += "    \"per_second_reward_per_step\": " + numbers(b.per_second.data(), b.per_second.size()) + ",\n";
+  s += "    \"per_second_factors\": {\"names\": [\"u\", \"theta\", \"alpha\", \"beta\", \"dtheta\", \"dalpha\", \"dbeta\"], \"means\": [";
+  for (std::size_t t = 0; t < b.per_second_factors.size(); ++t)
+    s += (t ? ", " : "") + numbers(b.per_second_factors[t].data(), 7);
+  s += "]},\n";
   s += "    \"final_factors\": {\"names\": [\"u\", \"theta\", \"alpha\", \"beta\", \"dtheta\", \"dalpha\", \"dbeta\"], \"means\": " +
        numbers(b.final_factors.data(), 7) + "},\n";
   s += "    \"return_by_target\": " + numbers(b.return_by_target.data(), 4) + ", \"episodes_by_target\": [";
@@ -338,7 +362,7 @@ std::string to_json(const EvalReport& report, const EvalOptions& o, const std::s
                     const std::vector<ConditionReport>& robustness) {
   const EvalReport& r = report;
   std::string s = "{\n  \"policy\": \"" + policy_path + "\",\n";
-  char buf[256];
+  char buf[512];
   std::snprintf(buf, sizeof buf,
                 "  \"success_rule\": {\"angle_tol_rad\": %g, \"rate_tol_rad_s\": %g, \"arm_speed_tol_rad_s\": %g, "
                 "\"horizon_s\": %g, \"hold_s\": %g, \"start_angle_noise_rad\": %g, \"start_rate_noise_rad_s\": %g},\n",
@@ -349,10 +373,11 @@ std::string to_json(const EvalReport& report, const EvalOptions& o, const std::s
        deployed_path_json(o.env.encoders, o.env.latency_steps, o.env.dt, o.env.param_spread) + "},\n";
   std::snprintf(buf, sizeof buf,
                 "  \"controller\": \"%s\", \"catch_rule\": \"%s\", \"catch_angle_rad\": %g, \"catch_rate_rad_s\": %g, "
-                "\"catch_level\": %g,\n",
+                "\"catch_level\": %g,\n  \"lqr_q\": [%g, %g, %g, %g, %g, %g], \"lqr_r\": %g,\n",
                 o.lqr_catch ? "policy + LQR catch" : "policy",
                 o.catch_options.rule == control::CatchRule::kLevel ? "level" : "box", o.catch_options.catch_angle,
-                o.catch_options.catch_rate, o.catch_options.catch_level);
+                o.catch_options.catch_rate, o.catch_options.catch_level, o.lqr.q[0], o.lqr.q[1], o.lqr.q[2], o.lqr.q[3],
+                o.lqr.q[4], o.lqr.q[5], o.lqr.r);
   s += buf;
   s += "  \"trials\": " + std::to_string(o.trials) + ",\n  \"matrix\": " + rate_rows(r.matrix, ",\n             ");
   std::snprintf(buf, sizeof buf,

@@ -63,6 +63,10 @@ struct Cell {
 // ended. A step after an episode ended counts 0 in the per-second means (that is its loss).
 struct RewardBreakdown {
   std::vector<double> per_second;      // mean per-step reward in each second of the episode
+  // Eq. (16)'s seven factors (u, theta, alpha, beta, theta', alpha', beta'), each averaged over
+  // the steps of each second that an episode was still running (which factor costs the reward
+  // while the transition is under way).
+  std::vector<std::array<double, 7>> per_second_factors;
   std::array<double, 7> final_factors{};  // u, theta, alpha, beta, theta', alpha', beta' (means)
   double final_reward = 0;             // mean per-step reward over the last hold_s (survivors)
   std::array<double, 4> return_by_target{};  // mean return toward EP0..EP3 (0 where none)

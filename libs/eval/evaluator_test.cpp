@@ -80,10 +80,18 @@ TEST(Evaluator, RewardBreakdownAddsUpToTheMeanReward) {
     EXPECT_LE(f, 1.0);
   }
   EXPECT_LT(b.final_factors[2], 0.9);  // alpha: swinging, not at any one target
+  // The factors by second cover the same steps: seconds 9 and 10 are the last 2 s (the 10th
+  // has 99 steps with factors: the last one truncates the episode, which moves to a new start).
+  ASSERT_EQ(b.per_second_factors.size(), 10u);
+  for (int j = 0; j < 7; ++j)
+    EXPECT_NEAR((100 * b.per_second_factors[8][j] + 99 * b.per_second_factors[9][j]) / 199, b.final_factors[j], 1e-9) << j;
+  for (const auto& f : b.per_second_factors) EXPECT_EQ(f[0], 1.0);  // u = 0
+  EXPECT_LT(b.per_second_factors[0][6], b.per_second_factors[9][6]);  // beta' from Eq. (15)'s 20 rad/s
   EXPECT_GT(b.final_reward, 0.0);
   EXPECT_EQ(b.terminated, 0);
   const std::string json = to_json(*r, o, "zero.rdpol");
   EXPECT_NE(json.find("\"reward_breakdown\": {\"terminated_episodes\": 0"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"per_second_factors\": {\"names\": [\"u\""), std::string::npos) << json;
 }
 
 TEST(Evaluator, RejectsAPolicyOfTheWrongShape) {

@@ -32,6 +32,7 @@ struct EvaluateArgs {
   std::vector<std::string> sets;
   double min_success = -1;  // fail (exit 4) below this success rate in any of the 16 cells
   double min_reward = -1;   // fail (exit 4) below this mean reward
+  std::vector<double> lqr_q;  // --lqr-q: the catch's LQR state weights (empty: its defaults)
   // The deployed path for the main evaluation (EnvOptions::encoders, latency_steps, param_spread).
   bool encoders = false;
   int latency_ms = 0;
@@ -62,7 +63,14 @@ void print_report(const eval::EvalReport& r, const env::EnvOptions& e, bool lqr_
   const eval::RewardBreakdown& b = r.reward_breakdown;
   std::printf("  per-step reward by second:");
   for (double v : b.per_second) std::printf(" %.2f", v);
-  std::printf("\n  return by target: EP0 %.0f, EP1 %.0f, EP2 %.0f, EP3 %.0f; %d episodes ended by a limit\n",
+  std::printf("\n  Eq. (16)'s factors by second (episodes still running):\n");
+  const char* names[7] = {"u", "theta", "alpha", "beta", "theta'", "alpha'", "beta'"};
+  for (int j = 0; j < 7; ++j) {
+    std::printf("    %-7s", names[j]);
+    for (const auto& f : b.per_second_factors) std::printf(" %.2f", f[j]);
+    std::printf("\n");
+  }
+  std::printf("  return by target: EP0 %.0f, EP1 %.0f, EP2 %.0f, EP3 %.0f; %d episodes ended by a limit\n",
               b.return_by_target[0], b.return_by_target[1], b.return_by_target[2], b.return_by_target[3], b.terminated);
   std::printf("  last 2 s, per step: reward %.3f; factors u %.3f theta %.3f alpha %.3f beta %.3f theta' %.3f alpha' %.3f beta' %.3f\n",
               b.final_reward, b.final_factors[0], b.final_factors[1], b.final_factors[2], b.final_factors[3],
@@ -149,6 +157,7 @@ int run_evaluate(EvaluateArgs a) {
     }
     a.eval.env.params = *p;
   }
+  for (std::size_t i = 0; i < a.lqr_q.size(); ++i) a.eval.lqr.q[i] = a.lqr_q[i];
   for (const auto& s : a.sets)
     if (auto st = model::set_param(a.eval.env.params, s); !st) {
       report_error(kWho, st.message());
@@ -240,6 +249,14 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
                                 "Evaluate the deployed controller: the policy with the LQR catching near the target (as the "
                                 "controller service runs it)");
   for (CLI::Option* o : cli::add_catch_options(*c, a->eval.catch_options, "With --lqr-catch: ")) o->needs(lqr_catch);
+  c->add_option("--lqr-q", a->lqr_q,
+                "With --lqr-catch: the LQR's six state weights (theta, alpha, beta, theta', alpha', beta'), as the "
+                "controller service's --lqr-q")
+      ->expected(6)
+      ->needs(lqr_catch);
+  c->add_option("--lqr-r", a->eval.lqr.r, "With --lqr-catch: the LQR's input weight, as the controller service's --lqr-r")
+      ->capture_default_str()
+      ->needs(lqr_catch);
   c->add_flag("--encoders", a->encoders, "Observe through the rig's encoders (20000/8192/4096 counts, rates by the bridge's estimator)");
   c->add_option("--latency-ms", a->latency_ms, "The new action takes effect this many ms into each 10 ms step")->capture_default_str();
   c->add_option("--param-spread", a->param_spread, "Each parameter times U(1-S, 1+S) per trial (0.1: +-10 %)")->capture_default_str();
