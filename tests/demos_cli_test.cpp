@@ -73,6 +73,15 @@ TEST(DemosCli, WritesAppendsAndTrainsWithThem) {
   ASSERT_EQ(trained.exit_code, 0) << trained.err;
   EXPECT_NE(trained.out.find("done after 800 steps"), std::string::npos) << trained.out;
   EXPECT_NE(trained.out.find("  bc "), std::string::npos) << trained.out;  // the cloning error is reported
+  {  // ... and kept in progress.csv, its last column
+    std::ifstream csv(fs::path(dir) / "progress.csv");
+    std::string header, row, last;
+    std::getline(csv, header);
+    while (std::getline(csv, row)) last = row;
+    EXPECT_EQ(header.substr(header.rfind(',') + 1), "bc_error");
+    ASSERT_NE(last.rfind(','), std::string::npos);
+    EXPECT_GT(std::stod(last.substr(last.rfind(',') + 1)), 0.0) << last;
+  }
   const auto resumed = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", dir, "--steps", "1200"});
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_NE(resumed.out.find("done after 1200 steps"), std::string::npos) << resumed.out;

@@ -64,18 +64,25 @@ std::vector<std::string> TrainConfig::validate() const {
   return p;
 }
 
-std::string ProgressRow::csv_header() {
+std::string ProgressRow::csv_header_without_bc() {
   return "wall_s,steps,episodes,updates,mean_return,critic_loss,actor_loss,alpha,q_mean,entropy,"
          "updates_per_s,steps_per_s,nonfinite";
 }
 
-std::string ProgressRow::csv() const {
+std::string ProgressRow::csv_header() { return csv_header_without_bc() + ",bc_error"; }
+
+std::string ProgressRow::csv(bool with_bc) const {
   char buf[512];
   std::snprintf(buf, sizeof buf, "%.3f,%lld,%lld,%lld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%.4g,%lld",
                 wall_s, static_cast<long long>(steps), static_cast<long long>(episodes),
                 static_cast<long long>(updates), mean_return, critic_loss, actor_loss, alpha,
                 q_mean, entropy, updates_per_s, steps_per_s, static_cast<long long>(nonfinite));
-  return buf;
+  std::string s = buf;
+  if (with_bc) {
+    std::snprintf(buf, sizeof buf, ",%.6g", bc_error);
+    s += buf;
+  }
+  return s;
 }
 
 std::string ProgressRow::line() const {
@@ -316,6 +323,13 @@ Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRo
   tqc::UpdateStats st;
 
   const bool fresh_csv = !fs::exists(m.path("progress.csv"));
+  bool csv_with_bc = true;  // a run resumed from before the bc_error column keeps its columns
+  if (!fresh_csv) {
+    std::ifstream old(m.path("progress.csv"));
+    std::string header;
+    std::getline(old, header);
+    csv_with_bc = header != ProgressRow::csv_header_without_bc();
+  }
   std::ofstream csv(m.path("progress.csv"), std::ios::app);
   if (!csv) return Error{"cannot write '" + m.path("progress.csv") + "'"};
   if (fresh_csv) csv << ProgressRow::csv_header() << "\n";
@@ -336,7 +350,7 @@ Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRo
     row.steps_per_s = static_cast<double>(m.steps - steps_mark) / dt;
     row.nonfinite = static_cast<std::int64_t>(m.env.stats().nonfinite_resets);
     steps_mark = m.steps, updates_mark = row.updates, last_progress = now;
-    csv << row.csv() << "\n" << std::flush;
+    csv << row.csv(csv_with_bc) << "\n" << std::flush;
     if (on_progress) on_progress(row);
   };
 

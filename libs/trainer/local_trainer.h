@@ -92,11 +92,13 @@ struct ProgressRow {
   std::int64_t steps = 0, episodes = 0, updates = 0;
   double mean_return = 0;  // over the last return_window episodes (NaN before the first)
   double critic_loss = 0, actor_loss = 0, alpha = 0, q_mean = 0, entropy = 0;
-  double bc_error = 0;  // with behaviour cloning: mean ||a - a_demo||^2 (the line only, not the CSV)
+  double bc_error = 0;  // with behaviour cloning: mean ||a - a_demo||^2 (0: none)
   double updates_per_s = 0, steps_per_s = 0;  // over the last interval
   std::int64_t nonfinite = 0;
   static std::string csv_header();
-  std::string csv() const;
+  // Runs written before bc_error was a column: their rows, so that a resumed one stays one table.
+  static std::string csv_header_without_bc();
+  std::string csv(bool with_bc = true) const;
   std::string line() const;  // the human progress line
 };
 

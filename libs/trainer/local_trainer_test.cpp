@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -183,10 +185,27 @@ TEST(LocalTrainer, ResumeContinuesExactly) {
   TrainConfig split = tiny("split");
   split.total_steps = 1000;
   ASSERT_TRUE(make(split, false).run().ok());
+  // As a run from before the bc_error column wrote it: the resumed run keeps those columns.
+  const fs::path csv_path = fs::path(split.run_dir) / "progress.csv";
+  std::vector<std::string> rows;
+  {
+    std::ifstream in(csv_path);
+    for (std::string line; std::getline(in, line);) rows.push_back(line.substr(0, line.rfind(',')));
+  }
+  ASSERT_EQ(rows.at(0), ProgressRow::csv_header_without_bc());
+  {
+    std::ofstream out(csv_path);
+    for (const auto& r : rows) out << r << "\n";
+  }
   split.total_steps = 2000;
   auto resumed = make(split, true).run();
   ASSERT_TRUE(resumed.ok()) << resumed.message();
   EXPECT_EQ(resumed->steps, 2000);
+  std::ifstream in(csv_path);
+  std::size_t lines = 0;
+  for (std::string line; std::getline(in, line); ++lines)
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 12) << line;
+  EXPECT_GT(lines, rows.size());
 
   auto a = read_file((fs::path(straight.run_dir) / "agent.ckpt").string());
   auto b = read_file((fs::path(split.run_dir) / "agent.ckpt").string());
