@@ -251,9 +251,8 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
     for (int t : cfg.catch_targets) impl->catch_for[static_cast<std::size_t>(t)] = true;
   }
   if (!cfg.demos.empty()) {
-    std::vector<Demos> all;
-    std::size_t total = 0;
-    for (const std::string& f : cfg.demos) {
+    // Two passes, so that only one file is held beside the store: check and count, then copy.
+    auto load_checked = [&](const std::string& f) -> Result<Demos> {
       auto d = load_demos(f);
       if (!d) return Error{"demos: " + d.message()};
       if (d->labels_only)
@@ -261,17 +260,29 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
                      "transitions, not the teacher's): give it to rdip distill"};
       if (const std::string m = d->mismatch(cfg.env, cfg.tqc.obs_size); !m.empty())
         return Error{"demos: " + f + " does not fit this environment: " + m};
+      return d;
+    };
+    std::vector<std::size_t> sizes;
+    std::size_t total = 0;
+    for (const std::string& f : cfg.demos) {
+      auto d = load_checked(f);
+      if (!d) return Error{d.message()};
+      sizes.push_back(d->size());
       total += d->size();
-      all.push_back(std::move(*d));
     }
     if (total == 0) return Error{"demos: the files hold no transitions"};
     auto ds = replay::ReplayStore::create({cfg.tqc.obs_size, cfg.tqc.act_size}, total);
     if (!ds) return Error{ds.message()};
-    for (const Demos& d : all)
-      for (std::size_t i = 0; i < d.size(); ++i) {
-        const std::size_t O = static_cast<std::size_t>(d.obs_size), A = static_cast<std::size_t>(d.act_size);
-        (void)ds->add(&d.obs[i * O], &d.act[i * A], d.reward[i], &d.next_obs[i * O], d.terminal[i] > 0.5f);
-      }
+    for (std::size_t k = 0; k < cfg.demos.size(); ++k) {
+      auto d = load_checked(cfg.demos[k]);
+      if (!d) return Error{d.message()};
+      if (d->size() != sizes[k])
+        return Error{"demos: " + cfg.demos[k] + " changed while it was read (" + std::to_string(sizes[k]) + " then " +
+                     std::to_string(d->size()) + " transitions); start again"};
+      const std::size_t O = static_cast<std::size_t>(d->obs_size), A = static_cast<std::size_t>(d->act_size);
+      for (std::size_t i = 0; i < d->size(); ++i)
+        (void)ds->add(&d->obs[i * O], &d->act[i * A], d->reward[i], &d->next_obs[i * O], d->terminal[i] > 0.5f);
+    }
     impl->demo_store.emplace(std::move(*ds));
     impl->demo_mix = {&*impl->demo_store,
                       std::max(1, static_cast<int>(std::lround(cfg.demo_fraction * cfg.tqc.batch_size)))};
