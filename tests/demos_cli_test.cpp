@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "test_util/run_command.h"
+#include "tqc/policy.h"
 #include "trainer/demos.h"
 
 namespace rdip {
@@ -130,6 +131,15 @@ TEST(DemosCli, LabelsOnlyFeedDistillNotTrain) {
   const auto evaluated = run_command({RDIP_BIN, "evaluate", out, "--trials", "1", "--reward-episodes", "1",
                                       "--lqr-catch"});
   EXPECT_EQ(evaluated.exit_code, 0) << evaluated.err;
+  // With the mirror: said on stdout and in the written policy's notes.
+  const std::string mirrored = fresh("mirrored.rdpol");
+  const auto m = run_command({RDIP_BIN, "distill", kPolicy, "--demos", f, "--out", mirrored, "--epochs", "2", "--batch",
+                              "16", "--holdout", "0.2", "--holdout-block", "10", "--mirror"});
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_NE(m.out.find("seed 0, mirrored"), std::string::npos) << m.out;
+  auto mp = tqc::Policy::load(mirrored);
+  ASSERT_TRUE(mp.ok()) << mp.message();
+  EXPECT_NE(mp->info().notes.find("seed 0, mirrored; kept epoch"), std::string::npos) << mp->info().notes;
   // An existing --out is refused and left as it was.
   const auto again = run_command({RDIP_BIN, "distill", kPolicy, "--demos", f, "--out", out});
   EXPECT_EQ(again.exit_code, 2);

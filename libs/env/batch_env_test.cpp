@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "env/observation.h"
 #include "env/reward.h"
 #include "rig_protocol/encoders.h"
 
@@ -43,6 +44,24 @@ TEST(BatchEnv, ObservationLayoutOfEq13) {
   EXPECT_EQ(oh[10], 1.0f);
   EXPECT_EQ(oh[11], 0.0f);
   EXPECT_EQ(oh[12], 0.0f);
+}
+
+// mirror_coordinates(): the mirrored state's observation is the observation with those
+// coordinates negated, and the mirrored state and input earn the same reward.
+TEST(BatchEnv, MirrorCoordinatesNegateWhatTheMirroredStateNegates) {
+  const State x{0.3, -2.0, 2.9, 4.0, -6.0, 9.0}, m{-0.3, 2.0, -2.9, -4.0, 6.0, -9.0};
+  const std::vector<int> flip = mirror_coordinates();
+  for (int ep = 0; ep < 4; ++ep) {
+    float ox[13], om[13];
+    write_observation<model::StdTrig>(x, ep, EpEncoding::kOneHot, 0.1, ox);
+    write_observation<model::StdTrig>(m, ep, EpEncoding::kOneHot, 0.1, om);
+    for (int j = 0; j < 13; ++j) {
+      const bool flipped = std::find(flip.begin(), flip.end(), j) != flip.end();
+      EXPECT_FLOAT_EQ(om[j], flipped ? -ox[j] : ox[j]) << "EP" << ep << " coordinate " << j;
+    }
+    const auto e = static_cast<Equilibrium>(ep);
+    EXPECT_NEAR(reward(x, 12.0, e, RewardForm::kCorrected), reward(m, -12.0, e, RewardForm::kCorrected), 1e-15);
+  }
 }
 
 TEST(BatchEnv, RewardOneAtRestOnTarget) {

@@ -4,6 +4,8 @@
 // observation_size(encoding) floats. Trig is model::FastTrig in both (bit-identical inputs).
 #pragma once
 
+#include <vector>
+
 #include "env/options.h"
 #include "model/dynamics.h"
 
@@ -28,5 +30,11 @@ inline void write_observation(const model::State& x, int ep, EpEncoding encoding
     for (int j = 0; j < 4; ++j) o[9 + j] = j == ep ? 1.0f : 0.0f;
   }
 }
+
+// The RDIP's mirror symmetry: Eq. (6) is odd in (state, u), the targets' angles 0 and pi are
+// their own mirror images (mod 2 pi) and Eq. (16) is even, so (x, u) -> (-x, -u) maps
+// trajectories onto trajectories of the same reward. In the observation it negates the sines and
+// the rates (these coordinates) and keeps the cosines and the target; the action is negated.
+inline std::vector<int> mirror_coordinates() { return {0, 2, 4, 6, 7, 8}; }
 
 }  // namespace rdip::env

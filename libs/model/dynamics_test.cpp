@@ -19,6 +19,21 @@ TEST(Dynamics, EachEquilibriumIsAFixedPoint) {
   }
 }
 
+// The mirror symmetry that rdip distill --mirror relies on (env::mirror_coordinates): Eq. (6)
+// is odd in (state, u), so the mirror image of a solution is a solution.
+TEST(Dynamics, IsOddInStateAndInput) {
+  const Coefficients h = coefficients(Params{});
+  const State x{0.7, -2.1, 1.3, 3.0, -5.0, 8.0};
+  const State m{-x.theta, -x.alpha, -x.beta, -x.dtheta, -x.dalpha, -x.dbeta};
+  const State a = rk4_step(h, x, 17.0, 1e-3), b = rk4_step(h, m, -17.0, 1e-3);
+  EXPECT_NEAR(a.theta, -b.theta, 1e-12);
+  EXPECT_NEAR(a.alpha, -b.alpha, 1e-12);
+  EXPECT_NEAR(a.beta, -b.beta, 1e-12);
+  EXPECT_NEAR(a.dtheta, -b.dtheta, 1e-12);
+  EXPECT_NEAR(a.dalpha, -b.dalpha, 1e-12);
+  EXPECT_NEAR(a.dbeta, -b.dbeta, 1e-12);
+}
+
 TEST(Dynamics, TargetsAreTable3) {
   EXPECT_EQ(target_angles(Equilibrium::kDownDown).alpha, -kPi);
   EXPECT_EQ(target_angles(Equilibrium::kDownDown).beta, 0.0);

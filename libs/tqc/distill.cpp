@@ -40,6 +40,9 @@ Result<DistillResult> distill(Policy& policy, const float* obs, const float* lab
     if (!std::isfinite(obs[i])) return Error{"observation " + std::to_string(i / O) + " is not finite"};
   for (std::size_t i = 0; i < n * static_cast<std::size_t>(A); ++i)
     if (!std::isfinite(labels[i])) return Error{"label " + std::to_string(i / A) + " is not finite"};
+  for (int c : o.mirror)
+    if (c < 0 || c >= O)
+      return Error{"mirror coordinate " + std::to_string(c) + " is outside the observation (0.." + std::to_string(O - 1) + ")"};
 
   Rng rng(o.seed);
   auto shuffle = [&](std::size_t* first, std::size_t count) {  // Fisher–Yates with our generator
@@ -103,6 +106,12 @@ Result<DistillResult> distill(Policy& policy, const float* obs, const float* lab
       if (stop && stop->load()) break;
       gather(obs, O, train_idx + from, static_cast<std::size_t>(B), x);
       gather(labels, A, train_idx + from, static_cast<std::size_t>(B), label_batch);
+      if (!o.mirror.empty())
+        for (int j = 0; j < B; ++j)
+          if (rng.below(2) == 1) {
+            for (int c : o.mirror) x(c, j) = -x(c, j);
+            label_batch.col(j) = -label_batch.col(j);
+          }
       const auto mean = mlp.forward(x, ws);
       d_mean.setZero(A, B);
       sum += add_bc_gradient_on_mean(mean, label_batch.data(), 0, 1.0f, a_work, g_work, d_mean);

@@ -30,6 +30,11 @@ struct DistillOptions {
   double holdout = 0.1;   // share of the labels kept out of the fit, to choose the epoch by
   int holdout_block = 1000;  // consecutive labels held out together (1: one by one)
   bool keep_best = true;     // the best epoch's weights; false: the last epoch's
+  // A sign-flip symmetry of the task (env::mirror_coordinates for the RDIP): the mirror image of
+  // a label negates these observation coordinates and the action. Each training column is
+  // mirrored with probability 1/2 (the held-out error is measured on the labels as they are).
+  // Empty: off.
+  std::vector<int> mirror;
   std::uint64_t seed = 0;
 
   std::vector<std::string> validate() const;  // every problem, naming the field

@@ -103,6 +103,55 @@ TEST(Distill, KeepsTheBestEpochsWeights) {
   EXPECT_NE(c.mlp().params(), d.mlp().params());  // the 41st epoch moved them on
 }
 
+// A teacher with a sign-flip symmetry (odd under negating coordinates 0 and 2), labelled on
+// half the space only (x0 > 0): with the mirror the student learns the other half too; without,
+// it does not.
+TEST(Distill, TheMirrorCarriesTheFitToTheMirroredHalf) {
+  Policy teacher = random_policy(11);
+  teacher.mlp().params() *= 3.0f;
+  const std::vector<int> flip{0, 2};
+  auto mirrored = [&](std::vector<float> x) {
+    for (std::size_t i = 0; i < x.size() / 5; ++i)
+      for (int c : flip) x[i * 5 + c] = -x[i * 5 + c];
+    return x;
+  };
+  auto odd_labels = [&](const std::vector<float>& x) {  // (t(x) - t(Mx)) / 2
+    const int n = static_cast<int>(x.size() / 5);
+    std::vector<float> a(n), b(n);
+    const std::vector<float> mx = mirrored(x);
+    teacher.act(x.data(), n, a.data());
+    teacher.act(mx.data(), n, b.data());
+    for (int i = 0; i < n; ++i) a[i] = 0.5f * (a[i] - b[i]);
+    return a;
+  };
+  auto half = [](const std::vector<float>& x, bool positive) {
+    std::vector<float> out;
+    for (std::size_t i = 0; i < x.size() / 5; ++i)
+      if ((x[i * 5] > 0) == positive) out.insert(out.end(), x.begin() + i * 5, x.begin() + i * 5 + 5);
+    return out;
+  };
+  const std::vector<float> obs = half(random_obs(40000, 12), true), unseen = half(random_obs(4000, 13), false);
+  const std::vector<float> labels = odd_labels(obs), unseen_labels = odd_labels(unseen);
+  auto error_on_unseen = [&](bool mirror) {
+    Policy student = random_policy(14);
+    DistillOptions o;
+    o.epochs = 30;
+    o.lr = 1e-3;
+    o.holdout_block = 100;
+    if (mirror) o.mirror = flip;
+    EXPECT_TRUE(distill(student, obs.data(), labels.data(), labels.size(), o).ok());
+    const int n = static_cast<int>(unseen_labels.size());
+    std::vector<float> y(n);
+    student.act(unseen.data(), n, y.data());
+    double e = 0, var = 0;
+    for (int i = 0; i < n; ++i) e += (y[i] - unseen_labels[i]) * (y[i] - unseen_labels[i]), var += unseen_labels[i] * unseen_labels[i];
+    return e / var;  // relative to the labels' own size
+  };
+  const double with = error_on_unseen(true), without = error_on_unseen(false);
+  EXPECT_LT(with, 0.3) << "with the mirror " << with << ", without " << without;  // measured 0.17
+  EXPECT_GT(without, 0.8) << "with the mirror " << with << ", without " << without;  // 1.15
+}
+
 TEST(Distill, RefusesBadInputLeavingThePolicyAlone) {
   Policy p = random_policy(8);
   const auto original = p.mlp().params().eval();
@@ -125,6 +174,11 @@ TEST(Distill, RefusesBadInputLeavingThePolicyAlone) {
   r = distill(p, obs.data(), labels.data(), 250, o);  // 30 held out, 220 < 256 left
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.message().find("less than a minibatch"), std::string::npos) << r.message();
+  o.mirror = {5};
+  r = distill(p, obs.data(), labels.data(), 1000, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("mirror coordinate 5 is outside the observation (0..4)"), std::string::npos) << r.message();
+  o.mirror.clear();
   o.epochs = 0, o.lr = 2;
   r = distill(p, obs.data(), labels.data(), 1000, o);
   ASSERT_FALSE(r.ok());

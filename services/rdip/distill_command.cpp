@@ -10,6 +10,7 @@
 #include "cli.h"
 #include "control/policy_controller.h"
 #include "core/stop_signal.h"
+#include "env/observation.h"
 #include "trainer/demos.h"
 #include "tqc/distill.h"
 
@@ -24,6 +25,7 @@ struct DistillArgs {
   std::vector<std::string> demos;
   tqc::DistillOptions options;
   std::string keep = "best";
+  bool mirror = false;
 };
 
 struct StopFlag {
@@ -48,10 +50,11 @@ int run_distill(const DistillArgs& a) {
     labels.insert(labels.end(), d->label.begin(), d->label.end());
   }
   const std::size_t n = labels.size() / static_cast<std::size_t>(policy->act_size());
+  const char* mirrored = a.options.mirror.empty() ? "" : ", mirrored";
   std::printf("rdip distill %s: %zu labels from %zu file(s); %d epochs, batch %d, lr %g, %g held out in blocks of %d, "
-              "seed %llu\n",
+              "seed %llu%s\n",
               a.policy.c_str(), n, a.demos.size(), a.options.epochs, a.options.batch_size, a.options.lr,
-              a.options.holdout, a.options.holdout_block, static_cast<unsigned long long>(a.options.seed));
+              a.options.holdout, a.options.holdout_block, static_cast<unsigned long long>(a.options.seed), mirrored);
   StopFlag stop;
   StopOnSignal<StopFlag>::install();
   StopOnSignal<StopFlag>::attach(&stop);
@@ -68,10 +71,10 @@ int run_distill(const DistillArgs& a) {
   for (const std::string& f : a.demos) files += (files.empty() ? "" : ", ") + std::filesystem::path(f).filename().string();
   char line[512];
   std::snprintf(line, sizeof line,
-                "rdip distill: %zu labels (%s), %d epochs of batch %d at lr %g, seed %llu; kept epoch %d (%s), "
+                "rdip distill: %zu labels (%s), %d epochs of batch %d at lr %g, seed %llu%s; kept epoch %d (%s), "
                 "held-out mse %.5f -> %.5f",
                 n, files.c_str(), a.options.epochs, a.options.batch_size, a.options.lr,
-                static_cast<unsigned long long>(a.options.seed), kept, a.keep.c_str(), before, kept_mse);
+                static_cast<unsigned long long>(a.options.seed), mirrored, kept, a.keep.c_str(), before, kept_mse);
   policy->set_notes(policy->info().notes + (policy->info().notes.empty() ? "" : "\n") + line);
   if (auto s = policy->save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
   std::printf("%s: kept epoch %d (held-out mse %.5f, was %.5f; best epoch %d); wrote %s\n",
@@ -102,8 +105,12 @@ void add_distill_command(CLI::App& app, int& exit_code) {
   c->add_option("--keep", a->keep, "Which epoch's weights to write: best (held-out error) or last")
       ->check(CLI::IsMember({"best", "last"}))->capture_default_str();
   c->add_option("--seed", o.seed, "Seed of the hold-out draw and the shuffles")->capture_default_str();
+  c->add_flag("--mirror", a->mirror,
+              "Also fit each label's mirror image, (x, u) -> (-x, -u) (the RDIP's symmetry: the sines and rates "
+              "negated, the action too), half of the minibatch columns at random");
   c->callback([a, &exit_code] {
     a->options.keep_best = a->keep == "best";
+    if (a->mirror) a->options.mirror = env::mirror_coordinates();
     exit_code = run_distill(*a);
   });
 }
