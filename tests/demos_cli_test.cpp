@@ -176,6 +176,21 @@ TEST(DemosCli, TheDeployedControllerTeachesAStudent) {
   std::size_t differ = 0;
   for (std::size_t i = 0; i < l->size(); ++i) differ += std::abs(l->act[i] - l->label[i]) > 1e-3f;
   EXPECT_GT(differ, l->size() / 10) << "the catch's labels should differ from the policy alone";
+
+  // Without --lqr-catch the deployed controller is the policy alone: its own actions.
+  const std::string alone = fresh("alone.bin");
+  const auto n = run_command({RDIP_BIN, "demos", kPolicy, "--teacher", "deployed", "--steps", "300", "--episode-steps",
+                              "300", "--seed", "9", "--out", alone});
+  ASSERT_EQ(n.exit_code, 0) << n.err;
+  auto own_actions = trainer::load_demos(alone);
+  ASSERT_TRUE(own_actions.ok()) << own_actions.message();
+  auto policy = tqc::Policy::load(kPolicy);
+  ASSERT_TRUE(policy.ok()) << policy.message();
+  std::vector<float> acts(own_actions->size());
+  policy->act(own_actions->obs.data(), static_cast<int>(acts.size()), acts.data());
+  EXPECT_EQ(own_actions->label, own_actions->act);
+  for (std::size_t i = 0; i < acts.size(); ++i)  // one column at a time there, all at once here
+    EXPECT_NEAR(own_actions->act[i], acts[i], 1e-5f) << i;
 }
 
 TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
@@ -200,7 +215,6 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
        "demo_fraction must be in (0, 1)"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--prioritized"}, "not with prioritized replay"},
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("s.bin"), "--student", kPolicy}, "only with --teacher deployed"},
-      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("t.bin"), "--teacher", "deployed"}, "needs --lqr-catch"},
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("u.bin"), "--teacher", "deployed", "--lqr-catch", "--label-only"},
        "give --student"},
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("w.bin"), "--teacher", "deployed", "--lqr-catch", "--samples", "8"},

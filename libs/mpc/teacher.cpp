@@ -11,7 +11,6 @@ std::vector<std::string> TeacherOptions::validate() const {
   std::vector<std::string> p;
   if (steps < 1) p.push_back("steps must be >= 1, got " + std::to_string(steps));
   if (kind == TeacherKind::kDeployed) {
-    if (!lqr_catch) p.push_back("the deployed controller as teacher needs lqr_catch (the catch is what it teaches)");
     if (label_only) p.push_back("label_only is the planner's (the deployed teacher labels a student's states instead)");
     if (fresh_plans) p.push_back("fresh_plans is the planner's (the deployed teacher does not plan)");
   }

@@ -12,12 +12,14 @@
 // Either way a transition's label is the planner's action, or where the catch is on, the
 // policy's own action (which the LQR overrode: there is nothing for the policy to learn).
 //
-// With kind kDeployed (needs lqr_catch) there is no planner: the label is the deployed
-// controller's action itself (the policy, or the LQR where the catch is on), the teacher for a
-// policy that is the whole controller alone (distilling the catch into the network, so that the
-// exported file and its ONNX graph need no LQR beside them). Given a student, the student alone
-// acts and the deployed controller labels its states (DAgger again; labels_only); without one,
-// the deployed controller acts. The paired return is then the deployed controller's.
+// With kind kDeployed there is no planner: the label is the deployed controller's action itself
+// (the policy, or the LQR where the catch is on), the teacher for a policy that is the whole
+// controller alone (distilling the catch into the network, so that the exported file and its
+// ONNX graph need no LQR beside them). Given a student, the student alone acts and the deployed
+// controller labels its states (DAgger again; labels_only); without one, the deployed controller
+// acts. The paired return is then the deployed controller's. Without lqr_catch the deployed
+// controller is the policy alone (the controller service's --no-fallback): its own transitions,
+// e.g. for behaviour cloning toward the policy itself in `rdip train --demos --bc-weight`.
 #pragma once
 
 #include <atomic>

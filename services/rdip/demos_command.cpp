@@ -153,7 +153,7 @@ void add_demos_command(CLI::App& app, int& exit_code) {
   c->add_option("--steps", t.steps, "Transitions to add")->capture_default_str();
   c->add_option("--teacher", a->teacher_kind,
                 "Who labels: planner (the deployed controller refined by MPPI) or deployed (the policy with the LQR "
-                "catch itself, no planning; needs --lqr-catch)")
+                "catch itself, no planning; without --lqr-catch the policy alone)")
       ->check(CLI::IsMember({"planner", "deployed"}))->capture_default_str();
   c->add_option("--student", a->student,
                 "With --teacher deployed: this policy acts alone and the deployed controller labels its states");
@@ -218,11 +218,6 @@ void add_demos_command(CLI::App& app, int& exit_code) {
           exit_code = kBadInput;
           return;
         }
-    if (a->teacher_kind == "deployed" && !a->teacher.lqr_catch) {
-      report_error(kWho, "--teacher deployed needs --lqr-catch (the catch is what it teaches)");
-      exit_code = kBadInput;
-      return;
-    }
     exit_code = run_demos(*a);
   });
 }
