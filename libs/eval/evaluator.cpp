@@ -224,7 +224,11 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
 
   if (with_reward) {  // Mean episode reward over Eq. (15) starts and random targets, as in training.
     env::EnvOptions e = o.env;
-    e.seed = o.seed + 1000003;
+    // Instance k's episode is drawn from seed e.seed + k (env::BatchEnv), so the seeds of two
+    // evaluations must lie further apart than their episode counts: seed S draws instances
+    // 1000003 (S + 1) + k, disjoint from another seed's for up to 1000003 episodes (before
+    // session 7 it was 1000003 + S + k: seeds 0 and 7 shared all but 7 of their episodes).
+    e.seed = 1000003 * (o.seed + 1);
     auto env = env::BatchEnv::create(e, o.reward_episodes);
     if (!env) return Error{env.message()};
     Rollout roll(policy, std::move(*env), catcher, o.catch_options);

@@ -94,6 +94,23 @@ TEST(Evaluator, RewardBreakdownAddsUpToTheMeanReward) {
   EXPECT_NE(json.find("\"per_second_factors\": {\"names\": [\"u\""), std::string::npos) << json;
 }
 
+// Another seed draws other reward episodes, not the same ones shifted by one: with a do-nothing
+// policy (deterministic), seed 1's single episode is not seed 0's second.
+TEST(Evaluator, SeedsDrawDisjointRewardEpisodes) {
+  tqc::Policy policy = zero_policy();
+  EvalOptions o;
+  o.trials = 1;
+  auto mean = [&](std::uint64_t seed, int episodes) {
+    o.seed = seed, o.reward_episodes = episodes;
+    auto r = evaluate(policy, o);
+    EXPECT_TRUE(r.ok()) << r.message();
+    return r->mean_reward;
+  };
+  const double first = mean(0, 1), second = 2 * mean(0, 2) - first;
+  EXPECT_GT(std::abs(mean(1, 1) - second), 1e-6 * std::abs(second));
+  EXPECT_EQ(mean(1, 1), mean(1, 1));  // and one seed is one draw
+}
+
 TEST(Evaluator, RejectsAPolicyOfTheWrongShape) {
   tqc::TqcOptions o;
   o.obs_size = 7;
