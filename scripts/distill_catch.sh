@@ -5,8 +5,8 @@
 # far, and again. No planner: the labels cost a simulation step each (~seconds per 200k).
 # Usage: distill_catch.sh [TEACHER=policies/teacher_j2815680.rdpol] [WORK=out/distill_catch]
 # TEACHER is the policy of the deployed controller that labels (and the first student): by
-# default run J at 2 815 680 updates, shipped before session 6, the teacher of rdip.rdpol.
-# Writes WORK/student.rdpol (the last student, v3: policies/rdip.rdpol since session 6), the
+# default run J at 2 815 680 updates, shipped before session 6, the teacher of distilled_v3.rdpol.
+# Writes WORK/student.rdpol (the last student, v3: policies/distilled_v3.rdpol, shipped in session 6), the
 # label files, and each student's evaluation alone (20 trials, 100 reward episodes, seed 0) in
 # WORK/<student>.txt. Deterministic for a build and CPU. TEACHER and WORK are relative to the
 # current directory; RDIP_BUILD_DIR (default build), as in the other scripts, to the repository.
