@@ -8,10 +8,11 @@
 # Usage: distill_planner.sh ROUNDS [CATCH_WORK] [WORK=out/distill_planner]
 # ROUNDS: the last round (3 or more; round k's student is WORK/b<k>.rdpol, rounds 1 and 2 give
 # a1 and a3). CATCH_WORK: a finished scripts/distill_catch.sh directory (its r1.bin..r3.bin); run
-# when missing (~25 min on one core). Each round labels 150k states in two processes (~6-8 min on
-# the two cores; planned states cost ~5 ms each) and evaluates its student deployed and alone
-# (10 trials, 400 Eq. (15) episodes, seed 5) into WORK/<student>.txt. Deterministic for a build
-# and CPU. Paths are relative to the current directory; RDIP_BUILD_DIR (default build) to the
+# when missing (~25 min on one core). Each round labels 150k states (round 1 in one process,
+# ~12 min; the others in two, ~6-8 min on the two cores; planned states cost ~5 ms each) and
+# evaluates its student deployed and alone (10 trials, 400 Eq. (15) episodes, seed 5: since
+# session 7's disjoint seeds another set than docs/training.md's table used) into
+# WORK/<student>.txt. Deterministic for a build and CPU. Paths are relative to the current directory; RDIP_BUILD_DIR (default build) to the
 # repository. Run after scripts/build.sh.
 set -euo pipefail
 here=$PWD
@@ -37,8 +38,10 @@ label() {  # label STUDENT FILE STEPS EPISODE_STEPS SEED: the planner labels the
 }
 label_round() {  # label_round STUDENT K EPISODE_STEPS SEED0: two processes of 75k labels
   label "$1" "p$2_1.bin" 75000 "$3" $(($4 + 1000)) > "p$2_1.log" &
+  local first=$!
   label "$1" "p$2_2.bin" 75000 "$3" $(($4 + 2000)) > "p$2_2.log" &
-  wait
+  local second=$!
+  wait "$first" && wait "$second" || { echo "distill_planner: labelling round $2 failed" >&2; exit 1; }
   cat "p$2_1.log" "p$2_2.log"
 }
 evaluate() {

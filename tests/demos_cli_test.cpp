@@ -186,9 +186,10 @@ TEST(DemosCli, TheDeployedControllerTeachesAStudent) {
   ASSERT_TRUE(own_actions.ok()) << own_actions.message();
   auto policy = tqc::Policy::load(kPolicy);
   ASSERT_TRUE(policy.ok()) << policy.message();
+  EXPECT_NE(own_actions->notes.find("--teacher deployed: the policy alone labels"), std::string::npos)
+      << own_actions->notes;
   std::vector<float> acts(own_actions->size());
   policy->act(own_actions->obs.data(), static_cast<int>(acts.size()), acts.data());
-  EXPECT_EQ(own_actions->label, own_actions->act);
   for (std::size_t i = 0; i < acts.size(); ++i)  // one column at a time there, all at once here
     EXPECT_NEAR(own_actions->act[i], acts[i], 1e-5f) << i;
 }

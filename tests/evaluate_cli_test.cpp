@@ -101,7 +101,9 @@ TEST(EvaluateCli, DeployedPathOptionsApplyToTheMainEvaluation) {
   EXPECT_FALSE(fs::exists(fs::path(dir) / "heatmap_nominal.png"));  // no --robustness
 }
 
-// The catch's LQR weights reach the evaluation and its report; the factors by second are printed.
+// The catch's LQR weights are taken and recorded in the report (that they reach the LQR:
+// control::catch_lqr(env, lqr), as the controller service's --lqr-q); the factors by second are
+// printed.
 TEST(EvaluateCli, LqrWeightsAreTakenAndRecorded) {
   const std::string policy = zero_policy("evaluate_cli_lqr.rdpol");
   const std::string dir = testing::TempDir() + "evaluate_cli_lqr";

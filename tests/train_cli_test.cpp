@@ -10,6 +10,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <thread>
 
@@ -85,6 +86,10 @@ TEST(TrainCli, FixedAlphaStaysAtItsStart) {
   const auto b = alphas(tuned);
   ASSERT_FALSE(b.empty());
   EXPECT_NE(std::stof(b.back()), 0.05f);
+  std::ifstream saved(fs::path(fixed) / "train_args.txt");
+  const std::string args((std::istreambuf_iterator<char>(saved)), std::istreambuf_iterator<char>());
+  EXPECT_NE(args.find("--actor-lr\n1e-4\n"), std::string::npos) << args;
+  EXPECT_NE(args.find("--fixed-alpha\n"), std::string::npos) << args;
   const auto more = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", fixed, "--steps", "3500"});
   ASSERT_EQ(more.exit_code, 0) << more.err;
   for (const auto& x : alphas(fixed)) EXPECT_FLOAT_EQ(std::stof(x), 0.05f);

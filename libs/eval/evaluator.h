@@ -59,7 +59,7 @@ struct Cell {
 };
 
 // Where the mean reward goes: the reward episodes' per-step reward second by second, the
-// factors of Eq. (16) over their last hold_s, the return per target and the episodes a limit
+// factors of Eq. (16) second by second and over their last hold_s, the return per target and the episodes a limit
 // ended. A step after an episode ended counts 0 in the per-second means (that is its loss).
 struct RewardBreakdown {
   std::vector<double> per_second;      // mean per-step reward in each second of the episode

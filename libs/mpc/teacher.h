@@ -51,8 +51,8 @@ struct TeacherOptions {
   bool fresh_plans = false;      // forget the plan before every step: each label a function of
                                  // the state (and the noise), not of the episode's earlier plans
 
-  // Every problem, naming the field (kDeployed needs lqr_catch and takes neither label_only nor
-  // fresh_plans, which are the planner's); empty when valid. teach() checks it.
+  // Every problem, naming the field (kDeployed takes neither label_only nor fresh_plans, which
+  // are the planner's); empty when valid. teach() checks it.
   std::vector<std::string> validate() const;
 };
 

@@ -40,7 +40,8 @@ std::string describe(const DemosArgs& a) {
   char buf[256];
   std::string d = "rdip demos " + a.policy;
   if (a.teacher.kind == mpc::TeacherKind::kDeployed) {
-    d += " --teacher deployed: the policy with the LQR catch labels";
+    d += a.teacher.lqr_catch ? " --teacher deployed: the policy with the LQR catch labels"
+                             : " --teacher deployed: the policy alone labels";
     d += a.student.empty() ? " and acts" : ", the student " + a.student + " acts";
   } else {
     std::snprintf(buf, sizeof buf, ": MPPI %d samples, horizon %d, sigma %g, temperature %g, %d iteration(s), seed %llu; ",

@@ -157,7 +157,7 @@ int run_evaluate(EvaluateArgs a) {
     }
     a.eval.env.params = *p;
   }
-  for (std::size_t i = 0; i < a.lqr_q.size(); ++i) a.eval.lqr.q[i] = a.lqr_q[i];
+  for (std::size_t i = 0; i < a.lqr_q.size() && i < a.eval.lqr.q.size(); ++i) a.eval.lqr.q[i] = a.lqr_q[i];
   for (const auto& s : a.sets)
     if (auto st = model::set_param(a.eval.env.params, s); !st) {
       report_error(kWho, st.message());

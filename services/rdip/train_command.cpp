@@ -127,7 +127,7 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--critics", a.critics, "Number of critics N"));
   shaping(c->add_option("--quantiles", a.quantiles, "Quantiles per critic M"));
   shaping(c->add_option("--drop", a.drop, "Top quantiles dropped per critic d"));
-  shaping(c->add_option("--lr", a.lr, "Learning rate of actor, critics and entropy coefficient"));
+  shaping(c->add_option("--lr", a.lr, "Learning rate of actor (unless --actor-lr), critics and entropy coefficient"));
   shaping(c->add_option("--actor-lr", a.actor_lr,
                         "--local: the actor's learning rate, where it should differ from --lr (0: --lr)"));
   shaping(c->add_option("--gamma", a.gamma, "Discount"));
@@ -165,7 +165,7 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
                         "--local: the first N updates train the critics only (fresh critics for a loaded policy)"));
   shaping(c->add_option("--initial-alpha", a.initial_alpha, "Entropy coefficient to start from"));
   shaping(c->add_flag("--fixed-alpha", a.fixed_alpha,
-                      "--local: keep the entropy coefficient at --initial-alpha (no automatic tuning)"));
+                      "--local: keep the entropy coefficient where it starts (--initial-alpha, or a checkpoint's own; no automatic tuning)"));
   // Absolute, so that the saved command resumes from any directory.
   shaping(c->add_option("--demos", a.demos,
                         "--local: demonstrations files (rdip demos) mixed into every minibatch; read again on --resume")
