@@ -312,16 +312,18 @@ std::string numbers(const double* v, std::size_t n) {
 }
 
 std::string breakdown_json(const RewardBreakdown& b, double hold_s) {
+  // Eq. (16)'s factors in RewardFactors' order, as both factor entries name them.
+  const std::string names = "{\"names\": [\"u\", \"theta\", \"alpha\", \"beta\", \"dtheta\", \"dalpha\", \"dbeta\"], \"means\": ";
   char buf[160];
   std::snprintf(buf, sizeof buf, "{\"terminated_episodes\": %d, \"final_s\": %g, \"final_reward_per_step\": %.4f,\n", b.terminated,
                 hold_s, b.final_reward);
   std::string s = buf;
   s += "    \"per_second_reward_per_step\": " + numbers(b.per_second.data(), b.per_second.size()) + ",\n";
-  s += "    \"per_second_factors\": {\"names\": [\"u\", \"theta\", \"alpha\", \"beta\", \"dtheta\", \"dalpha\", \"dbeta\"], \"means\": [";
+  s += "    \"per_second_factors\": " + names + "[";
   for (std::size_t t = 0; t < b.per_second_factors.size(); ++t)
     s += (t ? ", " : "") + numbers(b.per_second_factors[t].data(), 7);
   s += "]},\n";
-  s += "    \"final_factors\": {\"names\": [\"u\", \"theta\", \"alpha\", \"beta\", \"dtheta\", \"dalpha\", \"dbeta\"], \"means\": " +
+  s += "    \"final_factors\": " + names +
        numbers(b.final_factors.data(), 7) + "},\n";
   s += "    \"return_by_target\": " + numbers(b.return_by_target.data(), 4) + ", \"episodes_by_target\": [";
   for (int t = 0; t < 4; ++t) s += (t ? ", " : "") + std::to_string(b.episodes_by_target[t]);
