@@ -132,18 +132,26 @@ pid_t pid_of(const std::string& run_dir, const std::string& name) {
   return -1;
 }
 
-// SIGKILL leaves the killed processes' Fast DDS shared memory behind (notes/dds.md): once the
-// plane is down, Fast DDS's own cleaner removes unused segments, and the port files of this
-// test's domain (7400 + 250 d ... + 249: no other test uses the domain) go too.
-void clean_shared_memory(int domain) {
-  if (fs::exists("/usr/bin/fastdds")) (void)run_command({"/usr/bin/fastdds", "shm", "clean"});
+// The plane's processes use no Fast DDS shared memory (deploy/qos: UDP only; with Fast DDS 2.9's
+// shared memory a buffer restarted after kill -9 could stay deaf for good): nothing of theirs is
+// mapped from /dev/shm, and a SIGKILL leaves no port files of the test's domain (7400 + 250 d ...
+// + 249: no other test uses the domain) behind.
+std::vector<std::string> fastdds_shm_mapped_by(pid_t pid) {
+  std::vector<std::string> found;
+  std::istringstream in(slurp("/proc/" + std::to_string(pid) + "/maps"));
+  for (std::string line; std::getline(in, line);)
+    if (const auto at = line.find("/dev/shm/"); at != std::string::npos && line.find("fast", at) != std::string::npos)
+      found.push_back(line.substr(at));
+  return found;
+}
+std::vector<std::string> domain_port_files(int domain) {
+  std::vector<std::string> found;
   const int first = 7400 + 250 * domain;
   for (int port = first; port < first + 250; ++port)
     for (const std::string& f : {"/dev/shm/fastrtps_port" + std::to_string(port),
-                                "/dev/shm/sem.fastrtps_port" + std::to_string(port) + "_mutex"}) {
-      std::error_code ec;
-      fs::remove(f, ec);
-    }
+                                "/dev/shm/sem.fastrtps_port" + std::to_string(port) + "_mutex"})
+      if (fs::exists(f)) found.push_back(f);
+  return found;
 }
 
 std::vector<std::string> plane_run(const std::string& dir, int domain, const std::string& steps) {
@@ -198,6 +206,10 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
   ASSERT_EQ(::kill(b0, SIGKILL), 0);
   EXPECT_TRUE(eventually([&] { return slurp(dir + "/logs/replay_buffer.log").find("replay_buffer: restored ") != std::string::npos; }, 30s))
       << slurp(dir + "/logs/replay_buffer.log");
+  for (const char* n : {"replay_buffer", "learner", "sim_worker/0", "sim_worker/1"}) {
+    const auto mapped = fastdds_shm_mapped_by(pid_of(dir, n));
+    EXPECT_TRUE(mapped.empty()) << n << " maps Fast DDS shared memory: " << mapped.front();
+  }
   const double updates_mid = field(monitor_once(kDomain), "learner", "updates");
   // On failure: the launcher's progress lines (inserted, updates, workers) and the three logs show
   // which side stalled (seen once in CI on a loaded machine; recovery takes ~2 s alone).
@@ -227,7 +239,8 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
   const auto done_at = log2.rfind("learner: done: ");
   ASSERT_NE(done_at, std::string::npos) << log2;
   EXPECT_GT(std::atoll(log2.c_str() + done_at + 15), stopped_updates);
-  clean_shared_memory(kDomain);
+  const auto left = domain_port_files(kDomain);
+  EXPECT_TRUE(left.empty()) << "left in /dev/shm: " << left.front();
 }
 
 // --prioritized: the launcher starts a prioritized buffer, whose batches carry ids and weights;
@@ -261,7 +274,8 @@ TEST(PlaneE2E, PrioritizedRunAppliesPriorityUpdates) {
       << slurp(dir + "/logs/replay_buffer.log");
   EXPECT_NE(slurp(dir + "/train_args.txt").find("--prioritized"), std::string::npos);  // kept for --resume
   EXPECT_NE(slurp(dir + "/train_args.txt").find("--param-spread"), std::string::npos);
-  clean_shared_memory(kDomain);
+  const auto left = domain_port_files(kDomain);
+  EXPECT_TRUE(left.empty()) << "left in /dev/shm: " << left.front();
 }
 
 TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {

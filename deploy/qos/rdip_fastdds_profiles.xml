@@ -2,11 +2,18 @@
 <!-- Every QoS of rdip's training plane (Fast DDS 2.9, issue 4), by name. Services refer to these
      profiles by name only (libs/bus); docs/training_plane.md explains each choice.
      Participants:
-       rdip_participant          one host: shared memory plus UDP on 127.0.0.1 only; discovery by
-                                 multicast and unicast to the local ports.
-       rdip_participant_network  several hosts: the default transports (shared memory, UDP on
-                                 every interface); combine with a discovery server (ROS_DISCOVERY_SERVER
-                                 or the discovery_server option) where multicast does not reach.
+       rdip_participant          one host: UDP on 127.0.0.1 only; discovery by multicast and
+                                 unicast to the local ports.
+       rdip_participant_network  several hosts: UDP on every interface; combine with a discovery
+                                 server (ROS_DISCOVERY_SERVER or the discovery_server option) where
+                                 multicast does not reach.
+     No shared memory, in either: Fast DDS 2.9's shared-memory transport does not survive a
+     process killed and restarted beside live ones. The restarted process reopens the dead one's
+     port (same participant id, same port number) and recreates its segment, while the live
+     processes may keep writing into the old, removed one: a replay buffer restarted after kill -9
+     then heard nothing from workers or learner for good (seen twice in CI, PlaneE2E). UDP holds
+     no state between processes; on loopback it ingests and trains at shared memory's rate
+     (docs/benchmarks.md, training plane). Nothing is left in /dev/shm either.
      Endpoints (writer and reader of each topic share a name stem):
        transitions   reliable, volatile, KEEP_ALL: 4 samples per worker in the writer, 64 in the
                      reader. The buffer always takes what arrives; its rate limiter holds workers back
@@ -31,9 +38,8 @@
   <profiles>
     <transport_descriptors>
       <transport_descriptor>
-        <transport_id>rdip_shm</transport_id>
-        <type>SHM</type>
-        <segment_size>4194304</segment_size>
+        <transport_id>rdip_udp</transport_id>
+        <type>UDPv4</type>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>rdip_udp_loopback</transport_id>
@@ -49,7 +55,6 @@
     <participant profile_name="rdip_participant">
       <rtps>
         <userTransports>
-          <transport_id>rdip_shm</transport_id>
           <transport_id>rdip_udp_loopback</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
@@ -65,9 +70,9 @@
     <participant profile_name="rdip_participant_network">
       <rtps>
         <userTransports>
-          <transport_id>rdip_shm</transport_id>
+          <transport_id>rdip_udp</transport_id>
         </userTransports>
-        <useBuiltinTransports>true</useBuiltinTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
 

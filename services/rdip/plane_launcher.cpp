@@ -302,8 +302,9 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
           report_error(kWho, c.name + " died 5 times in a row within 2 s of starting: giving up (see " + p.log_of(c) + ")");
           exit_code = kSimulationFailed;
         } else {
-          // A process killed by a signal could not delete its participant: remove its shared
-          // memory files (Fast DDS's own tool only removes those no live process holds).
+          // A process killed by a signal could not delete its participant. rdip's profiles use no
+          // shared memory (deploy/qos), but a QoS file that adds it leaves the dead process's
+          // files: remove them (Fast DDS's own tool only removes those no live process holds).
           if (WIFSIGNALED(status) && fs::exists("/usr/bin/fastdds")) {
             Child clean{Role::kWorker, "shm_clean", {"/usr/bin/fastdds", "shm", "clean"}};
             if (const pid_t cp = spawn(clean, p.log_of(clean)); cp > 0) ::waitpid(cp, nullptr, 0);
