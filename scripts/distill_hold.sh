@@ -18,6 +18,8 @@ work=$(absolute "${1:-$root/out/distill_hold}" "$here")
 rdip=$(absolute "${RDIP_BUILD_DIR:-build}" "$root")/services/rdip/rdip
 b3=$root/policies/planner_b3.rdpol  # the teacher (with the catch) and the first student
 [[ -x $rdip ]] || { echo "distill_hold: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }
+[[ -r $b3 ]] || { echo "distill_hold: cannot read the teacher '$b3'" >&2; exit 2; }
+(($# <= 1)) || { echo "distill_hold: usage: distill_hold.sh [WORK]" >&2; exit 2; }
 [[ -e $work ]] && { echo "distill_hold: $work exists; give another WORK" >&2; exit 2; }
 mkdir -p "$work" && cd "$work"
 label() {  # label FILE SEED STUDENT|- EPISODE_STEPS START OPTIONS...: 200k labels of the deployed b3

@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -144,13 +145,14 @@ std::vector<std::string> fastdds_shm_mapped_by(pid_t pid) {
       found.push_back(line.substr(at));
   return found;
 }
-std::vector<std::string> domain_port_files(int domain) {
+// What is there before a test starts (another run's leftovers) is not the test's.
+std::vector<std::string> domain_port_files(int domain, const std::vector<std::string>& before = {}) {
   std::vector<std::string> found;
   const int first = 7400 + 250 * domain;
   for (int port = first; port < first + 250; ++port)
     for (const std::string& f : {"/dev/shm/fastrtps_port" + std::to_string(port),
                                 "/dev/shm/sem.fastrtps_port" + std::to_string(port) + "_mutex"})
-      if (fs::exists(f)) found.push_back(f);
+      if (fs::exists(f) && std::find(before.begin(), before.end(), f) == before.end()) found.push_back(f);
   return found;
 }
 
@@ -164,6 +166,7 @@ std::vector<std::string> plane_run(const std::string& dir, int domain, const std
 TEST(PlaneE2E, TrainsRestartsAndResumes) {
   constexpr int kDomain = 20;
   const std::string dir = fresh_dir("run");
+  const auto port_files_before = domain_port_files(kDomain);
   Child plane(plane_run(dir, kDomain, "100000000"), testing::TempDir() + "plane_e2e_run.out");
   ASSERT_GT(plane.pid(), 0);
 
@@ -206,8 +209,12 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
   ASSERT_EQ(::kill(b0, SIGKILL), 0);
   EXPECT_TRUE(eventually([&] { return slurp(dir + "/logs/replay_buffer.log").find("replay_buffer: restored ") != std::string::npos; }, 30s))
       << slurp(dir + "/logs/replay_buffer.log");
-  for (const char* n : {"replay_buffer", "learner", "sim_worker/0", "sim_worker/1"}) {
-    const auto mapped = fastdds_shm_mapped_by(pid_of(dir, n));
+  std::vector<std::pair<std::string, pid_t>> plane_pids = {{"rdip train", plane.pid()}};
+  for (const char* n : {"replay_buffer", "learner", "sim_worker/0", "sim_worker/1"}) plane_pids.push_back({n, pid_of(dir, n)});
+  for (const auto& [n, pid] : plane_pids) {
+    ASSERT_GT(pid, 0) << n;
+    ASSERT_FALSE(slurp("/proc/" + std::to_string(pid) + "/maps").empty()) << n << ": its maps could not be read";
+    const auto mapped = fastdds_shm_mapped_by(pid);
     EXPECT_TRUE(mapped.empty()) << n << " maps Fast DDS shared memory: " << mapped.front();
   }
   const double updates_mid = field(monitor_once(kDomain), "learner", "updates");
@@ -239,7 +246,7 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
   const auto done_at = log2.rfind("learner: done: ");
   ASSERT_NE(done_at, std::string::npos) << log2;
   EXPECT_GT(std::atoll(log2.c_str() + done_at + 15), stopped_updates);
-  const auto left = domain_port_files(kDomain);
+  const auto left = domain_port_files(kDomain, port_files_before);
   EXPECT_TRUE(left.empty()) << "left in /dev/shm: " << left.front();
 }
 
@@ -248,6 +255,7 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
 TEST(PlaneE2E, PrioritizedRunAppliesPriorityUpdates) {
   constexpr int kDomain = 22;
   const std::string dir = fresh_dir("prioritized");
+  const auto port_files_before = domain_port_files(kDomain);
   std::vector<std::string> argv = plane_run(dir, kDomain, "100000000");
   argv[3] = "1";  // one worker
   // With domain randomisation and the deployed path in the workers' environments, too.
@@ -274,7 +282,7 @@ TEST(PlaneE2E, PrioritizedRunAppliesPriorityUpdates) {
       << slurp(dir + "/logs/replay_buffer.log");
   EXPECT_NE(slurp(dir + "/train_args.txt").find("--prioritized"), std::string::npos);  // kept for --resume
   EXPECT_NE(slurp(dir + "/train_args.txt").find("--param-spread"), std::string::npos);
-  const auto left = domain_port_files(kDomain);
+  const auto left = domain_port_files(kDomain, port_files_before);
   EXPECT_TRUE(left.empty()) << "left in /dev/shm: " << left.front();
 }
 

@@ -3,13 +3,13 @@
 // sim_worker each; every process joins through the discovery server with the network participant
 // profile. The hosts are linked by veth pairs to a Linux bridge in a fourth ("switch") namespace,
 // 10.250.0.1 (H0), .2 (H1), .3 (H2) on 10.250.0.0/24; nothing else is reachable from them, and
-// the services use UDP only (deploy/qos; shared memory would not cross namespaces either), so the
-// plane's traffic really goes over the veth links. Asserted: transitions of both worker hosts reach the buffer and the
-// learner updates; while H1's link is down the learner keeps updating on H2's data and nothing new
-// of H1 is heard; once it is up again H1's worker contributes again; then H2's link is down for
-// 26 s, past Fast DDS's 20 s participant lease, and its worker rejoins and contributes. Nothing is left behind:
-// namespaces deleted and processes ended (also when the test fails), the services use no Fast DDS
-// shared memory, and none is left in /dev/shm.
+// the services use UDP only (deploy/qos; shared memory would not cross namespaces either), so
+// the plane's traffic really goes over the veth links. Asserted: transitions of both worker hosts
+// reach the buffer and the learner updates; while H1's link is down the learner keeps updating on
+// H2's data and nothing new of H1 is heard; once it is up again H1's worker contributes again;
+// then H2's link is down for 26 s, past Fast DDS's 20 s participant lease, and its worker rejoins
+// and contributes. Nothing is left behind: namespaces deleted and processes ended (also when the
+// test fails), the services use no Fast DDS shared memory, and none is left in /dev/shm.
 // Needs root (CAP_SYS_ADMIN and CAP_NET_ADMIN for `ip netns add` and veth): where the machine does
 // not allow it, the test says so on one line and is skipped. Domain 23.
 #include <gtest/gtest.h>
@@ -463,6 +463,8 @@ TEST(PlaneNetns, PoolSurvivesAWorkerHostLinkGoingDownAndUp) {
     std::string held;
     for (const auto& f : services_shm) held += " " + f;
     EXPECT_TRUE(services_shm.empty()) << "the services hold Fast DDS shared memory:" << held;
+    // The scan itself works: the discovery server, with Fast DDS's default transports, maps some.
+    EXPECT_FALSE(ours.empty()) << "no Fast DDS shared memory seen even in the discovery server's maps";
 
     // 4. Clean shutdown, workers first (as the launcher does), then learner, buffer, server.
     EXPECT_EQ(w1.stop(30s), 0) << w1.output();

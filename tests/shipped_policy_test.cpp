@@ -66,9 +66,9 @@ TEST(ShippedPolicy, OnnxGraphGivesThePolicysActions) {
 
 // 5 trials per cell (the full report, policies/report/, has 20). The report's figures with the
 // margin 5 trials need (the GEMM kernel is chosen per CPU, so another machine's trials may part
-// from these): deployed and alone, 1.00 in every cell on three seeds and 0.95 at worst on the
-// fourth -> here >= 0.8 (1.00 here), mean reward 805-818 over 100 episodes -> >= 750 over 20
-// (831 deployed, 825 alone here).
+// from these): deployed and alone, 1.00 in every cell on six of seven seeds and 0.95 at worst on
+// the seventh -> here >= 0.8 (1.00 here), mean reward 800-838 over 100 episodes -> >= 750 over 20
+// (827 deployed, 834 alone here).
 TEST(ShippedPolicy, PassesTheReducedMatrix) {
   const auto deployed = run_command({RDIP_BIN, "evaluate", kPolicy, "--trials", "5", "--reward-episodes", "20",
                                      "--lqr-catch", "--min-success", "0.8", "--min-reward", "750"});
