@@ -5,7 +5,8 @@
 # and rdip distill refits the student gently to all labels so far; two rounds, 1.2 M labels. Far
 # from the targets the labels are b3's own actions, so its planner-taught transitions stay; near
 # them they are the LQR's. No planner: the labels cost a simulation step each (seconds per 200k).
-# Usage: distill_hold.sh [WORK=out/distill_hold]
+# Usage: distill_hold.sh [WORK=out/distill_hold] [TEACHER=policies/planner_b3.rdpol]
+# TEACHER: the policy whose deployed controller labels, and the first student (default b3).
 # Writes WORK/c1.rdpol, WORK/c2.rdpol (the student of the second round, shipped in session 8 as
 # policies/rdip.rdpol = policies/hold_c2.rdpol), WORK/student.rdpol (= c2) and the label
 # files. Deterministic for a build and CPU. WORK is relative to the current directory;
@@ -16,10 +17,10 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 absolute() { if [[ $1 == /* ]]; then echo "$1"; else echo "$2/$1"; fi; }
 work=$(absolute "${1:-$root/out/distill_hold}" "$here")
 rdip=$(absolute "${RDIP_BUILD_DIR:-build}" "$root")/services/rdip/rdip
-b3=$root/policies/planner_b3.rdpol  # the teacher (with the catch) and the first student
+b3=$(absolute "${2:-$root/policies/planner_b3.rdpol}" "$here")  # the teacher (with the catch) and the first student
 [[ -x $rdip ]] || { echo "distill_hold: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }
 [[ -r $b3 ]] || { echo "distill_hold: cannot read the teacher '$b3'" >&2; exit 2; }
-(($# <= 1)) || { echo "distill_hold: usage: distill_hold.sh [WORK]" >&2; exit 2; }
+(($# <= 2)) || { echo "distill_hold: usage: distill_hold.sh [WORK] [TEACHER]" >&2; exit 2; }
 [[ -e $work ]] && { echo "distill_hold: $work exists; give another WORK" >&2; exit 2; }
 mkdir -p "$work" && cd "$work"
 label() {  # label FILE SEED STUDENT|- EPISODE_STEPS START OPTIONS...: 200k labels of the deployed b3

@@ -1,5 +1,6 @@
 #include "eval/evaluator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -13,6 +14,18 @@ namespace rdip::eval {
 
 using model::Equilibrium;
 using model::State;
+
+double Cell::settle_median_s() const {
+  if (settle_s.empty()) return std::nan("");
+  std::vector<double> v = settle_s;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double Cell::settle_max_s() const {
+  return settle_s.empty() ? std::nan("") : *std::max_element(settle_s.begin(), settle_s.end());
+}
 
 std::vector<std::string> EvalOptions::validate() const {
   std::vector<std::string> p = env.validate();
@@ -218,7 +231,10 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
       const int cell = i / o.trials;
       Cell& c = report.matrix[cell / 4][cell % 4];
       ++c.trials;
-      if (roll.alive(i) && roll.inside(i) >= hold) ++c.successes;
+      if (roll.alive(i) && roll.inside(i) >= hold) {
+        ++c.successes;
+        c.settle_s.push_back((horizon - roll.inside(i)) * e.dt * e.substeps);
+      }
     }
   }
 
@@ -285,6 +301,26 @@ std::string rate_rows(const std::array<std::array<Cell, Cols>, 4>& cells, const 
     s += "[";
     for (std::size_t j = 0; j < Cols; ++j) {
       std::snprintf(buf, sizeof buf, "%s%.4f", j ? ", " : "", cells[i][j].rate());
+      s += buf;
+    }
+    s += "]";
+  }
+  return s + "]";
+}
+
+// "[[m, m, m, m], ...]" (4 x 4) of the matrix's settle times, null where no trial succeeded.
+std::string settle_rows(const std::array<std::array<Cell, 4>, 4>& cells, bool max, const char* row_sep) {
+  std::string s = "[";
+  char buf[32];
+  for (int i = 0; i < 4; ++i) {
+    s += i ? row_sep : "";
+    s += "[";
+    for (int j = 0; j < 4; ++j) {
+      const double v = max ? cells[i][j].settle_max_s() : cells[i][j].settle_median_s();
+      if (std::isnan(v))
+        std::snprintf(buf, sizeof buf, "%snull", j ? ", " : "");
+      else
+        std::snprintf(buf, sizeof buf, "%s%.3f", j ? ", " : "", v);
       s += buf;
     }
     s += "]";
@@ -386,6 +422,8 @@ std::string to_json(const EvalReport& report, const EvalOptions& o, const std::s
                 o.lqr.q[4], o.lqr.q[5], o.lqr.r);
   s += buf;
   s += "  \"trials\": " + std::to_string(o.trials) + ",\n  \"matrix\": " + rate_rows(r.matrix, ",\n             ");
+  s += ",\n  \"settle_median_s\": " + settle_rows(r.matrix, false, ",\n                      ");
+  s += ",\n  \"settle_max_s\": " + settle_rows(r.matrix, true, ",\n                   ");
   std::snprintf(buf, sizeof buf,
                 ",\n  \"matrix_rows\": \"from EP0..EP3\", \"matrix_cols\": \"to EP0..EP3\",\n"
                 "  \"worst_transition\": %.4f,\n  \"worst_hold\": %.4f,\n"

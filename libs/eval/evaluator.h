@@ -55,7 +55,13 @@ struct EvalOptions {
 struct Cell {
   int trials = 0;
   int successes = 0;
+  // Matrix cells: each success's settle time [s], when it entered the tolerance for good (the
+  // start of the stretch inside that lasts to the horizon; 0 when it never left). A success that
+  // settles late, e.g. after a lost first swing, shows here and not in the rate.
+  std::vector<double> settle_s;
   double rate() const { return trials ? static_cast<double>(successes) / trials : 0.0; }
+  double settle_median_s() const;  // NaN without a success
+  double settle_max_s() const;     // NaN without a success
 };
 
 // Where the mean reward goes: the reward episodes' per-step reward second by second, the

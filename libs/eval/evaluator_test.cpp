@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "tqc/agent.h"
 
 namespace rdip::eval {
@@ -23,8 +25,25 @@ TEST(Evaluator, DoingNothingHoldsDownDownOnly) {
   EXPECT_EQ(r->matrix[0][0].successes, 4);  // EP0 is stable: a small swing stays within tolerance
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j)
-      if (i != 0 || j != 0) EXPECT_EQ(r->matrix[i][j].successes, 0) << i << "->" << j;
+      if (i != 0 || j != 0) {
+        EXPECT_EQ(r->matrix[i][j].successes, 0) << i << "->" << j;
+      }
   EXPECT_EQ(r->worst_transition_rate(), 0.0);
+  // One settle time per success, inside [0, horizon - hold]; none where no trial succeeded.
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      const Cell& c = r->matrix[i][j];
+      ASSERT_EQ(c.settle_s.size(), static_cast<std::size_t>(c.successes)) << i << "->" << j;
+      for (double t : c.settle_s) {
+        EXPECT_GE(t, 0.0);
+        EXPECT_LE(t, o.horizon_s - o.hold_s + 1e-9);
+      }
+      if (c.successes == 0) {
+        EXPECT_TRUE(std::isnan(c.settle_median_s()) && std::isnan(c.settle_max_s()));
+      }
+    }
+  EXPECT_LE(r->matrix[0][0].settle_median_s(), r->matrix[0][0].settle_max_s());
+  EXPECT_GE(r->matrix[0][0].settle_median_s(), 0.0);
   EXPECT_GT(r->mean_reward, 0.0);
   EXPECT_LT(r->mean_reward, 897.0);
   // An impulse at EP0 leaves an undamped swing much larger than the tolerance: no recovery.
@@ -32,6 +51,8 @@ TEST(Evaluator, DoingNothingHoldsDownDownOnly) {
   EXPECT_EQ(r->recovery[3][1].successes, 0);
   const std::string json = to_json(*r, o, "zero.rdpol");
   EXPECT_NE(json.find("\"worst_transition\": 0.0000"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"settle_median_s\": [["), std::string::npos) << json;
+  EXPECT_NE(json.find("null"), std::string::npos) << json;  // the cells no trial passed
 }
 
 // The deployed controller: with the LQR catching near the target, the do-nothing policy holds
@@ -50,8 +71,21 @@ TEST(Evaluator, LqrCatchHoldsEveryEquilibriumWithADoNothingPolicy) {
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j)
         EXPECT_EQ(r->matrix[i][j].successes, i == j ? 3 : 0) << i << "->" << j << " encoders " << encoders;
+    // Each start is inside the catch region: the holds settle within the first second.
+    for (int i = 0; i < 4; ++i) EXPECT_LT(r->matrix[i][i].settle_max_s(), 1.0) << "EP" << i << " encoders " << encoders;
     EXPECT_NE(to_json(*r, o, "zero.rdpol").find("\"controller\": \"policy + LQR catch\""), std::string::npos);
   }
+}
+
+TEST(Evaluator, SettleTimesSummariseAsMedianAndSlowest) {
+  Cell c;
+  EXPECT_TRUE(std::isnan(c.settle_median_s()));
+  c.settle_s = {3.0, 1.0, 2.0};
+  EXPECT_DOUBLE_EQ(c.settle_median_s(), 2.0);
+  EXPECT_DOUBLE_EQ(c.settle_max_s(), 3.0);
+  c.settle_s.push_back(4.0);
+  EXPECT_DOUBLE_EQ(c.settle_median_s(), 2.5);
+  EXPECT_DOUBLE_EQ(c.settle_max_s(), 4.0);
 }
 
 // The breakdown adds up: its per-second means sum to the mean reward (x steps per second), its

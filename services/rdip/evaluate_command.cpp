@@ -58,6 +58,18 @@ void print_report(const eval::EvalReport& r, const env::EnvOptions& e, bool lqr_
     std::printf("\n");
   }
   std::printf("worst transition %.2f, worst hold %.2f\n", r.worst_transition_rate(), r.worst_hold_rate());
+  std::printf("settled for good after [s], median (slowest) of the successful trials:\n");
+  for (int i = 0; i < 4; ++i) {
+    std::printf("%16s", kNames[i]);
+    for (int j = 0; j < 4; ++j) {
+      const eval::Cell& c = r.matrix[i][j];
+      if (c.settle_s.empty())
+        std::printf("%15s", "-");
+      else
+        std::printf("    %4.1f (%4.1f)", c.settle_median_s(), c.settle_max_s());
+    }
+    std::printf("\n");
+  }
   std::printf("mean episode reward over %d Eq. (15) episodes: %.1f (paper: 897)%s\n", r.reward_episodes, r.mean_reward,
               e.reward == env::RewardForm::kPrinted ? ", Eq. (16) as printed" : "");
   const eval::RewardBreakdown& b = r.reward_breakdown;

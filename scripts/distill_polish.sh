@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# More planner DAgger on the shipped recipe's last student (docs/training.md, session 8): the
+# student, deployed (with the LQR catch), acts on Eq. (15) episodes; the MPPI planner (the
+# student as its prior, 64 samples over 1 s, sigma 0.3, warm plans) labels every state it visits
+# (rdip demos --label-only); rdip distill refits the student gently (4 epochs, lr 3e-5, batch 512)
+# to all planner labels so far beside scripts/distill_hold.sh's labels (b3's deployed controller
+# on b3's and c1's states alone), which keep the holds; the refitted student acts in the next round.
+# Usage: distill_polish.sh ROUNDS [HOLD_WORK] [WORK=out/distill_polish]
+# ROUNDS: 1 to 3 (round k's student is WORK/r<k>.rdpol; round 3's is policies/polish_r3.rdpol,
+# kept, not shipped: alone it reaches EP3 in the 60 s sequence only after 4.3-4.5 s of the 6 s
+# allowed, where the shipped c2 takes 1.7 s). HOLD_WORK: a finished distill_hold.sh
+# directory (its c2.rdpol and label files); run when missing (~1 min). Each round labels 150k
+# states in two processes (~5.5 min on the two cores). Deterministic for a build and CPU. Paths
+# are relative to the current directory; RDIP_BUILD_DIR (default build) to the repository. Run
+# after scripts/build.sh.
+set -euo pipefail
+here=$PWD
+root=$(cd "$(dirname "$0")/.." && pwd)
+absolute() { if [[ $1 == /* ]]; then echo "$1"; else echo "$2/$1"; fi; }
+rounds=${1:?usage: distill_polish.sh ROUNDS [HOLD_WORK] [WORK]}
+[[ $rounds =~ ^[1-3]$ ]] || { echo "distill_polish: ROUNDS must be 1, 2 or 3" >&2; exit 2; }
+hold_work=$(absolute "${2:-$root/out/distill_hold}" "$here")
+work=$(absolute "${3:-$root/out/distill_polish}" "$here")
+rdip=$(absolute "${RDIP_BUILD_DIR:-build}" "$root")/services/rdip/rdip
+[[ -x $rdip ]] || { echo "distill_polish: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }
+[[ -e $work ]] && { echo "distill_polish: $work exists; give another WORK" >&2; exit 2; }
+if [[ ! -r $hold_work/student.rdpol ]]; then
+  [[ -e $hold_work ]] && { echo "distill_polish: $hold_work holds no finished distill_hold run" >&2; exit 2; }
+  "$root/scripts/distill_hold.sh" "$hold_work"
+fi
+anchors=$hold_work/e0.bin,$hold_work/n1.bin,$hold_work/t1.bin,$hold_work/p1.bin,$hold_work/n2.bin,$hold_work/t2.bin
+mkdir -p "$work" && cd "$work"
+label() {  # label STUDENT FILE SEED: the planner labels 75k states of the deployed student
+  "$rdip" demos "$1" --label-only --lqr-catch --out "$2" --steps 75000 --episode-steps 400 --samples 64 \
+    --horizon 100 --sigma 0.3 --seed "$3" | tail -n1
+}
+fit_seeds=(0 4 5)  # the distill seeds of rounds 1, 2, 3
+student=$hold_work/c2.rdpol
+files=
+for k in $(seq 1 "$rounds"); do
+  label "$student" "q${k}_1.bin" $((9000001 + 100000 * k)) > "q${k}_1.log" &
+  first=$!
+  label "$student" "q${k}_2.bin" $((9000002 + 100000 * k)) > "q${k}_2.log" &
+  second=$!
+  wait "$first" && wait "$second" || { echo "distill_polish: labelling round $k failed" >&2; exit 1; }
+  cat "q${k}_1.log" "q${k}_2.log"
+  files+=q${k}_1.bin,q${k}_2.bin,
+  "$rdip" distill "$student" --demos "$files$anchors" --out "r$k.rdpol" --epochs 4 --lr 3e-5 --batch 512 \
+    --holdout-block 400 --keep last --seed "${fit_seeds[k - 1]}" | tail -n1
+  student=r$k.rdpol
+done
+cp "$student" student.rdpol
+echo "student.rdpol = $student"
