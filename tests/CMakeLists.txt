@@ -7,7 +7,7 @@ if(NOT RDIP_BUILD_TESTS)
 endif()
 
 # Shared by the end-to-end tests: run a binary, capture its exit code, stdout and stderr.
-add_library(rdip_test_util STATIC test_util/run_command.cpp)
+add_library(rdip_test_util STATIC test_util/run_command.cpp test_util/fastdds_shm.cpp)
 add_library(rdip::test_util ALIAS rdip_test_util)
 target_include_directories(rdip_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 

@@ -13,7 +13,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -21,12 +20,14 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <thread>
 
 #include "bus/bus.h"
 #include "bus/plane.h"
 #include "fastdds/trainPubSubTypes.h"
+#include "test_util/fastdds_shm.h"
 #include "test_util/run_command.h"
 
 extern char** environ;
@@ -135,24 +136,12 @@ pid_t pid_of(const std::string& run_dir, const std::string& name) {
 
 // The plane's processes use no Fast DDS shared memory (deploy/qos: UDP only; with Fast DDS 2.9's
 // shared memory a buffer restarted after kill -9 could stay deaf for good): nothing of theirs is
-// mapped from /dev/shm, and a SIGKILL leaves no port files of the test's domain (7400 + 250 d ...
-// + 249: no other test uses the domain) behind.
-std::vector<std::string> fastdds_shm_mapped_by(pid_t pid) {
-  std::vector<std::string> found;
-  std::istringstream in(slurp("/proc/" + std::to_string(pid) + "/maps"));
-  for (std::string line; std::getline(in, line);)
-    if (const auto at = line.find("/dev/shm/"); at != std::string::npos && line.find("fast", at) != std::string::npos)
-      found.push_back(line.substr(at));
-  return found;
-}
-// What is there before a test starts (another run's leftovers) is not the test's.
-std::vector<std::string> domain_port_files(int domain, const std::vector<std::string>& before = {}) {
-  std::vector<std::string> found;
-  const int first = 7400 + 250 * domain;
-  for (int port = first; port < first + 250; ++port)
-    for (const std::string& f : {"/dev/shm/fastrtps_port" + std::to_string(port),
-                                "/dev/shm/sem.fastrtps_port" + std::to_string(port) + "_mutex"})
-      if (fs::exists(f) && std::find(before.begin(), before.end(), f) == before.end()) found.push_back(f);
+// mapped from /dev/shm, and a SIGKILL leaves no port files of the test's domain behind (those
+// there before the test started, another run's leftovers, are not the test's).
+std::set<std::string> new_port_files(int domain, const std::set<std::string>& before) {
+  std::set<std::string> found;
+  for (const auto& f : test::fastdds_port_files(domain))
+    if (!before.count(f)) found.insert(f);
   return found;
 }
 
@@ -166,7 +155,7 @@ std::vector<std::string> plane_run(const std::string& dir, int domain, const std
 TEST(PlaneE2E, TrainsRestartsAndResumes) {
   constexpr int kDomain = 20;
   const std::string dir = fresh_dir("run");
-  const auto port_files_before = domain_port_files(kDomain);
+  const auto port_files_before = test::fastdds_port_files(kDomain);
   Child plane(plane_run(dir, kDomain, "100000000"), testing::TempDir() + "plane_e2e_run.out");
   ASSERT_GT(plane.pid(), 0);
 
@@ -214,8 +203,8 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
   for (const auto& [n, pid] : plane_pids) {
     ASSERT_GT(pid, 0) << n;
     ASSERT_FALSE(slurp("/proc/" + std::to_string(pid) + "/maps").empty()) << n << ": its maps could not be read";
-    const auto mapped = fastdds_shm_mapped_by(pid);
-    EXPECT_TRUE(mapped.empty()) << n << " maps Fast DDS shared memory: " << mapped.front();
+    const auto mapped = test::fastdds_shm_mapped_by(pid);
+    EXPECT_TRUE(mapped.empty()) << n << " maps Fast DDS shared memory: " << *mapped.begin();
   }
   const double updates_mid = field(monitor_once(kDomain), "learner", "updates");
   // On failure: the launcher's progress lines (inserted, updates, workers) and the three logs show
@@ -246,8 +235,8 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
   const auto done_at = log2.rfind("learner: done: ");
   ASSERT_NE(done_at, std::string::npos) << log2;
   EXPECT_GT(std::atoll(log2.c_str() + done_at + 15), stopped_updates);
-  const auto left = domain_port_files(kDomain, port_files_before);
-  EXPECT_TRUE(left.empty()) << "left in /dev/shm: " << left.front();
+  const auto left = new_port_files(kDomain, port_files_before);
+  EXPECT_TRUE(left.empty()) << "left in /dev/shm: " << *left.begin();
 }
 
 // --prioritized: the launcher starts a prioritized buffer, whose batches carry ids and weights;
@@ -255,7 +244,7 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
 TEST(PlaneE2E, PrioritizedRunAppliesPriorityUpdates) {
   constexpr int kDomain = 22;
   const std::string dir = fresh_dir("prioritized");
-  const auto port_files_before = domain_port_files(kDomain);
+  const auto port_files_before = test::fastdds_port_files(kDomain);
   std::vector<std::string> argv = plane_run(dir, kDomain, "100000000");
   argv[3] = "1";  // one worker
   // With domain randomisation and the deployed path in the workers' environments, too.
@@ -282,8 +271,8 @@ TEST(PlaneE2E, PrioritizedRunAppliesPriorityUpdates) {
       << slurp(dir + "/logs/replay_buffer.log");
   EXPECT_NE(slurp(dir + "/train_args.txt").find("--prioritized"), std::string::npos);  // kept for --resume
   EXPECT_NE(slurp(dir + "/train_args.txt").find("--param-spread"), std::string::npos);
-  const auto left = domain_port_files(kDomain, port_files_before);
-  EXPECT_TRUE(left.empty()) << "left in /dev/shm: " << left.front();
+  const auto left = new_port_files(kDomain, port_files_before);
+  EXPECT_TRUE(left.empty()) << "left in /dev/shm: " << *left.begin();
 }
 
 TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {

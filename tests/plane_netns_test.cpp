@@ -31,6 +31,7 @@
 #include <sstream>
 #include <thread>
 
+#include "test_util/fastdds_shm.h"
 #include "test_util/run_command.h"
 
 namespace rdip {
@@ -262,36 +263,6 @@ double buffer_inserted(const Snapshot& s) {
 const std::string kW1 = "worker/sim_worker/1";  // on H1
 const std::string kW2 = "worker/sim_worker/2";  // on H2
 
-// Fast DDS's files in /dev/shm (segments, ports and their locks, data-sharing pools).
-bool is_fastdds_shm(const std::string& n) {
-  return n.find("fastrtps_") != std::string::npos || n.find("fast_datasharing") != std::string::npos;
-}
-// Those that process `pid` maps now.
-std::set<std::string> shm_files_of(pid_t pid) {
-  std::set<std::string> s;
-  std::istringstream in(slurp("/proc/" + std::to_string(pid) + "/maps"));
-  for (std::string line; std::getline(in, line);)
-    if (const auto at = line.find("/dev/shm/"); at != std::string::npos) {
-      std::string n = line.substr(at + 9);
-      if (const auto sp = n.find(' '); sp != std::string::npos) n.resize(sp);  // " (deleted)"
-      if (is_fastdds_shm(n)) s.insert(n);
-    }
-  return s;
-}
-// This test's domain's port files (port 7400 + 250 d + ...: no other test uses domain 23).
-std::set<std::string> domain_port_files() {
-  std::set<std::string> s;
-  const std::string stem = "fastrtps_port";
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator("/dev/shm", ec)) {
-    const std::string n = e.path().filename().string();
-    const auto at = n.find(stem);
-    if (at == std::string::npos) continue;
-    const int port = std::atoi(n.c_str() + at + stem.size());
-    if (port >= 7400 + 250 * kDomain && port < 7400 + 250 * (kDomain + 1)) s.insert(n);
-  }
-  return s;
-}
 bool mapped_by_a_process(const std::string& name) {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator("/proc", ec)) {
@@ -372,7 +343,7 @@ TEST(PlaneNetns, PoolSurvivesAWorkerHostLinkGoingDownAndUp) {
     auto note_shm = [&] {
       for (Child* c : {&server, &buffer, &learner, &w1, &w2})
         if (c->running())
-          for (const auto& f : shm_files_of(c->pid())) {
+          for (const auto& f : test::fastdds_shm_mapped_by(c->pid())) {
             ours.insert(f);
             if (c != &server) services_shm.insert(f);
           }
@@ -478,7 +449,7 @@ TEST(PlaneNetns, PoolSurvivesAWorkerHostLinkGoingDownAndUp) {
   EXPECT_EQ(left.find(kPrefix + std::to_string(::getpid()) + "-"), std::string::npos) << left;
   // Files of other processes (tests running beside this one) are not looked at; a file still
   // mapped by a live process is not left behind.
-  for (const auto& f : domain_port_files()) ours.insert(f);
+  for (const auto& f : test::fastdds_port_files(kDomain)) ours.insert(f);
   std::vector<std::string> leftovers;
   eventually([&] {
     leftovers.clear();

@@ -291,41 +291,35 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
   return report;
 }
 
-// "[[r, r, r, r], ...]" (4 x 4) and "[[a, b], ...]" (4 x 2) of success rates.
-template <std::size_t Cols>
-std::string rate_rows(const std::array<std::array<Cell, Cols>, 4>& cells, const char* row_sep) {
+// "[[v, v, v, v], ...]" (4 x 4) or "[[a, b], ...]" (4 x 2): `value` of each cell in `format`,
+// null where it is NaN (a settle time without a success).
+template <std::size_t Cols, typename Value>
+std::string cell_rows(const std::array<std::array<Cell, Cols>, 4>& cells, const char* row_sep, const char* format,
+                      Value value) {
   std::string s = "[";
   char buf[32];
   for (int i = 0; i < 4; ++i) {
     s += i ? row_sep : "";
     s += "[";
     for (std::size_t j = 0; j < Cols; ++j) {
-      std::snprintf(buf, sizeof buf, "%s%.4f", j ? ", " : "", cells[i][j].rate());
-      s += buf;
+      const double v = value(cells[i][j]);
+      s += j ? ", " : "";
+      if (std::isnan(v)) {
+        s += "null";
+      } else {
+        std::snprintf(buf, sizeof buf, format, v);
+        s += buf;
+      }
     }
     s += "]";
   }
   return s + "]";
 }
 
-// "[[m, m, m, m], ...]" (4 x 4) of the matrix's settle times, null where no trial succeeded.
-std::string settle_rows(const std::array<std::array<Cell, 4>, 4>& cells, bool max, const char* row_sep) {
-  std::string s = "[";
-  char buf[32];
-  for (int i = 0; i < 4; ++i) {
-    s += i ? row_sep : "";
-    s += "[";
-    for (int j = 0; j < 4; ++j) {
-      const double v = max ? cells[i][j].settle_max_s() : cells[i][j].settle_median_s();
-      if (std::isnan(v))
-        std::snprintf(buf, sizeof buf, "%snull", j ? ", " : "");
-      else
-        std::snprintf(buf, sizeof buf, "%s%.3f", j ? ", " : "", v);
-      s += buf;
-    }
-    s += "]";
-  }
-  return s + "]";
+// Success rates of a matrix or of recovery.
+template <std::size_t Cols>
+std::string rate_rows(const std::array<std::array<Cell, Cols>, 4>& cells, const char* row_sep) {
+  return cell_rows(cells, row_sep, "%.4f", [](const Cell& c) { return c.rate(); });
 }
 
 // The deployed-path options an evaluation ran under.
@@ -422,8 +416,10 @@ std::string to_json(const EvalReport& report, const EvalOptions& o, const std::s
                 o.lqr.q[4], o.lqr.q[5], o.lqr.r);
   s += buf;
   s += "  \"trials\": " + std::to_string(o.trials) + ",\n  \"matrix\": " + rate_rows(r.matrix, ",\n             ");
-  s += ",\n  \"settle_median_s\": " + settle_rows(r.matrix, false, ",\n                      ");
-  s += ",\n  \"settle_max_s\": " + settle_rows(r.matrix, true, ",\n                   ");
+  s += ",\n  \"settle_median_s\": " +
+       cell_rows(r.matrix, ",\n                      ", "%.3f", [](const Cell& c) { return c.settle_median_s(); });
+  s += ",\n  \"settle_max_s\": " +
+       cell_rows(r.matrix, ",\n                   ", "%.3f", [](const Cell& c) { return c.settle_max_s(); });
   std::snprintf(buf, sizeof buf,
                 ",\n  \"matrix_rows\": \"from EP0..EP3\", \"matrix_cols\": \"to EP0..EP3\",\n"
                 "  \"worst_transition\": %.4f,\n  \"worst_hold\": %.4f,\n"
