@@ -3,6 +3,8 @@
 // mixes them into its batches; bad input gets one line and exit status 2, nothing stored is lost.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -194,6 +196,46 @@ TEST(DemosCli, TheDeployedControllerTeachesAStudent) {
     EXPECT_NEAR(own_actions->act[i], acts[i], 1e-5f) << i;
 }
 
+// Labels on the deployed path (--encoders, --latency-ms): the deployed controller observes
+// through the rig's encoders and acts 1 ms late; the file keeps what it observed (the same
+// starts as without, measured), says so, and does not mix with ideal-path files, while
+// rdip distill takes both.
+TEST(DemosCli, LabelsOnTheDeployedPath) {
+  const std::string ideal = fresh("ideal_labels.bin"), measured = fresh("measured_labels.bin");
+  auto args = demos_run(ideal, "40");
+  args.push_back("--label-only");
+  ASSERT_EQ(run_command(args).exit_code, 0);
+  args[4] = measured;
+  for (const char* a : {"--encoders", "--latency-ms", "1"}) args.push_back(a);
+  const auto r = run_command(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto a = trainer::load_demos(ideal), b = trainer::load_demos(measured);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_NE(b->notes.find("deployed path: encoders 20000/8192/4096 counts, latency 1 physics step(s)"),
+            std::string::npos) << b->notes;
+  EXPECT_EQ(a->notes.find("deployed path"), std::string::npos) << a->notes;
+  EXPECT_NE(b->environment.find("encoders=20000/8192/4096/10\nlatency_steps=1\n"), std::string::npos)
+      << b->environment;
+  // The first observation: the same start, seen through the encoders (close, not equal).
+  ASSERT_EQ(a->obs_size, b->obs_size);
+  float most = 0;
+  for (int k = 0; k < a->obs_size; ++k) most = std::max(most, std::abs(a->obs[k] - b->obs[k]));
+  EXPECT_GT(most, 0.0f);
+  EXPECT_LT(most, 0.05f);
+  auto append = args;
+  append[4] = ideal;
+  append.push_back("--append");
+  const auto refused = run_command(append);
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("encoders="), std::string::npos) << refused.err;
+  EXPECT_EQ(trainer::load_demos(ideal)->size(), 40u);
+  const auto distilled = run_command({RDIP_BIN, "distill", kPolicy, "--demos", ideal + "," + measured, "--out",
+                                      fresh("both.rdpol"), "--epochs", "1", "--batch", "16", "--holdout", "0.25",
+                                      "--holdout-block", "10"});
+  ASSERT_EQ(distilled.exit_code, 0) << distilled.err;
+  EXPECT_NE(distilled.out.find("80 labels from 2 file(s)"), std::string::npos) << distilled.out;
+}
+
 TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
   const std::string junk = fresh("junk.bin");
   std::ofstream(junk) << "junk";
@@ -205,6 +247,7 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
   const std::vector<Case> cases = {
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("x.bin"), "--catch-level", "3"}, "only with --lqr-catch"},
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("y.bin"), "--samples", "1"}, "samples must be >= 2"},
+      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("l.bin"), "--latency-ms", "10"}, "--latency-ms must be in [0, 9]"},
       {{RDIP_BIN, "demos", fresh("none.rdpol"), "--out", fresh("z.bin")}, "none.rdpol"},
       {{RDIP_BIN, "demos", kPolicy, "--out", junk, "--append"}, "not a demonstrations file"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demo-fraction", "0.5"}, "only with --demos"},

@@ -69,7 +69,7 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
       locked[i] = 0;
       if (!lqr) continue;
       if (restart) switches[i].reset();
-      a[i] = control::apply_catch(switches[i], *lqr, env.state(i), env.target(i), e.u_max, a[i]);
+      a[i] = control::apply_catch(switches[i], *lqr, env.measured(i), env.target(i), e.u_max, a[i]);
       locked[i] = switches[i].lqr_active() ? 1 : 0;
     }
   };

@@ -6,6 +6,11 @@
 // start, so the two mean returns compare on the same episodes. The planner plans with the exact model and state: the
 // teacher is an offline tool, not a controller for the rig.
 //
+// With env's deployed path (encoders, latency_steps), the deployed controller, the paired run
+// and the prior in the planner's rollouts act on what the encoders report (the catch too), late
+// by the latency; the planner starts from the exact state; each label is stored beside the
+// observation the policy had (the measured one).
+//
 // With label_only (DAgger, Ross et al. 2011): the deployed controller itself acts and the
 // planner only labels each state it visits with the action it would have taken there; the file
 // is then labels on the student's own states (trainer::Demos::labels_only), for `rdip distill`.

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cli.h"
+#include "deployed_path.h"
 #include "core/stop_signal.h"
 #include "mpc/teacher.h"
 #include "shared/catch_options.h"
@@ -26,6 +27,7 @@ struct DemosArgs {
   double save_every = 60;
   std::optional<std::uint64_t> planner_seed;
   std::string teacher_kind = "planner", student;
+  DeployedPathArgs path;  // the deployed sensing path in the episodes (and the planner's rollouts)
 };
 
 // What SIGINT/SIGTERM stop (StopOnSignal wants a stop()).
@@ -56,10 +58,17 @@ std::string describe(const DemosArgs& a) {
                 "spread %g, seed %llu",
                 e.episode_steps, e.start.at_equilibrium, e.start.at_target, e.start.target_angle, e.start.target_rate,
                 e.param_spread, static_cast<unsigned long long>(e.seed));
-  return d + buf;
+  d += buf;
+  if (e.encoders.on() || e.latency_steps > 0) {
+    std::snprintf(buf, sizeof buf, "; deployed path: encoders %d/%d/%d counts, latency %d physics step(s)",
+                  e.encoders.counts_theta, e.encoders.counts_alpha, e.encoders.counts_beta, e.latency_steps);
+    d += buf;
+  }
+  return d;
 }
 
 int run_demos(DemosArgs a) {
+  if (auto st = apply_deployed_path(a.path, a.teacher.env); !st) return report_error(kWho, st.message()), kBadInput;
   auto policy = tqc::Policy::load(a.policy);
   if (!policy) {
     report_error(kWho, policy.message());
@@ -176,6 +185,7 @@ void add_demos_command(CLI::App& app, int& exit_code) {
                 "and the paired run draws its own")
       ->capture_default_str();
   c->add_option("--seed", e.seed, "Seed of the starts and of the planner's noise")->capture_default_str();
+  add_deployed_path_options(*c, a->path);  // (the labels: the planner's, from the exact state)
   std::vector<CLI::Option*> planning_flags = {
       c->add_flag("--fresh-plans", t.fresh_plans,
                   "Plan from the prior alone at every step (no warm start): labels that depend on the state only"),

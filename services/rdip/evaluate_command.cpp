@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "deployed_path.h"
 #include "gnuplot.h"
 #include "core/binary_io.h"
 #include "core/format.h"
@@ -34,8 +35,7 @@ struct EvaluateArgs {
   double min_reward = -1;   // fail (exit 4) below this mean reward
   std::vector<double> lqr_q;  // --lqr-q: the catch's LQR state weights (empty: its defaults)
   // The deployed path for the main evaluation (EnvOptions::encoders, latency_steps, param_spread).
-  bool encoders = false;
-  int latency_ms = 0;
+  DeployedPathArgs path;
   double param_spread = 0;
   bool robustness = false;         // also the matrix and recovery under eval::robustness_conditions
   double min_robust_success = -1;  // fail (exit 4) below this rate in any cell of any condition
@@ -143,14 +143,9 @@ void plot_heatmap(const std::filesystem::path& dir, const std::string& csv, cons
 
 // The deployed-path options, checked here so that the message names the flag.
 Status apply_deployed_path(const EvaluateArgs& a, env::EnvOptions& e) {
-  const int period_ms = static_cast<int>(std::llround(e.substeps * e.dt * 1e3));
-  if (a.latency_ms < 0 || a.latency_ms >= period_ms)
-    return Error{"--latency-ms must be in [0, " + std::to_string(period_ms - 1) + "] (within the " +
-                 std::to_string(period_ms) + " ms agent step), got " + std::to_string(a.latency_ms)};
+  if (auto st = apply_deployed_path(a.path, e); !st) return st;
   if (!(a.param_spread >= 0 && a.param_spread < 1))
     return Error{"--param-spread must be in [0, 1) (0.1: +-10 %), got " + format_number(a.param_spread)};
-  if (a.encoders) e.encoders = env::rig_encoders();
-  e.latency_steps = env::latency_steps_for(a.latency_ms, e.dt);
   e.param_spread = a.param_spread;
   return Status::Ok();
 }
@@ -269,8 +264,7 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
   c->add_option("--lqr-r", a->eval.lqr.r, "With --lqr-catch: the LQR's input weight, as the controller service's --lqr-r")
       ->capture_default_str()
       ->needs(lqr_catch);
-  c->add_flag("--encoders", a->encoders, "Observe through the rig's encoders (20000/8192/4096 counts, rates by the bridge's estimator)");
-  c->add_option("--latency-ms", a->latency_ms, "The new action takes effect this many ms into each 10 ms step")->capture_default_str();
+  add_deployed_path_options(*c, a->path);
   c->add_option("--param-spread", a->param_spread, "Each parameter times U(1-S, 1+S) per trial (0.1: +-10 %)")->capture_default_str();
   auto* robust = c->add_flag("--robustness", a->robustness,
                              "Also the matrix and recovery under: nominal, params +-10 %, encoders, latency 1 ms, 2 ms, all combined");

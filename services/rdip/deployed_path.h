@@ -1,0 +1,38 @@
+// The deployed sensing path on a command line (rdip evaluate, rdip demos): the rig's quantised
+// encoders with the bridge's rate estimator, and the controller's latency within the agent step
+// (env::EnvOptions::encoders, latency_steps; docs/environment.md). One spelling and one check.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <string>
+
+#include "core/result.h"
+#include "env/options.h"
+
+namespace rdip::cli {
+
+struct DeployedPathArgs {
+  bool encoders = false;
+  int latency_ms = 0;
+};
+
+inline void add_deployed_path_options(CLI::App& app, DeployedPathArgs& a) {
+  app.add_flag("--encoders", a.encoders,
+               "Observe through the rig's encoders (20000/8192/4096 counts, rates by the bridge's estimator)");
+  app.add_option("--latency-ms", a.latency_ms, "The new action takes effect this many ms into each 10 ms step")
+      ->capture_default_str();
+}
+
+// Sets e.encoders and e.latency_steps; the error names the flag.
+inline Status apply_deployed_path(const DeployedPathArgs& a, env::EnvOptions& e) {
+  const int period_ms = static_cast<int>(std::llround(e.substeps * e.dt * 1e3));
+  if (a.latency_ms < 0 || a.latency_ms >= period_ms)
+    return Error{"--latency-ms must be in [0, " + std::to_string(period_ms - 1) + "] (within the " +
+                 std::to_string(period_ms) + " ms agent step), got " + std::to_string(a.latency_ms)};
+  if (a.encoders) e.encoders = env::rig_encoders();
+  e.latency_steps = env::latency_steps_for(a.latency_ms, e.dt);
+  return Status::Ok();
+}
+
+}  // namespace rdip::cli
