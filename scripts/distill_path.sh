@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# One planner DAgger round on the deployed sensing path (docs/training.md, session 9), after
+# scripts/distill_polish.sh 3: its last student r3, deployed (with the LQR catch), observes
+# through the rig's encoders and acts 1 ms late (rdip demos --encoders --latency-ms 1) on Eq. (15)
+# episodes; the MPPI planner (r3 as its prior, seeing the same path in its rollouts, 64 samples
+# over 1 s, sigma 0.3, warm plans) labels each state from the exact state; rdip distill refits r3
+# gently (4 epochs, lr 3e-5, batch 512) to distill_polish's planner labels, these, and
+# distill_hold's labels. r3 was fitted to labels on the ideal model only and lost its first swing
+# to EP3 in the 60 s sequence alone; e1 reaches EP3 there in 1.7 s.
+# Usage: distill_path.sh [HOLD_WORK] [POLISH_WORK] [WORK=out/distill_path]
+# HOLD_WORK (default out/distill_hold): a finished distill_hold.sh directory; POLISH_WORK
+# (default out/distill_polish): a finished distill_polish.sh 3 run on it. Each is run when
+# missing (~1 min and ~18 min). Writes WORK/e1.rdpol (shipped in session 9 as
+# policies/rdip.rdpol = policies/path_e1.rdpol), WORK/student.rdpol (= e1) and the label files;
+# 150k labels in two processes, ~7 min on the two cores. Deterministic for a build and CPU.
+# Paths are relative to the current directory; RDIP_BUILD_DIR (default build) to the repository.
+# Run after scripts/build.sh.
+set -euo pipefail
+here=$PWD
+root=$(cd "$(dirname "$0")/.." && pwd)
+absolute() { if [[ $1 == /* ]]; then echo "$1"; else echo "$2/$1"; fi; }
+(($# <= 3)) || { echo "distill_path: usage: distill_path.sh [HOLD_WORK] [POLISH_WORK] [WORK]" >&2; exit 2; }
+hold_work=$(absolute "${1:-$root/out/distill_hold}" "$here")
+polish_work=$(absolute "${2:-$root/out/distill_polish}" "$here")
+work=$(absolute "${3:-$root/out/distill_path}" "$here")
+rdip=$(absolute "${RDIP_BUILD_DIR:-build}" "$root")/services/rdip/rdip
+[[ -x $rdip ]] || { echo "distill_path: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }
+[[ -e $work ]] && { echo "distill_path: $work exists; give another WORK" >&2; exit 2; }
+if [[ ! -r $polish_work/r3.rdpol ]]; then
+  [[ -e $polish_work ]] && { echo "distill_path: $polish_work holds no finished distill_polish.sh 3 run" >&2; exit 2; }
+  "$root/scripts/distill_polish.sh" 3 "$hold_work" "$polish_work"
+fi
+[[ -r $hold_work/t2.bin ]] || { echo "distill_path: $hold_work holds no finished distill_hold.sh run" >&2; exit 2; }
+anchors=$hold_work/e0.bin,$hold_work/n1.bin,$hold_work/t1.bin,$hold_work/p1.bin,$hold_work/n2.bin,$hold_work/t2.bin
+planned=
+for k in 1 2 3; do planned+=$polish_work/q${k}_1.bin,$polish_work/q${k}_2.bin,; done
+student=$polish_work/r3.rdpol
+mkdir -p "$work" && cd "$work"
+label() {  # label FILE SEED: the planner labels 75k states of r3 deployed on the rig's sensing path
+  "$rdip" demos "$student" --label-only --lqr-catch --out "$1" --steps 75000 --episode-steps 400 --samples 64 \
+    --horizon 100 --sigma 0.3 --seed "$2" --encoders --latency-ms 1 | tail -n1
+}
+label m1_1.bin 9500001 > m1_1.log &
+first=$!
+label m1_2.bin 9500002 > m1_2.log &
+second=$!
+wait "$first" && wait "$second" || { echo "distill_path: labelling failed" >&2; exit 1; }
+cat m1_1.log m1_2.log
+"$rdip" distill "$student" --demos "${planned}m1_1.bin,m1_2.bin,$anchors" --out e1.rdpol --epochs 4 --lr 3e-5 \
+  --batch 512 --holdout-block 400 --keep last --seed 6 | tail -n1
+cp e1.rdpol student.rdpol
+echo "student.rdpol = e1.rdpol"
