@@ -8,10 +8,11 @@
 # against their 0.124); rdip distill refits the student (8 epochs, lr 1e-4, batch 512, the last
 # epoch) to the round's labels.
 # Usage: distill_fresh.sh ROUNDS [PATH_WORK] [WORK=out/distill_fresh]
-# ROUNDS: 1 or 2 (round k's student is WORK/G<k>.rdpol). PATH_WORK (default out/distill_path): a
-# finished distill_path.sh directory (its e1.rdpol; run when missing, with its defaults). Round 1
-# labels 80k states twice (other planner noise) and 150k more, round 2 150k, each in two
-# processes (~15 and ~11 min on the two cores). Deterministic for a build and CPU. Paths are
+# ROUNDS: 1 or 2 (round k's student is WORK/G<k>.rdpol; G2 is policies/fresh_g2.rdpol, shipped in
+# session 9 as policies/rdip.rdpol). PATH_WORK (default out/distill_path): a finished
+# distill_path.sh directory (its e1.rdpol; run when missing, with its defaults). Round 1 labels
+# 40k states twice (other planner noise) and 150k more, round 2 150k, each in two processes
+# (~15 and ~11 min on the two cores). Deterministic for a build and CPU. Paths are
 # relative to the current directory; RDIP_BUILD_DIR (default build) to the repository. Run after
 # scripts/build.sh.
 set -euo pipefail

@@ -10,8 +10,8 @@
 # Usage: distill_path.sh [HOLD_WORK] [POLISH_WORK] [WORK=out/distill_path]
 # HOLD_WORK (default out/distill_hold): a finished distill_hold.sh directory; POLISH_WORK
 # (default out/distill_polish): a finished distill_polish.sh 3 run on it. Each is run when
-# missing (~1 min and ~18 min). Writes WORK/e1.rdpol (shipped in session 9 as
-# policies/rdip.rdpol = policies/path_e1.rdpol), WORK/student.rdpol (= e1) and the label files;
+# missing (~1 min and ~18 min). Writes WORK/e1.rdpol (policies/path_e1.rdpol, where
+# scripts/distill_fresh.sh starts), WORK/student.rdpol (= e1) and the label files;
 # 150k labels in two processes, ~7 min on the two cores. Deterministic for a build and CPU.
 # Paths are relative to the current directory; RDIP_BUILD_DIR (default build) to the repository.
 # Run after scripts/build.sh.
