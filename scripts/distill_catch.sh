@@ -12,15 +12,13 @@
 # current directory; RDIP_BUILD_DIR (default build), as in the other scripts, to the repository.
 # Run after scripts/build.sh. ~25 min on one core.
 set -euo pipefail
-here=$PWD
-root=$(cd "$(dirname "$0")/.." && pwd)
-absolute() { if [[ $1 == /* ]]; then echo "$1"; else echo "$2/$1"; fi; }
+# shellcheck source=scripts/distill_lib.sh
+source "$(dirname "$0")/distill_lib.sh"
 policy=$(absolute "${1:-$root/policies/teacher_j2815680.rdpol}" "$here")
 work=$(absolute "${2:-$root/out/distill_catch}" "$here")
-rdip=$(absolute "${RDIP_BUILD_DIR:-build}" "$root")/services/rdip/rdip
-[[ -x $rdip ]] || { echo "distill_catch: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }
-[[ -r $policy ]] || { echo "distill_catch: cannot read the teacher '$policy'" >&2; exit 2; }
-[[ -e $work ]] && { echo "distill_catch: $work exists; give another WORK" >&2; exit 2; }
+need_rdip
+[[ -r $policy ]] || die 2 "cannot read the teacher '$policy'"
+new_work "$work"
 mkdir -p "$work" && cd "$work"
 label() {  # label FILE SEED [STUDENT [START OPTIONS...]] (the starts default to half at rest)
   local file=$1 seed=$2 student=${3:-}

@@ -16,21 +16,16 @@
 # relative to the current directory; RDIP_BUILD_DIR (default build) to the repository. Run after
 # scripts/build.sh.
 set -euo pipefail
-here=$PWD
-root=$(cd "$(dirname "$0")/.." && pwd)
-absolute() { if [[ $1 == /* ]]; then echo "$1"; else echo "$2/$1"; fi; }
+# shellcheck source=scripts/distill_lib.sh
+source "$(dirname "$0")/distill_lib.sh"
 rounds=${1:?usage: distill_fresh.sh ROUNDS [PATH_WORK] [WORK]}
-[[ $rounds =~ ^[12]$ ]] || { echo "distill_fresh: ROUNDS must be 1 or 2" >&2; exit 2; }
-(($# <= 3)) || { echo "distill_fresh: usage: distill_fresh.sh ROUNDS [PATH_WORK] [WORK]" >&2; exit 2; }
+[[ $rounds =~ ^[12]$ ]] || die 2 "ROUNDS must be 1 or 2"
+(($# <= 3)) || die 2 "usage: distill_fresh.sh ROUNDS [PATH_WORK] [WORK]"
 path_work=$(absolute "${2:-$root/out/distill_path}" "$here")
 work=$(absolute "${3:-$root/out/distill_fresh}" "$here")
-rdip=$(absolute "${RDIP_BUILD_DIR:-build}" "$root")/services/rdip/rdip
-[[ -x $rdip ]] || { echo "distill_fresh: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }
-[[ -e $work ]] && { echo "distill_fresh: $work exists; give another WORK" >&2; exit 2; }
-if [[ ! -r $path_work/e1.rdpol ]]; then
-  [[ -e $path_work ]] && { echo "distill_fresh: $path_work holds no finished distill_path.sh run" >&2; exit 2; }
-  "$root/scripts/distill_path.sh" "" "" "$path_work"
-fi
+need_rdip
+new_work "$work"
+ensure_run "$path_work" e1.rdpol distill_path.sh "$root/scripts/distill_path.sh" "" "" "$path_work"
 mkdir -p "$work" && cd "$work"
 label() {  # label STUDENT FILE STEPS SEED [OPTIONS...]: fresh-plan labels of the deployed student on the path
   local student=$1 file=$2 steps=$3 seed=$4
@@ -38,34 +33,19 @@ label() {  # label STUDENT FILE STEPS SEED [OPTIONS...]: fresh-plan labels of th
   "$rdip" demos "$student" --label-only --lqr-catch --fresh-plans --out "$file" --steps "$steps" --episode-steps 400 \
     --samples 128 --horizon 100 --sigma 0.3 --seed "$seed" --encoders --latency-ms 1 "$@" | tail -n1
 }
-both() {  # both LOG1 LOG2: waits for the two labelling processes started last
-  wait "$first" && wait "$second" || { echo "distill_fresh: labelling failed" >&2; exit 1; }
-  cat "$1" "$2"
-}
 fit() {  # fit FROM OUT SEED FILES
   "$rdip" distill "$1" --demos "$4" --out "$2" --epochs 8 --lr 1e-4 --batch 512 --holdout-block 400 --keep last \
     --seed "$3" | tail -n1
 }
 e1=$path_work/e1.rdpol
 # Round 1: 40k states of e1 labelled twice with other planner noise (their labels' noise), 150k more.
-label "$e1" f_1.bin 40000 9800001 --planner-seed 1 > f_1.log &
-first=$!
-label "$e1" f_2.bin 40000 9800001 --planner-seed 2 > f_2.log &
-second=$!
-both f_1.log f_2.log
-label "$e1" g1_1.bin 75000 9900001 > g1_1.log &
-first=$!
-label "$e1" g1_2.bin 75000 9900002 > g1_2.log &
-second=$!
-both g1_1.log g1_2.log
+pair f_1.log f_2.log label "$e1" f_1.bin 40000 9800001 --planner-seed 1 \
+  -- label "$e1" f_2.bin 40000 9800001 --planner-seed 2
+pair g1_1.log g1_2.log label "$e1" g1_1.bin 75000 9900001 -- label "$e1" g1_2.bin 75000 9900002
 fit "$e1" G1.rdpol 12 g1_1.bin,g1_2.bin,f_1.bin,f_2.bin
 student=G1.rdpol
 if ((rounds == 2)); then
-  label G1.rdpol g2_1.bin 75000 9910001 > g2_1.log &
-  first=$!
-  label G1.rdpol g2_2.bin 75000 9910002 > g2_2.log &
-  second=$!
-  both g2_1.log g2_2.log
+  pair g2_1.log g2_2.log label G1.rdpol g2_1.bin 75000 9910001 -- label G1.rdpol g2_2.bin 75000 9910002
   fit G1.rdpol G2.rdpol 13 g2_1.bin,g2_2.bin
   student=G2.rdpol
 fi

@@ -12,16 +12,14 @@
 # files. Deterministic for a build and CPU. WORK is relative to the current directory;
 # RDIP_BUILD_DIR (default build) to the repository. Run after scripts/build.sh; ~1 min.
 set -euo pipefail
-here=$PWD
-root=$(cd "$(dirname "$0")/.." && pwd)
-absolute() { if [[ $1 == /* ]]; then echo "$1"; else echo "$2/$1"; fi; }
+# shellcheck source=scripts/distill_lib.sh
+source "$(dirname "$0")/distill_lib.sh"
 work=$(absolute "${1:-$root/out/distill_hold}" "$here")
-rdip=$(absolute "${RDIP_BUILD_DIR:-build}" "$root")/services/rdip/rdip
 b3=$(absolute "${2:-$root/policies/planner_b3.rdpol}" "$here")  # the teacher (with the catch) and the first student
-[[ -x $rdip ]] || { echo "distill_hold: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }
-[[ -r $b3 ]] || { echo "distill_hold: cannot read the teacher '$b3'" >&2; exit 2; }
-(($# <= 2)) || { echo "distill_hold: usage: distill_hold.sh [WORK] [TEACHER]" >&2; exit 2; }
-[[ -e $work ]] && { echo "distill_hold: $work exists; give another WORK" >&2; exit 2; }
+need_rdip
+[[ -r $b3 ]] || die 2 "cannot read the teacher '$b3'"
+(($# <= 2)) || die 2 "usage: distill_hold.sh [WORK] [TEACHER]"
+new_work "$work"
 mkdir -p "$work" && cd "$work"
 label() {  # label FILE SEED STUDENT|- EPISODE_STEPS START OPTIONS...: 200k labels of the deployed b3
   local file=$1 seed=$2 steps=$4 student=()

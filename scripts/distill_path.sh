@@ -16,21 +16,16 @@
 # Paths are relative to the current directory; RDIP_BUILD_DIR (default build) to the repository.
 # Run after scripts/build.sh.
 set -euo pipefail
-here=$PWD
-root=$(cd "$(dirname "$0")/.." && pwd)
-absolute() { if [[ $1 == /* ]]; then echo "$1"; else echo "$2/$1"; fi; }
-(($# <= 3)) || { echo "distill_path: usage: distill_path.sh [HOLD_WORK] [POLISH_WORK] [WORK]" >&2; exit 2; }
+# shellcheck source=scripts/distill_lib.sh
+source "$(dirname "$0")/distill_lib.sh"
+(($# <= 3)) || die 2 "usage: distill_path.sh [HOLD_WORK] [POLISH_WORK] [WORK]"
 hold_work=$(absolute "${1:-$root/out/distill_hold}" "$here")
 polish_work=$(absolute "${2:-$root/out/distill_polish}" "$here")
 work=$(absolute "${3:-$root/out/distill_path}" "$here")
-rdip=$(absolute "${RDIP_BUILD_DIR:-build}" "$root")/services/rdip/rdip
-[[ -x $rdip ]] || { echo "distill_path: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }
-[[ -e $work ]] && { echo "distill_path: $work exists; give another WORK" >&2; exit 2; }
-if [[ ! -r $polish_work/r3.rdpol ]]; then
-  [[ -e $polish_work ]] && { echo "distill_path: $polish_work holds no finished distill_polish.sh 3 run" >&2; exit 2; }
-  "$root/scripts/distill_polish.sh" 3 "$hold_work" "$polish_work"
-fi
-[[ -r $hold_work/t2.bin ]] || { echo "distill_path: $hold_work holds no finished distill_hold.sh run" >&2; exit 2; }
+need_rdip
+new_work "$work"
+ensure_run "$polish_work" r3.rdpol "distill_polish.sh 3" "$root/scripts/distill_polish.sh" 3 "$hold_work" "$polish_work"
+[[ -r $hold_work/t2.bin ]] || die 2 "$hold_work holds no finished distill_hold.sh run"
 anchors=$hold_work/e0.bin,$hold_work/n1.bin,$hold_work/t1.bin,$hold_work/p1.bin,$hold_work/n2.bin,$hold_work/t2.bin
 planned=
 for k in 1 2 3; do planned+=$polish_work/q${k}_1.bin,$polish_work/q${k}_2.bin,; done
@@ -40,12 +35,7 @@ label() {  # label FILE SEED: the planner labels 75k states of r3 deployed on th
   "$rdip" demos "$student" --label-only --lqr-catch --out "$1" --steps 75000 --episode-steps 400 --samples 64 \
     --horizon 100 --sigma 0.3 --seed "$2" --encoders --latency-ms 1 | tail -n1
 }
-label m1_1.bin 9500001 > m1_1.log &
-first=$!
-label m1_2.bin 9500002 > m1_2.log &
-second=$!
-wait "$first" && wait "$second" || { echo "distill_path: labelling failed" >&2; exit 1; }
-cat m1_1.log m1_2.log
+pair m1_1.log m1_2.log label m1_1.bin 9500001 -- label m1_2.bin 9500002
 "$rdip" distill "$student" --demos "${planned}m1_1.bin,m1_2.bin,$anchors" --out e1.rdpol --epochs 4 --lr 3e-5 \
   --batch 512 --holdout-block 400 --keep last --seed 6 | tail -n1
 cp e1.rdpol student.rdpol

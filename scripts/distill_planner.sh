@@ -15,21 +15,17 @@
 # WORK/<student>.txt. Deterministic for a build and CPU. Paths are relative to the current directory; RDIP_BUILD_DIR (default build) to the
 # repository. Run after scripts/build.sh.
 set -euo pipefail
-here=$PWD
-root=$(cd "$(dirname "$0")/.." && pwd)
-absolute() { if [[ $1 == /* ]]; then echo "$1"; else echo "$2/$1"; fi; }
+# shellcheck source=scripts/distill_lib.sh
+source "$(dirname "$0")/distill_lib.sh"
 rounds=${1:?usage: distill_planner.sh ROUNDS [CATCH_WORK] [WORK]}
-[[ $rounds =~ ^[0-9]+$ && $rounds -ge 3 ]] || { echo "distill_planner: ROUNDS must be a number >= 3" >&2; exit 2; }
+[[ $rounds =~ ^[0-9]+$ && $rounds -ge 3 ]] || die 2 "ROUNDS must be a number >= 3"
 catch_work=$(absolute "${2:-$root/out/distill_catch}" "$here")
 work=$(absolute "${3:-$root/out/distill_planner}" "$here")
-rdip=$(absolute "${RDIP_BUILD_DIR:-build}" "$root")/services/rdip/rdip
 v3=$root/policies/distilled_v3.rdpol  # the session-6 shipped policy (v3), the start of every fit
-[[ -x $rdip ]] || { echo "distill_planner: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }
-[[ -e $work ]] && { echo "distill_planner: $work exists; give another WORK" >&2; exit 2; }
-if [[ ! -r $catch_work/r3.bin ]]; then
-  [[ -e $catch_work ]] && { echo "distill_planner: $catch_work holds no finished distill_catch run" >&2; exit 2; }
-  "$root/scripts/distill_catch.sh" "$root/policies/teacher_j2815680.rdpol" "$catch_work"
-fi
+need_rdip
+new_work "$work"
+ensure_run "$catch_work" r3.bin distill_catch "$root/scripts/distill_catch.sh" "$root/policies/teacher_j2815680.rdpol" \
+  "$catch_work"
 anchors=$catch_work/r1.bin,$catch_work/r2.bin,$catch_work/r3.bin
 mkdir -p "$work" && cd "$work"
 label() {  # label STUDENT FILE STEPS EPISODE_STEPS SEED: the planner labels the student's states
@@ -37,12 +33,8 @@ label() {  # label STUDENT FILE STEPS EPISODE_STEPS SEED: the planner labels the
     --horizon 100 --sigma 0.3 --seed "$5" | tail -n1
 }
 label_round() {  # label_round STUDENT K EPISODE_STEPS SEED0: two processes of 75k labels
-  label "$1" "p$2_1.bin" 75000 "$3" $(($4 + 1000)) > "p$2_1.log" &
-  local first=$!
-  label "$1" "p$2_2.bin" 75000 "$3" $(($4 + 2000)) > "p$2_2.log" &
-  local second=$!
-  wait "$first" && wait "$second" || { echo "distill_planner: labelling round $2 failed" >&2; exit 1; }
-  cat "p$2_1.log" "p$2_2.log"
+  pair "p$2_1.log" "p$2_2.log" label "$1" "p$2_1.bin" 75000 "$3" $(($4 + 1000)) \
+    -- label "$1" "p$2_2.bin" 75000 "$3" $(($4 + 2000))
 }
 evaluate() {
   "$rdip" evaluate "$1" --trials 10 --reward-episodes 400 --seed 5 --lqr-catch > "${1%.rdpol}.txt"

@@ -14,20 +14,15 @@
 # are relative to the current directory; RDIP_BUILD_DIR (default build) to the repository. Run
 # after scripts/build.sh.
 set -euo pipefail
-here=$PWD
-root=$(cd "$(dirname "$0")/.." && pwd)
-absolute() { if [[ $1 == /* ]]; then echo "$1"; else echo "$2/$1"; fi; }
+# shellcheck source=scripts/distill_lib.sh
+source "$(dirname "$0")/distill_lib.sh"
 rounds=${1:?usage: distill_polish.sh ROUNDS [HOLD_WORK] [WORK]}
-[[ $rounds =~ ^[1-3]$ ]] || { echo "distill_polish: ROUNDS must be 1, 2 or 3" >&2; exit 2; }
+[[ $rounds =~ ^[1-3]$ ]] || die 2 "ROUNDS must be 1, 2 or 3"
 hold_work=$(absolute "${2:-$root/out/distill_hold}" "$here")
 work=$(absolute "${3:-$root/out/distill_polish}" "$here")
-rdip=$(absolute "${RDIP_BUILD_DIR:-build}" "$root")/services/rdip/rdip
-[[ -x $rdip ]] || { echo "distill_polish: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }
-[[ -e $work ]] && { echo "distill_polish: $work exists; give another WORK" >&2; exit 2; }
-if [[ ! -r $hold_work/student.rdpol ]]; then
-  [[ -e $hold_work ]] && { echo "distill_polish: $hold_work holds no finished distill_hold run" >&2; exit 2; }
-  "$root/scripts/distill_hold.sh" "$hold_work"
-fi
+need_rdip
+new_work "$work"
+ensure_run "$hold_work" student.rdpol distill_hold "$root/scripts/distill_hold.sh" "$hold_work"
 anchors=$hold_work/e0.bin,$hold_work/n1.bin,$hold_work/t1.bin,$hold_work/p1.bin,$hold_work/n2.bin,$hold_work/t2.bin
 mkdir -p "$work" && cd "$work"
 label() {  # label STUDENT FILE SEED: the planner labels 75k states of the deployed student
@@ -38,12 +33,8 @@ fit_seeds=(0 4 5)  # the distill seeds of rounds 1, 2, 3
 student=$hold_work/c2.rdpol
 files=
 for k in $(seq 1 "$rounds"); do
-  label "$student" "q${k}_1.bin" $((9000001 + 100000 * k)) > "q${k}_1.log" &
-  first=$!
-  label "$student" "q${k}_2.bin" $((9000002 + 100000 * k)) > "q${k}_2.log" &
-  second=$!
-  wait "$first" && wait "$second" || { echo "distill_polish: labelling round $k failed" >&2; exit 1; }
-  cat "q${k}_1.log" "q${k}_2.log"
+  pair "q${k}_1.log" "q${k}_2.log" label "$student" "q${k}_1.bin" $((9000001 + 100000 * k)) \
+    -- label "$student" "q${k}_2.bin" $((9000002 + 100000 * k))
   files+=q${k}_1.bin,q${k}_2.bin,
   "$rdip" distill "$student" --demos "$files$anchors" --out "r$k.rdpol" --epochs 4 --lr 3e-5 --batch 512 \
     --holdout-block 400 --keep last --seed "${fit_seeds[k - 1]}" | tail -n1
