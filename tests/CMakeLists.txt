@@ -96,3 +96,7 @@ add_dependencies(shipped_policy_test rdip virtual_rig hardware_bridge controller
 rdip_add_test(demos_cli_test SOURCES demos_cli_test.cpp LIBS rdip::test_util rdip::trainer TIMEOUT 300)
 target_compile_definitions(demos_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(demos_cli_test rdip)
+
+# The distillation recipes (scripts/distill_*.sh) against a stub rdip: the shipped chain's calls
+# (tests/golden/distill_calls.txt), bad input, a failed labelling process.
+rdip_add_test(distill_scripts_test SOURCES distill_scripts_test.cpp LIBS rdip::test_util)
