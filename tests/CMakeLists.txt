@@ -100,3 +100,8 @@ add_dependencies(demos_cli_test rdip)
 # The distillation recipes (scripts/distill_*.sh) against a stub rdip: the shipped chain's calls
 # (tests/golden/distill_calls.txt), bad input, a failed labelling process.
 rdip_add_test(distill_scripts_test SOURCES distill_scripts_test.cpp LIBS rdip::test_util)
+
+# `rdip finetune` (evolution strategies on the closed-loop return): its files, resume, bad input.
+rdip_add_test(finetune_cli_test SOURCES finetune_cli_test.cpp LIBS rdip::test_util rdip::tqc)
+target_compile_definitions(finetune_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
+add_dependencies(finetune_cli_test rdip)

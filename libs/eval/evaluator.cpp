@@ -188,10 +188,18 @@ int steps_of(double seconds, const env::EnvOptions& e) {
   return static_cast<int>(std::llround(seconds / (e.dt * e.substeps)));
 }
 
-// The matrix, the mean reward (unless !with_reward) and recovery, in that order from one Rng.
-Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& options, bool with_reward) {
+// The options as the policy needs them (its observation encoding, rate scale and action scale)
+// and the deployed controller's LQR when asked for.
+struct Prepared {
+  EvalOptions o;
+  std::optional<control::LqrController> lqr;
+  const control::LqrController* catcher() const { return lqr ? &*lqr : nullptr; }
+};
+
+Result<Prepared> prepare(const tqc::Policy& policy, const EvalOptions& options) {
   if (auto p = options.validate(); !p.empty()) return Error{"evaluation options: " + join_problems(p)};
-  EvalOptions o = options;
+  Prepared prep{options, std::nullopt};
+  EvalOptions& o = prep.o;
   const tqc::PolicyInfo& info = policy.info();
   o.env.ep_encoding = control::observation_encoding(info);
   o.env.rate_scale = info.rate_scale;
@@ -200,14 +208,41 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
     return Error{"policy takes " + std::to_string(policy.obs_size()) + " observations and gives " +
                  std::to_string(policy.act_size()) + " actions; the environment has " +
                  std::to_string(env::observation_size(o.env.ep_encoding)) + " and 1"};
-  const int horizon = steps_of(o.horizon_s, o.env), hold = steps_of(o.hold_s, o.env);
-  std::optional<control::LqrController> lqr;
   if (o.lqr_catch) {
     auto c = control::catch_lqr(o.env, o.lqr);
     if (!c) return Error{c.message()};
-    lqr.emplace(std::move(*c));
+    prep.lqr.emplace(std::move(*c));
   }
-  const control::LqrController* catcher = lqr ? &*lqr : nullptr;
+  return prep;
+}
+
+// The mean return of o.reward_episodes episodes of the environment's start distribution with
+// random targets, instance k drawn from Rng(env_seed + k); their breakdown into `b` if given.
+Result<double> reward_episodes(tqc::Policy& policy, const Prepared& prep, std::uint64_t env_seed,
+                               RewardBreakdown* b) {
+  const EvalOptions& o = prep.o;
+  env::EnvOptions e = o.env;
+  e.seed = env_seed;
+  auto env = env::BatchEnv::create(e, o.reward_episodes);
+  if (!env) return Error{env.message()};
+  Rollout roll(policy, std::move(*env), prep.catcher(), o.catch_options);
+  std::vector<Equilibrium> targets(o.reward_episodes);
+  for (int i = 0; i < o.reward_episodes; ++i) targets[i] = roll.env().target(i);
+  if (b) roll.track(b, e.episode_steps - steps_of(o.hold_s, e));
+  roll.run(e.episode_steps, targets, o.tolerance);
+  roll.finish_breakdown(targets);
+  double sum = 0;
+  for (int i = 0; i < o.reward_episodes; ++i) sum += roll.episode_return(i);
+  return sum / o.reward_episodes;
+}
+
+// The matrix, the mean reward (unless !with_reward) and recovery, in that order from one Rng.
+Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& options, bool with_reward) {
+  auto prepared = prepare(policy, options);
+  if (!prepared) return Error{prepared.message()};
+  const EvalOptions& o = prepared->o;
+  const int horizon = steps_of(o.horizon_s, o.env), hold = steps_of(o.hold_s, o.env);
+  const control::LqrController* catcher = prepared->catcher();
   Rng rng(o.seed);
   EvalReport report;
 
@@ -239,23 +274,13 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
   }
 
   if (with_reward) {  // Mean episode reward over Eq. (15) starts and random targets, as in training.
-    env::EnvOptions e = o.env;
     // Instance k's episode is drawn from seed e.seed + k (env::BatchEnv), so the seeds of two
     // evaluations must lie further apart than their episode counts: seed S draws instances
     // 1000003 (S + 1) + k, disjoint from another seed's for up to 1000003 episodes (before
     // session 7 it was 1000003 + S + k: seeds 0 and 7 shared all but 7 of their episodes).
-    e.seed = 1000003 * (o.seed + 1);
-    auto env = env::BatchEnv::create(e, o.reward_episodes);
-    if (!env) return Error{env.message()};
-    Rollout roll(policy, std::move(*env), catcher, o.catch_options);
-    std::vector<Equilibrium> targets(o.reward_episodes);
-    for (int i = 0; i < o.reward_episodes; ++i) targets[i] = roll.env().target(i);
-    roll.track(&report.reward_breakdown, e.episode_steps - steps_of(o.hold_s, e));
-    roll.run(e.episode_steps, targets, o.tolerance);
-    roll.finish_breakdown(targets);
-    double sum = 0;
-    for (int i = 0; i < o.reward_episodes; ++i) sum += roll.episode_return(i);
-    report.mean_reward = sum / o.reward_episodes;
+    auto mean = reward_episodes(policy, *prepared, 1000003 * (o.seed + 1), &report.reward_breakdown);
+    if (!mean) return Error{mean.message()};
+    report.mean_reward = *mean;
     report.reward_episodes = o.reward_episodes;
   }
 
@@ -364,6 +389,12 @@ std::string breakdown_json(const RewardBreakdown& b, double hold_s) {
 
 Result<EvalReport> evaluate(tqc::Policy& policy, const EvalOptions& options) {
   return run_evaluation(policy, options, true);
+}
+
+Result<double> mean_return(tqc::Policy& policy, const EvalOptions& options, std::uint64_t env_seed) {
+  auto prepared = prepare(policy, options);
+  if (!prepared) return Error{prepared.message()};
+  return reward_episodes(policy, *prepared, env_seed, nullptr);
 }
 
 std::vector<Condition> robustness_conditions(const env::EnvOptions& e) {

@@ -94,6 +94,12 @@ struct EvalReport {
 // Errors: invalid options, or a policy whose observation size does not fit its encoding.
 Result<EvalReport> evaluate(tqc::Policy& policy, const EvalOptions& options);
 
+// The reward part of evaluate() alone, for optimisers (libs/es): the mean return of
+// options.reward_episodes episodes of options.env's start distribution (Eq. 15, and
+// EnvOptions::start's extra starts) with random targets, instance k drawn from Rng(env_seed + k).
+// Errors: as evaluate().
+Result<double> mean_return(tqc::Policy& policy, const EvalOptions& options, std::uint64_t env_seed);
+
 // A robustness condition: the deployed-path options the matrix and recovery run under. They
 // replace those of EvalOptions::env; everything else (parameters, limits, seed) stays.
 struct Condition {

@@ -8,6 +8,7 @@
 #include "cli.h"
 #include "demos_command.h"
 #include "distill_command.h"
+#include "finetune_command.h"
 #include "monitor_command.h"
 #include "record_command.h"
 #include "evaluate_command.h"
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
   rdip::cli::add_record_command(app, exit_code);
   rdip::cli::add_demos_command(app, exit_code);
   rdip::cli::add_distill_command(app, exit_code);
+  rdip::cli::add_finetune_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

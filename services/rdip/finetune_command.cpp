@@ -1,0 +1,211 @@
+#include "finetune_command.h"
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli.h"
+#include "core/stop_signal.h"
+#include "es/es.h"
+#include "eval/evaluator.h"
+#include "tqc/policy.h"
+
+namespace rdip::cli {
+
+namespace {
+
+constexpr const char* kWho = "rdip finetune";
+
+struct FinetuneArgs {
+  std::string policy, out;
+  es::EsOptions es;
+  int iterations = 200;
+  int episodes = 32;             // per evaluation of a perturbation
+  int episode_steps = 600;
+  double at_equilibrium = 0.25;  // of the training episodes, at rest near an equilibrium
+  bool lqr_catch = false;
+  int validate_every = 10;
+  int validate_episodes = 400;
+  std::uint64_t validate_seed = 777000001;
+  bool resume = false;
+};
+
+struct StopFlag {
+  std::atomic<bool> flag{false};
+  void stop() { flag.store(true); }
+};
+
+void set_params(tqc::Policy& p, const std::vector<float>& theta) {
+  auto dst = p.mlp().params();
+  for (nn::Index i = 0; i < dst.size(); ++i) dst[i] = theta[static_cast<std::size_t>(i)];
+}
+
+std::vector<float> get_params(const tqc::Policy& p) {
+  const auto src = p.mlp().params();
+  return {src.data(), src.data() + src.size()};
+}
+
+// The deployed controller or the policy alone, on the given episodes.
+eval::EvalOptions objective_options(const FinetuneArgs& a, int episodes, int steps, double at_equilibrium) {
+  eval::EvalOptions o;
+  o.lqr_catch = a.lqr_catch;
+  o.reward_episodes = episodes;
+  o.env.episode_steps = steps;
+  o.env.start.at_equilibrium = at_equilibrium;
+  return o;
+}
+
+int run_finetune(const FinetuneArgs& a) {
+  const std::string state_path = a.out + ".es", curve_path = a.out + ".csv";
+  if (!a.resume && (std::filesystem::exists(a.out) || std::filesystem::exists(state_path)))
+    return report_error(kWho, "'" + a.out + "' or its state '" + state_path + "' exists: give another --out, or --resume"),
+           kBadInput;
+  if (a.resume && !std::filesystem::exists(state_path))
+    return report_error(kWho, "--resume: no state '" + state_path + "' to resume from"), kBadInput;
+  if (a.iterations < 1 || a.episodes < 1 || a.episode_steps < 1 || a.validate_every < 1 || a.validate_episodes < 1)
+    return report_error(kWho, "--iterations, --episodes, --episode-steps, --validate-every and --validate-episodes "
+                              "must be >= 1"),
+           kBadInput;
+  if (!(a.at_equilibrium >= 0 && a.at_equilibrium <= 1))
+    return report_error(kWho, "--start-at-equilibrium must be in [0, 1]"), kBadInput;
+  auto loaded = tqc::Policy::load(a.policy);
+  if (!loaded) return report_error(kWho, loaded.message()), kBadInput;
+  const eval::EvalOptions train = objective_options(a, a.episodes, a.episode_steps, a.at_equilibrium);
+  // Validation: the evaluator's mean reward (Eq. 15 starts, 10 s), on episodes of its own.
+  const eval::EvalOptions check = objective_options(a, a.validate_episodes, 1000, 0.0);
+  if (auto p = train.validate(); !p.empty()) return report_error(kWho, join_problems(p)), kBadInput;
+  std::vector<tqc::Policy> workers(static_cast<std::size_t>(a.es.threads), *loaded);
+  auto created = es::Es::create(get_params(*loaded), a.es);
+  if (!created) return report_error(kWho, created.message()), kBadInput;
+  es::Es& opt = *created;
+  double best = -1e300;
+  if (a.resume) {
+    std::ifstream in(state_path, std::ios::binary);
+    if (Status s = opt.load(in); !s) return report_error(kWho, state_path + ": " + s.message()), kBadInput;
+    auto kept = tqc::Policy::load(a.out);
+    if (kept) {
+      auto v = eval::mean_return(*kept, check, a.validate_seed);
+      if (!v) return report_error(kWho, v.message()), kBadInput;
+      best = *v;
+    }
+  }
+  auto validate = [&](const std::vector<float>& theta) -> Result<double> {
+    set_params(workers[0], theta);
+    return eval::mean_return(workers[0], check, a.validate_seed);
+  };
+  if (!a.resume) {
+    auto v = validate(opt.params());
+    if (!v) return report_error(kWho, v.message()), kBadInput;
+    best = *v;
+    std::ofstream(curve_path) << "iteration,mean_score,best_score,worst_score,gradient_norm,step_norm,validation\n"
+                              << "0,,,,,," << *v << "\n";
+    loaded->set_notes(loaded->info().notes);
+    if (auto s = loaded->save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
+  }
+  std::printf("rdip finetune %s: %d pairs, sigma %g, lr %g, anchor %g, %d episodes of %d steps (%g at rest), %s; "
+              "validation %.1f on %d episodes\n",
+              a.policy.c_str(), a.es.pairs, a.es.sigma, a.es.lr, a.es.anchor_decay, a.episodes, a.episode_steps,
+              a.at_equilibrium, a.lqr_catch ? "deployed (--lqr-catch)" : "the policy alone", best, a.validate_episodes);
+  std::fflush(stdout);
+  const es::Objective objective = [&](int w, const std::vector<float>& theta, std::uint64_t seed) {
+    tqc::Policy& p = workers[static_cast<std::size_t>(w)];
+    set_params(p, theta);
+    return eval::mean_return(p, train, seed);
+  };
+  StopFlag stop;
+  StopOnSignal<StopFlag>::install();
+  StopOnSignal<StopFlag>::attach(&stop);
+  int status = kOk;
+  while (opt.iteration() < a.iterations && !stop.flag.load()) {
+    auto it = opt.step(objective);
+    if (!it) {
+      report_error(kWho, it.message());
+      status = kBadInput;
+      break;
+    }
+    std::string validation;
+    const bool last = opt.iteration() == a.iterations || stop.flag.load();
+    if (opt.iteration() % a.validate_every == 0 || last) {
+      auto v = validate(opt.params());
+      if (!v) {
+        report_error(kWho, v.message());
+        status = kBadInput;
+        break;
+      }
+      validation = std::to_string(*v);
+      if (*v > best) {
+        best = *v;
+        tqc::Policy kept = *loaded;
+        set_params(kept, opt.params());
+        char note[256];
+        std::snprintf(note, sizeof note,
+                      "rdip finetune: evolution strategies, %d iterations of %d pairs (sigma %g, lr %g, anchor %g), %s; "
+                      "validation %.1f",
+                      opt.iteration(), a.es.pairs, a.es.sigma, a.es.lr, a.es.anchor_decay,
+                      a.lqr_catch ? "deployed" : "alone", *v);
+        kept.set_notes(loaded->info().notes + (loaded->info().notes.empty() ? "" : "\n") + note);
+        if (auto s = kept.save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
+      }
+      std::ofstream state(state_path, std::ios::binary | std::ios::trunc);
+      if (Status s = opt.save(state); !s || !state.flush())
+        return report_error(kWho, "could not write " + state_path), kOutputFailed;
+    }
+    std::ofstream(curve_path, std::ios::app) << it->iteration << ',' << it->mean_score << ',' << it->best_score << ','
+                                             << it->worst_score << ',' << it->gradient_norm << ',' << it->step_norm
+                                             << ',' << validation << "\n";
+    std::printf("iteration %4d: score %.1f (%.1f .. %.1f), |g| %.3g, step %.3g%s%s\n", it->iteration, it->mean_score,
+                it->worst_score, it->best_score, it->gradient_norm, it->step_norm,
+                validation.empty() ? "" : ", validation ", validation.c_str());
+    std::fflush(stdout);
+  }
+  StopOnSignal<StopFlag>::detach();
+  std::printf("%s after %d iterations: best validation %.1f in %s (state %s, curve %s)\n",
+              stop.flag.load() ? "stopped" : "done", opt.iteration(), best, a.out.c_str(), state_path.c_str(),
+              curve_path.c_str());
+  return status;
+}
+
+}  // namespace
+
+void add_finetune_command(CLI::App& app, int& exit_code) {
+  auto a = std::make_shared<FinetuneArgs>();
+  CLI::App* c = app.add_subcommand(
+      "finetune", "Fine-tune a policy on its closed-loop return by evolution strategies (antithetic, ranked)");
+  c->footer("Writes OUT (the best policy by the validation reward so far), OUT.es (the optimiser's state, for "
+            "--resume) and OUT.csv (the curve). SIGINT or SIGTERM stops after the current iteration. Exit status: 0 "
+            "done or stopped; 2 bad input (one line on stderr); 1 a file could not be written.");
+  es::EsOptions& o = a->es;
+  o.threads = 2;
+  c->add_option("policy", a->policy, "The policy to start from (.rdpol)")->required();
+  c->add_option("--out", a->out, "Policy file to write (must not exist, unless --resume)")->required();
+  c->add_flag("--resume", a->resume, "Continue the run whose state is OUT.es");
+  c->add_option("--iterations", a->iterations, "Iterations to run in all (a resumed run counts the earlier ones)")
+      ->capture_default_str();
+  c->add_option("--pairs", o.pairs, "Antithetic pairs of perturbations per iteration")->capture_default_str();
+  c->add_option("--sigma", o.sigma, "Std of the parameter perturbation")->capture_default_str();
+  c->add_option("--lr", o.lr, "Adam's step on the parameters")->capture_default_str();
+  c->add_option("--anchor-decay", o.anchor_decay, "Pull toward the start policy's parameters (0: none)")
+      ->capture_default_str();
+  c->add_option("--threads", o.threads, "Workers evaluating perturbations at once")->capture_default_str();
+  c->add_option("--seed", o.seed, "Seed of the perturbations and of the training episodes")->capture_default_str();
+  c->add_option("--episodes", a->episodes, "Episodes per evaluation (the same for every perturbation of an iteration)")
+      ->capture_default_str();
+  c->add_option("--episode-steps", a->episode_steps, "Agent steps per training episode (10 ms each)")
+      ->capture_default_str();
+  c->add_option("--start-at-equilibrium", a->at_equilibrium,
+                "Share of the training episodes that start at rest near a random equilibrium (the matrix's starts)")
+      ->capture_default_str();
+  c->add_flag("--lqr-catch", a->lqr_catch, "Optimise the deployed controller (the policy with the LQR catch)");
+  c->add_option("--validate-every", a->validate_every, "Iterations between validations (and state saves)")
+      ->capture_default_str();
+  c->add_option("--validate-episodes", a->validate_episodes,
+                "Eq. (15) episodes of 10 s of the validation reward (their own seed)")
+      ->capture_default_str();
+  c->callback([a, &exit_code] { exit_code = run_finetune(*a); });
+}
+
+}  // namespace rdip::cli

@@ -1,0 +1,91 @@
+// `rdip finetune` end to end: the real binary on an exported policy, its three files, an exact
+// resume, and bad input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "test_util/run_command.h"
+#include "tqc/policy.h"
+
+namespace rdip {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_command;
+using test::split_lines;
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {(std::istreambuf_iterator<char>(in)), {}};
+}
+
+// A fresh directory and the do-nothing policy in it.
+std::string setup(const std::string& name) {
+  const fs::path dir = fs::path(testing::TempDir()) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  EXPECT_TRUE(tqc::Policy::zero(10, 1).save((dir / "zero.rdpol").string()).ok());
+  return dir.string();
+}
+
+std::vector<std::string> small_run(const std::string& dir, const std::string& out, const std::string& iterations,
+                                   const std::string& pairs = "2") {
+  return {RDIP_BIN, "finetune", dir + "/zero.rdpol", "--out", dir + "/" + out, "--iterations", iterations,
+          "--pairs", pairs, "--episodes", "3", "--episode-steps", "40", "--validate-every", "2",
+          "--validate-episodes", "4", "--seed", "5"};
+}
+
+TEST(FinetuneCli, WritesThePolicyItsStateAndTheCurve) {
+  const std::string dir = setup("finetune_cli_files");
+  const auto r = run_command(small_run(dir, "tuned.rdpol", "4"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("iteration    4:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("done after 4 iterations"), std::string::npos) << r.out;
+  auto tuned = tqc::Policy::load(dir + "/tuned.rdpol");
+  ASSERT_TRUE(tuned.ok()) << tuned.message();
+  EXPECT_TRUE(fs::exists(dir + "/tuned.rdpol.es"));
+  const auto curve = split_lines(read_text(dir + "/tuned.rdpol.csv"));
+  ASSERT_EQ(curve.size(), 6u);  // the header, the start, four iterations
+  EXPECT_EQ(curve[0], "iteration,mean_score,best_score,worst_score,gradient_norm,step_norm,validation");
+  EXPECT_EQ(curve[1].rfind("0,,,,,,", 0), 0u) << curve[1];
+  EXPECT_EQ(curve[5].rfind("4,", 0), 0u) << curve[5];
+  // A run's files are never written over.
+  const auto again = run_command(small_run(dir, "tuned.rdpol", "4"));
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("exists: give another --out, or --resume"), std::string::npos) << again.err;
+}
+
+// Stopped after 2 iterations and resumed to 4, the optimiser's state is byte for byte the
+// uninterrupted run's.
+TEST(FinetuneCli, ResumesExactly) {
+  const std::string dir = setup("finetune_cli_resume");
+  ASSERT_EQ(run_command(small_run(dir, "whole.rdpol", "4")).exit_code, 0);
+  ASSERT_EQ(run_command(small_run(dir, "parts.rdpol", "2")).exit_code, 0);
+  auto resume = small_run(dir, "parts.rdpol", "4");
+  resume.push_back("--resume");
+  const auto r = run_command(resume);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read_text(dir + "/parts.rdpol.es"), read_text(dir + "/whole.rdpol.es"));
+  EXPECT_EQ(split_lines(read_text(dir + "/parts.rdpol.csv")).size(), 6u);
+}
+
+TEST(FinetuneCli, BadInputIsRefused) {
+  const std::string dir = setup("finetune_cli_bad");
+  const auto p = run_command(small_run(dir, "a.rdpol", "2", "0"));
+  EXPECT_EQ(p.exit_code, 2);
+  EXPECT_NE(p.err.find("pairs must be >= 1, got 0"), std::string::npos) << p.err;
+  auto resume = small_run(dir, "never.rdpol", "2");
+  resume.push_back("--resume");
+  const auto n = run_command(resume);
+  EXPECT_EQ(n.exit_code, 2);
+  EXPECT_NE(n.err.find("--resume: no state"), std::string::npos) << n.err;
+  const auto missing = run_command({RDIP_BIN, "finetune", dir + "/nothing.rdpol", "--out", dir + "/b.rdpol"});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("nothing.rdpol"), std::string::npos) << missing.err;
+  EXPECT_FALSE(fs::exists(dir + "/b.rdpol"));
+  EXPECT_FALSE(fs::exists(dir + "/a.rdpol"));
+}
+
+}  // namespace
+}  // namespace rdip
