@@ -84,6 +84,12 @@ TEST(FinetuneCli, BadInputIsRefused) {
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("nothing.rdpol"), std::string::npos) << missing.err;
   EXPECT_FALSE(fs::exists(dir + "/b.rdpol"));
+  auto late = small_run(dir, "c.rdpol", "2");
+  late.insert(late.end(), {"--encoders", "--latency-ms", "10"});
+  const auto l = run_command(late);
+  EXPECT_EQ(l.exit_code, 2);
+  EXPECT_NE(l.err.find("--latency-ms must be in [0, 9]"), std::string::npos) << l.err;
+  EXPECT_FALSE(fs::exists(dir + "/c.rdpol"));
   EXPECT_FALSE(fs::exists(dir + "/a.rdpol"));
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "deployed_path.h"
 #include "core/stop_signal.h"
 #include "es/es.h"
 #include "eval/evaluator.h"
@@ -28,6 +29,8 @@ struct FinetuneArgs {
   int episode_steps = 600;
   double at_equilibrium = 0.25;  // of the training episodes, at rest near an equilibrium
   bool lqr_catch = false;
+  DeployedPathArgs path;         // the training episodes' sensing path (validation: the model's)
+  double param_spread = 0.0;     // the training episodes' parameters off by up to this share
   int validate_every = 10;
   int validate_episodes = 400;
   std::uint64_t validate_seed = 777000001;
@@ -74,7 +77,9 @@ int run_finetune(const FinetuneArgs& a) {
     return report_error(kWho, "--start-at-equilibrium must be in [0, 1]"), kBadInput;
   auto loaded = tqc::Policy::load(a.policy);
   if (!loaded) return report_error(kWho, loaded.message()), kBadInput;
-  const eval::EvalOptions train = objective_options(a, a.episodes, a.episode_steps, a.at_equilibrium);
+  eval::EvalOptions train = objective_options(a, a.episodes, a.episode_steps, a.at_equilibrium);
+  if (Status s = apply_deployed_path(a.path, train.env); !s) return report_error(kWho, s.message()), kBadInput;
+  train.env.param_spread = a.param_spread;
   // Validation: the evaluator's mean reward (Eq. 15 starts, 10 s), on episodes of its own.
   const eval::EvalOptions check = objective_options(a, a.validate_episodes, 1000, 0.0);
   if (auto p = train.validate(); !p.empty()) return report_error(kWho, join_problems(p)), kBadInput;
@@ -106,10 +111,13 @@ int run_finetune(const FinetuneArgs& a) {
     loaded->set_notes(loaded->info().notes);
     if (auto s = loaded->save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
   }
-  std::printf("rdip finetune %s: %d pairs, sigma %g, lr %g, anchor %g, %d episodes of %d steps (%g at rest), %s; "
+  std::printf("rdip finetune %s: %d pairs, sigma %g, lr %g, anchor %g, %d episodes of %d steps (%g at rest%s%s%s), %s; "
               "validation %.1f on %d episodes\n",
               a.policy.c_str(), a.es.pairs, a.es.sigma, a.es.lr, a.es.anchor_decay, a.episodes, a.episode_steps,
-              a.at_equilibrium, a.lqr_catch ? "deployed (--lqr-catch)" : "the policy alone", best, a.validate_episodes);
+              a.at_equilibrium, a.path.encoders ? ", encoders" : "",
+              a.path.latency_ms ? (", latency " + std::to_string(a.path.latency_ms) + " ms").c_str() : "",
+              a.param_spread > 0 ? (", parameters +-" + std::to_string(a.param_spread)).c_str() : "",
+              a.lqr_catch ? "deployed (--lqr-catch)" : "the policy alone", best, a.validate_episodes);
   std::fflush(stdout);
   const es::Objective objective = [&](int w, const std::vector<float>& theta, std::uint64_t seed) {
     tqc::Policy& p = workers[static_cast<std::size_t>(w)];
@@ -200,6 +208,10 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
                 "Share of the training episodes that start at rest near a random equilibrium (the matrix's starts)")
       ->capture_default_str();
   c->add_flag("--lqr-catch", a->lqr_catch, "Optimise the deployed controller (the policy with the LQR catch)");
+  add_deployed_path_options(*c, a->path);
+  c->add_option("--param-spread", a->param_spread,
+                "Training episodes: each parameter times U(1-S, 1+S) per episode (0.1: +-10 %; validation keeps Table 2)")
+      ->capture_default_str();
   c->add_option("--validate-every", a->validate_every, "Iterations between validations (and state saves)")
       ->capture_default_str();
   c->add_option("--validate-episodes", a->validate_episodes,
