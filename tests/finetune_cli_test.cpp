@@ -62,12 +62,21 @@ TEST(FinetuneCli, ResumesExactly) {
   const std::string dir = setup("finetune_cli_resume");
   ASSERT_EQ(run_command(small_run(dir, "whole.rdpol", "4")).exit_code, 0);
   ASSERT_EQ(run_command(small_run(dir, "parts.rdpol", "2")).exit_code, 0);
+  std::ofstream(dir + "/parts.rdpol.csv", std::ios::app) << "3,1,1,1,1,1,\n";  // as if killed past the save
   auto resume = small_run(dir, "parts.rdpol", "4");
   resume.push_back("--resume");
   const auto r = run_command(resume);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_text(dir + "/parts.rdpol.es"), read_text(dir + "/whole.rdpol.es"));
-  EXPECT_EQ(split_lines(read_text(dir + "/parts.rdpol.csv")).size(), 6u);
+  EXPECT_EQ(read_text(dir + "/parts.rdpol.csv"), read_text(dir + "/whole.rdpol.csv"));
+  // --keep last: OUT holds the last validated iterate, whatever its validation.
+  auto last = small_run(dir, "last.rdpol", "4");
+  last.insert(last.end(), {"--keep", "last"});
+  const auto l = run_command(last);
+  ASSERT_EQ(l.exit_code, 0) << l.err;
+  auto kept = tqc::Policy::load(dir + "/last.rdpol");
+  ASSERT_TRUE(kept.ok());
+  EXPECT_NE(kept->info().notes.find("4 iterations"), std::string::npos) << kept->info().notes;
 }
 
 TEST(FinetuneCli, BadInputIsRefused) {

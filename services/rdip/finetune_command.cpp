@@ -28,6 +28,8 @@ struct FinetuneArgs {
   int episodes = 32;             // per evaluation of a perturbation
   int episode_steps = 600;
   double at_equilibrium = 0.25;  // of the training episodes, at rest near an equilibrium
+  double at_target = 0.0;        // of the training episodes, near their own target (recoveries)
+  double target_rate = 0.5;      // those starts' rates within +- this [rad/s]
   bool lqr_catch = false;
   DeployedPathArgs path;         // the training episodes' sensing path (validation: the model's)
   double param_spread = 0.0;     // the training episodes' parameters off by up to this share
@@ -35,6 +37,7 @@ struct FinetuneArgs {
   int validate_episodes = 400;
   std::uint64_t validate_seed = 777000001;
   bool resume = false;
+  std::string keep = "best";     // best: the best validation so far; last: the last validated iterate
 };
 
 struct StopFlag {
@@ -73,13 +76,16 @@ int run_finetune(const FinetuneArgs& a) {
     return report_error(kWho, "--iterations, --episodes, --episode-steps, --validate-every and --validate-episodes "
                               "must be >= 1"),
            kBadInput;
-  if (!(a.at_equilibrium >= 0 && a.at_equilibrium <= 1))
-    return report_error(kWho, "--start-at-equilibrium must be in [0, 1]"), kBadInput;
+  if (!(a.at_equilibrium >= 0 && a.at_target >= 0 && a.at_equilibrium + a.at_target <= 1))
+    return report_error(kWho, "--start-at-equilibrium and --start-at-target must be >= 0 and add up to at most 1"),
+           kBadInput;
   auto loaded = tqc::Policy::load(a.policy);
   if (!loaded) return report_error(kWho, loaded.message()), kBadInput;
   eval::EvalOptions train = objective_options(a, a.episodes, a.episode_steps, a.at_equilibrium);
   if (Status s = apply_deployed_path(a.path, train.env); !s) return report_error(kWho, s.message()), kBadInput;
   train.env.param_spread = a.param_spread;
+  train.env.start.at_target = a.at_target;
+  train.env.start.target_rate = a.target_rate;
   // Validation: the evaluator's mean reward (Eq. 15 starts, 10 s), on episodes of its own.
   const eval::EvalOptions check = objective_options(a, a.validate_episodes, 1000, 0.0);
   if (auto p = train.validate(); !p.empty()) return report_error(kWho, join_problems(p)), kBadInput;
@@ -87,16 +93,21 @@ int run_finetune(const FinetuneArgs& a) {
   auto created = es::Es::create(get_params(*loaded), a.es);
   if (!created) return report_error(kWho, created.message()), kBadInput;
   es::Es& opt = *created;
-  double best = -1e300;
+  double best = -1e300, kept_validation = -1e300;  // the best validation seen; that of the policy in OUT
   if (a.resume) {
     std::ifstream in(state_path, std::ios::binary);
     if (Status s = opt.load(in); !s) return report_error(kWho, state_path + ": " + s.message()), kBadInput;
     auto kept = tqc::Policy::load(a.out);
-    if (kept) {
-      auto v = eval::mean_return(*kept, check, a.validate_seed);
-      if (!v) return report_error(kWho, v.message()), kBadInput;
-      best = *v;
-    }
+    if (!kept) return report_error(kWho, kept.message()), kBadInput;
+    auto v = eval::mean_return(*kept, check, a.validate_seed);
+    if (!v) return report_error(kWho, v.message()), kBadInput;
+    best = kept_validation = *v;
+    // The curve up to the state's iteration (a run killed between saves wrote rows past it).
+    std::ifstream old_curve(curve_path);
+    std::string text, line;
+    for (int row = 0; std::getline(old_curve, line); ++row)
+      if (row == 0 || std::stoll(line.substr(0, line.find(','))) <= opt.iteration()) text += line + "\n";
+    std::ofstream(curve_path, std::ios::trunc) << text;
   }
   auto validate = [&](const std::vector<float>& theta) -> Result<double> {
     set_params(workers[0], theta);
@@ -105,16 +116,15 @@ int run_finetune(const FinetuneArgs& a) {
   if (!a.resume) {
     auto v = validate(opt.params());
     if (!v) return report_error(kWho, v.message()), kBadInput;
-    best = *v;
+    best = kept_validation = *v;
     std::ofstream(curve_path) << "iteration,mean_score,best_score,worst_score,gradient_norm,step_norm,validation\n"
                               << "0,,,,,," << *v << "\n";
-    loaded->set_notes(loaded->info().notes);
     if (auto s = loaded->save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
   }
-  std::printf("rdip finetune %s: %d pairs, sigma %g, lr %g, anchor %g, %d episodes of %d steps (%g at rest%s%s%s), %s; "
+  std::printf("rdip finetune %s: %d pairs, sigma %g, lr %g, anchor %g, %d episodes of %d steps (%g at rest, %g near the target%s%s%s), %s; "
               "validation %.1f on %d episodes\n",
               a.policy.c_str(), a.es.pairs, a.es.sigma, a.es.lr, a.es.anchor_decay, a.episodes, a.episode_steps,
-              a.at_equilibrium, a.path.encoders ? ", encoders" : "",
+              a.at_equilibrium, a.at_target, a.path.encoders ? ", encoders" : "",
               a.path.latency_ms ? (", latency " + std::to_string(a.path.latency_ms) + " ms").c_str() : "",
               a.param_spread > 0 ? (", parameters +-" + std::to_string(a.param_spread)).c_str() : "",
               a.lqr_catch ? "deployed (--lqr-catch)" : "the policy alone", best, a.validate_episodes);
@@ -145,8 +155,9 @@ int run_finetune(const FinetuneArgs& a) {
         break;
       }
       validation = std::to_string(*v);
-      if (*v > best) {
-        best = *v;
+      best = std::max(best, *v);
+      if (*v >= best || a.keep == "last") {
+        kept_validation = *v;
         tqc::Policy kept = *loaded;
         set_params(kept, opt.params());
         char note[256];
@@ -171,9 +182,9 @@ int run_finetune(const FinetuneArgs& a) {
     std::fflush(stdout);
   }
   StopOnSignal<StopFlag>::detach();
-  std::printf("%s after %d iterations: best validation %.1f in %s (state %s, curve %s)\n",
-              stop.flag.load() ? "stopped" : "done", opt.iteration(), best, a.out.c_str(), state_path.c_str(),
-              curve_path.c_str());
+  std::printf("%s after %d iterations: %s (validation %.1f, the best seen %.1f; state %s, curve %s)\n",
+              stop.flag.load() ? "stopped" : "done", opt.iteration(), a.out.c_str(), kept_validation, best,
+              state_path.c_str(), curve_path.c_str());
   return status;
 }
 
@@ -207,11 +218,21 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
   c->add_option("--start-at-equilibrium", a->at_equilibrium,
                 "Share of the training episodes that start at rest near a random equilibrium (the matrix's starts)")
       ->capture_default_str();
+  c->add_option("--start-at-target", a->at_target,
+                "Share of the training episodes that start near their own target (holds and recoveries)")
+      ->capture_default_str();
+  c->add_option("--target-start-rate", a->target_rate,
+                "With --start-at-target: rates within +- this [rad/s] (the evaluator's impulses are 4 and 6)")
+      ->capture_default_str();
   c->add_flag("--lqr-catch", a->lqr_catch, "Optimise the deployed controller (the policy with the LQR catch)");
   add_deployed_path_options(*c, a->path);
   c->add_option("--param-spread", a->param_spread,
                 "Training episodes: each parameter times U(1-S, 1+S) per episode (0.1: +-10 %; validation keeps Table 2)")
       ->capture_default_str();
+  c->add_option("--keep", a->keep,
+                "Which iterate OUT holds: best (the best validation so far) or last (the last validated one, e.g. "
+                "when the training episodes are not the validation's)")
+      ->check(CLI::IsMember({"best", "last"}))->capture_default_str();
   c->add_option("--validate-every", a->validate_every, "Iterations between validations (and state saves)")
       ->capture_default_str();
   c->add_option("--validate-episodes", a->validate_episodes,
