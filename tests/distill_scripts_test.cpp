@@ -1,9 +1,9 @@
-// The distillation recipes (scripts/distill_*.sh, scripts/distill_lib.sh) run against a stub
-// `rdip` that records its calls: the chain that made the shipped policy (distill_hold, then
-// distill_polish 3, distill_path and distill_fresh 2) makes exactly the calls of
-// tests/golden/distill_calls.txt, so a change to a recipe's commands, seeds or order of rounds
-// cannot go unnoticed; and the recipes' bad input and failures give their messages and statuses.
-// The real commands take ~50 min on two cores; the stub takes well under a second.
+// The distillation recipes (scripts/distill_*.sh, scripts/finetune_es.sh, scripts/distill_lib.sh)
+// run against a stub `rdip` that records its calls: the chain that made the shipped policy
+// (distill_hold, then distill_polish 3, distill_path, distill_fresh 2 and finetune_es) makes
+// exactly the calls of tests/golden/distill_calls.txt, so a change to a recipe's commands, seeds
+// or order of rounds cannot go unnoticed; and the recipes' bad input and failures give their
+// messages and statuses. The real commands take ~55 min on two cores; the stub well under a second.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -41,10 +41,11 @@ exit 0
 )";
 
 constexpr const char* kGoldenHeader =
-    "# The calls of scripts/distill_hold.sh, distill_polish.sh 3, distill_path.sh and distill_fresh.sh 2\n"
-    "# from scratch (T: the work root, REPO: the repository), sorted: tests/distill_scripts_test.cpp checks the recipes\n"
-    "# against them. Regenerate on purpose only: RDIP_UPDATE_GOLDEN=1 build/tests/distill_scripts_test\n"
-    "# --gtest_filter='*Golden*', then review the diff.\n";
+    "# The calls of scripts/distill_hold.sh, distill_polish.sh 3, distill_path.sh, distill_fresh.sh 2\n"
+    "# and finetune_es.sh from scratch (T: the work root, REPO: the repository), sorted:\n"
+    "# tests/distill_scripts_test.cpp checks the recipes against them. Regenerate on purpose only:\n"
+    "# RDIP_UPDATE_GOLDEN=1 build/tests/distill_scripts_test --gtest_filter='*Golden*', then review\n"
+    "# the diff.\n";
 
 std::string read_text(const fs::path& path) {
   std::ifstream in(path);
@@ -95,6 +96,9 @@ TEST_F(DistillScripts, TheShippedChainMakesTheGoldenCalls) {
   ASSERT_EQ(fresh.exit_code, 0) << fresh.err;
   EXPECT_NE(fresh.out.find("student.rdpol = G2.rdpol"), std::string::npos) << fresh.out;
   EXPECT_EQ(read_text(root_ / "fresh/student.rdpol"), "stub\n");
+  const auto es = script("finetune_es", {at("es")});
+  ASSERT_EQ(es.exit_code, 0) << es.err;
+  EXPECT_NE(es.out.find("student.rdpol = s2.rdpol"), std::string::npos) << es.out;
   // A labelling round prints both processes' logs.
   EXPECT_NE(fresh.out.find("stub: demos done\nstub: demos done\nstub: distill done"), std::string::npos) << fresh.out;
 
