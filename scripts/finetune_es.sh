@@ -11,7 +11,7 @@
 # Usage: finetune_es.sh [WORK=out/finetune_es] [START=policies/fresh_g2.rdpol]
 # Writes WORK/s1.rdpol and WORK/s2.rdpol (policies/es_s2.rdpol, shipped in session 10 as
 # policies/rdip.rdpol), each with its optimiser state (.es) and curve (.csv: the learning curve),
-# WORK/curve.png (both stages' validation and training scores, with gnuplot) and
+# WORK/curve.png (both stages' validation rewards, when gnuplot is there) and
 # WORK/student.rdpol (= s2). ~6 min on two cores (RDIP_THREADS, default 2: the result is the
 # same for any number).
 # Deterministic for a build and CPU. Paths are relative to the current directory;
@@ -33,7 +33,7 @@ threads=${RDIP_THREADS:-2}
   --param-spread 0.1 --keep last --seed 21 --threads "$threads" | tail -n1
 cp s2.rdpol student.rdpol
 echo "student.rdpol = s2.rdpol"
-if command -v gnuplot > /dev/null; then
+if command -v gnuplot > /dev/null && [[ -r s1.rdpol.csv && -r s2.rdpol.csv ]]; then
   # Stage 2 (from stage 1's kept iterate) is drawn after stage 1's 600 iterations.
   awk -F, -v OFS=, 'NR > 1 {$1 += 600; print}' s2.rdpol.csv > s2_shifted.csv
   gnuplot -e "set terminal pngcairo size 900,500 noenhanced; set output 'curve.png'; set datafile separator ',';

@@ -201,7 +201,9 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
   o.threads = 2;
   c->add_option("policy", a->policy, "The policy to start from (.rdpol)")->required();
   c->add_option("--out", a->out, "Policy file to write (must not exist, unless --resume)")->required();
-  c->add_flag("--resume", a->resume, "Continue the run whose state is OUT.es");
+  c->add_flag("--resume", a->resume,
+              "Continue the run whose state is OUT.es (the parameters, the start, Adam's moments and the iteration; "
+              "give the same options for the run an uninterrupted one would have been)");
   c->add_option("--iterations", a->iterations, "Iterations to run in all (a resumed run counts the earlier ones)")
       ->capture_default_str();
   c->add_option("--pairs", o.pairs, "Antithetic pairs of perturbations per iteration")->capture_default_str();
