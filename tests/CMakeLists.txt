@@ -23,12 +23,15 @@ target_compile_definitions(train_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
 add_dependencies(train_cli_test rdip)
 
 # The real-time plane end to end (issue 5): the real virtual_rig, hardware_bridge, controller and
-# scenario_runner over UDP and Cyclone DDS on loopback (domains 70..79).
+# scenario_runner over UDP and Cyclone DDS on loopback (domains 70..79). Under busy_processes: in a
+# clean-clone CI run beside the other busy tests the bridge once tripped on arm speed 2 ms into
+# the EP3 scenario (its loop's longest period 3.8 ms); alone it passes.
 add_library(rdip_rt_test_util STATIC rt_process.cpp)
 target_include_directories(rdip_rt_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(rdip_rt_test_util PRIVATE RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rdip_add_test(rt_bridge_test SOURCES rt_bridge_test.cpp
-  LIBS rdip::test_util rdip_rt_test_util rdip::cyclone rdip::rig_protocol rdip::env rdip::tqc TIMEOUT 120)
+  LIBS rdip::test_util rdip_rt_test_util rdip::cyclone rdip::rig_protocol rdip::env rdip::tqc TIMEOUT 120
+  RESOURCE_LOCK busy_processes)
 target_compile_definitions(rt_bridge_test PRIVATE
   RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>" RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>"
   RDIP_CONTROLLER="$<TARGET_FILE:controller>" RDIP_RUNNER="$<TARGET_FILE:scenario_runner>")
