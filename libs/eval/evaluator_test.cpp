@@ -145,6 +145,30 @@ TEST(Evaluator, SeedsDrawDisjointRewardEpisodes) {
   EXPECT_EQ(mean(1, 1), mean(1, 1));  // and one seed is one draw
 }
 
+// mean_return is evaluate()'s reward part on the episodes of the seed it is given (seed S's are
+// those of env seed 1000003 (S + 1)), with or without the catch; another seed, other episodes;
+// bad options are refused.
+TEST(Evaluator, MeanReturnIsTheRewardPartOnTheGivenEpisodes) {
+  tqc::Policy policy = zero_policy();
+  for (bool catcher : {false, true}) {
+    EvalOptions o;
+    o.trials = 1, o.reward_episodes = 6, o.seed = 4, o.lqr_catch = catcher;
+    auto full = evaluate(policy, o);
+    ASSERT_TRUE(full.ok()) << full.message();
+    auto alone = mean_return(policy, o, 1000003ULL * 5);
+    ASSERT_TRUE(alone.ok()) << alone.message();
+    EXPECT_DOUBLE_EQ(*alone, full->mean_reward);
+    auto other = mean_return(policy, o, 1000003ULL * 5 + 6);
+    ASSERT_TRUE(other.ok());
+    EXPECT_NE(*other, *alone);
+  }
+  EvalOptions bad;
+  bad.reward_episodes = 0;
+  auto r = mean_return(policy, bad, 1);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("reward_episodes must be >= 1"), std::string::npos) << r.message();
+}
+
 TEST(Evaluator, RejectsAPolicyOfTheWrongShape) {
   tqc::TqcOptions o;
   o.obs_size = 7;
