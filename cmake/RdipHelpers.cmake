@@ -13,7 +13,12 @@ function(rdip_add_test name)
   target_compile_definitions(${name} PRIVATE RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              RDIP_BINARY_DIR="${PROJECT_BINARY_DIR}")
   # RESOURCE_LOCK: tests holding the same lock never run at the same time under ctest -j.
-  set(props TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+  # LABELS only when given: an empty value would vanish from the list and leave "LABELS" to eat
+  # the next property's name (RESOURCE_LOCK became a label, and no lock, for rt_bridge_test).
+  set(props TIMEOUT ${ARG_TIMEOUT})
+  if(ARG_LABELS)
+    list(APPEND props LABELS "${ARG_LABELS}")
+  endif()
   if(ARG_RESOURCE_LOCK)
     list(APPEND props RESOURCE_LOCK ${ARG_RESOURCE_LOCK})
   endif()

@@ -31,7 +31,7 @@ target_include_directories(rdip_rt_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(rdip_rt_test_util PRIVATE RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rdip_add_test(rt_bridge_test SOURCES rt_bridge_test.cpp
   LIBS rdip::test_util rdip_rt_test_util rdip::cyclone rdip::rig_protocol rdip::env rdip::tqc TIMEOUT 120
-  RESOURCE_LOCK busy_processes)
+  LABELS rt RESOURCE_LOCK busy_processes)
 target_compile_definitions(rt_bridge_test PRIVATE
   RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>" RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>"
   RDIP_CONTROLLER="$<TARGET_FILE:controller>" RDIP_RUNNER="$<TARGET_FILE:scenario_runner>")
