@@ -18,6 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::CommandResult;
+using test::read_file;
 using test::run_command;
 using test::split_lines;
 
@@ -47,11 +48,6 @@ constexpr const char* kGoldenHeader =
     "# RDIP_UPDATE_GOLDEN=1 build/tests/distill_scripts_test --gtest_filter='*Golden*', then review\n"
     "# the diff.\n";
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  return {(std::istreambuf_iterator<char>(in)), {}};
-}
-
 class DistillScripts : public testing::Test {
  protected:
   void SetUp() override {
@@ -77,7 +73,7 @@ class DistillScripts : public testing::Test {
   // A path under the stub's root.
   std::string at(const std::string& relative) const { return (root_ / relative).string(); }
 
-  std::vector<std::string> calls() const { return split_lines(read_text(root_ / "calls.log")); }
+  std::vector<std::string> calls() const { return split_lines(read_file(root_ / "calls.log")); }
 
   fs::path root_;
 };
@@ -95,7 +91,7 @@ TEST_F(DistillScripts, TheShippedChainMakesTheGoldenCalls) {
   const auto fresh = script("distill_fresh", {"2", at("path"), at("fresh")});
   ASSERT_EQ(fresh.exit_code, 0) << fresh.err;
   EXPECT_NE(fresh.out.find("student.rdpol = G2.rdpol"), std::string::npos) << fresh.out;
-  EXPECT_EQ(read_text(root_ / "fresh/student.rdpol"), "stub\n");
+  EXPECT_EQ(read_file(root_ / "fresh/student.rdpol"), "stub\n");
   const auto es = script("finetune_es", {at("es")});
   ASSERT_EQ(es.exit_code, 0) << es.err;
   EXPECT_NE(es.out.find("student.rdpol = s2.rdpol"), std::string::npos) << es.out;
@@ -111,7 +107,7 @@ TEST_F(DistillScripts, TheShippedChainMakesTheGoldenCalls) {
     for (const auto& c : made) out << c << "\n";
   }
   std::vector<std::string> golden;
-  for (const auto& line : split_lines(read_text(golden_path))) {
+  for (const auto& line : split_lines(read_file(golden_path))) {
     if (!line.empty() && line[0] != '#') golden.push_back(line);
   }
   std::sort(golden.begin(), golden.end());

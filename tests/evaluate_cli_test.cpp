@@ -12,6 +12,7 @@ namespace rdip {
 namespace {
 
 namespace fs = std::filesystem;
+using test::read_file;
 using test::run_command;
 using test::split_lines;
 
@@ -47,11 +48,6 @@ TEST(EvaluateCli, WritesTheReportAndChecksTheBar) {
   EXPECT_NE(bar.err.find("below the bar"), std::string::npos) << bar.err;
 }
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  return {(std::istreambuf_iterator<char>(in)), {}};
-}
-
 // --robustness: the matrix and recovery under each condition in report.json, a heat map per
 // condition, a summary table; --min-success looks at the main matrix, --min-robust-success at
 // every condition's.
@@ -64,7 +60,7 @@ TEST(EvaluateCli, WritesTheRobustnessSectionAndAHeatMapPerCondition) {
   args.insert(args.end(), {"--out-dir", dir, "--min-success", "0", "--min-robust-success", "0"});
   const auto r = run_command(args);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::string json = read_text(fs::path(dir) / "report.json");
+  const std::string json = read_file(fs::path(dir) / "report.json");
   EXPECT_NE(json.find("\"robustness\""), std::string::npos) << json;
   for (const char* name : {"nominal", "params10", "encoders", "latency1ms", "latency2ms", "combined"}) {
     EXPECT_NE(json.find(std::string("\"name\": \"") + name + "\""), std::string::npos) << name;
@@ -94,7 +90,7 @@ TEST(EvaluateCli, DeployedPathOptionsApplyToTheMainEvaluation) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("deployed path: encoders 20000/8192/4096 counts, latency 2 ms, parameter spread +-10 %"),
             std::string::npos) << r.out;
-  EXPECT_NE(read_text(fs::path(dir) / "report.json")
+  EXPECT_NE(read_file(fs::path(dir) / "report.json")
                 .find("\"deployed_path\": {\"encoder_counts\": [20000, 8192, 4096], \"rate_window\": 10, "
                       "\"latency_ms\": 2, \"param_spread\": 0.1}"),
             std::string::npos);
@@ -111,7 +107,7 @@ TEST(EvaluateCli, LqrWeightsAreTakenAndRecorded) {
   const auto r = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--lqr-catch",
                               "--lqr-q", "10", "100", "100", "0.1", "1", "1", "--lqr-r", "0.2", "--out-dir", dir});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(read_text(fs::path(dir) / "report.json").find("\"lqr_q\": [10, 100, 100, 0.1, 1, 1], \"lqr_r\": 0.2"),
+  EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"lqr_q\": [10, 100, 100, 0.1, 1, 1], \"lqr_r\": 0.2"),
             std::string::npos);
   EXPECT_NE(r.out.find("Eq. (16)'s factors by second (episodes still running):\n    u      "), std::string::npos) << r.out;
 }

@@ -12,13 +12,9 @@ namespace rdip {
 namespace {
 
 namespace fs = std::filesystem;
+using test::read_file;
 using test::run_command;
 using test::split_lines;
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {(std::istreambuf_iterator<char>(in)), {}};
-}
 
 // A fresh directory and the do-nothing policy in it.
 std::string setup(const std::string& name) {
@@ -45,7 +41,7 @@ TEST(FinetuneCli, WritesThePolicyItsStateAndTheCurve) {
   auto tuned = tqc::Policy::load(dir + "/tuned.rdpol");
   ASSERT_TRUE(tuned.ok()) << tuned.message();
   EXPECT_TRUE(fs::exists(dir + "/tuned.rdpol.es"));
-  const auto curve = split_lines(read_text(dir + "/tuned.rdpol.csv"));
+  const auto curve = split_lines(read_file(dir + "/tuned.rdpol.csv"));
   ASSERT_EQ(curve.size(), 6u);  // the header, the start, four iterations
   EXPECT_EQ(curve[0], "iteration,mean_score,best_score,worst_score,gradient_norm,step_norm,validation");
   EXPECT_EQ(curve[1].rfind("0,,,,,,", 0), 0u) << curve[1];
@@ -67,8 +63,8 @@ TEST(FinetuneCli, ResumesExactly) {
   resume.push_back("--resume");
   const auto r = run_command(resume);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(read_text(dir + "/parts.rdpol.es"), read_text(dir + "/whole.rdpol.es"));
-  EXPECT_EQ(read_text(dir + "/parts.rdpol.csv"), read_text(dir + "/whole.rdpol.csv"));
+  EXPECT_EQ(read_file(dir + "/parts.rdpol.es"), read_file(dir + "/whole.rdpol.es"));
+  EXPECT_EQ(read_file(dir + "/parts.rdpol.csv"), read_file(dir + "/whole.rdpol.csv"));
   // --keep last: OUT holds the last validated iterate, whatever its validation.
   auto last = small_run(dir, "last.rdpol", "4");
   last.insert(last.end(), {"--keep", "last"});

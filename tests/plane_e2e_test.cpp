@@ -38,17 +38,13 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using test::eventually;
+using test::read_file;
 using test::run_command;
 
 std::string fresh_dir(const std::string& name) {
   const std::string d = testing::TempDir() + "plane_e2e_" + name;
   fs::remove_all(d);
   return d;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), {}};
 }
 
 // A child process writing stdout and stderr to a file; killed and reaped when destroyed.
@@ -77,7 +73,7 @@ class Child {
     }
   }
   pid_t pid() const { return pid_; }
-  std::string output() const { return slurp(out_); }
+  std::string output() const { return read_file(out_); }
   // The exit status (128 + N when killed by N), or -1 when it did not exit within `limit`.
   int wait(std::chrono::seconds limit) {
     const auto deadline = std::chrono::steady_clock::now() + limit;
@@ -126,7 +122,7 @@ double field(const std::vector<Seen>& seen, const std::string& kind, const std::
 }
 
 pid_t pid_of(const std::string& run_dir, const std::string& name) {
-  std::istringstream in(slurp(run_dir + "/plane.pids"));
+  std::istringstream in(read_file(run_dir + "/plane.pids"));
   std::string n;
   pid_t pid;
   while (in >> n >> pid)
@@ -178,9 +174,9 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
     fs::remove(csv);
     const auto m = run_command({RDIP_BIN, "monitor", "--once", "--domain", std::to_string(kDomain), "--csv", csv});
     EXPECT_EQ(m.exit_code, 0) << m.err;
-    rows = test::split_lines(slurp(csv));
+    rows = test::split_lines(read_file(csv));
     return rows.size() >= 5u;  // header, learner, buffer, two workers
-  }, 30s)) << slurp(csv);
+  }, 30s)) << read_file(csv);
   EXPECT_EQ(rows[0].rfind("t_s,kind,key,steps,", 0), 0u) << rows[0];
 
   // kill -9 of a worker: the launcher restarts it, the learner keeps updating.
@@ -196,13 +192,13 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
   ASSERT_TRUE(eventually([&] { return fs::exists(dir + "/buffer.snapshot"); }, 20s));
   const pid_t b0 = pid_of(dir, "replay_buffer");
   ASSERT_EQ(::kill(b0, SIGKILL), 0);
-  EXPECT_TRUE(eventually([&] { return slurp(dir + "/logs/replay_buffer.log").find("replay_buffer: restored ") != std::string::npos; }, 30s))
-      << slurp(dir + "/logs/replay_buffer.log");
+  EXPECT_TRUE(eventually([&] { return read_file(dir + "/logs/replay_buffer.log").find("replay_buffer: restored ") != std::string::npos; }, 30s))
+      << read_file(dir + "/logs/replay_buffer.log");
   std::vector<std::pair<std::string, pid_t>> plane_pids = {{"rdip train", plane.pid()}};
   for (const char* n : {"replay_buffer", "learner", "sim_worker/0", "sim_worker/1"}) plane_pids.push_back({n, pid_of(dir, n)});
   for (const auto& [n, pid] : plane_pids) {
     ASSERT_GT(pid, 0) << n;
-    ASSERT_FALSE(slurp("/proc/" + std::to_string(pid) + "/maps").empty()) << n << ": its maps could not be read";
+    ASSERT_FALSE(read_file("/proc/" + std::to_string(pid) + "/maps").empty()) << n << ": its maps could not be read";
     const auto mapped = test::fastdds_shm_mapped_by(pid);
     EXPECT_TRUE(mapped.empty()) << n << " maps Fast DDS shared memory: " << *mapped.begin();
   }
@@ -211,16 +207,16 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
   // which side stalled (seen once in CI on a loaded machine; recovery takes ~2 s alone).
   EXPECT_TRUE(eventually([&] { return field(monitor_once(kDomain), "learner", "updates") > updates_mid + 50; }, 60s))
       << "updates before: " << updates_mid << "\n" << plane.output() << "\n--- buffer\n"
-      << slurp(dir + "/logs/replay_buffer.log") << "--- learner\n" << slurp(dir + "/logs/learner.log")
-      << "--- sim_worker/0\n" << slurp(dir + "/logs/sim_worker_0.log") << "--- sim_worker/1\n"
-      << slurp(dir + "/logs/sim_worker_1.log");
+      << read_file(dir + "/logs/replay_buffer.log") << "--- learner\n" << read_file(dir + "/logs/learner.log")
+      << "--- sim_worker/0\n" << read_file(dir + "/logs/sim_worker_0.log") << "--- sim_worker/1\n"
+      << read_file(dir + "/logs/sim_worker_1.log");
 
   // Ctrl-C: everything stops cleanly, with a checkpoint and a snapshot.
   plane.signal(SIGINT);
   ASSERT_EQ(plane.wait(120s), 0) << plane.output();
   EXPECT_NE(plane.output().find("stopped; continue with: rdip train --resume"), std::string::npos) << plane.output();
   for (const char* f : {"agent.ckpt", "learner.state", "policy.rdpol", "buffer.snapshot"}) EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
-  const std::string learner_log = slurp(dir + "/logs/learner.log");
+  const std::string learner_log = read_file(dir + "/logs/learner.log");
   const auto at = learner_log.rfind("learner: stopped: ");
   ASSERT_NE(at, std::string::npos) << learner_log;
   const long long stopped_updates = std::atoll(learner_log.c_str() + at + 18);
@@ -231,7 +227,7 @@ TEST(PlaneE2E, TrainsRestartsAndResumes) {
   const auto resumed = run_command({RDIP_BIN, "train", "--resume", "--run-dir", dir, "--steps", "1", "--progress-every", "0.5"});
   ASSERT_EQ(resumed.exit_code, 0) << resumed.out << resumed.err;
   EXPECT_NE(resumed.out.find("done: the learner reached"), std::string::npos) << resumed.out;
-  const std::string log2 = slurp(dir + "/logs/learner.log");
+  const std::string log2 = read_file(dir + "/logs/learner.log");
   const auto done_at = log2.rfind("learner: done: ");
   ASSERT_NE(done_at, std::string::npos) << log2;
   EXPECT_GT(std::atoll(log2.c_str() + done_at + 15), stopped_updates);
@@ -267,10 +263,10 @@ TEST(PlaneE2E, PrioritizedRunAppliesPriorityUpdates) {
   }, 60s)) << plane.output();
   plane.signal(SIGINT);
   ASSERT_EQ(plane.wait(120s), 0) << plane.output();
-  EXPECT_NE(slurp(dir + "/logs/replay_buffer.log").find("replay_buffer: priorities: "), std::string::npos)
-      << slurp(dir + "/logs/replay_buffer.log");
-  EXPECT_NE(slurp(dir + "/train_args.txt").find("--prioritized"), std::string::npos);  // kept for --resume
-  EXPECT_NE(slurp(dir + "/train_args.txt").find("--param-spread"), std::string::npos);
+  EXPECT_NE(read_file(dir + "/logs/replay_buffer.log").find("replay_buffer: priorities: "), std::string::npos)
+      << read_file(dir + "/logs/replay_buffer.log");
+  EXPECT_NE(read_file(dir + "/train_args.txt").find("--prioritized"), std::string::npos);  // kept for --resume
+  EXPECT_NE(read_file(dir + "/train_args.txt").find("--param-spread"), std::string::npos);
   const auto left = new_port_files(kDomain, port_files_before);
   EXPECT_TRUE(left.empty()) << "left in /dev/shm: " << *left.begin();
 }

@@ -40,17 +40,13 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using test::eventually;
+using test::read_file;
 using test::run_command;
 
 constexpr int kDomain = 23;
 constexpr const char* kPrefix = "rdipt-";  // namespaces of this test: rdipt-<pid>-<role>
 const std::string kServer = "10.250.0.1";
 const std::string kServerPort = kServer + ":11811";
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
 
 std::string find_program(const std::vector<std::string>& candidates) {
   for (const auto& c : candidates)
@@ -187,7 +183,7 @@ class Child {
   Child(const Child&) = delete;
   Child& operator=(const Child&) = delete;
   pid_t pid() const { return pid_; }
-  std::string output() const { return slurp(out_); }
+  std::string output() const { return read_file(out_); }
   bool running() { return pid_ > 0 && !reaped(); }
   // The exit status (128 + N when killed by N), or -1 when it did not exit within `limit`.
   int wait(std::chrono::seconds limit) {
@@ -268,7 +264,7 @@ bool mapped_by_a_process(const std::string& name) {
   for (const auto& e : fs::directory_iterator("/proc", ec)) {
     const std::string pid = e.path().filename().string();
     if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    if (slurp("/proc/" + pid + "/maps").find("/dev/shm/" + name) != std::string::npos) return true;
+    if (read_file("/proc/" + pid + "/maps").find("/dev/shm/" + name) != std::string::npos) return true;
   }
   return false;
 }

@@ -18,6 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::CommandResult;
+using test::read_file;
 using test::run_command;
 using test::split_lines;
 
@@ -48,13 +49,6 @@ fs::path temp_dir() {
 std::string write_file(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
   return path;
-}
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 std::vector<std::string> dir_entries(const fs::path& dir) {

@@ -10,6 +10,8 @@
 #include <cstring>
 #include <thread>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 extern char** environ;
 
@@ -70,6 +72,11 @@ CommandResult run_command(const std::vector<std::string>& argv) {
   }
   return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), read_all(out.fd),
           read_all(err.fd)};
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
 }
 
 std::vector<std::string> split_lines(const std::string& text) {

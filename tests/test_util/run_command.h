@@ -24,6 +24,9 @@ CommandResult run_command(const std::vector<std::string>& argv);
 bool eventually(const std::function<bool()>& done, std::chrono::milliseconds limit,
                 std::chrono::milliseconds poll = std::chrono::milliseconds(200));
 
+// The whole of the file at `path`, as bytes ("" when it cannot be read).
+std::string read_file(const std::string& path);
+
 // The lines of `text` without their '\n' (a last line without one counts too).
 std::vector<std::string> split_lines(const std::string& text);
 
