@@ -3,6 +3,7 @@
 // written (1) without parsing messages.
 #pragma once
 
+#include <atomic>
 #include <cstdio>
 #include <string>
 #include <string_view>
@@ -15,6 +16,13 @@ enum ExitCode : int {
   kBadInput = 2,          // anything wrong with the command line or the files it names
   kSimulationFailed = 3,  // the state went non-finite, or the integrator gave up
   kRunFailed = 3,         // the same status for a run on a rig (rdip record): no data, a refusal
+};
+
+// What a long subcommand (demos, distill, finetune) gives StopOnSignal (core/stop_signal.h): SIGINT
+// or SIGTERM sets the flag, and the command stops at its next safe point and writes what it has.
+struct StopFlag {
+  std::atomic<bool> flag{false};
+  void stop() { flag.store(true); }
 };
 
 // Prints "WHO: MESSAGE" on stderr as exactly one line (line breaks inside MESSAGE, as some

@@ -31,11 +31,6 @@ struct DemosArgs {
 };
 
 // What SIGINT/SIGTERM stop (StopOnSignal wants a stop()).
-struct StopFlag {
-  std::atomic<bool> flag{false};
-  void stop() { flag.store(true); }
-};
-
 std::string describe(const DemosArgs& a) {
   const mpc::MppiOptions& m = a.teacher.mppi;
   const env::EnvOptions& e = a.teacher.env;

@@ -28,11 +28,6 @@ struct DistillArgs {
   bool mirror = false;
 };
 
-struct StopFlag {
-  std::atomic<bool> flag{false};
-  void stop() { flag.store(true); }
-};
-
 int run_distill(const DistillArgs& a) {
   if (std::filesystem::exists(a.out)) return report_error(kWho, "'" + a.out + "' exists: give another --out"), kBadInput;
   auto policy = tqc::Policy::load(a.policy);

@@ -40,11 +40,6 @@ struct FinetuneArgs {
   std::string keep = "best";     // best: the best validation so far; last: the last validated iterate
 };
 
-struct StopFlag {
-  std::atomic<bool> flag{false};
-  void stop() { flag.store(true); }
-};
-
 void set_params(tqc::Policy& p, const std::vector<float>& theta) {
   auto dst = p.mlp().params();
   for (nn::Index i = 0; i < dst.size(); ++i) dst[i] = theta[static_cast<std::size_t>(i)];
