@@ -55,14 +55,17 @@ class Rng {
   const State& state() const { return s_; }
   void set_state(const State& s) { s_ = s; }
 
- private:
-  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  // splitmix64 (Steele et al. 2014): advances x by the golden ratio and returns its mix, the
+  // seeding step; also a hash of a seed for callers that derive seeds from seeds.
   static std::uint64_t splitmix64(std::uint64_t& x) {
     std::uint64_t z = (x += 0x9e3779b97f4a7c15ULL);
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
     return z ^ (z >> 31);
   }
+
+ private:
+  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   State s_{};
 };
 

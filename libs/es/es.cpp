@@ -36,11 +36,11 @@ Result<Es> Es::create(std::vector<float> params, const EsOptions& options) {
 }
 
 std::uint64_t Es::iteration_seed(int iteration) const {
-  // splitmix64's finaliser on (seed, iteration): iterations' streams unrelated to each other.
-  std::uint64_t z = options_.seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(iteration) + 0x632BE59BD9B4E019ULL;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
+  // splitmix64 of (seed, iteration): iterations' streams unrelated to each other. The offset is
+  // the one the shipped runs were made with (mixed: seed * golden + iteration + 0x632BE59BD9B4E019).
+  std::uint64_t x = options_.seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(iteration) +
+                    (0x632BE59BD9B4E019ULL - 0x9E3779B97F4A7C15ULL);
+  return Rng::splitmix64(x);
 }
 
 namespace {
