@@ -135,6 +135,7 @@ class Rig {
     return bridge_->out();
   }
   Process& rig_process() { return *rig_; }
+  Process& bridge_process() { return *bridge_; }
   cyclone::Participant& participant() { return *dp_; }
   cyclone::Topic& state_topic() { return *ts_; }
   cyclone::Topic& command_topic() { return *tc_; }
@@ -211,6 +212,12 @@ TEST(RtBridge, SpeedLimitTripsToFaultAndResetNeedsRest) {
   ASSERT_TRUE(r.until([](const auto& s) { return s.lifecycle == rdip_rt_LIFECYCLE_INACTIVE; }, 2000ms));
   const std::string json = r.stop_bridge();
   EXPECT_EQ(json_number(json, "speed_trips"), 1) << json;
+  EXPECT_EQ(json_number(json, "rig_faults"), 0) << json;  // the bridge's own limit (3) fired, not the rig's (30)
+  EXPECT_GT(json_number(json, "last_trip_dtheta"), 3.0) << json;
+  EXPECT_LT(json_number(json, "last_trip_dtheta"), 3.5) << json;
+  const std::string said = r.bridge_process().err();  // the trip names its guard on stderr
+  EXPECT_NE(said.find("FAULT at loop"), std::string::npos) << said;
+  EXPECT_NE(said.find("(limit 3.0), rig fault flag 0"), std::string::npos) << said;
 }
 
 TEST(RtBridge, EStopLatchesRampsToRestAndNeedsReleaseAndActivate) {
@@ -374,7 +381,7 @@ TEST(RtEndToEnd, LqrHoldAndRecoverScenarioPasses) {
   EXPECT_EQ(controller.stop(), 0);
   EXPECT_EQ(bridge.stop(), 0);
   const std::string json = bridge.out();
-  EXPECT_EQ(json_number(json, "speed_trips"), 0) << json;
+  EXPECT_EQ(json_number(json, "speed_trips"), 0) << json << bridge.err() << rig.err();
   EXPECT_GT(json_number(json, "latency_samples"), 400) << json;
   EXPECT_EQ(rig.stop(), 0);
   std::filesystem::remove_all(out);

@@ -181,7 +181,13 @@ class BridgeService {
       in.estop = estop;
       in.request = pending;
       pending.reset();
+      const std::uint64_t trips_before = gov_.counters().speed_trips;
       const SafetyOutput out = gov_.step(in);
+      if (gov_.counters().speed_trips != trips_before)  // once per trip: say which guard fired
+        std::fprintf(stderr,
+                     "hardware_bridge: FAULT at loop %llu: measured arm speed %.3f rad/s (limit %.1f), "
+                     "rig fault flag %d\n",
+                     static_cast<unsigned long long>(k), in.dtheta, c_.safety.max_arm_speed, in.rig_fault ? 1 : 0);
 
       // 4. Publish State (what the controller sees: the measurement and the u about to apply).
       st.seq = ++state_seq_;
@@ -269,7 +275,8 @@ class BridgeService {
         "\"period_p50_us\": %.1f, \"period_p99_us\": %.1f, \"period_p999_us\": %.1f, "
         "\"period_max_us\": %.1f, \"latency_p50_us\": %.1f, \"latency_p99_us\": %.1f, "
         "\"latency_max_us\": %.1f, \"latency_samples\": %llu, \"link_losses\": %llu, \"controller_p50_us\": %.1f, "
-        "\"controller_p99_us\": %.1f, \"controller_max_us\": %.1f, \"realtime\": %s, \"lifecycle\": \"%s\"}\n",
+        "\"controller_p99_us\": %.1f, \"controller_max_us\": %.1f, \"rig_faults\": %llu, \"last_trip_dtheta\": %.3f, "
+        "\"realtime\": %s, \"lifecycle\": \"%s\"}\n",
         (unsigned long long)s.loops, (unsigned long long)s.overruns,
         (unsigned long long)s.state_deadline_missed, (unsigned long long)s.command_deadline_missed,
         (unsigned long long)s.stale_events, (unsigned long long)s.speed_trips,
@@ -281,7 +288,8 @@ class BridgeService {
         1e-3 * s.latency_p99_ns, 1e-3 * s.latency_max_ns,
         (unsigned long long)latency_hist_.count(), (unsigned long long)gov_.counters().link_losses,
         1e-3 * compute_hist_.quantile(0.5),
-        1e-3 * compute_hist_.quantile(0.99), 1e-3 * compute_hist_.max(), realtime_ ? "true" : "false",
+        1e-3 * compute_hist_.quantile(0.99), 1e-3 * compute_hist_.max(),
+        (unsigned long long)gov_.counters().rig_faults, gov_.counters().last_trip_dtheta, realtime_ ? "true" : "false",
         to_string(gov_.state()));
     std::fflush(stdout);
   }

@@ -46,6 +46,8 @@ SafetyOutput SafetyGovernor::step(const SafetyInputs& in) {
       state_ = Lifecycle::kFault;
       tripped_ = true;
       ++n_.speed_trips;
+      if (in.rig_fault) ++n_.rig_faults;
+      n_.last_trip_dtheta = in.dtheta;
     } else if (link_lost) {
       state_ = Lifecycle::kFault;
       ++n_.link_losses;

@@ -48,7 +48,11 @@ struct SafetyOutput {
 };
 
 struct SafetyCounters {
-  std::uint64_t stale_events = 0, speed_trips = 0, accel_clamps = 0, estops = 0, link_losses = 0;
+  // speed_trips counts every trip out of ACTIVE, by the arm speed or by the rig's own fault flag;
+  // rig_faults those of them where the rig reported the fault (the rest: the measured speed).
+  std::uint64_t stale_events = 0, speed_trips = 0, accel_clamps = 0, estops = 0, link_losses = 0,
+                rig_faults = 0;
+  double last_trip_dtheta = 0.0;  // the measured arm speed at the latest trip [rad/s]
 };
 
 class SafetyGovernor {

@@ -78,12 +78,30 @@ TEST(Safety, SpeedLimitTripsToFaultWhichNeedsResetAtRest) {
   EXPECT_LT(o.u, 0.0);
   EXPECT_TRUE(o.flags & kFlagSpeedTrip);
   EXPECT_EQ(g.counters().speed_trips, 1u);
+  EXPECT_EQ(g.counters().rig_faults, 0u);  // the measured speed tripped it, not the rig
+  EXPECT_DOUBLE_EQ(g.counters().last_trip_dtheta, 25.5);
   in.request = Transition::kActivate;  // refused in FAULT
   EXPECT_EQ(g.step(in).state, Lifecycle::kFault);
   in.request = Transition::kReset;  // refused until at rest
   EXPECT_EQ(g.step(in).state, Lifecycle::kFault);
   in.dtheta = 0.0;
   EXPECT_EQ(g.step(in).state, Lifecycle::kInactive);
+}
+
+TEST(Safety, TheRigsOwnFaultTripsAndIsCountedApart) {
+  SafetyGovernor g(SafetyConfig{}, kDt);
+  SafetyInputs in;
+  in.request = Transition::kActivate;
+  in.command = 10.0;
+  in.command_age = 0.0;
+  g.step(in);
+  in.request.reset();
+  in.dtheta = 3.0;  // well inside the limit
+  in.rig_fault = true;
+  EXPECT_EQ(g.step(in).state, Lifecycle::kFault);
+  EXPECT_EQ(g.counters().speed_trips, 1u);
+  EXPECT_EQ(g.counters().rig_faults, 1u);
+  EXPECT_DOUBLE_EQ(g.counters().last_trip_dtheta, 3.0);
 }
 
 TEST(Safety, AccelerationIsClampedAndCounted) {
