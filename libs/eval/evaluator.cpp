@@ -122,6 +122,7 @@ class Rollout {
       const int t = static_cast<int>(targets[i]);
       b.return_by_target[t] += returns_[i], ++b.episodes_by_target[t];
     }
+    b.episode_returns = returns_;
     for (int t = 0; t < 4; ++t)
       if (b.episodes_by_target[t]) b.return_by_target[t] /= b.episodes_by_target[t];
   }
@@ -366,10 +367,13 @@ std::string numbers(const double* v, std::size_t n) {
   return s + "]";
 }
 
+constexpr int kPaperBlock = 10;         // the paper averages every 10 episodes (Fig. 6)
+constexpr double kPaperReward = 897.0;  // and stopped training when that average reached 897
+
 std::string breakdown_json(const RewardBreakdown& b, double hold_s) {
   // Eq. (16)'s factors in RewardFactors' order, as both factor entries name them.
   const std::string names = "{\"names\": [\"u\", \"theta\", \"alpha\", \"beta\", \"dtheta\", \"dalpha\", \"dbeta\"], \"means\": ";
-  char buf[160];
+  char buf[256];
   std::snprintf(buf, sizeof buf, "{\"terminated_episodes\": %d, \"final_s\": %g, \"final_reward_per_step\": %.4f,\n", b.terminated,
                 hold_s, b.final_reward);
   std::string s = buf;
@@ -382,10 +386,42 @@ std::string breakdown_json(const RewardBreakdown& b, double hold_s) {
        numbers(b.final_factors.data(), 7) + "},\n";
   s += "    \"return_by_target\": " + numbers(b.return_by_target.data(), 4) + ", \"episodes_by_target\": [";
   for (int t = 0; t < 4; ++t) s += (t ? ", " : "") + std::to_string(b.episodes_by_target[t]);
-  return s + "]}";
+  s += "]";
+  if (auto m = block_means(b.episode_returns, kPaperBlock, kPaperReward)) {
+    std::snprintf(buf, sizeof buf,
+                  ",\n    \"episode_return_std\": %.2f, \"paper_statistic\": {\"block_episodes\": %d, \"blocks\": %d, "
+                  "\"max_block_mean\": %.2f, \"share_of_blocks_at_least_%g\": %.4f}",
+                  m->episode_std, kPaperBlock, m->blocks, m->max_mean, kPaperReward, m->share_at_least);
+    s += buf;
+  }
+  return s + "}";
 }
 
 }  // namespace
+
+Result<BlockMeans> block_means(const std::vector<double>& returns, int block, double threshold) {
+  if (block < 1) return Error{"block must be >= 1, got " + std::to_string(block)};
+  if (returns.size() < static_cast<std::size_t>(block))
+    return Error{std::to_string(returns.size()) + " episode returns are fewer than one block of " + std::to_string(block)};
+  BlockMeans m;
+  m.blocks = static_cast<int>(returns.size() / static_cast<std::size_t>(block));
+  m.max_mean = -1e300;
+  int hits = 0;
+  for (int k = 0; k < m.blocks; ++k) {
+    double sum = 0;
+    for (int i = 0; i < block; ++i) sum += returns[static_cast<std::size_t>(k * block + i)];
+    const double mean = sum / block;
+    m.max_mean = std::max(m.max_mean, mean);
+    hits += mean >= threshold;
+  }
+  m.share_at_least = static_cast<double>(hits) / m.blocks;
+  double mean = 0, sq = 0;
+  for (double r : returns) mean += r;
+  mean /= static_cast<double>(returns.size());
+  for (double r : returns) sq += (r - mean) * (r - mean);
+  m.episode_std = returns.size() > 1 ? std::sqrt(sq / static_cast<double>(returns.size() - 1)) : 0.0;
+  return m;
+}
 
 Result<EvalReport> evaluate(tqc::Policy& policy, const EvalOptions& options) {
   return run_evaluation(policy, options, true);

@@ -78,7 +78,20 @@ struct RewardBreakdown {
   std::array<double, 4> return_by_target{};  // mean return toward EP0..EP3 (0 where none)
   std::array<int, 4> episodes_by_target{};
   int terminated = 0;                  // episodes a limit ended
+  std::vector<double> episode_returns; // each episode's return, in episode order
 };
+
+// The statistic the paper's 897 is (§3.3, Fig. 6): the average reward of each 10 episodes in
+// turn, training stopping when it first reached 897. Here: the means of consecutive blocks of
+// `block` episodes (the rest left out) of `returns`, with the per-episode spread.
+struct BlockMeans {
+  int blocks = 0;
+  double max_mean = 0;        // the largest block mean
+  double share_at_least = 0;  // of the blocks, those whose mean is >= the threshold
+  double episode_std = 0;     // standard deviation of single episodes' returns
+};
+// Errors: block < 1, or fewer returns than one block.
+Result<BlockMeans> block_means(const std::vector<double>& returns, int block, double threshold);
 
 struct EvalReport {
   std::array<std::array<Cell, 4>, 4> matrix{};   // [from][to]

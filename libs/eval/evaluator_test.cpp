@@ -255,3 +255,32 @@ TEST(Evaluator, RobustnessConditionsReachTheEnvironment) {
 
 }  // namespace
 }  // namespace rdip::eval
+
+namespace rdip::eval {
+namespace {
+
+// The paper's statistic on hand-made returns: blocks of 10 in turn, the rest left out.
+TEST(Evaluator, BlockMeansAreThePapersTenEpisodeAverages) {
+  std::vector<double> r(25, 850.0);
+  for (int i = 10; i < 20; ++i) r[i] = 900.0;  // the second block reaches 897
+  r[24] = 1000.0;                              // in the incomplete third block: left out
+  auto m = block_means(r, 10, 897.0);
+  ASSERT_TRUE(m.ok()) << m.message();
+  EXPECT_EQ(m->blocks, 2);
+  EXPECT_DOUBLE_EQ(m->max_mean, 900.0);
+  EXPECT_DOUBLE_EQ(m->share_at_least, 0.5);
+  EXPECT_GT(m->episode_std, 20.0);
+  r[19] = 870.0;  // one episode less and the block falls short: 897.0
+  m = block_means(r, 10, 897.0);
+  EXPECT_DOUBLE_EQ(m->share_at_least, 0.5);
+  r[18] = 869.0;
+  m = block_means(r, 10, 897.0);
+  EXPECT_DOUBLE_EQ(m->share_at_least, 0.0);
+  EXPECT_FALSE(block_means(r, 0, 897.0).ok());
+  auto few = block_means({1.0, 2.0}, 10, 897.0);
+  ASSERT_FALSE(few.ok());
+  EXPECT_NE(few.message().find("fewer than one block of 10"), std::string::npos) << few.message();
+}
+
+}  // namespace
+}  // namespace rdip::eval

@@ -84,6 +84,10 @@ void print_report(const eval::EvalReport& r, const env::EnvOptions& e, bool lqr_
   }
   std::printf("  return by target: EP0 %.0f, EP1 %.0f, EP2 %.0f, EP3 %.0f; %d episodes ended by a limit\n",
               b.return_by_target[0], b.return_by_target[1], b.return_by_target[2], b.return_by_target[3], b.terminated);
+  if (auto m = eval::block_means(b.episode_returns, 10, 897.0))
+    std::printf("  episode returns: std %.0f; means of 10 episodes in turn (the paper's statistic, Fig. 6): %.1f %% of %d "
+                "blocks >= 897, the largest %.1f\n",
+                m->episode_std, 100.0 * m->share_at_least, m->blocks, m->max_mean);
   std::printf("  last 2 s, per step: reward %.3f; factors u %.3f theta %.3f alpha %.3f beta %.3f theta' %.3f alpha' %.3f beta' %.3f\n",
               b.final_reward, b.final_factors[0], b.final_factors[1], b.final_factors[2], b.final_factors[3],
               b.final_factors[4], b.final_factors[5], b.final_factors[6]);
