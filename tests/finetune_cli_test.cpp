@@ -75,6 +75,91 @@ TEST(FinetuneCli, ResumesExactly) {
   EXPECT_NE(kept->info().notes.find("4 iterations"), std::string::npos) << kept->info().notes;
 }
 
+// --method apg: the exact gradient (libs/apg) drives the same optimiser, with the same files and
+// the same exact resume; what it cannot differentiate is refused.
+TEST(FinetuneCli, TheAnalyticGradientRunsAndResumesExactly) {
+  const std::string dir = setup("finetune_cli_apg");
+  auto apg = [&](const std::string& out, const std::string& iterations) {
+    auto v = small_run(dir, out, iterations);
+    v.insert(v.end(), {"--method", "apg"});
+    return v;
+  };
+  const auto whole = run_command(apg("whole.rdpol", "4"));
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  EXPECT_NE(whole.out.find("analytic gradient"), std::string::npos) << whole.out;
+  const auto curve = split_lines(read_file(dir + "/whole.rdpol.csv"));
+  ASSERT_EQ(curve.size(), 6u);
+  EXPECT_EQ(curve[5].rfind("4,", 0), 0u) << curve[5];
+  EXPECT_EQ(curve[5].find(",0,"), std::string::npos) << "a zero gradient or step: " << curve[5];
+  ASSERT_EQ(run_command(apg("parts.rdpol", "2")).exit_code, 0);
+  auto resume = apg("parts.rdpol", "4");
+  resume.push_back("--resume");
+  const auto r = run_command(resume);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read_file(dir + "/parts.rdpol.es"), read_file(dir + "/whole.rdpol.es"));
+  EXPECT_EQ(read_file(dir + "/parts.rdpol.csv"), read_file(dir + "/whole.rdpol.csv"));
+  auto last = apg("last.rdpol", "2");
+  last.insert(last.end(), {"--keep", "last"});
+  ASSERT_EQ(run_command(last).exit_code, 0);
+  auto kept = tqc::Policy::load(dir + "/last.rdpol");
+  ASSERT_TRUE(kept.ok());
+  EXPECT_NE(kept->info().notes.find("analytic policy gradient, 2 iterations"), std::string::npos) << kept->info().notes;
+
+  auto caught = apg("caught.rdpol", "2");
+  caught.push_back("--lqr-catch");
+  const auto c = run_command(caught);
+  EXPECT_EQ(c.exit_code, 2);
+  EXPECT_NE(c.err.find("drop --lqr-catch"), std::string::npos) << c.err;
+  auto sensed = apg("sensed.rdpol", "2");
+  sensed.push_back("--encoders");
+  const auto e = run_command(sensed);
+  EXPECT_EQ(e.exit_code, 2);
+  EXPECT_NE(e.err.find("needs the exact model"), std::string::npos) << e.err;
+  EXPECT_FALSE(fs::exists(dir + "/caught.rdpol"));
+  EXPECT_FALSE(fs::exists(dir + "/sensed.rdpol"));
+}
+
+// --method shac: the critic's warm-up, then the actor; the state in OUT.shac resumes exactly.
+TEST(FinetuneCli, ShortHorizonActorCriticRunsAndResumesExactly) {
+  const std::string dir = setup("finetune_cli_shac");
+  auto shac = [&](const std::string& out, const std::string& iterations) {
+    return std::vector<std::string>{RDIP_BIN, "finetune", dir + "/zero.rdpol", "--out", dir + "/" + out, "--method",
+                                    "shac", "--iterations", iterations, "--warmup", "3", "--episodes", "4",
+                                    "--episode-steps", "30", "--window", "10", "--validate-every", "2",
+                                    "--validate-episodes", "4", "--seed", "5"};
+  };
+  const auto whole = run_command(shac("whole.rdpol", "5"));
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  EXPECT_NE(whole.out.find("3 critic-only iterations, then 5 with the actor"), std::string::npos) << whole.out;
+  EXPECT_NE(whole.out.find("done after 8 iterations"), std::string::npos) << whole.out;
+  const auto curve = split_lines(read_file(dir + "/whole.rdpol.csv"));
+  ASSERT_EQ(curve.size(), 10u);  // the header, the start, eight iterations
+  EXPECT_EQ(curve[0], "iteration,window_objective,critic_loss,mean_value,actor_grad_norm,episodes_ended,ended_return,validation");
+  EXPECT_TRUE(fs::exists(dir + "/whole.rdpol.shac"));
+  ASSERT_EQ(run_command(shac("parts.rdpol", "1")).exit_code, 0);  // stops at 4, inside the actor's part
+  auto resume = shac("parts.rdpol", "5");
+  resume.push_back("--resume");
+  const auto r = run_command(resume);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read_file(dir + "/parts.rdpol.shac"), read_file(dir + "/whole.rdpol.shac"));
+  EXPECT_EQ(read_file(dir + "/parts.rdpol.csv"), read_file(dir + "/whole.rdpol.csv"));
+  auto kept = tqc::Policy::load(dir + "/whole.rdpol");
+  ASSERT_TRUE(kept.ok());
+  auto caught = shac("caught.rdpol", "2");
+  caught.push_back("--lqr-catch");
+  const auto c = run_command(caught);
+  EXPECT_EQ(c.exit_code, 2);
+  EXPECT_NE(c.err.find("drop --lqr-catch"), std::string::npos) << c.err;
+  auto sensed = shac("sensed.rdpol", "2");
+  sensed.push_back("--encoders");
+  const auto e = run_command(sensed);
+  EXPECT_EQ(e.exit_code, 2);
+  EXPECT_NE(e.err.find("needs the exact model"), std::string::npos) << e.err;
+  const auto again = run_command(shac("whole.rdpol", "5"));
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("exists: give another --out, or --resume"), std::string::npos) << again.err;
+}
+
 TEST(FinetuneCli, BadInputIsRefused) {
   const std::string dir = setup("finetune_cli_bad");
   const auto p = run_command(small_run(dir, "a.rdpol", "2", "0"));

@@ -76,7 +76,7 @@ Result<EsIteration> Es::step(const Objective& objective) {
     Rng rng(seed + 1 + static_cast<std::uint64_t>(j));
     for (float& e : dirs[j]) e = static_cast<float>(rng.normal());
   }
-  const std::uint64_t episode_seed = Rng(seed).next_u64();
+  const std::uint64_t episode_seed = Rng(seed).next_u64();  // as step_gradient's
 
   std::vector<double> scores(2 * pairs, 0.0);
   std::atomic<int> next{0};
@@ -112,26 +112,48 @@ Result<EsIteration> Es::step(const Objective& objective) {
     const float w = static_cast<float>(-(u[2 * j] - u[2 * j + 1]) * scale);
     for (std::size_t i = 0; i < n; ++i) grad[static_cast<nn::Index>(i)] += w * dirs[j][i];
   }
-  std::vector<float> before = params_;
-  nn::AdamOptions adam;
-  adam.lr = options_.lr;
-  Eigen::Map<nn::Vector<float>> theta(params_.data(), static_cast<nn::Index>(n));
-  nn::adam_step<float>(adam, adam_, theta, grad);
-  if (options_.anchor_decay > 0) {
-    const float d = static_cast<float>(options_.lr * options_.anchor_decay);
-    for (std::size_t i = 0; i < n; ++i) params_[i] -= d * (params_[i] - start_[i]);
-  }
-  iteration_ = k;
-
-  EsIteration it;
+  EsIteration it = apply(grad);
   it.iteration = k;
   it.episode_seed = episode_seed;
   it.mean_score = std::accumulate(scores.begin(), scores.end(), 0.0) / scores.size();
   it.best_score = *std::max_element(scores.begin(), scores.end());
   it.worst_score = *std::min_element(scores.begin(), scores.end());
+  return it;
+}
+
+Result<EsIteration> Es::step_gradient(const GradientObjective& objective) {
+  const int k = iteration_ + 1;
+  const std::uint64_t episode_seed = Rng(iteration_seed(k)).next_u64();
+  auto r = objective(params_, episode_seed);
+  if (!r) return Error{"iteration " + std::to_string(k) + ": " + r.message()};
+  const std::vector<float>& ascent = r->gradient;
+  if (ascent.size() != params_.size())
+    return Error{"iteration " + std::to_string(k) + ": the gradient has " + std::to_string(ascent.size()) +
+                 " entries for " + std::to_string(params_.size()) + " parameters"};
+  nn::Vector<float> grad(static_cast<nn::Index>(ascent.size()));  // of the loss: -dJ/dtheta
+  for (std::size_t i = 0; i < ascent.size(); ++i) grad[static_cast<nn::Index>(i)] = -ascent[i];
+  EsIteration it = apply(grad);
+  it.iteration = k;
+  it.episode_seed = episode_seed;
+  it.mean_score = it.best_score = it.worst_score = r->score;
+  return it;
+}
+
+EsIteration Es::apply(const nn::Vector<float>& grad) {
+  std::vector<float> before = params_;
+  nn::AdamOptions adam;
+  adam.lr = options_.lr;
+  Eigen::Map<nn::Vector<float>> theta(params_.data(), static_cast<nn::Index>(params_.size()));
+  nn::adam_step<float>(adam, adam_, theta, grad);
+  if (options_.anchor_decay > 0) {
+    const float d = static_cast<float>(options_.lr * options_.anchor_decay);
+    for (std::size_t i = 0; i < params_.size(); ++i) params_[i] -= d * (params_[i] - start_[i]);
+  }
+  ++iteration_;
+  EsIteration it;
   it.gradient_norm = static_cast<double>(grad.norm());
   double step2 = 0;
-  for (std::size_t i = 0; i < n; ++i) step2 += double(params_[i] - before[i]) * (params_[i] - before[i]);
+  for (std::size_t i = 0; i < params_.size(); ++i) step2 += double(params_[i] - before[i]) * (params_[i] - before[i]);
   it.step_norm = std::sqrt(step2);
   return it;
 }

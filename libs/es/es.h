@@ -39,6 +39,15 @@ struct EsOptions {
 using Objective =
     std::function<Result<double>(int worker, const std::vector<float>& params, std::uint64_t episode_seed)>;
 
+// The score of `params` on the episodes of `episode_seed` and its gradient dscore/dparams (an
+// exact one, e.g. libs/apg's), for Es::step_gradient.
+struct ScoreGradient {
+  double score = 0;
+  std::vector<float> gradient;
+};
+using GradientObjective =
+    std::function<Result<ScoreGradient>(const std::vector<float>& params, std::uint64_t episode_seed)>;
+
 struct EsIteration {
   int iteration = 0;            // 1 for the first
   std::uint64_t episode_seed = 0;
@@ -56,6 +65,11 @@ class Es {
 
   // One iteration; errors: the objective's (theta is unchanged then).
   Result<EsIteration> step(const Objective& objective);
+  // One iteration of the same optimiser along an exact gradient instead of the perturbations'
+  // estimate (sigma, pairs and threads unused): Adam ascends the objective's gradient on the
+  // iteration's episodes (the episode seed step would use), with the anchor. The state, save and
+  // load are shared with step. Errors: the objective's, a gradient of the wrong size.
+  Result<EsIteration> step_gradient(const GradientObjective& objective);
 
   const std::vector<float>& params() const { return params_; }
   const std::vector<float>& start() const { return start_; }
@@ -71,6 +85,8 @@ class Es {
  private:
   Es(std::vector<float> params, const EsOptions& options);
   std::uint64_t iteration_seed(int iteration) const;
+  // Adam (and the anchor) on the loss gradient `grad`; counts the iteration; fills the norms.
+  EsIteration apply(const nn::Vector<float>& grad);
 
   EsOptions options_;
   std::vector<float> params_, start_;

@@ -37,6 +37,46 @@ TEST(Es, ClimbsAQuadratic) {
   EXPECT_LT(distance(es->params(), target), 0.1 * d0);
 }
 
+// step_gradient: Adam along an exact gradient (libs/apg's role), on the episode seed step would
+// use; a gradient of the wrong size is refused and leaves theta as it was.
+TEST(Es, StepGradientClimbsAQuadraticAndRefusesAWrongSize) {
+  const std::vector<float> target{1.0f, -2.0f, 0.5f, 3.0f};
+  EsOptions o;
+  o.lr = 0.05, o.seed = 3;
+  auto es = Es::create(std::vector<float>(4, 0.0f), o);
+  auto twin = Es::create(std::vector<float>(4, 0.0f), o);
+  ASSERT_TRUE(es.ok() && twin.ok());
+  std::uint64_t seen = 0, used = 1;
+  ASSERT_TRUE(twin->step([&](int, const std::vector<float>&, std::uint64_t seed) -> Result<double> {
+    used = seed;
+    return 0.0;
+  }).ok());
+  const double d0 = distance(es->params(), target);
+  for (int k = 0; k < 200; ++k) {
+    auto it = es->step_gradient([&](const std::vector<float>& p, std::uint64_t seed) -> Result<ScoreGradient> {
+      if (k == 0) seen = seed;
+      ScoreGradient g;
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        g.score -= double(p[i] - target[i]) * (p[i] - target[i]);
+        g.gradient.push_back(-2.0f * (p[i] - target[i]));
+      }
+      return g;
+    });
+    ASSERT_TRUE(it.ok()) << it.message();
+    EXPECT_EQ(it->iteration, k + 1);
+  }
+  EXPECT_EQ(seen, used);
+  EXPECT_LT(distance(es->params(), target), 0.05 * d0);
+  const std::vector<float> before = es->params();
+  auto bad = es->step_gradient([](const std::vector<float>&, std::uint64_t) -> Result<ScoreGradient> {
+    return ScoreGradient{0.0, {1.0f}};
+  });
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("the gradient has 1 entries for 4 parameters"), std::string::npos) << bad.message();
+  EXPECT_EQ(es->params(), before);
+  EXPECT_EQ(es->iteration(), 200);
+}
+
 // The same run whatever the number of workers; every evaluation of an iteration on one episode
 // seed, a new one each iteration; workers' indices in range.
 TEST(Es, DeterministicWhateverTheThreadsWithCommonEpisodes) {

@@ -8,8 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "apg/apg.h"
 #include "cli.h"
 #include "deployed_path.h"
+#include "finetune_args.h"
+#include "finetune_shac.h"
 #include "core/stop_signal.h"
 #include "es/es.h"
 #include "eval/evaluator.h"
@@ -20,35 +23,6 @@ namespace rdip::cli {
 namespace {
 
 constexpr const char* kWho = "rdip finetune";
-
-struct FinetuneArgs {
-  std::string policy, out;
-  es::EsOptions es;
-  int iterations = 200;
-  int episodes = 32;             // per evaluation of a perturbation
-  int episode_steps = 600;
-  double at_equilibrium = 0.25;  // of the training episodes, at rest near an equilibrium
-  double at_target = 0.0;        // of the training episodes, near their own target (recoveries)
-  double target_rate = 0.5;      // those starts' rates within +- this [rad/s]
-  bool lqr_catch = false;
-  DeployedPathArgs path;         // the training episodes' sensing path (validation: the model's)
-  double param_spread = 0.0;     // the training episodes' parameters off by up to this share
-  int validate_every = 10;
-  int validate_episodes = 400;
-  std::uint64_t validate_seed = 777000001;
-  bool resume = false;
-  std::string keep = "best";     // best: the best validation so far; last: the last validated iterate
-};
-
-void set_params(tqc::Policy& p, const std::vector<float>& theta) {
-  auto dst = p.mlp().params();
-  for (nn::Index i = 0; i < dst.size(); ++i) dst[i] = theta[static_cast<std::size_t>(i)];
-}
-
-std::vector<float> get_params(const tqc::Policy& p) {
-  const auto src = p.mlp().params();
-  return {src.data(), src.data() + src.size()};
-}
 
 // The deployed controller or the policy alone, on the given episodes.
 eval::EvalOptions objective_options(const FinetuneArgs& a, int episodes, int steps, double at_equilibrium) {
@@ -61,6 +35,7 @@ eval::EvalOptions objective_options(const FinetuneArgs& a, int episodes, int ste
 }
 
 int run_finetune(const FinetuneArgs& a) {
+  if (a.method == "shac") return run_finetune_shac(a);
   const std::string state_path = a.out + ".es", curve_path = a.out + ".csv";
   if (!a.resume && (std::filesystem::exists(a.out) || std::filesystem::exists(state_path)))
     return report_error(kWho, "'" + a.out + "' or its state '" + state_path + "' exists: give another --out, or --resume"),
@@ -74,6 +49,9 @@ int run_finetune(const FinetuneArgs& a) {
   if (!(a.at_equilibrium >= 0 && a.at_target >= 0 && a.at_equilibrium + a.at_target <= 1))
     return report_error(kWho, "--start-at-equilibrium and --start-at-target must be >= 0 and add up to at most 1"),
            kBadInput;
+  if (a.method == "apg" && a.lqr_catch)
+    return report_error(kWho, "--method apg differentiates the policy alone: drop --lqr-catch"), kBadInput;
+  if (!(a.adjoint_clip >= 0)) return report_error(kWho, "--adjoint-clip must be >= 0 (0: off)"), kBadInput;
   auto loaded = tqc::Policy::load(a.policy);
   if (!loaded) return report_error(kWho, loaded.message()), kBadInput;
   eval::EvalOptions train = objective_options(a, a.episodes, a.episode_steps, a.at_equilibrium);
@@ -84,6 +62,11 @@ int run_finetune(const FinetuneArgs& a) {
   // Validation: the evaluator's mean reward (Eq. 15 starts, 10 s), on episodes of its own.
   const eval::EvalOptions check = objective_options(a, a.validate_episodes, 1000, 0.0);
   if (auto p = train.validate(); !p.empty()) return report_error(kWho, join_problems(p)), kBadInput;
+  if (a.method == "apg") {
+    apg::RolloutOptions r;
+    r.env = train.env;
+    if (auto p = r.validate(); !p.empty()) return report_error(kWho, "--method apg: " + join_problems(p)), kBadInput;
+  }
   std::vector<tqc::Policy> workers(static_cast<std::size_t>(a.es.threads), *loaded);
   auto created = es::Es::create(get_params(*loaded), a.es);
   if (!created) return report_error(kWho, created.message()), kBadInput;
@@ -97,12 +80,7 @@ int run_finetune(const FinetuneArgs& a) {
     auto v = eval::mean_return(*kept, check, a.validate_seed);
     if (!v) return report_error(kWho, v.message()), kBadInput;
     best = kept_validation = *v;
-    // The curve up to the state's iteration (a run killed between saves wrote rows past it).
-    std::ifstream old_curve(curve_path);
-    std::string text, line;
-    for (int row = 0; std::getline(old_curve, line); ++row)
-      if (row == 0 || std::stoll(line.substr(0, line.find(','))) <= opt.iteration()) text += line + "\n";
-    std::ofstream(curve_path, std::ios::trunc) << text;
+    cut_curve(curve_path, opt.iteration());
   }
   auto validate = [&](const std::vector<float>& theta) -> Result<double> {
     set_params(workers[0], theta);
@@ -116,9 +94,11 @@ int run_finetune(const FinetuneArgs& a) {
                               << "0,,,,,," << *v << "\n";
     if (auto s = loaded->save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
   }
-  std::printf("rdip finetune %s: %d pairs, sigma %g, lr %g, anchor %g, %d episodes of %d steps (%g at rest, %g near the target%s%s%s), %s; "
+  const std::string method = a.method == "apg" ? "analytic gradient" + (a.adjoint_clip > 0 ? " (adjoint clip " + std::to_string(a.adjoint_clip) + ")" : std::string())
+                                               : std::to_string(a.es.pairs) + " pairs, sigma " + std::to_string(a.es.sigma);
+  std::printf("rdip finetune %s: %s, lr %g, anchor %g, %d episodes of %d steps (%g at rest, %g near the target%s%s%s), %s; "
               "validation %.1f on %d episodes\n",
-              a.policy.c_str(), a.es.pairs, a.es.sigma, a.es.lr, a.es.anchor_decay, a.episodes, a.episode_steps,
+              a.policy.c_str(), method.c_str(), a.es.lr, a.es.anchor_decay, a.episodes, a.episode_steps,
               a.at_equilibrium, a.at_target, a.path.encoders ? ", encoders" : "",
               a.path.latency_ms ? (", latency " + std::to_string(a.path.latency_ms) + " ms").c_str() : "",
               a.param_spread > 0 ? (", parameters +-" + std::to_string(a.param_spread)).c_str() : "",
@@ -129,12 +109,25 @@ int run_finetune(const FinetuneArgs& a) {
     set_params(p, theta);
     return eval::mean_return(p, train, seed);
   };
+  apg::RolloutOptions rollout;
+  rollout.env = train.env;
+  rollout.episodes = a.episodes;
+  rollout.horizon = a.episode_steps;
+  rollout.adjoint_clip = a.adjoint_clip;
+  rollout.threads = a.es.threads;
+  const es::GradientObjective gradient = [&](const std::vector<float>& theta,
+                                             std::uint64_t seed) -> Result<es::ScoreGradient> {
+    set_params(workers[0], theta);
+    auto g = apg::return_gradient(workers[0], rollout, seed);
+    if (!g) return Error{g.message()};
+    return es::ScoreGradient{g->mean_return, std::move(g->gradient)};
+  };
   StopFlag stop;
   StopOnSignal<StopFlag>::install();
   StopOnSignal<StopFlag>::attach(&stop);
   int status = kOk;
   while (opt.iteration() < a.iterations && !stop.flag.load()) {
-    auto it = opt.step(objective);
+    auto it = a.method == "apg" ? opt.step_gradient(gradient) : opt.step(objective);
     if (!it) {
       report_error(kWho, it.message());
       status = kBadInput;
@@ -156,11 +149,17 @@ int run_finetune(const FinetuneArgs& a) {
         tqc::Policy kept = *loaded;
         set_params(kept, opt.params());
         char note[256];
-        std::snprintf(note, sizeof note,
-                      "rdip finetune: evolution strategies, %d iterations of %d pairs (sigma %g, lr %g, anchor %g), %s; "
-                      "validation %.1f",
-                      opt.iteration(), a.es.pairs, a.es.sigma, a.es.lr, a.es.anchor_decay,
-                      a.lqr_catch ? "deployed" : "alone", *v);
+        if (a.method == "apg")
+          std::snprintf(note, sizeof note,
+                        "rdip finetune: analytic policy gradient, %d iterations of %d episodes x %d steps (lr %g, "
+                        "anchor %g, adjoint clip %g), alone; validation %.1f",
+                        opt.iteration(), a.episodes, a.episode_steps, a.es.lr, a.es.anchor_decay, a.adjoint_clip, *v);
+        else
+          std::snprintf(note, sizeof note,
+                        "rdip finetune: evolution strategies, %d iterations of %d pairs (sigma %g, lr %g, anchor %g), "
+                        "%s; validation %.1f",
+                        opt.iteration(), a.es.pairs, a.es.sigma, a.es.lr, a.es.anchor_decay,
+                        a.lqr_catch ? "deployed" : "alone", *v);
         kept.set_notes(loaded->info().notes + (loaded->info().notes.empty() ? "" : "\n") + note);
         if (auto s = kept.save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
       }
@@ -188,7 +187,7 @@ int run_finetune(const FinetuneArgs& a) {
 void add_finetune_command(CLI::App& app, int& exit_code) {
   auto a = std::make_shared<FinetuneArgs>();
   CLI::App* c = app.add_subcommand(
-      "finetune", "Fine-tune a policy on its closed-loop return by evolution strategies (antithetic, ranked)");
+      "finetune", "Fine-tune a policy on its closed-loop return: evolution strategies, its exact gradient, or SHAC");
   c->footer("Writes OUT (the best policy by the validation reward so far), OUT.es (the optimiser's state, for "
             "--resume) and OUT.csv (the curve). SIGINT or SIGTERM stops after the current iteration. Exit status: 0 "
             "done or stopped; 2 bad input (one line on stderr); 1 a file could not be written.");
@@ -200,6 +199,21 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
               "Continue the run whose state is OUT.es (the parameters, the start, Adam's moments and the iteration; "
               "give the same options for the run an uninterrupted one would have been)");
   c->add_option("--iterations", a->iterations, "Iterations to run in all (a resumed run counts the earlier ones)")
+      ->capture_default_str();
+  c->add_option("--method", a->method,
+                "es: evolution strategies (antithetic pairs on common episodes); apg: the exact gradient of the "
+                "return through the model and the network (libs/apg; the policy alone on the exact model); shac: "
+                "that gradient over short windows with a learned value at their ends (state in OUT.shac)")
+      ->check(CLI::IsMember({"es", "apg", "shac"}))->capture_default_str();
+  c->add_option("--adjoint-clip", a->adjoint_clip,
+                "With --method apg: cap on each episode's adjoint |dJ/dx| (0: the exact gradient)")
+      ->capture_default_str();
+  c->add_option("--window", a->window, "With --method shac: agent steps per update")->capture_default_str();
+  c->add_option("--warmup", a->warmup, "With --method shac: critic-only iterations before the actor learns")
+      ->capture_default_str();
+  c->add_option("--actor-lr", a->actor_lr, "With --method shac: Adam's step on the actor")->capture_default_str();
+  c->add_option("--critic-lr", a->critic_lr, "With --method shac: Adam's step on the critic")->capture_default_str();
+  c->add_option("--gamma", a->gamma, "With --method shac: discount of the windows' returns and the critic's values")
       ->capture_default_str();
   c->add_option("--pairs", o.pairs, "Antithetic pairs of perturbations per iteration")->capture_default_str();
   c->add_option("--sigma", o.sigma, "Std of the parameter perturbation")->capture_default_str();

@@ -1,0 +1,135 @@
+#include "finetune_shac.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "apg/shac.h"
+#include "cli.h"
+#include "core/stop_signal.h"
+#include "eval/evaluator.h"
+
+namespace rdip::cli {
+
+namespace {
+constexpr const char* kWho = "rdip finetune --method shac";
+constexpr const char* kHeader =
+    "iteration,window_objective,critic_loss,mean_value,actor_grad_norm,episodes_ended,ended_return,validation\n";
+}  // namespace
+
+int run_finetune_shac(const FinetuneArgs& a) {
+  const std::string state_path = a.out + ".shac", curve_path = a.out + ".csv";
+  if (!a.resume && (std::filesystem::exists(a.out) || std::filesystem::exists(state_path)))
+    return report_error(kWho, "'" + a.out + "' or its state '" + state_path + "' exists: give another --out, or --resume"),
+           kBadInput;
+  if (a.resume && !std::filesystem::exists(state_path))
+    return report_error(kWho, "--resume: no state '" + state_path + "' to resume from"), kBadInput;
+  if (a.iterations < 1 || a.validate_every < 1 || a.validate_episodes < 1 || a.warmup < 0)
+    return report_error(kWho, "--iterations, --validate-every and --validate-episodes must be >= 1, --warmup >= 0"),
+           kBadInput;
+  if (a.lqr_catch) return report_error(kWho, "differentiates the policy alone: drop --lqr-catch"), kBadInput;
+  if (a.path.encoders || a.path.latency_ms)
+    return report_error(kWho, "needs the exact model: drop --encoders and --latency-ms"), kBadInput;
+  auto loaded = tqc::Policy::load(a.policy);
+  if (!loaded) return report_error(kWho, loaded.message()), kBadInput;
+  apg::ShacOptions o;
+  o.env.start.at_equilibrium = a.at_equilibrium;
+  o.env.start.at_target = a.at_target;
+  o.env.start.target_rate = a.target_rate;
+  o.env.param_spread = a.param_spread;
+  o.envs = a.episodes;
+  o.window = a.window;
+  o.episode_steps = a.episode_steps;
+  o.gamma = a.gamma;
+  o.actor_lr = a.actor_lr;
+  o.critic_lr = a.critic_lr;
+  o.seed = a.es.seed;
+  auto created = apg::Shac::create(*loaded, o);
+  if (!created) return report_error(kWho, created.message()), kBadInput;
+  apg::Shac& shac = *created;
+  eval::EvalOptions check;
+  check.reward_episodes = a.validate_episodes;
+  auto validate = [&] {
+    tqc::Policy p = shac.policy();
+    return eval::mean_return(p, check, a.validate_seed);
+  };
+  double best = -1e300, kept_validation = -1e300;
+  if (a.resume) {
+    std::ifstream in(state_path, std::ios::binary);
+    if (Status s = shac.load(in); !s) return report_error(kWho, state_path + ": " + s.message()), kBadInput;
+    auto kept = tqc::Policy::load(a.out);
+    if (!kept) return report_error(kWho, kept.message()), kBadInput;
+    auto v = eval::mean_return(*kept, check, a.validate_seed);
+    if (!v) return report_error(kWho, v.message()), kBadInput;
+    best = kept_validation = *v;
+    cut_curve(curve_path, shac.iteration());
+  } else {
+    auto v = validate();
+    if (!v) return report_error(kWho, v.message()), kBadInput;
+    best = kept_validation = *v;
+    std::ofstream(curve_path) << kHeader << "0,,,,,,," << *v << "\n";
+    if (auto s = loaded->save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
+  }
+  const int total = a.warmup + a.iterations;
+  std::printf("%s %s: %d episodes of %d steps (%g at rest, %g near the target), windows of %d steps, gamma %g; "
+              "%d critic-only iterations, then %d with the actor at lr %g (critic %g); validation %.1f on %d episodes\n",
+              kWho, a.policy.c_str(), a.episodes, a.episode_steps, a.at_equilibrium, a.at_target, a.window, a.gamma,
+              a.warmup, a.iterations, a.actor_lr, a.critic_lr, best, a.validate_episodes);
+  std::fflush(stdout);
+  StopFlag stop;
+  StopOnSignal<StopFlag>::install();
+  StopOnSignal<StopFlag>::attach(&stop);
+  int status = kOk;
+  while (shac.iteration() < total && !stop.flag.load()) {
+    const bool actor = shac.iteration() >= a.warmup;
+    auto it = shac.step(actor);
+    if (!it) {
+      report_error(kWho, it.message());
+      status = kBadInput;
+      break;
+    }
+    std::string validation;
+    const bool last = shac.iteration() == total || stop.flag.load();
+    if (shac.iteration() % a.validate_every == 0 || last) {
+      auto v = validate();
+      if (!v) {
+        report_error(kWho, v.message());
+        status = kBadInput;
+        break;
+      }
+      validation = std::to_string(*v);
+      if (actor) best = std::max(best, *v);
+      if (actor && (*v >= best || a.keep == "last")) {
+        kept_validation = *v;
+        tqc::Policy kept = shac.policy();
+        char note[256];
+        std::snprintf(note, sizeof note,
+                      "rdip finetune: short-horizon actor-critic, %d iterations (%d critic-only) of %d episodes x %d "
+                      "steps (actor lr %g, critic lr %g, gamma %g); validation %.1f",
+                      shac.iteration(), a.warmup, a.episodes, a.window, a.actor_lr, a.critic_lr, a.gamma, *v);
+        kept.set_notes(loaded->info().notes + (loaded->info().notes.empty() ? "" : "\n") + note);
+        if (auto s = kept.save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
+      }
+      std::ofstream state(state_path, std::ios::binary | std::ios::trunc);
+      if (Status s = shac.save(state); !s || !state.flush())
+        return report_error(kWho, "could not write " + state_path), kOutputFailed;
+      std::printf("iteration %5d%s: window %.2f, critic loss %.3f, V %.1f, |g| %.3g, %d ended (return %.1f), "
+                  "validation %s\n",
+                  it->iteration, actor ? "" : " (critic only)", it->window_objective, it->critic_loss, it->mean_value,
+                  it->actor_grad_norm, it->episodes_ended, it->ended_return, validation.c_str());
+      std::fflush(stdout);
+    }
+    std::ofstream(curve_path, std::ios::app) << it->iteration << ',' << it->window_objective << ',' << it->critic_loss
+                                             << ',' << it->mean_value << ',' << it->actor_grad_norm << ','
+                                             << it->episodes_ended << ',' << it->ended_return << ',' << validation
+                                             << "\n";
+  }
+  StopOnSignal<StopFlag>::detach();
+  std::printf("%s after %d iterations: %s (validation %.1f, the best seen %.1f; state %s, curve %s)\n",
+              stop.flag.load() ? "stopped" : "done", shac.iteration(), a.out.c_str(), kept_validation, best,
+              state_path.c_str(), curve_path.c_str());
+  return status;
+}
+
+}  // namespace rdip::cli
