@@ -114,7 +114,7 @@ TEST(FinetuneCli, TheAnalyticGradientRunsAndResumesExactly) {
   sensed.push_back("--encoders");
   const auto e = run_command(sensed);
   EXPECT_EQ(e.exit_code, 2);
-  EXPECT_NE(e.err.find("needs the exact model"), std::string::npos) << e.err;
+  EXPECT_NE(e.err.find("needs the exact state"), std::string::npos) << e.err;
   EXPECT_FALSE(fs::exists(dir + "/caught.rdpol"));
   EXPECT_FALSE(fs::exists(dir + "/sensed.rdpol"));
 }
@@ -154,7 +154,7 @@ TEST(FinetuneCli, ShortHorizonActorCriticRunsAndResumesExactly) {
   sensed.push_back("--encoders");
   const auto e = run_command(sensed);
   EXPECT_EQ(e.exit_code, 2);
-  EXPECT_NE(e.err.find("needs the exact model"), std::string::npos) << e.err;
+  EXPECT_NE(e.err.find("needs the exact state"), std::string::npos) << e.err;
   const auto again = run_command(shac("whole.rdpol", "5"));
   EXPECT_EQ(again.exit_code, 2);
   EXPECT_NE(again.err.find("exists: give another --out, or --resume"), std::string::npos) << again.err;

@@ -30,10 +30,10 @@ struct ChunkResult {
 struct Episode {
   model::State x0;
   model::Equilibrium target;
+  model::Coefficients h;  // the episode's model (its own parameters under param_spread)
 };
 
-ChunkResult run_chunk(nn::Mlp<float>& net, const RolloutOptions& o, const model::Coefficients& h,
-                      const Episode* episodes, int nb) {
+ChunkResult run_chunk(nn::Mlp<float>& net, const RolloutOptions& o, const Episode* episodes, int nb) {
   const env::EnvOptions& e = o.env;
   const int H = o.horizon, obs_size = static_cast<int>(net.shape().input);
   const auto at = [nb](int t, int i) { return static_cast<std::size_t>(t) * nb + i; };
@@ -59,7 +59,7 @@ ChunkResult run_chunk(nn::Mlp<float>& net, const RolloutOptions& o, const model:
       if (t >= end[i]) continue;
       model::State next;
       double u;
-      if (!detail::forward_step(h, e, x[at(t, i)], y(0, i), action[at(t, i)], u, next, jx[at(t, i)], ju[at(t, i)])) {
+      if (!detail::forward_step(episodes[i].h, e, x[at(t, i)], y(0, i), action[at(t, i)], u, next, jx[at(t, i)], ju[at(t, i)])) {
         end[i] = t;
         res.sum_return += e.termination_reward;
         ++res.terminated;
@@ -107,8 +107,8 @@ std::vector<std::string> RolloutOptions::validate() const {
   if (horizon < 1) p.push_back("horizon must be >= 1");
   if (!(adjoint_clip >= 0)) p.push_back("adjoint_clip must be >= 0 (0: off)");
   if (threads < 1) p.push_back("threads must be >= 1");
-  if (env.encoders.on() || env.latency_steps != 0 || env.param_spread != 0)
-    p.push_back("the analytic gradient needs the exact model: encoders, latency and param_spread off");
+  if (env.encoders.on() || env.latency_steps != 0)
+    p.push_back("the analytic gradient needs the exact state: encoders and latency off");
   if (env.reward != env::RewardForm::kCorrected) p.push_back("the analytic gradient has the corrected reward only");
   return p;
 }
@@ -128,8 +128,8 @@ Result<ReturnGradient> return_gradient(const tqc::Policy& policy, const RolloutO
   auto made = env::BatchEnv::create(draw, o.episodes);
   if (!made) return Error{made.message()};
   std::vector<Episode> episodes(static_cast<std::size_t>(o.episodes));
-  for (int i = 0; i < o.episodes; ++i) episodes[static_cast<std::size_t>(i)] = {made->state(i), made->target(i)};
-  const model::Coefficients h = model::coefficients(o.env.params);
+  for (int i = 0; i < o.episodes; ++i)
+    episodes[static_cast<std::size_t>(i)] = {made->state(i), made->target(i), model::coefficients(made->params(i))};
 
   const int chunks = (o.episodes + kChunk - 1) / kChunk;
   std::vector<ChunkResult> results(static_cast<std::size_t>(chunks));
@@ -138,7 +138,7 @@ Result<ReturnGradient> return_gradient(const tqc::Policy& policy, const RolloutO
     nn::Mlp<float> net = policy.mlp();
     for (int c; (c = next.fetch_add(1)) < chunks;) {
       const int first = c * kChunk, nb = std::min(kChunk, o.episodes - first);
-      results[static_cast<std::size_t>(c)] = run_chunk(net, opt, h, episodes.data() + first, nb);
+      results[static_cast<std::size_t>(c)] = run_chunk(net, opt, episodes.data() + first, nb);
     }
   };
   std::vector<std::thread> pool;

@@ -2,9 +2,9 @@
 // with respect to its parameters, by backpropagation through time through the RDIP model and the
 // policy network (Mora et al. 2021 "PODS"; Freeman et al. 2021 "Brax"; Xu et al. 2022 "SHAC").
 //
-// Episodes: `episodes` starts and targets drawn as the training environment draws them
-// (env::BatchEnv with env.seed = seed: Eq. 15, or at rest near an equilibrium, or near the
-// target), each run for `horizon` agent steps of the exact model (Eq. 6 under classic RK4, the
+// Episodes: `episodes` starts, targets (and parameters) drawn as the training environment draws
+// them (env::BatchEnv with env.seed = seed: Eq. 15, or at rest near an equilibrium, or near the
+// target), each run for `horizon` agent steps of the model (Eq. 6 under classic RK4, the
 // action a = tanh(mlp(obs)) held for env.substeps physics steps of env.dt) with the reward of
 // Eq. (16) at each step's end state (env/reward.h), ending where a limit is violated (the
 // violating step's reward is env.termination_reward, a constant). The return J is the mean over
@@ -19,8 +19,9 @@
 // parameters' gradient. |.| in Eq. (16) has the sign as its derivative (0 at 0). The violation
 // of a limit is not differentiated (its step and everything after contribute nothing).
 //
-// The exact model only: encoders, latency and parameter spread must be off (their sensing is not
-// differentiable as it stands). Deterministic for a seed, whatever the thread count.
+// The exact state only: encoders and latency must be off (their sensing is not differentiable as
+// it stands); with env.param_spread each episode runs on its own parameters, as the environment
+// draws them. Deterministic for a seed, whatever the thread count.
 #pragma once
 
 #include <cstdint>

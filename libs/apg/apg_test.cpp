@@ -44,9 +44,11 @@ TEST(Apg, ReturnIsTheEvaluatorsMeanReturn) {
 
 // The backward pass against central differences of the return, along random directions of all
 // parameters and along single parameters of each layer.
-TEST(Apg, GradientMatchesFiniteDifferences) {
+void check_against_finite_differences(double spread) {
+  SCOPED_TRACE("param_spread " + std::to_string(spread));
   tqc::Policy p = random_policy(2);
-  const RolloutOptions o = options(8, 30);
+  RolloutOptions o = options(8, 30);
+  o.env.param_spread = spread;  // each episode on its own parameters
   auto g = return_gradient(p, o, 99);
   ASSERT_TRUE(g.ok()) << g.message();
   ASSERT_GT(g->gradient_norm, 0.0);
@@ -78,6 +80,10 @@ TEST(Apg, GradientMatchesFiniteDifferences) {
   }
 }
 
+TEST(Apg, GradientMatchesFiniteDifferences) {
+  for (double spread : {0.0, 0.1}) check_against_finite_differences(spread);  // the model's, or each episode's own
+}
+
 TEST(Apg, TheSameWhateverTheThreadCount) {
   tqc::Policy p = random_policy(3);
   RolloutOptions o = options(40, 25);
@@ -107,7 +113,7 @@ TEST(Apg, RefusesWhatItCannotDifferentiate) {
   o.env.encoders = env::rig_encoders();
   auto r = return_gradient(p, o, 1);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.message().find("exact model"), std::string::npos) << r.message();
+  EXPECT_NE(r.message().find("exact state"), std::string::npos) << r.message();
   o = options(4, 10);
   r = return_gradient(random_policy(5, {16}, 10), o, 1);  // one-hot in its file, 10 inputs
   ASSERT_FALSE(r.ok());

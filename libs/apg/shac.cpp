@@ -25,8 +25,8 @@ std::vector<std::string> ShacOptions::validate() const {
   if (!(actor_grad_clip >= 0)) p.push_back("actor_grad_clip must be >= 0 (0: off)");
   if (critic_steps < 0 || critic_batch < 1) p.push_back("critic_steps must be >= 0 and critic_batch >= 1");
   if (!(target_tau > 0 && target_tau <= 1)) p.push_back("target_tau must be in (0, 1]");
-  if (env.encoders.on() || env.latency_steps != 0 || env.param_spread != 0)
-    p.push_back("the analytic gradient needs the exact model: encoders, latency and param_spread off");
+  if (env.encoders.on() || env.latency_steps != 0)
+    p.push_back("the analytic gradient needs the exact state: encoders and latency off");
   if (env.reward != env::RewardForm::kCorrected) p.push_back("the analytic gradient has the corrected reward only");
   return p;
 }
@@ -40,6 +40,8 @@ Shac::Shac(const tqc::Policy& start, const ShacOptions& o)
       critic_adam_(critic_.num_params()),
       x_(static_cast<std::size_t>(o.envs)),
       goal_(static_cast<std::size_t>(o.envs)),
+      h_(static_cast<std::size_t>(o.envs)),
+      draw_of_(static_cast<std::size_t>(o.envs), 0),
       steps_(static_cast<std::size_t>(o.envs), 0),
       returns_(static_cast<std::size_t>(o.envs), 0.0),
       rng_(o.seed) {
@@ -66,18 +68,23 @@ Result<Shac> Shac::create(const tqc::Policy& start, const ShacOptions& options) 
   return Shac(start, o);
 }
 
-model::State Shac::draw_start(int, model::Equilibrium& target) {
+model::State Shac::draw_start(int i, model::Equilibrium& target) {
+  draw_of_[static_cast<std::size_t>(i)] = draws_;
+  return redraw(i, draws_++, target);
+}
+
+model::State Shac::redraw(int i, std::uint64_t draw, model::Equilibrium& target) {
   env::EnvOptions e = o_.env;
-  e.seed = o_.seed * 0x9E3779B97F4A7C15ULL + 1 + draws_++;
+  e.seed = o_.seed * 0x9E3779B97F4A7C15ULL + 1 + draw;
   auto one = env::BatchEnv::create(e, 1);  // validated options: cannot fail
   target = one->target(0);
+  h_[static_cast<std::size_t>(i)] = model::coefficients(one->params(0));  // the episode's own, with param_spread
   return one->state(0);
 }
 
 Result<ShacIteration> Shac::step(bool train_actor) {
   const int N = o_.envs, W = o_.window, obs_n = policy_->obs_size();
   const env::EnvOptions& e = o_.env;
-  const model::Coefficients h = model::coefficients(e.params);
   const auto at = [N](int t, int i) { return static_cast<std::size_t>(t) * N + i; };
   nn::Mlp<float>& net = policy_->mlp();
   std::vector<nn::MlpWorkspace<float>> ws;
@@ -107,7 +114,7 @@ Result<ShacIteration> Shac::step(bool train_actor) {
       if (t >= end[i]) continue;
       model::State next;
       double u;
-      if (!detail::forward_step(h, e, x[at(t, i)], y(0, i), action[at(t, i)], u, next, jx[at(t, i)], ju[at(t, i)])) {
+      if (!detail::forward_step(h_[i], e, x[at(t, i)], y(0, i), action[at(t, i)], u, next, jx[at(t, i)], ju[at(t, i)])) {
         end[i] = t, bootstrap[i] = 0, ended[i] = 1;
         r[at(t, i)] = e.termination_reward;
         continue;
@@ -244,12 +251,13 @@ Status Shac::save(std::ostream& out) const {
   std::int64_t rng[4];
   for (int k = 0; k < 4; ++k) rng[k] = static_cast<std::int64_t>(rng_.state()[static_cast<std::size_t>(k)]);
   std::vector<double> x;
-  std::vector<std::int64_t> goal, steps;
+  std::vector<std::int64_t> goal, steps, draw_of;
   for (int i = 0; i < o_.envs; ++i) {
     const model::State& s = x_[static_cast<std::size_t>(i)];
     x.insert(x.end(), {s.theta, s.alpha, s.beta, s.dtheta, s.dalpha, s.dbeta});
     goal.push_back(static_cast<std::int64_t>(goal_[static_cast<std::size_t>(i)]));
     steps.push_back(steps_[static_cast<std::size_t>(i)]);
+    draw_of.push_back(static_cast<std::int64_t>(draw_of_[static_cast<std::size_t>(i)]));
   }
   for (Status s : {nn::write_record<std::int64_t>(out, "shac.head", head, 3),
                    nn::write_record<std::int64_t>(out, "shac.rng", rng, 4),
@@ -259,7 +267,8 @@ Status Shac::save(std::ostream& out) const {
                    nn::write_record<double>(out, "shac.x", x.data(), 6 * n),
                    nn::write_record<std::int64_t>(out, "shac.goal", goal.data(), n),
                    nn::write_record<std::int64_t>(out, "shac.steps", steps.data(), n),
-                   nn::write_record<double>(out, "shac.returns", returns_.data(), n)})
+                   nn::write_record<double>(out, "shac.returns", returns_.data(), n),
+                   nn::write_record<std::int64_t>(out, "shac.draw_of", draw_of.data(), n)})
     if (!s) return s;
   return Status::Ok();
 }
@@ -275,7 +284,8 @@ Status Shac::load(std::istream& in) {
   nn::Mlp<float> critic = critic_, target = target_;
   nn::AdamState<float> actor_adam(actor_adam_.size()), critic_adam(critic_adam_.size());
   std::vector<double> x(static_cast<std::size_t>(6 * n)), returns(static_cast<std::size_t>(n));
-  std::vector<std::int64_t> goal(static_cast<std::size_t>(n)), steps(static_cast<std::size_t>(n));
+  std::vector<std::int64_t> goal(static_cast<std::size_t>(n)), steps(static_cast<std::size_t>(n)),
+      draw_of(static_cast<std::size_t>(n));
   if (Status s = actor.mlp().load_params(in, "shac.actor"); !s) return s;
   if (Status s = critic.load_params(in, "shac.critic"); !s) return s;
   if (Status s = target.load_params(in, "shac.target"); !s) return s;
@@ -285,6 +295,7 @@ Status Shac::load(std::istream& in) {
   if (Status s = nn::read_record<std::int64_t>(in, "shac.goal", goal.data(), n); !s) return s;
   if (Status s = nn::read_record<std::int64_t>(in, "shac.steps", steps.data(), n); !s) return s;
   if (Status s = nn::read_record<double>(in, "shac.returns", returns.data(), n); !s) return s;
+  if (Status s = nn::read_record<std::int64_t>(in, "shac.draw_of", draw_of.data(), n); !s) return s;
   *policy_ = std::move(actor);
   critic_ = std::move(critic), target_ = std::move(target);
   actor_adam_ = std::move(actor_adam), critic_adam_ = std::move(critic_adam);
@@ -294,6 +305,9 @@ Status Shac::load(std::istream& in) {
     goal_[k] = static_cast<model::Equilibrium>(goal[k]);
     steps_[k] = static_cast<int>(steps[k]);
     returns_[k] = returns[k];
+    draw_of_[k] = static_cast<std::uint64_t>(draw_of[k]);
+    model::Equilibrium unused;
+    redraw(i, draw_of_[k], unused);  // the episode's parameters
   }
   Rng::State st;
   for (int k = 0; k < 4; ++k) st[static_cast<std::size_t>(k)] = static_cast<std::uint64_t>(rng[k]);

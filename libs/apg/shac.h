@@ -2,8 +2,8 @@
 // Differentiable Simulation"): the analytic gradient of short windows of the return, with a
 // learned value at each window's end standing for the rest.
 //
-// `envs` episodes run side by side on the exact model (starts and targets as env::BatchEnv draws
-// them, each `episode_steps` long unless a limit ends it). Each iteration runs every episode
+// `envs` episodes run side by side on the model (starts, targets and, with env.param_spread,
+// parameters as env::BatchEnv draws them; each `episode_steps` long unless a limit ends it). Each iteration runs every episode
 // `window` agent steps further and ascends, for the deterministic policy a = tanh(mlp(o)),
 //   J = mean_i [ sum_{t < T_i} gamma^t r_t + gamma^T_i V(x_T_i) ]
 // (T_i: the window's end, or the episode's; no V where a limit ended it), with the gradient
@@ -29,7 +29,7 @@
 namespace rdip::apg {
 
 struct ShacOptions {
-  env::EnvOptions env;            // starts, targets, limits, reward (the policy's encoding is used)
+  env::EnvOptions env;            // starts, targets, limits, reward, param_spread (the policy's encoding)
   int envs = 64;                  // episodes side by side
   int window = 32;                // agent steps per update
   int episode_steps = 600;        // an episode's length before it starts afresh
@@ -76,7 +76,9 @@ class Shac {
  private:
   struct Running;
   Shac(const tqc::Policy& start, const ShacOptions& options);
+  // A new episode in slot i: its start, target and (with param_spread) parameters.
   model::State draw_start(int i, model::Equilibrium& target);
+  model::State redraw(int i, std::uint64_t draw, model::Equilibrium& target);  // draw number `draw`
 
   ShacOptions o_;
   std::unique_ptr<tqc::Policy> policy_;
@@ -84,6 +86,8 @@ class Shac {
   nn::AdamState<float> actor_adam_, critic_adam_;
   std::vector<model::State> x_;
   std::vector<model::Equilibrium> goal_;
+  std::vector<model::Coefficients> h_;     // each episode's model
+  std::vector<std::uint64_t> draw_of_;     // each episode's draw (its parameters on resume)
   std::vector<int> steps_;
   std::vector<double> returns_;
   std::uint64_t draws_ = 0;

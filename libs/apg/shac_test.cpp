@@ -98,10 +98,12 @@ TEST(Shac, TheCriticLearnsWhileTheActorIsFrozen) {
 }
 
 // Saved after 3 iterations and loaded into a fresh run, 3 more give the uninterrupted run's state
-// byte for byte (actor updates and episode ends included); a state of another size is refused.
+// byte for byte (actor updates, episode ends and the episodes' own parameters included); a state
+// of another size is refused.
 TEST(Shac, ResumesExactly) {
   const tqc::Policy p = small_policy(4);
-  const ShacOptions o = small_options();
+  ShacOptions o = small_options();
+  o.env.param_spread = 0.1;  // each episode's own parameters are restored too
   auto whole = Shac::create(p, o), first = Shac::create(p, o), second = Shac::create(p, o);
   ASSERT_TRUE(whole.ok() && first.ok() && second.ok());
   for (int k = 0; k < 6; ++k) ASSERT_TRUE(whole->step(k > 0).ok());
@@ -125,10 +127,10 @@ TEST(Shac, ResumesExactly) {
 
 TEST(Shac, RefusesWhatItCannotDifferentiate) {
   ShacOptions o = small_options();
-  o.env.param_spread = 0.1;
+  o.env.latency_steps = 1;
   auto s = Shac::create(small_policy(3), o);
   ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.message().find("exact model"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("exact state"), std::string::npos) << s.message();
   o = small_options();
   o.gamma = 1.5;
   s = Shac::create(small_policy(3), o);

@@ -202,7 +202,7 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   c->add_option("--method", a->method,
                 "es: evolution strategies (antithetic pairs on common episodes); apg: the exact gradient of the "
-                "return through the model and the network (libs/apg; the policy alone on the exact model); shac: "
+                "return through the model and the network (libs/apg; the policy alone, the exact state); shac: "
                 "that gradient over short windows with a learned value at their ends (state in OUT.shac)")
       ->check(CLI::IsMember({"es", "apg", "shac"}))->capture_default_str();
   c->add_option("--adjoint-clip", a->adjoint_clip,

@@ -30,7 +30,7 @@ int run_finetune_shac(const FinetuneArgs& a) {
            kBadInput;
   if (a.lqr_catch) return report_error(kWho, "differentiates the policy alone: drop --lqr-catch"), kBadInput;
   if (a.path.encoders || a.path.latency_ms)
-    return report_error(kWho, "needs the exact model: drop --encoders and --latency-ms"), kBadInput;
+    return report_error(kWho, "needs the exact state: drop --encoders and --latency-ms"), kBadInput;
   auto loaded = tqc::Policy::load(a.policy);
   if (!loaded) return report_error(kWho, loaded.message()), kBadInput;
   apg::ShacOptions o;
@@ -72,9 +72,10 @@ int run_finetune_shac(const FinetuneArgs& a) {
     if (auto s = loaded->save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
   }
   const int total = a.warmup + a.iterations;
-  std::printf("%s %s: %d episodes of %d steps (%g at rest, %g near the target), windows of %d steps, gamma %g; "
+  std::printf("%s %s: %d episodes of %d steps (%g at rest, %g near the target%s), windows of %d steps, gamma %g; "
               "%d critic-only iterations, then %d with the actor at lr %g (critic %g); validation %.1f on %d episodes\n",
-              kWho, a.policy.c_str(), a.episodes, a.episode_steps, a.at_equilibrium, a.at_target, a.window, a.gamma,
+              kWho, a.policy.c_str(), a.episodes, a.episode_steps, a.at_equilibrium, a.at_target,
+              a.param_spread > 0 ? (", parameters +-" + std::to_string(a.param_spread)).c_str() : "", a.window, a.gamma,
               a.warmup, a.iterations, a.actor_lr, a.critic_lr, best, a.validate_episodes);
   std::fflush(stdout);
   StopFlag stop;
@@ -106,8 +107,9 @@ int run_finetune_shac(const FinetuneArgs& a) {
         char note[256];
         std::snprintf(note, sizeof note,
                       "rdip finetune: short-horizon actor-critic, %d iterations (%d critic-only) of %d episodes x %d "
-                      "steps (actor lr %g, critic lr %g, gamma %g); validation %.1f",
-                      shac.iteration(), a.warmup, a.episodes, a.window, a.actor_lr, a.critic_lr, a.gamma, *v);
+                      "steps (actor lr %g, critic lr %g, gamma %g, parameter spread %g); validation %.1f",
+                      shac.iteration(), a.warmup, a.episodes, a.window, a.actor_lr, a.critic_lr, a.gamma,
+                      a.param_spread, *v);
         kept.set_notes(loaded->info().notes + (loaded->info().notes.empty() ? "" : "\n") + note);
         if (auto s = kept.save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
       }
