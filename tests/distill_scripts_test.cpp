@@ -1,9 +1,10 @@
-// The distillation recipes (scripts/distill_*.sh, scripts/finetune_es.sh, scripts/distill_lib.sh)
+// The distillation recipes (scripts/distill_*.sh, scripts/finetune_*.sh, scripts/distill_lib.sh)
 // run against a stub `rdip` that records its calls: the chain that made the shipped policy
-// (distill_hold, then distill_polish 3, distill_path, distill_fresh 2 and finetune_es) makes
+// (distill_hold, then distill_polish 3, distill_path, distill_fresh 2, finetune_es and
+// finetune_shac) makes
 // exactly the calls of tests/golden/distill_calls.txt, so a change to a recipe's commands, seeds
 // or order of rounds cannot go unnoticed; and the recipes' bad input and failures give their
-// messages and statuses. The real commands take ~55 min on two cores; the stub well under a second.
+// messages and statuses. The real commands take ~75 min on two cores; the stub well under a second.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -42,8 +43,8 @@ exit 0
 )";
 
 constexpr const char* kGoldenHeader =
-    "# The calls of scripts/distill_hold.sh, distill_polish.sh 3, distill_path.sh, distill_fresh.sh 2\n"
-    "# and finetune_es.sh from scratch (T: the work root, REPO: the repository), sorted:\n"
+    "# The calls of scripts/distill_hold.sh, distill_polish.sh 3, distill_path.sh, distill_fresh.sh 2,\n"
+    "# finetune_es.sh and finetune_shac.sh from scratch (T: the work root, REPO: the repository), sorted:\n"
     "# tests/distill_scripts_test.cpp checks the recipes against them. Regenerate on purpose only:\n"
     "# RDIP_UPDATE_GOLDEN=1 build/tests/distill_scripts_test --gtest_filter='*Golden*', then review\n"
     "# the diff.\n";
@@ -95,6 +96,9 @@ TEST_F(DistillScripts, TheShippedChainMakesTheGoldenCalls) {
   const auto es = script("finetune_es", {at("es")});
   ASSERT_EQ(es.exit_code, 0) << es.err;
   EXPECT_NE(es.out.find("student.rdpol = s2.rdpol"), std::string::npos) << es.out;
+  const auto shac = script("finetune_shac", {at("shac"), at("es/student.rdpol")});
+  ASSERT_EQ(shac.exit_code, 0) << shac.err;
+  EXPECT_NE(shac.out.find("student.rdpol = h3.rdpol"), std::string::npos) << shac.out;
   // A labelling round prints both processes' logs.
   EXPECT_NE(fresh.out.find("stub: demos done\nstub: demos done\nstub: distill done"), std::string::npos) << fresh.out;
 
@@ -132,6 +136,9 @@ TEST_F(DistillScripts, BadInputAndMissingPiecesAreRefused) {
   const auto teacher = script("distill_catch", {"/nonexistent.rdpol", at("catch")});
   EXPECT_EQ(teacher.exit_code, 2);
   EXPECT_EQ(teacher.err, "distill_catch: cannot read the teacher '/nonexistent.rdpol'\n");
+  const auto start = script("finetune_shac", {at("shac"), "/nonexistent.rdpol"});
+  EXPECT_EQ(start.exit_code, 2);
+  EXPECT_EQ(start.err, "finetune_shac: cannot read the start policy '/nonexistent.rdpol'\n");
   // A directory that exists without the finished run it should hold is not run into.
   fs::create_directories(root_ / "half_hold");
   const auto half = script("distill_polish", {"1", at("half_hold"), at("polish")});
