@@ -13,8 +13,8 @@
 // Gradient: with x' = F(x, u) one agent step (its Jacobians by forward-mode automatic
 // differentiation of the templated dynamics through the substeps), r = R(x', u), u = u_max a and
 // a = tanh(mlp(o(x))), the adjoint l_t = dJ/dx_t runs backward from l_H = 0:
-//   g_t = dR/du + l_{t+1}' dF/du            (l_{t+1} here includes dR/dx')
-//   l_t = dF/dx' l_{t+1} + do/dx' mlp'(o)' g_t u_max (1 - a^2),
+//   g_t = dR/du + l_{t+1}^T dF/du             (l_{t+1} here includes dR/dx')
+//   l_t = (dF/dx)^T l_{t+1} + (do/dx)^T (dmlp/do)^T g_t u_max (1 - a^2),
 // and the network's backward pass at each step accumulates g_t u_max (1 - a^2) into the
 // parameters' gradient. |.| in Eq. (16) has the sign as its derivative (0 at 0). The violation
 // of a limit is not differentiated (its step and everything after contribute nothing).
