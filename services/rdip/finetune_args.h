@@ -1,5 +1,5 @@
-// The arguments of `rdip finetune` (finetune_command.cpp) and the parameter copies its methods
-// share (finetune_shac.cpp).
+// The arguments of `rdip finetune` (finetune_command.cpp) and what its two run loops (ES and APG
+// there, SHAC in finetune_shac.cpp) share: parameter copies and the run's files.
 #pragma once
 
 #include <cstdint>
@@ -7,8 +7,11 @@
 #include <string>
 #include <vector>
 
+#include <filesystem>
+
 #include "deployed_path.h"
 #include "es/es.h"
+#include "eval/evaluator.h"
 #include "tqc/policy.h"
 
 namespace rdip::cli {
@@ -48,6 +51,36 @@ inline void set_params(tqc::Policy& p, const std::vector<float>& theta) {
 inline std::vector<float> get_params(const tqc::Policy& p) {
   const auto src = p.mlp().params();
   return {src.data(), src.data() + src.size()};
+}
+
+// What is wrong with OUT and the state file before a run starts (empty when nothing): a new run
+// writes over neither, and --resume needs the state.
+inline std::string run_files_problem(const FinetuneArgs& a, const std::string& state_path) {
+  if (!a.resume && (std::filesystem::exists(a.out) || std::filesystem::exists(state_path)))
+    return "'" + a.out + "' or its state '" + state_path + "' exists: give another --out, or --resume";
+  if (a.resume && !std::filesystem::exists(state_path)) return "--resume: no state '" + state_path + "' to resume from";
+  return "";
+}
+
+// On --resume: the validation reward of the policy OUT holds.
+inline Result<double> validation_of_kept(const FinetuneArgs& a, const eval::EvalOptions& check) {
+  auto kept = tqc::Policy::load(a.out);
+  if (!kept) return Error{kept.message()};
+  return eval::mean_return(*kept, check, a.validate_seed);
+}
+
+// OUT written as `kept`, its notes the start policy's followed by `note`.
+inline Status save_kept(const tqc::Policy& start, tqc::Policy kept, const std::string& note, const std::string& out) {
+  kept.set_notes(start.info().notes + (start.info().notes.empty() ? "" : "\n") + note);
+  return kept.save(out);
+}
+
+// The optimiser's whole state (Es or Shac: save(std::ostream&)) into `path`; false when it
+// could not be written.
+template <class Optimiser>
+bool save_state(const Optimiser& opt, const std::string& path) {
+  std::ofstream state(path, std::ios::binary | std::ios::trunc);
+  return opt.save(state).ok() && static_cast<bool>(state.flush());
 }
 
 // On --resume: the curve file cut back to the resumed state's iteration (a run killed between

@@ -2,7 +2,6 @@
 
 #include <atomic>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -37,11 +36,7 @@ eval::EvalOptions objective_options(const FinetuneArgs& a, int episodes, int ste
 int run_finetune(const FinetuneArgs& a) {
   if (a.method == "shac") return run_finetune_shac(a);
   const std::string state_path = a.out + ".es", curve_path = a.out + ".csv";
-  if (!a.resume && (std::filesystem::exists(a.out) || std::filesystem::exists(state_path)))
-    return report_error(kWho, "'" + a.out + "' or its state '" + state_path + "' exists: give another --out, or --resume"),
-           kBadInput;
-  if (a.resume && !std::filesystem::exists(state_path))
-    return report_error(kWho, "--resume: no state '" + state_path + "' to resume from"), kBadInput;
+  if (const std::string p = run_files_problem(a, state_path); !p.empty()) return report_error(kWho, p), kBadInput;
   if (a.iterations < 1 || a.episodes < 1 || a.episode_steps < 1 || a.validate_every < 1 || a.validate_episodes < 1)
     return report_error(kWho, "--iterations, --episodes, --episode-steps, --validate-every and --validate-episodes "
                               "must be >= 1"),
@@ -62,11 +57,14 @@ int run_finetune(const FinetuneArgs& a) {
   // Validation: the evaluator's mean reward (Eq. 15 starts, 10 s), on episodes of its own.
   const eval::EvalOptions check = objective_options(a, a.validate_episodes, 1000, 0.0);
   if (auto p = train.validate(); !p.empty()) return report_error(kWho, join_problems(p)), kBadInput;
-  if (a.method == "apg") {
-    apg::RolloutOptions r;
-    r.env = train.env;
-    if (auto p = r.validate(); !p.empty()) return report_error(kWho, "--method apg: " + join_problems(p)), kBadInput;
-  }
+  apg::RolloutOptions rollout;  // --method apg's episodes: the same as ES's
+  rollout.env = train.env;
+  rollout.episodes = a.episodes;
+  rollout.horizon = a.episode_steps;
+  rollout.adjoint_clip = a.adjoint_clip;
+  rollout.threads = a.es.threads;
+  if (a.method == "apg")
+    if (auto p = rollout.validate(); !p.empty()) return report_error(kWho, "--method apg: " + join_problems(p)), kBadInput;
   std::vector<tqc::Policy> workers(static_cast<std::size_t>(a.es.threads), *loaded);
   auto created = es::Es::create(get_params(*loaded), a.es);
   if (!created) return report_error(kWho, created.message()), kBadInput;
@@ -75,9 +73,7 @@ int run_finetune(const FinetuneArgs& a) {
   if (a.resume) {
     std::ifstream in(state_path, std::ios::binary);
     if (Status s = opt.load(in); !s) return report_error(kWho, state_path + ": " + s.message()), kBadInput;
-    auto kept = tqc::Policy::load(a.out);
-    if (!kept) return report_error(kWho, kept.message()), kBadInput;
-    auto v = eval::mean_return(*kept, check, a.validate_seed);
+    auto v = validation_of_kept(a, check);
     if (!v) return report_error(kWho, v.message()), kBadInput;
     best = kept_validation = *v;
     cut_curve(curve_path, opt.iteration());
@@ -109,12 +105,6 @@ int run_finetune(const FinetuneArgs& a) {
     set_params(p, theta);
     return eval::mean_return(p, train, seed);
   };
-  apg::RolloutOptions rollout;
-  rollout.env = train.env;
-  rollout.episodes = a.episodes;
-  rollout.horizon = a.episode_steps;
-  rollout.adjoint_clip = a.adjoint_clip;
-  rollout.threads = a.es.threads;
   const es::GradientObjective gradient = [&](const std::vector<float>& theta,
                                              std::uint64_t seed) -> Result<es::ScoreGradient> {
     set_params(workers[0], theta);
@@ -160,12 +150,10 @@ int run_finetune(const FinetuneArgs& a) {
                         "%s; validation %.1f",
                         opt.iteration(), a.es.pairs, a.es.sigma, a.es.lr, a.es.anchor_decay,
                         a.lqr_catch ? "deployed" : "alone", *v);
-        kept.set_notes(loaded->info().notes + (loaded->info().notes.empty() ? "" : "\n") + note);
-        if (auto s = kept.save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
+        if (auto s = save_kept(*loaded, std::move(kept), note, a.out); !s)
+          return report_error(kWho, s.message()), kOutputFailed;
       }
-      std::ofstream state(state_path, std::ios::binary | std::ios::trunc);
-      if (Status s = opt.save(state); !s || !state.flush())
-        return report_error(kWho, "could not write " + state_path), kOutputFailed;
+      if (!save_state(opt, state_path)) return report_error(kWho, "could not write " + state_path), kOutputFailed;
     }
     std::ofstream(curve_path, std::ios::app) << it->iteration << ',' << it->mean_score << ',' << it->best_score << ','
                                              << it->worst_score << ',' << it->gradient_norm << ',' << it->step_norm

@@ -1,7 +1,6 @@
 #include "finetune_shac.h"
 
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -20,11 +19,7 @@ constexpr const char* kHeader =
 
 int run_finetune_shac(const FinetuneArgs& a) {
   const std::string state_path = a.out + ".shac", curve_path = a.out + ".csv";
-  if (!a.resume && (std::filesystem::exists(a.out) || std::filesystem::exists(state_path)))
-    return report_error(kWho, "'" + a.out + "' or its state '" + state_path + "' exists: give another --out, or --resume"),
-           kBadInput;
-  if (a.resume && !std::filesystem::exists(state_path))
-    return report_error(kWho, "--resume: no state '" + state_path + "' to resume from"), kBadInput;
+  if (const std::string p = run_files_problem(a, state_path); !p.empty()) return report_error(kWho, p), kBadInput;
   if (a.iterations < 1 || a.validate_every < 1 || a.validate_episodes < 1 || a.warmup < 0)
     return report_error(kWho, "--iterations, --validate-every and --validate-episodes must be >= 1, --warmup >= 0"),
            kBadInput;
@@ -58,9 +53,7 @@ int run_finetune_shac(const FinetuneArgs& a) {
   if (a.resume) {
     std::ifstream in(state_path, std::ios::binary);
     if (Status s = shac.load(in); !s) return report_error(kWho, state_path + ": " + s.message()), kBadInput;
-    auto kept = tqc::Policy::load(a.out);
-    if (!kept) return report_error(kWho, kept.message()), kBadInput;
-    auto v = eval::mean_return(*kept, check, a.validate_seed);
+    auto v = validation_of_kept(a, check);
     if (!v) return report_error(kWho, v.message()), kBadInput;
     best = kept_validation = *v;
     cut_curve(curve_path, shac.iteration());
@@ -103,19 +96,16 @@ int run_finetune_shac(const FinetuneArgs& a) {
       if (actor) best = std::max(best, *v);
       if (actor && (*v >= best || a.keep == "last")) {
         kept_validation = *v;
-        tqc::Policy kept = shac.policy();
         char note[256];
         std::snprintf(note, sizeof note,
                       "rdip finetune: short-horizon actor-critic, %d iterations (%d critic-only) of %d episodes x %d "
                       "steps (actor lr %g, critic lr %g, gamma %g, parameter spread %g); validation %.1f",
                       shac.iteration(), a.warmup, a.episodes, a.window, a.actor_lr, a.critic_lr, a.gamma,
                       a.param_spread, *v);
-        kept.set_notes(loaded->info().notes + (loaded->info().notes.empty() ? "" : "\n") + note);
-        if (auto s = kept.save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
+        if (auto s = save_kept(*loaded, shac.policy(), note, a.out); !s)
+          return report_error(kWho, s.message()), kOutputFailed;
       }
-      std::ofstream state(state_path, std::ios::binary | std::ios::trunc);
-      if (Status s = shac.save(state); !s || !state.flush())
-        return report_error(kWho, "could not write " + state_path), kOutputFailed;
+      if (!save_state(shac, state_path)) return report_error(kWho, "could not write " + state_path), kOutputFailed;
       std::printf("iteration %5d%s: window %.2f, critic loss %.3f, V %.1f, |g| %.3g, %d ended (return %.1f), "
                   "validation %s\n",
                   it->iteration, actor ? "" : " (critic only)", it->window_objective, it->critic_loss, it->mean_value,
