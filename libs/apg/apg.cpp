@@ -107,9 +107,7 @@ std::vector<std::string> RolloutOptions::validate() const {
   if (horizon < 1) p.push_back("horizon must be >= 1");
   if (!(adjoint_clip >= 0)) p.push_back("adjoint_clip must be >= 0 (0: off)");
   if (threads < 1) p.push_back("threads must be >= 1");
-  if (env.encoders.on() || env.latency_steps != 0)
-    p.push_back("the analytic gradient needs the exact state: encoders and latency off");
-  if (env.reward != env::RewardForm::kCorrected) p.push_back("the analytic gradient has the corrected reward only");
+  for (std::string& q : detail::undifferentiable(env)) p.push_back(std::move(q));
   return p;
 }
 

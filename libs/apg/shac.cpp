@@ -25,11 +25,39 @@ std::vector<std::string> ShacOptions::validate() const {
   if (!(actor_grad_clip >= 0)) p.push_back("actor_grad_clip must be >= 0 (0: off)");
   if (critic_steps < 0 || critic_batch < 1) p.push_back("critic_steps must be >= 0 and critic_batch >= 1");
   if (!(target_tau > 0 && target_tau <= 1)) p.push_back("target_tau must be in (0, 1]");
-  if (env.encoders.on() || env.latency_steps != 0)
-    p.push_back("the analytic gradient needs the exact state: encoders and latency off");
-  if (env.reward != env::RewardForm::kCorrected) p.push_back("the analytic gradient has the corrected reward only");
+  for (std::string& q : detail::undifferentiable(env)) p.push_back(std::move(q));
   return p;
 }
+
+// The forward pass's record of one window, kept for the backward pass and the critic's targets:
+// W actor workspaces (the activations of each step), the observations and states of steps
+// 0..W, the actions, the model's and the reward's derivatives; and the critic's workspace.
+struct Shac::Window {
+  Window(const nn::MlpShape& actor, const nn::MlpShape& critic, int envs, int window, int critic_batch)
+      : cws(critic, std::max(envs, critic_batch)),
+        obs(static_cast<std::size_t>(window + 1) * envs * actor.input, 0.0f),
+        action(static_cast<std::size_t>(window) * envs),
+        x(static_cast<std::size_t>(window + 1) * envs),
+        jx(static_cast<std::size_t>(window) * envs),
+        ju(jx.size()),
+        rx(jx.size()),
+        ru(jx.size()),
+        r(jx.size(), 0.0) {
+    ws.reserve(static_cast<std::size_t>(window));
+    for (int t = 0; t < window; ++t) ws.emplace_back(actor, envs);
+  }
+  std::vector<nn::MlpWorkspace<float>> ws;
+  nn::MlpWorkspace<float> cws;
+  std::vector<float> obs, action;
+  std::vector<model::State> x;
+  std::vector<Mat6> jx;
+  std::vector<Vec6> ju, rx;
+  std::vector<double> ru, r;
+};
+
+Shac::Shac(Shac&&) noexcept = default;
+Shac& Shac::operator=(Shac&&) noexcept = default;
+Shac::~Shac() = default;
 
 Shac::Shac(const tqc::Policy& start, const ShacOptions& o)
     : o_(o),
@@ -44,7 +72,8 @@ Shac::Shac(const tqc::Policy& start, const ShacOptions& o)
       draw_of_(static_cast<std::size_t>(o.envs), 0),
       steps_(static_cast<std::size_t>(o.envs), 0),
       returns_(static_cast<std::size_t>(o.envs), 0.0),
-      rng_(o.seed) {
+      rng_(o.seed),
+      w_(std::make_unique<Window>(start.mlp().shape(), critic_.shape(), o.envs, o.window, o.critic_batch)) {
   critic_.init_pytorch_default(rng_);
   target_ = critic_;
   // The first episodes are cut short at random, so that the episodes' phases stay spread (the
@@ -87,14 +116,19 @@ Result<ShacIteration> Shac::step(bool train_actor) {
   const env::EnvOptions& e = o_.env;
   const auto at = [N](int t, int i) { return static_cast<std::size_t>(t) * N + i; };
   nn::Mlp<float>& net = policy_->mlp();
-  std::vector<nn::MlpWorkspace<float>> ws;
-  ws.reserve(static_cast<std::size_t>(W));
-  for (int t = 0; t < W; ++t) ws.emplace_back(net.shape(), N);
-  std::vector<float> obs(static_cast<std::size_t>(W + 1) * N * obs_n, 0.0f), action(static_cast<std::size_t>(W) * N);
-  std::vector<model::State> x(static_cast<std::size_t>(W + 1) * N);
-  std::vector<Mat6> jx(static_cast<std::size_t>(W) * N);
-  std::vector<Vec6> ju(jx.size()), rx(jx.size());
-  std::vector<double> ru(jx.size()), r(jx.size(), 0.0);
+  // Columns of episodes that ended earlier keep stale values: their outputs are never read and
+  // their gradients are zero.
+  Window& b = *w_;
+  auto& ws = b.ws;
+  auto& cws = b.cws;
+  auto& obs = b.obs;
+  auto& action = b.action;
+  auto& x = b.x;
+  auto& jx = b.jx;
+  auto& ju = b.ju;
+  auto& rx = b.rx;
+  auto& ru = b.ru;
+  auto& r = b.r;
   std::vector<int> end(static_cast<std::size_t>(N), W);      // steps 0..end-1 are live
   std::vector<char> bootstrap(static_cast<std::size_t>(N), 1);  // V at x_end (not after a limit)
   std::vector<char> ended(static_cast<std::size_t>(N), 0);      // the episode is over
@@ -131,7 +165,6 @@ Result<ShacIteration> Shac::step(bool train_actor) {
   std::vector<float> ends(static_cast<std::size_t>(N) * obs_n, 0.0f);
   for (int i = 0; i < N; ++i)
     if (bootstrap[i]) std::copy_n(obs.data() + at(end[i], i) * obs_n, obs_n, ends.data() + static_cast<std::size_t>(i) * obs_n);
-  nn::MlpWorkspace<float> cws(critic_.shape(), std::max(N, o_.critic_batch));
   const auto v_end = critic_.forward(nn::ConstMatrixMap<float>(ends.data(), obs_n, N), cws);
   std::vector<double> v_end_d(static_cast<std::size_t>(N));
   for (int i = 0; i < N; ++i) v_end_d[i] = v_end(0, i);

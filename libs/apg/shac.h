@@ -61,6 +61,9 @@ class Shac {
  public:
   // Errors: invalid options; a policy whose sizes do not fit its encoding.
   static Result<Shac> create(const tqc::Policy& start, const ShacOptions& options);
+  Shac(Shac&&) noexcept;
+  Shac& operator=(Shac&&) noexcept;
+  ~Shac();
 
   Result<ShacIteration> step(bool train_actor);
   const tqc::Policy& policy() const { return *policy_; }
@@ -74,7 +77,7 @@ class Shac {
   Status load(std::istream& in);
 
  private:
-  struct Running;
+  struct Window;  // the window's buffers, sized once (step allocates nothing of the window's size)
   Shac(const tqc::Policy& start, const ShacOptions& options);
   // A new episode in slot i: its start, target and (with param_spread) parameters.
   model::State draw_start(int i, model::Equilibrium& target);
@@ -93,6 +96,7 @@ class Shac {
   std::uint64_t draws_ = 0;
   Rng rng_;
   int iteration_ = 0;
+  std::unique_ptr<Window> w_;
 };
 
 }  // namespace rdip::apg

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <unsupported/Eigen/AutoDiff>
@@ -13,6 +15,15 @@
 #include "model/dynamics.h"
 
 namespace rdip::apg::detail {
+
+// What in the environment's options the analytic gradient cannot follow, in words (empty: none).
+inline std::vector<std::string> undifferentiable(const env::EnvOptions& env) {
+  std::vector<std::string> p;
+  if (env.encoders.on() || env.latency_steps != 0)
+    p.push_back("the analytic gradient needs the exact state: encoders and latency off");
+  if (env.reward != env::RewardForm::kCorrected) p.push_back("the analytic gradient has the corrected reward only");
+  return p;
+}
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
