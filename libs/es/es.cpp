@@ -43,6 +43,8 @@ std::uint64_t Es::iteration_seed(int iteration) const {
   return Rng::splitmix64(x);
 }
 
+std::uint64_t Es::episode_seed_of(int iteration) const { return Rng(iteration_seed(iteration)).next_u64(); }
+
 namespace {
 
 // Centred ranks in [-0.5, 0.5] (ties share their mean rank).
@@ -76,7 +78,7 @@ Result<EsIteration> Es::step(const Objective& objective) {
     Rng rng(seed + 1 + static_cast<std::uint64_t>(j));
     for (float& e : dirs[j]) e = static_cast<float>(rng.normal());
   }
-  const std::uint64_t episode_seed = Rng(seed).next_u64();  // as step_gradient's
+  const std::uint64_t episode_seed = episode_seed_of(k);
 
   std::vector<double> scores(2 * pairs, 0.0);
   std::atomic<int> next{0};
@@ -123,7 +125,7 @@ Result<EsIteration> Es::step(const Objective& objective) {
 
 Result<EsIteration> Es::step_gradient(const GradientObjective& objective) {
   const int k = iteration_ + 1;
-  const std::uint64_t episode_seed = Rng(iteration_seed(k)).next_u64();
+  const std::uint64_t episode_seed = episode_seed_of(k);
   auto r = objective(params_, episode_seed);
   if (!r) return Error{"iteration " + std::to_string(k) + ": " + r.message()};
   const std::vector<float>& ascent = r->gradient;

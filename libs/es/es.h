@@ -85,6 +85,7 @@ class Es {
  private:
   Es(std::vector<float> params, const EsOptions& options);
   std::uint64_t iteration_seed(int iteration) const;
+  std::uint64_t episode_seed_of(int iteration) const;  // the iteration's episodes, for step and step_gradient
   // Adam (and the anchor) on the loss gradient `grad`; counts the iteration; fills the norms.
   EsIteration apply(const nn::Vector<float>& grad);
 
