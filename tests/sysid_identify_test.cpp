@@ -189,7 +189,9 @@ TEST(SysidIdentify, CommandLineIdentifiesWritesParamsAndValidates) {
   EXPECT_NE(v.out.find("open loop over the whole recording"), std::string::npos);
   EXPECT_TRUE(fs::exists(f.path("val/validate.csv")));
   EXPECT_TRUE(fs::exists(f.path("val/validate.json")));
-  if (fs::exists("/usr/bin/gnuplot")) EXPECT_TRUE(fs::exists(f.path("val/validate.png")));
+  if (fs::exists("/usr/bin/gnuplot")) {
+    EXPECT_TRUE(fs::exists(f.path("val/validate.png")));
+  }
   {
     std::ofstream t2(f.path("table2.yaml"));
     t2 << model::to_yaml(measured(truth()));

@@ -100,7 +100,9 @@ TEST(BatchRk4, PerSystemCoefficientsFollowEachSystemsOwn) {
   for (std::size_t i = 0; i < n; ++i) {
     EXPECT_NEAR(fast.get(i).alpha, ref.get(i).alpha, 1e-8) << i;
     EXPECT_NEAR(fast.get(i).dbeta, ref.get(i).dbeta, 1e-7) << i;
-    if (i > 0) EXPECT_GT(std::abs(fast.get(i).alpha - shared.get(i).alpha), 1e-6) << i;
+    if (i > 0) {
+      EXPECT_GT(std::abs(fast.get(i).alpha - shared.get(i).alpha), 1e-6) << i;
+    }
   }
   // Lane 0's own coefficients are the shared kernel's: the same to rounding.
   EXPECT_NEAR(fast.get(0).alpha, shared.get(0).alpha, 1e-9);

@@ -88,8 +88,9 @@ TEST(Linearize, EveryEquilibriumIsControllable) {
       C.col(i) = col;
       col = lin.A * col;
     }
-    Eigen::JacobiSVD<Matrix6> svd(C);
-    EXPECT_EQ(svd.setThreshold(1e-10).rank(), 6) << "EP" << e;
+    // Full rank: the smallest singular value above 1e-10 of the largest.
+    const Vector6 sv = Eigen::JacobiSVD<Matrix6>(C).singularValues();
+    EXPECT_GT(sv(5), 1e-10 * sv(0)) << "EP" << e;
   }
 }
 

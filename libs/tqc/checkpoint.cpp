@@ -27,7 +27,10 @@ std::vector<std::int64_t> shape_record(const TqcOptions& o) {
 
 std::string describe(const std::vector<std::int64_t>& s) {
   std::string out;
-  for (auto v : s) out += (out.empty() ? "" : ",") + std::to_string(v);
+  for (auto v : s) {
+    if (!out.empty()) out += ',';
+    out += std::to_string(v);
+  }
   return out;
 }
 

@@ -45,7 +45,10 @@ Status init_actor(Agent& agent, const Policy& policy, float log_std) {
   if (p.input != s.input || p.hidden != s.hidden || 2 * p.output != s.output) {
     auto dims = [](const std::vector<nn::Index>& d) {
       std::string t;
-      for (auto v : d) t += (t.empty() ? "" : "-") + std::to_string(v);
+      for (auto v : d) {
+        if (!t.empty()) t += '-';
+        t += std::to_string(v);
+      }
       return t;
     };
     return Error{"the policy's layers " + dims(p.dims()) + " do not fit the actor's " + dims(s.dims()) +

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <thread>
+#include <utility>
 
 #include "cli.h"
 #include "core/format.h"
@@ -36,6 +37,7 @@ extern "C" void on_plane_signal(int) { g_stop.store(true); }
 enum class Role { kBuffer, kLearner, kWorker };
 
 struct Child {
+  Child(Role r, std::string n, std::vector<std::string> a) : role(r), name(std::move(n)), argv(std::move(a)) {}
   Role role;
   std::string name;  // also the log file's stem (slashes become underscores)
   std::vector<std::string> argv;
@@ -47,7 +49,10 @@ struct Child {
 
 std::string join(const std::vector<int>& v) {
   std::string s;
-  for (int x : v) s += (s.empty() ? "" : ",") + std::to_string(x);
+  for (int x : v) {
+    if (!s.empty()) s += ',';
+    s += std::to_string(x);
+  }
   return s;
 }
 
