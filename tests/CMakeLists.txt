@@ -86,7 +86,8 @@ target_compile_definitions(sysid_identify_test PRIVATE RDIP_BIN="$<TARGET_FILE:r
 add_dependencies(sysid_identify_test rdip)
 
 # The shipped policy (issue 7): ONNX equality, the reduced matrix, and the paper's 60 s sequence
-# through the real processes, deployed and alone (domains 84 and 85, UDP ports 6340-6343).
+# through the real processes, deployed, alone and with planning at run time (domains 84-86, UDP
+# ports 6340-6345).
 rdip_add_test(shipped_policy_test SOURCES shipped_policy_test.cpp
   LIBS rdip::test_util rdip_rt_test_util rdip::policy_onnx rdip::tqc TIMEOUT 240 LABELS rt
   RESOURCE_LOCK busy_processes)

@@ -112,6 +112,22 @@ TEST(EvaluateCli, LqrWeightsAreTakenAndRecorded) {
   EXPECT_NE(r.out.find("Eq. (16)'s factors by second (episodes still running):\n    u      "), std::string::npos) << r.out;
 }
 
+// --plan: the controller refined by fresh plans, said on stdout and in report.json.
+TEST(EvaluateCli, PlanningAtRunTimeIsTakenAndRecorded) {
+  const std::string policy = zero_policy("evaluate_cli_plan.rdpol");
+  const std::string dir = testing::TempDir() + "evaluate_cli_plan";
+  fs::remove_all(dir);
+  const auto r = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--plan",
+                              "--plan-samples", "8", "--plan-horizon", "10", "--plan-sigma", "0.5", "--plan-threads",
+                              "2", "--out-dir", dir});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("planning at run time (--plan): a fresh MPPI plan at every step from the measured state, 8 "
+                       "samples over 10 steps, sigma 0.5"),
+            std::string::npos) << r.out;
+  EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"planning\": {\"samples\": 8, \"horizon_steps\": 10"),
+            std::string::npos);
+}
+
 TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
   const std::string junk = testing::TempDir() + "evaluate_cli_junk.rdpol";
   std::ofstream(junk) << "this is not a policy file, only some text";
@@ -134,6 +150,9 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{zero_policy("evaluate_cli_z15.rdpol"), "--lqr-catch", "--lqr-q", "1", "100", "100", "0.1", "1", "-1"},
             "lqr.q[5] must be finite and >= 0"},
            {{zero_policy("evaluate_cli_z16.rdpol"), "--lqr-r", "0.2"}, "--lqr-r requires --lqr-catch"},
+           {{zero_policy("evaluate_cli_z17.rdpol"), "--plan", "--plan-samples", "1"}, "plan: samples must be >= 2"},
+           {{zero_policy("evaluate_cli_z18.rdpol"), "--plan-samples", "8"}, "--plan-samples requires --plan"},
+           {{zero_policy("evaluate_cli_z19.rdpol"), "--plan", "--plan-threads", "0"}, "plan_threads must be >= 1"},
        }) {
     std::vector<std::string> argv{RDIP_BIN, "evaluate"};
     argv.insert(argv.end(), args.begin(), args.end());

@@ -291,6 +291,15 @@ TEST(RtBridge, BadConfigurationsExitWithStatus2AndOneLine) {
   EXPECT_NE(r.err.find("--policy"), std::string::npos) << r.err;
   r = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", "/nonexistent.rdpol"});
   EXPECT_EQ(r.exit_code, 2);
+  r = run_command({RDIP_CONTROLLER, "--mode", "lqr", "--plan"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--plan needs policy mode"), std::string::npos) << r.err;
+  r = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", "x.rdpol", "--plan", "--plan-samples", "1",
+                   "--plan-latency-ms", "12"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("plan: samples must be >= 2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("plan latency must be in [0, period) ms"), std::string::npos) << r.err;
+  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
   const std::string bad = (std::filesystem::temp_directory_path() / "rt_bad_scenario.yaml").string();
   std::ofstream(bad) << "name: x\nduration: 5\nevents: [{at: 7, target: 9}]\n";
   r = run_command({RDIP_RUNNER, bad});

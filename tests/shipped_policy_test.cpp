@@ -109,5 +109,11 @@ TEST(ShippedPolicy, PaperSequencePassesThroughTheRealProcesses) { paper_sequence
 
 TEST(ShippedPolicy, PaperSequencePassesWithThePolicyAlone) { paper_sequence("85", 6342, {"--no-fallback"}); }
 
+// Planning at run time in the controller (32 samples: ~4 ms a plan on this machine class,
+// docs/benchmarks.md), with the deployed controller's catch.
+TEST(ShippedPolicy, PaperSequencePassesWithPlanningAtRunTime) {
+  paper_sequence("86", 6344, {"--plan", "--plan-samples", "32", "--plan-latency-ms", "5"});
+}
+
 }  // namespace
 }  // namespace rdip::test

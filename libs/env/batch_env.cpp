@@ -108,6 +108,8 @@ void BatchEnv::reset(int i) {
   reset_to(i, x, pick_target());
 }
 
+void BatchEnv::set_held_action(int i, double a) { u_[i] = std::clamp(a, -1.0, 1.0) * options_.u_max; }
+
 void BatchEnv::reset_to(int i, const State& x, Equilibrium target) {
   x_.set(static_cast<std::size_t>(i), x);
   target_[i] = target;

@@ -76,6 +76,9 @@ class BatchEnv {
   // if the state were sensed now without a new sample: exact axes at once, quantised angles
   // re-read, estimated rates from the next 1 ms sample on.
   void set_state(int i, const model::State& x);
+  // Sets the action (in [-1, 1]) instance i holds over its next step's first latency_steps: the
+  // one a running controller applied last (a new episode holds 0). No effect without latency.
+  void set_held_action(int i, double a);
   // Starts every instance afresh from its own generator: a new Eq. (15) start and target.
   void reset_all();
 

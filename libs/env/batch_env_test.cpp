@@ -450,6 +450,28 @@ TEST(BatchEnv, LatencyHoldsThePreviousActionForTheFirstSteps) {
   }
 }
 
+// set_held_action: a restarted episode holds the given action over the first latency_steps (a
+// controller's plan from a running rig's state), as if it had been applied the step before.
+TEST(BatchEnv, SetHeldActionIsWhatTheFirstLatencyStepsApply) {
+  EnvOptions o;
+  o.latency_steps = 3;
+  EnvOptions fine;
+  fine.substeps = 1;
+  BatchEnv a = make(o, 1), b = make(fine, 1), c = make(EnvOptions{}, 1);
+  const State x0{0.1, 0.2, -0.1, 0.5, -1.0, 2.0};
+  a.reset_to(0, x0, Equilibrium::kUpUp), b.reset_to(0, x0, Equilibrium::kUpUp), c.reset_to(0, x0, Equilibrium::kUpUp);
+  a.set_held_action(0, -0.5);
+  c.set_held_action(0, -0.5);  // no latency: nothing is held
+  StepOutput out;
+  float now = 0.25f, held = -0.5f;  // (exact in float and double)
+  a.step(&now, out);
+  for (int ms = 0; ms < 10; ++ms) b.step(ms < 3 ? &held : &now, out);
+  EXPECT_EQ(a.state(0).dtheta, b.state(0).dtheta);
+  EXPECT_EQ(a.state(0).alpha, b.state(0).alpha);
+  c.step(&now, out);
+  EXPECT_NEAR(c.state(0).dtheta, x0.dtheta + 0.25 * 50 * 0.01, 1e-12);
+}
+
 // param_spread: every episode each parameter but g is its nominal value times U(1 - s, 1 + s),
 // a new draw every episode and for every instance, reproducible by seed, and the physics runs
 // on the instance's own parameters.

@@ -4,11 +4,13 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <thread>
 #include <vector>
 
 #include "core/rng.h"
 #include "env/batch_env.h"
 #include "env/reward.h"
+#include "mpc/planned_controller.h"
 
 namespace rdip::eval {
 
@@ -40,6 +42,9 @@ std::vector<std::string> EvalOptions::validate() const {
     for (auto& q : catch_options.validate()) p.push_back(q);
     for (auto& q : lqr.validate()) p.push_back(q);
   }
+  if (plan)
+    for (auto& q : plan->validate()) p.push_back("plan: " + q);
+  if (plan_threads < 1) p.push_back("plan_threads must be >= 1");
   return p;
 }
 
@@ -73,6 +78,12 @@ class Rollout {
 
   env::BatchEnv& env() { return env_; }
 
+  // Plan every action (the controller's action as the prior) with these planners, one per
+  // thread; each plan's noise from (seed, instance, step).
+  void plan_with(std::vector<mpc::PlannedController>* planners, std::uint64_t seed) {
+    planners_ = planners, plan_seed_ = seed;
+  }
+
   // Also accumulate the reward breakdown (reward episodes only): steps from `final_from` on
   // count toward the final factors.
   void track(RewardBreakdown* b, int final_from) { breakdown_ = b, final_from_ = final_from; }
@@ -88,7 +99,10 @@ class Rollout {
           if (alive_[i])
             actions_[i] = control::apply_catch(switches_[i], *lqr_, env_.measured(i), targets[i], env_.options().u_max,
                                                actions_[i]);
+      if (planners_) plan(targets);
+      ++steps_run_;
       env_.step(actions_.data(), out);
+      held_ = actions_;
       for (int i = 0; i < env_.size(); ++i) {
         if (!alive_[i]) continue;
         returns_[i] += out.reward[i];
@@ -163,14 +177,43 @@ class Rollout {
     ++final_steps_;
   }
 
+  // The planned actions of this step's live instances, in contiguous shares over the planners.
+  void plan(const std::vector<Equilibrium>& targets) {
+    const int n = env_.size(), T = static_cast<int>(planners_->size());
+    auto share = [&](int j) {
+      mpc::PlannedController& pc = (*planners_)[static_cast<std::size_t>(j)];
+      for (int i = j * n / T; i < (j + 1) * n / T; ++i) {
+        if (!alive_[i]) continue;
+        const bool locked = lqr_ && switches_[i].lqr_active();
+        const std::uint64_t seed = plan_seed(i);
+        actions_[i] = static_cast<float>(pc.act(env_.measured(i), targets[i], actions_[i], locked, seed, held_[i]));
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int j = 1; j < T; ++j) pool.emplace_back(share, j);
+    share(0);
+    for (auto& t : pool) t.join();
+  }
+  std::uint64_t plan_seed(int i) const {  // splitmix64 of (seed, instance, step)
+    std::uint64_t z = plan_seed_ + 0x9E3779B97F4A7C15ULL * (1 + static_cast<std::uint64_t>(i)) +
+                      0xD1B54A32D192ED03ULL * static_cast<std::uint64_t>(steps_run_);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+  }
+
   tqc::Policy& policy_;
   env::BatchEnv env_;
   const control::LqrController* lqr_;
+  std::vector<mpc::PlannedController>* planners_ = nullptr;
+  std::uint64_t plan_seed_ = 0;
+  long steps_run_ = 0;
   std::vector<control::CatchSwitch> switches_;
   std::vector<char> alive_;
   std::vector<int> inside_;
   std::vector<double> returns_;
   std::vector<float> actions_;
+  std::vector<float> held_ = std::vector<float>(static_cast<std::size_t>(env_.size()), 0.0f);  // last applied
   RewardBreakdown* breakdown_ = nullptr;
   int final_from_ = 0;
   long final_steps_ = 0;
@@ -194,12 +237,20 @@ int steps_of(double seconds, const env::EnvOptions& e) {
 struct Prepared {
   EvalOptions o;
   std::optional<control::LqrController> lqr;
+  std::vector<mpc::PlannedController> planners;  // with o.plan: one per plan thread
   const control::LqrController* catcher() const { return lqr ? &*lqr : nullptr; }
+  // A rollout of the prepared controller (planned when asked for; `tag` tells its plans' seeds
+  // from another rollout's of the same evaluation).
+  Rollout rollout(tqc::Policy& policy, env::BatchEnv env, std::uint64_t tag) {
+    Rollout roll(policy, std::move(env), catcher(), o.catch_options);
+    if (!planners.empty()) roll.plan_with(&planners, o.seed * 0x9E3779B97F4A7C15ULL + tag);
+    return roll;
+  }
 };
 
 Result<Prepared> prepare(const tqc::Policy& policy, const EvalOptions& options) {
   if (auto p = options.validate(); !p.empty()) return Error{"evaluation options: " + join_problems(p)};
-  Prepared prep{options, std::nullopt};
+  Prepared prep{options, std::nullopt, {}};
   EvalOptions& o = prep.o;
   const tqc::PolicyInfo& info = policy.info();
   o.env.ep_encoding = control::observation_encoding(info);
@@ -214,19 +265,25 @@ Result<Prepared> prepare(const tqc::Policy& policy, const EvalOptions& options) 
     if (!c) return Error{c.message()};
     prep.lqr.emplace(std::move(*c));
   }
+  if (o.plan)
+    for (int j = 0; j < o.plan_threads; ++j) {
+      auto pc = mpc::PlannedController::create(policy, o.env, *o.plan, prep.catcher(), o.catch_options);
+      if (!pc) return Error{pc.message()};
+      prep.planners.push_back(std::move(*pc));
+    }
   return prep;
 }
 
 // The mean return of o.reward_episodes episodes of the environment's start distribution with
 // random targets, instance k drawn from Rng(env_seed + k); their breakdown into `b` if given.
-Result<double> reward_episodes(tqc::Policy& policy, const Prepared& prep, std::uint64_t env_seed,
+Result<double> reward_episodes(tqc::Policy& policy, Prepared& prep, std::uint64_t env_seed,
                                RewardBreakdown* b) {
   const EvalOptions& o = prep.o;
   env::EnvOptions e = o.env;
   e.seed = env_seed;
   auto env = env::BatchEnv::create(e, o.reward_episodes);
   if (!env) return Error{env.message()};
-  Rollout roll(policy, std::move(*env), prep.catcher(), o.catch_options);
+  Rollout roll = prep.rollout(policy, std::move(*env), 2);
   std::vector<Equilibrium> targets(o.reward_episodes);
   for (int i = 0; i < o.reward_episodes; ++i) targets[i] = roll.env().target(i);
   if (b) roll.track(b, e.episode_steps - steps_of(o.hold_s, e));
@@ -243,7 +300,6 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
   if (!prepared) return Error{prepared.message()};
   const EvalOptions& o = prepared->o;
   const int horizon = steps_of(o.horizon_s, o.env), hold = steps_of(o.hold_s, o.env);
-  const control::LqrController* catcher = prepared->catcher();
   Rng rng(o.seed);
   EvalReport report;
 
@@ -254,7 +310,7 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
     const int n = 16 * o.trials;
     auto env = env::BatchEnv::create(e, n);
     if (!env) return Error{env.message()};
-    Rollout roll(policy, std::move(*env), catcher, o.catch_options);
+    Rollout roll = prepared->rollout(policy, std::move(*env), 1);
     std::vector<Equilibrium> targets(n);
     for (int i = 0; i < n; ++i) {
       const int cell = i / o.trials;
@@ -293,7 +349,7 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
     const int n = 8 * o.trials;
     auto env = env::BatchEnv::create(e, n);
     if (!env) return Error{env.message()};
-    Rollout roll(policy, std::move(*env), catcher, o.catch_options);
+    Rollout roll = prepared->rollout(policy, std::move(*env), 3);
     std::vector<Equilibrium> targets(n);
     for (int i = 0; i < n; ++i) {
       targets[i] = static_cast<Equilibrium>(i / (2 * o.trials));
@@ -482,6 +538,16 @@ std::string to_json(const EvalReport& report, const EvalOptions& o, const std::s
                 o.catch_options.catch_rate, o.catch_options.catch_level, o.lqr.q[0], o.lqr.q[1], o.lqr.q[2], o.lqr.q[3],
                 o.lqr.q[4], o.lqr.q[5], o.lqr.r);
   s += buf;
+  if (o.plan) {
+    std::snprintf(buf, sizeof buf,
+                  "  \"planning\": {\"samples\": %d, \"horizon_steps\": %d, \"sigma\": %g, \"temperature\": %g, "
+                  "\"iterations\": %d, \"knot_steps\": %d},\n",
+                  o.plan->samples, o.plan->horizon, o.plan->sigma, o.plan->temperature, o.plan->iterations,
+                  o.plan->knot_steps);
+    s += buf;
+  } else {
+    s += "  \"planning\": null,\n";
+  }
   s += "  \"trials\": " + std::to_string(o.trials) + ",\n  \"matrix\": " + rate_rows(r.matrix, ",\n             ");
   s += ",\n  \"settle_median_s\": " +
        cell_rows(r.matrix, ",\n                      ", "%.3f", [](const Cell& c) { return c.settle_median_s(); });

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,7 @@
 #include "core/result.h"
 #include "env/options.h"
 #include "eval/success.h"
+#include "mpc/mppi.h"
 #include "tqc/policy.h"
 
 namespace rdip::eval {
@@ -48,6 +50,13 @@ struct EvalOptions {
   bool lqr_catch = false;
   control::PolicyControllerOptions catch_options;
   control::LqrOptions lqr;
+  // Planning at run time (mpc/planned_controller.h): the controller above (the policy, or the
+  // deployed one) refined at every agent step by a fresh MPPI plan with itself as the prior,
+  // planned from the state it measures, on the nominal model. Unset: no planning. The plans of
+  // a step's instances are spread over plan_threads threads; the result does not depend on how
+  // many (each plan's noise is seeded by the evaluation's seed, the instance and the step).
+  std::optional<mpc::MppiOptions> plan;
+  int plan_threads = 1;
 
   std::vector<std::string> validate() const;
 };

@@ -260,6 +260,38 @@ namespace rdip::eval {
 namespace {
 
 // The paper's statistic on hand-made returns: blocks of 10 in turn, the rest left out.
+// Planning at run time: the do-nothing policy refined by fresh plans damps its swings toward
+// EP0 (a higher mean reward than the policy alone), and the report does not depend on how many
+// threads plan (each plan is seeded by the seed, the instance and the step).
+TEST(Evaluator, PlanningAtRunTimeBeatsItsPriorOnAnyNumberOfThreads) {
+  tqc::Policy policy = zero_policy();
+  EvalOptions o;
+  o.trials = 1, o.reward_episodes = 4, o.seed = 3;
+  o.horizon_s = 1.5, o.hold_s = 0.5, o.settle_s = 0.2, o.recover_s = 0.5;
+  o.env.episode_steps = 150;
+  o.env.fixed_target = 0;
+  auto alone = evaluate(policy, o);
+  ASSERT_TRUE(alone.ok()) << alone.message();
+  mpc::MppiOptions m;
+  m.samples = 16, m.horizon = 20, m.sigma = 0.5;
+  o.plan = m;
+  auto one = evaluate(policy, o);
+  ASSERT_TRUE(one.ok()) << one.message();
+  o.plan_threads = 3;
+  auto three = evaluate(policy, o);
+  ASSERT_TRUE(three.ok()) << three.message();
+  EXPECT_GT(one->mean_reward, alone->mean_reward + 2.0) << alone->mean_reward;
+  EXPECT_EQ(one->mean_reward, three->mean_reward);
+  EXPECT_EQ(one->reward_breakdown.episode_returns, three->reward_breakdown.episode_returns);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) EXPECT_EQ(one->matrix[i][j].settle_s, three->matrix[i][j].settle_s) << i << j;
+  EXPECT_NE(to_json(*one, o, "zero.rdpol").find("\"planning\": {\"samples\": 16"), std::string::npos);
+  o.plan->samples = 1;
+  auto bad = evaluate(policy, o);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("plan: samples"), std::string::npos) << bad.message();
+}
+
 TEST(Evaluator, BlockMeansAreThePapersTenEpisodeAverages) {
   std::vector<double> r(25, 850.0);
   for (int i = 10; i < 20; ++i) r[i] = 900.0;  // the second block reaches 897

@@ -47,8 +47,9 @@ Mppi::Mppi(env::BatchEnv rollouts, const MppiOptions& o, Prior prior)
 
 void Mppi::reset() { plan_.assign(o_.horizon, 0.0); }
 
-double Mppi::act(const model::State& x, model::Equilibrium target, double base, bool locked) {
+double Mppi::act(const model::State& x, model::Equilibrium target, double base, bool locked, double held) {
   locked = locked && prior_;
+  held_ = held;
   if (!locked)
     for (int i = 0; i < o_.iterations; ++i) iterate(x, target);
   const double a = locked ? base : std::clamp((prior_ ? base : 0.0) + plan_[0], -1.0, 1.0);
@@ -73,7 +74,7 @@ void Mppi::iterate(const model::State& x0, model::Equilibrium target) {
       in[t] = plan_[t] + (1 - f) * knots_[t / S] + f * knots_[t / S + 1];
     }
   }
-  for (int k = 0; k < K; ++k) env_.reset_to(k, x0, target);
+  for (int k = 0; k < K; ++k) env_.reset_to(k, x0, target), env_.set_held_action(k, held_);
   std::fill(scores_.begin(), scores_.end(), 0.0);
   std::fill(alive_.begin(), alive_.end(), 1);
   for (int t = 0; t < H; ++t) {

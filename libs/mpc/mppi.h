@@ -1,7 +1,8 @@
 // A sampling model-predictive controller (MPPI: Williams et al. 2017, information-theoretic
 // form) on the training environment's own model, reward and limits: a reference for what the
 // reward of Eq. (16) allows, against which a learned policy's mean reward can be read (the
-// paper's 897 of 1000). Not a deployed controller: it plans with the exact model and state.
+// paper's 897 of 1000). It plans from the state it is given on the nominal model; as a deployed
+// controller, from the measured state: mpc/planned_controller.h.
 //
 // Each control step (one agent step, `substeps` RK4 steps of Eq. (6) with u held):
 //  - `samples` input sequences over `horizon` agent steps: the current plan plus smooth noise
@@ -58,9 +59,14 @@ class Mppi {
   // Plans from x toward `target` and returns the input to apply now, in action units [-1, 1].
   // `base` is the prior's action at x (ignored without a prior): the result is base + plan[0],
   // or base itself when `locked` (no planning then; the plan still moves on by one step).
-  double act(const model::State& x, model::Equilibrium target, double base = 0.0, bool locked = false);
+  // `held`: the input (action units) the plant still holds over the first latency_steps of the
+  // step (the one applied last; only with latency).
+  double act(const model::State& x, model::Equilibrium target, double base = 0.0, bool locked = false,
+             double held = 0.0);
   // Forgets the plan (a new episode).
   void reset();
+  // Restarts the noise generator from `seed` (a plan that must not depend on the calls before).
+  void reseed(std::uint64_t seed) { rng_ = Rng(seed); }
   // The last iteration's best and mean sampled score (undiscounted reward over the horizon).
   double best_score() const { return best_; }
   double mean_score() const { return mean_; }
@@ -80,6 +86,7 @@ class Mppi {
   std::vector<char> alive_, locked_;
   env::StepOutput out_;
   double best_ = 0, mean_ = 0;
+  double held_ = 0;
 };
 
 }  // namespace rdip::mpc

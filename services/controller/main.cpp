@@ -4,10 +4,14 @@
 //   lqr     the LQR stabiliser about the target (libs/control/lqr.h), the baseline;
 //   policy  an exported TQC policy (docs/policy_format.md) on the Eq. 13 observation built by
 //           libs/env/observation.h, with the LQR as fallback inside its catch region
-//           (libs/control/policy_controller.h, the decision the evaluator also runs).
+//           (libs/control/policy_controller.h, the decision the evaluator also runs);
+//           with --plan, each of its actions outside the catch refined by a fresh MPPI plan from
+//           the measured state with the policy as the prior (libs/mpc/planned_controller.h, as
+//           rdip evaluate --plan), the command then late by the planning time.
 // Exit codes: 0 stopped by a signal or --duration, 2 bad configuration, 1 failure.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <optional>
@@ -17,6 +21,7 @@
 #include "control/lqr.h"
 #include "control/policy_controller.h"
 #include "control/rt_loop.h"
+#include "mpc/planned_controller.h"
 #include "cyclone/rt_topics.h"
 #include "env/observation.h"
 #include "shared/catch_options.h"
@@ -39,9 +44,18 @@ struct Config {
   int initial_target = -1;   // -1: wait for a Target
   double duration = 0.0;     // seconds; 0: until a signal
   control::LqrOptions lqr;
+  bool plan = false;         // policy mode: plan at run time
+  mpc::MppiOptions planning{64, 100, 1, 5, 0.3, 0.1, 0};
+  double plan_latency_ms = 0;  // the delay the plans assume before their first input acts
+  double plan_budget_ms = 8;   // a plan that took longer: the next period acts unplanned
 
   std::vector<std::string> validate() const {
     auto p = lqr.validate();
+    if (plan && mode != "policy") p.push_back("--plan needs policy mode");
+    if (plan)
+      for (auto& q : planning.validate()) p.push_back("plan: " + q);
+    if (!(plan_latency_ms >= 0 && plan_latency_ms < period_ms)) p.push_back("plan latency must be in [0, period) ms");
+    if (!(plan_budget_ms > 0)) p.push_back("plan budget must be > 0 ms");
     if (mode != "lqr" && mode != "policy") p.push_back("mode must be 'lqr' or 'policy'");
     if (mode == "policy" && policy.empty()) p.push_back("policy mode needs --policy FILE");
     if (domain < 0 || domain > 232) p.push_back("domain must be 0..232");
@@ -56,8 +70,9 @@ struct Config {
 
 class ControllerService {
  public:
-  ControllerService(const Config& c, control::LqrController lqr, std::optional<tqc::Policy> policy)
-      : c_(c), ctl_(std::move(lqr), std::move(policy), c.catching) {}
+  ControllerService(const Config& c, control::LqrController lqr, std::optional<tqc::Policy> policy,
+                    std::optional<mpc::PlannedController> planner)
+      : c_(c), ctl_(std::move(lqr), std::move(policy), c.catching), planner_(std::move(planner)) {}
 
   Status init() {
     auto p = cyclone::Participant::create(c_.domain);
@@ -109,7 +124,19 @@ class ControllerService {
       if (ep < 0) continue;  // no target yet: no command (the bridge holds the arm at rest)
       const model::State x{st.theta, st.alpha, st.beta, st.dtheta, st.dalpha, st.dbeta};
       const auto target = static_cast<model::Equilibrium>(ep);
-      const double u = ctl_.command(x, target);
+      double u = ctl_.command(x, target);
+      if (planner_ && !ctl_.lqr_active()) {
+        if (over_budget_) {  // the last plan overran: this period the policy acts alone
+          over_budget_ = false;
+          ++unplanned_;
+        } else {
+          const std::int64_t t0 = control::monotonic_ns();
+          u = u_max_ * planner_->act(x, target, u / u_max_, false, commands, cmd.u / u_max_);
+          const double ms = (control::monotonic_ns() - t0) * 1e-6;
+          plan_ms_sum_ += ms, plan_ms_max_ = std::max(plan_ms_max_, ms), ++plans_;
+          over_budget_ = ms > c_.plan_budget_ms;
+        }
+      }
       cmd.seq = ++commands;
       cmd.stamp_ns = control::monotonic_ns();
       cmd.state_stamp_ns = st.stamp_ns;
@@ -120,12 +147,23 @@ class ControllerService {
     }
     std::fprintf(stderr, "controller: %llu commands, %llu mode switches\n",
                  static_cast<unsigned long long>(commands), static_cast<unsigned long long>(ctl_.switches()));
+    if (planner_)
+      std::fprintf(stderr,
+                   "controller: %llu planned commands, planning %.2f ms mean, %.2f ms max; %llu unplanned after a "
+                   "plan over the %.1f ms budget\n",
+                   static_cast<unsigned long long>(plans_), plans_ ? plan_ms_sum_ / plans_ : 0.0, plan_ms_max_,
+                   static_cast<unsigned long long>(unplanned_), c_.plan_budget_ms);
     return 0;
   }
 
  private:
   Config c_;
   control::PolicyController ctl_;
+  std::optional<mpc::PlannedController> planner_;
+  double u_max_ = env::EnvOptions{}.u_max;
+  double plan_ms_sum_ = 0, plan_ms_max_ = 0;
+  std::uint64_t plans_ = 0, unplanned_ = 0;
+  bool over_budget_ = false;
   std::optional<cyclone::Participant> dp_;
   std::optional<cyclone::Topic> ts_, tc_, tt_;
   std::optional<cyclone::Reader<rdip_rt_State>> state_;
@@ -162,7 +200,13 @@ int main(int argc, char** argv) {
   app.add_option("--duration", c.duration, "stop after this many seconds (0: until a signal)");
   app.add_option("--lqr-q", q, "six state weights")->expected(6);
   app.add_option("--lqr-r", c.lqr.r, "input weight");
-  app.add_option("--set", sets, "NAME=VALUE: model parameter for the LQR design");
+  app.add_option("--set", sets, "NAME=VALUE: model parameter for the LQR design (and the plans' model)");
+  app.add_flag("--plan", c.plan, "policy mode: refine each action by a fresh MPPI plan from the measured state");
+  app.add_option("--plan-samples", c.planning.samples, "--plan: sampled input sequences per step");
+  app.add_option("--plan-horizon", c.planning.horizon, "--plan: agent steps planned ahead");
+  app.add_option("--plan-sigma", c.planning.sigma, "--plan: noise std on the action (action units)");
+  app.add_option("--plan-latency-ms", c.plan_latency_ms, "--plan: the delay the plans assume before their first input acts [ms]");
+  app.add_option("--plan-budget-ms", c.plan_budget_ms, "--plan: after a plan that took longer, one period acts unplanned [ms]");
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "controller")) return *exit_status;
   if (!q.empty())
     for (int i = 0; i < 6; ++i) c.lqr.q[i] = q[i];
@@ -185,9 +229,19 @@ int main(int argc, char** argv) {
                         std::to_string(env::observation_size(enc)) + " and 1");
     policy.emplace(std::move(*p));
   }
+  std::optional<mpc::PlannedController> planner;
+  if (c.plan) {
+    env::EnvOptions e;
+    e.params = params;
+    e.latency_steps = env::latency_steps_for(c.plan_latency_ms, e.dt);
+    const control::LqrController* catcher = c.catching.fallback ? &*lqr : nullptr;
+    auto pc = mpc::PlannedController::create(*policy, e, c.planning, catcher, c.catching);
+    if (!pc) return bad_config(pc.message());
+    planner.emplace(std::move(*pc));
+  }
   std::atomic<bool> stop{false};
   control::install_stop_signals(&stop);
-  ControllerService service(c, std::move(*lqr), std::move(policy));
+  ControllerService service(c, std::move(*lqr), std::move(policy), std::move(planner));
   if (auto st = service.init(); !st) {
     std::fprintf(stderr, "controller: %s\n", st.message().c_str());
     return 1;

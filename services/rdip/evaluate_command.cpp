@@ -37,14 +37,21 @@ struct EvaluateArgs {
   // The deployed path for the main evaluation (EnvOptions::encoders, latency_steps, param_spread).
   DeployedPathArgs path;
   double param_spread = 0;
+  bool plan = false;               // --plan: eval.plan = planning
+  mpc::MppiOptions planning{64, 100, 1, 5, 0.3, 0.1, 0};  // the --plan-* options
   bool robustness = false;         // also the matrix and recovery under eval::robustness_conditions
   double min_robust_success = -1;  // fail (exit 4) below this rate in any cell of any condition
 };
 
 const char* kNames[4] = {"EP0 down-down", "EP1 down-up", "EP2 up-down", "EP3 up-up"};
 
-void print_report(const eval::EvalReport& r, const env::EnvOptions& e, bool lqr_catch) {
+void print_report(const eval::EvalReport& r, const env::EnvOptions& e, bool lqr_catch,
+                  const std::optional<mpc::MppiOptions>& plan) {
   if (lqr_catch) std::printf("controller: the policy with the LQR catching near the target (--lqr-catch)\n");
+  if (plan)
+    std::printf("planning at run time (--plan): a fresh MPPI plan at every step from the measured state, %d samples "
+                "over %d steps, sigma %g, temperature %g, %d iteration(s)\n",
+                plan->samples, plan->horizon, plan->sigma, plan->temperature, plan->iterations);
   if (e.encoders.on() || e.latency_steps > 0 || e.param_spread > 0)
     std::printf("deployed path: encoders %d/%d/%d counts, latency %g ms, parameter spread +-%g %%\n",
                 e.encoders.counts_theta, e.encoders.counts_alpha, e.encoders.counts_beta, e.latency_steps * e.dt * 1e3,
@@ -178,12 +185,13 @@ int run_evaluate(EvaluateArgs a) {
     report_error(kWho, st.message());
     return kBadInput;
   }
+  if (a.plan) a.eval.plan = a.planning;
   auto report = eval::evaluate(*policy, a.eval);
   if (!report) {
     report_error(kWho, report.message());
     return kBadInput;
   }
-  print_report(*report, a.eval.env, a.eval.lqr_catch);
+  print_report(*report, a.eval.env, a.eval.lqr_catch, a.eval.plan);
   std::vector<eval::ConditionReport> robust;
   if (a.robustness) {
     // The main evaluation on the nominal path is the nominal condition already (same seed, same
@@ -269,6 +277,20 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
       ->capture_default_str()
       ->needs(lqr_catch);
   add_deployed_path_options(*c, a->path);
+  auto* plan = c->add_flag("--plan", a->plan,
+                           "Plan at run time: the controller (the policy, or with --lqr-catch the deployed one) refined "
+                           "at every step by a fresh MPPI plan with itself as the prior, from the state it measures, on "
+                           "the nominal model (mpc/planned_controller.h; costly: samples x horizon model and policy "
+                           "steps per step)");
+  mpc::MppiOptions& m = a->planning;
+  c->add_option("--plan-samples", m.samples, "With --plan: sampled input sequences per step")->capture_default_str()->needs(plan);
+  c->add_option("--plan-horizon", m.horizon, "With --plan: agent steps planned ahead")->capture_default_str()->needs(plan);
+  c->add_option("--plan-sigma", m.sigma, "With --plan: noise std on the action (action units)")->capture_default_str()->needs(plan);
+  c->add_option("--plan-temperature", m.temperature, "With --plan: softmax temperature in standard deviations of the scores")
+      ->capture_default_str()->needs(plan);
+  c->add_option("--plan-iterations", m.iterations, "With --plan: plan refinements per step")->capture_default_str()->needs(plan);
+  c->add_option("--plan-threads", a->eval.plan_threads, "With --plan: threads planning a step's instances (the result does not depend on it)")
+      ->capture_default_str()->needs(plan);
   c->add_option("--param-spread", a->param_spread, "Each parameter times U(1-S, 1+S) per trial (0.1: +-10 %)")->capture_default_str();
   auto* robust = c->add_flag("--robustness", a->robustness,
                              "Also the matrix and recovery under: nominal, params +-10 %, encoders, latency 1 ms, 2 ms, all combined");

@@ -1,0 +1,65 @@
+#include "mpc/planned_controller.h"
+
+#include <vector>
+
+namespace rdip::mpc {
+
+struct PlannedController::Impl {
+  Impl(const tqc::Policy& p, const control::LqrController* l, const control::PolicyControllerOptions& c, int samples)
+      : policy(p), switches(static_cast<std::size_t>(samples), control::CatchSwitch(c)) {
+    if (l) lqr.emplace(*l);
+  }
+  tqc::Policy policy;  // the prior in the rollouts (its own copy: act() keeps a workspace)
+  std::optional<control::LqrController> lqr;
+  std::vector<control::CatchSwitch> switches;  // the catch's, one per sample
+  double u_max = 1;
+  std::optional<Mppi> planner;
+};
+
+PlannedController::PlannedController(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+PlannedController::PlannedController(PlannedController&&) noexcept = default;
+PlannedController& PlannedController::operator=(PlannedController&&) noexcept = default;
+PlannedController::~PlannedController() = default;
+
+Result<PlannedController> PlannedController::create(const tqc::Policy& policy, const env::EnvOptions& env,
+                                                    const MppiOptions& mppi, const control::LqrController* lqr,
+                                                    const control::PolicyControllerOptions& catch_options) {
+  if (auto p = mppi.validate(); !p.empty()) return Error{"planner: " + join_problems(p)};
+  env::EnvOptions e = env;
+  e.encoders = {};      // the rollouts are the controller's model: exact states in them
+  e.param_spread = 0;   // and the nominal parameters
+  e.ep_encoding = control::observation_encoding(policy.info());
+  e.rate_scale = policy.info().rate_scale;
+  e.u_max = policy.info().u_max;
+  if (policy.obs_size() != env::observation_size(e.ep_encoding) || policy.act_size() != 1)
+    return Error{"planner: the policy's sizes (obs " + std::to_string(policy.obs_size()) + ", act " +
+                 std::to_string(policy.act_size()) + ") do not fit its encoding"};
+  auto impl = std::make_unique<Impl>(policy, lqr, catch_options, mppi.samples);
+  impl->u_max = e.u_max;
+  Impl* me = impl.get();  // stable: the Impl never moves
+  Prior prior = [me](const env::BatchEnv& rollouts, bool restart, float* a, char* locked) {
+    me->policy.act(rollouts.observations(), rollouts.size(), a);
+    for (int i = 0; i < rollouts.size(); ++i) {
+      locked[i] = 0;
+      if (!me->lqr) continue;
+      auto& sw = me->switches[static_cast<std::size_t>(i)];
+      if (restart) sw.reset();
+      a[i] = control::apply_catch(sw, *me->lqr, rollouts.state(i), rollouts.target(i), me->u_max, a[i]);
+      locked[i] = sw.lqr_active() ? 1 : 0;
+    }
+  };
+  auto m = Mppi::create(e, mppi, std::move(prior));
+  if (!m) return Error{"planner: " + m.message()};
+  impl->planner.emplace(std::move(*m));
+  return PlannedController(std::move(impl));
+}
+
+double PlannedController::act(const model::State& x, model::Equilibrium target, double base, bool locked,
+                              std::uint64_t seed, double held) {
+  Mppi& m = *impl_->planner;
+  m.reset();
+  m.reseed(seed);
+  return m.act(x, target, base, locked, held);
+}
+
+}  // namespace rdip::mpc
