@@ -54,6 +54,8 @@ Result<PlannedController> PlannedController::create(const tqc::Policy& policy, c
   return PlannedController(std::move(impl));
 }
 
+double PlannedController::u_max() const { return impl_->u_max; }
+
 double PlannedController::act(const model::State& x, model::Equilibrium target, double base, bool locked,
                               std::uint64_t seed, double held) {
   Mppi& m = *impl_->planner;

@@ -44,6 +44,8 @@ class PlannedController {
   // action applied last, which the plant holds over the controller's latency (the plans model it).
   double act(const model::State& x, model::Equilibrium target, double base, bool locked, std::uint64_t seed,
              double held = 0.0);
+  // The policy's action scale [rad/s^2]: u = u_max * action.
+  double u_max() const;
 
  private:
   struct Impl;

@@ -40,6 +40,7 @@ TEST(PlannedController, EachPlanIsAFunctionOfItsStateAndSeedAlone) {
   EXPECT_LE(a1, 1.0);
   // Where the catch has the pendulums the base action is applied as it is.
   EXPECT_EQ(pc->act(x, model::Equilibrium::kDownDown, 0.25, true, 7), 0.25);
+  EXPECT_EQ(pc->u_max(), zero.info().u_max);
 }
 
 TEST(PlannedController, StopsTheArmWhereItsPriorDoesNot) {

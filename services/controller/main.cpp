@@ -72,7 +72,9 @@ class ControllerService {
  public:
   ControllerService(const Config& c, control::LqrController lqr, std::optional<tqc::Policy> policy,
                     std::optional<mpc::PlannedController> planner)
-      : c_(c), ctl_(std::move(lqr), std::move(policy), c.catching), planner_(std::move(planner)) {}
+      : c_(c), ctl_(std::move(lqr), std::move(policy), c.catching), planner_(std::move(planner)) {
+    if (planner_) u_max_ = planner_->u_max();  // the policy's action scale
+  }
 
   Status init() {
     auto p = cyclone::Participant::create(c_.domain);
@@ -160,7 +162,7 @@ class ControllerService {
   Config c_;
   control::PolicyController ctl_;
   std::optional<mpc::PlannedController> planner_;
-  double u_max_ = env::EnvOptions{}.u_max;
+  double u_max_ = 1;  // with a planner: the policy's
   double plan_ms_sum_ = 0, plan_ms_max_ = 0;
   std::uint64_t plans_ = 0, unplanned_ = 0;
   bool over_budget_ = false;
