@@ -265,12 +265,17 @@ Result<Prepared> prepare(const tqc::Policy& policy, const EvalOptions& options) 
     if (!c) return Error{c.message()};
     prep.lqr.emplace(std::move(*c));
   }
-  if (o.plan)
+  if (o.plan) {
+    // The plans' model is Table 2, as the catch's LQR: the controller does not know the plant's
+    // parameters (--params, --set, the spread are the plant's).
+    env::EnvOptions plan_env = o.env;
+    plan_env.params = model::Params{};
     for (int j = 0; j < o.plan_threads; ++j) {
-      auto pc = mpc::PlannedController::create(policy, o.env, *o.plan, prep.catcher(), o.catch_options);
+      auto pc = mpc::PlannedController::create(policy, plan_env, *o.plan, prep.catcher(), o.catch_options);
       if (!pc) return Error{pc.message()};
       prep.planners.push_back(std::move(*pc));
     }
+  }
   return prep;
 }
 

@@ -52,7 +52,8 @@ struct EvalOptions {
   control::LqrOptions lqr;
   // Planning at run time (mpc/planned_controller.h): the controller above (the policy, or the
   // deployed one) refined at every agent step by a fresh MPPI plan with itself as the prior,
-  // planned from the state it measures, on the nominal model. Unset: no planning. The plans of
+  // planned from the state it measures, on Table 2 (as the catch's LQR, not on env.params: the
+  // controller does not know the plant's error). Unset: no planning. The plans of
   // a step's instances are spread over plan_threads threads; the result does not depend on how
   // many (each plan's noise is seeded by the evaluation's seed, the instance and the step).
   std::optional<mpc::MppiOptions> plan;
