@@ -8,7 +8,7 @@ target_link_libraries(rdip_mpc PUBLIC rdip::env rdip::model rdip::core)
 # rdip::teacher — `rdip demos`: the deployed controller refined by MPPI, writing demonstrations.
 add_library(rdip_teacher teacher.cpp)
 add_library(rdip::teacher ALIAS rdip_teacher)
-target_link_libraries(rdip_teacher PUBLIC rdip::mpc rdip::trainer rdip::policy_controller)
+target_link_libraries(rdip_teacher PUBLIC rdip::mpc rdip::planned rdip::trainer rdip::policy_controller)
 
 # rdip::planned — the deployed controller refined by a fresh MPPI plan at every step, from the
 # state it measures (rdip evaluate --plan).

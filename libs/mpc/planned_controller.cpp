@@ -16,6 +16,21 @@ struct PlannedController::Impl {
   std::optional<Mppi> planner;
 };
 
+Prior deployed_prior(tqc::Policy& policy, const control::LqrController* lqr,
+                     std::vector<control::CatchSwitch>& switches, double u_max) {
+  return [&policy, lqr, &switches, u_max](const env::BatchEnv& rollouts, bool restart, float* a, char* locked) {
+    policy.act(rollouts.observations(), rollouts.size(), a);
+    for (int i = 0; i < rollouts.size(); ++i) {
+      locked[i] = 0;
+      if (!lqr) continue;
+      auto& sw = switches[static_cast<std::size_t>(i)];
+      if (restart) sw.reset();
+      a[i] = control::apply_catch(sw, *lqr, rollouts.measured(i), rollouts.target(i), u_max, a[i]);
+      locked[i] = sw.lqr_active() ? 1 : 0;
+    }
+  };
+}
+
 PlannedController::PlannedController(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 PlannedController::PlannedController(PlannedController&&) noexcept = default;
 PlannedController& PlannedController::operator=(PlannedController&&) noexcept = default;
@@ -36,18 +51,8 @@ Result<PlannedController> PlannedController::create(const tqc::Policy& policy, c
                  std::to_string(policy.act_size()) + ") do not fit its encoding"};
   auto impl = std::make_unique<Impl>(policy, lqr, catch_options, mppi.samples);
   impl->u_max = e.u_max;
-  Impl* me = impl.get();  // stable: the Impl never moves
-  Prior prior = [me](const env::BatchEnv& rollouts, bool restart, float* a, char* locked) {
-    me->policy.act(rollouts.observations(), rollouts.size(), a);
-    for (int i = 0; i < rollouts.size(); ++i) {
-      locked[i] = 0;
-      if (!me->lqr) continue;
-      auto& sw = me->switches[static_cast<std::size_t>(i)];
-      if (restart) sw.reset();
-      a[i] = control::apply_catch(sw, *me->lqr, rollouts.state(i), rollouts.target(i), me->u_max, a[i]);
-      locked[i] = sw.lqr_active() ? 1 : 0;
-    }
-  };
+  // (The Impl never moves: the prior's references into it stay valid.)
+  Prior prior = deployed_prior(impl->policy, impl->lqr ? &*impl->lqr : nullptr, impl->switches, e.u_max);
   auto m = Mppi::create(e, mppi, std::move(prior));
   if (!m) return Error{"planner: " + m.message()};
   impl->planner.emplace(std::move(*m));

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "control/lqr.h"
 #include "control/policy_controller.h"
@@ -24,6 +25,21 @@
 #include "tqc/policy.h"
 
 namespace rdip::mpc {
+
+// The planner's options at run time unless given (rdip evaluate --plan, controller --plan): 64
+// samples over 100 agent steps (1 s), sigma 0.3, temperature 0.1, knots every 5 steps.
+inline MppiOptions default_planning() {
+  MppiOptions m;
+  m.samples = 64, m.horizon = 100, m.sigma = 0.3;
+  return m;
+}
+
+// The deployed controller as a planner's prior: the policy on each rollout's observation and,
+// with `lqr`, the catch on what the rollout measures, one switch per rollout (`switches`, one
+// per sample, reset on a rollout's first step); where the catch acts the action is locked (no
+// residual). `policy`, `lqr` and `switches` must outlive the prior.
+Prior deployed_prior(tqc::Policy& policy, const control::LqrController* lqr,
+                     std::vector<control::CatchSwitch>& switches, double u_max);
 
 class PlannedController {
  public:

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "env/batch_env.h"
+#include "mpc/planned_controller.h"
 
 namespace rdip::mpc {
 
@@ -63,16 +64,7 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
   // The prior in the planner's rollouts: the policy, and the catch with one switch per sample.
   std::vector<control::CatchSwitch> switches(static_cast<std::size_t>(o.mppi.samples),
                                              control::CatchSwitch(o.catch_options));
-  Prior prior = [&](const env::BatchEnv& env, bool restart, float* a, char* locked) {
-    policy.act(env.observations(), env.size(), a);
-    for (int i = 0; i < env.size(); ++i) {
-      locked[i] = 0;
-      if (!lqr) continue;
-      if (restart) switches[i].reset();
-      a[i] = control::apply_catch(switches[i], *lqr, env.measured(i), env.target(i), e.u_max, a[i]);
-      locked[i] = switches[i].lqr_active() ? 1 : 0;
-    }
-  };
+  Prior prior = deployed_prior(policy, lqr ? &*lqr : nullptr, switches, e.u_max);
   std::optional<Mppi> planner;
   if (!deployed_kind) {
     auto m = Mppi::create(e, o.mppi, prior);

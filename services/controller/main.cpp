@@ -45,7 +45,7 @@ struct Config {
   double duration = 0.0;     // seconds; 0: until a signal
   control::LqrOptions lqr;
   bool plan = false;         // policy mode: plan at run time
-  mpc::MppiOptions planning{64, 100, 1, 5, 0.3, 0.1, 0};
+  mpc::MppiOptions planning = mpc::default_planning();
   double plan_latency_ms = 0;  // the delay the plans assume before their first input acts
   double plan_budget_ms = 8;   // a plan that took longer: the next period acts unplanned
 

@@ -15,6 +15,7 @@
 #include "core/binary_io.h"
 #include "core/format.h"
 #include "eval/evaluator.h"
+#include "mpc/planned_controller.h"
 #include "model/params.h"
 #include "shared/catch_options.h"
 
@@ -38,7 +39,7 @@ struct EvaluateArgs {
   DeployedPathArgs path;
   double param_spread = 0;
   bool plan = false;               // --plan: eval.plan = planning
-  mpc::MppiOptions planning{64, 100, 1, 5, 0.3, 0.1, 0};  // the --plan-* options
+  mpc::MppiOptions planning = mpc::default_planning();  // the --plan-* options
   bool robustness = false;         // also the matrix and recovery under eval::robustness_conditions
   double min_robust_success = -1;  // fail (exit 4) below this rate in any cell of any condition
 };
