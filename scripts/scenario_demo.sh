@@ -6,7 +6,8 @@
 # Usage: scenario_demo.sh [SCENARIO=scenarios/paper_sequence_60s.yaml] [POLICY=policies/rdip.rdpol]
 #        [OUT=out/scenario]
 # Environment: RDIP_BUILD_DIR (build), RDIP_DOMAIN (DDS domain, 120), RDIP_PORT (rig UDP port;
-# the bridge uses the next, 47610), CONTROLLER_ARGS (extra controller options, e.g. --no-fallback).
+# the bridge uses the next, 47610), CONTROLLER_ARGS (extra controller options, e.g. --no-fallback),
+# BRIDGE_ARGS (extra bridge options, e.g. --rate-estimator observer).
 # Writes OUT/report.json, run.csv, plot.png (scenario_runner) and the services' logs; exits with
 # the runner's status (non-zero when a check fails).
 set -euo pipefail
@@ -37,8 +38,9 @@ common=(--domain "$domain" --topic-prefix "$prefix")
 sleep 0.2
 # A shared machine can stall a process for tens of ms: a generous link timeout keeps the demo
 # from tripping on that (the rig default, 50 ms, is for real hardware).
+# shellcheck disable=SC2086
 "$build/services/hardware_bridge/hardware_bridge" --rig-port "$port" --port $((port + 1)) "${common[@]}" \
-  --link-timeout-ms 500 >"$out/hardware_bridge.log" 2>&1 & pids+=($!)
+  --link-timeout-ms 500 ${BRIDGE_ARGS:-} >"$out/hardware_bridge.log" 2>&1 & pids+=($!)
 # shellcheck disable=SC2086
 "$build/services/controller/controller" --mode policy --policy "$policy" "${common[@]}" ${CONTROLLER_ARGS:-} \
   >"$out/controller.log" 2>&1 & pids+=($!)

@@ -92,9 +92,23 @@ TEST(EvaluateCli, DeployedPathOptionsApplyToTheMainEvaluation) {
             std::string::npos) << r.out;
   EXPECT_NE(read_file(fs::path(dir) / "report.json")
                 .find("\"deployed_path\": {\"encoder_counts\": [20000, 8192, 4096], \"rate_window\": 10, "
-                      "\"latency_ms\": 2, \"param_spread\": 0.1}"),
+                      "\"latency_ms\": 2, \"param_spread\": 0.1, \"rates\": \"difference\"}"),
             std::string::npos);
   EXPECT_FALSE(fs::exists(fs::path(dir) / "heatmap_nominal.png"));  // no --robustness
+  // The bridge's model-based rate estimates (--rates), said and recorded; and the recovery's impulse.
+  const auto o = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--encoders",
+                              "--rates", "observer", "--observer-bandwidth", "150", "--impulse-dalpha", "3.5",
+                              "--recover-s", "2.5", "--out-dir", dir});
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"impulse_dalpha\": 3.5, \"impulse_dbeta\": 6, \"recover_s\": 2.5"),
+            std::string::npos);
+  EXPECT_NE(o.out.find("counts (rates by the observer, 150 rad/s), latency 0 ms"), std::string::npos) << o.out;
+  EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"rates\": \"observer\", \"observer_bandwidth\": 150}"),
+            std::string::npos);
+  const auto c = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--encoders",
+                              "--rates", "compensated", "--out-dir", dir});
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"rates\": \"compensated\"}"), std::string::npos);
 }
 
 // The catch's LQR weights are taken and recorded in the report (that they reach the LQR:
@@ -153,6 +167,12 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{zero_policy("evaluate_cli_z17.rdpol"), "--plan", "--plan-samples", "1"}, "plan: samples must be >= 2"},
            {{zero_policy("evaluate_cli_z18.rdpol"), "--plan-samples", "8"}, "--plan-samples requires --plan"},
            {{zero_policy("evaluate_cli_z19.rdpol"), "--plan", "--plan-threads", "0"}, "plan_threads must be >= 1"},
+           {{zero_policy("evaluate_cli_z23.rdpol"), "--recover-s", "0"}, "need recover_s > 0"},
+           {{zero_policy("evaluate_cli_z20.rdpol"), "--encoders", "--rates", "kalman"},
+            "--rates: unknown rate estimate \"kalman\" (difference, compensated or observer)"},
+           {{zero_policy("evaluate_cli_z21.rdpol"), "--rates", "observer"}, "--rates observer needs --encoders"},
+           {{zero_policy("evaluate_cli_z22.rdpol"), "--encoders", "--rates", "observer", "--observer-bandwidth", "0"},
+            "--observer-bandwidth must be in (0, 2000] rad/s, got 0"},
        }) {
     std::vector<std::string> argv{RDIP_BIN, "evaluate"};
     argv.insert(argv.end(), args.begin(), args.end());

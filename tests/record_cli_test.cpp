@@ -1,6 +1,6 @@
 // `rdip record` end to end (issue 6): the real virtual_rig and hardware_bridge over UDP and
 // Cyclone DDS on loopback, the real rdip binary driving excitation programs through the bridge;
-// the recordings read back with libs/sysid. Domains 80..83, UDP ports 6300..6331 (one pair per
+// the recordings read back with libs/sysid. Domains 80..83 and 87, UDP ports 6300..6331 (one pair per
 // test, below every DDS port).
 #include <gtest/gtest.h>
 
@@ -29,7 +29,8 @@ namespace fs = std::filesystem;
 // A virtual rig and a bridge on `domain`, as real processes (stopped by the destructor).
 class RigProcesses {
  public:
-  RigProcesses(int domain, int port, const std::vector<std::string>& rig_args = {})
+  RigProcesses(int domain, int port, const std::vector<std::string>& rig_args = {},
+               const std::vector<std::string>& bridge_args = {})
       : domain_(std::to_string(domain)), prefix_("rec_test/" + domain_) {
     use_loopback_cyclone();
     std::vector<std::string> rig{RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", domain_,
@@ -38,9 +39,11 @@ class RigProcesses {
     rig_.emplace(rig);
     std::this_thread::sleep_for(50ms);
     // --link-timeout-ms: a loaded test machine may stall the rig for tens of ms.
-    bridge_.emplace(std::vector<std::string>{RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port",
-                                             std::to_string(port + 1), "--domain", domain_, "--topic-prefix",
-                                             prefix_, "--no-realtime", "--link-timeout-ms", "500"});
+    std::vector<std::string> bridge{RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port",
+                                    std::to_string(port + 1), "--domain", domain_, "--topic-prefix",
+                                    prefix_, "--no-realtime", "--link-timeout-ms", "500"};
+    bridge.insert(bridge.end(), bridge_args.begin(), bridge_args.end());
+    bridge_.emplace(bridge);
   }
   ~RigProcesses() {
     if (bridge_) bridge_->stop();
@@ -189,6 +192,47 @@ TEST(RecordCli, FreeSwingProgramIsRecordedWhole) {
   EXPECT_NE(json.find("\"speed_trips\": 0"), std::string::npos) << json;
   std::printf("%sbridge: %s", r.out.c_str(), json.c_str());
   fs::remove(out);
+}
+
+// The bridge's model-based rate estimates (--rate-estimator) on a free swing of the virtual rig
+// (its arm behind a velocity loop, so the arm's acceleration is not exactly u): the recorded
+// pendulum rates against the lag-free central difference of the recorded angles over +-5 ms,
+// beside the plain 10-sample backward difference of the same angles (what the default bridge
+// publishes). The observer and the compensated difference must cut the error by half at least.
+TEST(RecordCli, TheBridgesModelBasedRatesLeadTheBackwardDifference) {
+  for (const std::string estimator : {"observer", "compensated"}) {
+    RigProcesses rig(87, 6320, {}, {"--rate-estimator", estimator});
+    const std::string out = temp_file("record_cli_rates.csv");
+    const std::string spec = "free-swing amplitude=30 pulse=0.15 rest=1.5 repeats=1 lead=0.5";
+    const auto r = run_command(concat({RDIP_BIN, "record", "--out", out, "--excite", spec, "--note", "rates"},
+                                      rig.dds_args()));
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    auto rec = sysid::read_csv(out);
+    ASSERT_TRUE(rec) << rec.message();
+    const auto& s = rec->samples;
+    double se_published = 0, se_difference = 0, peak = 0;
+    int n = 0;
+    for (std::size_t k = 10; k + 5 < s.size(); ++k) {
+      // Only where the 15 samples around k are contiguous on the rig's 1 ms clock.
+      if (std::abs(s[k + 5].t - s[k - 10].t - 0.015) > 1e-4) continue;
+      for (auto angle : {&sysid::Sample::alpha, &sysid::Sample::beta}) {
+        const double rate = angle == &sysid::Sample::alpha ? s[k].dalpha : s[k].dbeta;
+        const double central = (s[k + 5].*angle - s[k - 5].*angle) / (s[k + 5].t - s[k - 5].t);
+        const double backward = (s[k].*angle - s[k - 10].*angle) / (s[k].t - s[k - 10].t);
+        se_published += (rate - central) * (rate - central);
+        se_difference += (backward - central) * (backward - central);
+        peak = std::max(peak, std::abs(central));
+        ++n;
+      }
+    }
+    ASSERT_GT(n, 2000) << estimator;
+    EXPECT_GT(peak, 5.0) << estimator << ": the program did not swing the pendulums";
+    const double published = std::sqrt(se_published / n), difference = std::sqrt(se_difference / n);
+    EXPECT_LT(published, 0.5 * difference) << estimator;
+    std::printf("%s: RMS against the central difference %.4f rad/s, the backward difference %.4f (peak %.1f)\n",
+                estimator.c_str(), published, difference, peak);
+    fs::remove(out);
+  }
 }
 
 // The sine of Fig. 3 (short), with a second recorder listening alongside: without --excite it

@@ -283,6 +283,16 @@ TEST(RtBridge, BadConfigurationsExitWithStatus2AndOneLine) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("stop_decel"), std::string::npos) << r.err;
   EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
+  r = run_command({RDIP_BRIDGE, "--rate-estimator", "kalman", "--no-realtime"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("unknown rate estimate \"kalman\" (difference, compensated or observer)"), std::string::npos)
+      << r.err;
+  r = run_command({RDIP_BRIDGE, "--rate-estimator", "observer", "--observer-bandwidth", "0", "--set", "M1=-1",
+                   "--no-realtime"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("observer_bandwidth must be in (0, 2000] rad/s, got 0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("params: M1 must be > 0"), std::string::npos) << r.err;
+  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
   r = run_command({RDIP_VIRTUAL_RIG, "--x0", "1,2"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--x0"), std::string::npos) << r.err;

@@ -68,6 +68,13 @@ BatchEnv::BatchEnv(const EnvOptions& options, int num_envs)
     measured_.assign(n, State{});
     samples_.assign(n, 0);
     rate_.assign(n, {est, est, est});
+    if (options.encoders.rates == RateEstimate::kObserver) {
+      estimation::ObserverConfig oc;
+      oc.bandwidth = options.encoders.observer_bandwidth;
+      observer_.assign(n, estimation::StateObserver(h_, oc));
+    }
+    if (options.encoders.rates == RateEstimate::kCompensated)
+      compensated_.assign(n, estimation::CompensatedDifference(h_, options.encoders.rate_window));
   }
   reset_all();
 }
@@ -168,14 +175,18 @@ void BatchEnv::prime_encoders(int i) {
   }
   samples_[i] = 0;
   measured_[i] = m;
+  if (!observer_.empty()) observer_[i].reset(m);
+  if (!compensated_.empty()) compensated_[i].reset(m);
 }
 
-// One encoder reading of instance i's state, as the bridge makes it every 1 ms; without a new
-// sample (set_state) the estimated rates stay as they were.
-void BatchEnv::sense(int i, bool new_sample) {
+// One encoder reading of instance i's state, as the bridge makes it every 1 ms, after a physics
+// step under u; without a new sample (set_state) the estimated rates stay as they were. A
+// model-based estimate replaces the quantised axes' angles and rates.
+void BatchEnv::sense(int i, bool new_sample, double u) {
   const State x = state(i);
   State& m = measured_[i];
   const std::int64_t t = new_sample ? ++samples_[i] * nanoseconds(options_.dt) : 0;
+  State y = x;  // the encoders' angles
   for (int j = 0; j < 3; ++j) {
     const Axis& a = kAxes[j];
     const int counts = options_.encoders.*a.counts;
@@ -183,8 +194,15 @@ void BatchEnv::sense(int i, bool new_sample) {
       m.*a.angle = x.*a.angle, m.*a.rate = x.*a.rate;
       continue;
     }
-    m.*a.angle = encoder_angle(x.*a.angle, counts);
-    if (new_sample) m.*a.rate = rate_[i][j].add(t, m.*a.angle);
+    m.*a.angle = y.*a.angle = encoder_angle(x.*a.angle, counts);
+    if (new_sample && options_.encoders.rates == RateEstimate::kDifference) m.*a.rate = rate_[i][j].add(t, m.*a.angle);
+  }
+  if (!new_sample || options_.encoders.rates == RateEstimate::kDifference) return;
+  const State& e = !observer_.empty() ? observer_[i].update(options_.dt, u, y.theta, y.alpha, y.beta)
+                                      : compensated_[i].update(options_.dt, u, y.theta, y.alpha, y.beta);
+  for (int j = 0; j < 3; ++j) {
+    const Axis& a = kAxes[j];
+    if (options_.encoders.*a.counts > 0) m.*a.angle = e.*a.angle, m.*a.rate = e.*a.rate;
   }
 }
 
@@ -219,7 +237,7 @@ void BatchEnv::advance(const double* u, int steps) {
   }
   for (int s = 0; s < steps; ++s) {
     integrate(1);
-    for (int i = 0; i < n_; ++i) sense(i, true);
+    for (int i = 0; i < n_; ++i) sense(i, true, u[i]);
   }
 }
 
@@ -310,6 +328,8 @@ void BatchEnv::save(BinaryWriter& w) const {
     w.put_vector(samples_);
     w.put_vector(rate_);
   }
+  if (!observer_.empty()) w.put_vector(observer_);
+  if (!compensated_.empty()) w.put_vector(compensated_);
 }
 
 Status BatchEnv::load(BinaryReader& r) {
@@ -343,6 +363,8 @@ Status BatchEnv::load(BinaryReader& r) {
   if (s && !tmp.measured_.empty()) s = r.get_array(tmp.measured_.data(), N);
   if (s && !tmp.samples_.empty()) s = r.get_array(tmp.samples_.data(), N);
   if (s && !tmp.rate_.empty()) s = r.get_array(tmp.rate_.data(), N);
+  if (s && !tmp.observer_.empty()) s = r.get_array(tmp.observer_.data(), N);
+  if (s && !tmp.compensated_.empty()) s = r.get_array(tmp.compensated_.data(), N);
   if (!s) return s;
   *this = std::move(tmp);
   return Status::Ok();

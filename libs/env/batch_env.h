@@ -23,6 +23,8 @@
 #include "core/result.h"
 #include "core/rng.h"
 #include "env/options.h"
+#include "estimation/compensated_difference.h"
+#include "estimation/observer.h"
 #include "model/batch_rk4.h"
 
 namespace rdip::env {
@@ -105,7 +107,7 @@ class BatchEnv {
   void write_observation(int i, float* dst) const;
   void draw_params(int i);
   void prime_encoders(int i);
-  void sense(int i, bool new_sample);
+  void sense(int i, bool new_sample, double u = 0.0);
   void advance(const double* u, int steps);
 
   EnvOptions options_;
@@ -130,6 +132,10 @@ class BatchEnv {
   std::vector<model::State> measured_;
   std::vector<std::int64_t> samples_;
   std::vector<std::array<rig::RateEstimator, 3>> rate_;
+  // encoders.rates kObserver or kCompensated only: per instance that estimate (on the nominal
+  // model).
+  std::vector<estimation::StateObserver> observer_;
+  std::vector<estimation::CompensatedDifference> compensated_;
 };
 
 }  // namespace rdip::env

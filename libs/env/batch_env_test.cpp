@@ -539,30 +539,69 @@ TEST(BatchEnv, ParamSpreadDrawsEachEpisodeWithinTheRangeBySeed) {
 // All three options on: a snapshot resumes the same episodes (parameters, held actions and the
 // estimators' histories included).
 TEST(BatchEnv, SnapshotResumesWithTheDeployedPathOptions) {
-  EnvOptions o;
-  o.seed = 4;
-  o.episode_steps = 30;
-  o.encoders = rig_encoders();
-  o.latency_steps = 2;
-  o.param_spread = 0.1;
-  BatchEnv a = make(o, 3), b = make(o, 3);
-  StepOutput oa, ob;
-  std::vector<float> act(3);
-  for (int k = 0; k < 45; ++k) {
-    for (int i = 0; i < 3; ++i) act[i] = std::sin(0.3f * k + i);
-    a.step(act.data(), oa);
+  for (RateEstimate rates : {RateEstimate::kDifference, RateEstimate::kCompensated, RateEstimate::kObserver}) {
+    SCOPED_TRACE(rate_estimate_name(rates));
+    EnvOptions o;
+    o.seed = 4;
+    o.episode_steps = 30;
+    o.encoders = rig_encoders();
+    o.encoders.rates = rates;
+    o.latency_steps = 2;
+    o.param_spread = 0.1;
+    BatchEnv a = make(o, 3), b = make(o, 3);
+    StepOutput oa, ob;
+    std::vector<float> act(3);
+    for (int k = 0; k < 45; ++k) {
+      for (int i = 0; i < 3; ++i) act[i] = std::sin(0.3f * k + i);
+      a.step(act.data(), oa);
+    }
+    BinaryWriter w;
+    a.save(w);
+    BinaryReader r(w.bytes());
+    ASSERT_TRUE(b.load(r).ok());
+    for (int k = 0; k < 60; ++k) {
+      for (int i = 0; i < 3; ++i) act[i] = std::cos(0.2f * k + i);
+      a.step(act.data(), oa);
+      b.step(act.data(), ob);
+      ASSERT_EQ(oa.next_obs, ob.next_obs) << k;
+      ASSERT_EQ(oa.reward, ob.reward) << k;
+    }
   }
-  BinaryWriter w;
-  a.save(w);
-  BinaryReader r(w.bytes());
-  ASSERT_TRUE(b.load(r).ok());
-  for (int k = 0; k < 60; ++k) {
-    for (int i = 0; i < 3; ++i) act[i] = std::cos(0.2f * k + i);
-    a.step(act.data(), oa);
-    b.step(act.data(), ob);
-    ASSERT_EQ(oa.next_obs, ob.next_obs) << k;
-    ASSERT_EQ(oa.reward, ob.reward) << k;
+}
+
+// The model-based rate estimates (EnvOptions::encoders.rates) on episodes driven by a swinging
+// action, the plant's parameters +-10 % off the estimates' model: the rates of the measured
+// state against the true ones, after each episode's first 50 ms. The plain difference lags; the
+// compensated difference removes the lag, the observer also filters the quantisation.
+TEST(BatchEnv, ModelBasedRatesTrackTheTrueRatesCloserThanTheDifference) {
+  double rms[3] = {};
+  for (RateEstimate rates : {RateEstimate::kDifference, RateEstimate::kCompensated, RateEstimate::kObserver}) {
+    EnvOptions o;
+    o.seed = 11;
+    o.encoders = rig_encoders();
+    o.encoders.rates = rates;
+    o.param_spread = 0.1;
+    o.substeps = 1;  // sampled every 1 ms
+    BatchEnv env = make(o, 8);
+    StepOutput out;
+    std::vector<float> act(8);
+    double se = 0;
+    long n = 0;
+    for (int k = 0; k < 2000; ++k) {
+      for (int i = 0; i < 8; ++i) act[i] = std::sin(0.004f * k * (1 + 0.3f * i) + i) > 0 ? 0.8f : -0.8f;
+      env.step(act.data(), out);
+      if (k < 50) continue;
+      for (int i = 0; i < 8; ++i) {
+        const State x = env.state(i), m = env.measured(i);
+        se += (m.dalpha - x.dalpha) * (m.dalpha - x.dalpha) + (m.dbeta - x.dbeta) * (m.dbeta - x.dbeta);
+        n += 2;
+      }
+    }
+    rms[static_cast<int>(rates)] = std::sqrt(se / n);
   }
+  EXPECT_LT(rms[1], 0.5 * rms[0]) << "compensated " << rms[1] << ", difference " << rms[0];
+  EXPECT_LT(rms[2], 0.5 * rms[0]) << "observer " << rms[2] << ", difference " << rms[0];
+  std::printf("rates' RMS error: difference %.4f, compensated %.4f, observer %.4f rad/s\n", rms[0], rms[1], rms[2]);
 }
 
 TEST(BatchEnv, InvalidDeployedPathOptionsAreNamed) {
@@ -571,9 +610,12 @@ TEST(BatchEnv, InvalidDeployedPathOptionsAreNamed) {
   o.encoders.rate_window = 64;
   o.latency_steps = 10;
   o.param_spread = 1.0;
+  o.encoders.rates = RateEstimate::kObserver;
+  o.encoders.observer_bandwidth = -5;
   auto env = BatchEnv::create(o, 1);
   ASSERT_FALSE(env.ok());
   for (const char* s : {"encoders.counts_alpha must be >= 0", "encoders.rate_window must be in [1, 63]",
+                        "encoders.observer_bandwidth must be in (0, 2000] rad/s, got -5",
                         "latency_steps must be in [0, substeps - 1 = 9], got 10", "param_spread must be in [0, 1)"})
     EXPECT_NE(env.message().find(s), std::string::npos) << env.message();
   o = EnvOptions{};

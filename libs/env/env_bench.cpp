@@ -1,6 +1,7 @@
 // Agent steps per second of the training environment on one core (issue: >= 1M/s batched).
 // One agent step = 10 RK4 steps of Eq. (6) + observation + reward + limits + auto-reset.
-// The *Spread/Encoders/Latency cases price the deployed-path options (docs/environment.md).
+// The *Spread/Encoders/Compensated/Observer/Latency cases price the deployed-path options
+// (docs/environment.md; the last two the model-based rate estimates, each 1 ms sample).
 //   build/libs/env/env_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -40,6 +41,18 @@ void BM_EnvStepParamSpread(benchmark::State& s) {
 void BM_EnvStepEncoders(benchmark::State& s) {
   run(s, with([](rdip::env::EnvOptions& o) { o.encoders = rdip::env::rig_encoders(); }));
 }
+void BM_EnvStepCompensated(benchmark::State& s) {
+  run(s, with([](rdip::env::EnvOptions& o) {
+    o.encoders = rdip::env::rig_encoders();
+    o.encoders.rates = rdip::env::RateEstimate::kCompensated;
+  }));
+}
+void BM_EnvStepObserver(benchmark::State& s) {
+  run(s, with([](rdip::env::EnvOptions& o) {
+    o.encoders = rdip::env::rig_encoders();
+    o.encoders.rates = rdip::env::RateEstimate::kObserver;
+  }));
+}
 void BM_EnvStepLatency(benchmark::State& s) {
   run(s, with([](rdip::env::EnvOptions& o) { o.latency_steps = 2; }));
 }
@@ -48,6 +61,8 @@ BENCHMARK(BM_EnvStep)->Arg(1)->Arg(16)->Arg(256)->Arg(1024);
 BENCHMARK(BM_EnvStepReferenceKernel)->Arg(1)->Arg(1024);
 BENCHMARK(BM_EnvStepParamSpread)->Arg(16)->Arg(1024);
 BENCHMARK(BM_EnvStepEncoders)->Arg(16)->Arg(1024);
+BENCHMARK(BM_EnvStepCompensated)->Arg(16)->Arg(1024);
+BENCHMARK(BM_EnvStepObserver)->Arg(16)->Arg(1024);
 BENCHMARK(BM_EnvStepLatency)->Arg(16)->Arg(1024);
 
 }  // namespace

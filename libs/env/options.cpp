@@ -4,8 +4,24 @@
 #include <utility>
 
 #include "core/format.h"
+#include "estimation/observer.h"
 
 namespace rdip::env {
+
+const char* rate_estimate_name(RateEstimate r) {
+  switch (r) {
+    case RateEstimate::kDifference: return "difference";
+    case RateEstimate::kCompensated: return "compensated";
+    case RateEstimate::kObserver: return "observer";
+  }
+  return "?";
+}
+
+Result<RateEstimate> parse_rate_estimate(const std::string& name) {
+  for (RateEstimate r : {RateEstimate::kDifference, RateEstimate::kCompensated, RateEstimate::kObserver})
+    if (name == rate_estimate_name(r)) return r;
+  return Error{"unknown rate estimate \"" + name + "\" (difference, compensated or observer)"};
+}
 
 std::vector<std::string> EnvOptions::validate() const {
   std::vector<std::string> p = model::validate(params);
@@ -48,6 +64,11 @@ std::vector<std::string> EnvOptions::validate() const {
   if (encoders.rate_window < 1 || encoders.rate_window >= rig::RateEstimator::kMaxWindow)
     p.push_back("encoders.rate_window must be in [1, " + std::to_string(rig::RateEstimator::kMaxWindow - 1) +
                 "], got " + std::to_string(encoders.rate_window));
+  if (encoders.rates == RateEstimate::kObserver) {
+    estimation::ObserverConfig oc;
+    oc.bandwidth = encoders.observer_bandwidth;
+    for (const std::string& q : oc.validate()) p.push_back("encoders." + q);
+  }
   if (latency_steps < 0 || (substeps >= 1 && latency_steps >= substeps))
     p.push_back("latency_steps must be in [0, substeps - 1 = " + std::to_string(substeps - 1) + "], got " +
                 std::to_string(latency_steps));

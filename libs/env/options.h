@@ -65,13 +65,26 @@ struct Limits {
 // difference of those angles (rig::RateEstimator over the last rate_window samples). At an
 // episode's start the estimator holds the rate_window samples the start state would have given
 // moving at its own rates (so a start's rates are seen, quantised, as on a running rig). A
-// count of 0 keeps that axis (angle and rate) exact. The reward, the limits and the success
+// count of 0 keeps that axis (angle and rate) exact. A model-based estimate (`rates`) starts
+// from that primed reading and runs on every sample after it. The reward, the limits and the success
 // rules of evaluation stay on the true state.
+enum class RateEstimate { kDifference = 0, kCompensated = 1, kObserver = 2 };
+const char* rate_estimate_name(RateEstimate r);  // "difference", "compensated", "observer"
+// The inverse of rate_estimate_name; the error names the choices.
+Result<RateEstimate> parse_rate_estimate(const std::string& name);
+
 struct Encoders {
   int counts_theta = 0;  // counts per revolution of the arm's encoder; the rig's: 20000
   int counts_alpha = 0;  // pendulum 1; the rig's: 8192
   int counts_beta = 0;   // pendulum 2; the rig's: 4096
   int rate_window = 10;  // samples in the rate difference (the bridge's --rate-window default)
+  // How the rates are estimated (the bridge's --rate-estimator): kDifference, the windowed
+  // backward difference; kCompensated, the same with its lag removed by the model
+  // (estimation/compensated_difference.h); kObserver, the model-based observer, which also
+  // filters the angles (estimation/observer.h). The model ones predict on `params` (the
+  // nominal model, not an episode's param_spread draw) under the applied u.
+  RateEstimate rates = RateEstimate::kDifference;
+  double observer_bandwidth = 200.0;  // [rad/s] (the bridge's --observer-bandwidth default)
   bool on() const { return counts_theta > 0 || counts_alpha > 0 || counts_beta > 0; }
 };
 // The rig's encoders (paper §2), with the bridge's rate window.

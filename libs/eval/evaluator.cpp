@@ -7,6 +7,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/format.h"
 #include "core/rng.h"
 #include "env/batch_env.h"
 #include "env/reward.h"
@@ -35,6 +36,7 @@ std::vector<std::string> EvalOptions::validate() const {
   if (reward_episodes < 1) p.push_back("reward_episodes must be >= 1");
   if (!(horizon_s > hold_s) || !(hold_s > 0)) p.push_back("need horizon_s > hold_s > 0");
   if (!(recover_s > 0) || !(settle_s >= 0)) p.push_back("need recover_s > 0 and settle_s >= 0");
+  if (!std::isfinite(impulse_dalpha) || !std::isfinite(impulse_dbeta)) p.push_back("impulses must be finite");
   if (!(tolerance.angle > 0) || !(tolerance.rate > 0) || !(tolerance.arm_speed > 0))
     p.push_back("tolerances must be > 0");
   if (start_angle_noise < 0 || start_rate_noise < 0) p.push_back("start noise must be >= 0");
@@ -411,11 +413,15 @@ std::string rate_rows(const std::array<std::array<Cell, Cols>, 4>& cells, const 
 
 // The deployed-path options an evaluation ran under.
 std::string deployed_path_json(const env::Encoders& e, int latency_steps, double dt, double spread) {
-  char buf[256];
+  char buf[320];
   std::snprintf(buf, sizeof buf,
-                "\"encoder_counts\": [%d, %d, %d], \"rate_window\": %d, \"latency_ms\": %g, \"param_spread\": %g",
-                e.counts_theta, e.counts_alpha, e.counts_beta, e.rate_window, latency_steps * dt * 1e3, spread);
-  return buf;
+                "\"encoder_counts\": [%d, %d, %d], \"rate_window\": %d, \"latency_ms\": %g, \"param_spread\": %g, "
+                "\"rates\": \"%s\"",
+                e.counts_theta, e.counts_alpha, e.counts_beta, e.rate_window, latency_steps * dt * 1e3, spread,
+                env::rate_estimate_name(e.rates));
+  std::string out = buf;
+  if (e.rates == env::RateEstimate::kObserver) out += ", \"observer_bandwidth\": " + format_number(e.observer_bandwidth);
+  return out;
 }
 
 std::string numbers(const double* v, std::size_t n) {

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/binary_io.h"
+#include "core/format.h"
 #include "model/params.h"
 
 namespace rdip::trainer {
@@ -36,7 +37,15 @@ std::string environment_key(const env::EnvOptions& e) {
                 e.limits.max_arm_speed, e.limits.max_arm_angle, e.limits.max_pendulum_speed, e.termination_reward,
                 e.encoders.counts_theta, e.encoders.counts_alpha, e.encoders.counts_beta,
                 e.encoders.on() ? e.encoders.rate_window : 0, e.latency_steps, e.param_spread);
-  return buf + model::to_yaml(e.params);
+  // A model-based rate estimate only when on, so the form of a demos file without it is as before.
+  std::string rates;
+  if (e.encoders.on() && e.encoders.rates != env::RateEstimate::kDifference) {
+    rates = "rates=";
+    rates += env::rate_estimate_name(e.encoders.rates);
+    if (e.encoders.rates == env::RateEstimate::kObserver) rates += "/" + format_number(e.encoders.observer_bandwidth, 17);
+    rates += "\n";
+  }
+  return buf + rates + model::to_yaml(e.params);
 }
 
 std::string Demos::form_mismatch(env::EpEncoding encoding, double other_rate_scale, double other_u_max,

@@ -3,7 +3,7 @@ add_library(rdip_bridge_safety safety.cpp)
 target_include_directories(rdip_bridge_safety PUBLIC ${PROJECT_SOURCE_DIR})
 
 add_executable(hardware_bridge main.cpp)
-target_link_libraries(hardware_bridge PRIVATE rdip_bridge_safety rdip::rig_protocol rdip::control
+target_link_libraries(hardware_bridge PRIVATE rdip_bridge_safety rdip::rig_protocol rdip::control rdip::env rdip::estimation
                                               rdip::cyclone CLI11::CLI11)
 
 rdip_add_test(bridge_safety_test SOURCES safety_test.cpp LIBS rdip_bridge_safety)

@@ -15,6 +15,10 @@
 #include "core/command_line.h"
 #include "control/rt_loop.h"
 #include "cyclone/rt_topics.h"
+#include "env/options.h"
+#include "estimation/compensated_difference.h"
+#include "estimation/observer.h"
+#include "model/params.h"
 #include "rig_protocol/encoders.h"
 #include "rig_protocol/packet.h"
 #include "rig_protocol/udp.h"
@@ -38,6 +42,11 @@ struct Config {
   double state_deadline_ms = 1.0;     // offered DEADLINE of State
   double command_deadline_ms = 20.0;  // requested DEADLINE of Command (controller at 100 Hz)
   int rate_window = 10;               // samples in the rate estimate's difference
+  // The rate estimate (docs/rig_protocol.md): difference, compensated or observer; the last two
+  // predict on `params` (Table 2, or identified: --params) under the applied u.
+  std::string rate_estimator = "difference";
+  double observer_bandwidth = estimation::ObserverConfig{}.bandwidth;  // [rad/s]
+  model::Params params;
   rig::EncoderSpec encoders;
   double alpha_at_zero = -kPi;        // angles at zero counts (power-up hanging down)
   double beta_at_zero = 0.0;
@@ -59,6 +68,13 @@ struct Config {
     if (!(command_deadline_ms > 0)) p.push_back("command_deadline must be > 0 ms");
     if (rate_window < 1 || rate_window >= rig::RateEstimator::kMaxWindow)
       p.push_back("rate_window must be 1.." + std::to_string(rig::RateEstimator::kMaxWindow - 1));
+    const auto r = env::parse_rate_estimate(rate_estimator);
+    if (!r) p.push_back("rate_estimator: " + r.message());
+    estimation::ObserverConfig oc;
+    oc.bandwidth = observer_bandwidth;
+    if (r && *r == env::RateEstimate::kObserver)
+      for (const std::string& q : oc.validate()) p.push_back(q);
+    for (const std::string& q : model::validate(params)) p.push_back("params: " + q);
     if (!(duration >= 0)) p.push_back("duration must be >= 0");
     if (stats_every < 1) p.push_back("stats_every must be >= 1");
     if (rig_name.empty() || rig_name.size() > 32) p.push_back("rig name must be 1..32 characters");
@@ -77,7 +93,9 @@ class BridgeService {
  public:
   explicit BridgeService(const Config& c)
       : c_(c), gov_(c.safety, c.period_ms * 1e-3), rt_(c.rate_window), ra_(c.rate_window),
-        rb_(c.rate_window) {}
+        rb_(c.rate_window), rates_(*env::parse_rate_estimate(c.rate_estimator)),
+        observer_(model::coefficients(c.params), estimation::ObserverConfig{c.observer_bandwidth}),
+        compensated_(model::coefficients(c.params), c.rate_window) {}
 
   Status init() {
     auto s = rig::UdpSocket::bind(c_.bind, c_.port);
@@ -155,9 +173,7 @@ class BridgeService {
         st.theta = c_.theta_at_zero + rig::counts_to_angle(t.counts_theta, c_.encoders.counts_theta);
         st.alpha = c_.alpha_at_zero + rig::counts_to_angle(t.counts_alpha, c_.encoders.counts_alpha);
         st.beta = c_.beta_at_zero + rig::counts_to_angle(t.counts_beta, c_.encoders.counts_beta);
-        st.dtheta = rt_.add(t.stamp_ns, st.theta);
-        st.dalpha = ra_.add(t.stamp_ns, st.alpha);
-        st.dbeta = rb_.add(t.stamp_ns, st.beta);
+        estimate_rates(t.stamp_ns, st);
       }
 
       // 2. The newest Command, E-stop and lifecycle requests for this rig.
@@ -232,6 +248,33 @@ class BridgeService {
     return make_writer(e, d, name, q);  // same shape
   }
 
+  // st's rates from its new angles (and, for the model-based estimates, the u the rig ran since
+  // the last sample: st.u, the last loop's). The first sample, and one after a gap of over
+  // 0.1 s, restarts a model-based estimate at rest at the measured angles.
+  void estimate_rates(std::int64_t stamp_ns, rdip_rt_State& st) {
+    const double dt = 1e-9 * static_cast<double>(stamp_ns - last_stamp_);
+    const bool restart = last_stamp_ == 0 || dt > 0.1;
+    last_stamp_ = stamp_ns;
+    if (rates_ == env::RateEstimate::kDifference) {
+      st.dtheta = rt_.add(stamp_ns, st.theta);
+      st.dalpha = ra_.add(stamp_ns, st.alpha);
+      st.dbeta = rb_.add(stamp_ns, st.beta);
+      return;
+    }
+    const bool observer = rates_ == env::RateEstimate::kObserver;
+    model::State x{st.theta, st.alpha, st.beta, 0.0, 0.0, 0.0};
+    if (restart && observer)
+      observer_.reset(x);
+    else if (restart)
+      compensated_.reset(x);
+    else if (observer)
+      x = observer_.update(dt, st.u, st.theta, st.alpha, st.beta);
+    else
+      x = compensated_.update(dt, st.u, st.theta, st.alpha, st.beta);
+    // The observer's angles are filtered; the State keeps the encoders' (what the rig reported).
+    st.dtheta = x.dtheta, st.dalpha = x.dalpha, st.dbeta = x.dbeta;
+  }
+
   void fill_stats(const control::PeriodicTimer& timer, std::uint64_t loops, rdip_rt_BridgeStats& s) {
     cyclone::set_string(s.rig, c_.rig_name);
     s.lifecycle = static_cast<rdip_rt_LifecycleState>(gov_.state());
@@ -301,6 +344,10 @@ class BridgeService {
   Config c_;
   SafetyGovernor gov_;
   rig::RateEstimator rt_, ra_, rb_;
+  env::RateEstimate rates_;
+  estimation::StateObserver observer_;
+  estimation::CompensatedDifference compensated_;
+  std::int64_t last_stamp_ = 0;  // the rig stamp of the last sample
   std::optional<rig::UdpSocket> sock_;
   rig::Endpoint rig_;
   rig::SequenceTracker seq_;
@@ -335,7 +382,16 @@ int main(int argc, char** argv) {
   app.add_option("--period-ms", c.period_ms, "loop period [ms]");
   app.add_option("--state-deadline-ms", c.state_deadline_ms, "offered DEADLINE of State [ms]");
   app.add_option("--command-deadline-ms", c.command_deadline_ms, "requested DEADLINE of Command [ms]");
-  app.add_option("--rate-window", c.rate_window, "samples in the rate difference");
+  app.add_option("--rate-window", c.rate_window, "samples in the rate difference (difference, compensated)");
+  app.add_option("--rate-estimator", c.rate_estimator,
+                 "rates by: difference (windowed backward difference), compensated (its lag removed by the "
+                 "model) or observer (model-based, --observer-bandwidth)")
+      ->capture_default_str();
+  app.add_option("--observer-bandwidth", c.observer_bandwidth, "the observer's bandwidth [rad/s]")->capture_default_str();
+  std::string params_file;
+  std::vector<std::string> sets;
+  app.add_option("--params", params_file, "the model of the rate estimate (YAML, libs/model format; default Table 2)");
+  app.add_option("--set", sets, "NAME=VALUE: a model parameter of the rate estimate; repeatable");
   app.add_option("--u-max", c.safety.u_max, "arm acceleration limit [rad/s^2]");
   app.add_option("--max-arm-speed", c.safety.max_arm_speed, "arm speed trip [rad/s]");
   app.add_option("--stop-decel", c.safety.stop_decel, "ramp-to-rest deceleration [rad/s^2]");
@@ -350,6 +406,19 @@ int main(int argc, char** argv) {
   app.add_flag("--autostart", c.autostart, "ACTIVATE at start");
   app.add_option("--duration", c.duration, "stop after this many seconds (0: until a signal)");
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "hardware_bridge")) return *exit_status;
+  if (!params_file.empty()) {
+    auto p = model::load_params_yaml(params_file);
+    if (!p) {
+      std::fprintf(stderr, "hardware_bridge: --params: %s\n", p.message().c_str());
+      return 2;
+    }
+    c.params = *p;
+  }
+  for (const std::string& a : sets)
+    if (auto st = model::set_param(c.params, a); !st) {
+      std::fprintf(stderr, "hardware_bridge: --set %s: %s\n", a.c_str(), st.message().c_str());
+      return 2;
+    }
   if (auto p = c.validate(); !p.empty()) {
     std::fprintf(stderr, "hardware_bridge: %s\n", join_problems(p).c_str());
     return 2;

@@ -1,5 +1,5 @@
-// The deployed sensing path on a command line (rdip evaluate, rdip demos): the rig's quantised
-// encoders with the bridge's rate estimator, and the controller's latency within the agent step
+// The deployed sensing path on a command line (rdip evaluate, rdip demos, rdip finetune): the
+// rig's quantised encoders with the bridge's rate estimate (its backward difference or observer), and the controller's latency within the agent step
 // (env::EnvOptions::encoders, latency_steps; docs/environment.md). One spelling and one check.
 #pragma once
 
@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/format.h"
 #include "core/result.h"
 #include "env/options.h"
 
@@ -14,12 +15,20 @@ namespace rdip::cli {
 
 struct DeployedPathArgs {
   bool encoders = false;
+  std::string rates = "difference";
+  double observer_bandwidth = env::Encoders{}.observer_bandwidth;
   int latency_ms = 0;
 };
 
 inline void add_deployed_path_options(CLI::App& app, DeployedPathArgs& a) {
   app.add_flag("--encoders", a.encoders,
                "Observe through the rig's encoders (20000/8192/4096 counts, rates by the bridge's estimator)");
+  app.add_option("--rates", a.rates,
+                 "With --encoders: the bridge's rate estimate (its --rate-estimator): difference, compensated (the "
+                 "difference's lag removed by the model) or observer (model-based)")
+      ->capture_default_str();
+  app.add_option("--observer-bandwidth", a.observer_bandwidth, "With --rates observer: its bandwidth [rad/s]")
+      ->capture_default_str();
   app.add_option("--latency-ms", a.latency_ms, "The new action takes effect this many ms into each 10 ms step")
       ->capture_default_str();
 }
@@ -30,7 +39,15 @@ inline Status apply_deployed_path(const DeployedPathArgs& a, env::EnvOptions& e)
   if (a.latency_ms < 0 || a.latency_ms >= period_ms)
     return Error{"--latency-ms must be in [0, " + std::to_string(period_ms - 1) + "] (within the " +
                  std::to_string(period_ms) + " ms agent step), got " + std::to_string(a.latency_ms)};
+  const auto rates = env::parse_rate_estimate(a.rates);
+  if (!rates) return Error{"--rates: " + rates.message()};
+  if (*rates != env::RateEstimate::kDifference && !a.encoders)
+    return Error{"--rates " + a.rates + " needs --encoders (it estimates the encoders' rates)"};
   if (a.encoders) e.encoders = env::rig_encoders();
+  e.encoders.rates = *rates;
+  e.encoders.observer_bandwidth = a.observer_bandwidth;
+  if (*rates == env::RateEstimate::kObserver && !(a.observer_bandwidth > 0 && a.observer_bandwidth <= 2000))
+    return Error{"--observer-bandwidth must be in (0, 2000] rad/s, got " + format_number(a.observer_bandwidth)};
   e.latency_steps = env::latency_steps_for(a.latency_ms, e.dt);
   return Status::Ok();
 }

@@ -54,9 +54,13 @@ void print_report(const eval::EvalReport& r, const env::EnvOptions& e, bool lqr_
                 "over %d steps, sigma %g, temperature %g, %d iteration(s)\n",
                 plan->samples, plan->horizon, plan->sigma, plan->temperature, plan->iterations);
   if (e.encoders.on() || e.latency_steps > 0 || e.param_spread > 0)
-    std::printf("deployed path: encoders %d/%d/%d counts, latency %g ms, parameter spread +-%g %%\n",
-                e.encoders.counts_theta, e.encoders.counts_alpha, e.encoders.counts_beta, e.latency_steps * e.dt * 1e3,
-                100 * e.param_spread);
+    std::printf("deployed path: encoders %d/%d/%d counts%s, latency %g ms, parameter spread +-%g %%\n",
+                e.encoders.counts_theta, e.encoders.counts_alpha, e.encoders.counts_beta,
+                !e.encoders.on() || e.encoders.rates == env::RateEstimate::kDifference ? ""
+                : e.encoders.rates == env::RateEstimate::kCompensated
+                    ? " (rates by the compensated difference)"
+                    : (" (rates by the observer, " + format_number(e.encoders.observer_bandwidth) + " rad/s)").c_str(),
+                e.latency_steps * e.dt * 1e3, 100 * e.param_spread);
   std::printf("success rate, from (rows) to (columns):\n%16s", "");
   for (int j = 0; j < 4; ++j) std::printf("%15s", kNames[j]);
   std::printf("\n");
@@ -259,6 +263,10 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
   c->add_option("--angle-tol", a->eval.tolerance.angle, "Success: |wrapped angle error| [rad]")->capture_default_str();
   c->add_option("--rate-tol", a->eval.tolerance.rate, "Success: |alpha'|, |beta'| [rad/s]")->capture_default_str();
   c->add_option("--max-arm-speed", a->eval.env.limits.max_arm_speed, "Arm speed limit that fails a trial [rad/s]")->capture_default_str();
+  c->add_option("--impulse-dalpha", a->eval.impulse_dalpha, "Recovery: the impulse added to alpha' [rad/s]")->capture_default_str();
+  c->add_option("--impulse-dbeta", a->eval.impulse_dbeta, "Recovery: the impulse added to beta' [rad/s]")->capture_default_str();
+  c->add_option("--recover-s", a->eval.recover_s, "Recovery: back within tolerance by this long after the impulse [s]")
+      ->capture_default_str();
   c->add_option("--params", a->params_path, "Model parameter YAML (robustness: evaluate off the training model)");
   c->add_option("--set", a->sets, "NAME=VALUE model parameter override; repeatable");
   c->add_option("--reward", a->eval.env.reward,

@@ -1,0 +1,189 @@
+#include "estimation/observer.h"
+#include "estimation/compensated_difference.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "rig_protocol/encoders.h"
+
+namespace rdip::estimation {
+namespace {
+
+constexpr double kDt = 1e-3;
+
+double quantised(double angle, int per_rev) {
+  return rig::counts_to_angle(rig::angle_to_counts(angle, per_rev), per_rev);
+}
+
+// The plant (its own parameters) swung by a chirp of arm acceleration from hanging down, read by
+// the rig's encoders every 1 ms; returns the RMS error of the three rates of the observer and of
+// the compensated difference (both on Table 2) and of the bridge's 10-sample backward
+// difference, after the first 0.1 s.
+struct RateErrors {
+  double observer = 0, compensated = 0, difference = 0, max_pendulum_rate = 0;
+};
+RateErrors swing(const model::Params& plant, double bandwidth, double seconds = 4.0) {
+  const model::Coefficients hp = model::coefficients(plant);
+  StateObserver obs(model::coefficients(model::Params{}), ObserverConfig{bandwidth});
+  const rig::EncoderSpec enc;
+  CompensatedDifference comp(model::coefficients(model::Params{}), 10);
+  rig::RateEstimator rt(10), ra(10), rb(10);
+  model::State x{0.0, -3.14159265358979323846 + 0.05, 0.0, 0.0, 0.0, 0.0};
+  obs.reset(x);
+  comp.reset(x);
+  RateErrors out;
+  double se_obs = 0, se_comp = 0, se_diff = 0;
+  int n = 0;
+  const int steps = static_cast<int>(seconds / kDt);
+  for (int k = 1; k <= steps; ++k) {
+    const double t = k * kDt;
+    const double u = 40.0 * std::sin(2 * 3.14159265358979323846 * (1.0 + 0.5 * t) * t) - 2.0 * x.dtheta;
+    x = model::rk4_step(hp, x, u, kDt);
+    const double y[3] = {quantised(x.theta, enc.counts_theta), quantised(x.alpha, enc.counts_alpha),
+                         quantised(x.beta, enc.counts_beta)};
+    const model::State& e = obs.update(kDt, u, y[0], y[1], y[2]);
+    const model::State& c = comp.update(kDt, u, y[0], y[1], y[2]);
+    const std::int64_t ns = static_cast<std::int64_t>(k) * 1000000;
+    const double d[3] = {rt.add(ns, y[0]), ra.add(ns, y[1]), rb.add(ns, y[2])};
+    if (t < 0.1) continue;
+    const double truth[3] = {x.dtheta, x.dalpha, x.dbeta};
+    const double est[3] = {e.dtheta, e.dalpha, e.dbeta}, cest[3] = {c.dtheta, c.dalpha, c.dbeta};
+    for (int j = 0; j < 3; ++j) {
+      se_obs += (est[j] - truth[j]) * (est[j] - truth[j]);
+      se_comp += (cest[j] - truth[j]) * (cest[j] - truth[j]);
+      se_diff += (d[j] - truth[j]) * (d[j] - truth[j]);
+    }
+    out.max_pendulum_rate = std::max({out.max_pendulum_rate, std::abs(x.dalpha), std::abs(x.dbeta)});
+    n += 3;
+  }
+  out.observer = std::sqrt(se_obs / n);
+  out.compensated = std::sqrt(se_comp / n);
+  out.difference = std::sqrt(se_diff / n);
+  return out;
+}
+
+TEST(StateObserver, TracksASwingFarCloserThanTheBackwardDifference) {
+  // Measured: observer 0.013, compensated 0.104, difference 0.58 rad/s RMS (observer.h).
+  const RateErrors r = swing(model::Params{}, 200.0);
+  EXPECT_GT(r.max_pendulum_rate, 10.0);  // a real swing, not a wobble at rest
+  EXPECT_LT(r.observer, 0.05 * r.difference) << r.observer << " vs " << r.difference;
+  EXPECT_LT(r.compensated, 0.25 * r.difference) << r.compensated << " vs " << r.difference;
+}
+
+TEST(StateObserver, StaysAheadOfTheDifferenceWithTheModelTenPercentOff) {
+  model::Params plant;
+  for (const model::FieldInfo& f : model::param_fields())
+    if (f.kind == model::FieldKind::kMass || f.kind == model::FieldKind::kMoment) plant.*f.member *= 1.1;
+  plant.l2 *= 0.9;
+  // Measured: observer 0.078, compensated 0.104, difference 0.56 rad/s RMS; a slower observer
+  // leans on the wrong model more.
+  const RateErrors r = swing(plant, 200.0), slow = swing(plant, 50.0);
+  EXPECT_GT(r.max_pendulum_rate, 10.0);
+  EXPECT_LT(r.observer, 0.3 * r.difference) << r.observer << " vs " << r.difference;
+  EXPECT_LT(r.compensated, 0.3 * r.difference) << r.compensated << " vs " << r.difference;
+  EXPECT_GT(slow.observer, 2 * r.observer);
+}
+
+TEST(StateObserver, AWrongStartDecaysAtItsBandwidth) {
+  // At rest hanging down (exact angles), the estimate starts 2 rad/s off on each pendulum.
+  const model::Coefficients h = model::coefficients(model::Params{});
+  const model::State rest{0.0, -3.14159265358979323846, 0.0, 0.0, 0.0, 0.0};
+  StateObserver obs(h, ObserverConfig{100.0});
+  model::State wrong = rest;
+  wrong.dalpha = 2.0, wrong.dbeta = -2.0;
+  obs.reset(wrong);
+  for (int k = 0; k < 10; ++k) obs.update(kDt, 0.0, rest.theta, rest.alpha, rest.beta);
+  const double after_10ms = obs.state().dalpha;
+  for (int k = 0; k < 90; ++k) obs.update(kDt, 0.0, rest.theta, rest.alpha, rest.beta);
+  // Critically damped at ω = 100 rad/s, a rate error e0 decays as e0 (1 + ωt) exp(-ωt):
+  // 1.47 rad/s at 10 ms, 0.001 at 100 ms (sampling and the pendulums' own dynamics aside).
+  EXPECT_NEAR(after_10ms, 2.0 * 2.0 * std::exp(-1.0), 0.15);
+  EXPECT_LT(std::abs(obs.state().dalpha), 0.01);
+  EXPECT_LT(std::abs(obs.state().dbeta), 0.01);
+  // At 20 rad/s it is still 0.8 rad/s off at 100 ms.
+  StateObserver slow(h, ObserverConfig{20.0});
+  slow.reset(wrong);
+  for (int k = 0; k < 100; ++k) slow.update(kDt, 0.0, rest.theta, rest.alpha, rest.beta);
+  EXPECT_GT(std::abs(slow.state().dalpha), 0.5);
+}
+
+// A kick the model does not know (4 rad/s on alpha' at rest, hanging down): the compensated
+// difference sees it in full after its window, as the plain difference does; the observer at
+// 200 rad/s still misses a third of it then.
+TEST(CompensatedDifference, SeesAKickInFullAfterItsWindowAsTheDifferenceDoes) {
+  const model::Coefficients h = model::coefficients(model::Params{});
+  const rig::EncoderSpec enc;
+  model::State x{0.0, -3.14159265358979323846, 0.0, 0.0, 0.0, 0.0};
+  CompensatedDifference comp(h, 10);
+  StateObserver obs(h, ObserverConfig{});
+  comp.reset(x);
+  obs.reset(x);
+  rig::RateEstimator ra(10);
+  double c = 0, o = 0, d = 0;
+  for (int k = 1; k <= 60; ++k) {
+    if (k == 41) x.dalpha += 4.0;
+    x = model::rk4_step(h, x, 0.0, kDt);
+    const double y[3] = {quantised(x.theta, enc.counts_theta), quantised(x.alpha, enc.counts_alpha),
+                         quantised(x.beta, enc.counts_beta)};
+    c = comp.update(kDt, 0.0, y[0], y[1], y[2]).dalpha - x.dalpha;
+    o = obs.update(kDt, 0.0, y[0], y[1], y[2]).dalpha - x.dalpha;
+    d = ra.add(static_cast<std::int64_t>(k) * 1000000, y[1]) - x.dalpha;
+    if (k == 50) {  // 10 samples after the kick
+      EXPECT_LT(std::abs(c), 0.25);
+      EXPECT_LT(std::abs(d), 0.35);
+      EXPECT_GT(std::abs(o), 1.0);
+    }
+  }
+  (void)c, (void)o, (void)d;
+}
+
+TEST(CompensatedDifference, IsExactForAConstantAccelerationAndPredictsUntilItsWindowIsFull) {
+  // Exact angles, a constant u from rest: the arm's rate (constant acceleration) is exact; the
+  // pendulum's (its acceleration changing as it swings) within 5e-3 rad/s, under 2 % of the plain
+  // difference's lag there (~0.3 rad/s at 30 ms; on the arm it is u w Δt / 2 = 0.25 rad/s).
+  const model::Coefficients h = model::coefficients(model::Params{});
+  model::State x{0.0, -3.14159265358979323846, 0.0, 0.0, 0.0, 0.0};
+  CompensatedDifference comp(h, 10);
+  comp.reset(x);
+  for (int k = 1; k <= 30; ++k) {
+    x = model::rk4_step(h, x, 50.0, kDt);
+    const model::State& e = comp.update(kDt, 50.0, x.theta, x.alpha, x.beta);
+    EXPECT_NEAR(e.dtheta, x.dtheta, 1e-9) << "sample " << k;
+    EXPECT_NEAR(e.dalpha, x.dalpha, 5e-3) << "sample " << k;
+  }
+  const model::State before = comp.state();
+  comp.update(0.0, 50.0, 9.0, 9.0, 9.0);
+  EXPECT_EQ(comp.state().theta, before.theta);
+}
+
+TEST(StateObserver, PredictsExactlyWhenTheMeasurementAgrees) {
+  // On the model's own trajectory with exact angles the innovation is zero: the estimate is the
+  // model's RK4 trajectory, also across a sample interval of 3 ms (three sub-steps).
+  const model::Coefficients h = model::coefficients(model::Params{});
+  model::State x{0.1, 0.3, -0.2, 1.0, -2.0, 3.0};
+  StateObserver obs(h, ObserverConfig{});
+  obs.reset(x);
+  for (int k = 0; k < 3; ++k) x = model::rk4_step(h, x, 5.0, kDt);
+  const model::State& e = obs.update(3 * kDt, 5.0, x.theta, x.alpha, x.beta);
+  EXPECT_NEAR(e.dalpha, x.dalpha, 1e-12);
+  EXPECT_NEAR(e.dbeta, x.dbeta, 1e-12);
+  // A repeated timestamp changes nothing.
+  const model::State before = obs.state();
+  obs.update(0.0, 5.0, 9.0, 9.0, 9.0);
+  EXPECT_EQ(obs.state().alpha, before.alpha);
+}
+
+TEST(ObserverConfig, RefusesBadValuesAndSaysWhich) {
+  EXPECT_TRUE(ObserverConfig{}.validate().empty());
+  ObserverConfig c;
+  c.bandwidth = 0;
+  c.max_step = 0.5;
+  const auto p = c.validate();
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_NE(p[0].find("observer_bandwidth must be in (0, 2000] rad/s, got 0"), std::string::npos);
+  EXPECT_NE(p[1].find("observer_max_step must be in (0, 0.01] s, got 0.5"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rdip::estimation

@@ -1,0 +1,57 @@
+// A model-based state observer for the encoder path: the rates the bridge can publish instead of
+// the windowed backward difference (rig::RateEstimator; hardware_bridge --rate-estimator
+// observer), and filtered sub-count angles (which the environment's deployed path also uses).
+//
+// Each encoder sample k at interval dt: predict with Eq. (6) under the arm acceleration applied
+// over the interval (RK4, sub-steps of at most 1 ms, §3.1), then correct each axis by its angle
+// innovation e = y - x̂⁻ (Luenberger form, one gain pair per axis):
+//   angle += l1 e,   rate += (l2 / dt) e,   l1 = 1 - p², l2 = (1 - p)², p = exp(-ω dt),
+// which places both eigenvalues of an axis's error dynamics (a double integrator sampled at dt)
+// at p: critically damped at `bandwidth` ω rad/s (a rate error e0 decays as e0 (1 + ωt) e^(-ωt)).
+// With the model exact, the error left is the encoders' quantisation, filtered at ω; a model
+// error a (rad/s²) biases the rate by about 2a/ω and the angle by a/ω². The backward difference
+// over w samples has no model bias but lags by ~w/2 samples: ~5 ms at the bridge's default
+// w = 10, a rate error of 1.5 rad/s at 300 rad/s², common in a swing. On a 4 s chirp-driven
+// swing through the rig's encoders (estimation_test.cpp) the rates' RMS error is 0.013 rad/s at
+// ω = 200 against the difference's 0.58, and 0.078 against 0.56 with the plant's masses and
+// moments 10 % off and l2 10 % short (0.10 at ω = 150, 0.056 at 300, 0.14 at 100).
+//
+// A pure value type (no allocation, no I/O), shared by the bridge and the environment's
+// deployed path (env::Encoders::rates), so training, evaluation and the rig see the same
+// estimate.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "model/dynamics.h"
+#include "model/params.h"
+
+namespace rdip::estimation {
+
+struct ObserverConfig {
+  double bandwidth = 200.0;  // ω [rad/s] of each axis's critically damped error decay
+  double max_step = 1e-3;    // prediction sub-step [s] (the physics step)
+  std::vector<std::string> validate() const;
+};
+
+class StateObserver {
+ public:
+  // h: the model the prediction uses (Table 2, or identified parameters).
+  StateObserver(const model::Coefficients& h, const ObserverConfig& config);
+  // Starts from x (e.g. the first sample's angles at rest).
+  void reset(const model::State& x) { x_ = x; }
+  // One encoder sample: u [rad/s²] was applied over the last dt [s]; y are the measured angles.
+  // dt <= 0 (a repeated timestamp) corrects nothing and returns the estimate as it was.
+  const model::State& update(double dt, double u, double theta, double alpha, double beta);
+  const model::State& state() const { return x_; }
+  const ObserverConfig& config() const { return config_; }
+
+ private:
+  model::Coefficients h_;
+  ObserverConfig config_;
+  model::State x_{};
+  double gain_dt_ = -1, l1_ = 0, l2_ = 0;  // the gains of the last dt
+};
+
+}  // namespace rdip::estimation
