@@ -2,8 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
 #include "env/batch_env.h"
 #include "model/dynamics.h"
+#include "tqc/policy.h"
 
 namespace rdip::mpc {
 namespace {
@@ -76,6 +82,50 @@ TEST(PlannedController, RefusesBadOptionsNamingThem) {
   auto misfit = PlannedController::create(wrong, env::EnvOptions{}, small(), nullptr);
   ASSERT_FALSE(misfit.ok());
   EXPECT_NE(misfit.message().find("obs 7"), std::string::npos) << misfit.message();
+}
+
+// Experiment driver, not a check (docs/training.md, session 13): how much of a fresh plan's
+// correction to the policy is noise. At every 8th step of 16 of the shipped policy's own Eq. (15)
+// episodes (400 steps), four fresh plans (the defaults: 64 samples over 1 s) with different seeds;
+// half the mean squared difference of two plans is the label noise's variance, the rest of the
+// plan's mean squared difference to the policy its systematic correction.
+//   build/libs/mpc/mpc_test --gtest_also_run_disabled_tests --gtest_filter='PlannedControllerProbe.*'
+TEST(PlannedControllerProbe, DISABLED_LabelNoise) {
+  auto policy = tqc::Policy::load(RDIP_SOURCE_DIR "/policies/rdip.rdpol");
+  ASSERT_TRUE(policy) << policy.message();
+  env::EnvOptions e;
+  e.ep_encoding = control::observation_encoding(policy->info());
+  e.rate_scale = policy->info().rate_scale, e.u_max = policy->info().u_max;
+  e.seed = 424242;
+  constexpr int kEnvs = 16, kPlans = 4;
+  auto env = env::BatchEnv::create(e, kEnvs);
+  auto pc = PlannedController::create(*policy, e, default_planning(), nullptr);
+  ASSERT_TRUE(env && pc);
+  env::StepOutput out;
+  std::vector<float> act(kEnvs);
+  double pairs = 0, to_policy = 0, by_second[4] = {};
+  long n = 0, n_pairs = 0, n_by_second[4] = {};
+  for (int k = 0; k < 400; ++k) {
+    policy->act(env->observations(), kEnvs, act.data());
+    for (int i = 0; k % 8 == 0 && i < kEnvs; ++i) {
+      double a[kPlans];
+      for (int j = 0; j < kPlans; ++j)
+        a[j] = pc->act(env->state(i), env->target(i), act[i], false, 1000003ull * k + 7919ull * i + j);
+      for (int p = 0; p < kPlans; ++p)
+        for (int q = p + 1; q < kPlans; ++q) pairs += (a[p] - a[q]) * (a[p] - a[q]), ++n_pairs;
+      const double d = (a[0] - act[i]) * (a[0] - act[i]);
+      to_policy += d, ++n;
+      const int b = std::min(3, env->episode_step(i) / 100);
+      by_second[b] += d, ++n_by_second[b];
+    }
+    env->step(act.data(), out);
+  }
+  const double noise = pairs / n_pairs / 2;
+  std::printf("%ld states: label noise std %.4f, plan - policy RMS %.4f, systematic correction std %.4f\n", n,
+              std::sqrt(noise), std::sqrt(to_policy / n), std::sqrt(std::max(0.0, to_policy / n - noise)));
+  for (int b = 0; b < 4; ++b)
+    std::printf("  second %d: plan - policy RMS %.4f (%ld states)\n", b, std::sqrt(by_second[b] / n_by_second[b]),
+                n_by_second[b]);
 }
 
 }  // namespace
