@@ -4,9 +4,13 @@
 # robustness conditions (parameters +-10 %, the rig's encoders, 1 and 2 ms latency, all
 # combined), once for the policy alone and once for the deployed controller (the policy with
 # the LQR catching near the target, --lqr-catch). Deterministic for a given seed.
+# With PLANNED=1 also the deployed controller as it runs here with planning at run time
+# (controller --plan --plan-samples 32, 5 ms of latency) through the rig's encoders with the
+# bridge's rate observer (hardware_bridge --rate-estimator observer): OUT/planned/ (about a
+# minute more on this VM).
 # Usage: evaluate_policy.sh [POLICY=policies/rdip.rdpol] [OUT=policies/report] [SEED=0]
 # Writes OUT/policy/ and OUT/deployed/ (report.json, matrix.csv, heatmap*.png each) and
-# OUT/summary.txt (both printouts). Run after scripts/build.sh (RDIP_BUILD_DIR, default build).
+# OUT/summary.txt (the printouts). Run after scripts/build.sh (RDIP_BUILD_DIR, default build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 policy=${1:-policies/rdip.rdpol}
@@ -15,6 +19,7 @@ seed=${3:-0}
 rdip=${RDIP_BUILD_DIR:-build}/services/rdip/rdip
 [[ -x $rdip ]] || { echo "evaluate_policy: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }
 mkdir -p "$out/policy" "$out/deployed"
+planned=(--plan --plan-samples 32 --plan-threads 2 --lqr-catch --encoders --rates observer --latency-ms 5)
 {
   echo "# rdip evaluate $policy --trials 20 --reward-episodes 100 --robustness --seed $seed"
   "$rdip" evaluate "$policy" --trials 20 --reward-episodes 100 --robustness --seed "$seed" --out-dir "$out/policy"
@@ -22,4 +27,10 @@ mkdir -p "$out/policy" "$out/deployed"
   echo "# the same with --lqr-catch (the deployed controller)"
   "$rdip" evaluate "$policy" --trials 20 --reward-episodes 100 --robustness --seed "$seed" --lqr-catch \
     --out-dir "$out/deployed"
+  if [[ ${PLANNED:-0} == 1 ]]; then
+    mkdir -p "$out/planned"
+    echo
+    echo "# rdip evaluate $policy --trials 20 --reward-episodes 100 --seed $seed ${planned[*]}"
+    "$rdip" evaluate "$policy" --trials 20 --reward-episodes 100 --seed "$seed" "${planned[@]}" --out-dir "$out/planned"
+  fi
 } | tee "$out/summary.txt"

@@ -1,0 +1,12 @@
+set terminal pngcairo size 640,560 font ',11'
+set output 'policies/report/planned/heatmap.png'
+set title 'Transition success rate (from row to column)'
+set xlabel 'target'
+set ylabel 'start'
+set xtics ('EP0' 0, 'EP1' 1, 'EP2' 2, 'EP3' 3)
+set ytics ('EP0' 0, 'EP1' 1, 'EP2' 2, 'EP3' 3)
+set yrange [3.5:-0.5]
+set xrange [-0.5:3.5]
+set cbrange [0:1]
+set palette defined (0 '#b2182b', 0.5 '#f7f7f7', 1 '#2166ac')
+plot 'policies/report/planned/matrix.csv' using 1:2:3 with image notitle, '' using 1:2:(sprintf('%.2f', $3)) with labels notitle
