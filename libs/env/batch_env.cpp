@@ -181,7 +181,8 @@ void BatchEnv::prime_encoders(int i) {
 
 // One encoder reading of instance i's state, as the bridge makes it every 1 ms, after a physics
 // step under u; without a new sample (set_state) the estimated rates stay as they were. A
-// model-based estimate replaces the quantised axes' angles and rates.
+// model-based estimate gives the quantised axes' rates; their angles stay the encoders', as the
+// bridge publishes them.
 void BatchEnv::sense(int i, bool new_sample, double u) {
   const State x = state(i);
   State& m = measured_[i];
@@ -202,7 +203,7 @@ void BatchEnv::sense(int i, bool new_sample, double u) {
                                       : compensated_[i].update(options_.dt, u, y.theta, y.alpha, y.beta);
   for (int j = 0; j < 3; ++j) {
     const Axis& a = kAxes[j];
-    if (options_.encoders.*a.counts > 0) m.*a.angle = e.*a.angle, m.*a.rate = e.*a.rate;
+    if (options_.encoders.*a.counts > 0) m.*a.rate = e.*a.rate;
   }
 }
 
@@ -328,8 +329,13 @@ void BatchEnv::save(BinaryWriter& w) const {
     w.put_vector(samples_);
     w.put_vector(rate_);
   }
-  if (!observer_.empty()) w.put_vector(observer_);
-  if (!compensated_.empty()) w.put_vector(compensated_);
+  // A model-based rate estimate: its kind, then what each instance's remembers (not its model or
+  // gains, which are the options').
+  if (options_.encoders.on() && options_.encoders.rates != RateEstimate::kDifference) {
+    w.put<std::int32_t>(static_cast<std::int32_t>(options_.encoders.rates));
+    for (const estimation::StateObserver& o : observer_) w.put(o.state());
+    for (const estimation::CompensatedDifference& c : compensated_) w.put(c.memory());
+  }
 }
 
 Status BatchEnv::load(BinaryReader& r) {
@@ -363,8 +369,23 @@ Status BatchEnv::load(BinaryReader& r) {
   if (s && !tmp.measured_.empty()) s = r.get_array(tmp.measured_.data(), N);
   if (s && !tmp.samples_.empty()) s = r.get_array(tmp.samples_.data(), N);
   if (s && !tmp.rate_.empty()) s = r.get_array(tmp.rate_.data(), N);
-  if (s && !tmp.observer_.empty()) s = r.get_array(tmp.observer_.data(), N);
-  if (s && !tmp.compensated_.empty()) s = r.get_array(tmp.compensated_.data(), N);
+  if (s && options_.encoders.on() && options_.encoders.rates != RateEstimate::kDifference) {
+    std::int32_t kind = -1;
+    s = r.get(kind);
+    if (s && kind != static_cast<std::int32_t>(options_.encoders.rates))
+      return Error{r.source() + ": environment snapshot of rate estimate " + std::to_string(kind) + " does not fit " +
+                   rate_estimate_name(options_.encoders.rates)};
+    for (estimation::StateObserver& o : tmp.observer_) {
+      State x;
+      if (s) s = r.get(x);
+      o.reset(x);
+    }
+    for (estimation::CompensatedDifference& c : tmp.compensated_) {
+      estimation::CompensatedDifference::Memory m;
+      if (s) s = r.get(m);
+      c.restore(m);
+    }
+  }
   if (!s) return s;
   *this = std::move(tmp);
   return Status::Ok();

@@ -567,6 +567,18 @@ TEST(BatchEnv, SnapshotResumesWithTheDeployedPathOptions) {
       ASSERT_EQ(oa.reward, ob.reward) << k;
     }
   }
+  // A snapshot of one rate estimate does not load into an environment of another.
+  EnvOptions o;
+  o.encoders = rig_encoders();
+  o.encoders.rates = RateEstimate::kObserver;
+  BinaryWriter w;
+  make(o, 2).save(w);
+  o.encoders.rates = RateEstimate::kCompensated;
+  BatchEnv c = make(o, 2);
+  BinaryReader r(w.bytes());
+  const Status st = c.load(r);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("snapshot of rate estimate 2 does not fit compensated"), std::string::npos) << st.message();
 }
 
 // The model-based rate estimates (EnvOptions::encoders.rates) on episodes driven by a swinging
@@ -618,6 +630,9 @@ TEST(BatchEnv, InvalidDeployedPathOptionsAreNamed) {
                         "encoders.observer_bandwidth must be in (0, 2000] rad/s, got -5",
                         "latency_steps must be in [0, substeps - 1 = 9], got 10", "param_spread must be in [0, 1)"})
     EXPECT_NE(env.message().find(s), std::string::npos) << env.message();
+  o = EnvOptions{};
+  o.encoders.rates = RateEstimate::kCompensated;  // without encoder counts
+  EXPECT_NE(o.validate().at(0).find("encoders.rates = compensated needs encoder counts"), std::string::npos);
   o = EnvOptions{};
   o.latency_steps = -1;
   EXPECT_NE(o.validate().at(0).find("latency_steps"), std::string::npos);

@@ -64,6 +64,9 @@ std::vector<std::string> EnvOptions::validate() const {
   if (encoders.rate_window < 1 || encoders.rate_window >= rig::RateEstimator::kMaxWindow)
     p.push_back("encoders.rate_window must be in [1, " + std::to_string(rig::RateEstimator::kMaxWindow - 1) +
                 "], got " + std::to_string(encoders.rate_window));
+  if (encoders.rates != RateEstimate::kDifference && !encoders.on())
+    p.push_back(std::string("encoders.rates = ") + rate_estimate_name(encoders.rates) +
+                " needs encoder counts (encoders.counts_theta, counts_alpha or counts_beta > 0)");
   if (encoders.rates == RateEstimate::kObserver) {
     estimation::ObserverConfig oc;
     oc.bandwidth = encoders.observer_bandwidth;

@@ -80,9 +80,10 @@ struct Encoders {
   int rate_window = 10;  // samples in the rate difference (the bridge's --rate-window default)
   // How the rates are estimated (the bridge's --rate-estimator): kDifference, the windowed
   // backward difference; kCompensated, the same with its lag removed by the model
-  // (estimation/compensated_difference.h); kObserver, the model-based observer, which also
-  // filters the angles (estimation/observer.h). The model ones predict on `params` (the
-  // nominal model, not an episode's param_spread draw) under the applied u.
+  // (estimation/compensated_difference.h); kObserver, the model-based observer
+  // (estimation/observer.h). The model ones predict on `params` (the nominal model, not an
+  // episode's param_spread draw) under the applied u; the angles stay the encoders' (as the
+  // bridge publishes them). Needs encoder counts (on()).
   RateEstimate rates = RateEstimate::kDifference;
   double observer_bandwidth = 200.0;  // [rad/s] (the bridge's --observer-bandwidth default)
   bool on() const { return counts_theta > 0 || counts_alpha > 0 || counts_beta > 0; }

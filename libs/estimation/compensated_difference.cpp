@@ -8,41 +8,42 @@ CompensatedDifference::CompensatedDifference(const model::Coefficients& h, int w
     : h_(h), window_(std::clamp(window, 1, kMaxWindow - 1)) {}
 
 void CompensatedDifference::reset(const model::State& x) {
-  x_ = x;
-  head_ = 1, filled_ = 1;
-  t_[0] = 0.0;
-  y_[0] = {x.theta, x.alpha, x.beta};
-  dv_[0] = {0.0, 0.0, 0.0};
+  m_.x = x;
+  m_.head = 1, m_.filled = 1;
+  m_.t[0] = 0.0;
+  m_.y[0] = {x.theta, x.alpha, x.beta};
+  m_.dv[0] = {0.0, 0.0, 0.0};
 }
 
 const model::State& CompensatedDifference::update(double dt, double u, double theta, double alpha, double beta) {
-  if (!(dt > 0)) return x_;
-  const model::State p = model::rk4_step(h_, x_, u, dt);
-  const int k = head_;
+  Memory& m = m_;
+  if (!(dt > 0)) return m.x;
+  const model::State p = model::rk4_step(h_, m.x, u, dt);
+  const int k = m.head;
   const int prev = (k + kMaxWindow - 1) % kMaxWindow;
-  t_[k] = t_[prev] + dt;
-  y_[k] = {theta, alpha, beta};
-  dv_[k] = {u * dt, p.dalpha - x_.dalpha, p.dbeta - x_.dbeta};
-  head_ = (k + 1) % kMaxWindow;
-  filled_ = std::min(filled_ + 1, kMaxWindow);
-  if (filled_ <= window_) {  // the window is not full yet: the model's prediction
-    x_ = p;
-    x_.theta = theta, x_.alpha = alpha, x_.beta = beta;
-    return x_;
+  m.t[k] = m.t[prev] + dt;
+  m.y[k] = {theta, alpha, beta};
+  m.dv[k] = {u * dt, p.dalpha - m.x.dalpha, p.dbeta - m.x.dbeta};
+  m.head = (k + 1) % kMaxWindow;
+  m.filled = std::min(m.filled + 1, kMaxWindow);
+  if (m.filled <= window_) {  // the window is not full yet: the model's prediction
+    m.x = p;
+    m.x.theta = theta, m.x.alpha = alpha, m.x.beta = beta;
+    return m.x;
   }
   const int old = (k + kMaxWindow - window_) % kMaxWindow;
-  const double span = t_[k] - t_[old];
+  const double span = m.t[k] - m.t[old];
   std::array<double, 3> v{};
   for (int a = 0; a < 3; ++a) {
-    double lag = 0;  // Σ Δv_j (t_k - midpoint of interval j) over the window's intervals
-    for (int m = 0; m < window_; ++m) {
-      const int j = (k + kMaxWindow - m) % kMaxWindow, jp = (j + kMaxWindow - 1) % kMaxWindow;
-      lag += dv_[j][a] * (t_[k] - 0.5 * (t_[j] + t_[jp]));
+    double lag = 0;  // Σ Δv_j (midpoint of interval j - t_{k-w}) over the window's intervals
+    for (int i = 0; i < window_; ++i) {
+      const int j = (k + kMaxWindow - i) % kMaxWindow, jp = (j + kMaxWindow - 1) % kMaxWindow;
+      lag += m.dv[j][a] * (0.5 * (m.t[j] + m.t[jp]) - m.t[old]);
     }
-    v[a] = (y_[k][a] - y_[old][a] + lag) / span;
+    v[a] = (m.y[k][a] - m.y[old][a] + lag) / span;
   }
-  x_ = {theta, alpha, beta, v[0], v[1], v[2]};
-  return x_;
+  m.x = {theta, alpha, beta, v[0], v[1], v[2]};
+  return m.x;
 }
 
 }  // namespace rdip::estimation

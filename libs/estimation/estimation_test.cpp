@@ -64,11 +64,11 @@ RateErrors swing(const model::Params& plant, double bandwidth, double seconds = 
 }
 
 TEST(StateObserver, TracksASwingFarCloserThanTheBackwardDifference) {
-  // Measured: observer 0.013, compensated 0.104, difference 0.58 rad/s RMS (observer.h).
+  // Measured: observer 0.013, compensated 0.041, difference 0.58 rad/s RMS (observer.h).
   const RateErrors r = swing(model::Params{}, 200.0);
   EXPECT_GT(r.max_pendulum_rate, 10.0);  // a real swing, not a wobble at rest
   EXPECT_LT(r.observer, 0.05 * r.difference) << r.observer << " vs " << r.difference;
-  EXPECT_LT(r.compensated, 0.25 * r.difference) << r.compensated << " vs " << r.difference;
+  EXPECT_LT(r.compensated, 0.15 * r.difference) << r.compensated << " vs " << r.difference;
 }
 
 TEST(StateObserver, StaysAheadOfTheDifferenceWithTheModelTenPercentOff) {
@@ -76,12 +76,12 @@ TEST(StateObserver, StaysAheadOfTheDifferenceWithTheModelTenPercentOff) {
   for (const model::FieldInfo& f : model::param_fields())
     if (f.kind == model::FieldKind::kMass || f.kind == model::FieldKind::kMoment) plant.*f.member *= 1.1;
   plant.l2 *= 0.9;
-  // Measured: observer 0.078, compensated 0.104, difference 0.56 rad/s RMS; a slower observer
+  // Measured: observer 0.078, compensated 0.059, difference 0.56 rad/s RMS; a slower observer
   // leans on the wrong model more.
   const RateErrors r = swing(plant, 200.0), slow = swing(plant, 50.0);
   EXPECT_GT(r.max_pendulum_rate, 10.0);
   EXPECT_LT(r.observer, 0.3 * r.difference) << r.observer << " vs " << r.difference;
-  EXPECT_LT(r.compensated, 0.3 * r.difference) << r.compensated << " vs " << r.difference;
+  EXPECT_LT(r.compensated, 0.2 * r.difference) << r.compensated << " vs " << r.difference;
   EXPECT_GT(slow.observer, 2 * r.observer);
 }
 
@@ -138,19 +138,21 @@ TEST(CompensatedDifference, SeesAKickInFullAfterItsWindowAsTheDifferenceDoes) {
   (void)c, (void)o, (void)d;
 }
 
-TEST(CompensatedDifference, IsExactForAConstantAccelerationAndPredictsUntilItsWindowIsFull) {
-  // Exact angles, a constant u from rest: the arm's rate (constant acceleration) is exact; the
-  // pendulum's (its acceleration changing as it swings) within 5e-3 rad/s, under 2 % of the plain
-  // difference's lag there (~0.3 rad/s at 30 ms; on the arm it is u w Δt / 2 = 0.25 rad/s).
+TEST(CompensatedDifference, IsExactForAHeldInputAndPredictsUntilItsWindowIsFull) {
+  // Exact angles; u = 50 from rest, then -40 from sample 15 on (a step inside the window): the
+  // arm's rate (its acceleration is u, held over each sample) is exact at every sample; the
+  // pendulum's (its acceleration changing as it swings) within 2e-3 rad/s, the midpoint rule's
+  // error. The plain difference lags by ~u w Δt / 2 = 0.25 rad/s on the arm before the step.
   const model::Coefficients h = model::coefficients(model::Params{});
   model::State x{0.0, -3.14159265358979323846, 0.0, 0.0, 0.0, 0.0};
   CompensatedDifference comp(h, 10);
   comp.reset(x);
-  for (int k = 1; k <= 30; ++k) {
-    x = model::rk4_step(h, x, 50.0, kDt);
-    const model::State& e = comp.update(kDt, 50.0, x.theta, x.alpha, x.beta);
+  for (int k = 1; k <= 40; ++k) {
+    const double u = k < 15 ? 50.0 : -40.0;
+    x = model::rk4_step(h, x, u, kDt);
+    const model::State& e = comp.update(kDt, u, x.theta, x.alpha, x.beta);
     EXPECT_NEAR(e.dtheta, x.dtheta, 1e-9) << "sample " << k;
-    EXPECT_NEAR(e.dalpha, x.dalpha, 5e-3) << "sample " << k;
+    EXPECT_NEAR(e.dalpha, x.dalpha, 2e-3) << "sample " << k;
   }
   const model::State before = comp.state();
   comp.update(0.0, 50.0, 9.0, 9.0, 9.0);

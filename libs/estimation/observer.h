@@ -1,6 +1,7 @@
 // A model-based state observer for the encoder path: the rates the bridge can publish instead of
 // the windowed backward difference (rig::RateEstimator; hardware_bridge --rate-estimator
-// observer), and filtered sub-count angles (which the environment's deployed path also uses).
+// observer). Its angle estimate is filtered too; the bridge and the environment publish the
+// encoders' angles beside its rates.
 //
 // Each encoder sample k at interval dt: predict with Eq. (6) under the arm acceleration applied
 // over the interval (RK4, sub-steps of at most 1 ms, §3.1), then correct each axis by its angle
@@ -14,7 +15,8 @@
 // w = 10, a rate error of 1.5 rad/s at 300 rad/s², common in a swing. On a 4 s chirp-driven
 // swing through the rig's encoders (estimation_test.cpp) the rates' RMS error is 0.013 rad/s at
 // ω = 200 against the difference's 0.58, and 0.078 against 0.56 with the plant's masses and
-// moments 10 % off and l2 10 % short (0.10 at ω = 150, 0.056 at 300, 0.14 at 100).
+// moments 10 % off and l2 10 % short (0.10 at ω = 150, 0.056 at 300, 0.14 at 100; the
+// compensated difference, compensated_difference.h: 0.041 and 0.059).
 //
 // A pure value type (no allocation, no I/O), shared by the bridge and the environment's
 // deployed path (env::Encoders::rates), so training, evaluation and the rig see the same

@@ -36,7 +36,7 @@ std::vector<std::string> EvalOptions::validate() const {
   if (reward_episodes < 1) p.push_back("reward_episodes must be >= 1");
   if (!(horizon_s > hold_s) || !(hold_s > 0)) p.push_back("need horizon_s > hold_s > 0");
   if (!(recover_s > 0) || !(settle_s >= 0)) p.push_back("need recover_s > 0 and settle_s >= 0");
-  if (!std::isfinite(impulse_dalpha) || !std::isfinite(impulse_dbeta)) p.push_back("impulses must be finite");
+  if (!std::isfinite(impulse_dalpha) || !std::isfinite(impulse_dbeta)) p.push_back("impulse_dalpha and impulse_dbeta must be finite");
   if (!(tolerance.angle > 0) || !(tolerance.rate > 0) || !(tolerance.arm_speed > 0))
     p.push_back("tolerances must be > 0");
   if (start_angle_noise < 0 || start_rate_noise < 0) p.push_back("start noise must be >= 0");

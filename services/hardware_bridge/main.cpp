@@ -249,11 +249,12 @@ class BridgeService {
   }
 
   // st's rates from its new angles (and, for the model-based estimates, the u the rig ran since
-  // the last sample: st.u, the last loop's). The first sample, and one after a gap of over
-  // 0.1 s, restarts a model-based estimate at rest at the measured angles.
+  // the last sample: st.u, the last loop's). The first sample, one after a gap of over 0.1 s and
+  // one stamped before the last (the rig restarted) restart a model-based estimate at rest at the
+  // measured angles.
   void estimate_rates(std::int64_t stamp_ns, rdip_rt_State& st) {
     const double dt = 1e-9 * static_cast<double>(stamp_ns - last_stamp_);
-    const bool restart = last_stamp_ == 0 || dt > 0.1;
+    const bool restart = last_stamp_ == 0 || dt > 0.1 || dt < 0;
     last_stamp_ = stamp_ns;
     if (rates_ == env::RateEstimate::kDifference) {
       st.dtheta = rt_.add(stamp_ns, st.theta);
