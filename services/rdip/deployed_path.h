@@ -1,5 +1,6 @@
 // The deployed sensing path on a command line (rdip evaluate, rdip demos, rdip finetune): the
-// rig's quantised encoders with the bridge's rate estimate (its backward difference or observer), and the controller's latency within the agent step
+// rig's quantised encoders with the bridge's rate estimate (--rates: the backward difference,
+// compensated or not, or the observer), and the controller's latency within the agent step
 // (env::EnvOptions::encoders, latency_steps; docs/environment.md). One spelling and one check.
 #pragma once
 
