@@ -20,7 +20,6 @@
 #pragma once
 
 #include <array>
-#include <cstdint>
 
 #include "model/dynamics.h"
 #include "model/params.h"

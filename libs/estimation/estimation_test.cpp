@@ -135,7 +135,6 @@ TEST(CompensatedDifference, SeesAKickInFullAfterItsWindowAsTheDifferenceDoes) {
       EXPECT_GT(std::abs(o), 1.0);
     }
   }
-  (void)c, (void)o, (void)d;
 }
 
 TEST(CompensatedDifference, IsExactForAHeldInputAndPredictsUntilItsWindowIsFull) {

@@ -8,8 +8,9 @@ namespace rdip::estimation {
 
 std::vector<std::string> ObserverConfig::validate() const {
   std::vector<std::string> p;
-  if (!(bandwidth > 0 && bandwidth <= 2000))
-    p.push_back("observer_bandwidth must be in (0, 2000] rad/s, got " + format_number(bandwidth));
+  if (!(bandwidth > 0 && bandwidth <= kMaxBandwidth))
+    p.push_back("observer_bandwidth must be in (0, " + format_number(kMaxBandwidth) + "] rad/s, got " +
+                format_number(bandwidth));
   if (!(max_step > 0 && max_step <= 0.01))
     p.push_back("observer_max_step must be in (0, 0.01] s, got " + format_number(max_step));
   return p;

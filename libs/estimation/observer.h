@@ -32,6 +32,7 @@
 namespace rdip::estimation {
 
 struct ObserverConfig {
+  static constexpr double kMaxBandwidth = 2000.0;  // [rad/s]; bandwidth in (0, kMaxBandwidth]
   double bandwidth = 200.0;  // ω [rad/s] of each axis's critically damped error decay
   double max_step = 1e-3;    // prediction sub-step [s] (the physics step)
   std::vector<std::string> validate() const;

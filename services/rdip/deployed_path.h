@@ -11,6 +11,7 @@
 #include "core/format.h"
 #include "core/result.h"
 #include "env/options.h"
+#include "estimation/observer.h"
 
 namespace rdip::cli {
 
@@ -47,8 +48,10 @@ inline Status apply_deployed_path(const DeployedPathArgs& a, env::EnvOptions& e)
   if (a.encoders) e.encoders = env::rig_encoders();
   e.encoders.rates = *rates;
   e.encoders.observer_bandwidth = a.observer_bandwidth;
-  if (*rates == env::RateEstimate::kObserver && !(a.observer_bandwidth > 0 && a.observer_bandwidth <= 2000))
-    return Error{"--observer-bandwidth must be in (0, 2000] rad/s, got " + format_number(a.observer_bandwidth)};
+  constexpr double kMax = estimation::ObserverConfig::kMaxBandwidth;
+  if (*rates == env::RateEstimate::kObserver && !(a.observer_bandwidth > 0 && a.observer_bandwidth <= kMax))
+    return Error{"--observer-bandwidth must be in (0, " + format_number(kMax) + "] rad/s, got " +
+                 format_number(a.observer_bandwidth)};
   e.latency_steps = env::latency_steps_for(a.latency_ms, e.dt);
   return Status::Ok();
 }
