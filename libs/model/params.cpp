@@ -138,6 +138,19 @@ Status set_param(Params& p, std::string_view assignment) {
   return Status::Ok();
 }
 
+Result<Params> params_from_options(const std::string& path, const std::vector<std::string>& sets,
+                                   const Params& base) {
+  Params p = base;
+  if (!path.empty()) {
+    auto loaded = load_params_yaml(path);
+    if (!loaded) return loaded;
+    p = *loaded;
+  }
+  for (const std::string& assignment : sets)
+    if (Status st = set_param(p, assignment); !st) return Error{st.message()};
+  return p;
+}
+
 std::string to_yaml(const Params& p) {
   std::string out = "# RDIP parameters (SI units), names as in the paper's Table 2\n";
   for (const auto& f : param_fields())

@@ -59,6 +59,11 @@ Result<Params> load_params_yaml(const std::string& path);
 Result<Params> parse_params_yaml(const std::string& text, const std::string& source = "<string>");
 // Applies NAME=VALUE (as given to --set); the result is not validated here.
 Status set_param(Params& p, std::string_view assignment);
+// A tool's model from its options: the file at `path` (over Table 2) when path is not empty,
+// else `base`; then each NAME=VALUE of `sets` in order. Errors are load_params_yaml's and
+// set_param's. The result is not validated here (callers validate it with the rest of their config).
+Result<Params> params_from_options(const std::string& path, const std::vector<std::string>& sets,
+                                   const Params& base = {});
 // Writes every field, in Table 2 order, with full precision; load_params_yaml reads it back exactly.
 std::string to_yaml(const Params& p);
 

@@ -113,6 +113,31 @@ TEST(Params, LoadFromFile) {
   EXPECT_FALSE(load_params_yaml("/nonexistent/params.yaml").ok());
 }
 
+TEST(Params, FromOptionsLoadsTheFileThenAppliesTheSetsInOrder) {
+  const std::string path = testing::TempDir() + "params_from_options.yaml";
+  std::ofstream(path) << "M1: 0.19\nc1: 1e-5\n";
+  Params base;
+  base.M2 = 0.5;  // kept without a file, replaced (by Table 2 over the file) with one
+  auto without_file = params_from_options("", {"c1=0", "c1=2e-6"}, base);
+  ASSERT_TRUE(without_file.ok()) << without_file.message();
+  EXPECT_EQ(without_file->M2, 0.5);
+  EXPECT_EQ(without_file->c1, 2e-6);
+  auto with_file = params_from_options(path, {"M1=0.2"}, base);
+  ASSERT_TRUE(with_file.ok()) << with_file.message();
+  EXPECT_EQ(with_file->M1, 0.2);
+  EXPECT_EQ(with_file->c1, 1e-5);
+  EXPECT_EQ(with_file->M2, Params{}.M2);
+}
+
+TEST(Params, FromOptionsNamesTheFileOrTheAssignment) {
+  auto missing = params_from_options("/nonexistent/params.yaml", {});
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.message().find("/nonexistent/params.yaml"), std::string::npos) << missing.message();
+  auto bad_set = params_from_options("", {"c1=0", "mass=1"});
+  ASSERT_FALSE(bad_set.ok());
+  EXPECT_NE(bad_set.message().find("unknown parameter 'mass'"), std::string::npos) << bad_set.message();
+}
+
 TEST(Params, CoefficientsOfEq3) {
   const Params p;
   const Coefficients h = coefficients(p);

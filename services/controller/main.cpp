@@ -214,9 +214,9 @@ int main(int argc, char** argv) {
     for (int i = 0; i < 6; ++i) c.lqr.q[i] = q[i];
   c.lqr.dt = c.period_ms * 1e-3;
   if (auto p = c.validate(); !p.empty()) return bad_config(join_problems(p));
-  model::Params params;
-  for (const auto& s : sets)
-    if (auto st = model::set_param(params, s); !st) return bad_config(st.message());
+  auto set = model::params_from_options("", sets);
+  if (!set) return bad_config(set.message());
+  const model::Params params = *set;
   if (auto p = model::validate(params); !p.empty()) return bad_config(join_problems(p));
   auto lqr = control::LqrController::create(params, c.lqr);
   if (!lqr) return bad_config(lqr.message());

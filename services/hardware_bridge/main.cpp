@@ -407,19 +407,12 @@ int main(int argc, char** argv) {
   app.add_flag("--autostart", c.autostart, "ACTIVATE at start");
   app.add_option("--duration", c.duration, "stop after this many seconds (0: until a signal)");
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "hardware_bridge")) return *exit_status;
-  if (!params_file.empty()) {
-    auto p = model::load_params_yaml(params_file);
-    if (!p) {
-      std::fprintf(stderr, "hardware_bridge: --params: %s\n", p.message().c_str());
-      return 2;
-    }
+  if (auto p = model::params_from_options(params_file, sets, c.params); p)
     c.params = *p;
+  else {
+    std::fprintf(stderr, "hardware_bridge: %s\n", p.message().c_str());
+    return 2;
   }
-  for (const std::string& a : sets)
-    if (auto st = model::set_param(c.params, a); !st) {
-      std::fprintf(stderr, "hardware_bridge: --set %s: %s\n", a.c_str(), st.message().c_str());
-      return 2;
-    }
   if (auto p = c.validate(); !p.empty()) {
     std::fprintf(stderr, "hardware_bridge: %s\n", join_problems(p).c_str());
     return 2;

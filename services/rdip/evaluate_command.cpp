@@ -172,20 +172,13 @@ int run_evaluate(EvaluateArgs a) {
     report_error(kWho, policy.message());
     return kBadInput;
   }
-  if (!a.params_path.empty()) {
-    auto p = model::load_params_yaml(a.params_path);
-    if (!p) {
-      report_error(kWho, p.message());
-      return kBadInput;
-    }
+  if (auto p = model::params_from_options(a.params_path, a.sets, a.eval.env.params); p)
     a.eval.env.params = *p;
+  else {
+    report_error(kWho, p.message());
+    return kBadInput;
   }
   for (std::size_t i = 0; i < a.lqr_q.size() && i < a.eval.lqr.q.size(); ++i) a.eval.lqr.q[i] = a.lqr_q[i];
-  for (const auto& s : a.sets)
-    if (auto st = model::set_param(a.eval.env.params, s); !st) {
-      report_error(kWho, st.message());
-      return kBadInput;
-    }
   if (auto st = apply_deployed_path(a, a.eval.env); !st) {
     report_error(kWho, st.message());
     return kBadInput;

@@ -56,14 +56,10 @@ std::string pendulum_json(const sysid::PendulumEstimate& e) {
 }
 
 int run_identify(IdentifyArgs a) {
-  model::Params table2;  // the paper's values (CAD and identified), or the user's measured file
-  if (!a.params_path.empty()) {
-    auto p = model::load_params_yaml(a.params_path);
-    if (!p) return report_error(kWho, p.message()), kBadInput;
-    table2 = *p;
-  }
-  for (const auto& s : a.sets)
-    if (auto st = model::set_param(table2, s); !st) return report_error(kWho, st.message()), kBadInput;
+  // The paper's values (CAD and identified), or the user's measured file and values.
+  auto measured = model::params_from_options(a.params_path, a.sets);
+  if (!measured) return report_error(kWho, measured.message()), kBadInput;
+  const model::Params table2 = *measured;
   if (auto p = model::validate(table2); !p.empty()) return report_error(kWho, join_problems(p)), kBadInput;
   for (const auto& name : a.fix) {
     auto it = std::find_if(a.fit.free.begin(), a.fit.free.end(), [&](const auto& f) { return f.name == name; });

@@ -68,15 +68,9 @@ Result<model::State> parse_x0(const std::string& text) {
 }
 
 Result<model::Params> load_params(const SimArgs& args) {
-  model::Params p;
-  if (!args.params_path.empty()) {
-    auto loaded = model::load_params_yaml(args.params_path);
-    if (!loaded) return Error{loaded.message()};
-    p = *loaded;
-  }
-  for (const std::string& assignment : args.sets)
-    if (Status s = model::set_param(p, assignment); !s) return Error{s.message()};
-  if (auto problems = model::validate(p); !problems.empty())
+  auto p = model::params_from_options(args.params_path, args.sets);
+  if (!p) return p;
+  if (auto problems = model::validate(*p); !problems.empty())
     return Error{"invalid parameters: " + model::join_problems(problems)};
   return p;
 }

@@ -233,13 +233,9 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.env.latency_steps = env::latency_steps_for(a.latency_ms, c.env.dt);
   c.env.param_spread = a.param_spread;
   c.env.episode_steps = a.episode_steps;
-  if (!a.params_path.empty()) {
-    auto p = model::load_params_yaml(a.params_path);
-    if (!p) return Error{p.message()};
-    c.env.params = *p;
-  }
-  for (const auto& s : a.sets)
-    if (auto st = model::set_param(c.env.params, s); !st) return Error{st.message()};
+  auto params = model::params_from_options(a.params_path, a.sets, c.env.params);
+  if (!params) return Error{params.message()};
+  c.env.params = *params;
   c.tqc.seed = a.seed;
   c.tqc.batch_size = a.batch;
   c.tqc.actor_hidden = a.actor_hidden;

@@ -54,19 +54,12 @@ int main(int argc, char** argv) {
   c.env.latency_steps = env::latency_steps_for(latency_ms, c.env.dt);
   c.env.ep_encoding = ep_encoding == "onehot" ? env::EpEncoding::kOneHot : env::EpEncoding::kScalar;
   c.env.reward = reward == "printed" ? env::RewardForm::kPrinted : env::RewardForm::kCorrected;
-  if (!params_path.empty()) {
-    auto p = model::load_params_yaml(params_path);
-    if (!p) {
-      std::fprintf(stderr, "sim_worker: %s\n", p.message().c_str());
-      return 2;
-    }
+  if (auto p = model::params_from_options(params_path, sets, c.env.params); p)
     c.env.params = *p;
+  else {
+    std::fprintf(stderr, "sim_worker: %s\n", p.message().c_str());
+    return 2;
   }
-  for (const auto& s : sets)
-    if (auto st = model::set_param(c.env.params, s); !st) {
-      std::fprintf(stderr, "sim_worker: %s\n", st.message().c_str());
-      return 2;
-    }
   if (auto p = c.validate(); !p.empty()) {
     std::fprintf(stderr, "sim_worker: config: %s\n", join_problems(p).c_str());
     return 2;

@@ -164,13 +164,9 @@ int main(int argc, char** argv) {
   int cpu = -1;
   app.add_option("--cpu", cpu, "pin the 1 kHz loop to this CPU (-1: not pinned)");
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "virtual_rig")) return *exit_status;
-  if (!params_file.empty()) {
-    auto p = model::load_params_yaml(params_file);
-    if (!p) return fail_config(p.message());
-    c.rig.params = *p;
-  }
-  for (const auto& s : sets)
-    if (auto st = model::set_param(c.rig.params, s); !st) return fail_config(st.message());
+  auto params = model::params_from_options(params_file, sets, c.rig.params);
+  if (!params) return fail_config(params.message());
+  c.rig.params = *params;
   if (!x0.empty()) {
     double v[6];
     if (std::sscanf(x0.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5]) != 6)
