@@ -262,26 +262,23 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
         return Error{"demos: " + f + " does not fit this environment: " + m};
       return d;
     };
-    std::vector<std::size_t> sizes;
+    // Each file is read once (a file rewritten between two reads cannot mix two versions).
+    std::vector<Demos> files;
     std::size_t total = 0;
     for (const std::string& f : cfg.demos) {
       auto d = load_checked(f);
       if (!d) return Error{d.message()};
-      sizes.push_back(d->size());
       total += d->size();
+      files.push_back(std::move(*d));
     }
     if (total == 0) return Error{"demos: the files hold no transitions"};
     auto ds = replay::ReplayStore::create({cfg.tqc.obs_size, cfg.tqc.act_size}, total);
     if (!ds) return Error{ds.message()};
-    for (std::size_t k = 0; k < cfg.demos.size(); ++k) {
-      auto d = load_checked(cfg.demos[k]);
-      if (!d) return Error{d.message()};
-      if (d->size() != sizes[k])
-        return Error{"demos: " + cfg.demos[k] + " changed while it was read (" + std::to_string(sizes[k]) + " then " +
-                     std::to_string(d->size()) + " transitions); start again"};
-      const std::size_t O = static_cast<std::size_t>(d->obs_size), A = static_cast<std::size_t>(d->act_size);
-      for (std::size_t i = 0; i < d->size(); ++i)
-        (void)ds->add(&d->obs[i * O], &d->act[i * A], d->reward[i], &d->next_obs[i * O], d->terminal[i] > 0.5f);
+    for (Demos& d : files) {
+      const std::size_t O = static_cast<std::size_t>(d.obs_size), A = static_cast<std::size_t>(d.act_size);
+      for (std::size_t i = 0; i < d.size(); ++i)
+        (void)ds->add(&d.obs[i * O], &d.act[i * A], d.reward[i], &d.next_obs[i * O], d.terminal[i] > 0.5f);
+      d = Demos{};  // freed as soon as it is stored
     }
     impl->demo_store.emplace(std::move(*ds));
     impl->demo_mix = {&*impl->demo_store,
