@@ -98,9 +98,9 @@ TEST(EvaluateCli, DeployedPathOptionsApplyToTheMainEvaluation) {
   // The bridge's model-based rate estimates (--rates), said and recorded; and the recovery's impulse.
   const auto o = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--encoders",
                               "--rates", "observer", "--observer-bandwidth", "150", "--impulse-dalpha", "3.5",
-                              "--recover-s", "2.5", "--out-dir", dir});
+                              "--impulse-spread", "0.1", "--recover-s", "2.5", "--out-dir", dir});
   ASSERT_EQ(o.exit_code, 0) << o.err;
-  EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"impulse_dalpha\": 3.5, \"impulse_dbeta\": 6, \"recover_s\": 2.5"),
+  EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"impulse_dalpha\": 3.5, \"impulse_dbeta\": 6, \"impulse_spread\": 0.1, \"recover_s\": 2.5"),
             std::string::npos);
   EXPECT_NE(o.out.find("counts (rates by the observer, 150 rad/s), latency 0 ms"), std::string::npos) << o.out;
   EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"rates\": \"observer\", \"observer_bandwidth\": 150}"),
@@ -168,6 +168,7 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{zero_policy("evaluate_cli_z18.rdpol"), "--plan-samples", "8"}, "--plan-samples requires --plan"},
            {{zero_policy("evaluate_cli_z19.rdpol"), "--plan", "--plan-threads", "0"}, "plan_threads must be >= 1"},
            {{zero_policy("evaluate_cli_z23.rdpol"), "--recover-s", "0"}, "need recover_s > 0"},
+           {{zero_policy("evaluate_cli_z24.rdpol"), "--impulse-spread", "2"}, "impulse_spread must be in [0, 1]"},
            {{zero_policy("evaluate_cli_z20.rdpol"), "--encoders", "--rates", "kalman"},
             "--rates: unknown rate estimate \"kalman\" (difference, compensated or observer)"},
            {{zero_policy("evaluate_cli_z21.rdpol"), "--rates", "observer"}, "--rates observer needs --encoders"},

@@ -37,6 +37,7 @@ std::vector<std::string> EvalOptions::validate() const {
   if (!(horizon_s > hold_s) || !(hold_s > 0)) p.push_back("need horizon_s > hold_s > 0");
   if (!(recover_s > 0) || !(settle_s >= 0)) p.push_back("need recover_s > 0 and settle_s >= 0");
   if (!std::isfinite(impulse_dalpha) || !std::isfinite(impulse_dbeta)) p.push_back("impulse_dalpha and impulse_dbeta must be finite");
+  if (!(impulse_spread >= 0 && impulse_spread <= 1)) p.push_back("impulse_spread must be in [0, 1]");
   if (!(tolerance.angle > 0) || !(tolerance.rate > 0) || !(tolerance.arm_speed > 0))
     p.push_back("tolerances must be > 0");
   if (start_angle_noise < 0 || start_rate_noise < 0) p.push_back("start noise must be >= 0");
@@ -366,7 +367,10 @@ Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& option
     for (int i = 0; i < n; ++i) {
       State x = roll.env().state(i);
       const bool on_beta = (i / o.trials) % 2 == 1;
-      (on_beta ? x.dbeta : x.dalpha) += on_beta ? o.impulse_dbeta : o.impulse_dalpha;
+      // The spread's draws come after every start's, and only with a spread (without one the
+      // generator's sequence is as before it existed).
+      const double scale = o.impulse_spread > 0 ? rng.uniform(1 - o.impulse_spread, 1 + o.impulse_spread) : 1.0;
+      (on_beta ? x.dbeta : x.dalpha) += scale * (on_beta ? o.impulse_dbeta : o.impulse_dalpha);
       roll.env().set_state(i, x);  // the same episode: its parameters and sensors go on
       roll.reset_inside(i);
     }
@@ -571,8 +575,10 @@ std::string to_json(const EvalReport& report, const EvalOptions& o, const std::s
                 r.worst_transition_rate(), r.worst_hold_rate(), r.mean_reward, r.reward_episodes,
                 o.env.reward == env::RewardForm::kPrinted ? "printed" : "corrected");
   s += buf;
-  std::snprintf(buf, sizeof buf, "  \"recovery\": {\"impulse_dalpha\": %g, \"impulse_dbeta\": %g, \"recover_s\": %g, \"rates\": ",
-                o.impulse_dalpha, o.impulse_dbeta, o.recover_s);
+  std::snprintf(buf, sizeof buf,
+                "  \"recovery\": {\"impulse_dalpha\": %g, \"impulse_dbeta\": %g, \"impulse_spread\": %g, "
+                "\"recover_s\": %g, \"rates\": ",
+                o.impulse_dalpha, o.impulse_dbeta, o.impulse_spread, o.recover_s);
   s += buf + rate_rows(r.recovery, ", ") + "}";
   if (r.reward_episodes > 0) s += ",\n  \"reward_breakdown\": " + breakdown_json(r.reward_breakdown, o.hold_s);
   if (!robustness.empty()) {

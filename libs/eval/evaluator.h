@@ -39,6 +39,10 @@ struct EvalOptions {
   int reward_episodes = 100;
   double impulse_dalpha = 4.0;  // [rad/s] added to alpha' in the alpha recovery case
   double impulse_dbeta = 6.0;   // [rad/s] added to beta' in the beta recovery case
+  // Each recovery trial's impulse times U(1 - s, 1 + s) (0: every trial the stated impulse).
+  // Recovery from a given size can depend on it in bands (a re-catch after a loop succeeds or
+  // not by the size): a spread averages a range instead of one point of it.
+  double impulse_spread = 0.0;
   double settle_s = 2.0;        // at the equilibrium before the impulse
   double recover_s = 3.0;       // back within tolerance by then, and held for hold_s after
   std::uint64_t seed = 0;

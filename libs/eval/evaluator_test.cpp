@@ -314,5 +314,35 @@ TEST(Evaluator, BlockMeansAreThePapersTenEpisodeAverages) {
   EXPECT_NE(few.message().find("fewer than one block of 10"), std::string::npos) << few.message();
 }
 
+// The impulse's spread: the deployed do-nothing controller (the LQR alone) recovers EP3 from
+// an alpha' impulse up to ~1.2 rad/s and from none of 1.45; spread by +-30 % over its trials,
+// some of the 1.45 impulses fall below the edge and some above.
+TEST(Evaluator, ImpulseSpreadDrawsEachTrialsImpulseAroundTheStatedOne) {
+  tqc::Policy policy = zero_policy();
+  EvalOptions o;
+  o.trials = 20;
+  o.reward_episodes = 1;
+  o.lqr_catch = true;
+  o.impulse_dalpha = 1.45;
+  auto fixed = evaluate(policy, o);
+  ASSERT_TRUE(fixed.ok()) << fixed.message();
+  EXPECT_EQ(fixed->recovery[3][0].successes, 0);
+  o.impulse_spread = 0.3;
+  auto spread = evaluate(policy, o);
+  ASSERT_TRUE(spread.ok()) << spread.message();
+  EXPECT_GT(spread->recovery[3][0].successes, 0);
+  EXPECT_LT(spread->recovery[3][0].successes, 20);
+  // The matrix is drawn before the impulses: the spread leaves it as it was.
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) EXPECT_EQ(spread->matrix[i][j].successes, fixed->matrix[i][j].successes);
+  EXPECT_NE(to_json(*spread, o, "zero.rdpol").find("\"impulse_spread\": 0.3"), std::string::npos);
+  for (double bad : {-0.1, 1.5}) {
+    o.impulse_spread = bad;
+    auto r = evaluate(policy, o);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.message().find("impulse_spread"), std::string::npos) << r.message();
+  }
+}
+
 }  // namespace
 }  // namespace rdip::eval

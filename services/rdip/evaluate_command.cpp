@@ -258,6 +258,9 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
   c->add_option("--max-arm-speed", a->eval.env.limits.max_arm_speed, "Arm speed limit that fails a trial [rad/s]")->capture_default_str();
   c->add_option("--impulse-dalpha", a->eval.impulse_dalpha, "Recovery: the impulse added to alpha' [rad/s]")->capture_default_str();
   c->add_option("--impulse-dbeta", a->eval.impulse_dbeta, "Recovery: the impulse added to beta' [rad/s]")->capture_default_str();
+  c->add_option("--impulse-spread", a->eval.impulse_spread,
+                "Recovery: each trial's impulse times U(1-S, 1+S) (0: the stated impulses)")
+      ->capture_default_str();
   c->add_option("--recover-s", a->eval.recover_s, "Recovery: back within tolerance by this long after the impulse [s]")
       ->capture_default_str();
   c->add_option("--params", a->params_path, "Model parameter YAML (robustness: evaluate off the training model)");
