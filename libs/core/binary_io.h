@@ -18,6 +18,15 @@ namespace rdip {
 
 static_assert(std::endian::native == std::endian::little, "rdip's binary files are little-endian");
 
+// FNV-1a, 64 bit, of n bytes, continuing from h: guards against truncation, bit rot and a changed
+// file, not against tampering.
+inline constexpr std::uint64_t kFnv1aStart = 0xcbf29ce484222325ULL;
+inline std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = kFnv1aStart) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ULL;
+  return h;
+}
+
 class BinaryWriter {
  public:
   template <class T>

@@ -14,12 +14,6 @@ constexpr std::uint32_t kVersion = 1;
 constexpr std::uint32_t kMaxDim = 1 << 16;
 constexpr std::uint32_t kMaxLayers = 64;
 
-// FNV-1a, 64 bit: guards against truncation and bit rot, not against tampering.
-std::uint64_t fnv1a(const std::uint8_t* p, std::size_t n) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ULL;
-  return h;
-}
 
 }  // namespace
 

@@ -27,6 +27,13 @@ void Demos::add(const float* o, const float* a, float r, const float* next, bool
   terminal.push_back(term ? 1.0f : 0.0f);
 }
 
+std::uint64_t Demos::checksum() const {
+  std::uint64_t h = kFnv1aStart;
+  for (const std::vector<float>* v : {&obs, &act, &reward, &next_obs, &terminal, &label})
+    h = fnv1a(v->data(), v->size() * sizeof(float), h);
+  return h;
+}
+
 std::string environment_key(const env::EnvOptions& e) {
   char buf[512];
   std::snprintf(buf, sizeof buf,

@@ -41,6 +41,8 @@ struct Demos {
   std::vector<float> obs, act, reward, next_obs, terminal, label;
 
   std::size_t size() const { return reward.size(); }
+  // FNV-1a over the transitions and labels: two reads of a file agree on it unless it changed.
+  std::uint64_t checksum() const;
   // `l`: the label (null: the label is `a`).
   void add(const float* o, const float* a, float r, const float* next, bool term, const float* l = nullptr);
   // What the trainer's environment must match: "" when it does, else what differs.

@@ -45,6 +45,21 @@ TEST(Demos, RoundTripsExactly) {
   EXPECT_DOUBLE_EQ(r->rate_scale, 0.1);
 }
 
+// The checksum follows the contents (the trainer compares two reads of a file by it): a round
+// trip keeps it, any changed value at the same size changes it.
+TEST(Demos, ChecksumChangesWithAnyValueAtTheSameSize) {
+  const std::string f = testing::TempDir() + "demos_sum.bin";
+  const Demos d = three(4);
+  ASSERT_TRUE(save_demos(f, d).ok());
+  EXPECT_EQ(load_demos(f)->checksum(), d.checksum());
+  for (std::vector<float> Demos::*v : {&Demos::obs, &Demos::act, &Demos::reward, &Demos::next_obs,
+                                       &Demos::terminal, &Demos::label}) {
+    Demos e = d;
+    (e.*v)[1] += 0.5f;
+    EXPECT_NE(e.checksum(), d.checksum());
+  }
+}
+
 TEST(Demos, KeepsLabelsApartFromTheActions) {
   const std::string f = testing::TempDir() + "demos_labels.bin";
   Demos d = three(4);

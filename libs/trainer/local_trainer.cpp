@@ -251,7 +251,8 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
     for (int t : cfg.catch_targets) impl->catch_for[static_cast<std::size_t>(t)] = true;
   }
   if (!cfg.demos.empty()) {
-    // Two passes, so that only one file is held beside the store: check and count, then copy.
+    // Two passes, so that only one file is held beside the store: check and count, then copy; a
+    // file whose contents differ between the passes (rewritten meanwhile) is refused.
     auto load_checked = [&](const std::string& f) -> Result<Demos> {
       auto d = load_demos(f);
       if (!d) return Error{"demos: " + d.message()};
@@ -262,23 +263,24 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
         return Error{"demos: " + f + " does not fit this environment: " + m};
       return d;
     };
-    // Each file is read once (a file rewritten between two reads cannot mix two versions).
-    std::vector<Demos> files;
+    std::vector<std::uint64_t> sums;
     std::size_t total = 0;
     for (const std::string& f : cfg.demos) {
       auto d = load_checked(f);
       if (!d) return Error{d.message()};
+      sums.push_back(d->checksum());
       total += d->size();
-      files.push_back(std::move(*d));
     }
     if (total == 0) return Error{"demos: the files hold no transitions"};
     auto ds = replay::ReplayStore::create({cfg.tqc.obs_size, cfg.tqc.act_size}, total);
     if (!ds) return Error{ds.message()};
-    for (Demos& d : files) {
-      const std::size_t O = static_cast<std::size_t>(d.obs_size), A = static_cast<std::size_t>(d.act_size);
-      for (std::size_t i = 0; i < d.size(); ++i)
-        (void)ds->add(&d.obs[i * O], &d.act[i * A], d.reward[i], &d.next_obs[i * O], d.terminal[i] > 0.5f);
-      d = Demos{};  // freed as soon as it is stored
+    for (std::size_t k = 0; k < cfg.demos.size(); ++k) {
+      auto d = load_checked(cfg.demos[k]);
+      if (!d) return Error{d.message()};
+      if (d->checksum() != sums[k]) return Error{"demos: " + cfg.demos[k] + " changed while it was read; start again"};
+      const std::size_t O = static_cast<std::size_t>(d->obs_size), A = static_cast<std::size_t>(d->act_size);
+      for (std::size_t i = 0; i < d->size(); ++i)
+        (void)ds->add(&d->obs[i * O], &d->act[i * A], d->reward[i], &d->next_obs[i * O], d->terminal[i] > 0.5f);
     }
     impl->demo_store.emplace(std::move(*ds));
     impl->demo_mix = {&*impl->demo_store,
