@@ -6,7 +6,7 @@
 # the LQR catching near the target, --lqr-catch). Deterministic for a given seed.
 # With PLANNED=1 also the deployed controller as it runs here with planning at run time
 # (controller --plan --plan-samples 32, 5 ms of latency) through the rig's encoders with the
-# bridge's rate observer (hardware_bridge --rate-estimator observer): OUT/planned/ (about a
+# bridge's rate observer (hardware_bridge's default rate estimate): OUT/planned/ (about a
 # minute more on this VM).
 # Usage: evaluate_policy.sh [POLICY=policies/rdip.rdpol] [OUT=policies/report] [SEED=0]
 # Writes OUT/policy/ and OUT/deployed/ (report.json, matrix.csv, heatmap*.png each) and

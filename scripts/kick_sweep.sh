@@ -9,6 +9,7 @@
 # MODES ("exact difference compensated observer"), EXTRA (more evaluate options, e.g.
 # --lqr-catch). Writes OUT: kick, then one column per mode. Run after scripts/build.sh.
 set -euo pipefail
+export LC_ALL=C  # decimal points in seq's kicks and the CSV
 cd "$(dirname "$0")/.."
 policy=${1:-policies/rdip.rdpol}
 out=${2:-kick_sweep.csv}
@@ -18,16 +19,18 @@ ep=${EP:-3} from=${FROM:-2.5} to=${TO:-7.5} step=${STEP:-0.05}
 read -r -a modes <<< "${MODES:-exact difference compensated observer}"
 [[ $ep =~ ^[0-3]$ ]] || { echo "kick_sweep: EP must be 0..3, got '$ep'" >&2; exit 2; }
 read -r -a extra <<< "${EXTRA:-}"
+for mode in "${modes[@]}"; do
+  case $mode in
+    exact|difference|compensated|observer) ;;
+    *) echo "kick_sweep: unknown mode '$mode' (exact, difference, compensated, observer)" >&2; exit 2 ;;
+  esac
+done
 echo "kick,${modes[*]}" | tr ' ' ',' > "$out"
 for k in $(seq "$from" "$step" "$to"); do
   row=$k
   for mode in "${modes[@]}"; do
     args=(--latency-ms 1)
-    case $mode in
-      exact) ;;
-      difference|compensated|observer) args+=(--encoders --rates "$mode") ;;
-      *) echo "kick_sweep: unknown mode '$mode' (exact, difference, compensated, observer)" >&2; exit 2 ;;
-    esac
+    [[ $mode == exact ]] || args+=(--encoders --rates "$mode")
     line=$("$rdip" evaluate "$policy" --trials "${TRIALS:-20}" --reward-episodes 1 --seed "${SEED:-5}" \
       --impulse-dalpha "$k" "${args[@]}" "${extra[@]}" | grep '^recovery')
     # "recovery (alpha', beta' impulse):  EP0 a/b  EP1 a/b ...": EP's alpha' rate.

@@ -7,7 +7,7 @@
 #        [OUT=out/scenario]
 # Environment: RDIP_BUILD_DIR (build), RDIP_DOMAIN (DDS domain, 120), RDIP_PORT (rig UDP port;
 # the bridge uses the next, 47610), CONTROLLER_ARGS (extra controller options, e.g. --no-fallback),
-# BRIDGE_ARGS (extra bridge options, e.g. --rate-estimator observer).
+# BRIDGE_ARGS (extra bridge options, e.g. --rate-estimator difference).
 # Writes OUT/report.json, run.csv, plot.png (scenario_runner) and the services' logs; exits with
 # the runner's status (non-zero when a check fails).
 set -euo pipefail

@@ -88,11 +88,13 @@ TEST(EvaluateCli, DeployedPathOptionsApplyToTheMainEvaluation) {
   const auto r = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--encoders",
                               "--latency-ms", "2", "--param-spread", "0.1", "--out-dir", dir});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("deployed path: encoders 20000/8192/4096 counts, latency 2 ms, parameter spread +-10 %"),
+  // The rates by the bridge's default estimate, the observer.
+  EXPECT_NE(r.out.find("deployed path: encoders 20000/8192/4096 counts (rates by the observer, 200 rad/s), latency 2 "
+                       "ms, parameter spread +-10 %"),
             std::string::npos) << r.out;
   EXPECT_NE(read_file(fs::path(dir) / "report.json")
                 .find("\"deployed_path\": {\"encoder_counts\": [20000, 8192, 4096], \"rate_window\": 10, "
-                      "\"latency_ms\": 2, \"param_spread\": 0.1, \"rates\": \"difference\"}"),
+                      "\"latency_ms\": 2, \"param_spread\": 0.1, \"rates\": \"observer\", \"observer_bandwidth\": 200}"),
             std::string::npos);
   EXPECT_FALSE(fs::exists(fs::path(dir) / "heatmap_nominal.png"));  // no --robustness
   // The bridge's model-based rate estimates (--rates), said and recorded; and the recovery's impulse.
@@ -109,6 +111,11 @@ TEST(EvaluateCli, DeployedPathOptionsApplyToTheMainEvaluation) {
                               "--rates", "compensated", "--out-dir", dir});
   ASSERT_EQ(c.exit_code, 0) << c.err;
   EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"rates\": \"compensated\"}"), std::string::npos);
+  const auto d = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--encoders",
+                              "--rates", "difference", "--out-dir", dir});
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  EXPECT_NE(d.out.find("counts (rates by the backward difference), latency 0 ms"), std::string::npos) << d.out;
+  EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"rates\": \"difference\"}"), std::string::npos);
 }
 
 // The catch's LQR weights are taken and recorded in the report (that they reach the LQR:
@@ -172,6 +179,7 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{zero_policy("evaluate_cli_z20.rdpol"), "--encoders", "--rates", "kalman"},
             "--rates: unknown rate estimate \"kalman\" (difference, compensated or observer)"},
            {{zero_policy("evaluate_cli_z21.rdpol"), "--rates", "observer"}, "--rates observer needs --encoders"},
+           {{zero_policy("evaluate_cli_z25.rdpol"), "--rates", "difference"}, "--rates difference needs --encoders"},
            {{zero_policy("evaluate_cli_z22.rdpol"), "--encoders", "--rates", "observer", "--observer-bandwidth", "0"},
             "--observer-bandwidth must be in (0, 2000] rad/s, got 0"},
        }) {

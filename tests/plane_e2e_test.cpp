@@ -245,7 +245,7 @@ TEST(PlaneE2E, PrioritizedRunAppliesPriorityUpdates) {
   argv[3] = "1";  // one worker
   // With domain randomisation and the deployed path in the workers' environments, too.
   argv.insert(argv.end(), {"--prioritized", "--per-beta-updates", "2000", "--param-spread", "0.1", "--encoders",
-                           "--latency-ms", "1", "--start-at-target", "0.3"});
+                           "--rates", "compensated", "--latency-ms", "1", "--start-at-target", "0.3"});
   Child plane(argv, testing::TempDir() + "plane_e2e_prioritized.out");
   ASSERT_GT(plane.pid(), 0);
   std::vector<Seen> seen;
@@ -267,6 +267,10 @@ TEST(PlaneE2E, PrioritizedRunAppliesPriorityUpdates) {
       << read_file(dir + "/logs/replay_buffer.log");
   EXPECT_NE(read_file(dir + "/train_args.txt").find("--prioritized"), std::string::npos);  // kept for --resume
   EXPECT_NE(read_file(dir + "/train_args.txt").find("--param-spread"), std::string::npos);
+  EXPECT_NE(read_file(dir + "/train_args.txt").find("--rates"), std::string::npos);
+  // The worker was given the rate estimate (not its default, the observer).
+  EXPECT_NE(read_file(dir + "/logs/sim_worker_0.log").find("deployed path: the rig's encoders (rate estimate: compensated)"),
+            std::string::npos) << read_file(dir + "/logs/sim_worker_0.log");
   const auto left = new_port_files(kDomain, port_files_before);
   EXPECT_TRUE(left.empty()) << "left in /dev/shm: " << *left.begin();
 }
@@ -288,6 +292,7 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
        {std::vector<std::string>{RDIP_BUFFER, "--capacity", "0"}, {RDIP_BUFFER, "--samples-per-insert", "8", "--tolerance", "1"},
         {RDIP_LEARNER, "--run-dir", dir, "--batch", "0"}, {RDIP_LEARNER, "--run-dir", dir, "--batch", "2000"},
         {RDIP_WORKER, "--envs", "0"}, {RDIP_WORKER, "--publish-batch", "100000"}, {RDIP_WORKER, "--no-such-flag"},
+        {RDIP_WORKER, "--rates", "difference"}, {RDIP_WORKER, "--encoders", "--rates", "kalman"},
         {RDIP_BUFFER, "--qos-file", "/nonexistent.xml"}, {RDIP_BUFFER, "--prioritized", "--per-eps", "0"}}) {
     const auto s = run_command(argv);
     EXPECT_EQ(s.exit_code, 2) << argv[0] << " " << argv[1] << ": " << s.err;

@@ -197,8 +197,8 @@ TEST(RecordCli, FreeSwingProgramIsRecordedWhole) {
 // The bridge's model-based rate estimates (--rate-estimator) on a free swing of the virtual rig
 // (its arm behind a velocity loop, so the arm's acceleration is not exactly u): the recorded
 // pendulum rates against the lag-free central difference of the recorded angles over +-5 ms,
-// beside the plain 10-sample backward difference of the same angles (what the default bridge
-// publishes). The observer and the compensated difference must cut the error by half at least.
+// beside the plain 10-sample backward difference of the same angles (what `--rate-estimator
+// difference` publishes). The observer and the compensated difference must cut the error by half at least.
 TEST(RecordCli, TheBridgesModelBasedRatesLeadTheBackwardDifference) {
   for (const std::string estimator : {"observer", "compensated"}) {
     RigProcesses rig(87, 6320, {}, {"--rate-estimator", estimator});

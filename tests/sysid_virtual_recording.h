@@ -1,6 +1,6 @@
-// Recordings of the virtual rig made in-process, as `rdip record` makes them through the bridge
-// (same plant, encoders, noise and count-to-angle conversion; no DDS, no real time): the data of
-// the identification tests.
+// Recordings of the virtual rig made in-process, as `rdip record` makes them through a bridge run
+// with `--rate-estimator difference` (same plant, encoders, noise and count-to-angle conversion;
+// no DDS, no real time): the data of the identification tests.
 #pragma once
 
 #include <cmath>

@@ -115,6 +115,30 @@ TEST(TrainCli, InitFromAnotherRunAndResume) {
   EXPECT_GE(kept, 2);
 }
 
+// A run through the encoders names its rate estimate in its saved options, the default too; one
+// saved before it did (no --rates) ran with the backward difference and resumes with it.
+TEST(TrainCli, ResumeKeepsTheRunsRateEstimate) {
+  const std::string named = fresh_dir("rates_named"), old = fresh_dir("rates_old");
+  auto argv = small_run(named, "600");
+  argv.push_back("--encoders");
+  ASSERT_EQ(run_command(argv).exit_code, 0);
+  EXPECT_NE(test::read_file(named + "/train_args.txt").find("--rates\nobserver\n"), std::string::npos)
+      << test::read_file(named + "/train_args.txt");
+  argv = small_run(old, "600");
+  argv.insert(argv.end(), {"--encoders", "--rates", "difference"});
+  ASSERT_EQ(run_command(argv).exit_code, 0);
+  // As written before session 14: the options without --rates.
+  std::string saved = test::read_file(old + "/train_args.txt");
+  const std::string pair = "--rates\ndifference\n";
+  ASSERT_NE(saved.find(pair), std::string::npos) << saved;
+  saved.erase(saved.find(pair), pair.size());
+  std::ofstream(old + "/train_args.txt") << saved;
+  // Read as the observer, the environment's snapshot (the difference's) would be refused.
+  const auto more = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", old, "--steps", "800"});
+  ASSERT_EQ(more.exit_code, 0) << more.err;
+  EXPECT_NE(more.out.find("done after 800 steps"), std::string::npos) << more.out;
+}
+
 TEST(TrainCli, SigtermCheckpointsAndResumeContinues) {
   const std::string dir = fresh_dir("sigterm");
   const std::string out = testing::TempDir() + "train_cli_sigterm.out";
@@ -204,6 +228,8 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--fixed-target", "4"}, "fixed_target must be -1 (random) or 0..3"},
       {{"--local", "--run-dir", dir, "--target-entropy", "low"}, "--target-entropy must be a number or auto"},
       {{"--local", "--run-dir", dir, "--latency-ms", "12"}, "latency_steps"},
+      {{"--local", "--run-dir", dir, "--rates", "difference"}, "--rates difference needs --encoders"},
+      {{"--workers", "1", "--run-dir", dir, "--encoders", "--rates", "kalman"}, "--rates: unknown rate estimate"},
       {{"--local", "--run-dir", dir, "--param-spread", "1.5"}, "param_spread"},
       {{"--workers", "1", "--run-dir", dir, "--lqr-catch"}, "--lqr-catch is available with --local only"},
       {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-rate", "0"}, "catch_rate must be > 0"},

@@ -341,6 +341,8 @@ TEST(BatchEnv, EncodersQuantiseAnglesAndEstimateRatesLikeTheBridge) {
   EnvOptions o;
   o.substeps = 1;
   o.encoders = rig_encoders();
+  EXPECT_EQ(o.encoders.rates, RateEstimate::kObserver);  // the bridge's default
+  o.encoders.rates = RateEstimate::kDifference;           // its --rate-estimator difference
   BatchEnv env = make(o, 2);
   const State x0{0.3, -2.0, 1.5, 4.0, -6.0, 9.0};
   env.reset_to(1, x0, Equilibrium::kUpUp);
@@ -385,28 +387,32 @@ TEST(BatchEnv, EncodersQuantiseAnglesAndEstimateRatesLikeTheBridge) {
 // The encoders are read every physics step, not every agent step: one 10 ms agent step sees
 // what ten 1 ms agent steps see. A count of 0 keeps that axis exact.
 TEST(BatchEnv, EncodersAreReadEveryMillisecondAndZeroCountsAreExact) {
-  EnvOptions o;
-  o.encoders = rig_encoders();
-  o.encoders.counts_beta = 0;
-  o.encoders.rate_window = 5;
-  EnvOptions fine = o;
-  fine.substeps = 1;
-  BatchEnv a = make(o, 1), b = make(fine, 1);
-  const State x0{0.0, -3.0, 0.5, 1.0, 2.0, -3.0};
-  a.reset_to(0, x0, Equilibrium::kDownDown);
-  b.reset_to(0, x0, Equilibrium::kDownDown);
-  StepOutput out;
-  const float act = -0.7f;
-  for (int k = 0; k < 20; ++k) {
-    a.step(&act, out);
-    for (int j = 0; j < 10; ++j) b.step(&act, out);
-    const State ma = a.measured(0), mb = b.measured(0);
-    EXPECT_EQ(ma.alpha, mb.alpha) << k;
-    EXPECT_EQ(ma.dalpha, mb.dalpha) << k;
-    EXPECT_EQ(ma.dtheta, mb.dtheta) << k;
-    EXPECT_EQ(ma.beta, a.state(0).beta) << k;  // exact axis
-    EXPECT_EQ(ma.dbeta, a.state(0).dbeta) << k;
-    EXPECT_NE(ma.dalpha, a.state(0).dalpha) << k;  // estimated axis
+  for (RateEstimate rates : {RateEstimate::kDifference, RateEstimate::kCompensated, RateEstimate::kObserver}) {
+    EnvOptions o;
+    o.encoders = rig_encoders();
+    o.encoders.rates = rates;
+    o.encoders.counts_beta = 0;
+    o.encoders.rate_window = 5;
+    EnvOptions fine = o;
+    fine.substeps = 1;
+    BatchEnv a = make(o, 1), b = make(fine, 1);
+    const State x0{0.0, -3.0, 0.5, 1.0, 2.0, -3.0};
+    a.reset_to(0, x0, Equilibrium::kDownDown);
+    b.reset_to(0, x0, Equilibrium::kDownDown);
+    StepOutput out;
+    const float act = -0.7f;
+    const std::string name = rate_estimate_name(rates);
+    for (int k = 0; k < 20; ++k) {
+      a.step(&act, out);
+      for (int j = 0; j < 10; ++j) b.step(&act, out);
+      const State ma = a.measured(0), mb = b.measured(0);
+      EXPECT_EQ(ma.alpha, mb.alpha) << name << " " << k;
+      EXPECT_EQ(ma.dalpha, mb.dalpha) << name << " " << k;
+      EXPECT_EQ(ma.dtheta, mb.dtheta) << name << " " << k;
+      EXPECT_EQ(ma.beta, a.state(0).beta) << name << " " << k;  // exact axis
+      EXPECT_EQ(ma.dbeta, a.state(0).dbeta) << name << " " << k;
+      EXPECT_NE(ma.dalpha, a.state(0).dalpha) << name << " " << k;  // estimated axis
+    }
   }
 }
 

@@ -38,8 +38,11 @@ void BM_EnvStepReferenceKernel(benchmark::State& s) {
 void BM_EnvStepParamSpread(benchmark::State& s) {
   run(s, with([](rdip::env::EnvOptions& o) { o.param_spread = 0.1; }));
 }
-void BM_EnvStepEncoders(benchmark::State& s) {
-  run(s, with([](rdip::env::EnvOptions& o) { o.encoders = rdip::env::rig_encoders(); }));
+void BM_EnvStepEncoders(benchmark::State& s) {  // with the backward difference
+  run(s, with([](rdip::env::EnvOptions& o) {
+    o.encoders = rdip::env::rig_encoders();
+    o.encoders.rates = rdip::env::RateEstimate::kDifference;
+  }));
 }
 void BM_EnvStepCompensated(benchmark::State& s) {
   run(s, with([](rdip::env::EnvOptions& o) {

@@ -61,13 +61,13 @@ struct Limits {
 // The deployed sensing path (paper §2; the hardware bridge, docs/realtime.md): the observation is
 // built from what the rig's encoders report, sampled every physics step (1 ms), instead of the
 // exact state. Each angle is the count an ideal encoder gives at it, converted back to radians
-// (rig::angle_to_counts, rig::counts_to_angle); each rate is the bridge's windowed backward
-// difference of those angles (rig::RateEstimator over the last rate_window samples). At an
-// episode's start the estimator holds the rate_window samples the start state would have given
-// moving at its own rates (so a start's rates are seen, quantised, as on a running rig). A
-// count of 0 keeps that axis (angle and rate) exact. A model-based estimate (`rates`) starts
-// from that primed reading and runs on every sample after it. The reward, the limits and the success
-// rules of evaluation stay on the true state.
+// (rig::angle_to_counts, rig::counts_to_angle); each rate is the bridge's estimate (`rates`; with
+// kDifference its windowed backward difference of those angles, rig::RateEstimator over the last
+// rate_window samples). At an episode's start the difference holds the rate_window samples the
+// start state would have given moving at its own rates (so a start's rates are seen, quantised,
+// as on a running rig). A count of 0 keeps that axis (angle and rate) exact. A model-based
+// estimate (`rates`) starts from that primed reading and runs on every sample after it. The
+// reward, the limits and the success rules of evaluation stay on the true state.
 enum class RateEstimate { kDifference = 0, kCompensated = 1, kObserver = 2 };
 const char* rate_estimate_name(RateEstimate r);  // "difference", "compensated", "observer"
 // The inverse of rate_estimate_name; the error names the choices.
@@ -83,16 +83,19 @@ struct Encoders {
   // (estimation/compensated_difference.h); kObserver, the model-based observer
   // (estimation/observer.h). The model ones predict on `params` (the nominal model, not an
   // episode's param_spread draw) under the applied u; the angles stay the encoders' (as the
-  // bridge publishes them). Needs encoder counts (on()).
+  // bridge publishes them). Needs encoder counts (on()): off, the field is kDifference; the
+  // rig's encoders (rig_encoders) come with the bridge's default, the observer.
   RateEstimate rates = RateEstimate::kDifference;
   double observer_bandwidth = 200.0;  // [rad/s] (the bridge's --observer-bandwidth default)
   bool on() const { return counts_theta > 0 || counts_alpha > 0 || counts_beta > 0; }
 };
-// The rig's encoders (paper §2), with the bridge's rate window.
+// The rig's encoders (paper §2), with the bridge's default rate estimate (the observer, at its
+// default bandwidth) and rate window.
 inline Encoders rig_encoders() {
   const rig::EncoderSpec spec;
   Encoders e;
   e.counts_theta = spec.counts_theta, e.counts_alpha = spec.counts_alpha, e.counts_beta = spec.counts_beta;
+  e.rates = RateEstimate::kObserver;
   return e;
 }
 

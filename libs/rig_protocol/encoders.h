@@ -1,4 +1,4 @@
-// Encoder counts <-> angles and the rate estimate the bridge publishes (docs/rig_protocol.md).
+// Encoder counts <-> angles and the bridge's backward-difference rate estimate (docs/rig_protocol.md).
 // Resolutions are the paper's (§2): 20000 counts/rev on the arm, 8192 on pendulum 1, 4096 on
 // pendulum 2. Angles use the paper's convention; the rig's counts are zero at power-up, so the
 // bridge adds the configured angle at zero counts (alpha = -pi: the pendulums hang down).

@@ -44,7 +44,7 @@ struct Config {
   int rate_window = 10;               // samples in the rate estimate's difference
   // The rate estimate (docs/rig_protocol.md): difference, compensated or observer; the last two
   // predict on `params` (Table 2, or identified: --params) under the applied u.
-  std::string rate_estimator = "difference";
+  std::string rate_estimator = env::rate_estimate_name(env::rig_encoders().rates);  // the observer
   double observer_bandwidth = estimation::ObserverConfig{}.bandwidth;  // [rad/s]
   model::Params params;
   rig::EncoderSpec encoders;
@@ -189,7 +189,7 @@ class BridgeService {
 
       // 3. Safety governor.
       SafetyInputs in;
-      in.dtheta = st.dtheta;
+      in.dtheta = guard_dtheta_;  // the backward difference, whatever the published estimate
       in.command = command_u;
       in.command_age = 1e-9 * static_cast<double>(start - command_at);
       in.telemetry_age = 1e-9 * static_cast<double>(start - telemetry_at);
@@ -251,13 +251,17 @@ class BridgeService {
   // st's rates from its new angles (and, for the model-based estimates, the u the rig ran since
   // the last sample: st.u, the last loop's). The first sample, one after a gap of over 0.1 s and
   // one stamped before the last (the rig restarted) restart a model-based estimate at rest at the
-  // measured angles.
+  // measured angles. The arm's backward difference is kept whatever the estimate: it is the
+  // safety governor's speed (guard_dtheta_), what the encoder measured and not what a model
+  // predicts the command did (a model-based estimate believes a ramp to rest at once, while the
+  // arm's drive lags it, and the governor's rest decisions would chatter).
   void estimate_rates(std::int64_t stamp_ns, rdip_rt_State& st) {
     const double dt = 1e-9 * static_cast<double>(stamp_ns - last_stamp_);
     const bool restart = last_stamp_ == 0 || dt > 0.1 || dt < 0;
     last_stamp_ = stamp_ns;
+    guard_dtheta_ = rt_.add(stamp_ns, st.theta);
     if (rates_ == env::RateEstimate::kDifference) {
-      st.dtheta = rt_.add(stamp_ns, st.theta);
+      st.dtheta = guard_dtheta_;
       st.dalpha = ra_.add(stamp_ns, st.alpha);
       st.dbeta = rb_.add(stamp_ns, st.beta);
       return;
@@ -345,6 +349,7 @@ class BridgeService {
   Config c_;
   SafetyGovernor gov_;
   rig::RateEstimator rt_, ra_, rb_;
+  double guard_dtheta_ = 0;  // the arm's backward difference: the safety governor's speed
   env::RateEstimate rates_;
   estimation::StateObserver observer_;
   estimation::CompensatedDifference compensated_;

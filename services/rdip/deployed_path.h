@@ -1,7 +1,8 @@
 // The deployed sensing path on a command line (rdip evaluate, rdip demos, rdip finetune): the
-// rig's quantised encoders with the bridge's rate estimate (--rates: the backward difference,
-// compensated or not, or the observer), and the controller's latency within the agent step
-// (env::EnvOptions::encoders, latency_steps; docs/environment.md). One spelling and one check.
+// rig's quantised encoders with the bridge's rate estimate (--rates: the observer, the default
+// as in the bridge, or the backward difference, compensated or not), and the controller's
+// latency within the agent step (env::EnvOptions::encoders, latency_steps; docs/environment.md).
+// One spelling and one check.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -17,7 +18,7 @@ namespace rdip::cli {
 
 struct DeployedPathArgs {
   bool encoders = false;
-  std::string rates = "difference";
+  std::string rates;  // empty: the bridge's default (env::rig_encoders().rates, the observer)
   double observer_bandwidth = env::Encoders{}.observer_bandwidth;
   int latency_ms = 0;
 };
@@ -26,10 +27,11 @@ inline void add_deployed_path_options(CLI::App& app, DeployedPathArgs& a) {
   app.add_flag("--encoders", a.encoders,
                "Observe through the rig's encoders (20000/8192/4096 counts, rates by the bridge's estimator)");
   app.add_option("--rates", a.rates,
-                 "With --encoders: the bridge's rate estimate (its --rate-estimator): difference, compensated (the "
-                 "difference's lag removed by the model) or observer (model-based)")
-      ->capture_default_str();
-  app.add_option("--observer-bandwidth", a.observer_bandwidth, "With --rates observer: its bandwidth [rad/s]")
+                 "With --encoders: the bridge's rate estimate (its --rate-estimator): observer (model-based; the "
+                 "default, as the bridge's), difference (windowed backward difference) or compensated (the "
+                 "difference's lag removed by the model)");
+  app.add_option("--observer-bandwidth", a.observer_bandwidth,
+                 "With --encoders and the observer (the default --rates): its bandwidth [rad/s]")
       ->capture_default_str();
   app.add_option("--latency-ms", a.latency_ms, "The new action takes effect this many ms into each 10 ms step")
       ->capture_default_str();
@@ -41,18 +43,21 @@ inline Status apply_deployed_path(const DeployedPathArgs& a, env::EnvOptions& e)
   if (a.latency_ms < 0 || a.latency_ms >= period_ms)
     return Error{"--latency-ms must be in [0, " + std::to_string(period_ms - 1) + "] (within the " +
                  std::to_string(period_ms) + " ms agent step), got " + std::to_string(a.latency_ms)};
-  const auto rates = env::parse_rate_estimate(a.rates);
-  if (!rates) return Error{"--rates: " + rates.message()};
-  if (*rates != env::RateEstimate::kDifference && !a.encoders)
+  if (!a.rates.empty() && !a.encoders)
     return Error{"--rates " + a.rates + " needs --encoders (it estimates the encoders' rates)"};
-  if (a.encoders) e.encoders = env::rig_encoders();
-  e.encoders.rates = *rates;
+  e.latency_steps = env::latency_steps_for(a.latency_ms, e.dt);
+  if (!a.encoders) return Status::Ok();
+  e.encoders = env::rig_encoders();  // with the bridge's default rate estimate
+  if (!a.rates.empty()) {
+    const auto rates = env::parse_rate_estimate(a.rates);
+    if (!rates) return Error{"--rates: " + rates.message()};
+    e.encoders.rates = *rates;
+  }
   e.encoders.observer_bandwidth = a.observer_bandwidth;
   constexpr double kMax = estimation::ObserverConfig::kMaxBandwidth;
-  if (*rates == env::RateEstimate::kObserver && !(a.observer_bandwidth > 0 && a.observer_bandwidth <= kMax))
+  if (e.encoders.rates == env::RateEstimate::kObserver && !(a.observer_bandwidth > 0 && a.observer_bandwidth <= kMax))
     return Error{"--observer-bandwidth must be in (0, " + format_number(kMax) + "] rad/s, got " +
                  format_number(a.observer_bandwidth)};
-  e.latency_steps = env::latency_steps_for(a.latency_ms, e.dt);
   return Status::Ok();
 }
 

@@ -56,9 +56,9 @@ void print_report(const eval::EvalReport& r, const env::EnvOptions& e, bool lqr_
   if (e.encoders.on() || e.latency_steps > 0 || e.param_spread > 0)
     std::printf("deployed path: encoders %d/%d/%d counts%s, latency %g ms, parameter spread +-%g %%\n",
                 e.encoders.counts_theta, e.encoders.counts_alpha, e.encoders.counts_beta,
-                !e.encoders.on() || e.encoders.rates == env::RateEstimate::kDifference ? ""
-                : e.encoders.rates == env::RateEstimate::kCompensated
-                    ? " (rates by the compensated difference)"
+                !e.encoders.on()                                     ? ""
+                : e.encoders.rates == env::RateEstimate::kDifference  ? " (rates by the backward difference)"
+                : e.encoders.rates == env::RateEstimate::kCompensated ? " (rates by the compensated difference)"
                     : (" (rates by the observer, " + format_number(e.encoders.observer_bandwidth) + " rad/s)").c_str(),
                 e.latency_steps * e.dt * 1e3, 100 * e.param_spread);
   std::printf("success rate, from (rows) to (columns):\n%16s", "");

@@ -252,6 +252,7 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
                                   std::to_string(l.episode_steps), "--publish-batch", std::to_string(publish_batch)};
     w.insert(w.end(), {"--latency-ms", std::to_string(l.latency_ms), "--param-spread", std::to_string(l.param_spread)});
     if (l.encoders) w.push_back("--encoders");
+    if (!l.rates.empty()) w.insert(w.end(), {"--rates", l.rates});
     if (!l.params_path.empty()) w.insert(w.end(), {"--params", l.params_path});
     for (const auto& s : l.sets) w.insert(w.end(), {"--set", s});
     p.children.push_back({Role::kWorker, "sim_worker/" + std::to_string(k), with_bus(w)});

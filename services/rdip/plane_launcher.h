@@ -38,6 +38,7 @@ struct PlaneLaunch {
   double rate_scale = 1, max_arm_speed = 25, start_at_equilibrium = 0;
   double start_at_target = 0, target_start_angle = 0.2, target_start_rate = 0.5;
   bool encoders = false;
+  std::string rates;  // with encoders; empty: the workers' default
   int latency_ms = 0;
   double param_spread = 0;
   int episode_steps = 1000;

@@ -74,6 +74,7 @@ struct TrainArgs {
   int fixed_target = env::EnvOptions{}.fixed_target;
   // Domain randomisation / the deployed path (libs/env: encoders, latency_steps, param_spread).
   bool encoders = false;
+  std::string rates;  // with --encoders; empty: the bridge's default (the observer)
   int latency_ms = 0;
   double param_spread = 0;
   int episode_steps = env::EnvOptions{}.episode_steps;
@@ -151,6 +152,9 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
                         "Train toward this EP (0..3) only, for experiments; -1: a random EP every episode"));
   shaping(c->add_flag("--encoders", a.encoders,
                       "Observe through the rig's encoders (20000/8192/4096 counts, the bridge's rate estimator)"));
+  shaping(c->add_option("--rates", a.rates,
+                        "With --encoders: the bridge's rate estimate, observer (the default, as the bridge's), "
+                        "difference or compensated"));
   shaping(c->add_option("--latency-ms", a.latency_ms, "The new action takes effect this many ms into each 10 ms step"));
   shaping(c->add_option("--param-spread", a.param_spread,
                         "Domain randomisation: each parameter times U(1-S, 1+S) per episode (0.1: +-10 %)"));
@@ -229,7 +233,13 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.catch_options = a.catching;
   c.catch_targets = a.catch_targets;
   c.env.fixed_target = a.fixed_target;
+  if (!a.rates.empty() && !a.encoders) return Error{"--rates " + a.rates + " needs --encoders"};
   if (a.encoders) c.env.encoders = env::rig_encoders();
+  if (a.encoders && !a.rates.empty()) {
+    auto rates = env::parse_rate_estimate(a.rates);
+    if (!rates) return Error{"--rates: " + rates.message()};
+    c.env.encoders.rates = *rates;
+  }
   c.env.latency_steps = env::latency_steps_for(a.latency_ms, c.env.dt);
   c.env.param_spread = a.param_spread;
   c.env.episode_steps = a.episode_steps;
@@ -287,15 +297,22 @@ Result<TrainArgs> saved_args(const std::string& run_dir) {
   } catch (const CLI::ParseError& e) {
     return Error{path + ": " + e.what()};
   }
+  // save_args names the rate estimate of every run through the encoders; a run saved without
+  // one predates the observer's default and ran with the backward difference.
+  if (a.encoders && a.rates.empty()) a.rates = env::rate_estimate_name(env::RateEstimate::kDifference);
   return a;
 }
 
-Status save_args(const std::string& run_dir, const std::vector<std::string>& argv) {
+// The run's command line for --resume; through the encoders with the rate estimate named even
+// when it was the default (so that a later default does not change a resumed run).
+Status save_args(const std::string& run_dir, const std::vector<std::string>& argv, const TrainArgs& a) {
   std::error_code ec;
   std::filesystem::create_directories(run_dir, ec);
   std::ofstream out(std::filesystem::path(run_dir) / kArgsFile);
   for (const auto& s : argv)
     if (s != "--resume") out << s << "\n";
+  if (a.encoders && a.rates.empty())
+    out << "--rates\n" << env::rate_estimate_name(env::rig_encoders().rates) << "\n";
   return out ? Status::Ok() : Status(Error{"cannot write " + std::string(kArgsFile) + " in '" + run_dir + "'"});
 }
 
@@ -314,7 +331,7 @@ PlaneLaunch to_launch(const TrainArgs& a) {
   l.max_arm_speed = a.max_arm_speed, l.start_at_equilibrium = a.start_at_equilibrium, l.episode_steps = a.episode_steps, l.params_path = a.params_path;
   l.start_at_target = a.start_at_target, l.target_start_angle = a.target_start_angle;
   l.target_start_rate = a.target_start_rate;
-  l.encoders = a.encoders, l.latency_ms = a.latency_ms, l.param_spread = a.param_spread;
+  l.encoders = a.encoders, l.rates = a.rates, l.latency_ms = a.latency_ms, l.param_spread = a.param_spread;
   l.sets = a.sets, l.checkpoint_every = a.checkpoint_every, l.progress_every = a.progress_every;
   l.publish_every = a.publish_every;
   return l;
@@ -392,7 +409,7 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     }
     return run_plane(to_launch(args), [&] {
       if (args.resume) return true;
-      const Status s = save_args(args.run_dir, argv);
+      const Status s = save_args(args.run_dir, argv, args);
       if (!s) report_error(kWho, s.message());
       return s.ok();
     });
@@ -403,7 +420,7 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     return kBadInput;
   }
   if (!args.resume) {
-    if (auto s = save_args(args.run_dir, argv); !s) {
+    if (auto s = save_args(args.run_dir, argv, args); !s) {
       report_error(kWho, s.message());
       return kOutputFailed;
     }

@@ -39,6 +39,8 @@ int main(int argc, char** argv) {
   bool encoders = false;
   int latency_ms = 0;
   app.add_flag("--encoders", encoders, "Observe through the rig's encoders and the bridge's rate estimator");
+  std::string rates;
+  app.add_option("--rates", rates, "With --encoders: observer (the default, as the bridge's), difference or compensated");
   app.add_option("--latency-ms", latency_ms, "The new action takes effect this many ms into each step")->capture_default_str();
   app.add_option("--param-spread", c.env.param_spread, "Each parameter times U(1-S, 1+S) per episode")->capture_default_str();
   app.add_option("--episode-steps", c.env.episode_steps, "Agent steps per episode")->capture_default_str();
@@ -51,6 +53,15 @@ int main(int argc, char** argv) {
   app.add_option("--max-steps", c.max_steps, "Stop after this many transitions (0: until stopped)")->capture_default_str();
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "sim_worker")) return *exit_status;
   if (encoders) c.env.encoders = env::rig_encoders();
+  if (!rates.empty()) {
+    auto r = env::parse_rate_estimate(rates);
+    if (!encoders || !r) {
+      std::fprintf(stderr, "sim_worker: --rates %s\n",
+                   !encoders ? (rates + " needs --encoders").c_str() : (": " + r.message()).c_str());
+      return 2;
+    }
+    c.env.encoders.rates = *r;
+  }
   c.env.latency_steps = env::latency_steps_for(latency_ms, c.env.dt);
   c.env.ep_encoding = ep_encoding == "onehot" ? env::EpEncoding::kOneHot : env::EpEncoding::kScalar;
   c.env.reward = reward == "printed" ? env::RewardForm::kPrinted : env::RewardForm::kCorrected;
@@ -63,6 +74,11 @@ int main(int argc, char** argv) {
   if (auto p = c.validate(); !p.empty()) {
     std::fprintf(stderr, "sim_worker: config: %s\n", join_problems(p).c_str());
     return 2;
+  }
+  if (encoders) {  // what the workers observe through, in the log (the bridge's estimate by name)
+    std::printf("%s: deployed path: the rig's encoders (rate estimate: %s), latency %d ms\n", c.name().c_str(),
+                env::rate_estimate_name(c.env.encoders.rates), latency_ms);
+    std::fflush(stdout);
   }
   Signals::install();
   auto service = sim_worker::SimWorker::create(c);
