@@ -45,14 +45,20 @@ inline Status apply_deployed_path(const DeployedPathArgs& a, env::EnvOptions& e)
                  std::to_string(period_ms) + " ms agent step), got " + std::to_string(a.latency_ms)};
   if (!a.rates.empty() && !a.encoders)
     return Error{"--rates " + a.rates + " needs --encoders (it estimates the encoders' rates)"};
+  const bool bandwidth_given = a.observer_bandwidth != env::Encoders{}.observer_bandwidth;
   e.latency_steps = env::latency_steps_for(a.latency_ms, e.dt);
-  if (!a.encoders) return Status::Ok();
+  if (!a.encoders) {
+    if (bandwidth_given) return Error{"--observer-bandwidth takes effect only with --encoders (and the observer)"};
+    return Status::Ok();
+  }
   e.encoders = env::rig_encoders();  // with the bridge's default rate estimate
   if (!a.rates.empty()) {
     const auto rates = env::parse_rate_estimate(a.rates);
     if (!rates) return Error{"--rates: " + rates.message()};
     e.encoders.rates = *rates;
   }
+  if (bandwidth_given && e.encoders.rates != env::RateEstimate::kObserver)
+    return Error{"--observer-bandwidth takes effect only with the observer, not --rates " + a.rates};
   e.encoders.observer_bandwidth = a.observer_bandwidth;
   constexpr double kMax = estimation::ObserverConfig::kMaxBandwidth;
   if (e.encoders.rates == env::RateEstimate::kObserver && !(a.observer_bandwidth > 0 && a.observer_bandwidth <= kMax))
