@@ -56,8 +56,8 @@ int main(int argc, char** argv) {
   if (!rates.empty()) {
     auto r = env::parse_rate_estimate(rates);
     if (!encoders || !r) {
-      std::fprintf(stderr, "sim_worker: --rates %s\n",
-                   !encoders ? (rates + " needs --encoders").c_str() : (": " + r.message()).c_str());
+      const std::string why = !encoders ? "--rates " + rates + " needs --encoders" : "--rates: " + r.message();
+      std::fprintf(stderr, "sim_worker: %s\n", why.c_str());
       return 2;
     }
     c.env.encoders.rates = *r;
