@@ -68,11 +68,8 @@ BatchEnv::BatchEnv(const EnvOptions& options, int num_envs)
     measured_.assign(n, State{});
     samples_.assign(n, 0);
     rate_.assign(n, {est, est, est});
-    if (options.encoders.rates == RateEstimate::kObserver) {
-      estimation::ObserverConfig oc;
-      oc.bandwidth = options.encoders.observer_bandwidth;
-      observer_.assign(n, estimation::StateObserver(h_, oc));
-    }
+    if (options.encoders.rates == RateEstimate::kObserver)
+      observer_.assign(n, estimation::StateObserver(h_, estimation::ObserverConfig{options.encoders.observer_bandwidth}));
     if (options.encoders.rates == RateEstimate::kCompensated)
       compensated_.assign(n, estimation::CompensatedDifference(h_, options.encoders.rate_window));
   }

@@ -67,11 +67,9 @@ std::vector<std::string> EnvOptions::validate() const {
   if (encoders.rates != RateEstimate::kDifference && !encoders.on())
     p.push_back(std::string("encoders.rates = ") + rate_estimate_name(encoders.rates) +
                 " needs encoder counts (encoders.counts_theta, counts_alpha or counts_beta > 0)");
-  if (encoders.rates == RateEstimate::kObserver) {
-    estimation::ObserverConfig oc;
-    oc.bandwidth = encoders.observer_bandwidth;
-    for (const std::string& q : oc.validate()) p.push_back("encoders." + q);
-  }
+  if (encoders.rates == RateEstimate::kObserver)
+    for (const std::string& q : estimation::ObserverConfig{encoders.observer_bandwidth}.validate())
+      p.push_back("encoders." + q);
   if (latency_steps < 0 || (substeps >= 1 && latency_steps >= substeps))
     p.push_back("latency_steps must be in [0, substeps - 1 = " + std::to_string(substeps - 1) + "], got " +
                 std::to_string(latency_steps));

@@ -1,6 +1,6 @@
-// A model-based state observer for the encoder path: the rates the bridge can publish instead of
-// the windowed backward difference (rig::RateEstimator; hardware_bridge --rate-estimator
-// observer). Its angle estimate is filtered too; the bridge and the environment publish the
+// A model-based state observer for the encoder path: the rates the bridge publishes by default
+// (hardware_bridge --rate-estimator observer) instead of the windowed backward difference
+// (rig::RateEstimator, --rate-estimator difference). Its angle estimate is filtered too; the bridge and the environment publish the
 // encoders' angles beside its rates.
 //
 // Each encoder sample k at interval dt: predict with Eq. (6) under the arm acceleration applied

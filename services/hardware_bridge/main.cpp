@@ -70,10 +70,8 @@ struct Config {
       p.push_back("rate_window must be 1.." + std::to_string(rig::RateEstimator::kMaxWindow - 1));
     const auto r = env::parse_rate_estimate(rate_estimator);
     if (!r) p.push_back("rate_estimator: " + r.message());
-    estimation::ObserverConfig oc;
-    oc.bandwidth = observer_bandwidth;
     if (r && *r == env::RateEstimate::kObserver)
-      for (const std::string& q : oc.validate()) p.push_back(q);
+      for (const std::string& q : estimation::ObserverConfig{observer_bandwidth}.validate()) p.push_back(q);
     for (const std::string& q : model::validate(params)) p.push_back("params: " + q);
     if (!(duration >= 0)) p.push_back("duration must be >= 0");
     if (stats_every < 1) p.push_back("stats_every must be >= 1");
