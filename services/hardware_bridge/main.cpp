@@ -72,6 +72,8 @@ struct Config {
     if (!r) p.push_back("rate_estimator: " + r.message());
     if (r && *r == env::RateEstimate::kObserver)
       for (const std::string& q : estimation::ObserverConfig{observer_bandwidth}.validate()) p.push_back(q);
+    if (r && *r != env::RateEstimate::kObserver && observer_bandwidth != estimation::ObserverConfig{}.bandwidth)
+      p.push_back("observer_bandwidth takes effect only with the observer, not rate_estimator " + rate_estimator);
     for (const std::string& q : model::validate(params)) p.push_back("params: " + q);
     if (!(duration >= 0)) p.push_back("duration must be >= 0");
     if (stats_every < 1) p.push_back("stats_every must be >= 1");
