@@ -107,5 +107,5 @@ rdip_add_test(distill_scripts_test SOURCES distill_scripts_test.cpp LIBS rdip::t
 
 # `rdip finetune` (evolution strategies on the closed-loop return): its files, resume, bad input.
 rdip_add_test(finetune_cli_test SOURCES finetune_cli_test.cpp LIBS rdip::test_util rdip::tqc)
-target_compile_definitions(finetune_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
+target_compile_definitions(finetune_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(finetune_cli_test rdip)

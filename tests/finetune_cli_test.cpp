@@ -77,6 +77,31 @@ TEST(FinetuneCli, ResumesExactly) {
 
 // --method apg: the exact gradient (libs/apg) drives the same optimiser, with the same files and
 // the same exact resume; what it cannot differentiate is refused.
+// The validation runs through the training's sensing path: the shipped policy's validation
+// through the encoders with 2 ms of latency is not its validation on the exact state.
+TEST(FinetuneCli, ValidatesOnTheTrainingsSensingPath) {
+  const std::string dir = setup("finetune_cli_path");
+  const std::string shipped = RDIP_SOURCE_DIR "/policies/rdip.rdpol";
+  auto run = [&](const std::string& out, std::vector<std::string> path) {
+    std::vector<std::string> args = {RDIP_BIN, "finetune", shipped, "--out", dir + "/" + out, "--iterations", "1",
+                                     "--pairs", "1", "--episodes", "1", "--episode-steps", "20",
+                                     "--validate-episodes", "2", "--seed", "5"};
+    args.insert(args.end(), path.begin(), path.end());
+    const auto r = run_command(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const auto curve = split_lines(read_file(dir + "/" + out + ".csv"));
+    EXPECT_GE(curve.size(), 2u);
+    return std::make_pair(r.out, curve.size() < 2 ? std::string() : curve[1]);
+  };
+  const auto [exact_out, exact_start] = run("exact.rdpol", {});
+  const auto [path_out, path_start] = run("path.rdpol", {"--encoders", "--latency-ms", "2"});
+  EXPECT_EQ(exact_out.find("on the same sensing path"), std::string::npos) << exact_out;
+  EXPECT_NE(path_out.find("on 2 episodes (on the same sensing path, Table 2)"), std::string::npos) << path_out;
+  ASSERT_EQ(exact_start.rfind("0,,,,,,", 0), 0u) << exact_start;
+  ASSERT_EQ(path_start.rfind("0,,,,,,", 0), 0u) << path_start;
+  EXPECT_NE(std::stod(exact_start.substr(7)), std::stod(path_start.substr(7)));
+}
+
 TEST(FinetuneCli, TheAnalyticGradientRunsAndResumesExactly) {
   const std::string dir = setup("finetune_cli_apg");
   auto apg = [&](const std::string& out, const std::string& iterations) {

@@ -54,8 +54,10 @@ int run_finetune(const FinetuneArgs& a) {
   train.env.param_spread = a.param_spread;
   train.env.start.at_target = a.at_target;
   train.env.start.target_rate = a.target_rate;
-  // Validation: the evaluator's mean reward (Eq. 15 starts, 10 s), on episodes of its own.
-  const eval::EvalOptions check = objective_options(a, a.validate_episodes, 1000, 0.0);
+  // Validation: the evaluator's mean reward (Eq. 15 starts, 10 s), on episodes of its own,
+  // through the training's sensing path (encoders, latency) on Table 2.
+  eval::EvalOptions check = objective_options(a, a.validate_episodes, 1000, 0.0);
+  if (Status s = apply_deployed_path(a.path, check.env); !s) return report_error(kWho, s.message()), kBadInput;
   if (auto p = train.validate(); !p.empty()) return report_error(kWho, join_problems(p)), kBadInput;
   apg::RolloutOptions rollout;  // --method apg's episodes: the same as ES's
   rollout.env = train.env;
@@ -93,12 +95,13 @@ int run_finetune(const FinetuneArgs& a) {
   const std::string method = a.method == "apg" ? "analytic gradient" + (a.adjoint_clip > 0 ? " (adjoint clip " + std::to_string(a.adjoint_clip) + ")" : std::string())
                                                : std::to_string(a.es.pairs) + " pairs, sigma " + std::to_string(a.es.sigma);
   std::printf("rdip finetune %s: %s, lr %g, anchor %g, %d episodes of %d steps (%g at rest, %g near the target%s%s%s), %s; "
-              "validation %.1f on %d episodes\n",
+              "validation %.1f on %d episodes%s\n",
               a.policy.c_str(), method.c_str(), a.es.lr, a.es.anchor_decay, a.episodes, a.episode_steps,
               a.at_equilibrium, a.at_target, a.path.encoders ? ", encoders" : "",
               a.path.latency_ms ? (", latency " + std::to_string(a.path.latency_ms) + " ms").c_str() : "",
               a.param_spread > 0 ? (", parameters +-" + std::to_string(a.param_spread)).c_str() : "",
-              a.lqr_catch ? "deployed (--lqr-catch)" : "the policy alone", best, a.validate_episodes);
+              a.lqr_catch ? "deployed (--lqr-catch)" : "the policy alone", best, a.validate_episodes,
+              a.path.encoders || a.path.latency_ms ? " (on the same sensing path, Table 2)" : "");
   std::fflush(stdout);
   const es::Objective objective = [&](int w, const std::vector<float>& theta, std::uint64_t seed) {
     tqc::Policy& p = workers[static_cast<std::size_t>(w)];
@@ -235,7 +238,8 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
   c->add_option("--validate-every", a->validate_every, "Iterations between validations (and state saves)")
       ->capture_default_str();
   c->add_option("--validate-episodes", a->validate_episodes,
-                "Eq. (15) episodes of 10 s of the validation reward (their own seed)")
+                "Eq. (15) episodes of 10 s of the validation reward (their own seed; through the training's "
+                "--encoders and --latency-ms, on Table 2)")
       ->capture_default_str();
   c->callback([a, &exit_code] { exit_code = run_finetune(*a); });
 }
