@@ -65,6 +65,42 @@ TEST(FinetuneCli, ResumesExactly) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_file(dir + "/parts.rdpol.es"), read_file(dir + "/whole.rdpol.es"));
   EXPECT_EQ(read_file(dir + "/parts.rdpol.csv"), read_file(dir + "/whole.rdpol.csv"));
+  // A resume with other options is refused, the state untouched; --threads may change.
+  const std::string state = read_file(dir + "/parts.rdpol.es");
+  auto other = small_run(dir, "parts.rdpol", "6");
+  other.insert(other.end(), {"--resume", "--sigma", "0.05"});
+  auto o = run_command(other);
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("the run's options (" + dir + "/parts.rdpol.args) have no --sigma, given '--sigma 0.05'"),
+            std::string::npos)
+      << o.err;
+  other = small_run(dir, "parts.rdpol", "6");
+  other.insert(other.end(), {"--resume", "--encoders"});
+  o = run_command(other);
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("have no --encoders, given '--encoders'"), std::string::npos) << o.err;
+  other = small_run(dir, "parts.rdpol", "6");
+  other.erase(other.end() - 2, other.end());  // no --seed 5
+  other.push_back("--resume");
+  o = run_command(other);
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("have '--seed 5', given no --seed"), std::string::npos) << o.err;
+  EXPECT_EQ(read_file(dir + "/parts.rdpol.es"), state);
+  // A run from before OUT.args resumes with the options given, through the encoders with --rates.
+  fs::rename(dir + "/parts.rdpol.args", dir + "/parts.rdpol.args.kept");
+  other = small_run(dir, "parts.rdpol", "6");
+  other.insert(other.end(), {"--resume", "--encoders"});
+  o = run_command(other);
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("parts.rdpol.args' is missing (a run before it was saved): name its rate estimate with --rates"),
+            std::string::npos)
+      << o.err;
+  EXPECT_EQ(read_file(dir + "/parts.rdpol.es"), state);
+  fs::rename(dir + "/parts.rdpol.args.kept", dir + "/parts.rdpol.args");
+  other = small_run(dir, "parts.rdpol", "5");
+  other.insert(other.end(), {"--resume", "--threads", "1"});
+  o = run_command(other);
+  EXPECT_EQ(o.exit_code, 0) << o.err;
   // --keep last: OUT holds the last validated iterate, whatever its validation.
   auto last = small_run(dir, "last.rdpol", "4");
   last.insert(last.end(), {"--keep", "last"});
@@ -75,8 +111,6 @@ TEST(FinetuneCli, ResumesExactly) {
   EXPECT_NE(kept->info().notes.find("4 iterations"), std::string::npos) << kept->info().notes;
 }
 
-// --method apg: the exact gradient (libs/apg) drives the same optimiser, with the same files and
-// the same exact resume; what it cannot differentiate is refused.
 // The validation runs through the training's sensing path: the shipped policy's validation
 // through the encoders with 2 ms of latency is not its validation on the exact state.
 TEST(FinetuneCli, ValidatesOnTheTrainingsSensingPath) {
@@ -100,8 +134,13 @@ TEST(FinetuneCli, ValidatesOnTheTrainingsSensingPath) {
   ASSERT_EQ(exact_start.rfind("0,,,,,,", 0), 0u) << exact_start;
   ASSERT_EQ(path_start.rfind("0,,,,,,", 0), 0u) << path_start;
   EXPECT_NE(std::stod(exact_start.substr(7)), std::stod(path_start.substr(7)));
+  // The run's options name the rate estimate, the default's too (so that a later default is not resumed).
+  EXPECT_NE(read_file(dir + "/path.rdpol.args").find("--rates observer\n"), std::string::npos);
+  EXPECT_EQ(read_file(dir + "/exact.rdpol.args").find("--rates"), std::string::npos);
 }
 
+// --method apg: the exact gradient (libs/apg) drives the same optimiser, with the same files and
+// the same exact resume; what it cannot differentiate is refused.
 TEST(FinetuneCli, TheAnalyticGradientRunsAndResumesExactly) {
   const std::string dir = setup("finetune_cli_apg");
   auto apg = [&](const std::string& out, const std::string& iterations) {

@@ -3,11 +3,11 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
-
-#include <filesystem>
 
 #include "deployed_path.h"
 #include "es/es.h"
@@ -26,7 +26,7 @@ struct FinetuneArgs {
   double at_target = 0.0;        // of the training episodes, near their own target (recoveries)
   double target_rate = 0.5;      // those starts' rates within +- this [rad/s]
   bool lqr_catch = false;
-  DeployedPathArgs path;         // the training episodes' sensing path (validation: the model's)
+  DeployedPathArgs path;         // the sensing path of the training episodes and the validation
   double param_spread = 0.0;     // the training episodes' parameters off by up to this share
   int validate_every = 10;
   int validate_episodes = 400;
@@ -41,6 +41,10 @@ struct FinetuneArgs {
   double actor_lr = 1e-5;
   double critic_lr = 3e-4;
   double gamma = 0.99;
+  // The options that shape the run, as given ("--name value..." each, sorted; a run through the
+  // encoders with its rate estimate named): saved in OUT.args by a new run, and on --resume
+  // compared with it. Left out: --resume, --iterations, --threads, --out and the start policy.
+  std::vector<std::string> run_options;
 };
 
 inline void set_params(tqc::Policy& p, const std::vector<float>& theta) {
@@ -53,12 +57,48 @@ inline std::vector<float> get_params(const tqc::Policy& p) {
   return {src.data(), src.data() + src.size()};
 }
 
+// OUT.args: the run's options (FinetuneArgs::run_options), one per line.
+inline std::string args_path(const FinetuneArgs& a) { return a.out + ".args"; }
+
+inline bool save_run_options(const FinetuneArgs& a) {
+  std::ofstream out(args_path(a), std::ios::trunc);
+  for (const std::string& line : a.run_options) out << line << "\n";
+  return static_cast<bool>(out.flush());
+}
+
+// On --resume: the first option that differs from the run's saved ones (empty when none). A run
+// that predates OUT.args takes the options given, its rate estimate named when through the
+// encoders (those runs' default was the difference, today's is the observer).
+inline std::string resumed_options_problem(const FinetuneArgs& a) {
+  std::ifstream in(args_path(a));
+  if (!in && a.path.encoders && a.path.rates.empty())
+    return "--resume: '" + args_path(a) + "' is missing (a run before it was saved): name its rate estimate with "
+           "--rates (the default was the difference then)";
+  if (!in) return "";
+  std::map<std::string, std::string> saved, given;
+  const auto name = [](const std::string& line) { return line.substr(0, line.find(' ')); };
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) saved[name(line)] = line;
+  for (const std::string& line : a.run_options) given[name(line)] = line;
+  for (const auto* side : {&saved, &given})
+    for (const auto& [option, line] : *side) {
+      const auto s = saved.find(option), g = given.find(option);
+      if (s != saved.end() && g != given.end() && s->second == g->second) continue;
+      return "--resume: the run's options (" + args_path(a) + ") have " +
+             (s == saved.end() ? "no " + option : "'" + s->second + "'") + ", given " +
+             (g == given.end() ? "no " + option : "'" + g->second + "'") +
+             ": give the run's options (only --iterations and --threads may change)";
+    }
+  return "";
+}
+
 // What is wrong with OUT and the state file before a run starts (empty when nothing): a new run
 // writes over neither, and --resume needs the state.
 inline std::string run_files_problem(const FinetuneArgs& a, const std::string& state_path) {
   if (!a.resume && (std::filesystem::exists(a.out) || std::filesystem::exists(state_path)))
     return "'" + a.out + "' or its state '" + state_path + "' exists: give another --out, or --resume";
   if (a.resume && !std::filesystem::exists(state_path)) return "--resume: no state '" + state_path + "' to resume from";
+  if (a.resume) return resumed_options_problem(a);
   return "";
 }
 

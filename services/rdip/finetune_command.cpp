@@ -1,5 +1,6 @@
 #include "finetune_command.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <fstream>
@@ -91,6 +92,7 @@ int run_finetune(const FinetuneArgs& a) {
     std::ofstream(curve_path) << "iteration,mean_score,best_score,worst_score,gradient_norm,step_norm,validation\n"
                               << "0,,,,,," << *v << "\n";
     if (auto s = loaded->save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
+    if (!save_run_options(a)) return report_error(kWho, "could not write " + args_path(a)), kOutputFailed;
   }
   const std::string method = a.method == "apg" ? "analytic gradient" + (a.adjoint_clip > 0 ? " (adjoint clip " + std::to_string(a.adjoint_clip) + ")" : std::string())
                                                : std::to_string(a.es.pairs) + " pairs, sigma " + std::to_string(a.es.sigma);
@@ -180,15 +182,16 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
   CLI::App* c = app.add_subcommand(
       "finetune", "Fine-tune a policy on its closed-loop return: evolution strategies, its exact gradient, or SHAC");
   c->footer("Writes OUT (the best policy by the validation reward so far), OUT.es (the optimiser's state, for "
-            "--resume) and OUT.csv (the curve). SIGINT or SIGTERM stops after the current iteration. Exit status: 0 "
+            "--resume; OUT.shac with --method shac), OUT.args (the run's options) and OUT.csv (the curve). SIGINT or SIGTERM stops after the current iteration. Exit status: 0 "
             "done or stopped; 2 bad input (one line on stderr); 1 a file could not be written.");
   es::EsOptions& o = a->es;
   o.threads = 2;
   c->add_option("policy", a->policy, "The policy to start from (.rdpol)")->required();
   c->add_option("--out", a->out, "Policy file to write (must not exist, unless --resume)")->required();
   c->add_flag("--resume", a->resume,
-              "Continue the run whose state is OUT.es (the parameters, the start, Adam's moments and the iteration; "
-              "give the same options for the run an uninterrupted one would have been)");
+              "Continue the run whose state is OUT.es (the parameters, the start, Adam's moments and the iteration) "
+              "or OUT.shac, with the run's options (saved in OUT.args and checked; only --iterations and --threads "
+              "may change): the run an uninterrupted one would have been");
   c->add_option("--iterations", a->iterations, "Iterations to run in all (a resumed run counts the earlier ones)")
       ->capture_default_str();
   c->add_option("--method", a->method,
@@ -241,7 +244,24 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
                 "Eq. (15) episodes of 10 s of the validation reward (their own seed; through the training's "
                 "--encoders and --latency-ms, on Table 2)")
       ->capture_default_str();
-  c->callback([a, &exit_code] { exit_code = run_finetune(*a); });
+  c->callback([a, c, &exit_code] {
+    a->run_options.clear();
+    for (const CLI::Option* o : c->get_options()) {
+      const std::string n = o->get_name();
+      if (o->count() == 0 || n == "--help" || n == "--resume" || n == "--iterations" || n == "--threads" ||
+          n == "--out" || n == "policy")
+        continue;
+      std::string line = n;
+      if (o->get_expected_min() > 0)
+        for (const std::string& v : o->results()) line += " " + v;
+      a->run_options.push_back(line);
+    }
+    // The rate estimate named even when it is the default, so that a later default is not resumed.
+    if (a->path.encoders && a->path.rates.empty())
+      a->run_options.push_back(std::string("--rates ") + env::rate_estimate_name(env::rig_encoders().rates));
+    std::sort(a->run_options.begin(), a->run_options.end());
+    exit_code = run_finetune(*a);
+  });
 }
 
 }  // namespace rdip::cli

@@ -63,6 +63,7 @@ int run_finetune_shac(const FinetuneArgs& a) {
     best = kept_validation = *v;
     std::ofstream(curve_path) << kHeader << "0,,,,,,," << *v << "\n";
     if (auto s = loaded->save(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
+    if (!save_run_options(a)) return report_error(kWho, "could not write " + args_path(a)), kOutputFailed;
   }
   const int total = a.warmup + a.iterations;
   std::printf("%s %s: %d episodes of %d steps (%g at rest, %g near the target%s), windows of %d steps, gamma %g; "
