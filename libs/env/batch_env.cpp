@@ -72,6 +72,7 @@ BatchEnv::BatchEnv(const EnvOptions& options, int num_envs)
       observer_.assign(n, estimation::StateObserver(h_, estimation::ObserverConfig{options.encoders.observer_bandwidth}));
     if (options.encoders.rates == RateEstimate::kCompensated)
       compensated_.assign(n, estimation::CompensatedDifference(h_, options.encoders.rate_window));
+    if (options.encoders.rates != RateEstimate::kDifference) predicted_.resize(n);
   }
   reset_all();
 }
@@ -176,6 +177,19 @@ void BatchEnv::prime_encoders(int i) {
   if (!compensated_.empty()) compensated_[i].reset(m);
 }
 
+// The model-based estimates' predictions of the next sample under u, every instance's at once
+// through the physics' SIMD kernel (the estimates' own scalar prediction, to its rounding).
+void BatchEnv::predict_estimates(const double* u) {
+  if (predicted_.size() == 0) return;
+  for (int i = 0; i < n_; ++i)
+    predicted_.set(static_cast<std::size_t>(i), !observer_.empty() ? observer_[i].state() : compensated_[i].state());
+  const int k = !observer_.empty() ? observer_[0].substeps(options_.dt) : 1;
+  if (options_.reference_kernel)
+    model::rk4_steps_reference(h_, predicted_, u, k, options_.dt / k);
+  else
+    model::rk4_steps(h_, predicted_, u, k, options_.dt / k);
+}
+
 // One encoder reading of instance i's state, as the bridge makes it every 1 ms, after a physics
 // step under u; without a new sample (set_state) the estimated rates stay as they were. A
 // model-based estimate gives the quantised axes' rates; their angles stay the encoders', as the
@@ -196,8 +210,9 @@ void BatchEnv::sense(int i, bool new_sample, double u) {
     if (new_sample && options_.encoders.rates == RateEstimate::kDifference) m.*a.rate = rate_[i][j].add(t, m.*a.angle);
   }
   if (!new_sample || options_.encoders.rates == RateEstimate::kDifference) return;
-  const State& e = !observer_.empty() ? observer_[i].update(options_.dt, u, y.theta, y.alpha, y.beta)
-                                      : compensated_[i].update(options_.dt, u, y.theta, y.alpha, y.beta);
+  const State p = predicted_.get(static_cast<std::size_t>(i));
+  const State& e = !observer_.empty() ? observer_[i].correct(options_.dt, p, y.theta, y.alpha, y.beta)
+                                      : compensated_[i].update(options_.dt, u, p, y.theta, y.alpha, y.beta);
   for (int j = 0; j < 3; ++j) {
     const Axis& a = kAxes[j];
     if (options_.encoders.*a.counts > 0) m.*a.rate = e.*a.rate;
@@ -235,6 +250,7 @@ void BatchEnv::advance(const double* u, int steps) {
   }
   for (int s = 0; s < steps; ++s) {
     integrate(1);
+    predict_estimates(u);
     for (int i = 0; i < n_; ++i) sense(i, true, u[i]);
   }
 }

@@ -107,6 +107,7 @@ class BatchEnv {
   void write_observation(int i, float* dst) const;
   void draw_params(int i);
   void prime_encoders(int i);
+  void predict_estimates(const double* u);
   void sense(int i, bool new_sample, double u = 0.0);
   void advance(const double* u, int steps);
 
@@ -136,6 +137,7 @@ class BatchEnv {
   // model).
   std::vector<estimation::StateObserver> observer_;
   std::vector<estimation::CompensatedDifference> compensated_;
+  model::StateBatch predicted_;  // their predictions of the next sample, all at once (predict_estimates)
 };
 
 }  // namespace rdip::env

@@ -7,6 +7,8 @@
 
 #include "env/observation.h"
 #include "env/reward.h"
+#include "estimation/compensated_difference.h"
+#include "estimation/observer.h"
 #include "rig_protocol/encoders.h"
 
 namespace rdip::env {
@@ -620,6 +622,51 @@ TEST(BatchEnv, ModelBasedRatesTrackTheTrueRatesCloserThanTheDifference) {
   EXPECT_LT(rms[1], 0.5 * rms[0]) << "compensated " << rms[1] << ", difference " << rms[0];
   EXPECT_LT(rms[2], 0.5 * rms[0]) << "observer " << rms[2] << ", difference " << rms[0];
   std::printf("rates' RMS error: difference %.4f, compensated %.4f, observer %.4f rad/s\n", rms[0], rms[1], rms[2]);
+}
+
+// The environment predicts its instances' model-based estimates all at once (the SIMD kernel);
+// they are the bridge's scalar estimates (StateObserver, CompensatedDifference fed the same
+// encoder angles and u) to rounding, on a swing, with and without the parameters spread.
+TEST(BatchEnv, ModelBasedRatesAreTheBridgesScalarEstimates) {
+  for (RateEstimate rates : {RateEstimate::kCompensated, RateEstimate::kObserver}) {
+    for (double spread : {0.0, 0.1}) {
+      SCOPED_TRACE(std::string(rate_estimate_name(rates)) + " spread " + std::to_string(spread));
+      EnvOptions o;
+      o.seed = 3;
+      o.encoders = rig_encoders();
+      o.encoders.rates = rates;
+      o.param_spread = spread;
+      o.substeps = 1;  // one sample per step
+      constexpr int kN = 5;
+      BatchEnv env = make(o, kN);
+      const model::Coefficients h = model::coefficients(o.params);
+      std::vector<estimation::StateObserver> obs(kN, estimation::StateObserver(h, estimation::ObserverConfig{}));
+      std::vector<estimation::CompensatedDifference> comp(kN, estimation::CompensatedDifference(h, o.encoders.rate_window));
+      for (int i = 0; i < kN; ++i) {
+        env.reset_to(i, State{0.1 * i, -3.0 + 0.2 * i, 0.4, 0.0, 1.0, -1.0}, Equilibrium::kUpUp);
+        obs[i].reset(env.measured(i));
+        comp[i].reset(env.measured(i));
+      }
+      StepOutput out;
+      std::vector<float> act(kN);
+      double worst = 0, largest = 0;
+      for (int k = 0; k < 600; ++k) {
+        for (int i = 0; i < kN; ++i) act[i] = std::sin(0.01f * k * (1 + 0.2f * i)) > 0 ? 0.7f : -0.7f;
+        env.step(act.data(), out);
+        for (int i = 0; i < kN; ++i) {
+          ASSERT_EQ(env.episode_step(i), k + 1) << "instance " << i << " ended its episode";
+          const State m = env.measured(i);
+          const double u = act[i] * o.u_max;
+          const State e = rates == RateEstimate::kObserver ? obs[i].update(o.dt, u, m.theta, m.alpha, m.beta)
+                                                           : comp[i].update(o.dt, u, m.theta, m.alpha, m.beta);
+          for (double d : {m.dtheta - e.dtheta, m.dalpha - e.dalpha, m.dbeta - e.dbeta}) worst = std::max(worst, std::abs(d));
+          largest = std::max({largest, std::abs(e.dalpha), std::abs(e.dbeta)});
+        }
+      }
+      EXPECT_GT(largest, 5.0);  // a swing
+      EXPECT_LT(worst, 1e-11);
+    }
+  }
 }
 
 TEST(BatchEnv, InvalidDeployedPathOptionsAreNamed) {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "model/fast_trig.h"
+
 namespace rdip::estimation {
 
 CompensatedDifference::CompensatedDifference(const model::Coefficients& h, int window)
@@ -16,9 +18,14 @@ void CompensatedDifference::reset(const model::State& x) {
 }
 
 const model::State& CompensatedDifference::update(double dt, double u, double theta, double alpha, double beta) {
+  if (!(dt > 0)) return m_.x;
+  return update(dt, u, model::rk4_step<double, model::FastTrig>(h_, m_.x, u, dt), theta, alpha, beta);  // as the observer's
+}
+
+const model::State& CompensatedDifference::update(double dt, double u, const model::State& p, double theta,
+                                                  double alpha, double beta) {
   Memory& m = m_;
   if (!(dt > 0)) return m.x;
-  const model::State p = model::rk4_step(h_, m.x, u, dt);
   const int k = m.head;
   const int prev = (k + kMaxWindow - 1) % kMaxWindow;
   m.t[k] = m.t[prev] + dt;

@@ -35,6 +35,10 @@ class CompensatedDifference {
   // One encoder sample: u [rad/s²] was applied over the last dt [s]; y are the measured angles.
   // dt <= 0 (a repeated timestamp) changes nothing.
   const model::State& update(double dt, double u, double theta, double alpha, double beta);
+  // update() given its one RK4 step of Eq. (6) from state() under u over dt (`predicted`), for a
+  // caller that predicts many at once (the environment, model::rk4_steps).
+  const model::State& update(double dt, double u, const model::State& predicted, double theta, double alpha,
+                             double beta);
   const model::State& state() const { return m_.x; }
   int window() const { return window_; }
 

@@ -47,6 +47,13 @@ class StateObserver {
   // One encoder sample: u [rad/s²] was applied over the last dt [s]; y are the measured angles.
   // dt <= 0 (a repeated timestamp) corrects nothing and returns the estimate as it was.
   const model::State& update(double dt, double u, double theta, double alpha, double beta);
+  // update() in two halves, for a caller that predicts many observers at once (the environment:
+  // model::rk4_steps over its instances): predict() is update()'s prediction of the state after
+  // dt (of state(), in sub-steps of at most max_step); correct() takes that prediction and the
+  // sample. predict then correct is update, to the SIMD kernel's rounding.
+  model::State predict(double dt, double u) const;
+  const model::State& correct(double dt, const model::State& predicted, double theta, double alpha, double beta);
+  int substeps(double dt) const;  // the prediction's sub-steps over dt
   const model::State& state() const { return x_; }
   const ObserverConfig& config() const { return config_; }
 
