@@ -7,12 +7,17 @@
 # Usage: kick_sweep.sh [POLICY=policies/rdip.rdpol] [OUT=kick_sweep.csv]
 # Environment: EP (0..3, default 3), FROM/TO/STEP (2.5/7.5/0.05), TRIALS (20), SEED (5),
 # MODES ("exact difference compensated observer"), EXTRA (more evaluate options, e.g.
-# --lqr-catch). Writes OUT: kick, then one column per mode. Run after scripts/build.sh.
+# --lqr-catch). Writes OUT: kick, then one column per mode. Paths given are relative to the
+# current directory; the defaults and RDIP_BUILD_DIR (build) are the repository's. Run after
+# scripts/build.sh.
 set -euo pipefail
 export LC_ALL=C  # decimal points in seq's kicks and the CSV
+here=$PWD
+given() { if [[ $1 == /* ]]; then echo "$1"; else echo "$here/$1"; fi; }
 cd "$(dirname "$0")/.."
-policy=${1:-policies/rdip.rdpol}
-out=${2:-kick_sweep.csv}
+policy=policies/rdip.rdpol out=kick_sweep.csv
+(($# >= 1)) && policy=$(given "$1")
+(($# >= 2)) && out=$(given "$2")
 rdip=${RDIP_BUILD_DIR:-build}/services/rdip/rdip
 [[ -x $rdip ]] || { echo "kick_sweep: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }
 ep=${EP:-3} from=${FROM:-2.5} to=${TO:-7.5} step=${STEP:-0.05}

@@ -211,7 +211,7 @@ TEST(DemosCli, LabelsOnTheDeployedPath) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto a = trainer::load_demos(ideal), b = trainer::load_demos(measured);
   ASSERT_TRUE(a.ok() && b.ok());
-  EXPECT_NE(b->notes.find("deployed path: encoders 20000/8192/4096 counts, latency 1 physics step(s)"),
+  EXPECT_NE(b->notes.find("deployed path: encoders 20000/8192/4096 counts, latency 1 physics step(s), rates by the observer"),
             std::string::npos) << b->notes;
   EXPECT_EQ(a->notes.find("deployed path"), std::string::npos) << a->notes;
   EXPECT_NE(b->environment.find("encoders=20000/8192/4096/10\nlatency_steps=1\n"), std::string::npos)

@@ -180,7 +180,7 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
             "--rates: unknown rate estimate \"kalman\" (difference, compensated or observer)"},
            {{zero_policy("evaluate_cli_z21.rdpol"), "--rates", "observer"}, "--rates observer needs --encoders"},
            {{zero_policy("evaluate_cli_z25.rdpol"), "--rates", "difference"}, "--rates difference needs --encoders"},
-           {{zero_policy("evaluate_cli_z26.rdpol"), "--observer-bandwidth", "100"},
+           {{zero_policy("evaluate_cli_z26.rdpol"), "--observer-bandwidth", "200"},
             "--observer-bandwidth takes effect only with --encoders"},
            {{zero_policy("evaluate_cli_z27.rdpol"), "--encoders", "--rates", "compensated", "--observer-bandwidth", "100"},
             "--observer-bandwidth takes effect only with the observer, not --rates compensated"},

@@ -65,42 +65,45 @@ TEST(FinetuneCli, ResumesExactly) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_file(dir + "/parts.rdpol.es"), read_file(dir + "/whole.rdpol.es"));
   EXPECT_EQ(read_file(dir + "/parts.rdpol.csv"), read_file(dir + "/whole.rdpol.csv"));
-  // A resume with other options is refused, the state untouched; --threads may change.
+  // A resume with other options is refused, the state untouched; --threads may change, and a
+  // value is compared, not its spelling (--lr 0.001 is the default 1e-3).
   const std::string state = read_file(dir + "/parts.rdpol.es");
-  auto other = small_run(dir, "parts.rdpol", "6");
-  other.insert(other.end(), {"--resume", "--sigma", "0.05"});
-  auto o = run_command(other);
-  EXPECT_EQ(o.exit_code, 2);
-  EXPECT_NE(o.err.find("the run's options (" + dir + "/parts.rdpol.args) have no --sigma, given '--sigma 0.05'"),
-            std::string::npos)
-      << o.err;
-  other = small_run(dir, "parts.rdpol", "6");
-  other.insert(other.end(), {"--resume", "--encoders"});
-  o = run_command(other);
-  EXPECT_EQ(o.exit_code, 2);
-  EXPECT_NE(o.err.find("have no --encoders, given '--encoders'"), std::string::npos) << o.err;
-  other = small_run(dir, "parts.rdpol", "6");
-  other.erase(other.end() - 2, other.end());  // no --seed 5
-  other.push_back("--resume");
-  o = run_command(other);
-  EXPECT_EQ(o.exit_code, 2);
-  EXPECT_NE(o.err.find("have '--seed 5', given no --seed"), std::string::npos) << o.err;
-  EXPECT_EQ(read_file(dir + "/parts.rdpol.es"), state);
-  // A run from before OUT.args resumes with the options given, through the encoders with --rates.
+  auto refused = [&](std::vector<std::string> extra, const std::string& message, bool drop_seed = false) {
+    auto v = small_run(dir, "parts.rdpol", "6");
+    if (drop_seed) v.erase(v.end() - 2, v.end());
+    v.push_back("--resume");
+    v.insert(v.end(), extra.begin(), extra.end());
+    const auto o = run_command(v);
+    EXPECT_EQ(o.exit_code, 2) << message;
+    EXPECT_NE(o.err.find(message), std::string::npos) << o.err;
+    EXPECT_EQ(read_file(dir + "/parts.rdpol.es"), state);
+  };
+  refused({"--sigma", "0.05"}, "the run's options (" + dir + "/parts.rdpol.args) have '--sigma 0.01' (the default), "
+                               "given '--sigma 0.05': give the run's options (only --iterations and --threads may change)");
+  refused({"--encoders"}, "have '--encoders false' (the default), given '--encoders true'");
+  refused({}, "have '--seed 5', given '--seed 0' (the default)", true);
+  const std::string other_start = dir + "/other.rdpol";
+  tqc::PolicyInfo info;
+  info.notes = "another start";
+  ASSERT_TRUE(tqc::Policy::zero(10, 1, info).save(other_start).ok());
+  {
+    auto v = small_run(dir, "parts.rdpol", "6");
+    v[2] = other_start;
+    v.push_back("--resume");
+    const auto o = run_command(v);
+    EXPECT_EQ(o.exit_code, 2);
+    EXPECT_NE(o.err.find("have 'start-policy fnv1a "), std::string::npos) << o.err;
+  }
+  // A run from before OUT.args resumes with the options given (and saves them), through the
+  // encoders only with --rates named.
   fs::rename(dir + "/parts.rdpol.args", dir + "/parts.rdpol.args.kept");
-  other = small_run(dir, "parts.rdpol", "6");
-  other.insert(other.end(), {"--resume", "--encoders"});
-  o = run_command(other);
-  EXPECT_EQ(o.exit_code, 2);
-  EXPECT_NE(o.err.find("parts.rdpol.args' is missing (a run before it was saved): name its rate estimate with --rates"),
-            std::string::npos)
-      << o.err;
-  EXPECT_EQ(read_file(dir + "/parts.rdpol.es"), state);
-  fs::rename(dir + "/parts.rdpol.args.kept", dir + "/parts.rdpol.args");
-  other = small_run(dir, "parts.rdpol", "5");
-  other.insert(other.end(), {"--resume", "--threads", "1"});
-  o = run_command(other);
+  refused({"--encoders"}, "parts.rdpol.args' is missing (a run from before it was saved): name the run's rate estimate "
+                          "with --rates");
+  auto other = small_run(dir, "parts.rdpol", "5");
+  other.insert(other.end(), {"--resume", "--threads", "1", "--lr", "0.001"});
+  auto o = run_command(other);
   EXPECT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_NE(read_file(dir + "/parts.rdpol.args").find("--lr 0.001\n"), std::string::npos);
   // --keep last: OUT holds the last validated iterate, whatever its validation.
   auto last = small_run(dir, "last.rdpol", "4");
   last.insert(last.end(), {"--keep", "last"});
@@ -131,12 +134,14 @@ TEST(FinetuneCli, ValidatesOnTheTrainingsSensingPath) {
   const auto [path_out, path_start] = run("path.rdpol", {"--encoders", "--latency-ms", "2"});
   EXPECT_EQ(exact_out.find("on the same sensing path"), std::string::npos) << exact_out;
   EXPECT_NE(path_out.find("on 2 episodes (on the same sensing path, Table 2)"), std::string::npos) << path_out;
+  EXPECT_NE(path_out.find(", encoders, rates by the observer, latency 2 ms"), std::string::npos) << path_out;
   ASSERT_EQ(exact_start.rfind("0,,,,,,", 0), 0u) << exact_start;
   ASSERT_EQ(path_start.rfind("0,,,,,,", 0), 0u) << path_start;
   EXPECT_NE(std::stod(exact_start.substr(7)), std::stod(path_start.substr(7)));
   // The run's options name the rate estimate, the default's too (so that a later default is not resumed).
-  EXPECT_NE(read_file(dir + "/path.rdpol.args").find("--rates observer\n"), std::string::npos);
-  EXPECT_EQ(read_file(dir + "/exact.rdpol.args").find("--rates"), std::string::npos);
+  EXPECT_NE(read_file(dir + "/path.rdpol.args").find("--rates observer  (default)\n"), std::string::npos);
+  EXPECT_NE(read_file(dir + "/path.rdpol.args").find("--episode-steps 20\n"), std::string::npos);
+  EXPECT_EQ(read_file(dir + "/exact.rdpol.args").find("--rates observer"), std::string::npos);
 }
 
 // --method apg: the exact gradient (libs/apg) drives the same optimiser, with the same files and
@@ -245,6 +250,18 @@ TEST(FinetuneCli, BadInputIsRefused) {
   EXPECT_NE(l.err.find("--latency-ms must be in [0, 9]"), std::string::npos) << l.err;
   EXPECT_FALSE(fs::exists(dir + "/c.rdpol"));
   EXPECT_FALSE(fs::exists(dir + "/a.rdpol"));
+  // --method shac runs on the exact state: the rate-estimate options are refused, not ignored.
+  for (const auto& [extra, message] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"--rates", "difference"}, "--rates difference needs --encoders"},
+           {{"--observer-bandwidth", "200"}, "--observer-bandwidth takes effect only with --encoders"}}) {
+    auto shac = small_run(dir, "d.rdpol", "2");
+    shac.insert(shac.end(), {"--method", "shac"});
+    shac.insert(shac.end(), extra.begin(), extra.end());
+    const auto r = run_command(shac);
+    EXPECT_EQ(r.exit_code, 2) << message;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/d.rdpol"));
+  }
 }
 
 }  // namespace

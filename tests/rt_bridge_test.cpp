@@ -293,7 +293,7 @@ TEST(RtBridge, BadConfigurationsExitWithStatus2AndOneLine) {
   EXPECT_NE(r.err.find("observer_bandwidth must be in (0, 2000] rad/s, got 0"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("params: M1 must be > 0"), std::string::npos) << r.err;
   EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
-  r = run_command({RDIP_BRIDGE, "--rate-estimator", "compensated", "--observer-bandwidth", "100", "--no-realtime"});
+  r = run_command({RDIP_BRIDGE, "--rate-estimator", "compensated", "--observer-bandwidth", "200", "--no-realtime"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("observer_bandwidth takes effect only with the observer, not rate_estimator compensated"),
             std::string::npos)

@@ -46,6 +46,7 @@ struct Config {
   // predict on `params` (Table 2, or identified: --params) under the applied u.
   std::string rate_estimator = env::rate_estimate_name(env::rig_encoders().rates);  // the observer
   double observer_bandwidth = estimation::ObserverConfig{}.bandwidth;  // [rad/s]
+  bool observer_bandwidth_given = false;  // on the command line (only the observer takes it)
   model::Params params;
   rig::EncoderSpec encoders;
   double alpha_at_zero = -kPi;        // angles at zero counts (power-up hanging down)
@@ -72,7 +73,7 @@ struct Config {
     if (!r) p.push_back("rate_estimator: " + r.message());
     if (r && *r == env::RateEstimate::kObserver)
       for (const std::string& q : estimation::ObserverConfig{observer_bandwidth}.validate()) p.push_back(q);
-    if (r && *r != env::RateEstimate::kObserver && observer_bandwidth != estimation::ObserverConfig{}.bandwidth)
+    if (r && *r != env::RateEstimate::kObserver && observer_bandwidth_given)
       p.push_back("observer_bandwidth takes effect only with the observer, not rate_estimator " + rate_estimator);
     for (const std::string& q : model::validate(params)) p.push_back("params: " + q);
     if (!(duration >= 0)) p.push_back("duration must be >= 0");
@@ -388,12 +389,16 @@ int main(int argc, char** argv) {
   app.add_option("--period-ms", c.period_ms, "loop period [ms]");
   app.add_option("--state-deadline-ms", c.state_deadline_ms, "offered DEADLINE of State [ms]");
   app.add_option("--command-deadline-ms", c.command_deadline_ms, "requested DEADLINE of Command [ms]");
-  app.add_option("--rate-window", c.rate_window, "samples in the rate difference (difference, compensated)");
+  app.add_option("--rate-window", c.rate_window,
+                 "samples in the rate difference (difference, compensated; and the safety governor's arm speed, "
+                 "whatever the estimate)");
   app.add_option("--rate-estimator", c.rate_estimator,
                  "rates by: difference (windowed backward difference), compensated (its lag removed by the "
                  "model) or observer (model-based, --observer-bandwidth)")
       ->capture_default_str();
-  app.add_option("--observer-bandwidth", c.observer_bandwidth, "the observer's bandwidth [rad/s]")->capture_default_str();
+  app.add_option("--observer-bandwidth", c.observer_bandwidth, "the observer's bandwidth [rad/s]")
+      ->capture_default_str()
+      ->each([&c](const std::string&) { c.observer_bandwidth_given = true; });
   std::string params_file;
   std::vector<std::string> sets;
   app.add_option("--params", params_file, "the model of the rate estimate (YAML, libs/model format; default Table 2)");

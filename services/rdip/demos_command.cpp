@@ -58,6 +58,7 @@ std::string describe(const DemosArgs& a) {
     std::snprintf(buf, sizeof buf, "; deployed path: encoders %d/%d/%d counts, latency %d physics step(s)",
                   e.encoders.counts_theta, e.encoders.counts_alpha, e.encoders.counts_beta, e.latency_steps);
     d += buf;
+    if (e.encoders.on()) d += std::string(", rates by the ") + env::rate_estimate_name(e.encoders.rates);
   }
   return d;
 }

@@ -20,6 +20,7 @@ struct DeployedPathArgs {
   bool encoders = false;
   std::string rates;  // empty: the bridge's default (env::rig_encoders().rates, the observer)
   double observer_bandwidth = env::Encoders{}.observer_bandwidth;
+  bool observer_bandwidth_given = false;  // on the command line, even at its default
   int latency_ms = 0;
 };
 
@@ -32,7 +33,8 @@ inline void add_deployed_path_options(CLI::App& app, DeployedPathArgs& a) {
                  "difference's lag removed by the model)");
   app.add_option("--observer-bandwidth", a.observer_bandwidth,
                  "With --encoders and the observer (the default --rates): its bandwidth [rad/s]")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->each([&a](const std::string&) { a.observer_bandwidth_given = true; });
   app.add_option("--latency-ms", a.latency_ms, "The new action takes effect this many ms into each 10 ms step")
       ->capture_default_str();
 }
@@ -45,7 +47,7 @@ inline Status apply_deployed_path(const DeployedPathArgs& a, env::EnvOptions& e)
                  std::to_string(period_ms) + " ms agent step), got " + std::to_string(a.latency_ms)};
   if (!a.rates.empty() && !a.encoders)
     return Error{"--rates " + a.rates + " needs --encoders (it estimates the encoders' rates)"};
-  const bool bandwidth_given = a.observer_bandwidth != env::Encoders{}.observer_bandwidth;
+  const bool bandwidth_given = a.observer_bandwidth_given;
   e.latency_steps = env::latency_steps_for(a.latency_ms, e.dt);
   if (!a.encoders) {
     if (bandwidth_given) return Error{"--observer-bandwidth takes effect only with --encoders (and the observer)"};

@@ -41,10 +41,15 @@ struct FinetuneArgs {
   double actor_lr = 1e-5;
   double critic_lr = 3e-4;
   double gamma = 0.99;
-  // The options that shape the run, as given ("--name value..." each, sorted; a run through the
-  // encoders with its rate estimate named): saved in OUT.args by a new run, and on --resume
-  // compared with it. Left out: --resume, --iterations, --threads, --out and the start policy.
-  std::vector<std::string> run_options;
+  // What shapes the run: every option's value, given or its default (numbers in one spelling; a
+  // run through the encoders with its rate estimate resolved), and the start policy's checksum.
+  // Saved in OUT.args by a new run and compared with it on --resume. Left out: --resume,
+  // --iterations, --threads and --out.
+  struct RunOption {
+    std::string name, value;
+    bool given = true;  // on the command line (else the default)
+  };
+  std::vector<RunOption> run_options;
 };
 
 inline void set_params(tqc::Policy& p, const std::vector<float>& theta) {
@@ -57,36 +62,49 @@ inline std::vector<float> get_params(const tqc::Policy& p) {
   return {src.data(), src.data() + src.size()};
 }
 
-// OUT.args: the run's options (FinetuneArgs::run_options), one per line.
+// OUT.args: the run's options (FinetuneArgs::run_options), "NAME VALUE" a line, "  (default)"
+// after those not given.
 inline std::string args_path(const FinetuneArgs& a) { return a.out + ".args"; }
+constexpr const char* kDefaultMark = "  (default)";
+
+inline std::string run_option_text(const FinetuneArgs::RunOption& o) {
+  return "'" + o.name + (o.value.empty() ? "" : " " + o.value) + "'" + (o.given ? "" : " (the default)");
+}
 
 inline bool save_run_options(const FinetuneArgs& a) {
   std::ofstream out(args_path(a), std::ios::trunc);
-  for (const std::string& line : a.run_options) out << line << "\n";
+  for (const auto& o : a.run_options) out << o.name << ' ' << o.value << (o.given ? "" : kDefaultMark) << "\n";
   return static_cast<bool>(out.flush());
 }
 
-// On --resume: the first option that differs from the run's saved ones (empty when none). A run
-// that predates OUT.args takes the options given, its rate estimate named when through the
-// encoders (those runs' default was the difference, today's is the observer).
+// On --resume: the first option whose value differs from the run's saved one (empty when none).
+// A run that predates OUT.args takes the options given (and saves them then), its rate estimate
+// named when through the encoders: the default was the difference before session 14.
 inline std::string resumed_options_problem(const FinetuneArgs& a) {
   std::ifstream in(args_path(a));
   if (!in && a.path.encoders && a.path.rates.empty())
-    return "--resume: '" + args_path(a) + "' is missing (a run before it was saved): name its rate estimate with "
-           "--rates (the default was the difference then)";
+    return "--resume: '" + args_path(a) + "' is missing (a run from before it was saved): name the run's rate "
+           "estimate with --rates (the default was the difference before session 14, the observer since)";
   if (!in) return "";
-  std::map<std::string, std::string> saved, given;
-  const auto name = [](const std::string& line) { return line.substr(0, line.find(' ')); };
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty()) saved[name(line)] = line;
-  for (const std::string& line : a.run_options) given[name(line)] = line;
+  std::map<std::string, FinetuneArgs::RunOption> saved, given;
+  for (std::string line; std::getline(in, line);) {
+    FinetuneArgs::RunOption o;
+    const std::size_t mark = line.rfind(kDefaultMark);
+    if (mark != std::string::npos && mark + std::string(kDefaultMark).size() == line.size())
+      line.resize(mark), o.given = false;
+    const std::size_t space = line.find(' ');
+    o.name = line.substr(0, space);
+    o.value = space == std::string::npos ? "" : line.substr(space + 1);
+    if (!o.name.empty()) saved[o.name] = o;
+  }
+  for (const auto& o : a.run_options) given[o.name] = o;
   for (const auto* side : {&saved, &given})
-    for (const auto& [option, line] : *side) {
-      const auto s = saved.find(option), g = given.find(option);
-      if (s != saved.end() && g != given.end() && s->second == g->second) continue;
+    for (const auto& [name, option] : *side) {
+      const auto s = saved.find(name), g = given.find(name);
+      if (s != saved.end() && g != given.end() && s->second.value == g->second.value) continue;
       return "--resume: the run's options (" + args_path(a) + ") have " +
-             (s == saved.end() ? "no " + option : "'" + s->second + "'") + ", given " +
-             (g == given.end() ? "no " + option : "'" + g->second + "'") +
+             (s == saved.end() ? "no " + name : run_option_text(s->second)) + ", given " +
+             (g == given.end() ? "no " + name : run_option_text(g->second)) +
              ": give the run's options (only --iterations and --threads may change)";
     }
   return "";

@@ -3,12 +3,16 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "apg/apg.h"
+#include "core/binary_io.h"
 #include "cli.h"
 #include "deployed_path.h"
 #include "finetune_args.h"
@@ -76,6 +80,8 @@ int run_finetune(const FinetuneArgs& a) {
   if (a.resume) {
     std::ifstream in(state_path, std::ios::binary);
     if (Status s = opt.load(in); !s) return report_error(kWho, state_path + ": " + s.message()), kBadInput;
+    if (!std::filesystem::exists(args_path(a)) && !save_run_options(a))
+      return report_error(kWho, "could not write " + args_path(a)), kOutputFailed;
     auto v = validation_of_kept(a, check);
     if (!v) return report_error(kWho, v.message()), kBadInput;
     best = kept_validation = *v;
@@ -99,7 +105,7 @@ int run_finetune(const FinetuneArgs& a) {
   std::printf("rdip finetune %s: %s, lr %g, anchor %g, %d episodes of %d steps (%g at rest, %g near the target%s%s%s), %s; "
               "validation %.1f on %d episodes%s\n",
               a.policy.c_str(), method.c_str(), a.es.lr, a.es.anchor_decay, a.episodes, a.episode_steps,
-              a.at_equilibrium, a.at_target, a.path.encoders ? ", encoders" : "",
+              a.at_equilibrium, a.at_target, a.path.encoders ? (std::string(", encoders, rates by the ") + env::rate_estimate_name(train.env.encoders.rates)).c_str() : "",
               a.path.latency_ms ? (", latency " + std::to_string(a.path.latency_ms) + " ms").c_str() : "",
               a.param_spread > 0 ? (", parameters +-" + std::to_string(a.param_spread)).c_str() : "",
               a.lqr_catch ? "deployed (--lqr-catch)" : "the policy alone", best, a.validate_episodes,
@@ -175,6 +181,52 @@ int run_finetune(const FinetuneArgs& a) {
   return status;
 }
 
+// A number in one spelling (1e-4 and 0.0001 are one value); anything else as it is.
+std::string canonical(const std::string& v) {
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (v.empty() || end != v.c_str() + v.size()) return v;
+  char buf[32];
+  if (x == std::floor(x) && std::abs(x) < 1e15) {
+    std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(x));
+    return buf;
+  }
+  for (int digits = 1; digits <= 17; ++digits) {  // the shortest spelling that reads back as x
+    std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+    if (std::strtod(buf, nullptr) == x) break;
+  }
+  return buf;
+}
+
+// FinetuneArgs::run_options from the parsed command line.
+std::vector<FinetuneArgs::RunOption> run_options_of(const CLI::App& c, const FinetuneArgs& a) {
+  std::vector<FinetuneArgs::RunOption> out;
+  for (const CLI::Option* o : c.get_options()) {
+    const std::string n = o->get_name();
+    if (n == "--help" || n == "--resume" || n == "--iterations" || n == "--threads" || n == "--out" || n == "policy")
+      continue;
+    FinetuneArgs::RunOption r{n, "", o->count() > 0};
+    if (o->get_expected_min() == 0) {
+      r.value = r.given ? "true" : "false";
+    } else if (r.given) {
+      for (const std::string& v : o->results()) r.value += (r.value.empty() ? "" : " ") + canonical(v);
+    } else {
+      r.value = canonical(o->get_default_str());
+    }
+    // Through the encoders the rate estimate resolved, so that a later default is not resumed.
+    if (n == "--rates" && a.path.encoders && a.path.rates.empty()) r.value = env::rate_estimate_name(env::rig_encoders().rates);
+    out.push_back(r);
+  }
+  // The start policy by its content (its path may be given from another directory).
+  std::ifstream in(a.policy, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  char sum[32];
+  std::snprintf(sum, sizeof sum, "fnv1a %016llx", static_cast<unsigned long long>(fnv1a(bytes.data(), bytes.size())));
+  out.push_back({"start-policy", sum, true});
+  std::sort(out.begin(), out.end(), [](const auto& x, const auto& y) { return x.name < y.name; });
+  return out;
+}
+
 }  // namespace
 
 void add_finetune_command(CLI::App& app, int& exit_code) {
@@ -245,21 +297,7 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
                 "--encoders and --latency-ms, on Table 2)")
       ->capture_default_str();
   c->callback([a, c, &exit_code] {
-    a->run_options.clear();
-    for (const CLI::Option* o : c->get_options()) {
-      const std::string n = o->get_name();
-      if (o->count() == 0 || n == "--help" || n == "--resume" || n == "--iterations" || n == "--threads" ||
-          n == "--out" || n == "policy")
-        continue;
-      std::string line = n;
-      if (o->get_expected_min() > 0)
-        for (const std::string& v : o->results()) line += " " + v;
-      a->run_options.push_back(line);
-    }
-    // The rate estimate named even when it is the default, so that a later default is not resumed.
-    if (a->path.encoders && a->path.rates.empty())
-      a->run_options.push_back(std::string("--rates ") + env::rate_estimate_name(env::rig_encoders().rates));
-    std::sort(a->run_options.begin(), a->run_options.end());
+    a->run_options = run_options_of(*c, *a);
     exit_code = run_finetune(*a);
   });
 }

@@ -26,6 +26,8 @@ int run_finetune_shac(const FinetuneArgs& a) {
   if (a.lqr_catch) return report_error(kWho, "differentiates the policy alone: drop --lqr-catch"), kBadInput;
   if (a.path.encoders || a.path.latency_ms)
     return report_error(kWho, "needs the exact state: drop --encoders and --latency-ms"), kBadInput;
+  env::EnvOptions unused;  // --rates and --observer-bandwidth without --encoders are refused, not ignored
+  if (Status st = apply_deployed_path(a.path, unused); !st) return report_error(kWho, st.message()), kBadInput;
   auto loaded = tqc::Policy::load(a.policy);
   if (!loaded) return report_error(kWho, loaded.message()), kBadInput;
   apg::ShacOptions o;
@@ -53,6 +55,8 @@ int run_finetune_shac(const FinetuneArgs& a) {
   if (a.resume) {
     std::ifstream in(state_path, std::ios::binary);
     if (Status s = shac.load(in); !s) return report_error(kWho, state_path + ": " + s.message()), kBadInput;
+    if (!std::filesystem::exists(args_path(a)) && !save_run_options(a))
+      return report_error(kWho, "could not write " + args_path(a)), kOutputFailed;
     auto v = validation_of_kept(a, check);
     if (!v) return report_error(kWho, v.message()), kBadInput;
     best = kept_validation = *v;
