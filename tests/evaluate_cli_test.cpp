@@ -216,6 +216,14 @@ TEST(ExportOnnxCli, WritesAndChecksTheModel) {
   const auto bad = run_command({RDIP_BIN, "export-onnx", (dir / "missing.rdpol").string(), out});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("missing.rdpol"), std::string::npos) << bad.err;
+  // The policy as its own output is refused, and kept.
+  const std::string before = read_file(policy);
+  const auto self = run_command({RDIP_BIN, "export-onnx", policy, policy});
+  EXPECT_EQ(self.exit_code, 2);
+  EXPECT_NE(self.err.find("is the input"), std::string::npos) << self.err;
+  EXPECT_EQ(read_file(policy), before);
+  for (const auto& e : std::filesystem::directory_iterator(dir))  // no temporary left
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
   std::filesystem::remove_all(dir);
 }
 

@@ -245,7 +245,10 @@ TEST(PlaneE2E, PrioritizedRunAppliesPriorityUpdates) {
   argv[3] = "1";  // one worker
   // With domain randomisation and the deployed path in the workers' environments, too.
   argv.insert(argv.end(), {"--prioritized", "--per-beta-updates", "2000", "--param-spread", "0.1", "--encoders",
-                           "--rates", "compensated", "--latency-ms", "1", "--start-at-target", "0.3"});
+                           "--rates", "compensated", "--latency-ms", "1", "--start-at-target", "0.3",
+                           // A real value below std::to_string's six decimals reaches the learner as
+                           // given (it once became 0, and the learner refused it).
+                           "--lr", "4e-7"});
   Child plane(argv, testing::TempDir() + "plane_e2e_prioritized.out");
   ASSERT_GT(plane.pid(), 0);
   std::vector<Seen> seen;

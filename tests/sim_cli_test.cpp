@@ -289,6 +289,14 @@ TEST(SimCli, FailedRunLeavesAnExistingOutFileUntouched) {
   EXPECT_EQ(dir_entries(dir), std::vector<std::string>{"good.csv"});
 }
 
+TEST(SimCli, OutThatIsTheInputIsRefused) {
+  const fs::path dir = temp_dir();
+  const std::string in = write_file((dir / "u.csv").string(), "t,u\n0,1\n0.1,1\n");
+  expect_error(sim({"--input", in, "--duration", "0.1", "--out", in}), 2, "rdip sim",
+               "--out '" + in + "' is the input '" + in + "': give another --out");
+  EXPECT_EQ(read_file(in), "t,u\n0,1\n0.1,1\n");
+}
+
 TEST(SimCli, UnwritableOutExitsOne) {
   const std::string out = (temp_dir() / "no_such_dir" / "run.csv").string();
   expect_error(sim({"--u", "1", "--duration", "0.1", "--out", out}), 1, "rdip sim",

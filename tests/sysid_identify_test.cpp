@@ -244,6 +244,16 @@ TEST(SysidIdentify, BadRecordingsGetClearErrorsAndNothingStoredIsLost) {
   expect_error(with("moving.csv", [](auto& r) {
     for (std::size_t k = 0; k < r.samples.size(); ++k) r.samples[k].theta = 1e-3 * k;
   }), "s of free swing (arm at rest", 3);
+  // An output that is an input is refused before anything is written.
+  const std::string kept = with("kept.csv", [](auto&) {});
+  const std::string before = test::read_file(kept);
+  auto r = run_command({RDIP_BIN, "identify", kept, "--out", kept, "--no-fit"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--out '" + kept + "' is the input '" + kept + "': give another --out"), std::string::npos) << r.err;
+  r = run_command({RDIP_BIN, "identify", kept, "--out", out, "--report", kept, "--no-fit"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--report '" + kept + "' is the input"), std::string::npos) << r.err;
+  EXPECT_EQ(test::read_file(kept), before);
 }
 
 }  // namespace

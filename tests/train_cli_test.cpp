@@ -139,6 +139,33 @@ TEST(TrainCli, ResumeKeepsTheRunsRateEstimate) {
   EXPECT_NE(more.out.find("done after 800 steps"), std::string::npos) << more.out;
 }
 
+// A run started with relative paths (--run-dir, --params) resumes from any directory, the run
+// directory the one given now; a local run does not resume on the plane.
+TEST(TrainCli, ResumeTakesTheRunDirectoryGivenNow) {
+  const std::string base = fresh_dir("where");
+  fs::create_directories(base + "/a");
+  fs::create_directories(base + "/b");
+  std::ofstream(base + "/a/p.yaml") << "M1: 0.1\n";
+  auto in = [](const std::string& dir, std::vector<std::string> argv) {
+    std::string cmd = "cd '" + dir + "' && exec";
+    for (const auto& a : argv) cmd += " '" + a + "'";
+    return run_command({"/bin/bash", "-c", cmd});
+  };
+  auto argv = small_run("rp", "600");
+  ASSERT_EQ(in(base + "/b", argv).exit_code, 0);
+  argv.insert(argv.end(), {"--params", "p.yaml"});
+  ASSERT_EQ(in(base + "/a", argv).exit_code, 0);
+  const std::string other = test::read_file(base + "/b/rp/progress.csv");
+  const auto more = in(base + "/b", {RDIP_BIN, "train", "--resume", "--run-dir", base + "/a/rp", "--steps", "800"});
+  ASSERT_EQ(more.exit_code, 0) << more.err;
+  EXPECT_NE(more.out.find("done after 800 steps"), std::string::npos) << more.out;
+  EXPECT_EQ(test::read_file(base + "/b/rp/progress.csv"), other);  // the other run is untouched
+  EXPECT_NE(test::read_file(base + "/a/rp/train_args.txt").find(base + "/a/p.yaml\n"), std::string::npos);
+  const auto plane = run_command({RDIP_BIN, "train", "--resume", "--workers", "2", "--run-dir", base + "/a/rp"});
+  EXPECT_EQ(plane.exit_code, 2);
+  EXPECT_NE(plane.err.find("trains with --local, not --workers N"), std::string::npos) << plane.err;
+}
+
 TEST(TrainCli, SigtermCheckpointsAndResumeContinues) {
   const std::string dir = fresh_dir("sigterm");
   const std::string out = testing::TempDir() + "train_cli_sigterm.out";

@@ -1,12 +1,18 @@
 #include "export_onnx_command.h"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "cli.h"
+#include "output_file.h"
+#include "core/format.h"
 #include "core/rng.h"
 #include "policy_onnx/onnx_policy.h"
 #include "tqc/policy.h"
@@ -23,10 +29,17 @@ struct ExportArgs {
 };
 
 int run_export(const ExportArgs& a) {
+  if (Status s = output_is_not_an_input(a.out, "out", {a.policy}); !s) return report_error(kWho, s.message()), kBadInput;
   auto policy = tqc::Policy::load(a.policy);
   if (!policy) return report_error(kWho, policy.message()), kBadInput;
-  if (auto s = policy_onnx::export_onnx(*policy, a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
-  auto onnx = policy_onnx::OnnxPolicy::load(a.out);
+  // Written beside OUT and renamed over it once checked: a graph that fails leaves OUT as it was.
+  const std::string tmp = a.out + ".tmp-" + std::to_string(::getpid());
+  struct Remove {
+    const std::string& path;
+    ~Remove() { std::remove(path.c_str()); }
+  } remove_tmp{tmp};
+  if (auto s = policy_onnx::export_onnx(*policy, tmp); !s) return report_error(kWho, s.message()), kOutputFailed;
+  auto onnx = policy_onnx::OnnxPolicy::load(tmp);
   if (!onnx) return report_error(kWho, "the written model does not read back: " + onnx.message()), kOutputFailed;
   // Observations over the ranges the policy sees: sin/cos in [-1, 1], scaled rates, EP entries.
   Rng rng(1);
@@ -38,10 +51,15 @@ int run_export(const ExportArgs& a) {
   onnx->act(x.data(), a.check, got.data());
   double worst = 0;
   for (std::size_t k = 0; k < want.size(); ++k) worst = std::max(worst, static_cast<double>(std::abs(want[k] - got[k])));
+  if (!(worst < 1e-5))
+    return report_error(kWho, "the ONNX graph does not reproduce the policy (its actions differ by up to " +
+                                  format_number(worst, 3) + "); " + a.out + " not written"),
+           kOutputFailed;
+  if (std::rename(tmp.c_str(), a.out.c_str()) != 0)
+    return report_error(kWho, "cannot replace '" + a.out + "' by '" + tmp + "': " + std::strerror(errno)), kOutputFailed;
   std::printf("wrote %s (opset %d, %d inputs, %d outputs); the graph's actions on %d random observations differ "
               "from the policy's by at most %.3g\n",
               a.out.c_str(), onnx->opset(), onnx->obs_size(), onnx->act_size(), a.check, worst);
-  if (!(worst < 1e-5)) return report_error(kWho, "the ONNX graph does not reproduce the policy"), kOutputFailed;
   return kOk;
 }
 

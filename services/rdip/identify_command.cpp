@@ -7,10 +7,12 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli.h"
 #include "json_text.h"
+#include "output_file.h"
 #include "core/binary_io.h"
 #include "core/format.h"
 #include "model/params.h"
@@ -56,6 +58,12 @@ std::string pendulum_json(const sysid::PendulumEstimate& e) {
 }
 
 int run_identify(IdentifyArgs a) {
+  std::vector<std::string> inputs = a.recordings;
+  inputs.push_back(a.params_path);
+  for (const auto& [out, option] : {std::pair{a.out, "--out"}, std::pair{a.report, "--report"}})
+    if (Status s = output_is_not_an_input(out, option, inputs); !s) return report_error(kWho, s.message()), kBadInput;
+  if (!a.report.empty() && std::filesystem::path(a.report) == std::filesystem::path(a.out))
+    return report_error(kWho, "--out and --report name one file: give two"), kBadInput;
   // The paper's values (CAD and identified), or the user's measured file and values.
   auto measured = model::params_from_options(a.params_path, a.sets);
   if (!measured) return report_error(kWho, measured.message()), kBadInput;

@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 
 namespace rdip::cli {
 
@@ -35,6 +36,16 @@ Status write_output(const std::string& path, const std::function<void(std::FILE*
   if (std::fclose(f) != 0) return fail("writing '" + path + "' failed");
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     return fail("cannot replace '" + path + "' by '" + tmp + "'");
+  return Status::Ok();
+}
+
+Status output_is_not_an_input(const std::string& out, const std::string& option, const std::vector<std::string>& inputs) {
+  if (out.empty()) return Status::Ok();
+  for (const std::string& in : inputs) {
+    std::error_code ec;  // either missing: not the same file
+    if (!in.empty() && std::filesystem::equivalent(out, in, ec))
+      return Error{option + " '" + out + "' is the input '" + in + "': give another " + option};
+  }
   return Status::Ok();
 }
 

@@ -212,45 +212,48 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
     a.insert(a.begin() + 1, bus.begin(), bus.end());
     return a;
   };
+  // Real-valued options reach the services as the exact values given (std::to_string keeps six
+  // decimals: 4e-7 became 0.000000).
+  const auto num = [](double x) { return format_number(x, 17); };
+  const auto num_f = [](float x) { return format_number(x, 9); };  // a float's exact value
   const double spi = l.updates_per_step * l.batch;
   const int publish_batch = 256;
   const double tolerance = spi * publish_batch * 2.0 * l.workers + 16.0 * l.batch;
   const std::int64_t min_size = std::max<std::int64_t>(l.learning_starts, l.batch);
   p.children.push_back({Role::kBuffer, "replay_buffer",
                         with_bus({bins[0], "--capacity", std::to_string(l.buffer), "--obs-size", std::to_string(obs),
-                                  "--min-size", std::to_string(min_size), "--samples-per-insert", std::to_string(spi),
-                                  "--tolerance", std::to_string(tolerance), "--seed", std::to_string(l.seed),
+                                  "--min-size", std::to_string(min_size), "--samples-per-insert", num(spi),
+                                  "--tolerance", num(tolerance), "--seed", std::to_string(l.seed),
                                   "--snapshot", (fs::path(l.run_dir) / "buffer.snapshot").string(),
-                                  "--snapshot-every", std::to_string(l.checkpoint_every)})});
+                                  "--snapshot-every", num(l.checkpoint_every)})});
   if (l.prioritized) {
-    // format_number(_, 17): the options reach the buffer as the exact doubles given.
     std::vector<std::string>& b = p.children.back().argv;
-    b.insert(b.end(), {"--prioritized", "--per-alpha", format_number(l.per_alpha, 17), "--per-beta",
-                       format_number(l.per_beta, 17), "--per-beta-updates", std::to_string(l.per_beta_updates),
-                       "--per-eps", format_number(l.per_eps, 17)});
+    b.insert(b.end(), {"--prioritized", "--per-alpha", num(l.per_alpha), "--per-beta",
+                       num(l.per_beta), "--per-beta-updates", std::to_string(l.per_beta_updates),
+                       "--per-eps", num(l.per_eps)});
   }
   std::vector<std::string> learner = {bins[1], "--run-dir", l.run_dir, "--ep-encoding", l.ep_encoding,
-                                      "--rate-scale", std::to_string(l.rate_scale), "--seed", std::to_string(l.seed),
+                                      "--rate-scale", num(l.rate_scale), "--seed", std::to_string(l.seed),
                                       "--batch", std::to_string(l.batch), "--actor-hidden", join(l.actor_hidden),
                                       "--critic-hidden", join(l.critic_hidden), "--critics", std::to_string(l.critics),
                                       "--quantiles", std::to_string(l.quantiles), "--drop", std::to_string(l.drop),
-                                      "--lr", std::to_string(l.lr), "--gamma", std::to_string(l.gamma), "--tau",
-                                      std::to_string(l.tau), "--publish-every", std::to_string(l.publish_every),
-                                      "--checkpoint-every", std::to_string(l.checkpoint_every), "--total-steps",
+                                      "--lr", num_f(l.lr), "--gamma", num_f(l.gamma), "--tau",
+                                      num_f(l.tau), "--publish-every", std::to_string(l.publish_every),
+                                      "--checkpoint-every", num(l.checkpoint_every), "--total-steps",
                                       std::to_string(l.steps)};
   if (l.resume) learner.push_back("--resume");
   p.children.push_back({Role::kLearner, "learner", with_bus(learner)});
   for (int k = 0; k < l.workers; ++k) {
     std::vector<std::string> w = {bins[2], "--index", std::to_string(k), "--envs", std::to_string(l.envs), "--seed",
                                   std::to_string(l.seed), "--actor-hidden", join(l.actor_hidden), "--ep-encoding",
-                                  l.ep_encoding, "--reward", l.reward, "--rate-scale", std::to_string(l.rate_scale),
-                                  "--max-arm-speed", std::to_string(l.max_arm_speed), "--start-at-equilibrium",
-                                  std::to_string(l.start_at_equilibrium), "--start-at-target",
-                                  std::to_string(l.start_at_target), "--target-start-angle",
-                                  std::to_string(l.target_start_angle), "--target-start-rate",
-                                  std::to_string(l.target_start_rate), "--episode-steps",
+                                  l.ep_encoding, "--reward", l.reward, "--rate-scale", num(l.rate_scale),
+                                  "--max-arm-speed", num(l.max_arm_speed), "--start-at-equilibrium",
+                                  num(l.start_at_equilibrium), "--start-at-target",
+                                  num(l.start_at_target), "--target-start-angle",
+                                  num(l.target_start_angle), "--target-start-rate",
+                                  num(l.target_start_rate), "--episode-steps",
                                   std::to_string(l.episode_steps), "--publish-batch", std::to_string(publish_batch)};
-    w.insert(w.end(), {"--latency-ms", std::to_string(l.latency_ms), "--param-spread", std::to_string(l.param_spread)});
+    w.insert(w.end(), {"--latency-ms", std::to_string(l.latency_ms), "--param-spread", num(l.param_spread)});
     if (l.encoders) w.push_back("--encoders");
     if (!l.rates.empty()) w.insert(w.end(), {"--rates", l.rates});
     if (!l.params_path.empty()) w.insert(w.end(), {"--params", l.params_path});

@@ -145,6 +145,8 @@ void write_csv(std::FILE* f, const std::vector<model::Sample>& samples, std::siz
 }
 
 int run_sim(const SimArgs& args) {
+  if (Status s = output_is_not_an_input(args.out_path, "--out", {args.input_path, args.params_path}); !s)
+    return report_error(kWho, s.message()), kBadInput;
   auto run = prepare(args);
   if (!run) {
     report_error(kWho, run.message());

@@ -192,7 +192,8 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
                              ->delimiter(',');
   shaping(targets), t.catching.push_back(targets);
   shaping(c->add_option("--episode-steps", a.episode_steps, "Agent steps per episode (10 ms each)"));
-  shaping(c->add_option("--params", a.params_path, "Model parameter YAML (over Table 2)"));
+  shaping(c->add_option("--params", a.params_path, "Model parameter YAML (over Table 2)")
+              ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path"));
   shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
   t.checkpoint_every = c->add_option("--checkpoint-every", a.checkpoint_every, "Seconds between checkpoints")->capture_default_str();
   t.progress_every = c->add_option("--progress-every", a.progress_every, "Seconds between progress lines")->capture_default_str();
@@ -373,8 +374,16 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
       return kBadInput;
     }
     const TrainArgs now = args;
+    // A local run resumes locally and a plane run on the plane, with as many workers as given.
+    const auto mode = [](const TrainArgs& x) { return x.local ? "--local" : "--workers N"; };
+    if ((now.local || now.workers > 0) && now.local != saved->local) {
+      report_error(kWho, "--resume: the run in '" + now.run_dir + "' trains with " + mode(*saved) + ", not " + mode(now));
+      return kBadInput;
+    }
     args = *saved;
     args.resume = true;
+    args.run_dir = now.run_dir;  // where it is now (the saved one may be relative to another directory)
+    if (now.workers > 0) args.workers = now.workers;
     if (given.steps->count() > 0) args.steps = now.steps;
     if (given.checkpoint_every->count() > 0) args.checkpoint_every = now.checkpoint_every;
     if (given.progress_every->count() > 0) args.progress_every = now.progress_every;
