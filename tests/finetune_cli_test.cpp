@@ -50,6 +50,12 @@ TEST(FinetuneCli, WritesThePolicyItsStateAndTheCurve) {
   const auto again = run_command(small_run(dir, "tuned.rdpol", "4"));
   EXPECT_EQ(again.exit_code, 2);
   EXPECT_NE(again.err.find("exists: give another --out, or --resume"), std::string::npos) << again.err;
+  // Nor is a curve of another run's, though OUT itself is new.
+  std::ofstream(dir + "/fresh.rdpol.csv") << "my own curve\n";
+  const auto curve_kept = run_command(small_run(dir, "fresh.rdpol", "4"));
+  EXPECT_EQ(curve_kept.exit_code, 2);
+  EXPECT_NE(curve_kept.err.find("fresh.rdpol.csv' exists"), std::string::npos) << curve_kept.err;
+  EXPECT_EQ(read_file(dir + "/fresh.rdpol.csv"), "my own curve\n");
 }
 
 // Stopped after 2 iterations and resumed to 4, the optimiser's state is byte for byte the
@@ -59,6 +65,7 @@ TEST(FinetuneCli, ResumesExactly) {
   ASSERT_EQ(run_command(small_run(dir, "whole.rdpol", "4")).exit_code, 0);
   ASSERT_EQ(run_command(small_run(dir, "parts.rdpol", "2")).exit_code, 0);
   std::ofstream(dir + "/parts.rdpol.csv", std::ios::app) << "3,1,1,1,1,1,\n";  // as if killed past the save
+  std::ofstream(dir + "/parts.rdpol.csv", std::ios::app) << "\n";  // and a blank row: kept, not fatal
   auto resume = small_run(dir, "parts.rdpol", "4");
   resume.push_back("--resume");
   const auto r = run_command(resume);
@@ -227,6 +234,12 @@ TEST(FinetuneCli, ShortHorizonActorCriticRunsAndResumesExactly) {
   const auto again = run_command(shac("whole.rdpol", "5"));
   EXPECT_EQ(again.exit_code, 2);
   EXPECT_NE(again.err.find("exists: give another --out, or --resume"), std::string::npos) << again.err;
+  // Nor is a curve of another run's, though OUT itself is new.
+  std::ofstream(dir + "/fresh.rdpol.csv") << "my own curve\n";
+  const auto curve_kept = run_command(small_run(dir, "fresh.rdpol", "4"));
+  EXPECT_EQ(curve_kept.exit_code, 2);
+  EXPECT_NE(curve_kept.err.find("fresh.rdpol.csv' exists"), std::string::npos) << curve_kept.err;
+  EXPECT_EQ(read_file(dir + "/fresh.rdpol.csv"), "my own curve\n");
 }
 
 TEST(FinetuneCli, BadInputIsRefused) {

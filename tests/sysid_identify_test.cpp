@@ -198,6 +198,9 @@ TEST(SysidIdentify, CommandLineIdentifiesWritesParamsAndValidates) {
   }
   auto bad = run_command({RDIP_BIN, "validate", f.path("table2.yaml"), sine, "--max-rms", "0.005"});
   EXPECT_EQ(bad.exit_code, 4) << bad.err << bad.out;
+  const auto nan = run_command({RDIP_BIN, "validate", f.path("table2.yaml"), sine, "--max-rms", "nan"});
+  EXPECT_EQ(nan.exit_code, 2);
+  EXPECT_NE(nan.err.find("must be a finite number >= 0, got nan"), std::string::npos) << nan.err;
 }
 
 TEST(SysidIdentify, BadRecordingsGetClearErrorsAndNothingStoredIsLost) {

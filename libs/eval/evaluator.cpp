@@ -32,10 +32,15 @@ double Cell::settle_max_s() const {
 
 std::vector<std::string> EvalOptions::validate() const {
   std::vector<std::string> p = env.validate();
-  if (trials < 1) p.push_back("trials must be >= 1");
-  if (reward_episodes < 1) p.push_back("reward_episodes must be >= 1");
-  if (!(horizon_s > hold_s) || !(hold_s > 0)) p.push_back("need horizon_s > hold_s > 0");
-  if (!(recover_s > 0) || !(settle_s >= 0)) p.push_back("need recover_s > 0 and settle_s >= 0");
+  // Bounded so that the episodes' step counts and the batch's size stay within an int.
+  if (trials < 1 || trials > 100000) p.push_back("trials must be in [1, 100000], got " + std::to_string(trials));
+  if (reward_episodes < 1 || reward_episodes > 10000000)
+    p.push_back("reward_episodes must be in [1, 10000000], got " + std::to_string(reward_episodes));
+  constexpr double kMaxSeconds = 3600;
+  if (!(horizon_s > hold_s) || !(hold_s > 0) || !(horizon_s <= kMaxSeconds))
+    p.push_back("need horizon_s > hold_s > 0, horizon_s at most 3600 s");
+  if (!(recover_s > 0) || !(settle_s >= 0) || !(recover_s <= kMaxSeconds) || !(settle_s <= kMaxSeconds))
+    p.push_back("need recover_s > 0 and settle_s >= 0, each at most 3600 s");
   if (!std::isfinite(impulse_dalpha) || !std::isfinite(impulse_dbeta)) p.push_back("impulse_dalpha and impulse_dbeta must be finite");
   if (!(impulse_spread >= 0 && impulse_spread <= 1)) p.push_back("impulse_spread must be in [0, 1]");
   if (!(tolerance.angle > 0) || !(tolerance.rate > 0) || !(tolerance.arm_speed > 0))

@@ -166,7 +166,7 @@ TEST(Evaluator, MeanReturnIsTheRewardPartOnTheGivenEpisodes) {
   bad.reward_episodes = 0;
   auto r = mean_return(policy, bad, 1);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.message().find("reward_episodes must be >= 1"), std::string::npos) << r.message();
+  EXPECT_NE(r.message().find("reward_episodes must be in [1, 10000000], got 0"), std::string::npos) << r.message();
 }
 
 TEST(Evaluator, RejectsAPolicyOfTheWrongShape) {

@@ -189,13 +189,18 @@ struct LocalTrainer::Impl {
     return Status::Ok();
   }
 
+  // The pair (agent.ckpt, trainer.state) is written whole beside the last one (*.next), then
+  // renamed over it, the agent first: a crash before that keeps the last pair, one between the
+  // two renames leaves trainer.state.next alone, which recover_pair() puts in place.
   Status checkpoint(double wall) {
-    // trainer.state first, then the agent: a crash in between leaves a pair whose update counts
-    // disagree, which resume detects.
     BinaryWriter w;
     save_state(w, wall);
-    if (auto s = write_file_atomically(path("trainer.state"), w.bytes()); !s) return s;
-    if (auto s = agent.save_checkpoint(path("agent.ckpt")); !s) return s;
+    if (auto s = agent.save_checkpoint(path("agent.ckpt.next")); !s) return s;
+    if (auto s = write_file_atomically(path("trainer.state.next"), w.bytes()); !s) return s;
+    std::error_code ec;
+    fs::rename(path("agent.ckpt.next"), path("agent.ckpt"), ec);
+    if (!ec) fs::rename(path("trainer.state.next"), path("trainer.state"), ec);
+    if (ec) return Error{"cannot put the checkpoint in place in '" + cfg.run_dir + "': " + ec.message()};
     return export_policy();
   }
 
@@ -222,6 +227,29 @@ struct LocalTrainer::Impl {
   }
 };
 
+// After a checkpoint a crash interrupted (Impl::checkpoint): the last whole pair in place.
+Status recover_pair(const std::string& run_dir) {
+  const fs::path dir(run_dir);
+  std::error_code ec;
+  if (fs::exists(dir / "agent.ckpt.next")) {  // before the renames: the last pair stands
+    fs::remove(dir / "agent.ckpt.next", ec);
+    fs::remove(dir / "trainer.state.next", ec);
+  } else if (fs::exists(dir / "trainer.state.next")) {  // between them: the new agent's state
+    fs::rename(dir / "trainer.state.next", dir / "trainer.state", ec);
+  }
+  if (ec) return Error{"cannot recover the checkpoint in '" + run_dir + "': " + ec.message()};
+  return Status::Ok();
+}
+
+std::string run_file_in(const std::string& run_dir) {
+  for (const char* name : {"agent.ckpt", "trainer.state", "learner.state", "buffer.snapshot", "progress.csv",
+                           "plane_progress.csv", "train_args.txt", "policy.rdpol", "policies"}) {
+    const fs::path p = fs::path(run_dir) / name;
+    if (fs::exists(p)) return p.string();
+  }
+  return "";
+}
+
 Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume) {
   if (auto problems = config.validate(); !problems.empty())
     return Error{"training config: " + join_problems(problems)};
@@ -229,8 +257,9 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
   fs::create_directories(config.run_dir, ec);
   if (ec) return Error{"cannot create run directory '" + config.run_dir + "': " + ec.message()};
   const fs::path ckpt = fs::path(config.run_dir) / "agent.ckpt";
-  if (!resume && fs::exists(ckpt))
-    return Error{"run directory '" + config.run_dir + "' already holds a run: resume it (--resume) or choose another"};
+  if (const std::string held = run_file_in(config.run_dir); !resume && !held.empty())
+    return Error{"run directory '" + config.run_dir + "' already holds a run ('" + held +
+                 "'): resume it (--resume) or choose another"};
 
   auto env = env::BatchEnv::create(config.env, config.num_envs);
   if (!env) return Error{env.message()};
@@ -306,9 +335,13 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
     }
   }
   if (resume) {
+    if (Status s = recover_pair(config.run_dir); !s) return Error{s.message()};
     if (!fs::exists(ckpt)) return Error{"nothing to resume in '" + config.run_dir + "' (no agent.ckpt)"};
     if (auto s = impl->agent.load_checkpoint(ckpt.string()); !s) return Error{s.message()};
     if (auto s = impl->load_state(impl->path("trainer.state")); !s) return Error{"cannot resume: " + s.message()};
+    if (impl->steps >= cfg.total_steps)
+      return Error{"the run in '" + config.run_dir + "' already has " + std::to_string(impl->steps) +
+                   " steps: give a total above it (--steps)"};
   }
   return LocalTrainer(std::move(impl));
 }
@@ -387,7 +420,7 @@ Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRo
     m.steps += N;
     if (m.steps >= c.learning_starts && m.store.size() >= static_cast<std::size_t>(c.tqc.batch_size)) {
       m.update_credit += N * c.updates_per_step;
-      while (m.update_credit >= 1.0) {
+      while (m.update_credit >= 1.0 && !m.stop.load()) {  // a stop ends the step's updates too (credit saved)
         m.agent.set_actor_frozen(m.agent.updates() < c.actor_freeze);
         if (auto s = learn_step(m.store, m.agent, m.explore, c.per, learn, &st, m.demo_mix); !s) return Error{s.message()};
         m.update_credit -= 1.0;

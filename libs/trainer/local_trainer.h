@@ -109,6 +109,10 @@ struct TrainSummary {
   double wall_s = 0;
 };
 
+// The first file of a training run (local or on the plane: checkpoint, state, progress, saved
+// options, policy, snapshot) in `run_dir`, or empty: a new run writes into none of them.
+std::string run_file_in(const std::string& run_dir);
+
 class LocalTrainer {
  public:
   // Errors: invalid config (every problem), a run directory that cannot be made, and for

@@ -213,6 +213,37 @@ TEST(LocalTrainer, ResumeContinuesExactly) {
   EXPECT_TRUE(*a == *b) << "resumed run's agent differs from the uninterrupted run's";
 }
 
+// A checkpoint a crash interrupted: before the pair's renames the last pair stands (the new
+// files are dropped); between them the new trainer.state.next goes with the new agent.ckpt. In
+// both the resumed run is the uninterrupted one.
+TEST(LocalTrainer, ResumeAfterACrashInACheckpointKeepsAWholePair) {
+  const TrainConfig straight = tiny("crash_straight");
+  ASSERT_TRUE(make(straight, false).run().ok());
+  const auto want = read_file((fs::path(straight.run_dir) / "agent.ckpt").string());
+  ASSERT_TRUE(want.ok());
+  for (bool between : {false, true}) {
+    TrainConfig split = tiny(between ? "crash_between" : "crash_before");
+    split.total_steps = 1000;
+    ASSERT_TRUE(make(split, false).run().ok());
+    const fs::path dir(split.run_dir);
+    if (between) {  // the agent renamed, its state not yet: trainer.state is an older one's
+      fs::rename(dir / "trainer.state", dir / "trainer.state.next");
+      std::ofstream(dir / "trainer.state") << "an older state";
+    } else {  // the new pair half written
+      std::ofstream(dir / "agent.ckpt.next") << "half";
+      std::ofstream(dir / "trainer.state.next") << "half";
+    }
+    split.total_steps = 2000;
+    auto resumed = make(split, true).run();
+    ASSERT_TRUE(resumed.ok()) << resumed.message();
+    EXPECT_FALSE(fs::exists(dir / "agent.ckpt.next"));
+    EXPECT_FALSE(fs::exists(dir / "trainer.state.next"));
+    const auto got = read_file((dir / "agent.ckpt").string());
+    ASSERT_TRUE(got.ok());
+    EXPECT_TRUE(*got == *want) << (between ? "between" : "before") << ": not the uninterrupted run's agent";
+  }
+}
+
 // The same with prioritized replay: the priorities travel in trainer.state, so the resumed run
 // samples exactly as the uninterrupted one; and prioritized sampling does change the run.
 TEST(LocalTrainer, PrioritizedResumeContinuesExactly) {
@@ -265,6 +296,20 @@ TEST(LocalTrainer, RefusesToOverwriteARunOrResumeNothing) {
   auto nothing = LocalTrainer::create(empty, true);
   ASSERT_FALSE(nothing.ok());
   EXPECT_NE(nothing.message().find("nothing to resume"), std::string::npos);
+  // Any file of a run counts (a progress.csv alone), and it stays as it was.
+  TrainConfig foreign = tiny("foreign");
+  fs::create_directories(foreign.run_dir);
+  std::ofstream(fs::path(foreign.run_dir) / "progress.csv") << "my,own\n";
+  auto refused = LocalTrainer::create(foreign, false);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("already holds a run ('" + foreign.run_dir + "/progress.csv')"), std::string::npos)
+      << refused.message();
+  std::ifstream kept(fs::path(foreign.run_dir) / "progress.csv");
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(kept)), {}), "my,own\n");
+  // A resume to no more steps than the run has is refused.
+  auto done = LocalTrainer::create(c, true);
+  ASSERT_FALSE(done.ok());
+  EXPECT_NE(done.message().find("steps: give a total above it (--steps)"), std::string::npos) << done.message();
   TrainConfig other = c;
   other.tqc.critic_hidden = {16};
   auto mismatch = LocalTrainer::create(other, true);

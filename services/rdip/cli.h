@@ -3,10 +3,16 @@
 // written (1) without parsing messages.
 #pragma once
 
+#include <CLI/CLI.hpp>
+
 #include <atomic>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <string_view>
+
+#include "core/format.h"
 
 namespace rdip::cli {
 
@@ -38,6 +44,31 @@ inline void report_error(std::string_view who, std::string_view message) {
     }
   }
   std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+// CLI11 validators for a real-valued option: finite (CLI::Range lets NaN through) and, for
+// `at_least`, not below it; `in_range`, within [lo, hi].
+inline CLI::Validator finite_at_least(double lo) {
+  return CLI::Validator(
+      [lo](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(s.c_str(), &end);
+        if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(x) || x < lo)
+          return "must be a finite number >= " + format_number(lo) + ", got " + s;
+        return "";
+      },
+      "");
+}
+inline CLI::Validator in_range(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(s.c_str(), &end);
+        if (s.empty() || end != s.c_str() + s.size() || !(x >= lo && x <= hi))
+          return "must be in [" + format_number(lo) + ", " + format_number(hi) + "], got " + s;
+        return "";
+      },
+      "");
 }
 
 }  // namespace rdip::cli

@@ -299,10 +299,11 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
   c->add_option("--param-spread", a->param_spread, "Each parameter times U(1-S, 1+S) per trial (0.1: +-10 %)")->capture_default_str();
   auto* robust = c->add_flag("--robustness", a->robustness,
                              "Also the matrix and recovery under: nominal, params +-10 %, encoders, latency 1 ms, 2 ms, all combined");
-  c->add_option("--min-success", a->min_success, "Exit 4 when any of the 16 cells is below this rate (the main matrix)");
-  c->add_option("--min-reward", a->min_reward, "Exit 4 when the mean reward is below this");
+  c->add_option("--min-success", a->min_success, "Exit 4 when any of the 16 cells is below this rate (the main matrix)")
+      ->check(in_range(0.0, 1.0));
+  c->add_option("--min-reward", a->min_reward, "Exit 4 when the mean reward is below this")->check(finite_at_least(0.0));
   c->add_option("--min-robust-success", a->min_robust_success, "Exit 4 when any cell of any robustness condition is below this rate")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(in_range(0.0, 1.0))
       ->needs(robust);
   c->callback([a, &exit_code] { exit_code = run_evaluate(*a); });
 }

@@ -4,11 +4,14 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <cstdlib>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "core/binary_io.h"
 #include "deployed_path.h"
 #include "es/es.h"
 #include "eval/evaluator.h"
@@ -72,9 +75,9 @@ inline std::string run_option_text(const FinetuneArgs::RunOption& o) {
 }
 
 inline bool save_run_options(const FinetuneArgs& a) {
-  std::ofstream out(args_path(a), std::ios::trunc);
-  for (const auto& o : a.run_options) out << o.name << ' ' << o.value << (o.given ? "" : kDefaultMark) << "\n";
-  return static_cast<bool>(out.flush());
+  std::string text;
+  for (const auto& o : a.run_options) text += o.name + ' ' + o.value + (o.given ? "" : kDefaultMark) + "\n";
+  return write_file_atomically(args_path(a), std::vector<std::uint8_t>(text.begin(), text.end())).ok();
 }
 
 // On --resume: the first option whose value differs from the run's saved one (empty when none).
@@ -113,8 +116,9 @@ inline std::string resumed_options_problem(const FinetuneArgs& a) {
 // What is wrong with OUT and the state file before a run starts (empty when nothing): a new run
 // writes over neither, and --resume needs the state.
 inline std::string run_files_problem(const FinetuneArgs& a, const std::string& state_path) {
-  if (!a.resume && (std::filesystem::exists(a.out) || std::filesystem::exists(state_path)))
-    return "'" + a.out + "' or its state '" + state_path + "' exists: give another --out, or --resume";
+  if (!a.resume)
+    for (const std::string& p : {a.out, state_path, a.out + ".csv", args_path(a)})
+      if (std::filesystem::exists(p)) return "'" + p + "' exists: give another --out, or --resume";
   if (a.resume && !std::filesystem::exists(state_path)) return "--resume: no state '" + state_path + "' to resume from";
   if (a.resume) return resumed_options_problem(a);
   return "";
@@ -137,19 +141,27 @@ inline Status save_kept(const tqc::Policy& start, tqc::Policy kept, const std::s
 // could not be written.
 template <class Optimiser>
 bool save_state(const Optimiser& opt, const std::string& path) {
-  std::ofstream state(path, std::ios::binary | std::ios::trunc);
-  return opt.save(state).ok() && static_cast<bool>(state.flush());
+  std::ostringstream state;  // whole, then renamed over the last one: a crash keeps that
+  if (!opt.save(state).ok()) return false;
+  const std::string bytes = state.str();
+  return write_file_atomically(path, std::vector<std::uint8_t>(bytes.begin(), bytes.end())).ok();
 }
 
 // On --resume: the curve file cut back to the resumed state's iteration (a run killed between
 // saves wrote rows past it); the header stays.
+// Rows that do not begin with an iteration number are kept as they are, blank ones dropped.
 inline void cut_curve(const std::string& path, long long iteration) {
   std::ifstream old_curve(path);
   std::string text, line;
-  for (int row = 0; std::getline(old_curve, line); ++row)
-    if (row == 0 || std::stoll(line.substr(0, line.find(','))) <= iteration) text += line + "\n";
+  for (int row = 0; std::getline(old_curve, line); ++row) {
+    char* end = nullptr;
+    const long long it = std::strtoll(line.c_str(), &end, 10);
+    const bool numbered = end != line.c_str() && (*end == ',' || *end == '\0');
+    if (line.empty()) continue;
+    if (row == 0 || !numbered || it <= iteration) text += line + "\n";
+  }
   old_curve.close();
-  std::ofstream(path, std::ios::trunc) << text;
+  (void)write_file_atomically(path, std::vector<std::uint8_t>(text.begin(), text.end()));
 }
 
 }  // namespace rdip::cli

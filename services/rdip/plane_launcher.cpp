@@ -19,6 +19,7 @@
 #include "cli.h"
 #include "core/format.h"
 #include "monitor.h"
+#include "trainer/local_trainer.h"
 
 extern char** environ;
 
@@ -192,7 +193,9 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
     if (bins[i].empty()) problems.push_back(std::string("cannot find the ") + names[i] + " binary (set RDIP_SERVICE_DIR)");
   }
   const bool has_ckpt = fs::exists(fs::path(l.run_dir) / "agent.ckpt");
-  if (!l.resume && has_ckpt) problems.push_back("run directory '" + l.run_dir + "' already holds a run: resume it (--resume) or choose another");
+  if (const std::string held = trainer::run_file_in(l.run_dir); !l.resume && !held.empty())
+    problems.push_back("run directory '" + l.run_dir + "' already holds a run ('" + held +
+                       "'): resume it (--resume) or choose another");
   if (l.resume && !has_ckpt) problems.push_back("nothing to resume in '" + l.run_dir + "' (no agent.ckpt)");
   if (!problems.empty()) {
     report_error(kWho, join_problems(problems));

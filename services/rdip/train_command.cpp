@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "core/binary_io.h"
 #include "core/stop_signal.h"
 #include "model/params.h"
 #include "plane_launcher.h"
@@ -309,12 +310,13 @@ Result<TrainArgs> saved_args(const std::string& run_dir) {
 Status save_args(const std::string& run_dir, const std::vector<std::string>& argv, const TrainArgs& a) {
   std::error_code ec;
   std::filesystem::create_directories(run_dir, ec);
-  std::ofstream out(std::filesystem::path(run_dir) / kArgsFile);
+  std::string text;
   for (const auto& s : argv)
-    if (s != "--resume") out << s << "\n";
-  if (a.encoders && a.rates.empty())
-    out << "--rates\n" << env::rate_estimate_name(env::rig_encoders().rates) << "\n";
-  return out ? Status::Ok() : Status(Error{"cannot write " + std::string(kArgsFile) + " in '" + run_dir + "'"});
+    if (s != "--resume") text += s + "\n";
+  if (a.encoders && a.rates.empty()) text += std::string("--rates\n") + env::rate_estimate_name(env::rig_encoders().rates) + "\n";
+  const Status s = write_file_atomically((std::filesystem::path(run_dir) / kArgsFile).string(),
+                                         std::vector<std::uint8_t>(text.begin(), text.end()));
+  return s ? Status::Ok() : Status(Error{"cannot write " + std::string(kArgsFile) + " in '" + run_dir + "': " + s.message()});
 }
 
 using TrainerSignals = StopOnSignal<trainer::LocalTrainer>;

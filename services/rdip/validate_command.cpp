@@ -109,7 +109,8 @@ void add_validate_command(CLI::App& app, int& exit_code) {
   c->add_option("--segment", a->segment, "Also report the error restarted every this many seconds (0: off)")
       ->capture_default_str();
   c->add_option("--cutoff-hz", a->derivatives.cutoff_hz, "Low-pass corner before differentiating [Hz]")->capture_default_str();
-  c->add_option("--max-rms", a->max_rms, "Exit 4 when the open-loop rms error of alpha or beta exceeds this [rad]");
+  c->add_option("--max-rms", a->max_rms, "Exit 4 when the open-loop rms error of alpha or beta exceeds this [rad]")
+      ->check(finite_at_least(0.0));
   c->callback([a, &exit_code] { exit_code = run_validate(*a); });
 }
 
