@@ -67,7 +67,12 @@ std::vector<std::string> concat(std::vector<std::string> a, const std::vector<st
   return a;
 }
 
-std::string temp_file(const std::string& name) { return (fs::temp_directory_path() / name).string(); }
+// A path in the temporary directory, nothing there (rdip record refuses an existing --out).
+std::string temp_file(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / name;
+  fs::remove(p);
+  return p.string();
+}
 
 // The numbers of rdip record's summary line.
 struct Summary {
@@ -341,8 +346,12 @@ TEST(RecordCli, BadInputAndFailedRunsKeepExistingFiles) {
 
   // No bridge: status 3 after --wait, and an existing file at --out is left as it was.
   { std::ofstream(out) << "precious\n"; }
-  const auto t0 = std::chrono::steady_clock::now();
+  // An existing recording is not written over without --force (bad input, before any DDS).
   r = record({"--excite", "sine", "--wait", "1"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("exists (a recording cannot be made again): give another, or --force"), std::string::npos) << r.err;
+  const auto t0 = std::chrono::steady_clock::now();
+  r = record({"--excite", "sine", "--wait", "1", "--force"});
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find("no State from the bridge on domain 82 topic rec_test/82/state"), std::string::npos) << r.err;

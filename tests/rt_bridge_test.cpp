@@ -315,6 +315,20 @@ TEST(RtBridge, BadConfigurationsExitWithStatus2AndOneLine) {
   EXPECT_NE(r.err.find("plan: samples must be >= 2"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("plan latency must be in [0, period) ms"), std::string::npos) << r.err;
   EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
+  // An option of another mode is refused, not ignored (an operator would believe a policy runs).
+  r = run_command({RDIP_CONTROLLER, "--mode", "lqr", "--policy", "/nonexistent.rdpol"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--policy takes effect only with --mode policy"), std::string::npos) << r.err;
+  r = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", "x.rdpol", "--plan-samples", "8"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--plan-samples takes effect only with --plan"), std::string::npos) << r.err;
+  // A report folder that cannot be made is refused before the rig moves.
+  const std::string a_file = (std::filesystem::temp_directory_path() / "rt_out_is_a_file").string();
+  std::ofstream(a_file) << "x";
+  r = run_command({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/lqr_hold_recover_ep3.yaml", "--out", a_file, "--wait", "1"});
+  std::filesystem::remove(a_file);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("is not a folder that can be made or written"), std::string::npos) << r.err;
   const std::string bad = (std::filesystem::temp_directory_path() / "rt_bad_scenario.yaml").string();
   std::ofstream(bad) << "name: x\nduration: 5\nevents: [{at: 7, target: 9}]\n";
   r = run_command({RDIP_RUNNER, bad});

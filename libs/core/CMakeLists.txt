@@ -1,6 +1,7 @@
-# rdip::core — error values, the seeded generator, binary records and atomic file writes.
+# rdip::core — error values, the seeded generator, binary records, atomic file writes and JSON
+# string literals.
 add_library(rdip_core binary_io.cpp)
 add_library(rdip::core ALIAS rdip_core)
 target_include_directories(rdip_core PUBLIC ${PROJECT_SOURCE_DIR}/libs)
 
-rdip_add_test(core_test SOURCES rng_test.cpp binary_io_test.cpp LIBS rdip::core)
+rdip_add_test(core_test SOURCES rng_test.cpp binary_io_test.cpp json_text_test.cpp LIBS rdip::core)

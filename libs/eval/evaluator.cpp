@@ -1,5 +1,7 @@
 #include "eval/evaluator.h"
 
+#include "core/json_text.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +10,7 @@
 #include <vector>
 
 #include "core/format.h"
+#include "core/json_text.h"
 #include "core/rng.h"
 #include "env/batch_env.h"
 #include "env/reward.h"
@@ -540,7 +543,7 @@ Result<std::vector<ConditionReport>> evaluate_robustness(tqc::Policy& policy, co
 std::string to_json(const EvalReport& report, const EvalOptions& o, const std::string& policy_path,
                     const std::vector<ConditionReport>& robustness) {
   const EvalReport& r = report;
-  std::string s = "{\n  \"policy\": \"" + policy_path + "\",\n";
+  std::string s = "{\n  \"policy\": " + json_string(policy_path) + ",\n";
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "  \"success_rule\": {\"angle_tol_rad\": %g, \"rate_tol_rad_s\": %g, \"arm_speed_tol_rad_s\": %g, "
@@ -592,7 +595,7 @@ std::string to_json(const EvalReport& report, const EvalOptions& o, const std::s
       const Condition& c = robustness[k].condition;
       const EvalReport& cr = robustness[k].report;
       s += k ? ",\n" : "\n";
-      s += "    {\"name\": \"" + c.name + "\", \"label\": \"" + c.label + "\", " +
+      s += "    {\"name\": " + json_string(c.name) + ", \"label\": " + json_string(c.label) + ", " +
            deployed_path_json(c.encoders, c.latency_steps, o.env.dt, c.param_spread) + ",\n     \"matrix\": " +
            rate_rows(cr.matrix, ", ");
       std::snprintf(buf, sizeof buf, ",\n     \"worst_transition\": %.4f, \"worst_hold\": %.4f, \"recovery_rates\": ",

@@ -58,6 +58,7 @@ struct Config {
     if (!(plan_budget_ms > 0)) p.push_back("plan budget must be > 0 ms");
     if (mode != "lqr" && mode != "policy") p.push_back("mode must be 'lqr' or 'policy'");
     if (mode == "policy" && policy.empty()) p.push_back("policy mode needs --policy FILE");
+    if (mode == "lqr" && !policy.empty()) p.push_back("--policy takes effect only with --mode policy");
     if (domain < 0 || domain > 232) p.push_back("domain must be 0..232");
     if (!(period_ms >= 1 && period_ms <= 100)) p.push_back("period must be in [1, 100] ms");
     if (!(command_deadline_ms >= period_ms)) p.push_back("command_deadline must be >= period");
@@ -210,6 +211,10 @@ int main(int argc, char** argv) {
   app.add_option("--plan-latency-ms", c.plan_latency_ms, "--plan: the delay the plans assume before their first input acts [ms]");
   app.add_option("--plan-budget-ms", c.plan_budget_ms, "--plan: after a plan that took longer, one period acts unplanned [ms]");
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "controller")) return *exit_status;
+  for (const char* name : {"--plan-samples", "--plan-horizon", "--plan-sigma", "--plan-latency-ms", "--plan-budget-ms"})
+    if (!c.plan && app.get_option(name)->count() > 0) return bad_config(std::string(name) + " takes effect only with --plan");
+  if (c.mode != "policy" && app.get_option("--no-fallback")->count() > 0)
+    return bad_config("--no-fallback takes effect only with --mode policy");
   if (!q.empty())
     for (int i = 0; i < 6; ++i) c.lqr.q[i] = q[i];
   c.lqr.dt = c.period_ms * 1e-3;

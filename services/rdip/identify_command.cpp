@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "cli.h"
-#include "json_text.h"
+#include "core/json_text.h"
 #include "output_file.h"
 #include "core/binary_io.h"
 #include "core/format.h"

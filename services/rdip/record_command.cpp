@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -40,10 +41,13 @@ struct RecordArgs {
   std::string note;
   bool activate = true;         // with --excite: send ACTIVATE before and DEACTIVATE after
   double max_arm_speed = 20;    // [rad/s] refuse programs that ask for more
+  bool force = false;           // write over an existing --out
 
   std::vector<std::string> validate(bool duration_given) const {
     std::vector<std::string> p;
     if (out.empty()) p.push_back("--out must name the recording file");
+    if (!out.empty() && !force && std::filesystem::exists(out))
+      p.push_back("--out '" + out + "' exists (a recording cannot be made again): give another, or --force");
     if (excite.empty() && !(duration > 0 && duration <= 86400))
       p.push_back("--duration must be in (0, 86400] s when recording without --excite");
     if (!excite.empty() && duration_given)
@@ -397,6 +401,7 @@ void add_record_command(CLI::App& app, int& exit_code) {
   c->add_option("--note", a->note, "Free text for the file's header");
   c->add_flag("!--no-activate", a->activate, "With --excite: do not send ACTIVATE/DEACTIVATE (start when ACTIVE)");
   c->add_option("--max-arm-speed", a->max_arm_speed, "Refuse programs faster than this [rad/s]")->capture_default_str();
+  c->add_flag("--force", a->force, "Write over an existing --out");
   c->callback([a, duration, &exit_code] { exit_code = run_record(*a, duration->count() > 0); });
 }
 

@@ -10,7 +10,7 @@
 #include "core/binary_io.h"
 #include "core/format.h"
 #include "gnuplot.h"
-#include "json_text.h"
+#include "core/json_text.h"
 #include "model/params.h"
 #include "sysid/dataset.h"
 #include "sysid/validation.h"

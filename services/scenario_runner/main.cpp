@@ -3,7 +3,8 @@
 // checks and writes a report: report.json, run.csv and plot.png (theta, alpha, beta, u over time,
 // like the paper's Figs. 8-9; needs gnuplot) into --out.
 // Exit codes: 0 every check passed, 1 a check failed, 2 bad configuration or scenario file,
-// 3 the run could not be made (no State from the bridge, the bridge never became ACTIVE).
+// 3 the run could not be made (no State from the bridge, the bridge never became ACTIVE), 4 the
+// report could not be written (each file appears whole or not at all).
 #include <CLI/CLI.hpp>
 
 #include <atomic>
@@ -11,16 +12,21 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <thread>
 
+#include "core/binary_io.h"
 #include "core/command_line.h"
+#include "core/json_text.h"
 #include "control/rt_loop.h"
 #include "cyclone/rt_topics.h"
 #include "services/scenario_runner/scenario.h"
 
 namespace rdip::scenario {
 namespace {
+
+constexpr int kWriteFailed = 4;
 
 using namespace std::chrono_literals;
 
@@ -183,11 +189,19 @@ class Runner {
     }
   }
 
+  // Writes `text` to `path` whole (a temporary renamed over it); false, said on stderr, if not.
+  static bool write_whole(const std::string& path, const std::string& text) {
+    if (Status st = write_file_atomically(path, std::vector<std::uint8_t>(text.begin(), text.end())); !st) {
+      std::fprintf(stderr, "scenario_runner: %s\n", st.message().c_str());
+      return false;
+    }
+    return true;
+  }
+
   int report() {
-    std::filesystem::create_directories(c_.out);
     const std::string dir = c_.out + "/";
     {
-      std::ofstream csv(dir + "run.csv");
+      std::ostringstream csv;
       csv << "t,theta,alpha,beta,dtheta,dalpha,dbeta,u,lifecycle,flags\n";
       char line[256];
       for (const auto& s : run_) {
@@ -195,6 +209,7 @@ class Runner {
                       s.x.alpha, s.x.beta, s.x.dtheta, s.x.dalpha, s.x.dbeta, s.u, s.lifecycle, s.flags);
         csv << line;
       }
+      if (!write_whole(dir + "run.csv", csv.str())) return kWriteFailed;
     }
     bool all = true;
     std::vector<CheckResult> results;
@@ -217,20 +232,16 @@ class Runner {
       all = all && r.passed;
       results.push_back(r);
     }
-    auto esc = [](const std::string& s) {
-      std::string o;
-      for (char ch : s) o += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
-      return o;
-    };
     {
-      std::ofstream js(dir + "report.json");
-      js << "{\n  \"scenario\": \"" << esc(s_.name) << "\",\n  \"duration\": " << s_.duration
+      std::ostringstream js;
+      js << "{\n  \"scenario\": " << json_string(s_.name) << ",\n  \"duration\": " << s_.duration
          << ",\n  \"samples\": " << run_.size() 
          << ",\n  \"passed\": " << (all ? "true" : "false") << ",\n  \"checks\": [\n";
       for (std::size_t i = 0; i < results.size(); ++i)
-        js << "    {\"name\": \"" << esc(results[i].name) << "\", \"passed\": " << (results[i].passed ? "true" : "false")
-           << ", \"detail\": \"" << esc(results[i].detail) << "\"}" << (i + 1 < results.size() ? ",\n" : "\n");
+        js << "    {\"name\": " << json_string(results[i].name) << ", \"passed\": " << (results[i].passed ? "true" : "false")
+           << ", \"detail\": " << json_string(results[i].detail) << "}" << (i + 1 < results.size() ? ",\n" : "\n");
       js << "  ]\n}\n";
+      if (!write_whole(dir + "report.json", js.str())) return kWriteFailed;
     }
     if (c_.plot) plot(dir);
     for (const auto& r : results)
@@ -298,6 +309,14 @@ int main(int argc, char** argv) {
   auto s = load_scenario(c.scenario);
   if (!s) {
     std::fprintf(stderr, "scenario_runner: %s\n", s.message().c_str());
+    return 2;
+  }
+  // The report folder, made and checked before the rig moves (a run cannot be played again).
+  std::error_code ec;
+  std::filesystem::create_directories(c.out, ec);
+  if (ec || !std::filesystem::is_directory(c.out)) {
+    std::fprintf(stderr, "scenario_runner: --out '%s' is not a folder that can be made or written%s%s\n",
+                 c.out.c_str(), ec ? ": " : "", ec ? ec.message().c_str() : "");
     return 2;
   }
   std::atomic<bool> stop{false};
