@@ -78,6 +78,14 @@ TEST(EvaluateCli, WritesTheRobustnessSectionAndAHeatMapPerCondition) {
   EXPECT_NE(bar.err.find("--min-robust-success (nominal 0)"), std::string::npos) << bar.err;
   EXPECT_NE(bar.err.find("combined 0"), std::string::npos) << bar.err;
   EXPECT_EQ(bar.err.find("--min-success"), std::string::npos) << bar.err;
+  // A later run into the folder without --robustness leaves no condition's file of this one.
+  const auto again = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--out-dir", dir});
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    EXPECT_TRUE(n.rfind("matrix_", 0) != 0 && n.rfind("heatmap_", 0) != 0) << n;
+  }
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "matrix.csv"));
 }
 
 // The deployed-path options on the main evaluation, printed and in report.json.

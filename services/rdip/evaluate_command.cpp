@@ -154,7 +154,7 @@ void plot_heatmap(const std::filesystem::path& dir, const std::string& csv, cons
      << "plot '" << (dir / csv).string() << "' using 1:2:3 with image notitle, "
      << "'' using 1:2:(sprintf('%.2f', $3)) with labels notitle\n";
   gp.close();
-  run_gnuplot(script.string(), kWho, stem + ".png");
+  run_gnuplot(script.string(), kWho, (dir / (stem + ".png")).string());
 }
 
 // The deployed-path options, checked here so that the message names the flag.
@@ -214,6 +214,12 @@ int run_evaluate(EvaluateArgs a) {
     std::error_code ec;
     fs::create_directories(a.out_dir, ec);
     const fs::path dir(a.out_dir);
+    // The per-condition files of an earlier run there go: the folder holds one run's report.
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string n = e.path().filename().string(), x = e.path().extension().string();
+      if ((n.rfind("matrix_", 0) == 0 && x == ".csv") || (n.rfind("heatmap_", 0) == 0 && (x == ".png" || x == ".gp")))
+        fs::remove(e.path(), ec);
+    }
     std::vector<std::pair<std::string, std::string>> files{{"report.json", eval::to_json(*report, a.eval, a.policy, robust)},
                                                            {"matrix.csv", matrix_csv(*report)}};
     for (const auto& c : robust) files.emplace_back("matrix_" + c.condition.name + ".csv", matrix_csv(c.report));

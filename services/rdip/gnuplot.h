@@ -6,7 +6,9 @@
 
 namespace rdip::cli {
 
-// Runs `gnuplot SCRIPT`; on failure prints "WHO: warning: gnuplot failed; no WHAT" and returns false.
-bool run_gnuplot(const std::string& script, const std::string& who, const std::string& what);
+// Runs `gnuplot SCRIPT`, which draws `output`; an earlier `output` is removed first, so that a
+// plot that fails leaves none (not the last run's). On failure prints "WHO: warning: gnuplot
+// failed; no OUTPUT" and returns false.
+bool run_gnuplot(const std::string& script, const std::string& who, const std::string& output);
 
 }  // namespace rdip::cli

@@ -45,7 +45,7 @@ void plot(const std::filesystem::path& dir, const std::string& title) {
      << "' using 1:3 with lines lc rgb '#2ca02c' title 'arm acceleration (measured)'\n"
      << "unset multiplot\n";
   gp.close();
-  run_gnuplot(script.string(), kWho, "validate.png");
+  run_gnuplot(script.string(), kWho, (dir / "validate.png").string());
 }
 
 int run_validate(const ValidateArgs& a) {
