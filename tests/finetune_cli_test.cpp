@@ -25,11 +25,14 @@ std::string setup(const std::string& name) {
   return dir.string();
 }
 
+// --pairs "" leaves --pairs out (the other methods refuse it).
 std::vector<std::string> small_run(const std::string& dir, const std::string& out, const std::string& iterations,
                                    const std::string& pairs = "2") {
-  return {RDIP_BIN, "finetune", dir + "/zero.rdpol", "--out", dir + "/" + out, "--iterations", iterations,
-          "--pairs", pairs, "--episodes", "3", "--episode-steps", "40", "--validate-every", "2",
-          "--validate-episodes", "4", "--seed", "5"};
+  std::vector<std::string> v = {RDIP_BIN, "finetune", dir + "/zero.rdpol", "--out", dir + "/" + out, "--iterations",
+                                iterations, "--episodes", "3", "--episode-steps", "40", "--validate-every", "2",
+                                "--validate-episodes", "4", "--seed", "5"};
+  if (!pairs.empty()) v.insert(v.begin() + 7, {"--pairs", pairs});
+  return v;
 }
 
 TEST(FinetuneCli, WritesThePolicyItsStateAndTheCurve) {
@@ -156,7 +159,7 @@ TEST(FinetuneCli, ValidatesOnTheTrainingsSensingPath) {
 TEST(FinetuneCli, TheAnalyticGradientRunsAndResumesExactly) {
   const std::string dir = setup("finetune_cli_apg");
   auto apg = [&](const std::string& out, const std::string& iterations) {
-    auto v = small_run(dir, out, iterations);
+    auto v = small_run(dir, out, iterations, "");
     v.insert(v.end(), {"--method", "apg"});
     return v;
   };
@@ -263,11 +266,23 @@ TEST(FinetuneCli, BadInputIsRefused) {
   EXPECT_NE(l.err.find("--latency-ms must be in [0, 9]"), std::string::npos) << l.err;
   EXPECT_FALSE(fs::exists(dir + "/c.rdpol"));
   EXPECT_FALSE(fs::exists(dir + "/a.rdpol"));
+  // An option of another method is refused, not ignored.
+  for (const auto& [extra, message] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"--window", "50"}, "--window takes effect only with --method shac, not es"},
+           {{"--method", "apg", "--sigma", "0.1"}, "--sigma takes effect only with --method es, not apg"},
+           {{"--method", "shac", "--threads", "1"}, "--threads takes effect only with --method es or apg, not shac"}}) {
+    auto v = small_run(dir, "e.rdpol", "2", "");
+    v.insert(v.end(), extra.begin(), extra.end());
+    const auto r = run_command(v);
+    EXPECT_EQ(r.exit_code, 2) << message;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/e.rdpol"));
+  }
   // --method shac runs on the exact state: the rate-estimate options are refused, not ignored.
   for (const auto& [extra, message] : std::vector<std::pair<std::vector<std::string>, std::string>>{
            {{"--rates", "difference"}, "--rates difference needs --encoders"},
            {{"--observer-bandwidth", "200"}, "--observer-bandwidth takes effect only with --encoders"}}) {
-    auto shac = small_run(dir, "d.rdpol", "2");
+    auto shac = small_run(dir, "d.rdpol", "2", "");
     shac.insert(shac.end(), {"--method", "shac"});
     shac.insert(shac.end(), extra.begin(), extra.end());
     const auto r = run_command(shac);

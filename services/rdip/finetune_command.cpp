@@ -297,6 +297,19 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
                 "--encoders and --latency-ms, on Table 2)")
       ->capture_default_str();
   c->callback([a, c, &exit_code] {
+    // An option of another method is refused, not ignored.
+    const std::vector<std::pair<const char*, std::vector<std::string>>> only = {
+        {"--pairs", {"es"}},       {"--sigma", {"es"}},       {"--lr", {"es", "apg"}},   {"--anchor-decay", {"es", "apg"}},
+        {"--threads", {"es", "apg"}}, {"--adjoint-clip", {"apg"}}, {"--window", {"shac"}}, {"--warmup", {"shac"}},
+        {"--actor-lr", {"shac"}},  {"--critic-lr", {"shac"}}, {"--gamma", {"shac"}}};
+    for (const auto& [name, methods] : only)
+      if (c->get_option(name)->count() > 0 && std::find(methods.begin(), methods.end(), a->method) == methods.end()) {
+        std::string with;
+        for (const auto& m : methods) with += (with.empty() ? "" : " or ") + m;
+        report_error(kWho, std::string(name) + " takes effect only with --method " + with + ", not " + a->method);
+        exit_code = kBadInput;
+        return;
+      }
     a->run_options = run_options_of(*c, *a);
     exit_code = run_finetune(*a);
   });
