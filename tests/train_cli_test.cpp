@@ -268,6 +268,10 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
        "--target-entropy does nothing with --fixed-alpha"},
       {{"--workers", "1", "--run-dir", dir, "--fixed-alpha"}, "--fixed-alpha is available with --local only"},
       {{"--workers", "1", "--run-dir", dir, "--actor-lr", "1e-4"}, "--actor-lr is available with --local only"},
+      {{"--local", "--run-dir", dir, "--target-start-angle", "0.1"}, "--target-start-angle takes effect only with --start-at-target"},
+      {{"--local", "--run-dir", dir, "--init-log-std", "-1"}, "--init-log-std takes effect only with --init-from"},
+      {{"--local", "--run-dir", dir, "--domain", "7"}, "--domain takes effect only with --workers"},
+      {{"--local", "--run-dir", dir, "--publish-every", "5"}, "--publish-every takes effect only with --workers"},
   };
   for (const auto& [args, text] : cases) {
     std::vector<std::string> argv{RDIP_BIN, "train"};

@@ -100,6 +100,9 @@ struct TrainOptions {
   std::vector<CLI::Option*> catching;     // --catch-*: only with --lqr-catch
   CLI::Option* demo_fraction = nullptr;    // only with --demos
   CLI::Option* bc_weight = nullptr;        // only with --demos
+  std::vector<CLI::Option*> near_target;   // --target-start-*: only with --start-at-target
+  CLI::Option* init_log_std = nullptr;     // only with --init-from
+  std::vector<CLI::Option*> plane;         // --domain, --discovery-server, --publish-every: only with --workers
 };
 
 TrainOptions add_options(CLI::App* c, TrainArgs& a) {
@@ -147,8 +150,9 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--start-at-target", a.start_at_target,
                         "Fraction of episodes that start near their own target (a hold), within "
                         "--target-start-angle and --target-start-rate"));
-  shaping(c->add_option("--target-start-angle", a.target_start_angle, "With --start-at-target: angle range [rad]"));
-  shaping(c->add_option("--target-start-rate", a.target_start_rate, "With --start-at-target: rate range [rad/s]"));
+  t.near_target = {c->add_option("--target-start-angle", a.target_start_angle, "With --start-at-target: angle range [rad]"),
+                   c->add_option("--target-start-rate", a.target_start_rate, "With --start-at-target: rate range [rad/s]")};
+  for (CLI::Option* o : t.near_target) shaping(o);
   shaping(c->add_option("--fixed-target", a.fixed_target,
                         "Train toward this EP (0..3) only, for experiments; -1: a random EP every episode"));
   shaping(c->add_flag("--encoders", a.encoders,
@@ -164,8 +168,9 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
                         "with an empty replay store (checked at the start; --resume does not read it again); "
                         "or from an exported policy (.rdpol): its actor, fresh critics")
               ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path"));
-  shaping(c->add_option("--init-log-std", a.init_log_std,
-                        "With --init-from POLICY.rdpol: the actor's log std to start from (the file has none)"));
+  t.init_log_std = c->add_option("--init-log-std", a.init_log_std,
+                                 "With --init-from POLICY.rdpol: the actor's log std to start from (the file has none)");
+  shaping(t.init_log_std);
   shaping(c->add_option("--actor-freeze", a.actor_freeze,
                         "--local: the first N updates train the critics only (fresh critics for a loaded policy)"));
   shaping(c->add_option("--initial-alpha", a.initial_alpha, "Entropy coefficient to start from"));
@@ -200,7 +205,9 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   t.progress_every = c->add_option("--progress-every", a.progress_every, "Seconds between progress lines")->capture_default_str();
   t.domain = c->add_option("--domain", a.domain, "With --workers: DDS domain id of the plane")->capture_default_str();
   t.discovery_server = c->add_option("--discovery-server", a.discovery_server, "With --workers: IP:PORT of a Fast DDS discovery server");
-  shaping(c->add_option("--publish-every", a.publish_every, "With --workers: learner updates per policy version"));
+  t.plane = {t.domain, t.discovery_server,
+             c->add_option("--publish-every", a.publish_every, "With --workers: learner updates per policy version")};
+  shaping(t.plane.back());
   return t;
 }
 
@@ -357,6 +364,22 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
         report_error(kWho, o->get_name() + " takes effect only with --lqr-catch");
         return kBadInput;
       }
+  if (!args.resume && args.start_at_target == 0)
+    for (const CLI::Option* o : given.near_target)
+      if (o->count() > 0) {
+        report_error(kWho, o->get_name() + " takes effect only with --start-at-target");
+        return kBadInput;
+      }
+  if (!args.resume && args.init_from.empty() && given.init_log_std->count() > 0) {
+    report_error(kWho, "--init-log-std takes effect only with --init-from POLICY.rdpol");
+    return kBadInput;
+  }
+  if (!args.resume && args.local)
+    for (const CLI::Option* o : given.plane)
+      if (o->count() > 0) {
+        report_error(kWho, o->get_name() + " takes effect only with --workers (the training plane)");
+        return kBadInput;
+      }
   if (!args.resume && args.demos.empty())
     for (const CLI::Option* o : {given.demo_fraction, given.bc_weight})
       if (o->count() > 0) {
@@ -389,6 +412,11 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     if (given.steps->count() > 0) args.steps = now.steps;
     if (given.checkpoint_every->count() > 0) args.checkpoint_every = now.checkpoint_every;
     if (given.progress_every->count() > 0) args.progress_every = now.progress_every;
+    for (const CLI::Option* o : {given.domain, given.discovery_server})
+      if (args.local && o->count() > 0) {
+        report_error(kWho, o->get_name() + " takes effect only with --workers (the run in '" + now.run_dir + "' is local)");
+        return kBadInput;
+      }
     if (given.domain->count() > 0) args.domain = now.domain;
     if (given.discovery_server->count() > 0) args.discovery_server = now.discovery_server;
   }
