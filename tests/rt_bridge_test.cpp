@@ -301,6 +301,9 @@ TEST(RtBridge, BadConfigurationsExitWithStatus2AndOneLine) {
   r = run_command({RDIP_VIRTUAL_RIG, "--x0", "1,2"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--x0"), std::string::npos) << r.err;
+  r = run_command({RDIP_VIRTUAL_RIG, "--x0", "0,nan,0,0,0,0"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--x0 needs six finite numbers"), std::string::npos) << r.err;
   r = run_command({RDIP_CONTROLLER, "--mode", "policy"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--policy"), std::string::npos) << r.err;

@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
@@ -100,10 +101,14 @@ Result<Params> parse_params_yaml(const std::string& text, const std::string& sou
   Params p;
   if (root.IsNull()) return p;
   if (!root.IsMap()) return Error{source + ": expected a map of parameter names to numbers"};
+  std::vector<std::string> seen;
   for (const auto& kv : root) {
     const std::string key = kv.first.Scalar();
     const FieldInfo* f = find_field(key);
     if (!f) return Error{source + ": unknown parameter '" + key + "' (known: " + known_names() + ")"};
+    if (std::find(seen.begin(), seen.end(), key) != seen.end())
+      return Error{source + ": parameter '" + key + "' is given twice"};
+    seen.push_back(key);
     if (!kv.second.IsScalar()) return Error{source + ": parameter '" + key + "' must be a number"};
     double v;
     if (!parse_double(kv.second.Scalar(), v))

@@ -60,6 +60,9 @@ TEST(Params, NonNumericAndBadYamlAreErrors) {
   EXPECT_NE(b.message().find("not valid YAML"), std::string::npos) << b.message();
   auto c = parse_params_yaml("- 1\n- 2\n");
   ASSERT_FALSE(c.ok());
+  auto twice = parse_params_yaml("M1: 0.2\nc1: 0\nM1: 0.3\n", "p.yaml");
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.message().find("p.yaml: parameter 'M1' is given twice"), std::string::npos) << twice.message();
 }
 
 TEST(Params, ValidationNamesTheField) {

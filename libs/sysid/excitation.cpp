@@ -1,8 +1,10 @@
 #include "sysid/excitation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
+#include <vector>
 
 #include "core/format.h"
 
@@ -60,13 +62,18 @@ Result<Excitation> parse_excitation(std::string_view spec) {
   } else {
     return Error{"excitation: unknown kind '" + word + "' (none, sine, free-swing)"};
   }
+  std::vector<std::string> seen;
   while (in >> word) {
     const auto eq = word.find('=');
     if (eq == std::string::npos) return Error{"excitation: '" + word + "' is not KEY=VALUE"};
     const std::string key = word.substr(0, eq), value = word.substr(eq + 1);
+    if (std::find(seen.begin(), seen.end(), key) != seen.end()) return Error{"excitation: " + key + " is given twice"};
+    seen.push_back(key);
     char* end = nullptr;
     const double v = std::strtod(value.c_str(), &end);
-    if (value.empty() || *end != '\0') return Error{"excitation: " + key + "='" + value + "' is not a number"};
+    if (value.empty() || *end != '\0' || !std::isfinite(v))
+      return Error{"excitation: " + key + "='" + value + "' is not a number"};
+    if (key == "repeats" && !(v >= 1 && v <= 100)) return Error{"excitation: repeats must be in [1, 100], got " + value};
     if (key == "amplitude") e.amplitude = v;
     else if (key == "frequency") e.frequency = v;
     else if (key == "duration") e.duration = v;

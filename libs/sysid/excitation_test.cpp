@@ -58,6 +58,9 @@ TEST(Excitation, SpecRoundTripsAndBadSpecsNameTheProblem) {
   EXPECT_NE(err("free-swing pulse=-1").find("pulse must be in"), std::string::npos);
   EXPECT_NE(err("free-swing repeats=1.5").find("whole number"), std::string::npos);
   EXPECT_NE(err("").find("empty"), std::string::npos);
+  EXPECT_NE(err("none duration=2 duration=5").find("duration is given twice"), std::string::npos);
+  EXPECT_NE(err("free-swing repeats=1e12").find("repeats must be in [1, 100], got 1e12"), std::string::npos);
+  EXPECT_NE(err("sine amplitude=nan").find("not a number"), std::string::npos);
 }
 
 }  // namespace

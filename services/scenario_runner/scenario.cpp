@@ -18,9 +18,11 @@ struct Parser {
   std::vector<std::string> problems;
 
   void unknown_keys(const YAML::Node& n, const std::string& where, std::set<std::string> allowed) {
+    std::set<std::string> seen;
     for (const auto& kv : n) {
       const std::string k = kv.first.as<std::string>();
       if (!allowed.count(k)) problems.push_back(where + ": unknown key '" + k + "'");
+      if (!seen.insert(k).second) problems.push_back(where + ": key '" + k + "' given twice");
     }
   }
   std::optional<double> number(const YAML::Node& n, const std::string& key, const std::string& where,
@@ -88,7 +90,10 @@ Result<Scenario> parse_scenario(const std::string& text, const std::string& sour
       } else {
         double v[6];
         for (std::size_t i = 0; i < 6; ++i) v[i] = is[i].as<double>();
-        s.initial_state = model::State{v[0], v[1], v[2], v[3], v[4], v[5]};
+        if (std::all_of(v, v + 6, [](double x) { return std::isfinite(x); }))
+          s.initial_state = model::State{v[0], v[1], v[2], v[3], v[4], v[5]};
+        else
+          p.problems.push_back("scenario.initial_state must be finite numbers");
       }
     }
     const auto ev = root["events"];
@@ -118,9 +123,15 @@ Result<Scenario> parse_scenario(const std::string& text, const std::string& sour
       const std::string where = "checks[" + std::to_string(i) + "]";
       const YAML::Node n = ch[i];
       if (!n.IsMap()) { p.problems.push_back(where + " must be a map"); continue; }
-      p.unknown_keys(n, where, {"name", "kind", "target", "from", "after", "within", "duration", "hold", "tolerance"});
       Check c;
       const std::string kind = n["kind"] ? n["kind"].as<std::string>() : "";
+      // Each kind's own keys: a stay has a duration, a reach or recover a window and a hold.
+      if (kind == "stay")
+        p.unknown_keys(n, where + " (stay)", {"name", "kind", "target", "from", "duration", "tolerance"});
+      else if (kind == "recover")
+        p.unknown_keys(n, where + " (recover)", {"name", "kind", "target", "after", "within", "hold", "tolerance"});
+      else
+        p.unknown_keys(n, where + " (" + kind + ")", {"name", "kind", "target", "from", "within", "hold", "tolerance"});
       if (kind == "reach") c.kind = Check::Kind::kReach;
       else if (kind == "stay") c.kind = Check::Kind::kStay;
       else if (kind == "recover") c.kind = Check::Kind::kRecover;

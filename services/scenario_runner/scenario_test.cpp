@@ -55,6 +55,12 @@ TEST(Scenario, BadFilesAreRejectedNamingTheField) {
   expect_error("name: x\nduration: 5\nchecks: [{kind: reach, target: 1, from: 0}]\n", "checks[0].within is required");
   expect_error("name: x\nduration: 5\nevents: [{at: x, target: 1}]\n", "events[0].at must be a number");
   expect_error("name: x\nduration: 5\ninitial_state: [1, 2]\n", "initial_state must be");
+  expect_error("name: x\nduration: 5\ninitial_state: [0, .nan, 0, 0, 0, 0]\n", "initial_state must be finite numbers");
+  expect_error("name: x\nduration: 5\nduration: 6\n", "scenario: key 'duration' given twice");
+  expect_error("name: x\nduration: 5\nchecks: [{kind: stay, target: 1, from: 0, duration: 2, within: 1}]\n",
+               "checks[0] (stay): unknown key 'within'");
+  expect_error("name: x\nduration: 5\nchecks: [{kind: reach, target: 1, from: 0, within: 2, duration: 1}]\n",
+               "checks[0] (reach): unknown key 'duration'");
   EXPECT_FALSE(load_scenario("/nonexistent/s.yaml"));
 }
 

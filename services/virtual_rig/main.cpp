@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -171,6 +172,8 @@ int main(int argc, char** argv) {
     double v[6];
     if (std::sscanf(x0.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5]) != 6)
       return fail_config("--x0 needs six comma-separated numbers");
+    for (double x : v)
+      if (!std::isfinite(x)) return fail_config("--x0 needs six finite numbers, got " + x0);
     c.rig.initial = {v[0], v[1], v[2], v[3], v[4], v[5]};
   }
   c.rig.latency_cycles = static_cast<int>(std::lround(c.latency_ms * 1e-3 / c.rig.dt));
