@@ -276,6 +276,15 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
     EXPECT_EQ(test::split_lines(r.err).size(), 1u) << r.err;
   }
   EXPECT_EQ(std::ifstream(junk).get(), 'j');  // the bad file is left as it was
+  // An --out that cannot be written fails at once (status 1), not after the run.
+  const std::string nowhere = fresh("no_such_dir") + "/x.bin";
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {RDIP_BIN, "demos", kPolicy, "--out", nowhere, "--steps", "100000000"},
+           {RDIP_BIN, "distill", kPolicy, "--demos", junk, "--out", nowhere}}) {
+    const auto r = run_command(args);
+    EXPECT_EQ(r.exit_code, 1) << args[1] << ": " << r.err;
+    EXPECT_NE(r.err.find("cannot write '" + nowhere + "': No such file or directory"), std::string::npos) << r.err;
+  }
 }
 
 }  // namespace

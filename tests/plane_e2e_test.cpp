@@ -301,6 +301,17 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
     EXPECT_EQ(s.exit_code, 2) << argv[0] << " " << argv[1] << ": " << s.err;
     EXPECT_EQ(test::split_lines(s.err).size(), 1u) << s.err;
   }
+  // rdip monitor appends only to a monitor CSV, and refuses a NaN duration.
+  const std::string other = dir + "_progress.csv";
+  std::ofstream(other) << "my,own\n1,2\n";
+  r = run_command({RDIP_BIN, "monitor", "--domain", "231", "--csv", other, "--duration", "0.1"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("is not a monitor CSV (its header differs)"), std::string::npos) << r.err;
+  EXPECT_EQ(test::read_file(other), "my,own\n1,2\n");
+  fs::remove(other);
+  r = run_command({RDIP_BIN, "monitor", "--domain", "231", "--duration", "nan"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--duration >= 0"), std::string::npos) << r.err;
 }
 
 idl::TransitionBatch good_batch(int n) {

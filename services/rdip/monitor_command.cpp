@@ -5,7 +5,9 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 
@@ -32,7 +34,7 @@ std::atomic<bool> g_stop{false};
 extern "C" void on_monitor_signal(int) { g_stop.store(true); }
 
 int run_monitor(MonitorArgs a) {
-  if (!(a.wait_s > 0) || !(a.every_s > 0) || a.duration_s < 0) {
+  if (!(a.wait_s > 0) || !(a.every_s > 0) || !(a.duration_s >= 0) || !std::isfinite(a.wait_s + a.every_s + a.duration_s)) {
     report_error(kWho, "--wait and --every must be > 0 and --duration >= 0");
     return kBadInput;
   }
@@ -42,6 +44,15 @@ int run_monitor(MonitorArgs a) {
     return kBadInput;
   }
   std::ofstream csv;
+  if (!a.csv.empty() && std::filesystem::exists(a.csv)) {  // appended to only when it is a monitor CSV
+    std::ifstream in(a.csv);
+    std::string header;
+    std::getline(in, header);
+    if (!header.empty() && header != PlaneMonitor::csv_header()) {
+      report_error(kWho, "--csv '" + a.csv + "' is not a monitor CSV (its header differs): give another file");
+      return kBadInput;
+    }
+  }
   if (!a.csv.empty()) {
     csv.open(a.csv, std::ios::app);
     if (!csv) {
