@@ -170,6 +170,7 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{zero_policy("evaluate_cli_z30.rdpol"), "--min-success", "nan"}, "must be in [0, 1], got nan"},
            {{zero_policy("evaluate_cli_z31.rdpol"), "--min-success", "5"}, "must be in [0, 1], got 5"},
            {{zero_policy("evaluate_cli_z32.rdpol"), "--min-reward", "nan"}, "must be a finite number >= 0, got nan"},
+           {{zero_policy("evaluate_cli_z33.rdpol"), "--seed", "-1"}, "--seed: must be a whole number >= 0, got -1"},
            {{zero_policy("evaluate_cli_z4.rdpol"), "--latency-ms", "10"}, "--latency-ms must be in [0, 9]"},
            {{zero_policy("evaluate_cli_z5.rdpol"), "--latency-ms", "-1"}, "--latency-ms must be in [0, 9]"},
            {{zero_policy("evaluate_cli_z6.rdpol"), "--param-spread", "1"}, "--param-spread must be in [0, 1)"},

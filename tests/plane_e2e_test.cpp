@@ -296,7 +296,8 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
         {RDIP_LEARNER, "--run-dir", dir, "--batch", "0"}, {RDIP_LEARNER, "--run-dir", dir, "--batch", "2000"},
         {RDIP_WORKER, "--envs", "0"}, {RDIP_WORKER, "--publish-batch", "100000"}, {RDIP_WORKER, "--no-such-flag"},
         {RDIP_WORKER, "--rates", "difference"}, {RDIP_WORKER, "--encoders", "--rates", "kalman"},
-        {RDIP_BUFFER, "--qos-file", "/nonexistent.xml"}, {RDIP_BUFFER, "--prioritized", "--per-eps", "0"}}) {
+        {RDIP_BUFFER, "--qos-file", "/nonexistent.xml"}, {RDIP_BUFFER, "--prioritized", "--per-eps", "0"},
+        {RDIP_BUFFER, "--per-alpha", "0.5"}, {RDIP_BIN, "monitor", "--once", "--every", "2"}}) {
     const auto s = run_command(argv);
     EXPECT_EQ(s.exit_code, 2) << argv[0] << " " << argv[1] << ": " << s.err;
     EXPECT_EQ(test::split_lines(s.err).size(), 1u) << s.err;

@@ -337,6 +337,9 @@ TEST(RecordCli, BadInputAndFailedRunsKeepExistingFiles) {
   r = run_command({RDIP_BIN, "record", "--duration", "1"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+  r = record({"--duration", "1", "--max-arm-speed", "5"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--max-arm-speed takes effect only with --excite"), std::string::npos) << r.err;
 
   // An output that cannot be written: status 1, before waiting for any bridge.
   r = run_command({RDIP_BIN, "record", "--out", "/nonexistent_dir/r.csv", "--duration", "1", "--domain", "82"});

@@ -283,6 +283,9 @@ TEST(RtBridge, BadConfigurationsExitWithStatus2AndOneLine) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("stop_decel"), std::string::npos) << r.err;
   EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
+  r = run_command({RDIP_BRIDGE, "--no-realtime", "--priority", "50"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--priority takes effect only without --no-realtime"), std::string::npos) << r.err;
   r = run_command({RDIP_BRIDGE, "--rate-estimator", "kalman", "--no-realtime"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("unknown rate estimate \"kalman\" (difference, compensated or observer)"), std::string::npos)

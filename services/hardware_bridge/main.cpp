@@ -417,6 +417,10 @@ int main(int argc, char** argv) {
   app.add_flag("--autostart", c.autostart, "ACTIVATE at start");
   app.add_option("--duration", c.duration, "stop after this many seconds (0: until a signal)");
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "hardware_bridge")) return *exit_status;
+  if (!c.realtime && app.get_option("--priority")->count() > 0) {
+    std::fprintf(stderr, "hardware_bridge: --priority takes effect only without --no-realtime\n");
+    return 2;
+  }
   if (auto p = model::params_from_options(params_file, sets, c.params); p)
     c.params = *p;
   else {

@@ -71,4 +71,14 @@ inline CLI::Validator in_range(double lo, double hi) {
       "");
 }
 
+// For an unsigned option (a seed): digits only, so that "-1" is refused instead of wrapping.
+inline CLI::Validator whole_number() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos) return "must be a whole number >= 0, got " + s;
+        return "";
+      },
+      "");
+}
+
 }  // namespace rdip::cli

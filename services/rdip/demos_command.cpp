@@ -182,7 +182,9 @@ void add_demos_command(CLI::App& app, int& exit_code) {
                 "Each parameter times U(1-S, 1+S) per episode (0.1: +-10 %); the planner and the LQR keep Table 2, "
                 "and the paired run draws its own")
       ->capture_default_str();
-  c->add_option("--seed", e.seed, "Seed of the starts and of the planner's noise")->capture_default_str();
+  c->add_option("--seed", e.seed, "Seed of the starts and of the planner's noise")
+      ->capture_default_str()
+      ->check(whole_number());
   add_deployed_path_options(*c, a->path);  // (the labels: the planner's, from the exact state)
   std::vector<CLI::Option*> planning_flags = {
       c->add_flag("--fresh-plans", t.fresh_plans,

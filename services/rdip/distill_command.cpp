@@ -101,7 +101,9 @@ void add_distill_command(CLI::App& app, int& exit_code) {
                 "Consecutive labels held out together (an episode's are alike; 1: one by one)")->capture_default_str();
   c->add_option("--keep", a->keep, "Which epoch's weights to write: best (held-out error) or last")
       ->check(CLI::IsMember({"best", "last"}))->capture_default_str();
-  c->add_option("--seed", o.seed, "Seed of the hold-out draw, the shuffles and the mirror draws")->capture_default_str();
+  c->add_option("--seed", o.seed, "Seed of the hold-out draw, the shuffles and the mirror draws")
+      ->capture_default_str()
+      ->check(whole_number());
   c->add_flag("--mirror", a->mirror,
               "Also fit each label's mirror image, (x, u) -> (-x, -u) (the RDIP's symmetry: the sines and rates "
               "negated, the action too), each minibatch column with probability 1/2");

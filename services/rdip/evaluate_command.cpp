@@ -258,7 +258,9 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
   c->add_option("--out-dir", a->out_dir, "Write report.json, matrix.csv and heatmap.png here (and per robustness condition)");
   c->add_option("--trials", a->eval.trials, "Trials per transition, hold and recovery case")->capture_default_str();
   c->add_option("--reward-episodes", a->eval.reward_episodes, "Eq. (15) episodes for the mean reward")->capture_default_str();
-  c->add_option("--seed", a->eval.seed, "Seed of the start perturbations and episodes")->capture_default_str();
+  c->add_option("--seed", a->eval.seed, "Seed of the start perturbations and episodes")
+      ->capture_default_str()
+      ->check(whole_number());
   c->add_option("--angle-tol", a->eval.tolerance.angle, "Success: |wrapped angle error| [rad]")->capture_default_str();
   c->add_option("--rate-tol", a->eval.tolerance.rate, "Success: |alpha'|, |beta'| [rad/s]")->capture_default_str();
   c->add_option("--max-arm-speed", a->eval.env.limits.max_arm_speed, "Arm speed limit that fails a trial [rad/s]")->capture_default_str();

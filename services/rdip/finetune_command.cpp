@@ -267,7 +267,9 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
   c->add_option("--anchor-decay", o.anchor_decay, "Pull toward the start policy's parameters (0: none)")
       ->capture_default_str();
   c->add_option("--threads", o.threads, "Workers evaluating perturbations at once")->capture_default_str();
-  c->add_option("--seed", o.seed, "Seed of the perturbations and of the training episodes")->capture_default_str();
+  c->add_option("--seed", o.seed, "Seed of the perturbations and of the training episodes")
+      ->capture_default_str()
+      ->check(whole_number());
   c->add_option("--episodes", a->episodes, "Episodes per evaluation (the same for every perturbation of an iteration)")
       ->capture_default_str();
   c->add_option("--episode-steps", a->episode_steps, "Agent steps per training episode (10 ms each)")

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -211,8 +212,24 @@ void add_identify_command(CLI::App& app, int& exit_code) {
   c->add_option("--segment", a->fit.segment, "Fit: simulated segment length [s]")->capture_default_str();
   c->add_option("--max-iterations", a->fit.max_iterations, "Fit: Ceres iterations")->capture_default_str();
   c->add_option("--threshold", a->ident.threshold, "Relative standard error below which a parameter counts as determined")
-      ->capture_default_str();
-  c->callback([a, &exit_code] { exit_code = run_identify(*a); });
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            char* end = nullptr;
+            const double x = std::strtod(v.c_str(), &end);
+            return end != v.c_str() && *end == '\0' && x > 0 && std::isfinite(x) ? std::string() : "must be a number > 0, got " + v;
+          },
+          ""));
+  c->callback([a, c, &exit_code] {
+    // The fit's options with --no-fit are refused, not ignored.
+    for (const char* name : {"--fix", "--segment", "--max-iterations"})
+      if (a->no_fit && c->get_option(name)->count() > 0) {
+        report_error(kWho, std::string(name) + " takes effect only with the fit (drop --no-fit)");
+        exit_code = kBadInput;
+        return;
+      }
+    exit_code = run_identify(*a);
+  });
 }
 
 }  // namespace rdip::cli

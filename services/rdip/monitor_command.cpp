@@ -110,10 +110,14 @@ void add_monitor_command(CLI::App& app, int& exit_code) {
   c->footer("Output: one line per publisher, 'KIND NAME field=value ...'. Exit status: 0; 2 bad input; "
             "1 the CSV could not be written; 3 --once heard nothing.");
   bus::add_bus_options(*c, a->bus);
-  c->add_flag("--once", a->once, "Print one snapshot and exit");
-  c->add_option("--wait", a->wait_s, "With --once: seconds to wait for the learner, buffer and a worker")->capture_default_str();
-  c->add_option("--every", a->every_s, "Seconds between views")->capture_default_str();
-  c->add_option("--duration", a->duration_s, "Stop after this many seconds (0: at Ctrl-C)")->capture_default_str();
+  CLI::Option* once = c->add_flag("--once", a->once, "Print one snapshot and exit");
+  c->add_option("--wait", a->wait_s, "With --once: seconds to wait for the learner, buffer and a worker")
+      ->capture_default_str()
+      ->needs(once);
+  c->add_option("--every", a->every_s, "Seconds between views (not with --once)")->capture_default_str()->excludes(once);
+  c->add_option("--duration", a->duration_s, "Stop after this many seconds (0: at Ctrl-C; not with --once)")
+      ->capture_default_str()
+      ->excludes(once);
   c->add_option("--csv", a->csv, "Append every view to this CSV file");
   c->callback([a, &exit_code] { exit_code = run_monitor(*a); });
 }

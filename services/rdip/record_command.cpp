@@ -399,10 +399,21 @@ void add_record_command(CLI::App& app, int& exit_code) {
   c->add_option("--rig", a->rig, "Rig name (DDS key)")->capture_default_str();
   c->add_option("--wait", a->wait_s, "Seconds to wait for the first State (and for ACTIVE)")->capture_default_str();
   c->add_option("--note", a->note, "Free text for the file's header");
-  c->add_flag("!--no-activate", a->activate, "With --excite: do not send ACTIVATE/DEACTIVATE (start when ACTIVE)");
-  c->add_option("--max-arm-speed", a->max_arm_speed, "Refuse programs faster than this [rad/s]")->capture_default_str();
+  CLI::Option* no_activate =
+      c->add_flag("!--no-activate", a->activate, "With --excite: do not send ACTIVATE/DEACTIVATE (start when ACTIVE)");
+  CLI::Option* max_speed =
+      c->add_option("--max-arm-speed", a->max_arm_speed, "With --excite: refuse programs faster than this [rad/s]")
+          ->capture_default_str();
   c->add_flag("--force", a->force, "Write over an existing --out");
-  c->callback([a, duration, &exit_code] { exit_code = run_record(*a, duration->count() > 0); });
+  c->callback([a, duration, no_activate, max_speed, &exit_code] {
+    for (const CLI::Option* o : {no_activate, max_speed})
+      if (a->excite.empty() && o->count() > 0) {
+        report_error(kWho, o->get_name() + " takes effect only with --excite");
+        exit_code = kBadInput;
+        return;
+      }
+    exit_code = run_record(*a, duration->count() > 0);
+  });
 }
 
 }  // namespace rdip::cli

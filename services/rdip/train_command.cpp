@@ -114,7 +114,8 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   t.steps = c->add_option("--steps", a.steps, "Total environment transitions (may be raised on --resume)")->capture_default_str();
   auto shaping = [&](CLI::Option* o) { t.run_shaping.push_back(o->capture_default_str()); };
   shaping(c->add_option("--envs", a.envs, "Environments stepped together"));
-  shaping(c->add_option("--seed", a.seed, "Seed of environments (instance k uses seed + k) and agent"));
+  shaping(c->add_option("--seed", a.seed, "Seed of environments (instance k uses seed + k) and agent")
+              ->check(whole_number()));
   shaping(c->add_option("--learning-starts", a.learning_starts, "Transitions with uniform random actions before learning"));
   shaping(c->add_option("--updates-per-step", a.updates_per_step, "TQC updates per environment transition"));
   shaping(c->add_option("--buffer", a.buffer, "Replay capacity [transitions]"));

@@ -38,6 +38,11 @@ int main(int argc, char** argv) {
   app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str();
   app.add_option("--seed", c.seed, "Sampling seed")->capture_default_str();
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "replay_buffer")) return *exit_status;
+  for (const char* name : {"--per-alpha", "--per-beta", "--per-beta-updates", "--per-eps"})
+    if (!c.per.enabled && app.get_option(name)->count() > 0) {
+      std::fprintf(stderr, "replay_buffer: %s takes effect only with --prioritized\n", name);
+      return 2;
+    }
   if (auto p = c.validate(); !p.empty()) {
     std::fprintf(stderr, "replay_buffer: config: %s\n", rdip::join_problems(p).c_str());
     return 2;
