@@ -236,6 +236,7 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--run-dir", dir}, "give --local"},
       {{"--local", "--workers", "4", "--run-dir", dir}, "give --local"},
+      {{"--workers", "-2", "--run-dir", dir}, "--workers must be >= 1, got -2"},
       {{"--workers", "4", "--run-dir", dir, "--batch", "5000"}, "SampleBatch bound"},
       {{"--local"}, "--run-dir is required"},
       {{"--local", "--run-dir", dir, "--envs", "0"}, "num_envs must be >= 1"},

@@ -1,5 +1,6 @@
 #include "input_csv.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -64,6 +65,12 @@ Result<model::InputSignal> parse_input_csv(std::string_view text, std::string_vi
     pos = nl == std::string_view::npos ? text.size() : nl + 1;
     ++line_no;
     if (line.empty()) continue;
+    // Not text (a binary file given by mistake): said so, not quoted back byte for byte.
+    if (std::any_of(line.begin(), line.end(), [](char ch) {
+          const auto u = static_cast<unsigned char>(ch);
+          return (u < 0x20 && ch != '\t' && ch != '\r') || u == 0x7f;
+        }))
+      return error("not a text CSV file (control bytes on this line)");
     const std::vector<std::string_view> cells = split_cells(line);
 
     if (header.empty()) {

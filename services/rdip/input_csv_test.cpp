@@ -80,6 +80,7 @@ TEST(InputCsv, ErrorsNameTheSourceLineAndProblem) {
       {"t,u\n0,1\n0.2,1\n0.1,1\n", "in.csv:4: times must increase, got 0.1 after 0.2"},
       {"t,u\n0,1\n0.2,1\n0.2,1\n", "in.csv:4: times must increase, got 0.2 after 0.2"},
       {"t,u\n0,1\n0.0005,1\n", "in.csv:3: time 0.0005 s is not a multiple of dt (0.001 s)"},
+      {"RDIPPOL\x01\x02\n", "in.csv:1: not a text CSV file (control bytes on this line)"},
   };
   for (const Case& c : cases) EXPECT_EQ(parse_error(c.text), c.message) << c.text;
 }

@@ -349,8 +349,12 @@ PlaneLaunch to_launch(const TrainArgs& a) {
 }
 
 int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::string>& argv) {
+  if (args.workers < 0) {
+    report_error(kWho, "--workers must be >= 1, got " + std::to_string(args.workers));
+    return kBadInput;
+  }
   if (!args.resume && args.local == (args.workers > 0)) {
-    report_error(kWho, "give --local (one process) or --workers N (the DDS training plane), not both");
+    report_error(kWho, "give --local (one process) or --workers N (the DDS training plane), one of the two");
     return kBadInput;
   }
   if (!args.resume && !args.prioritized)
