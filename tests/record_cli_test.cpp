@@ -264,8 +264,8 @@ TEST(RecordCli, SineProgramAndAPassiveRecorderAlongside) {
   const bool saw_commands = std::any_of(obs->samples.begin(), obs->samples.end(), [](const auto& s) { return s.u_cmd != 0; });
   EXPECT_TRUE(saw_commands) << "the passive recorder did not see the excitation's Commands";
 
-  // SIGTERM stops a recording early and still writes the file.
-  Process stopped(concat({RDIP_BIN, "record", "--out", observed, "--duration", "60"}, rig.dds_args()));
+  // SIGTERM stops a recording early and still writes the file (over the last one: --force).
+  Process stopped(concat({RDIP_BIN, "record", "--out", observed, "--duration", "60", "--force"}, rig.dds_args()));
   std::this_thread::sleep_for(1000ms);
   EXPECT_EQ(stopped.stop(), 0) << stopped.err();
   EXPECT_NE(stopped.out().find("stopped early"), std::string::npos) << stopped.out();

@@ -135,4 +135,12 @@ class Agent {
   nn::Vector<float> abs_td_;                 // B: one critic's mean |TD error| per sample
 };
 
+// A checkpoint with the caller's state file beside it (the local trainer's trainer.state, the
+// learner's learner.state): both written whole as CKPT.next and STATE.next, then renamed over the
+// last pair, the agent first. A crash before the renames keeps the last pair; one between them
+// leaves STATE.next alone, which recover_checkpoint_pair puts in place. Call that before loading.
+Status save_checkpoint_pair(const Agent& agent, const std::string& ckpt_path, const std::string& state_path,
+                            const std::vector<std::uint8_t>& state);
+Status recover_checkpoint_pair(const std::string& ckpt_path, const std::string& state_path);
+
 }  // namespace rdip::tqc

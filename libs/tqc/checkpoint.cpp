@@ -4,6 +4,7 @@
 //   "actor.params", "actor.adam.*", then per critic n: "critic<n>.params", "target<n>.params",
 //   "critic<n>.adam.*"; "alpha.log" float [1], "alpha.adam.*"; "tqc.counters" int64 [updates];
 //   "tqc.rng" int64 [4 words of the generator].
+#include <filesystem>
 #include <sstream>
 
 #include "core/binary_io.h"
@@ -98,6 +99,30 @@ Status Agent::load_checkpoint(const std::string& path) {
   for (int i = 0; i < 4; ++i) st[i] = static_cast<std::uint64_t>(words[i]);
   tmp.rng_.set_state(st);
   *this = std::move(tmp);
+  return Status::Ok();
+}
+
+Status save_checkpoint_pair(const Agent& agent, const std::string& ckpt_path, const std::string& state_path,
+                            const std::vector<std::uint8_t>& state) {
+  if (auto s = agent.save_checkpoint(ckpt_path + ".next"); !s) return s;
+  if (auto s = write_file_atomically(state_path + ".next", state); !s) return s;
+  std::error_code ec;
+  std::filesystem::rename(ckpt_path + ".next", ckpt_path, ec);
+  if (!ec) std::filesystem::rename(state_path + ".next", state_path, ec);
+  if (ec) return Error{"cannot put the checkpoint '" + ckpt_path + "' in place: " + ec.message()};
+  return Status::Ok();
+}
+
+Status recover_checkpoint_pair(const std::string& ckpt_path, const std::string& state_path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(ckpt_path + ".next")) {  // before the renames: the last pair stands
+    fs::remove(ckpt_path + ".next", ec);
+    fs::remove(state_path + ".next", ec);
+  } else if (fs::exists(state_path + ".next")) {  // between them: the new agent's state
+    fs::rename(state_path + ".next", state_path, ec);
+  }
+  if (ec) return Error{"cannot recover the checkpoint '" + ckpt_path + "': " + ec.message()};
   return Status::Ok();
 }
 

@@ -189,18 +189,11 @@ struct LocalTrainer::Impl {
     return Status::Ok();
   }
 
-  // The pair (agent.ckpt, trainer.state) is written whole beside the last one (*.next), then
-  // renamed over it, the agent first: a crash before that keeps the last pair, one between the
-  // two renames leaves trainer.state.next alone, which recover_pair() puts in place.
+  // The pair (agent.ckpt, trainer.state) replaces the last one whole (tqc::save_checkpoint_pair).
   Status checkpoint(double wall) {
     BinaryWriter w;
     save_state(w, wall);
-    if (auto s = agent.save_checkpoint(path("agent.ckpt.next")); !s) return s;
-    if (auto s = write_file_atomically(path("trainer.state.next"), w.bytes()); !s) return s;
-    std::error_code ec;
-    fs::rename(path("agent.ckpt.next"), path("agent.ckpt"), ec);
-    if (!ec) fs::rename(path("trainer.state.next"), path("trainer.state"), ec);
-    if (ec) return Error{"cannot put the checkpoint in place in '" + cfg.run_dir + "': " + ec.message()};
+    if (auto s = tqc::save_checkpoint_pair(agent, path("agent.ckpt"), path("trainer.state"), w.bytes()); !s) return s;
     return export_policy();
   }
 
@@ -226,20 +219,6 @@ struct LocalTrainer::Impl {
     return write_file_atomically(path("policy.rdpol"), bytes);
   }
 };
-
-// After a checkpoint a crash interrupted (Impl::checkpoint): the last whole pair in place.
-Status recover_pair(const std::string& run_dir) {
-  const fs::path dir(run_dir);
-  std::error_code ec;
-  if (fs::exists(dir / "agent.ckpt.next")) {  // before the renames: the last pair stands
-    fs::remove(dir / "agent.ckpt.next", ec);
-    fs::remove(dir / "trainer.state.next", ec);
-  } else if (fs::exists(dir / "trainer.state.next")) {  // between them: the new agent's state
-    fs::rename(dir / "trainer.state.next", dir / "trainer.state", ec);
-  }
-  if (ec) return Error{"cannot recover the checkpoint in '" + run_dir + "': " + ec.message()};
-  return Status::Ok();
-}
 
 std::string run_file_in(const std::string& run_dir) {
   for (const char* name : {"agent.ckpt", "trainer.state", "learner.state", "buffer.snapshot", "progress.csv",
@@ -335,7 +314,7 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
     }
   }
   if (resume) {
-    if (Status s = recover_pair(config.run_dir); !s) return Error{s.message()};
+    if (Status s = tqc::recover_checkpoint_pair(ckpt.string(), impl->path("trainer.state")); !s) return Error{s.message()};
     if (!fs::exists(ckpt)) return Error{"nothing to resume in '" + config.run_dir + "' (no agent.ckpt)"};
     if (auto s = impl->agent.load_checkpoint(ckpt.string()); !s) return Error{s.message()};
     if (auto s = impl->load_state(impl->path("trainer.state")); !s) return Error{"cannot resume: " + s.message()};

@@ -120,8 +120,8 @@ struct Learner::Impl {
     w.put(received);
     w.put(inserted);
     w.put(wall);
-    if (auto s = write_file_atomically(path("learner.state"), w.bytes()); !s) return s;
-    if (auto s = agent.save_checkpoint(path("agent.ckpt")); !s) return s;
+    // The pair replaces the last one whole (tqc::save_checkpoint_pair): a crash keeps a pair.
+    if (auto s = tqc::save_checkpoint_pair(agent, path("agent.ckpt"), path("learner.state"), w.bytes()); !s) return s;
     tqc::PolicyInfo info;
     info.ep_encoding = cfg.ep_one_hot ? tqc::PolicyInfo::EpEncoding::kOneHot : tqc::PolicyInfo::EpEncoding::kScalar;
     info.rate_scale = cfg.rate_scale;
@@ -198,6 +198,7 @@ Result<std::unique_ptr<Learner>> Learner::create(const LearnerConfig& c) {
   auto impl = std::make_unique<Impl>(c, std::move(*p), std::move(*rq), std::move(*b), std::move(*pu), std::move(*pw),
                                      std::move(*m), std::move(*h), std::move(*agent));
   if (c.resume) {
+    if (auto s = tqc::recover_checkpoint_pair(ckpt.string(), impl->path("learner.state")); !s) return Error{s.message()};
     if (auto s = impl->agent.load_checkpoint(ckpt.string()); !s) return Error{s.message()};
     if (auto s = impl->load_state(); !s) return Error{"cannot resume: " + s.message()};
   }
