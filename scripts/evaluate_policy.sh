@@ -11,14 +11,15 @@
 # Usage: evaluate_policy.sh [POLICY=policies/rdip.rdpol] [OUT=policies/report] [SEED=0]
 # Writes OUT/policy/ and OUT/deployed/ (report.json, matrix.csv, heatmap*.png each) and
 # OUT/summary.txt (the printouts). Run after scripts/build.sh (RDIP_BUILD_DIR, default build).
-# Paths given are relative to the current directory; the defaults are the repository's.
+# Paths given are relative to the current directory; the defaults and RDIP_BUILD_DIR are the
+# repository's.
 set -euo pipefail
 here=$PWD
 given() { if [[ $1 == /* ]]; then echo "$1"; else echo "$here/$1"; fi; }
 cd "$(dirname "$0")/.."
 policy=policies/rdip.rdpol out=policies/report
-(($# >= 1)) && policy=$(given "$1")
-(($# >= 2)) && out=$(given "$2")
+[[ -n ${1:-} ]] && policy=$(given "$1")
+[[ -n ${2:-} ]] && out=$(given "$2")
 seed=${3:-0}
 rdip=${RDIP_BUILD_DIR:-build}/services/rdip/rdip
 [[ -x $rdip ]] || { echo "evaluate_policy: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }

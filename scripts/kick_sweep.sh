@@ -16,8 +16,8 @@ here=$PWD
 given() { if [[ $1 == /* ]]; then echo "$1"; else echo "$here/$1"; fi; }
 cd "$(dirname "$0")/.."
 policy=policies/rdip.rdpol out=kick_sweep.csv
-(($# >= 1)) && policy=$(given "$1")
-(($# >= 2)) && out=$(given "$2")
+[[ -n ${1:-} ]] && policy=$(given "$1")
+[[ -n ${2:-} ]] && out=$(given "$2")
 rdip=${RDIP_BUILD_DIR:-build}/services/rdip/rdip
 [[ -x $rdip ]] || { echo "kick_sweep: $rdip not found; build first (scripts/build.sh)" >&2; exit 1; }
 ep=${EP:-3} from=${FROM:-2.5} to=${TO:-7.5} step=${STEP:-0.05}

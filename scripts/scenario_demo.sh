@@ -10,15 +10,16 @@
 # BRIDGE_ARGS (extra bridge options, e.g. --rate-estimator difference).
 # Writes OUT/report.json, run.csv, plot.png (scenario_runner) and the services' logs; exits with
 # the runner's status (non-zero when a check fails).
-# Paths given are relative to the current directory; the defaults are the repository's.
+# Paths given are relative to the current directory; the defaults and RDIP_BUILD_DIR are the
+# repository's.
 set -euo pipefail
 here=$PWD
 given() { if [[ $1 == /* ]]; then echo "$1"; else echo "$here/$1"; fi; }
 cd "$(dirname "$0")/.."
 scenario=scenarios/paper_sequence_60s.yaml policy=policies/rdip.rdpol out=out/scenario
-(($# >= 1)) && scenario=$(given "$1")
-(($# >= 2)) && policy=$(given "$2")
-(($# >= 3)) && out=$(given "$3")
+[[ -n ${1:-} ]] && scenario=$(given "$1")
+[[ -n ${2:-} ]] && policy=$(given "$2")
+[[ -n ${3:-} ]] && out=$(given "$3")
 build=${RDIP_BUILD_DIR:-build}
 domain=${RDIP_DOMAIN:-120}
 port=${RDIP_PORT:-47610}

@@ -104,6 +104,18 @@ TEST(FinetuneCli, ResumesExactly) {
     EXPECT_EQ(o.exit_code, 2);
     EXPECT_NE(o.err.find("have 'start-policy fnv1a "), std::string::npos) << o.err;
   }
+  // An option OUT.args does not name (one added since the run began) left at its default is no
+  // difference; given another value it is.
+  {
+    const std::string args = read_file(dir + "/parts.rdpol.args");
+    std::string older;
+    for (const auto& line : split_lines(args))
+      if (line.rfind("--gamma ", 0) != 0) older += line + "\n";
+    std::ofstream(dir + "/parts.rdpol.args") << older;
+    refused({"--sigma", "0.05"}, "have '--sigma 0.01' (the default), given '--sigma 0.05'");
+    refused({"--method", "es", "--anchor-decay", "0.5"}, "given '--anchor-decay 0.5'");
+    std::ofstream(dir + "/parts.rdpol.args") << args;
+  }
   // A run from before OUT.args resumes with the options given (and saves them), through the
   // encoders only with --rates named.
   fs::rename(dir + "/parts.rdpol.args", dir + "/parts.rdpol.args.kept");
@@ -114,6 +126,15 @@ TEST(FinetuneCli, ResumesExactly) {
   auto o = run_command(other);
   EXPECT_EQ(o.exit_code, 0) << o.err;
   EXPECT_NE(read_file(dir + "/parts.rdpol.args").find("--lr 0.001\n"), std::string::npos);
+  // An option OUT.args does not name (added since the run began) at its default is no difference.
+  std::string without_gamma;
+  for (const auto& line : split_lines(read_file(dir + "/parts.rdpol.args")))
+    if (line.rfind("--gamma ", 0) != 0) without_gamma += line + "\n";
+  std::ofstream(dir + "/parts.rdpol.args") << without_gamma;
+  other = small_run(dir, "parts.rdpol", "6");
+  other.insert(other.end(), {"--resume", "--lr", "0.001"});
+  o = run_command(other);
+  EXPECT_EQ(o.exit_code, 0) << o.err;
   // --keep last: OUT holds the last validated iterate, whatever its validation.
   auto last = small_run(dir, "last.rdpol", "4");
   last.insert(last.end(), {"--keep", "last"});
@@ -237,12 +258,20 @@ TEST(FinetuneCli, ShortHorizonActorCriticRunsAndResumesExactly) {
   const auto again = run_command(shac("whole.rdpol", "5"));
   EXPECT_EQ(again.exit_code, 2);
   EXPECT_NE(again.err.find("exists: give another --out, or --resume"), std::string::npos) << again.err;
-  // Nor is a curve of another run's, though OUT itself is new.
+  // Its curve of another run's is not written over either, and a resume with another gamma is
+  // refused, the state untouched.
   std::ofstream(dir + "/fresh.rdpol.csv") << "my own curve\n";
-  const auto curve_kept = run_command(small_run(dir, "fresh.rdpol", "4"));
+  const auto curve_kept = run_command(shac("fresh.rdpol", "5"));
   EXPECT_EQ(curve_kept.exit_code, 2);
   EXPECT_NE(curve_kept.err.find("fresh.rdpol.csv' exists"), std::string::npos) << curve_kept.err;
   EXPECT_EQ(read_file(dir + "/fresh.rdpol.csv"), "my own curve\n");
+  const std::string state = read_file(dir + "/parts.rdpol.shac");
+  auto other = shac("parts.rdpol", "7");
+  other.insert(other.end(), {"--resume", "--gamma", "0.9"});
+  const auto o = run_command(other);
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.err.find("have '--gamma 0.99' (the default), given '--gamma 0.9'"), std::string::npos) << o.err;
+  EXPECT_EQ(read_file(dir + "/parts.rdpol.shac"), state);
 }
 
 TEST(FinetuneCli, BadInputIsRefused) {

@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "core/binary_io.h"
+#include "core/format.h"
 #include "env/batch_env.h"
 #include "replay/replay_store.h"
 #include "trainer/demos.h"
@@ -31,8 +32,9 @@ std::vector<std::string> TrainConfig::validate() const {
   if (num_envs < 1) p.push_back("num_envs must be >= 1, got " + std::to_string(num_envs));
   if (total_steps < 1) p.push_back("total_steps must be >= 1");
   if (learning_starts < 0) p.push_back("learning_starts must be >= 0");
-  if (!(updates_per_step > 0) || !std::isfinite(updates_per_step))
-    p.push_back("updates_per_step must be > 0, got " + std::to_string(updates_per_step));
+  // Bounded: one step's updates run to the end before a stop is seen.
+  if (!(updates_per_step > 0 && updates_per_step <= 64))
+    p.push_back("updates_per_step must be in (0, 64], got " + format_number(updates_per_step));
   if (per.enabled)
     for (auto& s : per.validate()) p.push_back(s);
   if (replay_capacity < tqc.batch_size)
@@ -237,8 +239,9 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
   if (ec) return Error{"cannot create run directory '" + config.run_dir + "': " + ec.message()};
   const fs::path ckpt = fs::path(config.run_dir) / "agent.ckpt";
   if (const std::string held = run_file_in(config.run_dir); !resume && !held.empty())
-    return Error{"run directory '" + config.run_dir + "' already holds a run ('" + held +
-                 "'): resume it (--resume) or choose another"};
+    return Error{"run directory '" + config.run_dir + "' already holds a run ('" + held + "'): " +
+                 (fs::exists(ckpt) ? "resume it (--resume) or choose another"
+                                   : "one that never checkpointed (no agent.ckpt): remove its files or choose another")};
 
   auto env = env::BatchEnv::create(config.env, config.num_envs);
   if (!env) return Error{env.message()};
@@ -399,7 +402,7 @@ Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRo
     m.steps += N;
     if (m.steps >= c.learning_starts && m.store.size() >= static_cast<std::size_t>(c.tqc.batch_size)) {
       m.update_credit += N * c.updates_per_step;
-      while (m.update_credit >= 1.0 && !m.stop.load()) {  // a stop ends the step's updates too (credit saved)
+      while (m.update_credit >= 1.0) {  // all of them: a stop between steps keeps the resume exact
         m.agent.set_actor_frozen(m.agent.updates() < c.actor_freeze);
         if (auto s = learn_step(m.store, m.agent, m.explore, c.per, learn, &st, m.demo_mix); !s) return Error{s.message()};
         m.update_credit -= 1.0;

@@ -12,10 +12,11 @@
 //   policies/policy-<updates>.rdpol   the same, kept from every checkpoint (keep_policies): single
 //                   checkpoints swing by whole cells of the transition matrix, so the policy to
 //                   ship is chosen by evaluating them (docs/training.md)
-// Checkpoints are written every checkpoint_every_s, when stop() is called, and at the end; each
-// file atomically, the agent last, so a crash mid-checkpoint leaves the previous pair usable
-// only if both were written: trainer.state carries the update count it belongs with, and resume
-// refuses a pair that disagrees.
+// Checkpoints are written every checkpoint_every_s, when stop() is called (after the current
+// step's updates), and at the end; the pair (agent.ckpt, trainer.state) is written whole beside
+// the last one and renamed over it (tqc::save_checkpoint_pair), so a crash at any point leaves a
+// whole pair; trainer.state carries the update count it belongs with, and resume refuses a pair
+// that disagrees.
 // Thread-safety: run() on one thread; stop() from any thread or a signal handler (it only sets
 // an atomic flag).
 #pragma once
@@ -115,8 +116,9 @@ std::string run_file_in(const std::string& run_dir);
 
 class LocalTrainer {
  public:
-  // Errors: invalid config (every problem), a run directory that cannot be made, and for
-  // resume a missing or mismatching checkpoint.
+  // Errors: invalid config (every problem), a run directory that cannot be made or that holds a
+  // run's files (not resume), and for resume a missing or mismatching checkpoint, or a total of
+  // steps the run already has.
   static Result<LocalTrainer> create(const TrainConfig& config, bool resume);
   ~LocalTrainer();
   LocalTrainer(LocalTrainer&&) noexcept;

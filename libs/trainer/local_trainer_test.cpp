@@ -234,10 +234,11 @@ TEST(LocalTrainer, ResumeAfterACrashInACheckpointKeepsAWholePair) {
       std::ofstream(dir / "trainer.state.next") << "half";
     }
     split.total_steps = 2000;
-    auto resumed = make(split, true).run();
-    ASSERT_TRUE(resumed.ok()) << resumed.message();
-    EXPECT_FALSE(fs::exists(dir / "agent.ckpt.next"));
+    LocalTrainer trainer = make(split, true);
+    EXPECT_FALSE(fs::exists(dir / "agent.ckpt.next"));  // put right by the resume, before any checkpoint
     EXPECT_FALSE(fs::exists(dir / "trainer.state.next"));
+    auto resumed = trainer.run();
+    ASSERT_TRUE(resumed.ok()) << resumed.message();
     const auto got = read_file((dir / "agent.ckpt").string());
     ASSERT_TRUE(got.ok());
     EXPECT_TRUE(*got == *want) << (between ? "between" : "before") << ": not the uninterrupted run's agent";
@@ -302,7 +303,9 @@ TEST(LocalTrainer, RefusesToOverwriteARunOrResumeNothing) {
   std::ofstream(fs::path(foreign.run_dir) / "progress.csv") << "my,own\n";
   auto refused = LocalTrainer::create(foreign, false);
   ASSERT_FALSE(refused.ok());
-  EXPECT_NE(refused.message().find("already holds a run ('" + foreign.run_dir + "/progress.csv')"), std::string::npos)
+  EXPECT_NE(refused.message().find("already holds a run ('" + foreign.run_dir + "/progress.csv'): one that never "
+                                   "checkpointed (no agent.ckpt): remove its files or choose another"),
+            std::string::npos)
       << refused.message();
   std::ifstream kept(fs::path(foreign.run_dir) / "progress.csv");
   EXPECT_EQ(std::string((std::istreambuf_iterator<char>(kept)), {}), "my,own\n");

@@ -7,8 +7,9 @@
 // A prioritized buffer's SampleBatch carries transition ids and importance weights: the update
 // is then weighted and the samples' TD errors go back to the buffer as a PriorityUpdate (the
 // buffer decides; the learner follows what each batch carries).
-// Run directory: agent.ckpt, learner.state (policy version and counters, written first: a
-// pair whose update counts disagree is refused on resume), policy.rdpol; written every
+// Run directory: agent.ckpt, learner.state (policy version and counters; the pair written whole
+// and renamed, tqc::save_checkpoint_pair; one whose update counts disagree is refused on resume),
+// policy.rdpol; written every
 // checkpoint_every_s and when stopped. Stops by itself once the buffer reports total_steps
 // transitions inserted (0: never) or after max_updates (0: never).
 // Thread-safety: run() on one thread; stop() from any thread or a signal handler.

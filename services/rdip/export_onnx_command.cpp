@@ -29,7 +29,7 @@ struct ExportArgs {
 };
 
 int run_export(const ExportArgs& a) {
-  if (Status s = output_is_not_an_input(a.out, "out", {a.policy}); !s) return report_error(kWho, s.message()), kBadInput;
+  if (Status s = output_is_not_an_input(a.out, "OUT", {a.policy}); !s) return report_error(kWho, s.message()), kBadInput;
   auto policy = tqc::Policy::load(a.policy);
   if (!policy) return report_error(kWho, policy.message()), kBadInput;
   // Written beside OUT and renamed over it once checked: a graph that fails leaves OUT as it was.

@@ -80,7 +80,8 @@ inline bool save_run_options(const FinetuneArgs& a) {
   return write_file_atomically(args_path(a), std::vector<std::uint8_t>(text.begin(), text.end())).ok();
 }
 
-// On --resume: the first option whose value differs from the run's saved one (empty when none).
+// On --resume: the first option whose value differs from the run's saved one (empty when none;
+// one only one side names, left at its default, does not count).
 // A run that predates OUT.args takes the options given (and saves them then), its rate estimate
 // named when through the encoders: the default was the difference before session 14.
 inline std::string resumed_options_problem(const FinetuneArgs& a) {
@@ -105,6 +106,9 @@ inline std::string resumed_options_problem(const FinetuneArgs& a) {
     for (const auto& [name, option] : *side) {
       const auto s = saved.find(name), g = given.find(name);
       if (s != saved.end() && g != given.end() && s->second.value == g->second.value) continue;
+      // An option one side does not know (added or removed since the run began) at its default
+      // on the other changes nothing.
+      if ((s == saved.end() && !g->second.given) || (g == given.end() && !s->second.given)) continue;
       return "--resume: the run's options (" + args_path(a) + ") have " +
              (s == saved.end() ? "no " + name : run_option_text(s->second)) + ", given " +
              (g == given.end() ? "no " + name : run_option_text(g->second)) +

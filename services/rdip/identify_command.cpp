@@ -63,7 +63,7 @@ int run_identify(IdentifyArgs a) {
   inputs.push_back(a.params_path);
   for (const auto& [out, option] : {std::pair{a.out, "--out"}, std::pair{a.report, "--report"}})
     if (Status s = output_is_not_an_input(out, option, inputs); !s) return report_error(kWho, s.message()), kBadInput;
-  if (!a.report.empty() && std::filesystem::path(a.report) == std::filesystem::path(a.out))
+  if (!a.report.empty() && std::filesystem::weakly_canonical(a.report) == std::filesystem::weakly_canonical(a.out))
     return report_error(kWho, "--out and --report name one file: give two"), kBadInput;
   // The paper's values (CAD and identified), or the user's measured file and values.
   auto measured = model::params_from_options(a.params_path, a.sets);

@@ -194,8 +194,9 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
   }
   const bool has_ckpt = fs::exists(fs::path(l.run_dir) / "agent.ckpt");
   if (const std::string held = trainer::run_file_in(l.run_dir); !l.resume && !held.empty())
-    problems.push_back("run directory '" + l.run_dir + "' already holds a run ('" + held +
-                       "'): resume it (--resume) or choose another");
+    problems.push_back("run directory '" + l.run_dir + "' already holds a run ('" + held + "'): " +
+                       (has_ckpt ? "resume it (--resume) or choose another"
+                                 : "one that never checkpointed (no agent.ckpt): remove its files or choose another"));
   if (l.resume && !has_ckpt) problems.push_back("nothing to resume in '" + l.run_dir + "' (no agent.ckpt)");
   if (!problems.empty()) {
     report_error(kWho, join_problems(problems));

@@ -4,10 +4,14 @@
 // like the paper's Figs. 8-9; needs gnuplot) into --out.
 // Exit codes: 0 every check passed, 1 a check failed, 2 bad configuration or scenario file,
 // 3 the run could not be made (no State from the bridge, the bridge never became ACTIVE), 4 the
-// report could not be written (each file appears whole or not at all).
+// report could not be written (each file appears whole or not at all; a run's files replace the
+// last run's, none of which stays beside them).
 #include <CLI/CLI.hpp>
+#include <unistd.h>
+
 
 #include <atomic>
+#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -200,6 +204,7 @@ class Runner {
 
   int report() {
     const std::string dir = c_.out + "/";
+    for (const char* name : {"run.csv", "report.json", "plot.png"}) std::remove((dir + name).c_str());  // one run's
     {
       std::ostringstream csv;
       csv << "t,theta,alpha,beta,dtheta,dalpha,dbeta,u,lifecycle,flags\n";
@@ -314,6 +319,15 @@ int main(int argc, char** argv) {
   // The report folder, made and checked before the rig moves (a run cannot be played again).
   std::error_code ec;
   std::filesystem::create_directories(c.out, ec);
+  const std::string probe = c.out + "/.write-probe-" + std::to_string(::getpid());
+  if (!ec && std::filesystem::is_directory(c.out)) {
+    if (std::FILE* f = std::fopen(probe.c_str(), "w"); f != nullptr) {
+      std::fclose(f);
+      std::remove(probe.c_str());
+    } else {
+      ec = std::error_code(errno, std::generic_category());
+    }
+  }
   if (ec || !std::filesystem::is_directory(c.out)) {
     std::fprintf(stderr, "scenario_runner: --out '%s' is not a folder that can be made or written%s%s\n",
                  c.out.c_str(), ec ? ": " : "", ec ? ec.message().c_str() : "");
