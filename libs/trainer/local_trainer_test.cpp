@@ -3,10 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "core/binary_io.h"
 #include "tqc/policy.h"
@@ -274,6 +275,33 @@ TEST(LocalTrainer, PrioritizedResumeContinuesExactly) {
   auto uniform = read_file((fs::path(u.run_dir) / "agent.ckpt").string());
   ASSERT_TRUE(uniform.ok());
   EXPECT_FALSE(*a == *uniform) << "prioritized and uniform runs gave the same agent";
+}
+
+// A stop from another thread (a signal) lands wherever the run is, inside a step's updates too;
+// the run ends after that step's updates, so the resumed run is still the uninterrupted one.
+TEST(LocalTrainer, ResumeAfterAStopFromAnotherThreadContinuesExactly) {
+  TrainConfig straight = tiny("stop_straight");
+  straight.updates_per_step = 4;
+  ASSERT_TRUE(make(straight, false).run().ok());
+  TrainConfig split = tiny("stop_split");
+  split.updates_per_step = 4;
+  {
+    LocalTrainer t = make(split, false);
+    std::thread stopper([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      t.stop();
+    });
+    auto first = t.run();
+    stopper.join();
+    ASSERT_TRUE(first.ok()) << first.message();
+    if (!first->stopped_early) GTEST_SKIP() << "the run ended before the stop (a fast machine)";
+  }
+  auto resumed = make(split, true).run();
+  ASSERT_TRUE(resumed.ok()) << resumed.message();
+  const auto a = read_file((fs::path(straight.run_dir) / "agent.ckpt").string());
+  const auto b = read_file((fs::path(split.run_dir) / "agent.ckpt").string());
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_TRUE(*a == *b) << "the run resumed after a stop differs from the uninterrupted one";
 }
 
 TEST(LocalTrainer, StopCheckpointsAndReportsEarlyStop) {
