@@ -248,6 +248,8 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("x.bin"), "--catch-level", "3"}, "only with --lqr-catch"},
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("y.bin"), "--samples", "1"}, "samples must be >= 2"},
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("l.bin"), "--latency-ms", "10"}, "--latency-ms must be in [0, 9]"},
+      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("t.bin"), "--target-start-rate", "6"},
+       "--target-start-rate takes effect only with --start-at-target"},
       {{RDIP_BIN, "demos", fresh("none.rdpol"), "--out", fresh("z.bin")}, "none.rdpol"},
       {{RDIP_BIN, "demos", kPolicy, "--out", junk, "--append"}, "not a demonstrations file"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demo-fraction", "0.5"}, "only with --demos"},

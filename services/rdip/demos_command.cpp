@@ -173,11 +173,12 @@ void add_demos_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   c->add_option("--start-at-target", e.start.at_target, "Fraction of episodes that start near their own target")
       ->capture_default_str();
-  c->add_option("--target-start-angle", e.start.target_angle, "With --start-at-target: angle range [rad]")
-      ->capture_default_str();
-  c->add_option("--target-start-rate", e.start.target_rate,
-                "With --start-at-target: rate range [rad/s] (the evaluator's recovery impulses are 4 and 6)")
-      ->capture_default_str();
+  const std::vector<CLI::Option*> near_target = {
+      c->add_option("--target-start-angle", e.start.target_angle, "With --start-at-target: angle range [rad]")
+          ->capture_default_str(),
+      c->add_option("--target-start-rate", e.start.target_rate,
+                    "With --start-at-target: rate range [rad/s] (the evaluator's recovery impulses are 4 and 6)")
+          ->capture_default_str()};
   c->add_option("--param-spread", e.param_spread,
                 "Each parameter times U(1-S, 1+S) per episode (0.1: +-10 %); the planner and the LQR keep Table 2, "
                 "and the paired run draws its own")
@@ -204,7 +205,13 @@ void add_demos_command(CLI::App& app, int& exit_code) {
   std::vector<CLI::Option*> catching = add_catch_options(*c, t.catch_options, "With --lqr-catch: ");
   c->add_option("--save-every", a->save_every, "Seconds between saves of --out")->capture_default_str();
   planning.insert(planning.end(), planning_flags.begin(), planning_flags.end());
-  c->callback([a, catching, planning, &exit_code] {
+  c->callback([a, catching, planning, near_target, &exit_code] {
+    for (const CLI::Option* o : near_target)
+      if (a->teacher.env.start.at_target == 0 && o->count() > 0) {
+        report_error(kWho, o->get_name() + " takes effect only with --start-at-target");
+        exit_code = kBadInput;
+        return;
+      }
     if (!a->teacher.lqr_catch)
       for (const CLI::Option* o : catching)
         if (o->count() > 0) {
