@@ -287,7 +287,7 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
   EXPECT_FALSE(fs::exists(dir + "/logs"));
   r = run_command({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--envs", "0"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("num_envs"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--envs must be >= 1, got 0"), std::string::npos) << r.err;
   r = run_command({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--prioritized", "--per-alpha", "3"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("per_alpha"), std::string::npos) << r.err;

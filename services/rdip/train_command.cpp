@@ -250,6 +250,11 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
     if (!rates) return Error{"--rates: " + rates.message()};
     c.env.encoders.rates = *rates;
   }
+  const int period_ms = static_cast<int>(std::lround(c.env.substeps * c.env.dt * 1e3));
+  if (a.latency_ms < 0 || a.latency_ms >= period_ms)
+    return Error{"--latency-ms must be in [0, " + std::to_string(period_ms - 1) + "] (within the " +
+                 std::to_string(period_ms) + " ms agent step), got " + std::to_string(a.latency_ms)};
+  if (a.envs < 1) return Error{"--envs must be >= 1, got " + std::to_string(a.envs)};
   c.env.latency_steps = env::latency_steps_for(a.latency_ms, c.env.dt);
   c.env.param_spread = a.param_spread;
   c.env.episode_steps = a.episode_steps;
