@@ -13,6 +13,7 @@
 #include "cli.h"
 #include "core/binary_io.h"
 #include "core/stop_signal.h"
+#include "deployed_path.h"
 #include "model/params.h"
 #include "plane_launcher.h"
 #include "shared/catch_options.h"
@@ -243,19 +244,11 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.catch_options = a.catching;
   c.catch_targets = a.catch_targets;
   c.env.fixed_target = a.fixed_target;
-  if (!a.rates.empty() && !a.encoders) return Error{"--rates " + a.rates + " needs --encoders"};
-  if (a.encoders) c.env.encoders = env::rig_encoders();
-  if (a.encoders && !a.rates.empty()) {
-    auto rates = env::parse_rate_estimate(a.rates);
-    if (!rates) return Error{"--rates: " + rates.message()};
-    c.env.encoders.rates = *rates;
-  }
-  const int period_ms = static_cast<int>(std::lround(c.env.substeps * c.env.dt * 1e3));
-  if (a.latency_ms < 0 || a.latency_ms >= period_ms)
-    return Error{"--latency-ms must be in [0, " + std::to_string(period_ms - 1) + "] (within the " +
-                 std::to_string(period_ms) + " ms agent step), got " + std::to_string(a.latency_ms)};
+  // The deployed path as rdip evaluate, demos and finetune spell and check it.
+  DeployedPathArgs path;
+  path.encoders = a.encoders, path.rates = a.rates, path.latency_ms = a.latency_ms;
+  if (Status s = apply_deployed_path(path, c.env); !s) return Error{s.message()};
   if (a.envs < 1) return Error{"--envs must be >= 1, got " + std::to_string(a.envs)};
-  c.env.latency_steps = env::latency_steps_for(a.latency_ms, c.env.dt);
   c.env.param_spread = a.param_spread;
   c.env.episode_steps = a.episode_steps;
   auto params = model::params_from_options(a.params_path, a.sets, c.env.params);
