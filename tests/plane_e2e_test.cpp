@@ -291,17 +291,29 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
   r = run_command({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--prioritized", "--per-alpha", "3"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("per_alpha"), std::string::npos) << r.err;
+  // A misspelt key in a --config file, and a folder with a run's files but no checkpoint.
+  const std::string misspelt = dir + "_misspelt.toml", foreign = dir + "_foreign";
+  std::ofstream(misspelt) << "prioritised = true\n";
+  fs::create_directories(foreign);
+  std::ofstream(foreign + "/policy.rdpol") << "my exported policy";
   for (const std::vector<std::string>& argv :
        {std::vector<std::string>{RDIP_BUFFER, "--capacity", "0"}, {RDIP_BUFFER, "--samples-per-insert", "8", "--tolerance", "1"},
         {RDIP_LEARNER, "--run-dir", dir, "--batch", "0"}, {RDIP_LEARNER, "--run-dir", dir, "--batch", "2000"},
         {RDIP_WORKER, "--envs", "0"}, {RDIP_WORKER, "--publish-batch", "100000"}, {RDIP_WORKER, "--no-such-flag"},
         {RDIP_WORKER, "--rates", "difference"}, {RDIP_WORKER, "--encoders", "--rates", "kalman"},
         {RDIP_BUFFER, "--qos-file", "/nonexistent.xml"}, {RDIP_BUFFER, "--prioritized", "--per-eps", "0"},
-        {RDIP_BUFFER, "--per-alpha", "0.5"}, {RDIP_BIN, "monitor", "--once", "--every", "2"}}) {
+        {RDIP_BUFFER, "--per-alpha", "0.5"}, {RDIP_BIN, "monitor", "--once", "--every", "2"},
+        {RDIP_WORKER, "--discovery-server", "foo:bar"}, {RDIP_WORKER, "--discovery-server", "127.0.0.1:11811:11811"},
+        {RDIP_WORKER, "--cvode-seconds", "inf"}, {RDIP_BUFFER, "--min-size", "-1"}, {RDIP_LEARNER, "--seed", "-1"},
+        {RDIP_LEARNER, "--run-dir", dir, "--rate-scale", "nan"}, {RDIP_BUFFER, "--config", misspelt},
+        {RDIP_LEARNER, "--run-dir", foreign}}) {
     const auto s = run_command(argv);
     EXPECT_EQ(s.exit_code, 2) << argv[0] << " " << argv[1] << ": " << s.err;
     EXPECT_EQ(test::split_lines(s.err).size(), 1u) << s.err;
   }
+  EXPECT_EQ(test::read_file(foreign + "/policy.rdpol"), "my exported policy");
+  fs::remove_all(foreign);
+  fs::remove(misspelt);
   // rdip monitor appends only to a monitor CSV, and refuses a NaN duration.
   const std::string other = dir + "_progress.csv";
   std::ofstream(other) << "my,own\n1,2\n";

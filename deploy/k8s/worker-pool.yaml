@@ -72,9 +72,12 @@ spec:
             - {name: RDIP_QOS_PROFILES, value: /etc/rdip/rdip_fastdds_profiles.xml}
             - name: RDIP_DISCOVERY
               valueFrom: {configMapKeyRef: {name: rdip-plane, key: discovery}}
+            # The pod's own name (rdip-sim-worker-K): with hostNetwork, HOSTNAME is the node's.
+            - name: POD_NAME
+              valueFrom: {fieldRef: {fieldPath: metadata.name}}
           # The pod's ordinal is the worker index k (names sim_worker/k, seeds seed + k * envs).
           command: ["/bin/sh", "-c",
-                    "exec /usr/local/bin/sim_worker --config /etc/rdip-config/sim_worker.toml --index ${HOSTNAME##*-} --discovery-server $RDIP_DISCOVERY"]
+                    "exec /usr/local/bin/sim_worker --config /etc/rdip-config/sim_worker.toml --index ${POD_NAME##*-} --discovery-server $RDIP_DISCOVERY"]
           resources:
             requests: {cpu: "1", memory: 256Mi}
             limits: {cpu: "1", memory: 512Mi}

@@ -1,5 +1,7 @@
 #include "bus/bus.h"
 
+#include <arpa/inet.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -31,8 +33,17 @@ std::vector<std::string> BusOptions::validate() const {
   if (name.empty() || name.size() > 63) p.push_back("name must have 1 to 63 characters");
   const std::string file = profiles_file.empty() ? default_profiles_file() : profiles_file;
   if (!std::filesystem::is_regular_file(file)) p.push_back("QoS profile file '" + file + "' does not exist");
-  if (!discovery_server.empty() && discovery_server.find(':') == std::string::npos)
-    p.push_back("discovery_server must be IP:PORT, got '" + discovery_server + "'");
+  if (!discovery_server.empty()) {
+    // One IPv4 address and a port in 1..65535 (Fast DDS takes anything else and runs without it).
+    const auto colon = discovery_server.rfind(':');
+    const std::string ip = colon == std::string::npos ? "" : discovery_server.substr(0, colon);
+    const std::string port = colon == std::string::npos ? "" : discovery_server.substr(colon + 1);
+    in_addr addr{};
+    const bool port_ok = !port.empty() && port.size() <= 5 && port.find_first_not_of("0123456789") == std::string::npos &&
+                         std::stoi(port) >= 1 && std::stoi(port) <= 65535;
+    if (ip.empty() || ::inet_pton(AF_INET, ip.c_str(), &addr) != 1 || !port_ok)
+      p.push_back("discovery_server must be IPV4:PORT (port 1..65535), got '" + discovery_server + "'");
+  }
   return p;
 }
 

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -121,10 +122,16 @@ Result<Params> parse_params_yaml(const std::string& text, const std::string& sou
 }
 
 Result<Params> load_params_yaml(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return Error{"parameter file '" + path + "' is a folder"};
   std::ifstream in(path);
   if (!in) return Error{"cannot read parameter file '" + path + "': " + std::strerror(errno)};
   std::stringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) return Error{"cannot read parameter file '" + path + "'"};
+  // An empty file would silently mean Table 2: a file given is meant to say something.
+  if (ss.str().find_first_not_of(" \t\r\n") == std::string::npos)
+    return Error{"parameter file '" + path + "' is empty (leave --params out for Table 2)"};
   return parse_params_yaml(ss.str(), path);
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 
@@ -60,6 +61,17 @@ TEST(Params, NonNumericAndBadYamlAreErrors) {
   EXPECT_NE(b.message().find("not valid YAML"), std::string::npos) << b.message();
   auto c = parse_params_yaml("- 1\n- 2\n");
   ASSERT_FALSE(c.ok());
+  // A folder or an empty file given as the parameter file is an error, not Table 2.
+  const std::string folder = testing::TempDir();
+  auto dir = load_params_yaml(folder);
+  ASSERT_FALSE(dir.ok());
+  EXPECT_NE(dir.message().find("is a folder"), std::string::npos) << dir.message();
+  const std::string empty = testing::TempDir() + "params_test_empty.yaml";
+  std::ofstream(empty) << "\n";
+  auto none = load_params_yaml(empty);
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.message().find("is empty (leave --params out for Table 2)"), std::string::npos) << none.message();
+  std::remove(empty.c_str());
   auto twice = parse_params_yaml("M1: 0.2\nc1: 0\nM1: 0.3\n", "p.yaml");
   ASSERT_FALSE(twice.ok());
   EXPECT_NE(twice.message().find("p.yaml: parameter 'M1' is given twice"), std::string::npos) << twice.message();

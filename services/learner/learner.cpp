@@ -1,6 +1,7 @@
 #include "learner.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -8,6 +9,7 @@
 #include "bus/plane.h"
 #include "bus/policy_chunks.h"
 #include "core/binary_io.h"
+#include "core/format.h"
 #include "fastdds/healthPubSubTypes.h"
 #include "fastdds/trainPubSubTypes.h"
 #include "tqc/agent.h"
@@ -41,6 +43,9 @@ std::vector<std::string> LearnerConfig::validate() const {
   if (!(request_timeout_s > 0)) p.push_back("request_timeout_s must be > 0");
   if (total_steps < 0 || max_updates < 0) p.push_back("total_steps and max_updates must be >= 0");
   if (name.empty() || name.size() > 63) p.push_back("name must have 1 to 63 characters");
+  // They go into the exported policy, which a non-positive one would make unusable.
+  if (!(rate_scale > 0 && std::isfinite(rate_scale))) p.push_back("rate_scale must be > 0, got " + format_number(rate_scale));
+  if (!(u_max > 0 && std::isfinite(u_max))) p.push_back("u_max must be > 0, got " + format_number(u_max));
   return p;
 }
 
@@ -179,6 +184,9 @@ Result<std::unique_ptr<Learner>> Learner::create(const LearnerConfig& c) {
   const fs::path ckpt = fs::path(c.run_dir) / "agent.ckpt";
   if (!c.resume && fs::exists(ckpt))
     return Error{"run directory '" + c.run_dir + "' already holds a learner checkpoint: resume it or choose another"};
+  for (const char* name : {"learner.state", "policy.rdpol"})  // a run's files without its checkpoint
+    if (!c.resume && fs::exists(fs::path(c.run_dir) / name))
+      return Error{"run directory '" + c.run_dir + "' holds " + name + " (a run's file): choose another or remove it"};
   if (c.resume && !fs::exists(ckpt)) return Error{"nothing to resume in '" + c.run_dir + "' (no agent.ckpt)"};
   auto agent = tqc::Agent::create(c.tqc);
   if (!agent) return Error{agent.message()};

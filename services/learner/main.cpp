@@ -26,7 +26,9 @@ int main(int argc, char** argv) {
   app.add_flag("--resume", c.resume, "Continue from the run directory's checkpoint");
   app.add_option("--ep-encoding", ep_encoding, "scalar (obs 10) or onehot (obs 13)")->check(CLI::IsMember({"scalar", "onehot"}))->capture_default_str();
   app.add_option("--rate-scale", c.rate_scale, "Observation rate factor (recorded in policy.rdpol)")->capture_default_str();
-  app.add_option("--seed", c.tqc.seed, "Agent seed")->capture_default_str();
+  app.add_option("--seed", c.tqc.seed, "Agent seed")
+      ->capture_default_str()
+      ->check(rdip::whole_number());
   app.add_option("--batch", c.tqc.batch_size, "Minibatch size")->capture_default_str();
   app.add_option("--actor-hidden", c.tqc.actor_hidden, "Actor hidden layer sizes")->delimiter(',')->capture_default_str();
   app.add_option("--critic-hidden", c.tqc.critic_hidden, "Critic hidden layer sizes")->delimiter(',')->capture_default_str();

@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 
+#include "core/command_line.h"
 #include "core/format.h"
 
 namespace rdip::cli {
@@ -71,14 +72,7 @@ inline CLI::Validator in_range(double lo, double hi) {
       "");
 }
 
-// For an unsigned option (a seed): digits only, so that "-1" is refused instead of wrapping.
-inline CLI::Validator whole_number() {
-  return CLI::Validator(
-      [](std::string& s) -> std::string {
-        if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos) return "must be a whole number >= 0, got " + s;
-        return "";
-      },
-      "");
-}
+// whole_number(): core/command_line.h.
+using rdip::whole_number;
 
 }  // namespace rdip::cli

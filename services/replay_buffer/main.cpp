@@ -27,7 +27,9 @@ int main(int argc, char** argv) {
   app.add_option("--obs-limit", c.obs_limit, "Largest |observation entry| accepted")->capture_default_str();
   app.add_option("--samples-per-insert", c.rate.samples_per_insert, "Sampled per inserted transitions (0: no rate limit)")->capture_default_str();
   app.add_option("--tolerance", c.rate.tolerance, "Rate limiter tolerance [sampled transitions]")->capture_default_str();
-  app.add_option("--min-size", c.rate.min_size_to_sample, "Transitions stored before sampling starts")->capture_default_str();
+  app.add_option("--min-size", c.rate.min_size_to_sample, "Transitions stored before sampling starts")
+      ->capture_default_str()
+      ->check(rdip::whole_number());
   app.add_flag("--prioritized", c.per.enabled, "Proportional prioritized sampling (Schaul et al. 2016) instead of uniform");
   app.add_option("--per-alpha", c.per.alpha, "With --prioritized: priority exponent alpha")->capture_default_str();
   app.add_option("--per-beta", c.per.beta0, "With --prioritized: importance-sampling exponent beta at the start")->capture_default_str();
@@ -36,7 +38,9 @@ int main(int argc, char** argv) {
   app.add_option("--snapshot", c.snapshot_path, "Snapshot file: restored on start when present, written periodically and on SIGTERM");
   app.add_option("--snapshot-every", c.snapshot_every_s, "Seconds between snapshots")->capture_default_str();
   app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str();
-  app.add_option("--seed", c.seed, "Sampling seed")->capture_default_str();
+  app.add_option("--seed", c.seed, "Sampling seed")
+      ->capture_default_str()
+      ->check(rdip::whole_number());
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "replay_buffer")) return *exit_status;
   for (const char* name : {"--per-alpha", "--per-beta", "--per-beta-updates", "--per-eps"})
     if (!c.per.enabled && app.get_option(name)->count() > 0) {

@@ -24,7 +24,9 @@ int main(int argc, char** argv) {
   bus::add_bus_options(app, c.bus);
   app.add_option("--index", c.index, "Worker index k (name sim_worker/k, seeds)")->capture_default_str();
   app.add_option("--envs", c.num_envs, "Environments stepped together")->capture_default_str();
-  app.add_option("--seed", c.env.seed, "Run seed (instance i of worker k uses seed + k * envs + i)")->capture_default_str();
+  app.add_option("--seed", c.env.seed, "Run seed (instance i of worker k uses seed + k * envs + i)")
+      ->capture_default_str()
+      ->check(rdip::whole_number());
   app.add_option("--actor-hidden", c.actor_hidden, "Actor hidden layer sizes (as the learner's)")->delimiter(',')->capture_default_str();
   app.add_option("--ep-encoding", ep_encoding, "scalar or onehot")->check(CLI::IsMember({"scalar", "onehot"}))->capture_default_str();
   app.add_option("--reward", reward, "corrected or printed")->check(CLI::IsMember({"corrected", "printed"}))->capture_default_str();

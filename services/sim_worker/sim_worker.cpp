@@ -9,6 +9,7 @@
 #include "bus/heartbeat.h"
 #include "bus/plane.h"
 #include "bus/policy_chunks.h"
+#include "core/format.h"
 #include "core/rng.h"
 #include "env/batch_env.h"
 #include "fastdds/healthPubSubTypes.h"
@@ -38,7 +39,7 @@ std::vector<std::string> WorkerConfig::validate() const {
   for (int h : actor_hidden)
     if (h < 1) p.push_back("actor_hidden sizes must be >= 1");
   if (!(cvode_fraction >= 0 && cvode_fraction <= 1)) p.push_back("cvode_fraction must be in [0, 1]");
-  if (!(cvode_seconds > 0)) p.push_back("cvode_seconds must be > 0");
+  if (!(cvode_seconds > 0 && cvode_seconds <= 3600)) p.push_back("cvode_seconds must be in (0, 3600], got " + format_number(cvode_seconds));
   if (!(stats_every_s > 0)) p.push_back("stats_every_s must be > 0");
   if (max_steps < 0) p.push_back("max_steps must be >= 0");
   return p;
