@@ -52,7 +52,7 @@ target_compile_definitions(record_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>
 add_dependencies(record_cli_test rdip virtual_rig hardware_bridge)
 
 # The DDS training plane end to end (issue 4): rdip train --workers, rdip monitor and the
-# services' binaries; domains 20-22.
+# services' binaries; domains 20-22 and 24.
 rdip_add_test(plane_e2e_test SOURCES plane_e2e_test.cpp
               LIBS rdip::test_util rdip::bus rdip::idl_train_fastdds TIMEOUT 400 LABELS dds
               RESOURCE_LOCK busy_processes)

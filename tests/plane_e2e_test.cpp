@@ -387,6 +387,38 @@ struct BufferClient {
   }
 };
 
+// A buffer whose batches do not fit the learner (one-hot observations, 13, for a learner of the
+// scalar EP, 10): the learner stops with both sizes and the flag to change named, and keeps the
+// run's checkpoint rather than losing its updates.
+TEST(PlaneE2E, ALearnerGivenMisfitBatchesNamesTheSizesAndCheckpoints) {
+  constexpr int kDomain = 24;
+  const std::string dir = fresh_dir("misfit");
+  fs::create_directories(dir);
+  Child buffer({RDIP_BUFFER, "--domain", std::to_string(kDomain), "--capacity", "1000", "--obs-size", "13",
+                "--min-size", "1", "--stats-every", "0.2"},
+               dir + "/buffer.out");
+  auto client = BufferClient::connect(kDomain, "plane_e2e_misfit", false);
+  ASSERT_TRUE(client.ok()) << client.message() << "\n" << buffer.output();
+  idl::TransitionBatch b = good_batch(64);
+  b.obs_size(13);
+  b.obs(std::vector<float>(64 * 13, 0.5f));
+  b.next_obs(std::vector<float>(64 * 13, 0.25f));
+  ASSERT_TRUE(client->tw.write(b).ok());
+  ASSERT_TRUE(client->wait_for([](const idl::BufferStats& s) { return s.inserted() == 64; }, 20s));
+  Child learner({RDIP_LEARNER, "--domain", std::to_string(kDomain), "--run-dir", dir + "/run", "--batch", "32",
+                 "--actor-hidden", "32,32", "--critic-hidden", "32,32"},
+                dir + "/learner.out");
+  const int status = learner.wait(60s);
+  const std::string out = learner.output();
+  EXPECT_NE(status, 0) << out;
+  EXPECT_NE(out.find("a SampleBatch of 32 transitions of obs_size 13 and act_size 1 does not match this learner's --batch "
+                     "32, observation size 10 (--ep-encoding)"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("(checkpointed at 0 updates)"), std::string::npos) << out;
+  EXPECT_TRUE(fs::exists(dir + "/run/agent.ckpt"));
+}
+
 TEST(PlaneE2E, BufferRejectsBadTransitionsRefusesOversizeSamplesAndRestoresItsSnapshot) {
   constexpr int kDomain = 21;
   const std::string dir = fresh_dir("buffer");

@@ -233,12 +233,18 @@ Result<LearnerSummary> Learner::run() {
   idl::SampleBatch sb;
   bool done = false;
   m.publish_metrics(0, updates_mark, false);
+  // An error from the plane (not from an update) keeps the updates made since the last
+  // checkpoint: the agent is sound, so it is checkpointed before the run ends.
+  auto fail_after_checkpoint = [&](const std::string& what) -> Error {
+    if (auto s = m.checkpoint(m.wall_before + seconds_since(t0)); !s) return Error{what + " (checkpoint: " + s.message() + ")"};
+    return Error{what + " (checkpointed at " + std::to_string(m.agent.updates()) + " updates)"};
+  };
   while (!stop_.load() && !done) {
     if (m.batches.wait(std::chrono::milliseconds(20)) && m.batches.take(sb)) {
       if (sb.status() == idl::SAMPLE_REFUSED) {
         ++m.refused;
         m.publish_metrics(seconds_since(last_metrics), updates_mark, true);
-        return Error{"the buffer refused our sample request: " + sb.reason().to_string()};
+        return fail_after_checkpoint("the buffer refused our sample request: " + sb.reason().to_string());
       }
       --m.outstanding;
       ++m.received;
@@ -252,7 +258,12 @@ Result<LearnerSummary> Learner::run() {
                           sb.act().size() == static_cast<std::size_t>(c.tqc.act_size) * sb.size() &&
                           sb.reward().size() == sb.size() && sb.terminal().size() == sb.size() &&
                           sb.weights().size() == sb.ids().size() && (sb.ids().empty() || sb.ids().size() == sb.size());
-      if (!shaped) return Error{"a SampleBatch does not match this learner's sizes (obs_size, act_size, batch_size)"};
+      if (!shaped)
+        return fail_after_checkpoint(
+            "a SampleBatch of " + std::to_string(sb.size()) + " transitions of obs_size " + std::to_string(sb.obs_size()) +
+            " and act_size " + std::to_string(sb.act_size()) + " does not match this learner's --batch " +
+            std::to_string(c.tqc.batch_size) + ", observation size " + std::to_string(c.tqc.obs_size) +
+            " (--ep-encoding) and action size " + std::to_string(c.tqc.act_size));
       if (auto s = m.learn(sb); !s) return Error{s.message()};
       if (m.agent.updates() % c.publish_every == 0) m.publish_policy();
       if (m.outstanding <= c.prefetch / 2) m.credit(static_cast<std::uint32_t>(c.prefetch - m.outstanding), false);
