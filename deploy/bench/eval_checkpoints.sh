@@ -14,10 +14,21 @@ trials=${3:-10}
 episodes=${4:-50}
 every=${5:-1}
 table=$run/${TABLE:-checkpoints_eval.txt}
-touch "$table"
+for n in "$trials" "$episodes" "$every"; do
+  [[ $n =~ ^[1-9][0-9]*$ ]] || { echo "eval_checkpoints: TRIALS, REWARD_EPISODES and EVERY must be >= 1, got '$n'" >&2; exit 2; }
+done
+shopt -s nullglob
+policies=("$run"/policies/policy-*.rdpol)
+((${#policies[@]})) || { echo "eval_checkpoints: no $run/policies/policy-*.rdpol (rdip train --local keeps them)" >&2; exit 2; }
+# One table holds one setting: rows of other trials or options would not compare.
+setting="# trials $trials, reward episodes $episodes, options: ${EVAL_ARGS:-none}"
+if [[ -s $table ]] && ! grep -qxF "$setting" "$table"; then
+  echo "eval_checkpoints: $table was made with another setting ($(grep -m1 '^#' "$table" || echo 'none recorded')): give TABLE=another" >&2
+  exit 2
+fi
+[[ -s $table ]] || echo "$setting" > "$table"
 i=0
-for p in "$run"/policies/policy-*.rdpol; do
-  [[ -e $p ]] || continue
+for p in "${policies[@]}"; do
   i=$((i + 1))
   (( (i - 1) % every == 0 )) || continue
   updates=$(basename "$p" .rdpol); updates=$((10#${updates#policy-}))

@@ -8,17 +8,37 @@
 #                 30 s of each (the runs' own progress files), side by side.
 # Usage: deploy/bench/plane_bench.sh BUILD_DIR ingest 1 2 4 | buffer | curve 600 [1]
 set -euo pipefail
-build=${1:?build dir}; what=${2:?ingest or buffer}; shift 2
+usage() { echo "usage: plane_bench.sh BUILD_DIR ingest N... | buffer | curve SECONDS [WORKERS]" >&2; exit 2; }
+(($# >= 2)) || usage
+build=$1; what=$2; shift 2
 svc=$build/services
 domain=${RDIP_BENCH_DOMAIN:-30}
+[[ $domain =~ ^[0-9]+$ && $domain -le 232 ]] || { echo "plane_bench: RDIP_BENCH_DOMAIN must be 0..232" >&2; exit 2; }
+for b in replay_buffer sim_worker; do
+  [[ -x $svc/$b/$b ]] || { echo "plane_bench: no $svc/$b/$b (build first)" >&2; exit 2; }
+done
+is_count() { [[ $1 =~ ^[1-9][0-9]*$ ]]; }
 tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+# On any exit: the services this script started are stopped, and a failure shows their logs.
+finish() {
+  local status=$?
+  for p in $(jobs -p); do kill -TERM "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  if ((status != 0)); then
+    for f in "$tmp"/*.out; do [[ -s $f ]] && { echo "== $(basename "$f")" >&2; tail -n 5 "$f" >&2; }; done
+  fi
+  rm -rf "$tmp"
+}
+trap finish EXIT
 
 rss_kb() { awk '/VmRSS/ {print $2}' "/proc/$1/status"; }
 
 case $what in
 ingest)
   steps=${STEPS:-200000}
+  is_count "$steps" || { echo "plane_bench: STEPS must be >= 1, got '$steps'" >&2; exit 2; }
+  (($#)) || usage
+  for n in "$@"; do is_count "$n" || { echo "plane_bench: worker counts must be >= 1, got '$n'" >&2; exit 2; }; done
   for n in "$@"; do
     "$svc/replay_buffer/replay_buffer" --domain "$domain" --capacity 1000000 --stats-every 0.5 >"$tmp/b.out" 2>&1 &
     b=$!
@@ -40,6 +60,7 @@ ingest)
   done ;;
 curve)
   secs=${1:-600}; workers=${2:-1}
+  if ! is_count "$secs" || ! is_count "$workers"; then echo "plane_bench: SECONDS and WORKERS must be >= 1" >&2; exit 2; fi
   opts=(--steps 100000000 --envs 16 --seed 3 --updates-per-step 0.5 --ep-encoding onehot --rate-scale 0.1
         --progress-every 30 --checkpoint-every 100000)
   timeout -s INT "$secs" "$build/services/rdip/rdip" train --local --run-dir "$tmp/local" "${opts[@]}" >/dev/null 2>&1 || true
@@ -80,4 +101,5 @@ buffer)
   for _ in $(seq 100); do grep -q restored "$tmp/b2.out" && break; sleep 0.2; done
   grep restored "$tmp/b2.out"
   kill -TERM "$b"; wait "$b" || true ;;
+*) usage ;;
 esac

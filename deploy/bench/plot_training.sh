@@ -6,8 +6,12 @@
 # tables' evaluated mean reward (Eq. 15 episodes; the paper's 897 drawn as a line).
 # Usage: plot_training.sh OUT.png RUN_DIR... (tables: RUN_DIR/checkpoints_eval.txt, catch_eval.txt)
 set -euo pipefail
-out=${1:?output png}; shift
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+(($# >= 2)) || { echo "usage: plot_training.sh OUT.png RUN_DIR..." >&2; exit 2; }
+out=$1; shift
+for run in "$@"; do
+  [[ -s $run/progress.csv ]] || { echo "plot_training: no $run/progress.csv (not a run directory)" >&2; exit 2; }
+done
+tmp=$(mktemp -d); trap 'rm -rf "$tmp" "$out.tmp"' EXIT
 curves=""; cells=""; rewards=""
 for run in "$@"; do
   name=$(basename "$run")
@@ -22,24 +26,28 @@ for run in "$@"; do
   done
 done
 term=png; gnuplot -e 'set terminal pngcairo' 2>/dev/null && term=pngcairo
+# Without evaluation tables only the training curve is drawn.
+rows=3 evaluated=""
+[[ -n $cells ]] || rows=1 evaluated="#"
+
 gnuplot <<GNUPLOT
 set terminal $term size 1000,1000 noenhanced
 set output '$out.tmp'
 set datafile separator whitespace
-set multiplot layout 3,1
+set multiplot layout $rows,1
 set grid
 set key bottom right
 set datafile separator ','
 set ylabel 'mean return'
 plot ${curves%, }
 set datafile separator whitespace
-set ylabel 'cells at >= 0.95 (of 16)'
-set xlabel 'TQC updates'
-set yrange [0:16.5]
-plot ${cells%, }
-set ylabel 'evaluated mean reward'
-set yrange [*:*]
-plot ${rewards%, }, 897 with lines dt 2 lc rgb 'black' title "the paper's 897"
+${evaluated}set ylabel 'cells at >= 0.95 (of 16)'
+${evaluated}set xlabel 'TQC updates'
+${evaluated}set yrange [0:16.5]
+${evaluated}plot ${cells%, }
+${evaluated}set ylabel 'evaluated mean reward'
+${evaluated}set yrange [*:*]
+${evaluated}plot ${rewards%, }, 897 with lines dt 2 lc rgb 'black' title "the paper's 897"
 unset multiplot
 GNUPLOT
 mv "$out.tmp" "$out"
