@@ -448,6 +448,11 @@ TEST(PlaneE2E, BufferRejectsBadTransitionsRefusesOversizeSamplesAndRestoresItsSn
       << "inserted " << stats.last.inserted() << " range " << stats.last.rejected_range();
   EXPECT_EQ(stats.last.rejected_nonfinite(), 2u);
   EXPECT_EQ(stats.last.size(), 4u);
+  // The misfit batch is said on stderr once, with both sizes.
+  EXPECT_NE(buffer->output().find("batches of worker 'plane_e2e' (obs_size 12, act_size 1) do not fit this buffer's "
+                                  "--obs-size 10 and --act-size 1"),
+            std::string::npos)
+      << buffer->output();
 
   // A sample over the SampleBatch bound is refused with the reason; a fitting one is served.
   idl::SampleRequest q;

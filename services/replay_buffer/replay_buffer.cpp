@@ -6,6 +6,7 @@
 #include <deque>
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include <unistd.h>
 
@@ -98,6 +99,7 @@ struct ReplayBuffer::Impl {
   replay::ReplayStore store;
   RateLimiter limiter;
   Rng rng;
+  std::set<std::string> misfit_said_;  // workers whose misfit batches were reported (ingest)
   struct Credit {
     std::uint32_t batch_size = 0;
     std::uint64_t credits = 0;
@@ -178,6 +180,14 @@ struct ReplayBuffer::Impl {
 
   void ingest(const idl::TransitionBatch& b) {
     const BatchCheck c = check_batch(b, cfg.obs_size, cfg.act_size, cfg.obs_limit);
+    // A worker whose batches do not fit (another observation encoding, a wrong --obs-size) is
+    // said once on stderr with both sizes: otherwise it shows only as a count of rejections.
+    if (c.ok.empty() && c.out_of_range > 0 && misfit_said_.insert(b.worker().to_string()).second)
+      std::fprintf(stderr,
+                   "replay_buffer: batches of worker '%s' (obs_size %u, act_size %u) do not fit this buffer's "
+                   "--obs-size %d and --act-size %d: refused (check --ep-encoding)\n",
+                   b.worker().to_string().c_str(), static_cast<unsigned>(b.obs_size()), static_cast<unsigned>(b.act_size()),
+                   cfg.obs_size, cfg.act_size);
     stats.rejected_range(stats.rejected_range() + c.out_of_range);
     stats.rejected_nonfinite(stats.rejected_nonfinite() + c.nonfinite);
     std::uint64_t added = 0;
