@@ -306,6 +306,7 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
         {RDIP_WORKER, "--discovery-server", "foo:bar"}, {RDIP_WORKER, "--discovery-server", "127.0.0.1:11811:11811"},
         {RDIP_WORKER, "--cvode-seconds", "inf"}, {RDIP_BUFFER, "--min-size", "-1"}, {RDIP_LEARNER, "--seed", "-1"},
         {RDIP_LEARNER, "--run-dir", dir, "--rate-scale", "nan"}, {RDIP_BUFFER, "--config", misspelt},
+        {RDIP_BUFFER, "--tolerance", "100"}, {RDIP_BUFFER, "--snapshot-every", "5"},
         {RDIP_LEARNER, "--run-dir", foreign}}) {
     const auto s = run_command(argv);
     EXPECT_EQ(s.exit_code, 2) << argv[0] << " " << argv[1] << ": " << s.err;

@@ -1,5 +1,5 @@
 // The command-line parse every service's main begins with (STYLE.md: the same small skeleton):
-// --help and --version print and exit 0; any parse error is one line "WHO: message" on stderr
+// --help (and --version, where the app sets one) prints and exits 0; any parse error is one line "WHO: message" on stderr
 // and exit status 2, before anything starts. A --config file (set_config) is held to the same
 // rule: a key that is no option (a misspelling) is an error, not ignored. Header-only, for
 // binaries that use CLI11.

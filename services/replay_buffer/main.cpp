@@ -47,6 +47,14 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "replay_buffer: %s takes effect only with --prioritized\n", name);
       return 2;
     }
+  if (c.rate.samples_per_insert == 0 && app.get_option("--tolerance")->count() > 0) {
+    std::fprintf(stderr, "replay_buffer: --tolerance takes effect only with --samples-per-insert > 0\n");
+    return 2;
+  }
+  if (c.snapshot_path.empty() && app.get_option("--snapshot-every")->count() > 0) {
+    std::fprintf(stderr, "replay_buffer: --snapshot-every takes effect only with --snapshot\n");
+    return 2;
+  }
   if (auto p = c.validate(); !p.empty()) {
     std::fprintf(stderr, "replay_buffer: config: %s\n", rdip::join_problems(p).c_str());
     return 2;
