@@ -307,11 +307,13 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
         {RDIP_WORKER, "--cvode-seconds", "inf"}, {RDIP_BUFFER, "--min-size", "-1"}, {RDIP_LEARNER, "--seed", "-1"},
         {RDIP_LEARNER, "--run-dir", dir, "--rate-scale", "nan"}, {RDIP_BUFFER, "--config", misspelt},
         {RDIP_BUFFER, "--tolerance", "100"}, {RDIP_BUFFER, "--snapshot-every", "5"},
+        {RDIP_WORKER, "--latency-ms", "2", "--cvode-fraction", "1"}, {RDIP_LEARNER, "--run-dir", dir + "_never", "--resume"},
         {RDIP_LEARNER, "--run-dir", foreign}}) {
     const auto s = run_command(argv);
     EXPECT_EQ(s.exit_code, 2) << argv[0] << " " << argv[1] << ": " << s.err;
     EXPECT_EQ(test::split_lines(s.err).size(), 1u) << s.err;
   }
+  EXPECT_FALSE(fs::exists(dir + "_never"));  // a refused resume makes no folder
   EXPECT_EQ(test::read_file(foreign + "/policy.rdpol"), "my exported policy");
   fs::remove_all(foreign);
   fs::remove(misspelt);

@@ -178,9 +178,6 @@ struct Learner::Impl {
 
 Result<std::unique_ptr<Learner>> Learner::create(const LearnerConfig& c) {
   if (auto p = c.validate(); !p.empty()) return Error{"learner config: " + join_problems(p)};
-  std::error_code ec;
-  fs::create_directories(c.run_dir, ec);
-  if (ec) return Error{"cannot create run directory '" + c.run_dir + "': " + ec.message()};
   const fs::path ckpt = fs::path(c.run_dir) / "agent.ckpt";
   if (!c.resume && fs::exists(ckpt))
     return Error{"run directory '" + c.run_dir + "' already holds a learner checkpoint: resume it or choose another"};
@@ -188,6 +185,9 @@ Result<std::unique_ptr<Learner>> Learner::create(const LearnerConfig& c) {
     if (!c.resume && fs::exists(fs::path(c.run_dir) / name))
       return Error{"run directory '" + c.run_dir + "' holds " + name + " (a run's file): choose another or remove it"};
   if (c.resume && !fs::exists(ckpt)) return Error{"nothing to resume in '" + c.run_dir + "' (no agent.ckpt)"};
+  std::error_code ec;  // made only once the run is known to start (a refused resume leaves nothing)
+  fs::create_directories(c.run_dir, ec);
+  if (ec) return Error{"cannot create run directory '" + c.run_dir + "': " + ec.message()};
   auto agent = tqc::Agent::create(c.tqc);
   if (!agent) return Error{agent.message()};
   bus::BusOptions bo = c.bus;

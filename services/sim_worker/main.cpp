@@ -65,6 +65,11 @@ int main(int argc, char** argv) {
     c.env.encoders.rates = *r;
   }
   c.env.latency_steps = env::latency_steps_for(latency_ms, c.env.dt);
+  // With latency the input changes inside an agent step and no episode is checked (sim_worker.cpp).
+  if (latency_ms > 0 && c.cvode_fraction > 0 && app.get_option("--cvode-fraction")->count() > 0) {
+    std::fprintf(stderr, "sim_worker: --cvode-fraction takes effect only without --latency-ms\n");
+    return 2;
+  }
   c.env.ep_encoding = ep_encoding == "onehot" ? env::EpEncoding::kOneHot : env::EpEncoding::kScalar;
   c.env.reward = reward == "printed" ? env::RewardForm::kPrinted : env::RewardForm::kCorrected;
   if (auto p = model::params_from_options(params_path, sets, c.env.params); p)
