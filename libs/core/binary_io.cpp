@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 namespace rdip {
@@ -62,6 +63,15 @@ Result<std::vector<std::uint8_t>> read_file(const std::string& path) {
   std::fclose(f);
   if (failed) return Error{os_error("cannot read", path)};
   return bytes;
+}
+
+Status can_write_beside(const std::string& path) {
+  const std::string probe = path + ".probe-" + std::to_string(::getpid());
+  std::FILE* f = std::fopen(probe.c_str(), "wx");
+  if (!f) return Error{"cannot write '" + path + "': " + std::strerror(errno)};
+  std::fclose(f);
+  std::remove(probe.c_str());
+  return Status::Ok();
 }
 
 }  // namespace rdip

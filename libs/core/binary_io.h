@@ -109,6 +109,14 @@ class BinaryReader {
 
 // Writes `bytes` to `path` atomically (path.tmp.<pid>, fsync, rename, fsync of the folder).
 Status write_file_atomically(const std::string& path, const std::vector<std::uint8_t>& bytes);
+// The same for text (a CSV, a JSON report, an option list).
+inline Status write_text_atomically(const std::string& path, const std::string& text) {
+  return write_file_atomically(path, std::vector<std::uint8_t>(text.begin(), text.end()));
+}
+// An error naming `path` and the reason when no file can be made beside it (its folder is
+// missing or read-only): for a long run to check before it starts, not at its end. Makes and
+// removes a probe file; `path` itself is not touched.
+Status can_write_beside(const std::string& path);
 Result<std::vector<std::uint8_t>> read_file(const std::string& path);
 
 }  // namespace rdip

@@ -53,7 +53,7 @@ std::string csv_row(const Sample& s) {
 Status write_csv(const Recording& r, const std::string& path) {
   std::string text = csv_header(r);
   for (const auto& s : r.samples) text += csv_row(s);
-  return write_file_atomically(path, std::vector<std::uint8_t>(text.begin(), text.end()));
+  return write_text_atomically(path, text);
 }
 
 Result<CsvRecordingWriter> CsvRecordingWriter::open(const std::string& path, const Recording& header) {

@@ -8,12 +8,14 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 
 #include "core/command_line.h"
 #include "core/format.h"
+#include "input_csv.h"
 
 namespace rdip::cli {
 
@@ -47,29 +49,26 @@ inline void report_error(std::string_view who, std::string_view message) {
   std::fprintf(stderr, "%s\n", line.c_str());
 }
 
-// CLI11 validators for a real-valued option: finite (CLI::Range lets NaN through) and, for
-// `at_least`, not below it; `in_range`, within [lo, hi].
-inline CLI::Validator finite_at_least(double lo) {
+// CLI11 validators for a real-valued option (parse_number: the whole value a number; CLI::Range
+// lets NaN through): `finite_at_least`, finite and not below lo; `in_range`, within [lo, hi];
+// `above`, greater than lo.
+inline CLI::Validator number_check(std::function<bool(double)> ok, std::string says) {
   return CLI::Validator(
-      [lo](std::string& s) -> std::string {
-        char* end = nullptr;
-        const double x = std::strtod(s.c_str(), &end);
-        if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(x) || x < lo)
-          return "must be a finite number >= " + format_number(lo) + ", got " + s;
-        return "";
+      [ok = std::move(ok), says = std::move(says)](std::string& s) -> std::string {
+        const std::optional<double> x = parse_number(s);
+        return x && ok(*x) ? "" : says + ", got " + s;
       },
       "");
 }
+inline CLI::Validator finite_at_least(double lo) {
+  return number_check([lo](double x) { return std::isfinite(x) && x >= lo; }, "must be a finite number >= " + format_number(lo));
+}
 inline CLI::Validator in_range(double lo, double hi) {
-  return CLI::Validator(
-      [lo, hi](std::string& s) -> std::string {
-        char* end = nullptr;
-        const double x = std::strtod(s.c_str(), &end);
-        if (s.empty() || end != s.c_str() + s.size() || !(x >= lo && x <= hi))
-          return "must be in [" + format_number(lo) + ", " + format_number(hi) + "], got " + s;
-        return "";
-      },
-      "");
+  return number_check([lo, hi](double x) { return x >= lo && x <= hi; },
+                      "must be in [" + format_number(lo) + ", " + format_number(hi) + "]");
+}
+inline CLI::Validator above(double lo) {
+  return number_check([lo](double x) { return x > lo && std::isfinite(x); }, "must be a number > " + format_number(lo));
 }
 
 // whole_number(): core/command_line.h.

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cli.h"
+#include "core/binary_io.h"
 #include "deployed_path.h"
 #include "output_file.h"
 #include "core/stop_signal.h"
@@ -79,7 +80,7 @@ int run_demos(DemosArgs a) {
   }
   a.teacher.kind = a.teacher_kind == "deployed" ? mpc::TeacherKind::kDeployed : mpc::TeacherKind::kPlanner;
   trainer::Demos demos;
-  if (Status s = output_can_be_written(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
+  if (Status s = can_write_beside(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
   if (std::filesystem::exists(a.out)) {
     if (!a.append) {
       report_error(kWho, "'" + a.out + "' exists: give --append to add to it, or another --out");

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "core/binary_io.h"
 #include "output_file.h"
 #include "control/policy_controller.h"
 #include "core/stop_signal.h"
@@ -31,7 +32,7 @@ struct DistillArgs {
 
 int run_distill(const DistillArgs& a) {
   if (std::filesystem::exists(a.out)) return report_error(kWho, "'" + a.out + "' exists: give another --out"), kBadInput;
-  if (Status s = output_can_be_written(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
+  if (Status s = can_write_beside(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
   auto policy = tqc::Policy::load(a.policy);
   if (!policy) return report_error(kWho, policy.message()), kBadInput;
   std::vector<float> obs, labels;

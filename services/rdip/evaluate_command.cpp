@@ -224,7 +224,7 @@ int run_evaluate(EvaluateArgs a) {
                                                            {"matrix.csv", matrix_csv(*report)}};
     for (const auto& c : robust) files.emplace_back("matrix_" + c.condition.name + ".csv", matrix_csv(c.report));
     for (const auto& [name, text] : files)
-      if (auto s = write_file_atomically((dir / name).string(), {text.begin(), text.end()}); !s) {
+      if (auto s = write_text_atomically((dir / name).string(), text); !s) {
         report_error(kWho, s.message());
         return kOutputFailed;
       }

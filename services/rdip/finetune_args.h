@@ -77,7 +77,7 @@ inline std::string run_option_text(const FinetuneArgs::RunOption& o) {
 inline bool save_run_options(const FinetuneArgs& a) {
   std::string text;
   for (const auto& o : a.run_options) text += o.name + ' ' + o.value + (o.given ? "" : kDefaultMark) + "\n";
-  return write_file_atomically(args_path(a), std::vector<std::uint8_t>(text.begin(), text.end())).ok();
+  return write_text_atomically(args_path(a), text).ok();
 }
 
 // On --resume: the first option whose value differs from the run's saved one (empty when none;
@@ -148,7 +148,7 @@ bool save_state(const Optimiser& opt, const std::string& path) {
   std::ostringstream state;  // whole, then renamed over the last one: a crash keeps that
   if (!opt.save(state).ok()) return false;
   const std::string bytes = state.str();
-  return write_file_atomically(path, std::vector<std::uint8_t>(bytes.begin(), bytes.end())).ok();
+  return write_text_atomically(path, bytes).ok();
 }
 
 // On --resume: the curve file cut back to the resumed state's iteration (a run killed between
@@ -165,7 +165,7 @@ inline void cut_curve(const std::string& path, long long iteration) {
     if (row == 0 || !numbered || it <= iteration) text += line + "\n";
   }
   old_curve.close();
-  (void)write_file_atomically(path, std::vector<std::uint8_t>(text.begin(), text.end()));
+  (void)write_text_atomically(path, text);
 }
 
 }  // namespace rdip::cli

@@ -183,9 +183,9 @@ int run_finetune(const FinetuneArgs& a) {
 
 // A number in one spelling (1e-4 and 0.0001 are one value); anything else as it is.
 std::string canonical(const std::string& v) {
-  char* end = nullptr;
-  const double x = std::strtod(v.c_str(), &end);
-  if (v.empty() || end != v.c_str() + v.size()) return v;
+  const std::optional<double> parsed = parse_number(v);
+  if (!parsed) return v;
+  const double x = *parsed;
   char buf[32];
   if (x == std::floor(x) && std::abs(x) < 1e15) {
     std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(x));

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -213,13 +212,7 @@ void add_identify_command(CLI::App& app, int& exit_code) {
   c->add_option("--max-iterations", a->fit.max_iterations, "Fit: Ceres iterations")->capture_default_str();
   c->add_option("--threshold", a->ident.threshold, "Relative standard error below which a parameter counts as determined")
       ->capture_default_str()
-      ->check(CLI::Validator(
-          [](std::string& v) {
-            char* end = nullptr;
-            const double x = std::strtod(v.c_str(), &end);
-            return end != v.c_str() && *end == '\0' && x > 0 && std::isfinite(x) ? std::string() : "must be a number > 0, got " + v;
-          },
-          ""));
+      ->check(above(0));
   c->callback([a, c, &exit_code] {
     // The fit's options with --no-fit are refused, not ignored.
     for (const char* name : {"--fix", "--segment", "--max-iterations"})

@@ -39,15 +39,6 @@ Status write_output(const std::string& path, const std::function<void(std::FILE*
   return Status::Ok();
 }
 
-Status output_can_be_written(const std::string& path) {
-  const std::string probe = path + ".probe-" + std::to_string(::getpid());
-  std::FILE* f = std::fopen(probe.c_str(), "wx");
-  if (!f) return Error{"cannot write '" + path + "': " + std::strerror(errno)};
-  std::fclose(f);
-  std::remove(probe.c_str());
-  return Status::Ok();
-}
-
 Status output_is_not_an_input(const std::string& out, const std::string& option, const std::vector<std::string>& inputs) {
   if (out.empty()) return Status::Ok();
   for (const std::string& in : inputs) {

@@ -16,11 +16,6 @@ namespace rdip::cli {
 // run that fails before calling this never touches `path`. Errors name `path` and the reason.
 Status write_output(const std::string& path, const std::function<void(std::FILE*)>& write);
 
-// An error, naming `path` and the reason, when no file can be made beside `path` (its folder is
-// missing or read-only): checked before a long run, which would only fail at its end. Makes and
-// removes a probe file; `path` itself is not touched.
-Status output_can_be_written(const std::string& path);
-
 // An error when the output `out` (named `option`, e.g. "--out") is the same file as one of the
 // `inputs` the command reads (a run would replace what it reads); empty names are skipped.
 Status output_is_not_an_input(const std::string& out, const std::string& option, const std::vector<std::string>& inputs);

@@ -320,8 +320,7 @@ Status save_args(const std::string& run_dir, const std::vector<std::string>& arg
   for (const auto& s : argv)
     if (s != "--resume") text += s + "\n";
   if (a.encoders && a.rates.empty()) text += std::string("--rates\n") + env::rate_estimate_name(env::rig_encoders().rates) + "\n";
-  const Status s = write_file_atomically((std::filesystem::path(run_dir) / kArgsFile).string(),
-                                         std::vector<std::uint8_t>(text.begin(), text.end()));
+  const Status s = write_text_atomically((std::filesystem::path(run_dir) / kArgsFile).string(), text);
   return s ? Status::Ok() : Status(Error{"cannot write " + std::string(kArgsFile) + " in '" + run_dir + "': " + s.message()});
 }
 

@@ -7,11 +7,8 @@
 // report could not be written (each file appears whole or not at all; a run's files replace the
 // last run's, none of which stays beside them).
 #include <CLI/CLI.hpp>
-#include <unistd.h>
-
 
 #include <atomic>
-#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -195,7 +192,7 @@ class Runner {
 
   // Writes `text` to `path` whole (a temporary renamed over it); false, said on stderr, if not.
   static bool write_whole(const std::string& path, const std::string& text) {
-    if (Status st = write_file_atomically(path, std::vector<std::uint8_t>(text.begin(), text.end())); !st) {
+    if (Status st = write_text_atomically(path, text); !st) {
       std::fprintf(stderr, "scenario_runner: %s\n", st.message().c_str());
       return false;
     }
@@ -319,18 +316,11 @@ int main(int argc, char** argv) {
   // The report folder, made and checked before the rig moves (a run cannot be played again).
   std::error_code ec;
   std::filesystem::create_directories(c.out, ec);
-  const std::string probe = c.out + "/.write-probe-" + std::to_string(::getpid());
-  if (!ec && std::filesystem::is_directory(c.out)) {
-    if (std::FILE* f = std::fopen(probe.c_str(), "w"); f != nullptr) {
-      std::fclose(f);
-      std::remove(probe.c_str());
-    } else {
-      ec = std::error_code(errno, std::generic_category());
-    }
-  }
-  if (ec || !std::filesystem::is_directory(c.out)) {
-    std::fprintf(stderr, "scenario_runner: --out '%s' is not a folder that can be made or written%s%s\n",
-                 c.out.c_str(), ec ? ": " : "", ec ? ec.message().c_str() : "");
+  const Status writable = ec || !std::filesystem::is_directory(c.out) ? Status(Error{ec ? ec.message() : "not a folder"})
+                                                                       : can_write_beside(c.out + "/report.json");
+  if (!writable) {
+    std::fprintf(stderr, "scenario_runner: --out '%s' is not a folder that can be made or written: %s\n", c.out.c_str(),
+                 writable.message().c_str());
     return 2;
   }
   std::atomic<bool> stop{false};
