@@ -420,6 +420,26 @@ TEST(PlaneE2E, ALearnerGivenMisfitBatchesNamesTheSizesAndCheckpoints) {
       << out;
   EXPECT_NE(out.find("(checkpointed at 0 updates)"), std::string::npos) << out;
   EXPECT_TRUE(fs::exists(dir + "/run/agent.ckpt"));
+
+  // The run's options are saved beside the checkpoint: a resume with another value is refused,
+  // naming it; the same values (another spelling, a default given) resume, and meet the misfit.
+  const std::string args = read_file(dir + "/run/learner.args");
+  EXPECT_NE(args.find("--batch 32\n"), std::string::npos) << args;
+  EXPECT_NE(args.find("--lr 0.0003  (default)\n"), std::string::npos) << args;
+  const std::vector<std::string> same = {RDIP_LEARNER, "--domain", std::to_string(kDomain), "--run-dir", dir + "/run",
+                                         "--resume", "--actor-hidden", "32,32", "--critic-hidden", "32,32"};
+  std::vector<std::string> other = same;
+  other.insert(other.end(), {"--batch", "64"});
+  const auto refused = run_command(other);
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("have '--batch 32', given '--batch 64': give the run's options (only --total-steps"),
+            std::string::npos)
+      << refused.err;
+  std::vector<std::string> again = same;
+  again.insert(again.end(), {"--batch", "32", "--lr", "3e-4", "--publish-every", "7"});
+  Child resumed(again, dir + "/resumed.out");
+  EXPECT_EQ(resumed.wait(60s), 3) << resumed.output();
+  EXPECT_NE(resumed.output().find("does not match this learner's --batch 32"), std::string::npos) << resumed.output();
 }
 
 TEST(PlaneE2E, BufferRejectsBadTransitionsRefusesOversizeSamplesAndRestoresItsSnapshot) {

@@ -8,8 +8,13 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <algorithm>
 #include <optional>
+#include <set>
 #include <string>
+#include <vector>
+
+#include "core/run_options.h"
 
 namespace rdip {
 
@@ -35,6 +40,37 @@ inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** arg
     return 2;
   }
   return std::nullopt;
+}
+
+// Every option of `app` (a parsed command), by name, but --help, --version, --config and those in
+// `skip`: a flag "true"/"false", an option its values given or its default (a list's values
+// joined by spaces either way). Sorted by name.
+inline std::vector<RunOption> run_options_of(const CLI::App& app, const std::set<std::string>& skip) {
+  std::vector<RunOption> out;
+  for (const CLI::Option* o : app.get_options()) {
+    const std::string n = o->get_name();
+    if (n == "--help" || n == "--version" || n == "--config" || skip.count(n) > 0) continue;
+    RunOption r{n, "", o->count() > 0};
+    if (o->get_expected_min() == 0) {
+      r.value = r.given ? "true" : "false";
+    } else if (r.given) {
+      for (const std::string& v : o->results()) r.value += (r.value.empty() ? "" : " ") + canonical_value(v);
+    } else {
+      std::string d = o->get_default_str();
+      if (d.size() >= 2 && d.front() == '[' && d.back() == ']') {  // a list's default, "[256,256]"
+        for (std::size_t a = 1; a < d.size() - 1;) {
+          const std::size_t b = std::min(d.find(',', a), d.size() - 1);
+          r.value += (r.value.empty() ? "" : " ") + canonical_value(d.substr(a, b - a));
+          a = b + 1;
+        }
+      } else {
+        r.value = canonical_value(d);
+      }
+    }
+    out.push_back(r);
+  }
+  std::sort(out.begin(), out.end(), [](const auto& x, const auto& y) { return x.name < y.name; });
+  return out;
 }
 
 }  // namespace rdip

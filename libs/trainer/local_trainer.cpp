@@ -223,7 +223,7 @@ struct LocalTrainer::Impl {
 };
 
 std::string run_file_in(const std::string& run_dir) {
-  for (const char* name : {"agent.ckpt", "trainer.state", "learner.state", "buffer.snapshot", "progress.csv",
+  for (const char* name : {"agent.ckpt", "trainer.state", "learner.state", "learner.args", "buffer.snapshot", "progress.csv",
                            "plane_progress.csv", "train_args.txt", "policy.rdpol", "policies"}) {
     const fs::path p = fs::path(run_dir) / name;
     if (fs::exists(p)) return p.string();

@@ -135,6 +135,8 @@ struct Learner::Impl {
     std::snprintf(notes, sizeof notes, "rdip training plane: %lld updates, policy version %u",
                   static_cast<long long>(agent.updates()), version);
     info.notes = notes;
+    if (!cfg.run_options.empty())
+      if (auto s = save_run_options(path("learner.args"), cfg.run_options); !s) return s;
     return tqc::Policy::from_agent(agent, info).save(path("policy.rdpol"));
   }
 
@@ -181,10 +183,15 @@ Result<std::unique_ptr<Learner>> Learner::create(const LearnerConfig& c) {
   const fs::path ckpt = fs::path(c.run_dir) / "agent.ckpt";
   if (!c.resume && fs::exists(ckpt))
     return Error{"run directory '" + c.run_dir + "' already holds a learner checkpoint: resume it or choose another"};
-  for (const char* name : {"learner.state", "policy.rdpol"})  // a run's files without its checkpoint
+  for (const char* name : {"learner.state", "learner.args", "policy.rdpol"})  // a run's files without its checkpoint
     if (!c.resume && fs::exists(fs::path(c.run_dir) / name))
       return Error{"run directory '" + c.run_dir + "' holds " + name + " (a run's file): choose another or remove it"};
   if (c.resume && !fs::exists(ckpt)) return Error{"nothing to resume in '" + c.run_dir + "' (no agent.ckpt)"};
+  if (c.resume && !c.run_options.empty()) {
+    const std::string args = (fs::path(c.run_dir) / "learner.args").string();
+    if (auto saved = load_run_options(args))
+      if (auto d = run_options_difference(*saved, c.run_options, args, c.may_change); !d.empty()) return Error{d};
+  }
   std::error_code ec;  // made only once the run is known to start (a refused resume leaves nothing)
   fs::create_directories(c.run_dir, ec);
   if (ec) return Error{"cannot create run directory '" + c.run_dir + "': " + ec.message()};

@@ -9,7 +9,8 @@
 // buffer decides; the learner follows what each batch carries).
 // Run directory: agent.ckpt, learner.state (policy version and counters; the pair written whole
 // and renamed, tqc::save_checkpoint_pair; one whose update counts disagree is refused on resume),
-// policy.rdpol; written every
+// learner.args (the options that shape the run, run_options: a resume with other values is
+// refused, naming the option; a run without the file takes those given), policy.rdpol; written every
 // checkpoint_every_s and when stopped. Stops by itself once the buffer reports total_steps
 // transitions inserted (0: never) or after max_updates (0: never).
 // Thread-safety: run() on one thread; stop() from any thread or a signal handler.
@@ -23,6 +24,7 @@
 
 #include "bus/bus.h"
 #include "core/result.h"
+#include "core/run_options.h"
 #include "tqc/options.h"
 
 namespace rdip::learner {
@@ -44,6 +46,11 @@ struct LearnerConfig {
   bool ep_one_hot = false;
   float rate_scale = 1.0f;
   float u_max = 50.0f;
+  // The options that shape the run, by their command-line names (core/run_options.h): saved in
+  // learner.args, compared on resume. Empty: nothing saved or compared.
+  std::vector<RunOption> run_options;
+  std::string may_change = "only --total-steps, --max-updates, --checkpoint-every, --metrics-every, --publish-every, "
+                           "--prefetch, --name and the bus options may change";
 
   std::vector<std::string> validate() const;
 };

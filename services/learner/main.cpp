@@ -45,6 +45,13 @@ int main(int argc, char** argv) {
   app.add_option("--total-steps", c.total_steps, "Stop once the buffer has inserted this many transitions (0: never)")->capture_default_str();
   app.add_option("--max-updates", c.max_updates, "Stop after this many updates (0: never)")->capture_default_str();
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "learner")) return *exit_status;
+  // What shapes the run (learner.args): every option but those that may change on a resume.
+  c.run_options = run_options_of(app, {"--run-dir", "--resume", "--name", "--domain", "--qos-file", "--participant-profile",
+                                       "--discovery-server", "--publish-every", "--prefetch", "--checkpoint-every",
+                                       "--metrics-every", "--total-steps", "--max-updates"});
+  for (RunOption& o : c.run_options)  // float options in a float's one spelling
+    if (o.name == "--lr" || o.name == "--gamma" || o.name == "--tau" || o.name == "--rate-scale")
+      o.value = canonical_float_value(o.value);
   c.ep_one_hot = ep_encoding == "onehot";
   c.tqc.obs_size = c.ep_one_hot ? 13 : 10;
   c.tqc.act_size = 1;

@@ -6,12 +6,12 @@
 #include <filesystem>
 #include <cstdlib>
 #include <fstream>
-#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "core/binary_io.h"
+#include "core/run_options.h"
 #include "deployed_path.h"
 #include "es/es.h"
 #include "eval/evaluator.h"
@@ -44,14 +44,9 @@ struct FinetuneArgs {
   double actor_lr = 1e-5;
   double critic_lr = 3e-4;
   double gamma = 0.99;
-  // What shapes the run: every option's value, given or its default (numbers in one spelling; a
-  // run through the encoders with its rate estimate resolved), and the start policy's checksum.
-  // Saved in OUT.args by a new run and compared with it on --resume. Left out: --resume,
-  // --iterations, --threads and --out.
-  struct RunOption {
-    std::string name, value;
-    bool given = true;  // on the command line (else the default)
-  };
+  // What shapes the run (core/run_options.h; a run through the encoders with its rate estimate
+  // resolved) and the start policy's checksum. Saved in OUT.args by a new run and compared with
+  // it on --resume. Left out: --resume, --iterations, --threads and --out.
   std::vector<RunOption> run_options;
 };
 
@@ -65,56 +60,21 @@ inline std::vector<float> get_params(const tqc::Policy& p) {
   return {src.data(), src.data() + src.size()};
 }
 
-// OUT.args: the run's options (FinetuneArgs::run_options), "NAME VALUE" a line, "  (default)"
-// after those not given.
+// OUT.args: the run's options (FinetuneArgs::run_options; core/run_options.h).
 inline std::string args_path(const FinetuneArgs& a) { return a.out + ".args"; }
-constexpr const char* kDefaultMark = "  (default)";
 
-inline std::string run_option_text(const FinetuneArgs::RunOption& o) {
-  return "'" + o.name + (o.value.empty() ? "" : " " + o.value) + "'" + (o.given ? "" : " (the default)");
-}
+inline bool save_run_options(const FinetuneArgs& a) { return save_run_options(args_path(a), a.run_options).ok(); }
 
-inline bool save_run_options(const FinetuneArgs& a) {
-  std::string text;
-  for (const auto& o : a.run_options) text += o.name + ' ' + o.value + (o.given ? "" : kDefaultMark) + "\n";
-  return write_text_atomically(args_path(a), text).ok();
-}
-
-// On --resume: the first option whose value differs from the run's saved one (empty when none;
-// one only one side names, left at its default, does not count).
+// On --resume: the first option whose value differs from the run's saved one (empty when none).
 // A run that predates OUT.args takes the options given (and saves them then), its rate estimate
 // named when through the encoders: the default was the difference before session 14.
 inline std::string resumed_options_problem(const FinetuneArgs& a) {
-  std::ifstream in(args_path(a));
-  if (!in && a.path.encoders && a.path.rates.empty())
+  const auto saved = load_run_options(args_path(a));
+  if (!saved && a.path.encoders && a.path.rates.empty())
     return "--resume: '" + args_path(a) + "' is missing (a run from before it was saved): name the run's rate "
            "estimate with --rates (the default was the difference before session 14, the observer since)";
-  if (!in) return "";
-  std::map<std::string, FinetuneArgs::RunOption> saved, given;
-  for (std::string line; std::getline(in, line);) {
-    FinetuneArgs::RunOption o;
-    const std::size_t mark = line.rfind(kDefaultMark);
-    if (mark != std::string::npos && mark + std::string(kDefaultMark).size() == line.size())
-      line.resize(mark), o.given = false;
-    const std::size_t space = line.find(' ');
-    o.name = line.substr(0, space);
-    o.value = space == std::string::npos ? "" : line.substr(space + 1);
-    if (!o.name.empty()) saved[o.name] = o;
-  }
-  for (const auto& o : a.run_options) given[o.name] = o;
-  for (const auto* side : {&saved, &given})
-    for (const auto& [name, option] : *side) {
-      const auto s = saved.find(name), g = given.find(name);
-      if (s != saved.end() && g != given.end() && s->second.value == g->second.value) continue;
-      // An option one side does not know (added or removed since the run began) at its default
-      // on the other changes nothing.
-      if ((s == saved.end() && !g->second.given) || (g == given.end() && !s->second.given)) continue;
-      return "--resume: the run's options (" + args_path(a) + ") have " +
-             (s == saved.end() ? "no " + name : run_option_text(s->second)) + ", given " +
-             (g == given.end() ? "no " + name : run_option_text(g->second)) +
-             ": give the run's options (only --iterations and --threads may change)";
-    }
-  return "";
+  if (!saved) return "";
+  return run_options_difference(*saved, a.run_options, args_path(a), "only --iterations and --threads may change");
 }
 
 // What is wrong with OUT and the state file before a run starts (empty when nothing): a new run

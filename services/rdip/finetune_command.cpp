@@ -181,42 +181,13 @@ int run_finetune(const FinetuneArgs& a) {
   return status;
 }
 
-// A number in one spelling (1e-4 and 0.0001 are one value); anything else as it is.
-std::string canonical(const std::string& v) {
-  const std::optional<double> parsed = parse_number(v);
-  if (!parsed) return v;
-  const double x = *parsed;
-  char buf[32];
-  if (x == std::floor(x) && std::abs(x) < 1e15) {
-    std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(x));
-    return buf;
-  }
-  for (int digits = 1; digits <= 17; ++digits) {  // the shortest spelling that reads back as x
-    std::snprintf(buf, sizeof buf, "%.*g", digits, x);
-    if (std::strtod(buf, nullptr) == x) break;
-  }
-  return buf;
-}
-
 // FinetuneArgs::run_options from the parsed command line.
-std::vector<FinetuneArgs::RunOption> run_options_of(const CLI::App& c, const FinetuneArgs& a) {
-  std::vector<FinetuneArgs::RunOption> out;
-  for (const CLI::Option* o : c.get_options()) {
-    const std::string n = o->get_name();
-    if (n == "--help" || n == "--resume" || n == "--iterations" || n == "--threads" || n == "--out" || n == "policy")
-      continue;
-    FinetuneArgs::RunOption r{n, "", o->count() > 0};
-    if (o->get_expected_min() == 0) {
-      r.value = r.given ? "true" : "false";
-    } else if (r.given) {
-      for (const std::string& v : o->results()) r.value += (r.value.empty() ? "" : " ") + canonical(v);
-    } else {
-      r.value = canonical(o->get_default_str());
-    }
-    // Through the encoders the rate estimate resolved, so that a later default is not resumed.
-    if (n == "--rates" && a.path.encoders && a.path.rates.empty()) r.value = env::rate_estimate_name(env::rig_encoders().rates);
-    out.push_back(r);
-  }
+std::vector<RunOption> finetune_run_options(const CLI::App& c, const FinetuneArgs& a) {
+  std::vector<RunOption> out = run_options_of(c, {"--resume", "--iterations", "--threads", "--out", "policy"});
+  // Through the encoders the rate estimate resolved, so that a later default is not resumed.
+  for (RunOption& r : out)
+    if (r.name == "--rates" && a.path.encoders && a.path.rates.empty())
+      r.value = env::rate_estimate_name(env::rig_encoders().rates);
   // The start policy by its content (its path may be given from another directory).
   std::ifstream in(a.policy, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -312,7 +283,7 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
         exit_code = kBadInput;
         return;
       }
-    a->run_options = run_options_of(*c, *a);
+    a->run_options = finetune_run_options(*c, *a);
     exit_code = run_finetune(*a);
   });
 }
