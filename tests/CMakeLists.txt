@@ -13,9 +13,9 @@ target_include_directories(rdip_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # `rdip sim` end to end: the real binary, checked against model::simulate in-process.
 rdip_add_test(sim_cli_test SOURCES sim_cli_test.cpp LIBS rdip::test_util rdip::model)
-target_compile_definitions(sim_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
-                                                RDIP_VERSION="${PROJECT_VERSION}")
-add_dependencies(sim_cli_test rdip)
+target_compile_definitions(sim_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_VERSION="${PROJECT_VERSION}"
+  RDIP_SERVICES="$<TARGET_FILE:controller>,$<TARGET_FILE:hardware_bridge>,$<TARGET_FILE:learner>,$<TARGET_FILE:replay_buffer>,$<TARGET_FILE:scenario_runner>,$<TARGET_FILE:sim_worker>,$<TARGET_FILE:virtual_rig>")
+add_dependencies(sim_cli_test rdip controller hardware_bridge learner replay_buffer scenario_runner sim_worker virtual_rig)
 
 # `rdip train --local` end to end: train, checkpoint, SIGTERM, resume, bad input.
 rdip_add_test(train_cli_test SOURCES train_cli_test.cpp LIBS rdip::test_util rdip::tqc TIMEOUT 300)

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
+#include "test_util/refused.h"
 #include "test_util/run_command.h"
 #include "tqc/policy.h"
 #include "trainer/demos.h"
@@ -246,7 +248,10 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
   const std::string dir = fresh("bad_run");
   const std::vector<Case> cases = {
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("x.bin"), "--catch-level", "3"}, "only with --lqr-catch"},
-      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("y.bin"), "--samples", "1"}, "samples must be >= 2"},
+      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("y.bin"), "--samples", "1"},
+       "--samples: must be a finite number >= 2, got 1"},
+      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("q.bin"), "--start-at-equilibrium", "0.6", "--start-at-target", "0.5"},
+       "--start-at-equilibrium (0.6) + --start-at-target (0.5) must be at most 1"},
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("l.bin"), "--latency-ms", "10"}, "--latency-ms must be in [0, 9]"},
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("t.bin"), "--target-start-rate", "6"},
        "--target-start-rate takes effect only with --start-at-target"},
@@ -254,12 +259,13 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
       {{RDIP_BIN, "demos", kPolicy, "--out", junk, "--append"}, "not a demonstrations file"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demo-fraction", "0.5"}, "only with --demos"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--bc-weight", "0.1"}, "only with --demos"},
-      {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--bc-weight", "-1"}, "bc_weight must be >= 0"},
+      {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--bc-weight", "-1"},
+       "--bc-weight: must be a finite number >= 0, got -1"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk}, "not a demonstrations file"},
       {{RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--demos", junk}, "--local only"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--demo-fraction", "1.5"},
-       "demo_fraction must be in (0, 1)"},
-      {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--prioritized"}, "not with prioritized replay"},
+       "--demo-fraction: must be in (0, 1), got 1.5"},
+      {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--prioritized"}, "not with --prioritized"},
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("s.bin"), "--student", kPolicy}, "only with --teacher deployed"},
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("u.bin"), "--teacher", "deployed", "--lqr-catch", "--label-only"},
        "give --student"},
@@ -286,6 +292,40 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
     const auto r = run_command(args);
     EXPECT_EQ(r.exit_code, 1) << args[1] << ": " << r.err;
     EXPECT_NE(r.err.find("cannot write '" + nowhere + "': No such file or directory"), std::string::npos) << r.err;
+  }
+}
+
+// A bad value is refused as the command line is read (before the policy or the demonstrations
+// are loaded), naming the flag as typed and the value.
+TEST(DemosCli, BadValuesNameTheFlag) {
+  const std::vector<std::string> demos = {RDIP_BIN, "demos", kPolicy, "--out", fresh("values.bin")};
+  const std::vector<std::string> distill = {RDIP_BIN, "distill", kPolicy, "--demos", fresh("values_in.bin"), "--out",
+                                            fresh("values.rdpol")};
+  for (const auto& [base, flag, value] : std::vector<std::tuple<std::vector<std::string>, std::string, std::string>>{
+           {demos, "--steps", "0"},
+           {demos, "--episode-steps", "0"},
+           {demos, "--start-at-equilibrium", "1.5"},
+           {demos, "--start-at-target", "-0.1"},
+           {demos, "--target-start-angle", "nan"},
+           {demos, "--target-start-rate", "-1"},
+           {demos, "--param-spread", "1"},
+           {demos, "--samples", "1"},
+           {demos, "--horizon", "0"},
+           {demos, "--sigma", "0"},
+           {demos, "--temperature", "inf"},
+           {demos, "--iterations", "0"},
+           {demos, "--knot-steps", "0"},
+           {demos, "--save-every", "nan"},
+           {demos, "--planner-seed", "-1"},
+           {distill, "--epochs", "0"},
+           {distill, "--batch", "0"},
+           {distill, "--lr", "1"},
+           {distill, "--holdout", "0"},
+           {distill, "--holdout-block", "0"},
+       }) {
+    auto args = base;
+    args.insert(args.end(), {flag, value});
+    test::expect_refused_naming(args, flag, value);
   }
 }
 

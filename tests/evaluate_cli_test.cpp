@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "test_util/refused.h"
 #include "test_util/run_command.h"
 #include "tqc/policy.h"
 
@@ -164,9 +165,9 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{junk}, "bad magic"},
            {{testing::TempDir() + "missing.rdpol"}, "cannot open"},
            {{zero_policy("evaluate_cli_z2.rdpol"), "--set", "M1=0"}, "M1 must be > 0"},
-           {{zero_policy("evaluate_cli_z3.rdpol"), "--trials", "0"}, "trials must be in [1, 100000], got 0"},
-           {{zero_policy("evaluate_cli_z28.rdpol"), "--trials", "1000000000"}, "trials must be in [1, 100000], got 1000000000"},
-           {{zero_policy("evaluate_cli_z29.rdpol"), "--recover-s", "1e9"}, "each at most 3600 s"},
+           {{zero_policy("evaluate_cli_z3.rdpol"), "--trials", "0"}, "--trials: must be in [1, 100000], got 0"},
+           {{zero_policy("evaluate_cli_z28.rdpol"), "--trials", "1000000000"}, "--trials: must be in [1, 100000], got 1000000000"},
+           {{zero_policy("evaluate_cli_z29.rdpol"), "--recover-s", "1e9"}, "--recover-s: must be in (0, 3600], got 1e9"},
            {{zero_policy("evaluate_cli_z30.rdpol"), "--min-success", "nan"}, "must be in [0, 1], got nan"},
            {{zero_policy("evaluate_cli_z31.rdpol"), "--min-success", "5"}, "must be in [0, 1], got 5"},
            {{zero_policy("evaluate_cli_z32.rdpol"), "--min-reward", "nan"}, "must be a finite number >= 0, got nan"},
@@ -177,19 +178,19 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{zero_policy("evaluate_cli_z7.rdpol"), "--param-spread", "ten"}, "--param-spread"},
            {{zero_policy("evaluate_cli_z8.rdpol"), "--min-robust-success", "0.5"}, "requires --robustness"},
            {{zero_policy("evaluate_cli_z9.rdpol"), "--robustness", "--min-robust-success", "2"}, "--min-robust-success"},
-           {{zero_policy("evaluate_cli_z10.rdpol"), "--lqr-catch", "--catch-angle", "0"}, "catch_angle must be in (0, pi]"},
+           {{zero_policy("evaluate_cli_z10.rdpol"), "--lqr-catch", "--catch-angle", "0"}, "--catch-angle: must be in (0, 3.15], got 0"},
            {{zero_policy("evaluate_cli_z11.rdpol"), "--lqr-catch", "--catch-rule", "ball"}, "--catch-rule"},
            {{zero_policy("evaluate_cli_z12.rdpol"), "--reward", "shaped"}, "--reward"},
            {{zero_policy("evaluate_cli_z13.rdpol"), "--catch-level", "3"}, "--catch-level requires --lqr-catch"},
-           {{zero_policy("evaluate_cli_z14.rdpol"), "--lqr-catch", "--lqr-r", "0"}, "lqr.r must be finite and > 0"},
+           {{zero_policy("evaluate_cli_z14.rdpol"), "--lqr-catch", "--lqr-r", "0"}, "--lqr-r: must be a number > 0, got 0"},
            {{zero_policy("evaluate_cli_z15.rdpol"), "--lqr-catch", "--lqr-q", "1", "100", "100", "0.1", "1", "-1"},
-            "lqr.q[5] must be finite and >= 0"},
+            "--lqr-q: must be a finite number >= 0, got -1"},
            {{zero_policy("evaluate_cli_z16.rdpol"), "--lqr-r", "0.2"}, "--lqr-r requires --lqr-catch"},
-           {{zero_policy("evaluate_cli_z17.rdpol"), "--plan", "--plan-samples", "1"}, "plan: samples must be >= 2"},
+           {{zero_policy("evaluate_cli_z17.rdpol"), "--plan", "--plan-samples", "1"}, "--plan-samples: must be a finite number >= 2, got 1"},
            {{zero_policy("evaluate_cli_z18.rdpol"), "--plan-samples", "8"}, "--plan-samples requires --plan"},
-           {{zero_policy("evaluate_cli_z19.rdpol"), "--plan", "--plan-threads", "0"}, "plan_threads must be >= 1"},
-           {{zero_policy("evaluate_cli_z23.rdpol"), "--recover-s", "0"}, "need recover_s > 0"},
-           {{zero_policy("evaluate_cli_z24.rdpol"), "--impulse-spread", "2"}, "impulse_spread must be in [0, 1]"},
+           {{zero_policy("evaluate_cli_z19.rdpol"), "--plan", "--plan-threads", "0"}, "--plan-threads: must be a finite number >= 1, got 0"},
+           {{zero_policy("evaluate_cli_z23.rdpol"), "--recover-s", "0"}, "--recover-s: must be in (0, 3600], got 0"},
+           {{zero_policy("evaluate_cli_z24.rdpol"), "--impulse-spread", "2"}, "--impulse-spread: must be in [0, 1], got 2"},
            {{zero_policy("evaluate_cli_z20.rdpol"), "--encoders", "--rates", "kalman"},
             "--rates: unknown rate estimate \"kalman\" (difference, compensated or observer)"},
            {{zero_policy("evaluate_cli_z21.rdpol"), "--rates", "observer"}, "--rates observer needs --encoders"},
@@ -208,6 +209,37 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
     const auto lines = split_lines(r.err);
     ASSERT_EQ(lines.size(), 1u) << r.err;
     EXPECT_NE(lines[0].find(text), std::string::npos) << lines[0];
+  }
+}
+
+// A bad value is refused as the command line is read (before the policy is loaded), naming the
+// flag as typed and the value.
+TEST(EvaluateCli, BadValuesNameTheFlag) {
+  const std::string policy = zero_policy("evaluate_cli_values.rdpol");
+  struct Case {
+    std::vector<std::string> args;
+    std::string flag, value;
+  };
+  for (const Case& c : std::vector<Case>{
+           {{"--reward-episodes", "0"}, "--reward-episodes", "0"},
+           {{"--reward-episodes", "20000000"}, "--reward-episodes", "20000000"},
+           {{"--angle-tol", "0"}, "--angle-tol", "0"},
+           {{"--rate-tol", "nan"}, "--rate-tol", "nan"},
+           {{"--max-arm-speed", "-1"}, "--max-arm-speed", "-1"},
+           {{"--impulse-dalpha", "nan"}, "--impulse-dalpha", "nan"},
+           {{"--impulse-dbeta", "inf"}, "--impulse-dbeta", "inf"},
+           {{"--impulse-spread", "-0.1"}, "--impulse-spread", "-0.1"},
+           {{"--recover-s", "3601"}, "--recover-s", "3601"},
+           {{"--lqr-catch", "--lqr-q", "1", "1", "1", "1", "1", "nan"}, "--lqr-q", "nan"},
+           {{"--lqr-catch", "--lqr-r", "inf"}, "--lqr-r", "inf"},
+           {{"--plan", "--plan-horizon", "0"}, "--plan-horizon", "0"},
+           {{"--plan", "--plan-sigma", "0"}, "--plan-sigma", "0"},
+           {{"--plan", "--plan-temperature", "-1"}, "--plan-temperature", "-1"},
+           {{"--plan", "--plan-iterations", "0"}, "--plan-iterations", "0"},
+       }) {
+    std::vector<std::string> argv{RDIP_BIN, "evaluate", policy};
+    argv.insert(argv.end(), c.args.begin(), c.args.end());
+    test::expect_refused_naming(argv, c.flag, c.value);
   }
 }
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "test_util/refused.h"
 #include "test_util/run_command.h"
 #include "tqc/policy.h"
 
@@ -278,7 +279,7 @@ TEST(FinetuneCli, BadInputIsRefused) {
   const std::string dir = setup("finetune_cli_bad");
   const auto p = run_command(small_run(dir, "a.rdpol", "2", "0"));
   EXPECT_EQ(p.exit_code, 2);
-  EXPECT_NE(p.err.find("pairs must be >= 1, got 0"), std::string::npos) << p.err;
+  EXPECT_NE(p.err.find("--pairs: must be a finite number >= 1, got 0"), std::string::npos) << p.err;
   auto resume = small_run(dir, "never.rdpol", "2");
   resume.push_back("--resume");
   const auto n = run_command(resume);
@@ -319,6 +320,33 @@ TEST(FinetuneCli, BadInputIsRefused) {
     EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir + "/d.rdpol"));
   }
+}
+
+// A bad value is refused as the command line is read (before the policy is loaded or a file
+// written), naming the flag as typed and the value; the start shares, naming both.
+TEST(FinetuneCli, BadValuesNameTheFlag) {
+  const std::string dir = setup("finetune_cli_values");
+  const std::vector<std::string> base = {RDIP_BIN, "finetune", dir + "/zero.rdpol", "--out", dir + "/f.rdpol"};
+  for (const auto& [flag, value] : std::vector<std::pair<std::string, std::string>>{
+           {"--iterations", "0"}, {"--pairs", "-1"}, {"--sigma", "0"}, {"--lr", "nan"}, {"--anchor-decay", "-1"},
+           {"--threads", "257"}, {"--episodes", "0"}, {"--episode-steps", "0"}, {"--start-at-equilibrium", "2"},
+           {"--start-at-target", "-1"}, {"--target-start-rate", "inf"}, {"--param-spread", "1"},
+           {"--validate-every", "0"}, {"--validate-episodes", "0"}, {"--adjoint-clip", "-1"}, {"--window", "0"},
+           {"--warmup", "-1"}, {"--actor-lr", "nan"}, {"--critic-lr", "0"}, {"--gamma", "0"}, {"--gamma", "1.5"},
+       }) {
+    auto args = base;
+    args.insert(args.end(), {flag, value});
+    test::expect_refused_naming(args, flag, value);
+  }
+  for (const char* method : {"es", "shac"}) {
+    auto args = base;
+    args.insert(args.end(), {"--method", method, "--start-at-target", "0.8"});
+    const auto r = run_command(args);
+    EXPECT_EQ(r.exit_code, 2) << method << ": " << r.err;
+    EXPECT_NE(r.err.find("--start-at-equilibrium (0.25) + --start-at-target (0.8) must be at most 1"), std::string::npos)
+        << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir + "/f.rdpol"));
 }
 
 }  // namespace

@@ -287,10 +287,10 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
   EXPECT_FALSE(fs::exists(dir + "/logs"));
   r = run_command({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--envs", "0"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--envs must be >= 1, got 0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--envs: must be a finite number >= 1, got 0"), std::string::npos) << r.err;
   r = run_command({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--prioritized", "--per-alpha", "3"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("per_alpha"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--per-alpha: must be in [0, 1], got 3"), std::string::npos) << r.err;
   // A misspelt key in a --config file, and a folder with a run's files but no checkpoint.
   const std::string misspelt = dir + "_misspelt.toml", foreign = dir + "_foreign";
   std::ofstream(misspelt) << "prioritised = true\n";
@@ -312,6 +312,27 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
     const auto s = run_command(argv);
     EXPECT_EQ(s.exit_code, 2) << argv[0] << " " << argv[1] << ": " << s.err;
     EXPECT_EQ(test::split_lines(s.err).size(), 1u) << s.err;
+  }
+  // Each names the flag given (not a config field), and one option against another both.
+  for (const auto& [argv, text] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{RDIP_LEARNER, "--run-dir", dir, "--lr", "-1"}, "learner: --lr: must be a number > 0, got -1"},
+           {{RDIP_LEARNER, "--run-dir", dir, "--gamma", "1"}, "learner: --gamma: must be in (0, 1), got 1"},
+           {{RDIP_LEARNER, "--run-dir", dir, "--actor-hidden", "64,0"}, "learner: --actor-hidden: must be a finite number >= 1, got 0"},
+           {{RDIP_LEARNER, "--run-dir", dir, "--drop", "25"}, "learner: --drop (25) must be less than --quantiles (25)"},
+           {{RDIP_LEARNER, "--run-dir", dir, "--domain", "300"}, "learner: --domain: must be in [0, 232], got 300"},
+           {{RDIP_BUFFER, "--capacity", "0"}, "replay_buffer: --capacity: must be in [1, 268435456], got 0"},
+           {{RDIP_BUFFER, "--samples-per-insert", "8", "--tolerance", "1"},
+            "replay_buffer: --tolerance (1) must be at least --samples-per-insert (8)"},
+           {{RDIP_BUFFER, "--snapshot", "/nonexistent/buffer.snapshot"}, "replay_buffer: --snapshot: the folder '/nonexistent' does not exist"},
+           {{RDIP_BUFFER, "--prioritized", "--per-eps", "0"}, "replay_buffer: --per-eps: must be a number > 0, got 0"},
+           {{RDIP_WORKER, "--envs", "0"}, "sim_worker: --envs: must be in [1, 4096], got 0"},
+           {{RDIP_WORKER, "--cvode-seconds", "inf"}, "sim_worker: --cvode-seconds: must be in (0, 3600], got inf"},
+           {{RDIP_WORKER, "--start-at-target", "0.5", "--start-at-equilibrium", "0.75"},
+            "sim_worker: --start-at-target (0.5) + --start-at-equilibrium (0.75) must be at most 1"},
+           {{RDIP_WORKER, "--discovery-server", "foo:bar"}, "sim_worker: --discovery-server: must be IPV4:PORT"}}) {
+    const auto s = run_command(argv);
+    EXPECT_EQ(s.exit_code, 2) << text;
+    EXPECT_NE(s.err.find(text), std::string::npos) << s.err;
   }
   EXPECT_FALSE(fs::exists(dir + "_never"));  // a refused resume makes no folder
   EXPECT_EQ(test::read_file(foreign + "/policy.rdpol"), "my exported policy");

@@ -281,24 +281,26 @@ TEST(RtBridge, MalformedAndOutOfOrderPacketsAreRefusedAndCounted) {
 TEST(RtBridge, BadConfigurationsExitWithStatus2AndOneLine) {
   auto r = run_command({RDIP_BRIDGE, "--stop-decel", "100", "--no-realtime"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("stop_decel"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--stop-decel (100) must be <= --u-max (50)"), std::string::npos) << r.err;
   EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
   r = run_command({RDIP_BRIDGE, "--no-realtime", "--priority", "50"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--priority takes effect only without --no-realtime"), std::string::npos) << r.err;
   r = run_command({RDIP_BRIDGE, "--rate-estimator", "kalman", "--no-realtime"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("unknown rate estimate \"kalman\" (difference, compensated or observer)"), std::string::npos)
+  EXPECT_NE(r.err.find("--rate-estimator: kalman not in {difference,compensated,observer}"), std::string::npos)
       << r.err;
-  r = run_command({RDIP_BRIDGE, "--rate-estimator", "observer", "--observer-bandwidth", "0", "--set", "M1=-1",
-                   "--no-realtime"});
+  r = run_command({RDIP_BRIDGE, "--rate-estimator", "observer", "--observer-bandwidth", "0", "--no-realtime"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("observer_bandwidth must be in (0, 2000] rad/s, got 0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--observer-bandwidth: must be in (0, 2000], got 0"), std::string::npos) << r.err;
+  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
+  r = run_command({RDIP_BRIDGE, "--set", "M1=-1", "--no-realtime"});
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("params: M1 must be > 0"), std::string::npos) << r.err;
   EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
   r = run_command({RDIP_BRIDGE, "--rate-estimator", "compensated", "--observer-bandwidth", "200", "--no-realtime"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("observer_bandwidth takes effect only with the observer, not rate_estimator compensated"),
+  EXPECT_NE(r.err.find("--observer-bandwidth takes effect only with --rate-estimator observer, not compensated"),
             std::string::npos)
       << r.err;
   r = run_command({RDIP_VIRTUAL_RIG, "--x0", "1,2"});
@@ -315,11 +317,13 @@ TEST(RtBridge, BadConfigurationsExitWithStatus2AndOneLine) {
   r = run_command({RDIP_CONTROLLER, "--mode", "lqr", "--plan"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--plan needs policy mode"), std::string::npos) << r.err;
-  r = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", "x.rdpol", "--plan", "--plan-samples", "1",
-                   "--plan-latency-ms", "12"});
+  r = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", "x.rdpol", "--plan", "--plan-samples", "1"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("plan: samples must be >= 2"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("plan latency must be in [0, period) ms"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--plan-samples: must be a finite number >= 2, got 1"), std::string::npos) << r.err;
+  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
+  r = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", "x.rdpol", "--plan", "--plan-latency-ms", "12"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--plan-latency-ms (12) must be < --period-ms (10)"), std::string::npos) << r.err;
   EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
   // An option of another mode is refused, not ignored (an operator would believe a policy runs).
   r = run_command({RDIP_CONTROLLER, "--mode", "lqr", "--policy", "/nonexistent.rdpol"});
@@ -342,6 +346,49 @@ TEST(RtBridge, BadConfigurationsExitWithStatus2AndOneLine) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("events[0].at = 7 is outside [0, 5]"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("events[0].target = 9"), std::string::npos) << r.err;
+}
+
+// A bad value on the command line of a real-time service is refused as it is parsed, naming the
+// flag as typed ("WHO: --flag: ... got VALUE"), not a field of the configuration; one option
+// against another names both. --duration 1: a check that let a value through ends the run.
+TEST(RtBridge, BadOptionValuesAreRefusedNamingTheFlag) {
+  struct Case {
+    std::vector<std::string> argv;
+    std::string says;
+  };
+  const std::vector<Case> cases{
+      // The timeouts are read as numbers (a non-number once aborted the bridge, exit 134).
+      {{RDIP_BRIDGE, "--stale-timeout-ms", "abc"}, "hardware_bridge: --stale-timeout-ms: must be a number > 0, got abc"},
+      {{RDIP_BRIDGE, "--link-timeout-ms", "1e400"}, "hardware_bridge: --link-timeout-ms: must be a number > 0, got 1e400"},
+      {{RDIP_BRIDGE, "--period-ms", "0.01"}, "hardware_bridge: --period-ms: must be in [0.1, 100], got 0.01"},
+      {{RDIP_BRIDGE, "--rate-window", "64"}, "hardware_bridge: --rate-window: must be in [1, 63], got 64"},
+      {{RDIP_BRIDGE, "--u-max", "0"}, "hardware_bridge: --u-max: must be in (0, 1000], got 0"},
+      {{RDIP_BRIDGE, "--priority", "0"}, "hardware_bridge: --priority: must be in [1, 99], got 0"},
+      {{RDIP_BRIDGE, "--period-ms", "1", "--state-deadline-ms", "0.5"},
+       "hardware_bridge: --state-deadline-ms (0.5) must be >= --period-ms (1)"},
+      {{RDIP_BRIDGE, "--u-max", "20", "--stop-decel", "30"}, "hardware_bridge: --stop-decel (30) must be <= --u-max (20)"},
+      {{RDIP_CONTROLLER, "--mode", "pid"}, "controller: --mode: pid not in {lqr,policy}"},
+      {{RDIP_CONTROLLER, "--period-ms", "0.5"}, "controller: --period-ms: must be in [1, 100], got 0.5"},
+      {{RDIP_CONTROLLER, "--lqr-q", "1", "1", "1", "1", "1", "nan"},
+       "controller: --lqr-q: must be a finite number >= 0, got nan"},
+      {{RDIP_CONTROLLER, "--catch-angle", "4"}, "controller: --catch-angle: must be in (0, 3.15], got 4"},
+      {{RDIP_CONTROLLER, "--catch-rule", "ball"}, "controller: --catch-rule: ball not in {box,level}"},
+      {{RDIP_CONTROLLER, "--period-ms", "10", "--command-deadline-ms", "5"},
+       "controller: --command-deadline-ms (5) must be >= --period-ms (10)"},
+      {{RDIP_VIRTUAL_RIG, "--seed", "-1"}, "virtual_rig: --seed: must be a whole number >= 0, got -1"},
+      {{RDIP_VIRTUAL_RIG, "--latency-ms", "300"}, "virtual_rig: --latency-ms: must be in [0, 256], got 300"},
+      {{RDIP_VIRTUAL_RIG, "--count-noise", "101"}, "virtual_rig: --count-noise: must be in [0, 100], got 101"},
+      {{RDIP_VIRTUAL_RIG, "--hold-ms", "-5"}, "virtual_rig: --hold-ms: must be a whole number >= 0, got -5"},
+      {{RDIP_RUNNER, "--domain", "233"}, "scenario_runner: --domain: must be in [0, 232], got 233"},
+      {{RDIP_RUNNER, "--wait", "0"}, "scenario_runner: --wait: must be a number > 0, got 0"},
+  };
+  for (Case c : cases) {
+    if (c.argv[0] != RDIP_RUNNER) c.argv.push_back("--duration"), c.argv.push_back("1");
+    const auto r = run_command(c.argv);
+    EXPECT_EQ(r.exit_code, 2) << c.says << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+    EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
+  }
 }
 
 // Policy mode: the controller runs an exported policy on the Eq. 13 observation of the State it

@@ -148,6 +148,20 @@ TEST(RdipCli, VersionIsTheProjectVersion) {
   EXPECT_EQ(r.out, std::string("rdip ") + RDIP_VERSION + "\n");
 }
 
+// Every service answers --version with its name and the project's version (core/command_line.h).
+TEST(RdipCli, EveryServiceHasTheProjectVersion) {
+  std::stringstream list(RDIP_SERVICES);
+  int services = 0;
+  for (std::string bin; std::getline(list, bin, ','); ++services) {
+    const CommandResult r = run_command({bin, "--version"});
+    const std::string name = std::filesystem::path(bin).filename().string();
+    EXPECT_EQ(r.exit_code, 0) << name << ": " << r.err;
+    EXPECT_EQ(r.out, name + " " + RDIP_VERSION + "\n");
+    EXPECT_EQ(r.err, "") << name;
+  }
+  EXPECT_EQ(services, 7);
+}
+
 TEST(RdipCli, MissingOrUnknownSubcommandIsBadInput) {
   expect_error(run_command({RDIP_BIN}), 2, "rdip", "give a subcommand");
   expect_error(run_command({RDIP_BIN, "simulate"}), 2, "rdip", "simulate");
@@ -282,7 +296,7 @@ TEST(SimCli, FailedRunLeavesAnExistingOutFileUntouched) {
   const fs::path dir = temp_dir();
   const std::string out = write_file((dir / "good.csv").string(), "a good earlier result\n");
   expect_error(sim({"--u", "1", "--duration", "0.1", "--dt", "0", "--out", out}), 2, "rdip sim",
-               "dt must be > 0");
+               "--dt: must be a number > 0, got 0");
   expect_error(sim({"--u", "1", "--duration", "0.1", "--out", out, "--bogus"}), 2, "rdip sim",
                "--bogus");
   EXPECT_EQ(read_file(out), "a good earlier result\n");
@@ -325,7 +339,7 @@ struct BadInput {
 
 const BadInput kBadInputs[] = {
     {"unknown_option", {"--u", "0", "--duration", "1", "--bogus"}, "not expected: --bogus"},
-    {"malformed_number", {"--u", "0", "--duration", "1x"}, "--duration = 1x"},
+    {"malformed_number", {"--u", "0", "--duration", "1x"}, "--duration: must be a number > 0, got 1x"},
     {"missing_duration", {"--u", "0"}, "--duration is required"},
     {"x0_count", {"--u", "0", "--duration", "1", "--x0", "0,0,0"}, "6 comma-separated numbers"},
     {"x0_malformed", {"--u", "0", "--duration", "1", "--x0", "0,0,0,0,0,y"}, "'y' is not a number"},
@@ -359,23 +373,29 @@ const BadInput kBadInputs[] = {
     {"set_non_numeric", {"--u", "0", "--duration", "1", "--set", "c1=x"}, "must be a number"},
     {"set_invalid", {"--u", "0", "--duration", "1", "--set", "c1=-1"},
      "invalid parameters: c1 must be >= 0"},
-    {"duration_zero", {"--u", "0", "--duration", "0"}, "duration must be > 0 s"},
-    {"duration_negative", {"--u", "0", "--duration", "-1"}, "duration must be > 0 s"},
-    {"duration_off_grid", {"--u", "0", "--duration", "1.0005"}, "must be a multiple of dt"},
-    {"dt_zero", {"--u", "0", "--duration", "1", "--dt", "0"}, "dt must be > 0 s"},
-    {"dt_negative", {"--u", "0", "--duration", "1", "--dt", "-0.001"}, "dt must be > 0 s"},
-    {"sample_zero", {"--u", "0", "--duration", "1", "--sample", "0"}, "sample must be > 0 s"},
+    {"duration_zero", {"--u", "0", "--duration", "0"}, "--duration: must be a number > 0, got 0"},
+    {"duration_negative", {"--u", "0", "--duration", "-1"}, "--duration: must be a number > 0, got -1"},
+    {"duration_inf", {"--u", "0", "--duration", "inf"}, "--duration: must be a number > 0, got inf"},
+    {"duration_off_grid", {"--u", "0", "--duration", "1.0005"},
+     "--duration (1.0005 s) must be a multiple of --dt (0.001 s)"},
+    {"dt_zero", {"--u", "0", "--duration", "1", "--dt", "0"}, "--dt: must be a number > 0, got 0"},
+    {"dt_negative", {"--u", "0", "--duration", "1", "--dt", "-0.001"}, "--dt: must be a number > 0, got -0.001"},
+    {"dt_nan", {"--u", "0", "--duration", "1", "--dt", "nan"}, "--dt: must be a number > 0, got nan"},
+    {"sample_zero", {"--u", "0", "--duration", "1", "--sample", "0"}, "--sample: must be a number > 0, got 0"},
+    {"sample_inf", {"--u", "0", "--duration", "1", "--sample", "inf"}, "--sample: must be a number > 0, got inf"},
     {"duration_off_sample_grid", {"--u", "0", "--duration", "0.25", "--sample", "0.1"},
-     "duration (0.25 s) must be a multiple of sample (0.1 s)"},
+     "--duration (0.25 s) must be a multiple of --sample (0.1 s)"},
     {"sample_off_grid", {"--u", "0", "--duration", "1", "--sample", "0.0015"},
-     "sample (0.0015 s) must be a multiple of dt"},
+     "--sample (0.0015 s) must be a multiple of --dt (0.001 s)"},
     {"unknown_integrator", {"--u", "0", "--duration", "1", "--integrator", "euler"},
      "euler not in {rk4,cvode}"},
     {"tolerance_without_cvode", {"--u", "0", "--duration", "1", "--rtol", "1e-6"},
      "apply to --integrator cvode only"},
     {"cvode_tolerance_zero",
      {"--u", "0", "--duration", "1", "--integrator", "cvode", "--atol", "0"},
-     "atol must be > 0"},
+     "--atol: must be a number > 0, got 0"},
+    {"cvode_rtol_nan", {"--u", "0", "--duration", "1", "--integrator", "cvode", "--rtol", "nan"},
+     "--rtol: must be a number > 0, got nan"},
 };
 
 void PrintTo(const BadInput& c, std::ostream* os) { *os << c.name; }  // names, not bytes, in logs

@@ -18,6 +18,7 @@
 #include "sysid/least_squares.h"
 #include "sysid/validation.h"
 #include "sysid_virtual_recording.h"
+#include "test_util/refused.h"
 #include "test_util/run_command.h"
 
 namespace rdip::test {
@@ -264,6 +265,20 @@ TEST(SysidIdentify, BadRecordingsGetClearErrorsAndNothingStoredIsLost) {
   r = run_command({RDIP_BIN, "identify", kept, "--out", out, "--threshold", "nan"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--threshold: must be a number > 0, got nan"), std::string::npos) << r.err;
+}
+
+// A bad fit or filter option is refused as the command line is read (before any recording is
+// read), naming the flag as typed and the value.
+TEST(SysidIdentify, BadOptionValuesNameTheFlag) {
+  const std::string dir = testing::TempDir();
+  for (const auto& [flag, value] : std::vector<std::pair<std::string, std::string>>{
+           {"--segment", "0.02"}, {"--segment", "nan"}, {"--max-iterations", "-1"}, {"--cutoff-hz", "-1"},
+           {"--cutoff-hz", "inf"}}) {
+    test::expect_refused_naming({RDIP_BIN, "identify", dir + "sysid_values_none.csv", "--out", dir + "sysid_values.yaml",
+                                 flag, value},
+                                flag, value);
+    EXPECT_FALSE(fs::exists(dir + "sysid_values.yaml"));
+  }
 }
 
 }  // namespace

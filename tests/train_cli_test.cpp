@@ -239,32 +239,32 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--workers", "-2", "--run-dir", dir}, "--workers must be >= 1, got -2"},
       {{"--workers", "4", "--run-dir", dir, "--batch", "5000"}, "SampleBatch bound"},
       {{"--local"}, "--run-dir is required"},
-      {{"--local", "--run-dir", dir, "--envs", "0"}, "--envs must be >= 1, got 0"},
-      {{"--local", "--run-dir", dir, "--gamma", "1.5"}, "gamma must be in (0, 1)"},
+      {{"--local", "--run-dir", dir, "--envs", "0"}, "--envs: must be a finite number >= 1, got 0"},
+      {{"--local", "--run-dir", dir, "--gamma", "1.5"}, "--gamma: must be in (0, 1), got 1.5"},
       {{"--local", "--run-dir", dir, "--ep-encoding", "binary"}, "--ep-encoding"},
       {{"--local", "--run-dir", dir, "--set", "M1=-1"}, "M1 must be > 0"},
       {{"--local", "--run-dir", dir, "--actor-hidden", "256,x"}, "--actor-hidden"},
       {{"--local", "--resume", "--run-dir", dir}, "nothing to resume"},
-      {{"--local", "--run-dir", dir, "--prioritized", "--per-alpha", "2"}, "per_alpha must be in [0, 1]"},
-      {{"--local", "--run-dir", dir, "--prioritized", "--per-eps", "0"}, "per_eps must be > 0"},
-      {{"--local", "--run-dir", dir, "--prioritized", "--per-beta-updates", "0"}, "per_beta_updates must be >= 1"},
+      {{"--local", "--run-dir", dir, "--prioritized", "--per-alpha", "2"}, "--per-alpha: must be in [0, 1], got 2"},
+      {{"--local", "--run-dir", dir, "--prioritized", "--per-eps", "0"}, "--per-eps: must be a number > 0, got 0"},
+      {{"--local", "--run-dir", dir, "--prioritized", "--per-beta-updates", "0"}, "--per-beta-updates: must be a finite number >= 1, got 0"},
       {{"--local", "--run-dir", dir, "--per-alpha", "0.5"}, "--per-alpha takes effect only with --prioritized"},
       {{"--local", "--run-dir", dir, "--start-at-target", "0.6", "--start-at-equilibrium", "0.6"},
-       "start.at_target + start.at_equilibrium must be at most 1"},
+       "--start-at-target (0.6) + --start-at-equilibrium (0.6) must be at most 1"},
       {{"--local", "--run-dir", dir, "--init-from", dir + "_none"}, "init_from: no agent checkpoint at"},
       {{"--workers", "1", "--run-dir", dir, "--init-from", "."}, "--init-from is available with --local only"},
-      {{"--local", "--run-dir", dir, "--fixed-target", "4"}, "fixed_target must be -1 (random) or 0..3"},
+      {{"--local", "--run-dir", dir, "--fixed-target", "4"}, "--fixed-target: must be in [-1, 3], got 4"},
       {{"--local", "--run-dir", dir, "--target-entropy", "low"}, "--target-entropy must be a number or auto"},
       {{"--local", "--run-dir", dir, "--latency-ms", "12"}, "--latency-ms must be in [0, 9] (within the 10 ms agent step), got 12"},
       {{"--local", "--run-dir", dir, "--rates", "difference"}, "--rates difference needs --encoders"},
       {{"--workers", "1", "--run-dir", dir, "--encoders", "--rates", "kalman"}, "--rates: unknown rate estimate"},
-      {{"--local", "--run-dir", dir, "--param-spread", "1.5"}, "param_spread"},
+      {{"--local", "--run-dir", dir, "--param-spread", "1.5"}, "--param-spread: must be in [0, 1), got 1.5"},
       {{"--workers", "1", "--run-dir", dir, "--lqr-catch"}, "--lqr-catch is available with --local only"},
-      {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-rate", "0"}, "catch_rate must be > 0"},
+      {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-rate", "0"}, "--catch-rate: must be in (0, 1000), got 0"},
       {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-rule", "round"}, "--catch-rule"},
       {{"--local", "--run-dir", dir, "--catch-level", "3"}, "--catch-level takes effect only with --lqr-catch"},
-      {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-level", "-1"}, "catch_level must be > 0"},
-      {{"--local", "--run-dir", dir, "--actor-lr", "-1"}, "actor_lr must be > 0"},
+      {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-level", "-1"}, "--catch-level: must be in (0, 1000000), got -1"},
+      {{"--local", "--run-dir", dir, "--actor-lr", "-1"}, "--actor-lr: must be a finite number >= 0, got -1"},
       {{"--local", "--run-dir", dir, "--fixed-alpha", "--target-entropy", "-2"},
        "--target-entropy does nothing with --fixed-alpha"},
       {{"--workers", "1", "--run-dir", dir, "--fixed-alpha"}, "--fixed-alpha is available with --local only"},
@@ -273,6 +273,19 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--init-log-std", "-1"}, "--init-log-std takes effect only with --init-from"},
       {{"--local", "--run-dir", dir, "--domain", "7"}, "--domain takes effect only with --workers"},
       {{"--local", "--run-dir", dir, "--publish-every", "5"}, "--publish-every takes effect only with --workers"},
+      // Each value is refused naming its flag; one option against another names both.
+      {{"--local", "--run-dir", dir, "--lr", "0"}, "--lr: must be a number > 0, got 0"},
+      {{"--local", "--run-dir", dir, "--tau", "nan"}, "--tau: must be in (0, 1], got nan"},
+      {{"--local", "--run-dir", dir, "--updates-per-step", "65"}, "--updates-per-step: must be in (0, 64], got 65"},
+      {{"--local", "--run-dir", dir, "--critic-hidden", "256,0"}, "--critic-hidden: must be a finite number >= 1, got 0"},
+      {{"--local", "--run-dir", dir, "--learning-starts", "-5"}, "--learning-starts: must be a whole number >= 0, got -5"},
+      {{"--local", "--run-dir", dir, "--checkpoint-every", "0"}, "--checkpoint-every: must be a number > 0, got 0"},
+      {{"--local", "--run-dir", dir, "--drop", "25"}, "--drop (25) must be less than --quantiles (25)"},
+      {{"--local", "--run-dir", dir, "--buffer", "100"}, "--buffer (100) must be at least --batch (256)"},
+      {{"--local", "--run-dir", dir, "--prioritized", "--demos", dir + "_none.demos"},
+       "--demos are mixed into uniform replay only, not with --prioritized"},
+      {{"--workers", "1", "--run-dir", dir, "--domain", "233"}, "--domain: must be in [0, 232], got 233"},
+      {{"--workers", "1", "--run-dir", dir, "--discovery-server", "foo"}, "--discovery-server: must be IPV4:PORT"},
   };
   for (const auto& [args, text] : cases) {
     std::vector<std::string> argv{RDIP_BIN, "train"};
@@ -283,6 +296,7 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
     ASSERT_EQ(lines.size(), 1u) << r.err;
     EXPECT_NE(lines[0].find(text), std::string::npos) << lines[0];
     EXPECT_FALSE(fs::exists(fs::path(dir) / "agent.ckpt")) << text;
+    EXPECT_FALSE(fs::exists(fs::path(dir) / "train_args.txt")) << text;  // nothing left to refuse the next try
   }
 }
 

@@ -25,6 +25,17 @@ namespace rdip::bus {
 
 namespace dds = eprosima::fastdds::dds;
 
+bool is_ipv4_port(const std::string& text) {
+  // One IPv4 address and a port in 1..65535 (Fast DDS takes anything else and runs without it).
+  const auto colon = text.rfind(':');
+  const std::string ip = colon == std::string::npos ? "" : text.substr(0, colon);
+  const std::string port = colon == std::string::npos ? "" : text.substr(colon + 1);
+  in_addr addr{};
+  const bool port_ok = !port.empty() && port.size() <= 5 && port.find_first_not_of("0123456789") == std::string::npos &&
+                       std::stoi(port) >= 1 && std::stoi(port) <= 65535;
+  return !ip.empty() && ::inet_pton(AF_INET, ip.c_str(), &addr) == 1 && port_ok;
+}
+
 std::vector<std::string> BusOptions::validate() const {
   std::vector<std::string> p;
   // Fast DDS's default port mapping (7400 + 250 * domain) leaves the port range above 232.
@@ -33,17 +44,8 @@ std::vector<std::string> BusOptions::validate() const {
   if (name.empty() || name.size() > 63) p.push_back("name must have 1 to 63 characters");
   const std::string file = profiles_file.empty() ? default_profiles_file() : profiles_file;
   if (!std::filesystem::is_regular_file(file)) p.push_back("QoS profile file '" + file + "' does not exist");
-  if (!discovery_server.empty()) {
-    // One IPv4 address and a port in 1..65535 (Fast DDS takes anything else and runs without it).
-    const auto colon = discovery_server.rfind(':');
-    const std::string ip = colon == std::string::npos ? "" : discovery_server.substr(0, colon);
-    const std::string port = colon == std::string::npos ? "" : discovery_server.substr(colon + 1);
-    in_addr addr{};
-    const bool port_ok = !port.empty() && port.size() <= 5 && port.find_first_not_of("0123456789") == std::string::npos &&
-                         std::stoi(port) >= 1 && std::stoi(port) <= 65535;
-    if (ip.empty() || ::inet_pton(AF_INET, ip.c_str(), &addr) != 1 || !port_ok)
-      p.push_back("discovery_server must be IPV4:PORT (port 1..65535), got '" + discovery_server + "'");
-  }
+  if (!discovery_server.empty() && !is_ipv4_port(discovery_server))
+    p.push_back("discovery_server must be IPV4:PORT (port 1..65535), got '" + discovery_server + "'");
   return p;
 }
 

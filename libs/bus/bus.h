@@ -42,6 +42,9 @@ struct BusOptions {
   std::vector<std::string> validate() const;
 };
 
+// One IPv4 address and a port in 1..65535, "10.0.0.5:11811" (BusOptions::discovery_server).
+bool is_ipv4_port(const std::string& text);
+
 // The QoS file used when BusOptions::profiles_file is empty.
 std::string default_profiles_file();
 

@@ -4,14 +4,26 @@
 #include <CLI/CLI.hpp>
 
 #include "bus/bus.h"
+#include "core/command_line.h"
 
 namespace rdip::bus {
 
+// Each checked as it is parsed, so that a bad value is refused naming the flag.
+inline CLI::Validator ipv4_port() {
+  return CLI::Validator(
+      [](std::string& s) { return is_ipv4_port(s) ? std::string() : "must be IPV4:PORT (port 1..65535), got '" + s + "'"; }, "");
+}
+
 inline void add_bus_options(CLI::App& app, BusOptions& o) {
-  app.add_option("--domain", o.domain_id, "DDS domain id")->capture_default_str();
-  app.add_option("--qos-file", o.profiles_file, "QoS profile XML (default: $RDIP_QOS_PROFILES or deploy/qos/rdip_fastdds_profiles.xml)");
-  app.add_option("--participant-profile", o.participant_profile, "Participant profile of the QoS file")->capture_default_str();
-  app.add_option("--discovery-server", o.discovery_server, "IP:PORT of a Fast DDS discovery server to join as a client");
+  // Fast DDS's default port mapping (7400 + 250 * domain) leaves the port range above 232.
+  app.add_option("--domain", o.domain_id, "DDS domain id")->capture_default_str()->check(in_range(0, 232));
+  app.add_option("--qos-file", o.profiles_file, "QoS profile XML (default: $RDIP_QOS_PROFILES or deploy/qos/rdip_fastdds_profiles.xml)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--participant-profile", o.participant_profile, "Participant profile of the QoS file")
+      ->capture_default_str()
+      ->check(text_length(1, 255));
+  app.add_option("--discovery-server", o.discovery_server, "IP:PORT of a Fast DDS discovery server to join as a client")
+      ->check(ipv4_port());
 }
 
 }  // namespace rdip::bus

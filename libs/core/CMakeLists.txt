@@ -3,6 +3,7 @@
 # run_options.h).
 add_library(rdip_core binary_io.cpp)
 add_library(rdip::core ALIAS rdip_core)
-target_include_directories(rdip_core PUBLIC ${PROJECT_SOURCE_DIR}/libs)
+target_include_directories(rdip_core PUBLIC ${PROJECT_SOURCE_DIR}/libs ${PROJECT_BINARY_DIR}/generated)
+configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
 
 rdip_add_test(core_test SOURCES rng_test.cpp binary_io_test.cpp json_text_test.cpp run_options_test.cpp LIBS rdip::core)

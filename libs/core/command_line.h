@@ -1,5 +1,5 @@
 // The command-line parse every service's main begins with (STYLE.md: the same small skeleton):
-// --help (and --version, where the app sets one) prints and exits 0; any parse error is one line "WHO: message" on stderr
+// --help and --version ("WHO 0.1.0", unless the app sets its own) print and exit 0; any parse error is one line "WHO: message" on stderr
 // and exit status 2, before anything starts. A --config file (set_config) is held to the same
 // rule: a key that is no option (a misspelling) is an error, not ignored. Header-only, for
 // binaries that use CLI11.
@@ -9,12 +9,16 @@
 
 #include <cstdio>
 #include <algorithm>
+#include <cmath>
+#include <functional>
 #include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "core/format.h"
 #include "core/run_options.h"
+#include "core/version.h"
 
 namespace rdip {
 
@@ -29,9 +33,51 @@ inline CLI::Validator whole_number() {
       "");
 }
 
+// CLI11 validators for a numeric option (CLI::Range lets NaN and "1e400" through): the value as
+// typed, so that a bad one is refused naming the flag: "--lr: must be a number > 0, got -1". On a
+// list option (a delimiter) they check each element.
+// `finite_at_least`, finite and not below lo; `in_range`, within [lo, hi]; `above`, finite and
+// greater than lo; `interval(lo, hi, "(]")`, with each end open or closed as written.
+inline CLI::Validator number_check(std::function<bool(double)> ok, std::string says) {
+  return CLI::Validator(
+      [ok = std::move(ok), says = std::move(says)](std::string& s) -> std::string {
+        const std::optional<double> x = number_in(s);
+        return x && ok(*x) ? "" : says + ", got " + s;
+      },
+      "");
+}
+inline CLI::Validator finite_at_least(double lo) {
+  return number_check([lo](double x) { return std::isfinite(x) && x >= lo; }, "must be a finite number >= " + format_number(lo));
+}
+inline CLI::Validator in_range(double lo, double hi) {
+  return number_check([lo, hi](double x) { return x >= lo && x <= hi; },
+                      "must be in [" + format_number(lo) + ", " + format_number(hi) + "]");
+}
+inline CLI::Validator above(double lo) {
+  return number_check([lo](double x) { return x > lo && std::isfinite(x); }, "must be a number > " + format_number(lo));
+}
+// ends: "()", "(]", "[)" or "[]".
+inline CLI::Validator interval(double lo, double hi, const char* ends) {
+  const bool open_lo = ends[0] == '(', open_hi = ends[1] == ')';
+  return number_check(
+      [=](double x) { return (open_lo ? x > lo : x >= lo) && (open_hi ? x < hi : x <= hi); },
+      std::string("must be in ") + ends[0] + format_number(lo) + ", " + format_number(hi) + ends[1]);
+}
+// A text option of lo..hi characters.
+inline CLI::Validator text_length(std::size_t lo, std::size_t hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        if (s.size() >= lo && s.size() <= hi) return "";
+        return "must have " + std::to_string(lo) + " to " + std::to_string(hi) + " characters, got " +
+               std::to_string(s.size());
+      },
+      "");
+}
+
 // nullopt: parsed, go on. Otherwise the exit status main returns.
 inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, const char* who) {
   app.allow_config_extras(CLI::config_extras_mode::error);
+  if (app.get_version_ptr() == nullptr) app.set_version_flag("--version", std::string(who) + " " + kVersion);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "core/command_line.h"
+#include "core/format.h"
 #include "control/lqr.h"
 #include "control/policy_controller.h"
 #include "control/rt_loop.h"
@@ -189,32 +190,47 @@ int main(int argc, char** argv) {
   Config c;
   std::vector<std::string> sets;
   std::vector<double> q;
+  // Each option's own bounds are checked as it is parsed (the error names the flag); those of one
+  // option against another after the parse; Config::validate() stays behind them.
   CLI::App app{"RDIP controller: exported policy or LQR at 100 Hz", "controller"};
-  app.add_option("--mode", c.mode, "lqr | policy");
+  app.add_option("--mode", c.mode, "lqr | policy")->check(CLI::IsMember({"lqr", "policy"}));
   app.add_option("--policy", c.policy, "exported policy (.rdpol)");
   app.add_flag("!--no-fallback", c.catching.fallback, "policy mode: never switch to the LQR");
   cli::add_catch_options(app, c.catching, "policy mode: ");
-  app.add_option("--domain", c.domain, "DDS domain");
+  app.add_option("--domain", c.domain, "DDS domain")->check(in_range(0, 232));
   app.add_option("--topic-prefix", c.topic_prefix, "DDS topic prefix");
   app.add_option("--rig", c.rig_name, "rig name (DDS key)");
-  app.add_option("--period-ms", c.period_ms, "control period [ms]");
-  app.add_option("--command-deadline-ms", c.command_deadline_ms, "offered DEADLINE of Command [ms]");
-  app.add_option("--target", c.initial_target, "target EP until one arrives (-1: none)");
-  app.add_option("--duration", c.duration, "stop after this many seconds (0: until a signal)");
-  app.add_option("--lqr-q", q, "six state weights")->expected(6);
-  app.add_option("--lqr-r", c.lqr.r, "input weight");
+  app.add_option("--period-ms", c.period_ms, "control period [ms]")->check(in_range(1, 100));
+  app.add_option("--command-deadline-ms", c.command_deadline_ms, "offered DEADLINE of Command [ms]")
+      ->check(above(0));
+  app.add_option("--target", c.initial_target, "target EP until one arrives (-1: none)")->check(in_range(-1, 3));
+  app.add_option("--duration", c.duration, "stop after this many seconds (0: until a signal)")
+      ->check(finite_at_least(0));
+  app.add_option("--lqr-q", q, "six state weights")->expected(6)->check(finite_at_least(0));  // each
+  app.add_option("--lqr-r", c.lqr.r, "input weight")->check(above(0));
   app.add_option("--set", sets, "NAME=VALUE: model parameter for the LQR design (and the plans' model)");
   app.add_flag("--plan", c.plan, "policy mode: refine each action by a fresh MPPI plan from the measured state");
-  app.add_option("--plan-samples", c.planning.samples, "--plan: sampled input sequences per step");
-  app.add_option("--plan-horizon", c.planning.horizon, "--plan: agent steps planned ahead");
-  app.add_option("--plan-sigma", c.planning.sigma, "--plan: noise std on the action (action units)");
-  app.add_option("--plan-latency-ms", c.plan_latency_ms, "--plan: the delay the plans assume before their first input acts [ms]");
-  app.add_option("--plan-budget-ms", c.plan_budget_ms, "--plan: after a plan that took longer, one period acts unplanned [ms]");
+  app.add_option("--plan-samples", c.planning.samples, "--plan: sampled input sequences per step")
+      ->check(finite_at_least(2));
+  app.add_option("--plan-horizon", c.planning.horizon, "--plan: agent steps planned ahead")->check(finite_at_least(1));
+  app.add_option("--plan-sigma", c.planning.sigma, "--plan: noise std on the action (action units)")
+      ->check(above(0));
+  app.add_option("--plan-latency-ms", c.plan_latency_ms, "--plan: the delay the plans assume before their first input acts [ms]")
+      ->check(finite_at_least(0));
+  app.add_option("--plan-budget-ms", c.plan_budget_ms, "--plan: after a plan that took longer, one period acts unplanned [ms]")
+      ->check(above(0));
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "controller")) return *exit_status;
   for (const char* name : {"--plan-samples", "--plan-horizon", "--plan-sigma", "--plan-latency-ms", "--plan-budget-ms"})
     if (!c.plan && app.get_option(name)->count() > 0) return bad_config(std::string(name) + " takes effect only with --plan");
   if (c.mode != "policy" && app.get_option("--no-fallback")->count() > 0)
     return bad_config("--no-fallback takes effect only with --mode policy");
+  if (!(c.command_deadline_ms >= c.period_ms))
+    return bad_config("--command-deadline-ms (" + format_number(c.command_deadline_ms) + ") must be >= --period-ms (" +
+                      format_number(c.period_ms) + ")");
+  // A plan's assumed latency lies within one control period.
+  if (!(c.plan_latency_ms < c.period_ms))
+    return bad_config("--plan-latency-ms (" + format_number(c.plan_latency_ms) + ") must be < --period-ms (" +
+                      format_number(c.period_ms) + ")");
   if (!q.empty())
     for (int i = 0; i < 6; ++i) c.lqr.q[i] = q[i];
   c.lqr.dt = c.period_ms * 1e-3;

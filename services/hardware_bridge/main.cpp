@@ -12,7 +12,10 @@
 #include <optional>
 #include <string>
 
+#include <sched.h>  // CPU_SETSIZE
+
 #include "core/command_line.h"
+#include "core/format.h"
 #include "control/rt_loop.h"
 #include "cyclone/rt_topics.h"
 #include "env/options.h"
@@ -73,8 +76,6 @@ struct Config {
     if (!r) p.push_back("rate_estimator: " + r.message());
     if (r && *r == env::RateEstimate::kObserver)
       for (const std::string& q : estimation::ObserverConfig{observer_bandwidth}.validate()) p.push_back(q);
-    if (r && *r != env::RateEstimate::kObserver && observer_bandwidth_given)
-      p.push_back("observer_bandwidth takes effect only with the observer, not rate_estimator " + rate_estimator);
     for (const std::string& q : model::validate(params)) p.push_back("params: " + q);
     if (!(duration >= 0)) p.push_back("duration must be >= 0");
     if (stats_every < 1) p.push_back("stats_every must be >= 1");
@@ -371,6 +372,11 @@ class BridgeService {
   Endpoint<cyclone::Reader<rdip_rt_LifecycleRequest>> lifecycle_;
 };
 
+int bad_config(const std::string& what) {
+  std::fprintf(stderr, "hardware_bridge: %s\n", what.c_str());
+  return 2;
+}
+
 }  // namespace
 }  // namespace rdip::bridge
 
@@ -378,59 +384,67 @@ int main(int argc, char** argv) {
   using namespace rdip;
   using namespace rdip::bridge;
   Config c;
+  // Each option's own bounds are checked as it is parsed (the error names the flag); those of one
+  // option against another after the parse; Config::validate() stays behind them.
   CLI::App app{"RDIP hardware bridge: rig UDP <-> Cyclone DDS at 1 kHz", "hardware_bridge"};
   app.add_option("--bind", c.bind, "local address");
-  app.add_option("--port", c.port, "local UDP port (0: any)");
+  app.add_option("--port", c.port, "local UDP port (0: any)")->check(in_range(0, 65535));
   app.add_option("--rig-ip", c.rig_ip, "rig address");
-  app.add_option("--rig-port", c.rig_port, "rig UDP port");
-  app.add_option("--domain", c.domain, "DDS domain");
+  app.add_option("--rig-port", c.rig_port, "rig UDP port")->check(in_range(1, 65535));
+  app.add_option("--domain", c.domain, "DDS domain")->check(in_range(0, 232));
   app.add_option("--topic-prefix", c.topic_prefix, "DDS topic prefix");
-  app.add_option("--rig", c.rig_name, "rig name (DDS key)");
-  app.add_option("--period-ms", c.period_ms, "loop period [ms]");
-  app.add_option("--state-deadline-ms", c.state_deadline_ms, "offered DEADLINE of State [ms]");
-  app.add_option("--command-deadline-ms", c.command_deadline_ms, "requested DEADLINE of Command [ms]");
+  app.add_option("--rig", c.rig_name, "rig name (DDS key)")->check(text_length(1, 32));
+  app.add_option("--period-ms", c.period_ms, "loop period [ms]")->check(in_range(0.1, 100));
+  app.add_option("--state-deadline-ms", c.state_deadline_ms, "offered DEADLINE of State [ms]")->check(above(0));
+  app.add_option("--command-deadline-ms", c.command_deadline_ms, "requested DEADLINE of Command [ms]")->check(above(0));
   app.add_option("--rate-window", c.rate_window,
                  "samples in the rate difference (difference, compensated; and the safety governor's arm speed, "
-                 "whatever the estimate)");
+                 "whatever the estimate)")
+      ->check(in_range(1, rig::RateEstimator::kMaxWindow - 1));
   app.add_option("--rate-estimator", c.rate_estimator,
                  "rates by: difference (windowed backward difference), compensated (its lag removed by the "
                  "model) or observer (model-based, --observer-bandwidth)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::IsMember({"difference", "compensated", "observer"}));
   app.add_option("--observer-bandwidth", c.observer_bandwidth, "the observer's bandwidth [rad/s]")
       ->capture_default_str()
+      ->check(interval(0, estimation::ObserverConfig::kMaxBandwidth, "(]"))
       ->each([&c](const std::string&) { c.observer_bandwidth_given = true; });
   std::string params_file;
   std::vector<std::string> sets;
   app.add_option("--params", params_file, "the model of the rate estimate (YAML, libs/model format; default Table 2)");
   app.add_option("--set", sets, "NAME=VALUE: a model parameter of the rate estimate; repeatable");
-  app.add_option("--u-max", c.safety.u_max, "arm acceleration limit [rad/s^2]");
-  app.add_option("--max-arm-speed", c.safety.max_arm_speed, "arm speed trip [rad/s]");
-  app.add_option("--stop-decel", c.safety.stop_decel, "ramp-to-rest deceleration [rad/s^2]");
-  app.add_option("--stale-timeout-ms", c.safety.stale_timeout, "stale command timeout [ms]")
-      ->transform([](std::string s) { return std::to_string(std::stod(s) * 1e-3); });
-  app.add_option("--link-timeout-ms", c.safety.link_timeout, "telemetry timeout [ms]")
-      ->transform([](std::string s) { return std::to_string(std::stod(s) * 1e-3); });
+  app.add_option("--u-max", c.safety.u_max, "arm acceleration limit [rad/s^2]")->check(interval(0, 1000, "(]"));
+  app.add_option("--max-arm-speed", c.safety.max_arm_speed, "arm speed trip [rad/s]")->check(above(0));
+  app.add_option("--stop-decel", c.safety.stop_decel, "ramp-to-rest deceleration [rad/s^2]")->check(above(0));
+  // Given in ms, kept in seconds (SafetyConfig): converted after the parse.
+  double stale_timeout_ms = c.safety.stale_timeout * 1e3, link_timeout_ms = c.safety.link_timeout * 1e3;
+  app.add_option("--stale-timeout-ms", stale_timeout_ms, "stale command timeout [ms]")->check(above(0));
+  app.add_option("--link-timeout-ms", link_timeout_ms, "telemetry timeout [ms]")->check(above(0));
   app.add_flag("!--no-realtime", c.realtime, "do not request SCHED_FIFO + mlockall");
-  app.add_option("--priority", c.priority, "SCHED_FIFO priority");
+  app.add_option("--priority", c.priority, "SCHED_FIFO priority")->check(in_range(1, 99));  // Linux's SCHED_FIFO range
   int cpu = -1;
-  app.add_option("--cpu", cpu, "pin the 1 kHz loop to this CPU (-1: not pinned)");
+  app.add_option("--cpu", cpu, "pin the 1 kHz loop to this CPU (-1: not pinned)")->check(in_range(-1, CPU_SETSIZE - 1));
   app.add_flag("--autostart", c.autostart, "ACTIVATE at start");
-  app.add_option("--duration", c.duration, "stop after this many seconds (0: until a signal)");
+  app.add_option("--duration", c.duration, "stop after this many seconds (0: until a signal)")->check(finite_at_least(0));
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "hardware_bridge")) return *exit_status;
-  if (!c.realtime && app.get_option("--priority")->count() > 0) {
-    std::fprintf(stderr, "hardware_bridge: --priority takes effect only without --no-realtime\n");
-    return 2;
-  }
+  c.safety.stale_timeout = stale_timeout_ms / 1e3;
+  c.safety.link_timeout = link_timeout_ms / 1e3;
+  if (!c.realtime && app.get_option("--priority")->count() > 0)
+    return bad_config("--priority takes effect only without --no-realtime");
+  if (c.observer_bandwidth_given && c.rate_estimator != "observer")
+    return bad_config("--observer-bandwidth takes effect only with --rate-estimator observer, not " + c.rate_estimator);
+  if (!(c.state_deadline_ms >= c.period_ms))
+    return bad_config("--state-deadline-ms (" + format_number(c.state_deadline_ms) + ") must be >= --period-ms (" +
+                      format_number(c.period_ms) + ")");
+  if (!(c.safety.stop_decel <= c.safety.u_max))
+    return bad_config("--stop-decel (" + format_number(c.safety.stop_decel) + ") must be <= --u-max (" +
+                      format_number(c.safety.u_max) + ")");
   if (auto p = model::params_from_options(params_file, sets, c.params); p)
     c.params = *p;
-  else {
-    std::fprintf(stderr, "hardware_bridge: %s\n", p.message().c_str());
-    return 2;
-  }
-  if (auto p = c.validate(); !p.empty()) {
-    std::fprintf(stderr, "hardware_bridge: %s\n", join_problems(p).c_str());
-    return 2;
-  }
+  else
+    return bad_config(p.message());
+  if (auto p = c.validate(); !p.empty()) return bad_config(join_problems(p));
   std::atomic<bool> stop{false};
   control::install_stop_signals(&stop);
   BridgeService service(c);

@@ -21,30 +21,34 @@ int main(int argc, char** argv) {
   CLI::App app{"rdip learner: TQC fed by the replay buffer, publishing policy versions", "learner"};
   app.set_config("--config", "", "TOML/INI file with any of these options");
   bus::add_bus_options(app, c.bus);
-  app.add_option("--name", c.name, "Name of this learner (its key in credits and metrics)")->capture_default_str();
-  app.add_option("--run-dir", c.run_dir, "Run directory: agent.ckpt, learner.state, policy.rdpol")->required();
+  app.add_option("--name", c.name, "Name of this learner (its key in credits and metrics)")->capture_default_str()->check(text_length(1, 63));
+  app.add_option("--run-dir", c.run_dir, "Run directory: agent.ckpt, learner.state, learner.args, policy.rdpol")->required()->check(text_length(1, 4096));
   app.add_flag("--resume", c.resume, "Continue from the run directory's checkpoint");
   app.add_option("--ep-encoding", ep_encoding, "scalar (obs 10) or onehot (obs 13)")->check(CLI::IsMember({"scalar", "onehot"}))->capture_default_str();
-  app.add_option("--rate-scale", c.rate_scale, "Observation rate factor (recorded in policy.rdpol)")->capture_default_str();
+  app.add_option("--rate-scale", c.rate_scale, "Observation rate factor (recorded in policy.rdpol)")->capture_default_str()->check(above(0));
   app.add_option("--seed", c.tqc.seed, "Agent seed")
       ->capture_default_str()
       ->check(rdip::whole_number());
-  app.add_option("--batch", c.tqc.batch_size, "Minibatch size")->capture_default_str();
-  app.add_option("--actor-hidden", c.tqc.actor_hidden, "Actor hidden layer sizes")->delimiter(',')->capture_default_str();
-  app.add_option("--critic-hidden", c.tqc.critic_hidden, "Critic hidden layer sizes")->delimiter(',')->capture_default_str();
-  app.add_option("--critics", c.tqc.n_critics, "Number of critics N")->capture_default_str();
-  app.add_option("--quantiles", c.tqc.n_quantiles, "Quantiles per critic M")->capture_default_str();
-  app.add_option("--drop", c.tqc.quantiles_to_drop, "Top quantiles dropped per critic d")->capture_default_str();
-  app.add_option("--lr", lr, "Learning rate of actor, critics and entropy coefficient")->capture_default_str();
-  app.add_option("--gamma", c.tqc.gamma, "Discount")->capture_default_str();
-  app.add_option("--tau", c.tqc.tau, "Polyak factor")->capture_default_str();
-  app.add_option("--publish-every", c.publish_every, "Updates per policy version")->capture_default_str();
-  app.add_option("--prefetch", c.prefetch, "Batches requested ahead")->capture_default_str();
-  app.add_option("--checkpoint-every", c.checkpoint_every_s, "Seconds between checkpoints")->capture_default_str();
-  app.add_option("--metrics-every", c.metrics_every_s, "Seconds between metrics")->capture_default_str();
-  app.add_option("--total-steps", c.total_steps, "Stop once the buffer has inserted this many transitions (0: never)")->capture_default_str();
-  app.add_option("--max-updates", c.max_updates, "Stop after this many updates (0: never)")->capture_default_str();
+  app.add_option("--batch", c.tqc.batch_size, "Minibatch size")->capture_default_str()->check(in_range(1, 1024));  // idl kMaxSampleBatch
+  app.add_option("--actor-hidden", c.tqc.actor_hidden, "Actor hidden layer sizes")->delimiter(',')->capture_default_str()->check(finite_at_least(1));
+  app.add_option("--critic-hidden", c.tqc.critic_hidden, "Critic hidden layer sizes")->delimiter(',')->capture_default_str()->check(finite_at_least(1));
+  app.add_option("--critics", c.tqc.n_critics, "Number of critics N")->capture_default_str()->check(finite_at_least(1));
+  app.add_option("--quantiles", c.tqc.n_quantiles, "Quantiles per critic M")->capture_default_str()->check(finite_at_least(1));
+  app.add_option("--drop", c.tqc.quantiles_to_drop, "Top quantiles dropped per critic d (less than --quantiles)")->capture_default_str()->check(finite_at_least(0));
+  app.add_option("--lr", lr, "Learning rate of actor, critics and entropy coefficient")->capture_default_str()->check(above(0));
+  app.add_option("--gamma", c.tqc.gamma, "Discount")->capture_default_str()->check(interval(0, 1, "()"));
+  app.add_option("--tau", c.tqc.tau, "Polyak factor")->capture_default_str()->check(interval(0, 1, "(]"));
+  app.add_option("--publish-every", c.publish_every, "Updates per policy version")->capture_default_str()->check(finite_at_least(1));
+  app.add_option("--prefetch", c.prefetch, "Batches requested ahead")->capture_default_str()->check(in_range(1, 32));
+  app.add_option("--checkpoint-every", c.checkpoint_every_s, "Seconds between checkpoints")->capture_default_str()->check(above(0));
+  app.add_option("--metrics-every", c.metrics_every_s, "Seconds between metrics")->capture_default_str()->check(above(0));
+  app.add_option("--total-steps", c.total_steps, "Stop once the buffer has inserted this many transitions (0: never)")->capture_default_str()->check(whole_number());
+  app.add_option("--max-updates", c.max_updates, "Stop after this many updates (0: never)")->capture_default_str()->check(whole_number());
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "learner")) return *exit_status;
+  if (c.tqc.quantiles_to_drop >= c.tqc.n_quantiles) {
+    std::fprintf(stderr, "learner: --drop (%d) must be less than --quantiles (%d)\n", c.tqc.quantiles_to_drop, c.tqc.n_quantiles);
+    return 2;
+  }
   // What shapes the run (learner.args): every option but those that may change on a resume.
   c.run_options = run_options_of(app, {"--run-dir", "--resume", "--name", "--domain", "--qos-file", "--participant-profile",
                                        "--discovery-server", "--publish-every", "--prefetch", "--checkpoint-every",

@@ -49,29 +49,12 @@ inline void report_error(std::string_view who, std::string_view message) {
   std::fprintf(stderr, "%s\n", line.c_str());
 }
 
-// CLI11 validators for a real-valued option (parse_number: the whole value a number; CLI::Range
-// lets NaN through): `finite_at_least`, finite and not below lo; `in_range`, within [lo, hi];
-// `above`, greater than lo.
-inline CLI::Validator number_check(std::function<bool(double)> ok, std::string says) {
-  return CLI::Validator(
-      [ok = std::move(ok), says = std::move(says)](std::string& s) -> std::string {
-        const std::optional<double> x = parse_number(s);
-        return x && ok(*x) ? "" : says + ", got " + s;
-      },
-      "");
-}
-inline CLI::Validator finite_at_least(double lo) {
-  return number_check([lo](double x) { return std::isfinite(x) && x >= lo; }, "must be a finite number >= " + format_number(lo));
-}
-inline CLI::Validator in_range(double lo, double hi) {
-  return number_check([lo, hi](double x) { return x >= lo && x <= hi; },
-                      "must be in [" + format_number(lo) + ", " + format_number(hi) + "]");
-}
-inline CLI::Validator above(double lo) {
-  return number_check([lo](double x) { return x > lo && std::isfinite(x); }, "must be a number > " + format_number(lo));
-}
-
-// whole_number(): core/command_line.h.
+// The numeric option checks (finite_at_least, in_range, above, interval) and whole_number():
+// core/command_line.h.
+using rdip::above;
+using rdip::finite_at_least;
+using rdip::in_range;
+using rdip::interval;
 using rdip::whole_number;
 
 }  // namespace rdip::cli

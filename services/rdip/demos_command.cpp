@@ -10,6 +10,7 @@
 
 #include "cli.h"
 #include "core/binary_io.h"
+#include "core/format.h"
 #include "deployed_path.h"
 #include "output_file.h"
 #include "core/stop_signal.h"
@@ -159,7 +160,9 @@ void add_demos_command(CLI::App& app, int& exit_code) {
   c->add_option("policy", a->policy, "The prior: an exported policy (.rdpol)")->required();
   c->add_option("--out", a->out, "Demonstrations file to write")->required();
   c->add_flag("--append", a->append, "Add to --out when it exists (its encoding must be the policy's)");
-  c->add_option("--steps", t.steps, "Transitions to add")->capture_default_str();
+  // The bounds are those of mpc::TeacherOptions, env::EnvOptions and mpc::MppiOptions::validate(),
+  // checked here so that the message names the flag.
+  c->add_option("--steps", t.steps, "Transitions to add")->capture_default_str()->check(finite_at_least(1));
   c->add_option("--teacher", a->teacher_kind,
                 "Who labels: planner (the deployed controller refined by MPPI) or deployed (the policy with the LQR "
                 "catch itself, no planning; without --lqr-catch the policy alone)")
@@ -168,22 +171,29 @@ void add_demos_command(CLI::App& app, int& exit_code) {
                 "With --teacher deployed: this policy acts alone and the deployed controller labels its states");
   c->add_flag("--label-only", t.label_only,
               "DAgger: the deployed controller acts and the planner labels the states it visits (for rdip distill)");
-  c->add_option("--episode-steps", e.episode_steps, "Agent steps per episode (10 ms each)")->capture_default_str();
+  c->add_option("--episode-steps", e.episode_steps, "Agent steps per episode (10 ms each)")
+      ->capture_default_str()
+      ->check(finite_at_least(1));
   c->add_option("--start-at-equilibrium", e.start.at_equilibrium,
                 "Fraction of episodes that start at rest near a random equilibrium instead of Eq. (15)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 1));
   c->add_option("--start-at-target", e.start.at_target, "Fraction of episodes that start near their own target")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 1));
   const std::vector<CLI::Option*> near_target = {
       c->add_option("--target-start-angle", e.start.target_angle, "With --start-at-target: angle range [rad]")
-          ->capture_default_str(),
+          ->capture_default_str()
+          ->check(finite_at_least(0)),
       c->add_option("--target-start-rate", e.start.target_rate,
                     "With --start-at-target: rate range [rad/s] (the evaluator's recovery impulses are 4 and 6)")
-          ->capture_default_str()};
+          ->capture_default_str()
+          ->check(finite_at_least(0))};
   c->add_option("--param-spread", e.param_spread,
                 "Each parameter times U(1-S, 1+S) per episode (0.1: +-10 %); the planner and the LQR keep Table 2, "
                 "and the paired run draws its own")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(interval(0, 1, "[)"));
   c->add_option("--seed", e.seed, "Seed of the starts and of the planner's noise")
       ->capture_default_str()
       ->check(whole_number());
@@ -193,20 +203,41 @@ void add_demos_command(CLI::App& app, int& exit_code) {
                   "Plan from the prior alone at every step (no warm start): labels that depend on the state only"),
       c->add_option("--planner-seed", a->planner_seed,
                     "Seed of the planner's noise (default: from --seed); with --label-only, the same states labelled "
-                    "anew")};
+                    "anew")
+          ->check(whole_number())};
   std::vector<CLI::Option*> planning = {
-      c->add_option("--samples", m.samples, "MPPI: sampled input sequences per step")->capture_default_str(),
-      c->add_option("--horizon", m.horizon, "MPPI: agent steps planned ahead")->capture_default_str(),
-      c->add_option("--sigma", m.sigma, "MPPI: noise std on the policy's action (action units)")->capture_default_str(),
+      c->add_option("--samples", m.samples, "MPPI: sampled input sequences per step")
+          ->capture_default_str()
+          ->check(finite_at_least(2)),
+      c->add_option("--horizon", m.horizon, "MPPI: agent steps planned ahead")
+          ->capture_default_str()
+          ->check(finite_at_least(1)),
+      c->add_option("--sigma", m.sigma, "MPPI: noise std on the policy's action (action units)")
+          ->capture_default_str()
+          ->check(above(0)),
       c->add_option("--temperature", m.temperature, "MPPI: softmax temperature in standard deviations of the scores")
-          ->capture_default_str(),
-      c->add_option("--iterations", m.iterations, "MPPI: plan refinements per step")->capture_default_str(),
-      c->add_option("--knot-steps", m.knot_steps, "MPPI: agent steps between noise knots")->capture_default_str()};
+          ->capture_default_str()
+          ->check(above(0)),
+      c->add_option("--iterations", m.iterations, "MPPI: plan refinements per step")
+          ->capture_default_str()
+          ->check(finite_at_least(1)),
+      c->add_option("--knot-steps", m.knot_steps, "MPPI: agent steps between noise knots")
+          ->capture_default_str()
+          ->check(finite_at_least(1))};
   c->add_flag("--lqr-catch", t.lqr_catch, "The deployed controller: the LQR catches near the target (as rdip train --lqr-catch)");
   std::vector<CLI::Option*> catching = add_catch_options(*c, t.catch_options, "With --lqr-catch: ");
-  c->add_option("--save-every", a->save_every, "Seconds between saves of --out")->capture_default_str();
+  c->add_option("--save-every", a->save_every, "Seconds between saves of --out (0: after every episode)")
+      ->capture_default_str()
+      ->check(finite_at_least(0));
   planning.insert(planning.end(), planning_flags.begin(), planning_flags.end());
   c->callback([a, catching, planning, near_target, &exit_code] {
+    const env::StartDistribution& start = a->teacher.env.start;
+    if (start.at_equilibrium + start.at_target > 1) {
+      report_error(kWho, "--start-at-equilibrium (" + format_number(start.at_equilibrium) + ") + --start-at-target (" +
+                             format_number(start.at_target) + ") must be at most 1");
+      exit_code = kBadInput;
+      return;
+    }
     for (const CLI::Option* o : near_target)
       if (a->teacher.env.start.at_target == 0 && o->count() > 0) {
         report_error(kWho, o->get_name() + " takes effect only with --start-at-target");

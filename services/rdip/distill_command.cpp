@@ -94,12 +94,18 @@ void add_distill_command(CLI::App& app, int& exit_code) {
                 "may differ: e.g. labels with and without --param-spread)")
       ->required()->delimiter(',');
   c->add_option("--out", a->out, "Policy file to write (must not exist)")->required();
-  c->add_option("--epochs", o.epochs, "Passes over the labels")->capture_default_str();
-  c->add_option("--batch", o.batch_size, "Labels per minibatch")->capture_default_str();
-  c->add_option("--lr", o.lr, "Adam's learning rate")->capture_default_str();
-  c->add_option("--holdout", o.holdout, "Share of the labels held out to pick the best epoch by")->capture_default_str();
+  // The bounds are tqc::DistillOptions::validate()'s, checked here so that a bad value is refused
+  // naming the flag before the policy and the demonstrations are read.
+  c->add_option("--epochs", o.epochs, "Passes over the labels")->capture_default_str()->check(finite_at_least(1));
+  c->add_option("--batch", o.batch_size, "Labels per minibatch")->capture_default_str()->check(finite_at_least(1));
+  c->add_option("--lr", o.lr, "Adam's learning rate")->capture_default_str()->check(interval(0, 1, "()"));
+  c->add_option("--holdout", o.holdout, "Share of the labels held out to pick the best epoch by")
+      ->capture_default_str()
+      ->check(interval(0, 1, "()"));
   c->add_option("--holdout-block", o.holdout_block,
-                "Consecutive labels held out together (an episode's are alike; 1: one by one)")->capture_default_str();
+                "Consecutive labels held out together (an episode's are alike; 1: one by one)")
+      ->capture_default_str()
+      ->check(finite_at_least(1));
   c->add_option("--keep", a->keep, "Which epoch's weights to write: best (held-out error) or last")
       ->check(CLI::IsMember({"best", "last"}))->capture_default_str();
   c->add_option("--seed", o.seed, "Seed of the hold-out draw, the shuffles and the mirror draws")

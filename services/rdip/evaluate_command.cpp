@@ -157,6 +157,11 @@ void plot_heatmap(const std::filesystem::path& dir, const std::string& csv, cons
   run_gnuplot(script.string(), kWho, (dir / (stem + ".png")).string());
 }
 
+// Any finite number (the impulses: either sign).
+CLI::Validator finite_number() {
+  return rdip::number_check([](double x) { return std::isfinite(x); }, "must be a finite number");
+}
+
 // The deployed-path options, checked here so that the message names the flag.
 Status apply_deployed_path(const EvaluateArgs& a, env::EnvOptions& e) {
   if (auto st = apply_deployed_path(a.path, e); !st) return st;
@@ -256,21 +261,38 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
   c->footer("Exit status: 0 done; 2 bad input; 1 the report could not be written; 4 below --min-success, --min-reward or --min-robust-success.");
   c->add_option("policy", a->policy, "Exported policy file (.rdpol)")->required();
   c->add_option("--out-dir", a->out_dir, "Write report.json, matrix.csv and heatmap.png here (and per robustness condition)");
-  c->add_option("--trials", a->eval.trials, "Trials per transition, hold and recovery case")->capture_default_str();
-  c->add_option("--reward-episodes", a->eval.reward_episodes, "Eq. (15) episodes for the mean reward")->capture_default_str();
+  // The bounds are eval::EvalOptions::validate()'s, checked here so that the message names the flag.
+  c->add_option("--trials", a->eval.trials, "Trials per transition, hold and recovery case")
+      ->capture_default_str()
+      ->check(in_range(1, 100000));
+  c->add_option("--reward-episodes", a->eval.reward_episodes, "Eq. (15) episodes for the mean reward")
+      ->capture_default_str()
+      ->check(in_range(1, 10000000));
   c->add_option("--seed", a->eval.seed, "Seed of the start perturbations and episodes")
       ->capture_default_str()
       ->check(whole_number());
-  c->add_option("--angle-tol", a->eval.tolerance.angle, "Success: |wrapped angle error| [rad]")->capture_default_str();
-  c->add_option("--rate-tol", a->eval.tolerance.rate, "Success: |alpha'|, |beta'| [rad/s]")->capture_default_str();
-  c->add_option("--max-arm-speed", a->eval.env.limits.max_arm_speed, "Arm speed limit that fails a trial [rad/s]")->capture_default_str();
-  c->add_option("--impulse-dalpha", a->eval.impulse_dalpha, "Recovery: the impulse added to alpha' [rad/s]")->capture_default_str();
-  c->add_option("--impulse-dbeta", a->eval.impulse_dbeta, "Recovery: the impulse added to beta' [rad/s]")->capture_default_str();
+  c->add_option("--angle-tol", a->eval.tolerance.angle, "Success: |wrapped angle error| [rad]")
+      ->capture_default_str()
+      ->check(above(0));
+  c->add_option("--rate-tol", a->eval.tolerance.rate, "Success: |alpha'|, |beta'| [rad/s]")
+      ->capture_default_str()
+      ->check(above(0));
+  c->add_option("--max-arm-speed", a->eval.env.limits.max_arm_speed, "Arm speed limit that fails a trial [rad/s]")
+      ->capture_default_str()
+      ->check(finite_at_least(0));
+  c->add_option("--impulse-dalpha", a->eval.impulse_dalpha, "Recovery: the impulse added to alpha' [rad/s]")
+      ->capture_default_str()
+      ->check(finite_number());
+  c->add_option("--impulse-dbeta", a->eval.impulse_dbeta, "Recovery: the impulse added to beta' [rad/s]")
+      ->capture_default_str()
+      ->check(finite_number());
   c->add_option("--impulse-spread", a->eval.impulse_spread,
                 "Recovery: each trial's impulse times U(1-S, 1+S) (0: the stated impulses)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 1));
   c->add_option("--recover-s", a->eval.recover_s, "Recovery: back within tolerance by this long after the impulse [s]")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(interval(0, 3600, "(]"));
   c->add_option("--params", a->params_path, "Model parameter YAML (robustness: evaluate off the training model)");
   c->add_option("--set", a->sets, "NAME=VALUE model parameter override; repeatable");
   c->add_option("--reward", a->eval.env.reward,
@@ -285,9 +307,11 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
                 "With --lqr-catch: the LQR's six state weights (theta, alpha, beta, theta', alpha', beta'), as the "
                 "controller service's --lqr-q")
       ->expected(6)
+      ->check(finite_at_least(0))
       ->needs(lqr_catch);
   c->add_option("--lqr-r", a->eval.lqr.r, "With --lqr-catch: the LQR's input weight, as the controller service's --lqr-r")
       ->capture_default_str()
+      ->check(above(0))
       ->needs(lqr_catch);
   add_deployed_path_options(*c, a->path);
   auto* plan = c->add_flag("--plan", a->plan,
@@ -295,15 +319,19 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
                            "at every step by a fresh MPPI plan with itself as the prior, from the state it measures, on "
                            "the nominal model (mpc/planned_controller.h; costly: samples x horizon model and policy "
                            "steps per step)");
-  mpc::MppiOptions& m = a->planning;
-  c->add_option("--plan-samples", m.samples, "With --plan: sampled input sequences per step")->capture_default_str()->needs(plan);
-  c->add_option("--plan-horizon", m.horizon, "With --plan: agent steps planned ahead")->capture_default_str()->needs(plan);
-  c->add_option("--plan-sigma", m.sigma, "With --plan: noise std on the action (action units)")->capture_default_str()->needs(plan);
+  mpc::MppiOptions& m = a->planning;  // the bounds: mpc::MppiOptions::validate()'s
+  c->add_option("--plan-samples", m.samples, "With --plan: sampled input sequences per step")
+      ->capture_default_str()->check(finite_at_least(2))->needs(plan);
+  c->add_option("--plan-horizon", m.horizon, "With --plan: agent steps planned ahead")
+      ->capture_default_str()->check(finite_at_least(1))->needs(plan);
+  c->add_option("--plan-sigma", m.sigma, "With --plan: noise std on the action (action units)")
+      ->capture_default_str()->check(above(0))->needs(plan);
   c->add_option("--plan-temperature", m.temperature, "With --plan: softmax temperature in standard deviations of the scores")
-      ->capture_default_str()->needs(plan);
-  c->add_option("--plan-iterations", m.iterations, "With --plan: plan refinements per step")->capture_default_str()->needs(plan);
+      ->capture_default_str()->check(above(0))->needs(plan);
+  c->add_option("--plan-iterations", m.iterations, "With --plan: plan refinements per step")
+      ->capture_default_str()->check(finite_at_least(1))->needs(plan);
   c->add_option("--plan-threads", a->eval.plan_threads, "With --plan: threads planning a step's instances (the result does not depend on it)")
-      ->capture_default_str()->needs(plan);
+      ->capture_default_str()->check(finite_at_least(1))->needs(plan);
   c->add_option("--param-spread", a->param_spread, "Each parameter times U(1-S, 1+S) per trial (0.1: +-10 %)")->capture_default_str();
   auto* robust = c->add_flag("--robustness", a->robustness,
                              "Also the matrix and recovery under: nominal, params +-10 %, encoders, latency 1 ms, 2 ms, all combined");

@@ -13,6 +13,7 @@
 
 #include "apg/apg.h"
 #include "core/binary_io.h"
+#include "core/format.h"
 #include "cli.h"
 #include "deployed_path.h"
 #include "finetune_args.h"
@@ -42,16 +43,8 @@ int run_finetune(const FinetuneArgs& a) {
   if (a.method == "shac") return run_finetune_shac(a);
   const std::string state_path = a.out + ".es", curve_path = a.out + ".csv";
   if (const std::string p = run_files_problem(a, state_path); !p.empty()) return report_error(kWho, p), kBadInput;
-  if (a.iterations < 1 || a.episodes < 1 || a.episode_steps < 1 || a.validate_every < 1 || a.validate_episodes < 1)
-    return report_error(kWho, "--iterations, --episodes, --episode-steps, --validate-every and --validate-episodes "
-                              "must be >= 1"),
-           kBadInput;
-  if (!(a.at_equilibrium >= 0 && a.at_target >= 0 && a.at_equilibrium + a.at_target <= 1))
-    return report_error(kWho, "--start-at-equilibrium and --start-at-target must be >= 0 and add up to at most 1"),
-           kBadInput;
   if (a.method == "apg" && a.lqr_catch)
     return report_error(kWho, "--method apg differentiates the policy alone: drop --lqr-catch"), kBadInput;
-  if (!(a.adjoint_clip >= 0)) return report_error(kWho, "--adjoint-clip must be >= 0 (0: off)"), kBadInput;
   auto loaded = tqc::Policy::load(a.policy);
   if (!loaded) return report_error(kWho, loaded.message()), kBadInput;
   eval::EvalOptions train = objective_options(a, a.episodes, a.episode_steps, a.at_equilibrium);
@@ -215,8 +208,12 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
               "Continue the run whose state is OUT.es (the parameters, the start, Adam's moments and the iteration) "
               "or OUT.shac, with the run's options (saved in OUT.args and checked; only --iterations and --threads "
               "may change): the run an uninterrupted one would have been");
+  // The bounds are those of es::EsOptions, apg::RolloutOptions, apg::ShacOptions and
+  // eval::EvalOptions::validate() (the episodes: reward_episodes), checked here so that the message
+  // names the flag.
   c->add_option("--iterations", a->iterations, "Iterations to run in all (a resumed run counts the earlier ones)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finite_at_least(1));
   c->add_option("--method", a->method,
                 "es: evolution strategies (antithetic pairs on common episodes); apg: the exact gradient of the "
                 "return through the model and the network (libs/apg; the policy alone, the exact state); shac: "
@@ -224,51 +221,73 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"es", "apg", "shac"}))->capture_default_str();
   c->add_option("--adjoint-clip", a->adjoint_clip,
                 "With --method apg: cap on each episode's adjoint |dJ/dx| (0: the exact gradient)")
-      ->capture_default_str();
-  c->add_option("--window", a->window, "With --method shac: agent steps per update")->capture_default_str();
+      ->capture_default_str()
+      ->check(finite_at_least(0));
+  c->add_option("--window", a->window, "With --method shac: agent steps per update")
+      ->capture_default_str()
+      ->check(finite_at_least(1));
   c->add_option("--warmup", a->warmup, "With --method shac: critic-only iterations before the actor learns")
-      ->capture_default_str();
-  c->add_option("--actor-lr", a->actor_lr, "With --method shac: Adam's step on the actor")->capture_default_str();
-  c->add_option("--critic-lr", a->critic_lr, "With --method shac: Adam's step on the critic")->capture_default_str();
+      ->capture_default_str()
+      ->check(finite_at_least(0));
+  c->add_option("--actor-lr", a->actor_lr, "With --method shac: Adam's step on the actor")
+      ->capture_default_str()
+      ->check(finite_at_least(0));
+  c->add_option("--critic-lr", a->critic_lr, "With --method shac: Adam's step on the critic")
+      ->capture_default_str()
+      ->check(above(0));
   c->add_option("--gamma", a->gamma, "With --method shac: discount of the windows' returns and the critic's values")
-      ->capture_default_str();
-  c->add_option("--pairs", o.pairs, "Antithetic pairs of perturbations per iteration")->capture_default_str();
-  c->add_option("--sigma", o.sigma, "Std of the parameter perturbation")->capture_default_str();
-  c->add_option("--lr", o.lr, "Adam's step on the parameters")->capture_default_str();
+      ->capture_default_str()
+      ->check(interval(0, 1, "(]"));
+  c->add_option("--pairs", o.pairs, "Antithetic pairs of perturbations per iteration")
+      ->capture_default_str()
+      ->check(finite_at_least(1));
+  c->add_option("--sigma", o.sigma, "Std of the parameter perturbation")->capture_default_str()->check(above(0));
+  c->add_option("--lr", o.lr, "Adam's step on the parameters")->capture_default_str()->check(above(0));
   c->add_option("--anchor-decay", o.anchor_decay, "Pull toward the start policy's parameters (0: none)")
-      ->capture_default_str();
-  c->add_option("--threads", o.threads, "Workers evaluating perturbations at once")->capture_default_str();
+      ->capture_default_str()
+      ->check(finite_at_least(0));
+  c->add_option("--threads", o.threads, "Workers evaluating perturbations at once")
+      ->capture_default_str()
+      ->check(in_range(1, 256));
   c->add_option("--seed", o.seed, "Seed of the perturbations and of the training episodes")
       ->capture_default_str()
       ->check(whole_number());
   c->add_option("--episodes", a->episodes, "Episodes per evaluation (the same for every perturbation of an iteration)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(1, 10000000));
   c->add_option("--episode-steps", a->episode_steps, "Agent steps per training episode (10 ms each)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finite_at_least(1));
   c->add_option("--start-at-equilibrium", a->at_equilibrium,
                 "Share of the training episodes that start at rest near a random equilibrium (the matrix's starts)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 1));
   c->add_option("--start-at-target", a->at_target,
                 "Share of the training episodes that start near their own target (holds and recoveries)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(0, 1));
   c->add_option("--target-start-rate", a->target_rate,
                 "With --start-at-target: rates within +- this [rad/s] (the evaluator's impulses are 4 and 6)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finite_at_least(0));
   c->add_flag("--lqr-catch", a->lqr_catch, "Optimise the deployed controller (the policy with the LQR catch)");
   add_deployed_path_options(*c, a->path);
   c->add_option("--param-spread", a->param_spread,
                 "Training episodes: each parameter times U(1-S, 1+S) per episode (0.1: +-10 %; validation keeps Table 2)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(interval(0, 1, "[)"));
   c->add_option("--keep", a->keep,
                 "Which iterate OUT holds: best (the best validation so far) or last (the last validated one, e.g. "
                 "when the training episodes are not the validation's)")
       ->check(CLI::IsMember({"best", "last"}))->capture_default_str();
   c->add_option("--validate-every", a->validate_every, "Iterations between validations (and state saves)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finite_at_least(1));
   c->add_option("--validate-episodes", a->validate_episodes,
                 "Eq. (15) episodes of 10 s of the validation reward (their own seed; through the training's "
                 "--encoders and --latency-ms, on Table 2)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(1, 10000000));
   c->callback([a, c, &exit_code] {
     // An option of another method is refused, not ignored.
     const std::vector<std::pair<const char*, std::vector<std::string>>> only = {
@@ -283,6 +302,12 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
         exit_code = kBadInput;
         return;
       }
+    if (a->at_equilibrium + a->at_target > 1) {
+      report_error(kWho, "--start-at-equilibrium (" + format_number(a->at_equilibrium) + ") + --start-at-target (" +
+                             format_number(a->at_target) + ") must be at most 1");
+      exit_code = kBadInput;
+      return;
+    }
     a->run_options = finetune_run_options(*c, *a);
     exit_code = run_finetune(*a);
   });

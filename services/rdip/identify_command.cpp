@@ -207,9 +207,17 @@ void add_identify_command(CLI::App& app, int& exit_code) {
   c->add_option("--set", a->sets, "NAME=VALUE: a measured value; repeatable");
   c->add_option("--fix", a->fix, "Keep this parameter at its start value in the fit; repeatable");
   c->add_flag("--no-fit", a->no_fit, "Least squares only (no trajectory fit)");
-  c->add_option("--cutoff-hz", a->derivatives.cutoff_hz, "Low-pass corner before differentiating [Hz]")->capture_default_str();
-  c->add_option("--segment", a->fit.segment, "Fit: simulated segment length [s]")->capture_default_str();
-  c->add_option("--max-iterations", a->fit.max_iterations, "Fit: Ceres iterations")->capture_default_str();
+  // The bounds of sysid::DerivativeOptions and FitOptions (the cutoff's upper one, below Nyquist,
+  // depends on the recording), checked here so that the message names the flag.
+  c->add_option("--cutoff-hz", a->derivatives.cutoff_hz, "Low-pass corner before differentiating [Hz] (0: no filter)")
+      ->capture_default_str()
+      ->check(finite_at_least(0));
+  c->add_option("--segment", a->fit.segment, "Fit: simulated segment length [s]")
+      ->capture_default_str()
+      ->check(above(0.02));
+  c->add_option("--max-iterations", a->fit.max_iterations, "Fit: Ceres iterations")
+      ->capture_default_str()
+      ->check(finite_at_least(0));
   c->add_option("--threshold", a->ident.threshold, "Relative standard error below which a parameter counts as determined")
       ->capture_default_str()
       ->check(above(0));

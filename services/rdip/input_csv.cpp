@@ -35,16 +35,7 @@ std::vector<std::string_view> split_cells(std::string_view line) {
 
 }  // namespace
 
-std::optional<double> parse_number(std::string_view text) {
-  text = trim(text);
-  // from_chars rejects a leading '+', which hand-written files do use.
-  if (text.size() > 1 && text.front() == '+' && text[1] != '-') text.remove_prefix(1);
-  double v;
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, v);
-  if (text.empty() || ec != std::errc() || ptr != end) return std::nullopt;
-  return v;
-}
+std::optional<double> parse_number(std::string_view text) { return number_in(trim(text)); }
 
 Result<model::InputSignal> parse_input_csv(std::string_view text, std::string_view source,
                                            double dt) {

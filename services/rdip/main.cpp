@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli.h"
+#include "core/version.h"
 #include "demos_command.h"
 #include "distill_command.h"
 #include "finetune_command.h"
@@ -20,7 +21,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"Rotary double-inverted pendulum: simulator and RL training system.", "rdip"};
-  app.set_version_flag("--version", "rdip " RDIP_VERSION);
+  app.set_version_flag("--version", std::string("rdip ") + rdip::kVersion);
   int exit_code = rdip::cli::kOk;
   rdip::cli::add_sim_command(app, exit_code);
   rdip::cli::add_train_command(app, exit_code);

@@ -202,6 +202,16 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
     report_error(kWho, join_problems(problems));
     return kBadInput;
   }
+  // The plane's own participant first: a bus it cannot join writes nothing into the run directory.
+  bus::BusOptions mo;
+  mo.domain_id = l.domain;
+  mo.name = "rdip_train";
+  mo.discovery_server = l.discovery_server;
+  auto monitor = PlaneMonitor::create(mo);
+  if (!monitor) {
+    report_error(kWho, monitor.message());
+    return kBadInput;
+  }
   if (!before_start()) return kOutputFailed;
   std::error_code ec;
   fs::create_directories(p.logs, ec);
@@ -265,15 +275,6 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
     p.children.push_back({Role::kWorker, "sim_worker/" + std::to_string(k), with_bus(w)});
   }
 
-  bus::BusOptions mo;
-  mo.domain_id = l.domain;
-  mo.name = "rdip_train";
-  mo.discovery_server = l.discovery_server;
-  auto monitor = PlaneMonitor::create(mo);
-  if (!monitor) {
-    report_error(kWho, monitor.message());
-    return kBadInput;
-  }
   g_stop.store(false);
   std::signal(SIGINT, on_plane_signal);
   std::signal(SIGTERM, on_plane_signal);

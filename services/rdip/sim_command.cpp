@@ -86,14 +86,19 @@ Result<SimRun> prepare(const SimArgs& args) {
   o.cvode.atol = args.atol;
   if (args.tolerances_given && o.integrator != model::Integrator::kCvode)
     return Error{"--rtol and --atol apply to --integrator cvode only"};
+  // The grids, naming the flags (each is > 0 and finite: checked as the command line was read).
+  auto off_grid = [](const char* what, double span, const char* of, double step) {
+    return Error{std::string(what) + " (" + format_number(span) + " s) must be a multiple of " + of + " (" +
+                 format_number(step) + " s)"};
+  };
+  if (model::whole_steps(o.sample, o.dt) < 1) return off_grid("--sample", o.sample, "--dt", o.dt);
+  if (model::whole_steps(o.duration, o.dt) < 1) return off_grid("--duration", o.duration, "--dt", o.dt);
+  // simulate() would stop at the last whole sample; the promise here is a row at the duration.
+  if (model::whole_steps(o.duration, o.sample) < 0) return off_grid("--duration", o.duration, "--sample", o.sample);
   // The options alone first (with a stand-in input that is always valid), so that a bad --dt is
   // reported as such and not as every input time failing to be a multiple of it.
   if (auto problems = model::validate(o, {{0.0, 0.0}}); !problems.empty())
     return Error{model::join_problems(problems)};
-  // simulate() would stop at the last whole sample; the promise here is a row at the duration.
-  if (model::whole_steps(o.duration, o.sample) < 0)
-    return Error{"duration (" + format_number(o.duration) + " s) must be a multiple of sample (" +
-                 format_number(o.sample) + " s)"};
 
   auto x0 = parse_x0(args.x0);
   if (!x0) return Error{x0.message()};
@@ -199,21 +204,27 @@ void add_sim_command(CLI::App& app, int& exit_code) {
       "Held-input CSV: header with columns u and t (or t_start), any order; each u is held from "
       "its time (a multiple of --dt, the first 0) until the next row's time");
   u->excludes(input);
+  // The bounds are model::validate(SimOptions)'s, checked here so that the message names the flag.
   sim->add_option("--duration", args->duration, "Simulated time [s], a multiple of --sample")
-      ->required();
+      ->required()
+      ->check(above(0));
   sim->add_option("--dt", args->dt, "Integration step [s] (RK4; the input grid for CVODE)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(above(0));
   sim->add_option("--sample", args->sample,
                   "Output period [s], a multiple of --dt that divides the duration; rows at "
                   "t = 0, sample, 2 sample, ... up to and including the duration")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(above(0));
   sim->add_option("--integrator", args->integrator, "rk4 (the paper's) or cvode (the reference)")
       ->check(CLI::IsMember({"rk4", "cvode"}))
       ->capture_default_str();
   CLI::Option* rtol = sim->add_option("--rtol", args->rtol, "CVODE relative tolerance")
-                          ->capture_default_str();
+                          ->capture_default_str()
+                          ->check(above(0));
   CLI::Option* atol = sim->add_option("--atol", args->atol, "CVODE absolute tolerance")
-                          ->capture_default_str();
+                          ->capture_default_str()
+                          ->check(above(0));
   sim->add_option("--params", args->params_path,
                   "Parameter YAML (NAME: value, over the Table 2 defaults)");
   sim->add_option("--set", args->sets,

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "bus/cli.h"
 #include "cli.h"
 #include "core/binary_io.h"
 #include "core/stop_signal.h"
@@ -112,51 +113,51 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   c->add_option("--workers", a.workers, "Run the DDS training plane with this many simulation worker processes");
   c->add_flag("--resume", a.resume, "Continue the run in --run-dir from its last checkpoint, with its saved options");
   c->add_option("--run-dir", a.run_dir, "Run directory: progress.csv, checkpoints, policy.rdpol")->required();
-  t.steps = c->add_option("--steps", a.steps, "Total environment transitions (may be raised on --resume)")->capture_default_str();
+  t.steps = c->add_option("--steps", a.steps, "Total environment transitions (may be raised on --resume)")->check(finite_at_least(1))->capture_default_str();
   auto shaping = [&](CLI::Option* o) { t.run_shaping.push_back(o->capture_default_str()); };
-  shaping(c->add_option("--envs", a.envs, "Environments stepped together"));
+  shaping(c->add_option("--envs", a.envs, "Environments stepped together")->check(finite_at_least(1)));
   shaping(c->add_option("--seed", a.seed, "Seed of environments (instance k uses seed + k) and agent")
               ->check(whole_number()));
-  shaping(c->add_option("--learning-starts", a.learning_starts, "Transitions with uniform random actions before learning"));
-  shaping(c->add_option("--updates-per-step", a.updates_per_step, "TQC updates per environment transition"));
-  shaping(c->add_option("--buffer", a.buffer, "Replay capacity [transitions]"));
+  shaping(c->add_option("--learning-starts", a.learning_starts, "Transitions with uniform random actions before learning")->check(whole_number()));
+  shaping(c->add_option("--updates-per-step", a.updates_per_step, "TQC updates per environment transition")->check(interval(0, 64, "(]")));
+  shaping(c->add_option("--buffer", a.buffer, "Replay capacity [transitions]")->check(finite_at_least(1)));
   shaping(c->add_flag("--prioritized", a.prioritized,
                       "Proportional prioritized replay (Schaul et al. 2016) instead of uniform sampling"));
   auto per = [&](CLI::Option* o) { shaping(o), t.per.push_back(o); };
-  per(c->add_option("--per-alpha", a.per_alpha, "With --prioritized: priority exponent alpha, P(i) ~ p_i^alpha"));
-  per(c->add_option("--per-beta", a.per_beta, "With --prioritized: importance-sampling exponent beta at the start"));
+  per(c->add_option("--per-alpha", a.per_alpha, "With --prioritized: priority exponent alpha, P(i) ~ p_i^alpha")->check(in_range(0, 1)));
+  per(c->add_option("--per-beta", a.per_beta, "With --prioritized: importance-sampling exponent beta at the start")->check(in_range(0, 1)));
   per(c->add_option("--per-beta-updates", a.per_beta_updates,
-                    "With --prioritized: learner updates over which beta rises linearly to 1"));
-  per(c->add_option("--per-eps", a.per_eps, "With --prioritized: p_i = |TD error| + eps"));
-  shaping(c->add_option("--batch", a.batch, "Minibatch size"));
-  shaping(c->add_option("--actor-hidden", a.actor_hidden, "Actor hidden layer sizes, e.g. 256,256")->delimiter(','));
-  shaping(c->add_option("--critic-hidden", a.critic_hidden, "Critic hidden layer sizes, e.g. 256,256")->delimiter(','));
-  shaping(c->add_option("--critics", a.critics, "Number of critics N"));
-  shaping(c->add_option("--quantiles", a.quantiles, "Quantiles per critic M"));
-  shaping(c->add_option("--drop", a.drop, "Top quantiles dropped per critic d"));
-  shaping(c->add_option("--lr", a.lr, "Learning rate of actor (unless --actor-lr), critics and entropy coefficient"));
+                    "With --prioritized: learner updates over which beta rises linearly to 1")->check(finite_at_least(1)));
+  per(c->add_option("--per-eps", a.per_eps, "With --prioritized: p_i = |TD error| + eps")->check(above(0)));
+  shaping(c->add_option("--batch", a.batch, "Minibatch size")->check(finite_at_least(1)));
+  shaping(c->add_option("--actor-hidden", a.actor_hidden, "Actor hidden layer sizes, e.g. 256,256")->check(finite_at_least(1))->delimiter(','));
+  shaping(c->add_option("--critic-hidden", a.critic_hidden, "Critic hidden layer sizes, e.g. 256,256")->check(finite_at_least(1))->delimiter(','));
+  shaping(c->add_option("--critics", a.critics, "Number of critics N")->check(finite_at_least(1)));
+  shaping(c->add_option("--quantiles", a.quantiles, "Quantiles per critic M")->check(finite_at_least(1)));
+  shaping(c->add_option("--drop", a.drop, "Top quantiles dropped per critic d")->check(finite_at_least(0)));
+  shaping(c->add_option("--lr", a.lr, "Learning rate of actor (unless --actor-lr), critics and entropy coefficient")->check(above(0)));
   shaping(c->add_option("--actor-lr", a.actor_lr,
-                        "--local: the actor's learning rate, where it should differ from --lr (0: --lr)"));
-  shaping(c->add_option("--gamma", a.gamma, "Discount"));
-  shaping(c->add_option("--tau", a.tau, "Polyak factor of the target critics"));
+                        "--local: the actor's learning rate, where it should differ from --lr (0: --lr)")->check(finite_at_least(0)));
+  shaping(c->add_option("--gamma", a.gamma, "Discount")->check(interval(0, 1, "()")));
+  shaping(c->add_option("--tau", a.tau, "Polyak factor of the target critics")->check(interval(0, 1, "(]")));
   shaping(c->add_option("--target-entropy", a.target_entropy,
                         "Entropy the automatic coefficient aims for: a number, or auto (-dim(A) = -1)"));
   shaping(c->add_option("--ep-encoding", a.ep_encoding, "Target EP in the observation: scalar (Eq. 13 as printed) or onehot")
               ->check(CLI::IsMember({"scalar", "onehot"})));
   shaping(c->add_option("--reward", a.reward, "Eq. (16) corrected (ERRATA.md) or printed")
               ->check(CLI::IsMember({"corrected", "printed"})));
-  shaping(c->add_option("--rate-scale", a.rate_scale, "Factor on the rates in the observation"));
-  shaping(c->add_option("--max-arm-speed", a.max_arm_speed, "Arm speed limit that terminates an episode [rad/s]; 0 disables"));
+  shaping(c->add_option("--rate-scale", a.rate_scale, "Factor on the rates in the observation")->check(above(0)));
+  shaping(c->add_option("--max-arm-speed", a.max_arm_speed, "Arm speed limit that terminates an episode [rad/s]; 0 disables")->check(finite_at_least(0)));
   shaping(c->add_option("--start-at-equilibrium", a.start_at_equilibrium,
-                        "Fraction of episodes that start at rest near a random equilibrium instead of Eq. (15)"));
+                        "Fraction of episodes that start at rest near a random equilibrium instead of Eq. (15)")->check(in_range(0, 1)));
   shaping(c->add_option("--start-at-target", a.start_at_target,
                         "Fraction of episodes that start near their own target (a hold), within "
-                        "--target-start-angle and --target-start-rate"));
-  t.near_target = {c->add_option("--target-start-angle", a.target_start_angle, "With --start-at-target: angle range [rad]"),
-                   c->add_option("--target-start-rate", a.target_start_rate, "With --start-at-target: rate range [rad/s]")};
+                        "--target-start-angle and --target-start-rate")->check(in_range(0, 1)));
+  t.near_target = {c->add_option("--target-start-angle", a.target_start_angle, "With --start-at-target: angle range [rad]")->check(finite_at_least(0)),
+                   c->add_option("--target-start-rate", a.target_start_rate, "With --start-at-target: rate range [rad/s]")->check(finite_at_least(0))};
   for (CLI::Option* o : t.near_target) shaping(o);
   shaping(c->add_option("--fixed-target", a.fixed_target,
-                        "Train toward this EP (0..3) only, for experiments; -1: a random EP every episode"));
+                        "Train toward this EP (0..3) only, for experiments; -1: a random EP every episode")->check(in_range(-1, 3)));
   shaping(c->add_flag("--encoders", a.encoders,
                       "Observe through the rig's encoders (20000/8192/4096 counts, the bridge's rate estimator)"));
   shaping(c->add_option("--rates", a.rates,
@@ -164,18 +165,18 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
                         "difference or compensated"));
   shaping(c->add_option("--latency-ms", a.latency_ms, "The new action takes effect this many ms into each 10 ms step"));
   shaping(c->add_option("--param-spread", a.param_spread,
-                        "Domain randomisation: each parameter times U(1-S, 1+S) per episode (0.1: +-10 %)"));
+                        "Domain randomisation: each parameter times U(1-S, 1+S) per episode (0.1: +-10 %)")->check(interval(0, 1, "[)")));
   shaping(c->add_option("--init-from", a.init_from,
                         "--local: start from the agent of another run (a run directory or agent.ckpt), "
                         "with an empty replay store (checked at the start; --resume does not read it again); "
                         "or from an exported policy (.rdpol): its actor, fresh critics")
               ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path"));
   t.init_log_std = c->add_option("--init-log-std", a.init_log_std,
-                                 "With --init-from POLICY.rdpol: the actor's log std to start from (the file has none)");
+                                 "With --init-from POLICY.rdpol: the actor's log std to start from (the file has none)")->check(in_range(-20, 2));
   shaping(t.init_log_std);
   shaping(c->add_option("--actor-freeze", a.actor_freeze,
-                        "--local: the first N updates train the critics only (fresh critics for a loaded policy)"));
-  shaping(c->add_option("--initial-alpha", a.initial_alpha, "Entropy coefficient to start from"));
+                        "--local: the first N updates train the critics only (fresh critics for a loaded policy)")->check(whole_number()));
+  shaping(c->add_option("--initial-alpha", a.initial_alpha, "Entropy coefficient to start from")->check(above(0)));
   shaping(c->add_flag("--fixed-alpha", a.fixed_alpha,
                       "--local: keep the entropy coefficient where it starts (--initial-alpha, or a checkpoint's own; no automatic tuning)"));
   // Absolute, so that the saved command resumes from any directory.
@@ -184,11 +185,11 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
               ->delimiter(',')
               ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path"));
   t.demo_fraction = c->add_option("--demo-fraction", a.demo_fraction,
-                                  "With --demos: fraction of each minibatch drawn from the demonstrations");
+                                  "With --demos: fraction of each minibatch drawn from the demonstrations")->check(interval(0, 1, "()"));
   shaping(t.demo_fraction);
   t.bc_weight = c->add_option("--bc-weight", a.bc_weight,
                               "With --demos: behaviour cloning toward them in the actor's loss, times the critics' "
-                              "mean |Q| (TD3+BC's scale; summed over the batch, so it grows with --demo-fraction; 0: off)");
+                              "mean |Q| (TD3+BC's scale; summed over the batch, so it grows with --demo-fraction; 0: off)")->check(finite_at_least(0));
   shaping(t.bc_weight);
   shaping(c->add_flag("--lqr-catch", a.lqr_catch,
                       "--local: train the deployed controller: the LQR acts wherever it would catch the "
@@ -196,19 +197,19 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   for (CLI::Option* o : cli::add_catch_options(*c, a.catching, "With --lqr-catch: ")) t.run_shaping.push_back(o), t.catching.push_back(o);
   CLI::Option* targets = c->add_option("--catch-targets", a.catch_targets,
                                        "With --lqr-catch: the target EPs the catch acts for, e.g. 3 (toward the others the "
-                                       "policy acts alone)")
+                                       "policy acts alone)")->check(in_range(0, 3))
                              ->delimiter(',');
   shaping(targets), t.catching.push_back(targets);
-  shaping(c->add_option("--episode-steps", a.episode_steps, "Agent steps per episode (10 ms each)"));
+  shaping(c->add_option("--episode-steps", a.episode_steps, "Agent steps per episode (10 ms each)")->check(finite_at_least(1)));
   shaping(c->add_option("--params", a.params_path, "Model parameter YAML (over Table 2)")
               ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path"));
   shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
-  t.checkpoint_every = c->add_option("--checkpoint-every", a.checkpoint_every, "Seconds between checkpoints")->capture_default_str();
-  t.progress_every = c->add_option("--progress-every", a.progress_every, "Seconds between progress lines")->capture_default_str();
-  t.domain = c->add_option("--domain", a.domain, "With --workers: DDS domain id of the plane")->capture_default_str();
-  t.discovery_server = c->add_option("--discovery-server", a.discovery_server, "With --workers: IP:PORT of a Fast DDS discovery server");
+  t.checkpoint_every = c->add_option("--checkpoint-every", a.checkpoint_every, "Seconds between checkpoints")->check(above(0))->capture_default_str();
+  t.progress_every = c->add_option("--progress-every", a.progress_every, "Seconds between progress lines")->check(above(0))->capture_default_str();
+  t.domain = c->add_option("--domain", a.domain, "With --workers: DDS domain id of the plane")->check(in_range(0, 232))->capture_default_str();
+  t.discovery_server = c->add_option("--discovery-server", a.discovery_server, "With --workers: IP:PORT of a Fast DDS discovery server")->check(bus::ipv4_port());
   t.plane = {t.domain, t.discovery_server,
-             c->add_option("--publish-every", a.publish_every, "With --workers: learner updates per policy version")};
+             c->add_option("--publish-every", a.publish_every, "With --workers: learner updates per policy version")->check(finite_at_least(1))};
   shaping(t.plane.back());
   return t;
 }
@@ -345,6 +346,21 @@ PlaneLaunch to_launch(const TrainArgs& a) {
   return l;
 }
 
+// One option against another, named both (each alone is checked as it is parsed); empty when none.
+std::string cross_option_problem(const TrainArgs& a) {
+  const auto n = [](double x) { return format_number(x); };
+  if (a.drop >= a.quantiles) return "--drop (" + n(a.drop) + ") must be less than --quantiles (" + n(a.quantiles) + ")";
+  if (a.buffer < a.batch) return "--buffer (" + n(a.buffer) + ") must be at least --batch (" + n(a.batch) + ")";
+  if (a.start_at_target + a.start_at_equilibrium > 1)
+    return "--start-at-target (" + n(a.start_at_target) + ") + --start-at-equilibrium (" + n(a.start_at_equilibrium) +
+           ") must be at most 1";
+  // The freeze counts the agent's updates from 0: a policy file's fresh agent, not a checkpoint's.
+  if (a.actor_freeze > 0 && std::filesystem::path(a.init_from).extension() != ".rdpol")
+    return "--actor-freeze takes effect only with --init-from POLICY.rdpol";
+  if (!a.demos.empty() && a.prioritized) return "--demos are mixed into uniform replay only, not with --prioritized";
+  return "";
+}
+
 int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::string>& argv) {
   if (args.workers < 0) {
     report_error(kWho, "--workers must be >= 1, got " + std::to_string(args.workers));
@@ -421,6 +437,10 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
       }
     if (given.domain->count() > 0) args.domain = now.domain;
     if (given.discovery_server->count() > 0) args.discovery_server = now.discovery_server;
+  }
+  if (const std::string p = cross_option_problem(args); !p.empty()) {
+    report_error(kWho, p);
+    return kBadInput;
   }
   auto config = to_config(args);
   if (!config) {

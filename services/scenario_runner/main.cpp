@@ -296,12 +296,12 @@ int main(int argc, char** argv) {
   CLI::App app{"Plays a scenario against a hardware bridge and checks the result", "scenario_runner"};
   app.add_option("scenario,--scenario", c.scenario, "scenario file (YAML)");
   app.add_option("--out", c.out, "report folder");
-  app.add_option("--domain", c.domain, "DDS domain");
+  app.add_option("--domain", c.domain, "DDS domain")->check(in_range(0, 232));
   app.add_option("--topic-prefix", c.topic_prefix, "DDS topic prefix");
   app.add_option("--rig", c.rig_name, "rig name (DDS key)");
   app.add_flag("!--real-rig", c.virtual_rig, "a real rig: no set-state disturbance");
   app.add_flag("!--no-activate", c.activate, "do not ACTIVATE/DEACTIVATE the bridge");
-  app.add_option("--wait", c.wait, "seconds to wait for the bridge");
+  app.add_option("--wait", c.wait, "seconds to wait for the bridge")->check(above(0));
   app.add_flag("!--no-plot", c.plot, "skip plot.png");
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "scenario_runner")) return *exit_status;
   if (auto p = c.validate(); !p.empty()) {

@@ -8,27 +8,37 @@
 #include <vector>
 
 #include "control/policy_controller.h"
+#include "core/command_line.h"
 
 namespace rdip::cli {
 
 // --catch-rule box|level, --catch-angle, --catch-rate (box), --catch-level (level); `prefix`
 // starts each description ("policy mode: ", "With --lqr-catch: "). Returns the options added.
+// Each value is checked as it is parsed, to the bounds of PolicyControllerOptions::validate(), so
+// that a bad one is refused naming its flag.
 inline std::vector<CLI::Option*> add_catch_options(CLI::App& app, control::PolicyControllerOptions& o,
                                                    const std::string& prefix) {
   const std::map<std::string, control::CatchRule> rules{{"box", control::CatchRule::kBox},
                                                         {"level", control::CatchRule::kLevel}};
   std::vector<CLI::Option*> added;
+  // A transform runs before those added earlier: IsMember first ("ball not in {box,level}"; it
+  // spells the name as listed), then the map to the enum.
   added.push_back(app.add_option("--catch-rule", o.rule,
                  prefix + "the catch region: box (pendulum angles and rates) or level (the LQR's Lyapunov level); "
                  "default " + std::string(o.rule == control::CatchRule::kLevel ? "level" : "box"))
-      ->transform(CLI::CheckedTransformer(rules, CLI::ignore_case)));
+      ->transform(CLI::CheckedTransformer(rules, CLI::ignore_case))
+      ->transform(CLI::IsMember({"box", "level"}, CLI::ignore_case)));
+  // (0, pi], pi rounded up to 3.15 as the library has it.
   added.push_back(app.add_option("--catch-angle", o.catch_angle, prefix + "box: the pendulums' angle errors below this [rad]")
-                      ->capture_default_str());
-  added.push_back(
-      app.add_option("--catch-rate", o.catch_rate, prefix + "box: the pendulum rates below this [rad/s]")->capture_default_str());
+                      ->capture_default_str()
+                      ->check(interval(0, 3.15, "(]")));
+  added.push_back(app.add_option("--catch-rate", o.catch_rate, prefix + "box: the pendulum rates below this [rad/s]")
+                      ->capture_default_str()
+                      ->check(interval(0, 1e3, "()")));
   added.push_back(app.add_option("--catch-level", o.catch_level,
                                  prefix + "level: e'Pe / c* below this (1: the largest unsaturated Lyapunov ellipsoid)")
-                      ->capture_default_str());
+                      ->capture_default_str()
+                      ->check(interval(0, 1e6, "()")));
   return added;
 }
 

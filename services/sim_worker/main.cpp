@@ -22,38 +22,43 @@ int main(int argc, char** argv) {
   CLI::App app{"rdip simulation worker: batched environments acting with the latest policy", "sim_worker"};
   app.set_config("--config", "", "TOML/INI file with any of these options");
   bus::add_bus_options(app, c.bus);
-  app.add_option("--index", c.index, "Worker index k (name sim_worker/k, seeds)")->capture_default_str();
-  app.add_option("--envs", c.num_envs, "Environments stepped together")->capture_default_str();
+  app.add_option("--index", c.index, "Worker index k (name sim_worker/k, seeds)")->capture_default_str()->check(rdip::in_range(0, 9999));
+  app.add_option("--envs", c.num_envs, "Environments stepped together")->capture_default_str()->check(rdip::in_range(1, 4096));
   app.add_option("--seed", c.env.seed, "Run seed (instance i of worker k uses seed + k * envs + i)")
       ->capture_default_str()
       ->check(rdip::whole_number());
-  app.add_option("--actor-hidden", c.actor_hidden, "Actor hidden layer sizes (as the learner's)")->delimiter(',')->capture_default_str();
+  app.add_option("--actor-hidden", c.actor_hidden, "Actor hidden layer sizes (as the learner's)")->delimiter(',')->capture_default_str()->check(rdip::finite_at_least(1));
   app.add_option("--ep-encoding", ep_encoding, "scalar or onehot")->check(CLI::IsMember({"scalar", "onehot"}))->capture_default_str();
   app.add_option("--reward", reward, "corrected or printed")->check(CLI::IsMember({"corrected", "printed"}))->capture_default_str();
-  app.add_option("--rate-scale", c.env.rate_scale, "Factor on the rates in the observation")->capture_default_str();
-  app.add_option("--max-arm-speed", c.env.limits.max_arm_speed, "Arm speed limit [rad/s]; 0 disables")->capture_default_str();
+  app.add_option("--rate-scale", c.env.rate_scale, "Factor on the rates in the observation")->capture_default_str()->check(rdip::above(0));
+  app.add_option("--max-arm-speed", c.env.limits.max_arm_speed, "Arm speed limit [rad/s]; 0 disables")->capture_default_str()->check(rdip::finite_at_least(0));
   app.add_option("--start-at-equilibrium", c.env.start.at_equilibrium,
-                 "Fraction of episodes starting at rest near a random equilibrium")->capture_default_str();
+                 "Fraction of episodes starting at rest near a random equilibrium")->capture_default_str()->check(rdip::in_range(0, 1));
   app.add_option("--start-at-target", c.env.start.at_target,
-                 "Fraction of episodes starting near their own target")->capture_default_str();
-  app.add_option("--target-start-angle", c.env.start.target_angle, "Angle range of those starts [rad]")->capture_default_str();
-  app.add_option("--target-start-rate", c.env.start.target_rate, "Rate range of those starts [rad/s]")->capture_default_str();
+                 "Fraction of episodes starting near their own target")->capture_default_str()->check(rdip::in_range(0, 1));
+  app.add_option("--target-start-angle", c.env.start.target_angle, "Angle range of those starts [rad]")->capture_default_str()->check(rdip::finite_at_least(0));
+  app.add_option("--target-start-rate", c.env.start.target_rate, "Rate range of those starts [rad/s]")->capture_default_str()->check(rdip::finite_at_least(0));
   bool encoders = false;
   int latency_ms = 0;
   app.add_flag("--encoders", encoders, "Observe through the rig's encoders and the bridge's rate estimator");
   std::string rates;
   app.add_option("--rates", rates, "With --encoders: observer (the default, as the bridge's), difference or compensated");
-  app.add_option("--latency-ms", latency_ms, "The new action takes effect this many ms into each step")->capture_default_str();
-  app.add_option("--param-spread", c.env.param_spread, "Each parameter times U(1-S, 1+S) per episode")->capture_default_str();
-  app.add_option("--episode-steps", c.env.episode_steps, "Agent steps per episode")->capture_default_str();
+  app.add_option("--latency-ms", latency_ms, "The new action takes effect this many ms into each 10 ms step")->capture_default_str()->check(rdip::in_range(0, 9));
+  app.add_option("--param-spread", c.env.param_spread, "Each parameter times U(1-S, 1+S) per episode")->capture_default_str()->check(rdip::interval(0, 1, "[)"));
+  app.add_option("--episode-steps", c.env.episode_steps, "Agent steps per episode")->capture_default_str()->check(rdip::finite_at_least(1));
   app.add_option("--params", params_path, "Model parameter YAML (over Table 2)");
   app.add_option("--set", sets, "NAME=VALUE model parameter override; repeatable");
-  app.add_option("--publish-batch", c.publish_batch, "Transitions per TransitionBatch")->capture_default_str();
-  app.add_option("--cvode-fraction", c.cvode_fraction, "Fraction of episodes checked against CVODE")->capture_default_str();
-  app.add_option("--cvode-seconds", c.cvode_seconds, "Seconds of each checked episode")->capture_default_str();
-  app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str();
-  app.add_option("--max-steps", c.max_steps, "Stop after this many transitions (0: until stopped)")->capture_default_str();
+  app.add_option("--publish-batch", c.publish_batch, "Transitions per TransitionBatch")->capture_default_str()->check(rdip::in_range(1, 512));  // idl kMaxTransitionsPerBatch
+  app.add_option("--cvode-fraction", c.cvode_fraction, "Fraction of episodes checked against CVODE")->capture_default_str()->check(rdip::in_range(0, 1));
+  app.add_option("--cvode-seconds", c.cvode_seconds, "Seconds of each checked episode")->capture_default_str()->check(rdip::interval(0, 3600, "(]"));
+  app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str()->check(rdip::above(0));
+  app.add_option("--max-steps", c.max_steps, "Stop after this many transitions (0: until stopped)")->capture_default_str()->check(rdip::whole_number());
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "sim_worker")) return *exit_status;
+  if (c.env.start.at_target + c.env.start.at_equilibrium > 1) {
+    std::fprintf(stderr, "sim_worker: --start-at-target (%s) + --start-at-equilibrium (%s) must be at most 1\n",
+                 format_number(c.env.start.at_target).c_str(), format_number(c.env.start.at_equilibrium).c_str());
+    return 2;
+  }
   if (encoders) c.env.encoders = env::rig_encoders();
   if (!rates.empty()) {
     auto r = env::parse_rate_estimate(rates);

@@ -11,6 +11,8 @@
 #include <optional>
 #include <string>
 
+#include <sched.h>  // CPU_SETSIZE
+
 #include "core/command_line.h"
 #include "control/rt_loop.h"
 #include "cyclone/rt_topics.h"
@@ -144,26 +146,31 @@ int main(int argc, char** argv) {
   Config c;
   std::vector<std::string> sets;
   std::string params_file, x0;
+  // Each option's own bounds are checked as it is parsed (the error names the flag);
+  // Config::validate() stays behind them.
   CLI::App app{"Emulated RDIP behind the rig UDP protocol", "virtual_rig"};
   app.add_option("--bind", c.bind, "address to listen on");
-  app.add_option("--port", c.port, "UDP port for command packets");
-  app.add_option("--domain", c.domain, "DDS domain for the disturbance topic");
+  app.add_option("--port", c.port, "UDP port for command packets")->check(in_range(1, 65535));
+  app.add_option("--domain", c.domain, "DDS domain for the disturbance topic")->check(in_range(0, 232));
   app.add_option("--topic-prefix", c.topic_prefix, "DDS topic prefix");
   app.add_option("--rig", c.rig_name, "rig name (DDS key)");
   app.add_flag("!--no-dds", c.dds, "do not subscribe to disturbances");
   app.add_option("--params", params_file, "true plant parameters (YAML, libs/model format)");
   app.add_option("--set", sets, "NAME=VALUE: parameter error on the true plant");
-  app.add_option("--latency-ms", c.latency_ms, "command latency [ms]");
-  app.add_option("--count-noise", c.rig.count_noise, "encoder noise std-dev [counts]");
-  app.add_option("--velocity-gain", c.rig.velocity_gain, "arm velocity loop gain [1/s]");
-  app.add_option("--trip-speed", c.rig.trip_speed, "rig arm-speed protection [rad/s]");
+  // At most RigSim::kMaxLatency cycles of rig.dt (1 ms); rounded to whole cycles after the parse.
+  app.add_option("--latency-ms", c.latency_ms, "command latency [ms]")
+      ->check(in_range(0, RigSim::kMaxLatency * c.rig.dt * 1e3));
+  app.add_option("--count-noise", c.rig.count_noise, "encoder noise std-dev [counts]")->check(in_range(0, 100));
+  app.add_option("--velocity-gain", c.rig.velocity_gain, "arm velocity loop gain [1/s]")->check(finite_at_least(0));
+  app.add_option("--trip-speed", c.rig.trip_speed, "rig arm-speed protection [rad/s]")->check(finite_at_least(0));
   app.add_option("--x0", x0, "initial state theta,alpha,beta,dtheta,dalpha,dbeta");
-  app.add_option("--seed", c.rig.seed, "noise seed");
-  app.add_option("--duration", c.duration, "stop after this many seconds (0: run until a signal)");
-  app.add_option("--hold-ms", c.hold_cycles, "set-state hold time [ms at 1 kHz]");
+  app.add_option("--seed", c.rig.seed, "noise seed")->check(whole_number());
+  app.add_option("--duration", c.duration, "stop after this many seconds (0: run until a signal)")
+      ->check(finite_at_least(0));
+  app.add_option("--hold-ms", c.hold_cycles, "set-state hold time [ms at 1 kHz]")->check(whole_number());
   app.add_flag("--realtime", c.realtime, "SCHED_FIFO + mlockall");
   int cpu = -1;
-  app.add_option("--cpu", cpu, "pin the 1 kHz loop to this CPU (-1: not pinned)");
+  app.add_option("--cpu", cpu, "pin the 1 kHz loop to this CPU (-1: not pinned)")->check(in_range(-1, CPU_SETSIZE - 1));
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "virtual_rig")) return *exit_status;
   auto params = model::params_from_options(params_file, sets, c.rig.params);
   if (!params) return fail_config(params.message());

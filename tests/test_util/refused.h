@@ -1,0 +1,24 @@
+// For the tables of bad option values: the command is refused as its command line is read, with
+// exit status 2 and one line on stderr naming the flag as typed ("--flag: ") and the value
+// ("got VALUE").
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "test_util/run_command.h"
+
+namespace rdip::test {
+
+inline void expect_refused_naming(const std::vector<std::string>& argv, const std::string& flag,
+                                  const std::string& value) {
+  const CommandResult r = run_command(argv);
+  EXPECT_EQ(r.exit_code, 2) << flag << ": " << r.err;
+  EXPECT_NE(r.err.find(flag + ": "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("got " + value), std::string::npos) << r.err;
+  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
+}
+
+}  // namespace rdip::test
