@@ -174,7 +174,7 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{zero_policy("evaluate_cli_z33.rdpol"), "--seed", "-1"}, "--seed: must be a whole number >= 0, got -1"},
            {{zero_policy("evaluate_cli_z4.rdpol"), "--latency-ms", "10"}, "--latency-ms must be in [0, 9]"},
            {{zero_policy("evaluate_cli_z5.rdpol"), "--latency-ms", "-1"}, "--latency-ms must be in [0, 9]"},
-           {{zero_policy("evaluate_cli_z6.rdpol"), "--param-spread", "1"}, "--param-spread must be in [0, 1)"},
+           {{zero_policy("evaluate_cli_z6.rdpol"), "--param-spread", "1"}, "--param-spread: must be in [0, 1), got 1"},
            {{zero_policy("evaluate_cli_z7.rdpol"), "--param-spread", "ten"}, "--param-spread"},
            {{zero_policy("evaluate_cli_z8.rdpol"), "--min-robust-success", "0.5"}, "requires --robustness"},
            {{zero_policy("evaluate_cli_z9.rdpol"), "--robustness", "--min-robust-success", "2"}, "--min-robust-success"},

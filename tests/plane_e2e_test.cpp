@@ -348,7 +348,7 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
   fs::remove(other);
   r = run_command({RDIP_BIN, "monitor", "--domain", "231", "--duration", "nan"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--duration >= 0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--duration: must be a finite number >= 0, got nan"), std::string::npos) << r.err;
 }
 
 idl::TransitionBatch good_batch(int n) {

@@ -372,7 +372,7 @@ TEST(RtBridge, BadOptionValuesAreRefusedNamingTheFlag) {
       {{RDIP_CONTROLLER, "--lqr-q", "1", "1", "1", "1", "1", "nan"},
        "controller: --lqr-q: must be a finite number >= 0, got nan"},
       {{RDIP_CONTROLLER, "--catch-angle", "4"}, "controller: --catch-angle: must be in (0, 3.15], got 4"},
-      {{RDIP_CONTROLLER, "--catch-rule", "ball"}, "controller: --catch-rule: ball not in {box,level}"},
+      {{RDIP_CONTROLLER, "--catch-rule", "ball"}, "controller: --catch-rule: must be box or level, got ball"},
       {{RDIP_CONTROLLER, "--period-ms", "10", "--command-deadline-ms", "5"},
        "controller: --command-deadline-ms (5) must be >= --period-ms (10)"},
       {{RDIP_VIRTUAL_RIG, "--seed", "-1"}, "virtual_rig: --seed: must be a whole number >= 0, got -1"},
@@ -380,7 +380,7 @@ TEST(RtBridge, BadOptionValuesAreRefusedNamingTheFlag) {
       {{RDIP_VIRTUAL_RIG, "--count-noise", "101"}, "virtual_rig: --count-noise: must be in [0, 100], got 101"},
       {{RDIP_VIRTUAL_RIG, "--hold-ms", "-5"}, "virtual_rig: --hold-ms: must be a whole number >= 0, got -5"},
       {{RDIP_RUNNER, "--domain", "233"}, "scenario_runner: --domain: must be in [0, 232], got 233"},
-      {{RDIP_RUNNER, "--wait", "0"}, "scenario_runner: --wait: must be a number > 0, got 0"},
+      {{RDIP_RUNNER, "--wait", "0"}, "scenario_runner: --wait: must be a number > 0 (or inf), got 0"},
   };
   for (Case c : cases) {
     if (c.argv[0] != RDIP_RUNNER) c.argv.push_back("--duration"), c.argv.push_back("1");

@@ -346,7 +346,7 @@ const BadInput kBadInputs[] = {
     {"x0_nan", {"--u", "0", "--duration", "1", "--x0", "0,nan,0,0,0,0"}, "must be finite"},
     {"no_input", {"--duration", "1"}, "give --u VALUE or --input FILE.csv"},
     {"u_and_input", {"--duration", "1", "--u", "0", "--input", "x.csv"}, "--u excludes --input"},
-    {"u_nan", {"--duration", "1", "--u", "nan"}, "--u must be finite"},
+    {"u_nan", {"--duration", "1", "--u", "nan"}, "--u: must be a finite number, got nan"},
     {"missing_input_file", {"--duration", "1", "--input", "/nonexistent/in.csv"},
      "cannot read input file '/nonexistent/in.csv'"},
     {"csv_empty", {"--duration", "1"}, "empty file", ""},

@@ -139,6 +139,18 @@ TEST(TrainCli, ResumeKeepsTheRunsRateEstimate) {
   EXPECT_NE(more.out.find("done after 800 steps"), std::string::npos) << more.out;
 }
 
+// A run with the level catch resumes: CLI11 saves --catch-rule as the enum's number (1), which
+// the option's own check must take again.
+TEST(TrainCli, ResumeKeepsTheCatchRule) {
+  const std::string dir = fresh_dir("catch_rule");
+  auto argv = small_run(dir, "600");
+  argv.insert(argv.end(), {"--lqr-catch", "--catch-rule", "level", "--catch-level", "2"});
+  ASSERT_EQ(run_command(argv).exit_code, 0);
+  const auto more = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", dir, "--steps", "800"});
+  ASSERT_EQ(more.exit_code, 0) << more.err;
+  EXPECT_NE(more.out.find("done after 800 steps"), std::string::npos) << more.out;
+}
+
 // A run started with relative paths (--run-dir, --params) resumes from any directory, the run
 // directory the one given now; a local run does not resume on the plane.
 TEST(TrainCli, ResumeTakesTheRunDirectoryGivenNow) {
@@ -279,7 +291,7 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--updates-per-step", "65"}, "--updates-per-step: must be in (0, 64], got 65"},
       {{"--local", "--run-dir", dir, "--critic-hidden", "256,0"}, "--critic-hidden: must be a finite number >= 1, got 0"},
       {{"--local", "--run-dir", dir, "--learning-starts", "-5"}, "--learning-starts: must be a whole number >= 0, got -5"},
-      {{"--local", "--run-dir", dir, "--checkpoint-every", "0"}, "--checkpoint-every: must be a number > 0, got 0"},
+      {{"--local", "--run-dir", dir, "--checkpoint-every", "0"}, "--checkpoint-every: must be a number > 0 (or inf), got 0"},
       {{"--local", "--run-dir", dir, "--drop", "25"}, "--drop (25) must be less than --quantiles (25)"},
       {{"--local", "--run-dir", dir, "--buffer", "100"}, "--buffer (100) must be at least --batch (256)"},
       {{"--local", "--run-dir", dir, "--prioritized", "--demos", dir + "_none.demos"},

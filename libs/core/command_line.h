@@ -36,8 +36,8 @@ inline CLI::Validator whole_number() {
 // CLI11 validators for a numeric option (CLI::Range lets NaN and "1e400" through): the value as
 // typed, so that a bad one is refused naming the flag: "--lr: must be a number > 0, got -1". On a
 // list option (a delimiter) they check each element.
-// `finite_at_least`, finite and not below lo; `in_range`, within [lo, hi]; `above`, finite and
-// greater than lo; `interval(lo, hi, "(]")`, with each end open or closed as written.
+// `finite_number`, any finite number; `finite_at_least`, finite and not below lo; `in_range`, within [lo, hi]; `above`, finite and
+// greater than lo; `positive()`, > 0 or inf; `interval(lo, hi, "(]")`, with each end open or closed as written.
 inline CLI::Validator number_check(std::function<bool(double)> ok, std::string says) {
   return CLI::Validator(
       [ok = std::move(ok), says = std::move(says)](std::string& s) -> std::string {
@@ -45,6 +45,9 @@ inline CLI::Validator number_check(std::function<bool(double)> ok, std::string s
         return x && ok(*x) ? "" : says + ", got " + s;
       },
       "");
+}
+inline CLI::Validator finite_number() {
+  return number_check([](double x) { return std::isfinite(x); }, "must be a finite number");
 }
 inline CLI::Validator finite_at_least(double lo) {
   return number_check([lo](double x) { return std::isfinite(x) && x >= lo; }, "must be a finite number >= " + format_number(lo));
@@ -55,6 +58,10 @@ inline CLI::Validator in_range(double lo, double hi) {
 }
 inline CLI::Validator above(double lo) {
   return number_check([lo](double x) { return x > lo && std::isfinite(x); }, "must be a number > " + format_number(lo));
+}
+// > 0, inf included (an interval that may be "never": a checkpoint or statistics period).
+inline CLI::Validator positive() {
+  return number_check([](double x) { return x > 0; }, "must be a number > 0 (or inf)");
 }
 // ends: "()", "(]", "[)" or "[]".
 inline CLI::Validator interval(double lo, double hi, const char* ends) {

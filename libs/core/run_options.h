@@ -28,8 +28,11 @@ struct RunOption {
 
 constexpr const char* kRunOptionDefaultMark = "  (default)";
 
-// A number in one spelling (1e-4 and 0.0001 are one value); anything else as it is.
+// A number in one spelling (1e-4 and 0.0001 are one value; digits alone stay as they are);
+// anything else as it is.
 inline std::string canonical_value(const std::string& v) {
+  // A whole number as written: its digits (a seed beyond 2^53 is not rounded to another's).
+  if (!v.empty() && v.find_first_not_of("0123456789") == std::string::npos) return v;
   const char* begin = v.c_str();
   char* end = nullptr;
   errno = 0;

@@ -40,8 +40,8 @@ int main(int argc, char** argv) {
   app.add_option("--tau", c.tqc.tau, "Polyak factor")->capture_default_str()->check(interval(0, 1, "(]"));
   app.add_option("--publish-every", c.publish_every, "Updates per policy version")->capture_default_str()->check(finite_at_least(1));
   app.add_option("--prefetch", c.prefetch, "Batches requested ahead")->capture_default_str()->check(in_range(1, 32));
-  app.add_option("--checkpoint-every", c.checkpoint_every_s, "Seconds between checkpoints")->capture_default_str()->check(above(0));
-  app.add_option("--metrics-every", c.metrics_every_s, "Seconds between metrics")->capture_default_str()->check(above(0));
+  app.add_option("--checkpoint-every", c.checkpoint_every_s, "Seconds between checkpoints")->capture_default_str()->check(positive());
+  app.add_option("--metrics-every", c.metrics_every_s, "Seconds between metrics")->capture_default_str()->check(positive());
   app.add_option("--total-steps", c.total_steps, "Stop once the buffer has inserted this many transitions (0: never)")->capture_default_str()->check(whole_number());
   app.add_option("--max-updates", c.max_updates, "Stop after this many updates (0: never)")->capture_default_str()->check(whole_number());
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "learner")) return *exit_status;

@@ -49,10 +49,11 @@ inline void report_error(std::string_view who, std::string_view message) {
   std::fprintf(stderr, "%s\n", line.c_str());
 }
 
-// The numeric option checks (finite_at_least, in_range, above, interval) and whole_number():
+// The numeric option checks (finite_number, finite_at_least, in_range, above, interval) and whole_number():
 // core/command_line.h.
 using rdip::above;
 using rdip::finite_at_least;
+using rdip::finite_number;
 using rdip::in_range;
 using rdip::interval;
 using rdip::whole_number;

@@ -157,16 +157,9 @@ void plot_heatmap(const std::filesystem::path& dir, const std::string& csv, cons
   run_gnuplot(script.string(), kWho, (dir / (stem + ".png")).string());
 }
 
-// Any finite number (the impulses: either sign).
-CLI::Validator finite_number() {
-  return rdip::number_check([](double x) { return std::isfinite(x); }, "must be a finite number");
-}
-
-// The deployed-path options, checked here so that the message names the flag.
+// The deployed-path options (--param-spread is checked as it is parsed).
 Status apply_deployed_path(const EvaluateArgs& a, env::EnvOptions& e) {
   if (auto st = apply_deployed_path(a.path, e); !st) return st;
-  if (!(a.param_spread >= 0 && a.param_spread < 1))
-    return Error{"--param-spread must be in [0, 1) (0.1: +-10 %), got " + format_number(a.param_spread)};
   e.param_spread = a.param_spread;
   return Status::Ok();
 }
@@ -332,7 +325,7 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
       ->capture_default_str()->check(finite_at_least(1))->needs(plan);
   c->add_option("--plan-threads", a->eval.plan_threads, "With --plan: threads planning a step's instances (the result does not depend on it)")
       ->capture_default_str()->check(finite_at_least(1))->needs(plan);
-  c->add_option("--param-spread", a->param_spread, "Each parameter times U(1-S, 1+S) per trial (0.1: +-10 %)")->capture_default_str();
+  c->add_option("--param-spread", a->param_spread, "Each parameter times U(1-S, 1+S) per trial (0.1: +-10 %)")->check(interval(0, 1, "[)"))->capture_default_str();
   auto* robust = c->add_flag("--robustness", a->robustness,
                              "Also the matrix and recovery under: nominal, params +-10 %, encoders, latency 1 ms, 2 ms, all combined");
   c->add_option("--min-success", a->min_success, "Exit 4 when any of the 16 cells is below this rate (the main matrix)")

@@ -34,10 +34,6 @@ std::atomic<bool> g_stop{false};
 extern "C" void on_monitor_signal(int) { g_stop.store(true); }
 
 int run_monitor(MonitorArgs a) {
-  if (!(a.wait_s > 0) || !(a.every_s > 0) || !(a.duration_s >= 0) || !std::isfinite(a.wait_s + a.every_s + a.duration_s)) {
-    report_error(kWho, "--wait and --every must be > 0 and --duration >= 0");
-    return kBadInput;
-  }
   a.bus.name = "rdip_monitor";
   if (auto p = a.bus.validate(); !p.empty()) {
     report_error(kWho, join_problems(p));
@@ -111,11 +107,11 @@ void add_monitor_command(CLI::App& app, int& exit_code) {
             "1 the CSV could not be written; 3 --once heard nothing.");
   bus::add_bus_options(*c, a->bus);
   CLI::Option* once = c->add_flag("--once", a->once, "Print one snapshot and exit");
-  c->add_option("--wait", a->wait_s, "With --once: seconds to wait for the learner, buffer and a worker")
+  c->add_option("--wait", a->wait_s, "With --once: seconds to wait for the learner, buffer and a worker")->check(above(0))
       ->capture_default_str()
       ->needs(once);
-  c->add_option("--every", a->every_s, "Seconds between views (not with --once)")->capture_default_str()->excludes(once);
-  c->add_option("--duration", a->duration_s, "Stop after this many seconds (0: at Ctrl-C; not with --once)")
+  c->add_option("--every", a->every_s, "Seconds between views (not with --once)")->check(above(0))->capture_default_str()->excludes(once);
+  c->add_option("--duration", a->duration_s, "Stop after this many seconds (0: at Ctrl-C; not with --once)")->check(finite_at_least(0))
       ->capture_default_str()
       ->excludes(once);
   c->add_option("--csv", a->csv, "Append every view to this CSV file");

@@ -184,6 +184,10 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
     problems.push_back("--batch must be at most 1024 and batch x observation size at most 16384 (the SampleBatch bound), got " +
                        std::to_string(l.batch));
   if (l.publish_every < 1) problems.push_back("--publish-every must be >= 1");
+  // The services' own bounds, checked here so that a refused start writes nothing.
+  if (l.envs > 4096) problems.push_back("--envs must be at most 4096 per worker with --workers, got " + std::to_string(l.envs));
+  if (l.buffer > (std::int64_t{1} << 28))
+    problems.push_back("--buffer must be at most 2^28 with --workers (the buffer service's), got " + std::to_string(l.buffer));
   if (l.domain < 0 || l.domain > 232) problems.push_back("--domain must be in [0, 232]");
   Plane p{l, {}, (fs::path(l.run_dir) / "logs").string()};
   std::string bins[3];

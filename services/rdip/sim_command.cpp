@@ -105,7 +105,6 @@ Result<SimRun> prepare(const SimArgs& args) {
   run.x0 = *x0;
 
   if (args.u_given) {
-    if (!std::isfinite(args.u)) return Error{"--u must be finite"};
     run.input = {{0.0, args.u}};
   } else if (args.input_given) {
     auto input = load_input_csv(args.input_path, o.dt);
@@ -198,7 +197,7 @@ void add_sim_command(CLI::App& app, int& exit_code) {
                   "pendulum 1 up, beta is relative to it. The default is the upright equilibrium "
                   "EP3 (at rest there unless driven)")
       ->capture_default_str();
-  CLI::Option* u = sim->add_option("--u", args->u, "Constant arm acceleration theta'' [rad/s^2]");
+  CLI::Option* u = sim->add_option("--u", args->u, "Constant arm acceleration theta'' [rad/s^2]")->check(finite_number());
   CLI::Option* input = sim->add_option(
       "--input", args->input_path,
       "Held-input CSV: header with columns u and t (or t_start), any order; each u is held from "

@@ -204,8 +204,8 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--params", a.params_path, "Model parameter YAML (over Table 2)")
               ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path"));
   shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
-  t.checkpoint_every = c->add_option("--checkpoint-every", a.checkpoint_every, "Seconds between checkpoints")->check(above(0))->capture_default_str();
-  t.progress_every = c->add_option("--progress-every", a.progress_every, "Seconds between progress lines")->check(above(0))->capture_default_str();
+  t.checkpoint_every = c->add_option("--checkpoint-every", a.checkpoint_every, "Seconds between checkpoints")->check(positive())->capture_default_str();
+  t.progress_every = c->add_option("--progress-every", a.progress_every, "Seconds between progress lines")->check(positive())->capture_default_str();
   t.domain = c->add_option("--domain", a.domain, "With --workers: DDS domain id of the plane")->check(in_range(0, 232))->capture_default_str();
   t.discovery_server = c->add_option("--discovery-server", a.discovery_server, "With --workers: IP:PORT of a Fast DDS discovery server")->check(bus::ipv4_port());
   t.plane = {t.domain, t.discovery_server,
@@ -438,16 +438,7 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     if (given.domain->count() > 0) args.domain = now.domain;
     if (given.discovery_server->count() > 0) args.discovery_server = now.discovery_server;
   }
-  if (const std::string p = cross_option_problem(args); !p.empty()) {
-    report_error(kWho, p);
-    return kBadInput;
-  }
-  auto config = to_config(args);
-  if (!config) {
-    report_error(kWho, config.message());
-    return kBadInput;
-  }
-  if (args.workers > 0 && !args.local) {
+  if (args.workers > 0 && !args.local) {  // before the checks of those options against others
     const char* local_only = !args.init_from.empty()       ? "--init-from"
                              : args.actor_freeze > 0           ? "--actor-freeze"
                              : args.initial_alpha != tqc::TqcOptions{}.initial_alpha ? "--initial-alpha"
@@ -462,6 +453,17 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
       report_error(kWho, std::string(local_only) + " is available with --local only");
       return kBadInput;
     }
+  }
+  if (const std::string p = cross_option_problem(args); !p.empty()) {
+    report_error(kWho, p);
+    return kBadInput;
+  }
+  auto config = to_config(args);
+  if (!config) {
+    report_error(kWho, config.message());
+    return kBadInput;
+  }
+  if (args.workers > 0 && !args.local) {
     // The same options as --local, checked the same way before anything starts.
     trainer::TrainConfig check = *config;
     if (auto problems = check.validate(); !problems.empty()) {

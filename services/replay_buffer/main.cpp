@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   app.add_option("--obs-size", c.obs_size, "Observation size (10: scalar EP, 13: one-hot)")->capture_default_str()->check(rdip::in_range(1, 16));  // idl kMaxObsSize
   app.add_option("--act-size", c.act_size, "Action size")->capture_default_str()->check(rdip::in_range(1, 4));  // idl kMaxActSize
   app.add_option("--capacity", c.capacity, "Ring capacity [transitions]")->capture_default_str()->check(rdip::in_range(1, 1 << 28));
-  app.add_option("--obs-limit", c.obs_limit, "Largest |observation entry| accepted")->capture_default_str()->check(rdip::above(0));
+  app.add_option("--obs-limit", c.obs_limit, "Largest |observation entry| accepted")->capture_default_str()->check(rdip::positive());
   app.add_option("--samples-per-insert", c.rate.samples_per_insert, "Sampled per inserted transitions (0: no rate limit)")->capture_default_str()->check(rdip::finite_at_least(0));
   app.add_option("--tolerance", c.rate.tolerance, "Rate limiter tolerance [sampled transitions] (at least --samples-per-insert)")->capture_default_str()->check(rdip::finite_at_least(0));
   app.add_option("--min-size", c.rate.min_size_to_sample, "Transitions stored before sampling starts")
@@ -38,8 +38,8 @@ int main(int argc, char** argv) {
   app.add_option("--per-beta-updates", c.per.beta_updates, "With --prioritized: batches served over which beta rises to 1")->capture_default_str()->check(rdip::finite_at_least(1));
   app.add_option("--per-eps", c.per.eps, "With --prioritized: p_i = |TD error| + eps")->capture_default_str()->check(rdip::above(0));
   app.add_option("--snapshot", c.snapshot_path, "Snapshot file: restored on start when present, written periodically and on SIGTERM");
-  app.add_option("--snapshot-every", c.snapshot_every_s, "Seconds between snapshots")->capture_default_str()->check(rdip::above(0));
-  app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str()->check(rdip::above(0));
+  app.add_option("--snapshot-every", c.snapshot_every_s, "Seconds between snapshots")->capture_default_str()->check(rdip::positive());
+  app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str()->check(rdip::positive());
   app.add_option("--seed", c.seed, "Sampling seed")
       ->capture_default_str()
       ->check(rdip::whole_number());

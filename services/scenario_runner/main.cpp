@@ -301,7 +301,7 @@ int main(int argc, char** argv) {
   app.add_option("--rig", c.rig_name, "rig name (DDS key)");
   app.add_flag("!--real-rig", c.virtual_rig, "a real rig: no set-state disturbance");
   app.add_flag("!--no-activate", c.activate, "do not ACTIVATE/DEACTIVATE the bridge");
-  app.add_option("--wait", c.wait, "seconds to wait for the bridge")->check(above(0));
+  app.add_option("--wait", c.wait, "seconds to wait for the bridge")->check(positive());
   app.add_flag("!--no-plot", c.plot, "skip plot.png");
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "scenario_runner")) return *exit_status;
   if (auto p = c.validate(); !p.empty()) {

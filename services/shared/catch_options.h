@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <map>
 #include <string>
+#include <cctype>
 #include <vector>
 
 #include "control/policy_controller.h"
@@ -21,13 +22,22 @@ inline std::vector<CLI::Option*> add_catch_options(CLI::App& app, control::Polic
   const std::map<std::string, control::CatchRule> rules{{"box", control::CatchRule::kBox},
                                                         {"level", control::CatchRule::kLevel}};
   std::vector<CLI::Option*> added;
-  // A transform runs before those added earlier: IsMember first ("ball not in {box,level}"; it
-  // spells the name as listed), then the map to the enum.
+  // A transform runs before those added earlier: the check of the name first, then the map to the
+  // enum. The map writes the enum's number back into the option's results, so a saved command
+  // line (rdip train's train_args.txt) holds 0 or 1: those are accepted too.
+  const CLI::Validator box_or_level(
+      [](std::string& s) -> std::string {
+        std::string lower = s;
+        for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+        if (lower == "box" || lower == "level" || lower == "0" || lower == "1") return "";
+        return "must be box or level, got " + s;
+      },
+      "");
   added.push_back(app.add_option("--catch-rule", o.rule,
                  prefix + "the catch region: box (pendulum angles and rates) or level (the LQR's Lyapunov level); "
                  "default " + std::string(o.rule == control::CatchRule::kLevel ? "level" : "box"))
       ->transform(CLI::CheckedTransformer(rules, CLI::ignore_case))
-      ->transform(CLI::IsMember({"box", "level"}, CLI::ignore_case)));
+      ->transform(box_or_level));
   // (0, pi], pi rounded up to 3.15 as the library has it.
   added.push_back(app.add_option("--catch-angle", o.catch_angle, prefix + "box: the pendulums' angle errors below this [rad]")
                       ->capture_default_str()

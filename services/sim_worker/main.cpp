@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
   app.add_option("--publish-batch", c.publish_batch, "Transitions per TransitionBatch")->capture_default_str()->check(rdip::in_range(1, 512));  // idl kMaxTransitionsPerBatch
   app.add_option("--cvode-fraction", c.cvode_fraction, "Fraction of episodes checked against CVODE")->capture_default_str()->check(rdip::in_range(0, 1));
   app.add_option("--cvode-seconds", c.cvode_seconds, "Seconds of each checked episode")->capture_default_str()->check(rdip::interval(0, 3600, "(]"));
-  app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str()->check(rdip::above(0));
+  app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str()->check(rdip::positive());
   app.add_option("--max-steps", c.max_steps, "Stop after this many transitions (0: until stopped)")->capture_default_str()->check(rdip::whole_number());
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "sim_worker")) return *exit_status;
   if (c.env.start.at_target + c.env.start.at_equilibrium > 1) {
