@@ -317,6 +317,8 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
   for (const auto& [argv, text] : std::vector<std::pair<std::vector<std::string>, std::string>>{
            {{RDIP_LEARNER, "--run-dir", dir, "--lr", "-1"}, "learner: --lr: must be a number > 0, got -1"},
            {{RDIP_LEARNER, "--run-dir", dir, "--gamma", "1"}, "learner: --gamma: must be in (0, 1), got 1"},
+           {{RDIP_LEARNER, "--run-dir", dir, "--gamma", "0.99999999"},  // a float option holds it as 1
+            "learner: --gamma: must be in (0, 1), got 0.99999999 (1 as a float)"},
            {{RDIP_LEARNER, "--run-dir", dir, "--actor-hidden", "64,0"}, "learner: --actor-hidden: must be a finite number >= 1, got 0"},
            {{RDIP_LEARNER, "--run-dir", dir, "--drop", "25"}, "learner: --drop (25) must be less than --quantiles (25)"},
            {{RDIP_LEARNER, "--run-dir", dir, "--domain", "300"}, "learner: --domain: must be in [0, 232], got 300"},

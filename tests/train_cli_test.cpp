@@ -287,6 +287,7 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--publish-every", "5"}, "--publish-every takes effect only with --workers"},
       // Each value is refused naming its flag; one option against another names both.
       {{"--local", "--run-dir", dir, "--lr", "0"}, "--lr: must be a number > 0, got 0"},
+      {{"--local", "--run-dir", dir, "--lr", "1e-50"}, "--lr: must be a number > 0, got 1e-50 (0 as a float)"},
       {{"--local", "--run-dir", dir, "--tau", "nan"}, "--tau: must be in (0, 1], got nan"},
       {{"--local", "--run-dir", dir, "--updates-per-step", "65"}, "--updates-per-step: must be in (0, 64], got 65"},
       {{"--local", "--run-dir", dir, "--critic-hidden", "256,0"}, "--critic-hidden: must be a finite number >= 1, got 0"},

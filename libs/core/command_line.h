@@ -70,6 +70,23 @@ inline CLI::Validator interval(double lo, double hi, const char* ends) {
       [=](double x) { return (open_lo ? x > lo : x >= lo) && (open_hi ? x < hi : x <= hi); },
       std::string("must be in ") + ends[0] + format_number(lo) + ", " + format_number(hi) + ends[1]);
 }
+// `check` applied to the value as a float option holds it (rounded to float), so that a value
+// the check passes is one the float keeps in bounds: --gamma 0.99999999 is 1 as a float.
+inline CLI::Validator as_float(CLI::Validator check) {
+  return CLI::Validator(
+      [check](std::string& s) -> std::string {
+        const std::optional<double> x = number_in(s);
+        if (!x || !std::isfinite(static_cast<float>(*x))) return check(s);
+        std::string rounded = format_number(static_cast<float>(*x), 9);
+        std::string error = check(rounded);
+        if (error.empty()) return "";
+        const std::size_t got = error.rfind(", got ");
+        if (got != std::string::npos) error.resize(got);
+        return error + ", got " + s + (rounded == s ? "" : " (" + rounded + " as a float)");
+      },
+      "");
+}
+
 // A text option of lo..hi characters.
 inline CLI::Validator text_length(std::size_t lo, std::size_t hi) {
   return CLI::Validator(

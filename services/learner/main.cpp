@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   app.add_option("--run-dir", c.run_dir, "Run directory: agent.ckpt, learner.state, learner.args, policy.rdpol")->required()->check(text_length(1, 4096));
   app.add_flag("--resume", c.resume, "Continue from the run directory's checkpoint");
   app.add_option("--ep-encoding", ep_encoding, "scalar (obs 10) or onehot (obs 13)")->check(CLI::IsMember({"scalar", "onehot"}))->capture_default_str();
-  app.add_option("--rate-scale", c.rate_scale, "Observation rate factor (recorded in policy.rdpol)")->capture_default_str()->check(above(0));
+  app.add_option("--rate-scale", c.rate_scale, "Observation rate factor (recorded in policy.rdpol)")->capture_default_str()->check(as_float(above(0)));
   app.add_option("--seed", c.tqc.seed, "Agent seed")
       ->capture_default_str()
       ->check(rdip::whole_number());
@@ -35,9 +35,9 @@ int main(int argc, char** argv) {
   app.add_option("--critics", c.tqc.n_critics, "Number of critics N")->capture_default_str()->check(finite_at_least(1));
   app.add_option("--quantiles", c.tqc.n_quantiles, "Quantiles per critic M")->capture_default_str()->check(finite_at_least(1));
   app.add_option("--drop", c.tqc.quantiles_to_drop, "Top quantiles dropped per critic d (less than --quantiles)")->capture_default_str()->check(finite_at_least(0));
-  app.add_option("--lr", lr, "Learning rate of actor, critics and entropy coefficient")->capture_default_str()->check(above(0));
-  app.add_option("--gamma", c.tqc.gamma, "Discount")->capture_default_str()->check(interval(0, 1, "()"));
-  app.add_option("--tau", c.tqc.tau, "Polyak factor")->capture_default_str()->check(interval(0, 1, "(]"));
+  app.add_option("--lr", lr, "Learning rate of actor, critics and entropy coefficient")->capture_default_str()->check(as_float(above(0)));
+  app.add_option("--gamma", c.tqc.gamma, "Discount")->capture_default_str()->check(as_float(interval(0, 1, "()")));
+  app.add_option("--tau", c.tqc.tau, "Polyak factor")->capture_default_str()->check(as_float(interval(0, 1, "(]")));
   app.add_option("--publish-every", c.publish_every, "Updates per policy version")->capture_default_str()->check(finite_at_least(1));
   app.add_option("--prefetch", c.prefetch, "Batches requested ahead")->capture_default_str()->check(in_range(1, 32));
   app.add_option("--checkpoint-every", c.checkpoint_every_s, "Seconds between checkpoints")->capture_default_str()->check(positive());

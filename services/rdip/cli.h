@@ -52,6 +52,7 @@ inline void report_error(std::string_view who, std::string_view message) {
 // The numeric option checks (finite_number, finite_at_least, in_range, above, interval) and whole_number():
 // core/command_line.h.
 using rdip::above;
+using rdip::as_float;
 using rdip::finite_at_least;
 using rdip::finite_number;
 using rdip::in_range;

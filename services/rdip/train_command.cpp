@@ -135,11 +135,11 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--critics", a.critics, "Number of critics N")->check(finite_at_least(1)));
   shaping(c->add_option("--quantiles", a.quantiles, "Quantiles per critic M")->check(finite_at_least(1)));
   shaping(c->add_option("--drop", a.drop, "Top quantiles dropped per critic d")->check(finite_at_least(0)));
-  shaping(c->add_option("--lr", a.lr, "Learning rate of actor (unless --actor-lr), critics and entropy coefficient")->check(above(0)));
+  shaping(c->add_option("--lr", a.lr, "Learning rate of actor (unless --actor-lr), critics and entropy coefficient")->check(as_float(above(0))));
   shaping(c->add_option("--actor-lr", a.actor_lr,
-                        "--local: the actor's learning rate, where it should differ from --lr (0: --lr)")->check(finite_at_least(0)));
-  shaping(c->add_option("--gamma", a.gamma, "Discount")->check(interval(0, 1, "()")));
-  shaping(c->add_option("--tau", a.tau, "Polyak factor of the target critics")->check(interval(0, 1, "(]")));
+                        "--local: the actor's learning rate, where it should differ from --lr (0: --lr)")->check(as_float(finite_at_least(0))));
+  shaping(c->add_option("--gamma", a.gamma, "Discount")->check(as_float(interval(0, 1, "()"))));
+  shaping(c->add_option("--tau", a.tau, "Polyak factor of the target critics")->check(as_float(interval(0, 1, "(]"))));
   shaping(c->add_option("--target-entropy", a.target_entropy,
                         "Entropy the automatic coefficient aims for: a number, or auto (-dim(A) = -1)"));
   shaping(c->add_option("--ep-encoding", a.ep_encoding, "Target EP in the observation: scalar (Eq. 13 as printed) or onehot")
@@ -172,11 +172,11 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
                         "or from an exported policy (.rdpol): its actor, fresh critics")
               ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path"));
   t.init_log_std = c->add_option("--init-log-std", a.init_log_std,
-                                 "With --init-from POLICY.rdpol: the actor's log std to start from (the file has none)")->check(in_range(-20, 2));
+                                 "With --init-from POLICY.rdpol: the actor's log std to start from (the file has none)")->check(as_float(in_range(-20, 2)));
   shaping(t.init_log_std);
   shaping(c->add_option("--actor-freeze", a.actor_freeze,
                         "--local: the first N updates train the critics only (fresh critics for a loaded policy)")->check(whole_number()));
-  shaping(c->add_option("--initial-alpha", a.initial_alpha, "Entropy coefficient to start from")->check(above(0)));
+  shaping(c->add_option("--initial-alpha", a.initial_alpha, "Entropy coefficient to start from")->check(as_float(above(0))));
   shaping(c->add_flag("--fixed-alpha", a.fixed_alpha,
                       "--local: keep the entropy coefficient where it starts (--initial-alpha, or a checkpoint's own; no automatic tuning)"));
   // Absolute, so that the saved command resumes from any directory.
@@ -189,7 +189,7 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(t.demo_fraction);
   t.bc_weight = c->add_option("--bc-weight", a.bc_weight,
                               "With --demos: behaviour cloning toward them in the actor's loss, times the critics' "
-                              "mean |Q| (TD3+BC's scale; summed over the batch, so it grows with --demo-fraction; 0: off)")->check(finite_at_least(0));
+                              "mean |Q| (TD3+BC's scale; summed over the batch, so it grows with --demo-fraction; 0: off)")->check(as_float(finite_at_least(0)));
   shaping(t.bc_weight);
   shaping(c->add_flag("--lqr-catch", a.lqr_catch,
                       "--local: train the deployed controller: the LQR acts wherever it would catch the "
