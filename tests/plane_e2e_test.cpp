@@ -330,7 +330,7 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
            {{RDIP_WORKER, "--envs", "0"}, "sim_worker: --envs: must be in [1, 4096], got 0"},
            {{RDIP_WORKER, "--cvode-seconds", "inf"}, "sim_worker: --cvode-seconds: must be in (0, 3600], got inf"},
            {{RDIP_WORKER, "--start-at-target", "0.5", "--start-at-equilibrium", "0.75"},
-            "sim_worker: --start-at-target (0.5) + --start-at-equilibrium (0.75) must be at most 1"},
+            "sim_worker: --start-at-equilibrium (0.75) + --start-at-target (0.5) must be at most 1"},
            {{RDIP_WORKER, "--discovery-server", "foo:bar"}, "sim_worker: --discovery-server: must be IPV4:PORT"}}) {
     const auto s = run_command(argv);
     EXPECT_EQ(s.exit_code, 2) << text;

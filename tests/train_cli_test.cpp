@@ -262,7 +262,7 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--prioritized", "--per-beta-updates", "0"}, "--per-beta-updates: must be a finite number >= 1, got 0"},
       {{"--local", "--run-dir", dir, "--per-alpha", "0.5"}, "--per-alpha takes effect only with --prioritized"},
       {{"--local", "--run-dir", dir, "--start-at-target", "0.6", "--start-at-equilibrium", "0.6"},
-       "--start-at-target (0.6) + --start-at-equilibrium (0.6) must be at most 1"},
+       "--start-at-equilibrium (0.6) + --start-at-target (0.6) must be at most 1"},
       {{"--local", "--run-dir", dir, "--init-from", dir + "_none"}, "init_from: no agent checkpoint at"},
       {{"--workers", "1", "--run-dir", dir, "--init-from", "."}, "--init-from is available with --local only"},
       {{"--local", "--run-dir", dir, "--fixed-target", "4"}, "--fixed-target: must be in [-1, 3], got 4"},

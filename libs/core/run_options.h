@@ -6,7 +6,6 @@
 #pragma once
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -17,6 +16,7 @@
 #include <vector>
 
 #include "core/binary_io.h"
+#include "core/format.h"
 #include "core/result.h"
 
 namespace rdip {
@@ -33,11 +33,9 @@ constexpr const char* kRunOptionDefaultMark = "  (default)";
 inline std::string canonical_value(const std::string& v) {
   // A whole number as written: its digits (a seed beyond 2^53 is not rounded to another's).
   if (!v.empty() && v.find_first_not_of("0123456789") == std::string::npos) return v;
-  const char* begin = v.c_str();
-  char* end = nullptr;
-  errno = 0;
-  const double x = std::strtod(begin, &end);
-  if (v.empty() || end != begin + v.size() || errno == ERANGE || !std::isfinite(x)) return v;
+  const std::optional<double> parsed = number_in(v);  // the parse checks' own (core/format.h)
+  if (!parsed || !std::isfinite(*parsed)) return v;
+  const double x = *parsed;
   char buf[32];
   if (x == std::floor(x) && std::abs(x) < 1e15) {
     std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(x));

@@ -7,3 +7,4 @@ target_link_libraries(rdip_learner_lib
 
 add_executable(learner main.cpp)
 target_link_libraries(learner PRIVATE rdip_learner_lib CLI11::CLI11)
+target_include_directories(learner PRIVATE ${PROJECT_SOURCE_DIR}/services)  # shared/

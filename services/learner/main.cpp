@@ -10,6 +10,7 @@
 #include "bus/cli.h"
 #include "core/stop_signal.h"
 #include "learner.h"
+#include "shared/option_pairs.h"
 
 using Signals = rdip::StopOnSignal<rdip::learner::Learner>;
 
@@ -45,8 +46,8 @@ int main(int argc, char** argv) {
   app.add_option("--total-steps", c.total_steps, "Stop once the buffer has inserted this many transitions (0: never)")->capture_default_str()->check(whole_number());
   app.add_option("--max-updates", c.max_updates, "Stop after this many updates (0: never)")->capture_default_str()->check(whole_number());
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "learner")) return *exit_status;
-  if (c.tqc.quantiles_to_drop >= c.tqc.n_quantiles) {
-    std::fprintf(stderr, "learner: --drop (%d) must be less than --quantiles (%d)\n", c.tqc.quantiles_to_drop, c.tqc.n_quantiles);
+  if (const std::string p = cli::drop_problem(c.tqc.quantiles_to_drop, c.tqc.n_quantiles); !p.empty()) {
+    std::fprintf(stderr, "learner: %s\n", p.c_str());
     return 2;
   }
   // What shapes the run (learner.args): every option but those that may change on a resume.

@@ -10,12 +10,12 @@
 
 #include "cli.h"
 #include "core/binary_io.h"
-#include "core/format.h"
 #include "deployed_path.h"
 #include "output_file.h"
 #include "core/stop_signal.h"
 #include "mpc/teacher.h"
 #include "shared/catch_options.h"
+#include "shared/option_pairs.h"
 
 namespace rdip::cli {
 
@@ -232,9 +232,8 @@ void add_demos_command(CLI::App& app, int& exit_code) {
   planning.insert(planning.end(), planning_flags.begin(), planning_flags.end());
   c->callback([a, catching, planning, near_target, &exit_code] {
     const env::StartDistribution& start = a->teacher.env.start;
-    if (start.at_equilibrium + start.at_target > 1) {
-      report_error(kWho, "--start-at-equilibrium (" + format_number(start.at_equilibrium) + ") + --start-at-target (" +
-                             format_number(start.at_target) + ") must be at most 1");
+    if (const std::string p = start_shares_problem(start.at_equilibrium, start.at_target); !p.empty()) {
+      report_error(kWho, p);
       exit_code = kBadInput;
       return;
     }

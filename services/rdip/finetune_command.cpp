@@ -13,11 +13,11 @@
 
 #include "apg/apg.h"
 #include "core/binary_io.h"
-#include "core/format.h"
 #include "cli.h"
 #include "deployed_path.h"
 #include "finetune_args.h"
 #include "finetune_shac.h"
+#include "shared/option_pairs.h"
 #include "core/stop_signal.h"
 #include "es/es.h"
 #include "eval/evaluator.h"
@@ -302,9 +302,8 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
         exit_code = kBadInput;
         return;
       }
-    if (a->at_equilibrium + a->at_target > 1) {
-      report_error(kWho, "--start-at-equilibrium (" + format_number(a->at_equilibrium) + ") + --start-at-target (" +
-                             format_number(a->at_target) + ") must be at most 1");
+    if (const std::string p = start_shares_problem(a->at_equilibrium, a->at_target); !p.empty()) {
+      report_error(kWho, p);
       exit_code = kBadInput;
       return;
     }

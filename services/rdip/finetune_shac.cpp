@@ -20,9 +20,6 @@ constexpr const char* kHeader =
 int run_finetune_shac(const FinetuneArgs& a) {
   const std::string state_path = a.out + ".shac", curve_path = a.out + ".csv";
   if (const std::string p = run_files_problem(a, state_path); !p.empty()) return report_error(kWho, p), kBadInput;
-  if (a.iterations < 1 || a.validate_every < 1 || a.validate_episodes < 1 || a.warmup < 0)
-    return report_error(kWho, "--iterations, --validate-every and --validate-episodes must be >= 1, --warmup >= 0"),
-           kBadInput;
   if (a.lqr_catch) return report_error(kWho, "differentiates the policy alone: drop --lqr-catch"), kBadInput;
   if (a.path.encoders || a.path.latency_ms)
     return report_error(kWho, "needs the exact state: drop --encoders and --latency-ms"), kBadInput;

@@ -18,6 +18,7 @@
 #include "model/params.h"
 #include "plane_launcher.h"
 #include "shared/catch_options.h"
+#include "shared/option_pairs.h"
 #include "trainer/local_trainer.h"
 
 namespace rdip::cli {
@@ -249,7 +250,6 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   DeployedPathArgs path;
   path.encoders = a.encoders, path.rates = a.rates, path.latency_ms = a.latency_ms;
   if (Status s = apply_deployed_path(path, c.env); !s) return Error{s.message()};
-  if (a.envs < 1) return Error{"--envs must be >= 1, got " + std::to_string(a.envs)};
   c.env.param_spread = a.param_spread;
   c.env.episode_steps = a.episode_steps;
   auto params = model::params_from_options(a.params_path, a.sets, c.env.params);
@@ -348,12 +348,10 @@ PlaneLaunch to_launch(const TrainArgs& a) {
 
 // One option against another, named both (each alone is checked as it is parsed); empty when none.
 std::string cross_option_problem(const TrainArgs& a) {
-  const auto n = [](double x) { return format_number(x); };
-  if (a.drop >= a.quantiles) return "--drop (" + n(a.drop) + ") must be less than --quantiles (" + n(a.quantiles) + ")";
-  if (a.buffer < a.batch) return "--buffer (" + n(a.buffer) + ") must be at least --batch (" + n(a.batch) + ")";
-  if (a.start_at_target + a.start_at_equilibrium > 1)
-    return "--start-at-target (" + n(a.start_at_target) + ") + --start-at-equilibrium (" + n(a.start_at_equilibrium) +
-           ") must be at most 1";
+  if (std::string p = drop_problem(a.drop, a.quantiles); !p.empty()) return p;
+  if (a.buffer < a.batch)
+    return "--buffer (" + std::to_string(a.buffer) + ") must be at least --batch (" + std::to_string(a.batch) + ")";
+  if (std::string p = start_shares_problem(a.start_at_equilibrium, a.start_at_target); !p.empty()) return p;
   // The freeze counts the agent's updates from 0: a policy file's fresh agent, not a checkpoint's.
   if (a.actor_freeze > 0 && std::filesystem::path(a.init_from).extension() != ".rdpol")
     return "--actor-freeze takes effect only with --init-from POLICY.rdpol";

@@ -10,6 +10,7 @@
 #include "bus/cli.h"
 #include "core/stop_signal.h"
 #include "model/params.h"
+#include "shared/option_pairs.h"
 #include "sim_worker.h"
 
 using Signals = rdip::StopOnSignal<rdip::sim_worker::SimWorker>;
@@ -54,9 +55,8 @@ int main(int argc, char** argv) {
   app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str()->check(rdip::positive());
   app.add_option("--max-steps", c.max_steps, "Stop after this many transitions (0: until stopped)")->capture_default_str()->check(rdip::whole_number());
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "sim_worker")) return *exit_status;
-  if (c.env.start.at_target + c.env.start.at_equilibrium > 1) {
-    std::fprintf(stderr, "sim_worker: --start-at-target (%s) + --start-at-equilibrium (%s) must be at most 1\n",
-                 format_number(c.env.start.at_target).c_str(), format_number(c.env.start.at_equilibrium).c_str());
+  if (const std::string p = cli::start_shares_problem(c.env.start.at_equilibrium, c.env.start.at_target); !p.empty()) {
+    std::fprintf(stderr, "sim_worker: %s\n", p.c_str());
     return 2;
   }
   if (encoders) c.env.encoders = env::rig_encoders();
