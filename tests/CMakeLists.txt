@@ -18,7 +18,7 @@ target_compile_definitions(sim_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" R
 add_dependencies(sim_cli_test rdip controller hardware_bridge learner replay_buffer scenario_runner sim_worker virtual_rig)
 
 # `rdip train --local` end to end: train, checkpoint, SIGTERM, resume, bad input.
-rdip_add_test(train_cli_test SOURCES train_cli_test.cpp LIBS rdip::test_util rdip::tqc TIMEOUT 300)
+rdip_add_test(train_cli_test SOURCES train_cli_test.cpp LIBS rdip::test_util rdip::policy TIMEOUT 300)
 target_compile_definitions(train_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
 add_dependencies(train_cli_test rdip)
 
@@ -62,7 +62,7 @@ target_compile_definitions(plane_e2e_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
 add_dependencies(plane_e2e_test rdip replay_buffer learner sim_worker)
 
 # `rdip evaluate` end to end: report files, bar check, bad input.
-rdip_add_test(evaluate_cli_test SOURCES evaluate_cli_test.cpp LIBS rdip::test_util rdip::tqc)
+rdip_add_test(evaluate_cli_test SOURCES evaluate_cli_test.cpp LIBS rdip::test_util rdip::policy)
 target_compile_definitions(evaluate_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
 add_dependencies(evaluate_cli_test rdip)
 
@@ -89,7 +89,7 @@ add_dependencies(sysid_identify_test rdip)
 # through the real processes, deployed, alone and with planning at run time (domains 84-86, UDP
 # ports 6340-6345).
 rdip_add_test(shipped_policy_test SOURCES shipped_policy_test.cpp
-  LIBS rdip::test_util rdip_rt_test_util rdip::policy_onnx rdip::tqc TIMEOUT 240 LABELS rt
+  LIBS rdip::test_util rdip_rt_test_util rdip::policy_onnx rdip::policy TIMEOUT 240 LABELS rt
   RESOURCE_LOCK busy_processes)
 target_compile_definitions(shipped_policy_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>"
   RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>" RDIP_CONTROLLER="$<TARGET_FILE:controller>"
@@ -106,6 +106,6 @@ add_dependencies(demos_cli_test rdip)
 rdip_add_test(distill_scripts_test SOURCES distill_scripts_test.cpp LIBS rdip::test_util)
 
 # `rdip finetune` (evolution strategies on the closed-loop return): its files, resume, bad input.
-rdip_add_test(finetune_cli_test SOURCES finetune_cli_test.cpp LIBS rdip::test_util rdip::tqc)
+rdip_add_test(finetune_cli_test SOURCES finetune_cli_test.cpp LIBS rdip::test_util rdip::policy)
 target_compile_definitions(finetune_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(finetune_cli_test rdip)

@@ -9,9 +9,9 @@
 #include <fstream>
 #include <tuple>
 
+#include "policy/policy.h"
 #include "test_util/refused.h"
 #include "test_util/run_command.h"
-#include "tqc/policy.h"
 #include "trainer/demos.h"
 
 namespace rdip {
@@ -49,7 +49,7 @@ TEST(DemosCli, WritesAppendsAndTrainsWithThem) {
   auto d = trainer::load_demos(f);
   ASSERT_TRUE(d.ok()) << d.message();
   EXPECT_EQ(d->size(), 60u);
-  EXPECT_EQ(d->ep_encoding, env::EpEncoding::kOneHot);  // the shipped policy's
+  EXPECT_EQ(d->ep_encoding, policy::EpEncoding::kOneHot);  // the shipped policy's
   EXPECT_EQ(d->obs_size, 13);  // sin, cos of three angles, three rates, a one-hot EP
   EXPECT_NE(d->notes.find("MPPI 8 samples, horizon 10"), std::string::npos) << d->notes;
   for (float a : d->act) EXPECT_LE(std::abs(a), 1.0f);
@@ -141,7 +141,7 @@ TEST(DemosCli, LabelsOnlyFeedDistillNotTrain) {
                               "16", "--holdout", "0.2", "--holdout-block", "10", "--mirror"});
   ASSERT_EQ(m.exit_code, 0) << m.err;
   EXPECT_NE(m.out.find("seed 0, mirrored"), std::string::npos) << m.out;
-  auto mp = tqc::Policy::load(mirrored);
+  auto mp = policy::Policy::load(mirrored);
   ASSERT_TRUE(mp.ok()) << mp.message();
   EXPECT_NE(mp->info().notes.find("seed 0, mirrored; kept epoch"), std::string::npos) << mp->info().notes;
   // An existing --out is refused and left as it was.
@@ -188,7 +188,7 @@ TEST(DemosCli, TheDeployedControllerTeachesAStudent) {
   ASSERT_EQ(n.exit_code, 0) << n.err;
   auto own_actions = trainer::load_demos(alone);
   ASSERT_TRUE(own_actions.ok()) << own_actions.message();
-  auto policy = tqc::Policy::load(kPolicy);
+  auto policy = policy::Policy::load(kPolicy);
   ASSERT_TRUE(policy.ok()) << policy.message();
   EXPECT_NE(own_actions->notes.find("--teacher deployed: the policy alone labels"), std::string::npos)
       << own_actions->notes;

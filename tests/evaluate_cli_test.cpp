@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include "policy/policy.h"
 #include "test_util/refused.h"
 #include "test_util/run_command.h"
-#include "tqc/policy.h"
 
 namespace rdip {
 namespace {
@@ -20,7 +20,7 @@ using test::split_lines;
 // A policy whose action is always 0.
 std::string zero_policy(const std::string& name) {
   const std::string path = testing::TempDir() + name;
-  EXPECT_TRUE(tqc::Policy::zero(10, 1).save(path).ok());
+  EXPECT_TRUE(policy::Policy::zero(10, 1).save(path).ok());
   return path;
 }
 
@@ -254,7 +254,7 @@ TEST(ExportOnnxCli, WritesAndChecksTheModel) {
   const auto dir = std::filesystem::temp_directory_path() / "rdip_export_onnx_cli";
   std::filesystem::create_directories(dir);
   const std::string policy = (dir / "zero.rdpol").string(), out = (dir / "zero.onnx").string();
-  ASSERT_TRUE(tqc::Policy::zero(13, 1).save(policy).ok());
+  ASSERT_TRUE(policy::Policy::zero(13, 1).save(policy).ok());
   const auto r = run_command({RDIP_BIN, "export-onnx", policy, out});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("differ from the policy's by at most 0"), std::string::npos) << r.out;

@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include "policy/policy.h"
 #include "test_util/refused.h"
 #include "test_util/run_command.h"
-#include "tqc/policy.h"
 
 namespace rdip {
 namespace {
@@ -22,7 +22,7 @@ std::string setup(const std::string& name) {
   const fs::path dir = fs::path(testing::TempDir()) / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
-  EXPECT_TRUE(tqc::Policy::zero(10, 1).save((dir / "zero.rdpol").string()).ok());
+  EXPECT_TRUE(policy::Policy::zero(10, 1).save((dir / "zero.rdpol").string()).ok());
   return dir.string();
 }
 
@@ -42,7 +42,7 @@ TEST(FinetuneCli, WritesThePolicyItsStateAndTheCurve) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("iteration    4:"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("done after 4 iterations"), std::string::npos) << r.out;
-  auto tuned = tqc::Policy::load(dir + "/tuned.rdpol");
+  auto tuned = policy::Policy::load(dir + "/tuned.rdpol");
   ASSERT_TRUE(tuned.ok()) << tuned.message();
   EXPECT_TRUE(fs::exists(dir + "/tuned.rdpol.es"));
   const auto curve = split_lines(read_file(dir + "/tuned.rdpol.csv"));
@@ -94,9 +94,9 @@ TEST(FinetuneCli, ResumesExactly) {
   refused({"--encoders"}, "have '--encoders false' (the default), given '--encoders true'");
   refused({}, "have '--seed 5', given '--seed 0' (the default)", true);
   const std::string other_start = dir + "/other.rdpol";
-  tqc::PolicyInfo info;
+  policy::PolicyInfo info;
   info.notes = "another start";
-  ASSERT_TRUE(tqc::Policy::zero(10, 1, info).save(other_start).ok());
+  ASSERT_TRUE(policy::Policy::zero(10, 1, info).save(other_start).ok());
   {
     auto v = small_run(dir, "parts.rdpol", "6");
     v[2] = other_start;
@@ -141,7 +141,7 @@ TEST(FinetuneCli, ResumesExactly) {
   last.insert(last.end(), {"--keep", "last"});
   const auto l = run_command(last);
   ASSERT_EQ(l.exit_code, 0) << l.err;
-  auto kept = tqc::Policy::load(dir + "/last.rdpol");
+  auto kept = policy::Policy::load(dir + "/last.rdpol");
   ASSERT_TRUE(kept.ok());
   EXPECT_NE(kept->info().notes.find("4 iterations"), std::string::npos) << kept->info().notes;
 }
@@ -202,7 +202,7 @@ TEST(FinetuneCli, TheAnalyticGradientRunsAndResumesExactly) {
   auto last = apg("last.rdpol", "2");
   last.insert(last.end(), {"--keep", "last"});
   ASSERT_EQ(run_command(last).exit_code, 0);
-  auto kept = tqc::Policy::load(dir + "/last.rdpol");
+  auto kept = policy::Policy::load(dir + "/last.rdpol");
   ASSERT_TRUE(kept.ok());
   EXPECT_NE(kept->info().notes.find("analytic policy gradient, 2 iterations"), std::string::npos) << kept->info().notes;
 
@@ -244,7 +244,7 @@ TEST(FinetuneCli, ShortHorizonActorCriticRunsAndResumesExactly) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_file(dir + "/parts.rdpol.shac"), read_file(dir + "/whole.rdpol.shac"));
   EXPECT_EQ(read_file(dir + "/parts.rdpol.csv"), read_file(dir + "/whole.rdpol.csv"));
-  auto kept = tqc::Policy::load(dir + "/whole.rdpol");
+  auto kept = policy::Policy::load(dir + "/whole.rdpol");
   ASSERT_TRUE(kept.ok());
   auto caught = shac("caught.rdpol", "2");
   caught.push_back("--lqr-catch");

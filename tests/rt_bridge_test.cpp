@@ -14,14 +14,15 @@
 #include <thread>
 
 #include "cyclone/rt_topics.h"
+#include "policy/observation.h"
+#include "policy/policy.h"
 #include "rig_protocol/packet.h"
 #include "rig_protocol/udp.h"
 #include "rt_process.h"
 #include "test_util/run_command.h"
-#include "env/observation.h"
 #include "model/fast_trig.h"
 #include "tqc/agent.h"
-#include "tqc/policy.h"
+#include "tqc/export.h"
 
 namespace rdip::test {
 namespace {
@@ -392,7 +393,7 @@ TEST(RtBridge, BadOptionValuesAreRefusedNamingTheFlag) {
 }
 
 // Policy mode: the controller runs an exported policy on the Eq. 13 observation of the State it
-// answers; the test rebuilds that observation (libs/env/observation.h) and checks the action.
+// answers; the test rebuilds that observation (libs/policy/observation.h) and checks the action.
 TEST(RtController, PolicyModeActsOnTheEq13ObservationOfTheState) {
   tqc::TqcOptions o;
   o.obs_size = 10;
@@ -400,9 +401,9 @@ TEST(RtController, PolicyModeActsOnTheEq13ObservationOfTheState) {
   o.critic_hidden = {16, 16};
   auto agent = tqc::Agent::create(o);
   ASSERT_TRUE(agent) << agent.message();
-  tqc::PolicyInfo info;
+  policy::PolicyInfo info;
   info.rate_scale = 0.5f;
-  auto policy = tqc::Policy::from_agent(*agent, info);
+  auto policy = tqc::export_policy(*agent, info);
   const std::string path = (std::filesystem::temp_directory_path() / "rt_policy_test.rdpol").string();
   ASSERT_TRUE(policy.save(path).ok());
 
@@ -428,8 +429,8 @@ TEST(RtController, PolicyModeActsOnTheEq13ObservationOfTheState) {
       for (auto it = seen.rbegin(); it != seen.rend(); ++it) {
         if (it->stamp_ns != c.state_stamp_ns) continue;
         float obs[10], a = 0;
-        env::write_observation<model::FastTrig>({it->theta, it->alpha, it->beta, it->dtheta, it->dalpha, it->dbeta},
-                                                3, env::EpEncoding::kScalar, 0.5, obs);
+        policy::write_observation<model::FastTrig>({it->theta, it->alpha, it->beta, it->dtheta, it->dalpha, it->dbeta},
+                                                3, policy::EpEncoding::kScalar, 0.5, obs);
         policy.act(obs, 1, &a);
         EXPECT_NEAR(c.u, 50.0 * a, 1e-4);
         ++checked;
@@ -444,7 +445,7 @@ TEST(RtController, PolicyModeActsOnTheEq13ObservationOfTheState) {
   o.obs_size = 7;
   auto wrong = tqc::Agent::create(o);
   ASSERT_TRUE(wrong);
-  ASSERT_TRUE(tqc::Policy::from_agent(*wrong, {}).save(path).ok());
+  ASSERT_TRUE(tqc::export_policy(*wrong, {}).save(path).ok());
   auto bad = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", path});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("has 7 inputs"), std::string::npos) << bad.err;
@@ -484,7 +485,7 @@ TEST(RtEndToEnd, LqrHoldAndRecoverScenarioPasses) {
 TEST(RtEndToEnd, PolicyModeFallsBackToTheLqrInsideTheCatchRegion) {
   use_loopback_cyclone();
   const std::string path = (std::filesystem::temp_directory_path() / "rt_zero_policy.rdpol").string();
-  ASSERT_TRUE(tqc::Policy::zero(10, 1).save(path).ok());
+  ASSERT_TRUE(policy::Policy::zero(10, 1).save(path).ok());
   const std::string d = "78", prefix = "rt_test/78";
   auto run = [&](bool fallback, int port) {
     Process rig({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", d, "--topic-prefix", prefix});

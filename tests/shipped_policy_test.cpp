@@ -12,10 +12,10 @@
 #include <thread>
 
 #include "core/rng.h"
-#include "policy_onnx/onnx_policy.h"
+#include "policy/onnx.h"
+#include "policy/policy.h"
 #include "rt_process.h"
 #include "test_util/run_command.h"
-#include "tqc/policy.h"
 
 namespace rdip::test {
 namespace {
@@ -35,9 +35,9 @@ std::vector<double> cells(const std::string& out) {
 }
 
 TEST(ShippedPolicy, OnnxGraphGivesThePolicysActions) {
-  auto policy = tqc::Policy::load(kPolicy);
+  auto policy = policy::Policy::load(kPolicy);
   ASSERT_TRUE(policy) << policy.message();
-  auto onnx = policy_onnx::OnnxPolicy::load(kOnnx);
+  auto onnx = policy::OnnxPolicy::load(kOnnx);
   ASSERT_TRUE(onnx) << onnx.message();
   ASSERT_EQ(onnx->obs_size(), policy->obs_size());
   EXPECT_EQ(onnx->metadata().at("ep_encoding"), "onehot");

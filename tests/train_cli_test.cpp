@@ -14,8 +14,8 @@
 #include <sstream>
 #include <thread>
 
+#include "policy/policy.h"
 #include "test_util/run_command.h"
-#include "tqc/policy.h"
 
 extern char** environ;
 
@@ -45,7 +45,7 @@ TEST(TrainCli, ShortLocalRunWritesItsRunDirectory) {
   EXPECT_NE(r.out.find("done after 2000 steps"), std::string::npos) << r.out;
   for (const char* f : {"agent.ckpt", "trainer.state", "policy.rdpol", "progress.csv", "train_args.txt"})
     EXPECT_TRUE(fs::exists(fs::path(dir) / f)) << f;
-  EXPECT_TRUE(tqc::Policy::load((fs::path(dir) / "policy.rdpol").string()).ok());
+  EXPECT_TRUE(policy::Policy::load((fs::path(dir) / "policy.rdpol").string()).ok());
   // Running again into the same directory without --resume is refused; nothing is lost.
   const auto again = run_command(small_run(dir, "2000"));
   EXPECT_EQ(again.exit_code, 2);

@@ -52,7 +52,7 @@ ChunkResult run_chunk(nn::Mlp<float>& net, const RolloutOptions& o, const Episod
   for (int t = 0; t < H; ++t) {
     for (int i = 0; i < nb; ++i)
       if (t < end[i])
-        env::write_observation<model::StdTrig>(x[at(t, i)], static_cast<int>(episodes[i].target), e.ep_encoding,
+        policy::write_observation<model::StdTrig>(x[at(t, i)], static_cast<int>(episodes[i].target), e.ep_encoding,
                                                e.rate_scale, obs.data() + static_cast<std::size_t>(i) * obs_size);
     const auto y = net.forward(nn::ConstMatrixMap<float>(obs.data(), obs_size, nb), ws[static_cast<std::size_t>(t)]);
     for (int i = 0; i < nb; ++i) {
@@ -111,16 +111,16 @@ std::vector<std::string> RolloutOptions::validate() const {
   return p;
 }
 
-Result<ReturnGradient> return_gradient(const tqc::Policy& policy, const RolloutOptions& o, std::uint64_t seed) {
+Result<ReturnGradient> return_gradient(const policy::Policy& policy, const RolloutOptions& o, std::uint64_t seed) {
   if (auto p = o.validate(); !p.empty()) return Error{"apg: " + join_problems(p)};
   // The observation as the policy was trained on it (as the evaluator builds it).
   RolloutOptions opt = o;
-  opt.env.ep_encoding = control::observation_encoding(policy.info());
+  opt.env.ep_encoding = policy.info().ep_encoding;
   opt.env.rate_scale = policy.info().rate_scale;
-  if (policy.obs_size() != env::observation_size(opt.env.ep_encoding) || policy.act_size() != 1)
+  if (policy.obs_size() != policy::observation_size(opt.env.ep_encoding) || policy.act_size() != 1)
     return Error{"apg: the policy has " + std::to_string(policy.obs_size()) + " inputs and " +
                  std::to_string(policy.act_size()) + " outputs; its encoding needs " +
-                 std::to_string(env::observation_size(opt.env.ep_encoding)) + " and 1"};
+                 std::to_string(policy::observation_size(opt.env.ep_encoding)) + " and 1"};
   env::EnvOptions draw = opt.env;
   draw.seed = seed;
   auto made = env::BatchEnv::create(draw, o.episodes);

@@ -30,7 +30,7 @@
 
 #include "core/result.h"
 #include "env/options.h"
-#include "tqc/policy.h"
+#include "policy/policy.h"
 
 namespace rdip::apg {
 
@@ -55,7 +55,7 @@ struct ReturnGradient {
 
 // Errors: invalid options; the policy's observation size is not its encoding's, or its action
 // size is not 1.
-Result<ReturnGradient> return_gradient(const tqc::Policy& policy, const RolloutOptions& options,
+Result<ReturnGradient> return_gradient(const policy::Policy& policy, const RolloutOptions& options,
                                        std::uint64_t seed);
 
 }  // namespace rdip::apg

@@ -28,7 +28,7 @@ RolloutOptions options(int episodes, int horizon) {
 // The return is the evaluator's (the same starts and targets, the same reward), to the rounding
 // of the environment's SIMD sine against std::sin over a short horizon.
 TEST(Apg, ReturnIsTheEvaluatorsMeanReturn) {
-  tqc::Policy p = random_policy(1);
+  policy::Policy p = random_policy(1);
   const RolloutOptions o = options(24, 40);
   auto g = return_gradient(p, o, 4242);
   ASSERT_TRUE(g.ok()) << g.message();
@@ -46,7 +46,7 @@ TEST(Apg, ReturnIsTheEvaluatorsMeanReturn) {
 // parameters and along single parameters of each layer.
 void check_against_finite_differences(double spread) {
   SCOPED_TRACE("param_spread " + std::to_string(spread));
-  tqc::Policy p = random_policy(2);
+  policy::Policy p = random_policy(2);
   RolloutOptions o = options(8, 30);
   o.env.param_spread = spread;  // each episode on its own parameters
   auto g = return_gradient(p, o, 99);
@@ -85,7 +85,7 @@ TEST(Apg, GradientMatchesFiniteDifferences) {
 }
 
 TEST(Apg, TheSameWhateverTheThreadCount) {
-  tqc::Policy p = random_policy(3);
+  policy::Policy p = random_policy(3);
   RolloutOptions o = options(40, 25);
   auto one = return_gradient(p, o, 5);
   o.threads = 2;
@@ -96,7 +96,7 @@ TEST(Apg, TheSameWhateverTheThreadCount) {
 }
 
 TEST(Apg, TheClipBoundsTheAdjoint) {
-  tqc::Policy p = random_policy(4);
+  policy::Policy p = random_policy(4);
   RolloutOptions o = options(16, 60);
   auto exact = return_gradient(p, o, 8);
   ASSERT_TRUE(exact.ok());
@@ -108,7 +108,7 @@ TEST(Apg, TheClipBoundsTheAdjoint) {
 }
 
 TEST(Apg, RefusesWhatItCannotDifferentiate) {
-  tqc::Policy p = random_policy(5);
+  policy::Policy p = random_policy(5);
   RolloutOptions o = options(4, 10);
   o.env.encoders = env::rig_encoders();
   auto r = return_gradient(p, o, 1);
@@ -135,7 +135,7 @@ namespace {
 //   build/libs/apg/apg_test --gtest_also_run_disabled_tests --gtest_filter='ApgProbe.*'
 TEST(ApgProbe, DISABLED_GradientAcrossEpisodeSets) {
   const char* path = std::getenv("APG_POLICY");
-  auto p = tqc::Policy::load(path ? path : RDIP_SOURCE_DIR "/policies/es_s2.rdpol");
+  auto p = policy::Policy::load(path ? path : RDIP_SOURCE_DIR "/policies/es_s2.rdpol");
   ASSERT_TRUE(p.ok()) << p.message();
   const std::vector<float> theta = params(*p);
   const char* episodes = std::getenv("APG_EPISODES");
@@ -155,7 +155,7 @@ TEST(ApgProbe, DISABLED_GradientAcrossEpisodeSets) {
       for (double eps : {3e-3, 1e-2, 3e-2}) {
         std::vector<float> t = theta;
         for (std::size_t i = 0; i < t.size(); ++i) t[i] += static_cast<float>(eps * g->gradient[i] / g->gradient_norm);
-        const tqc::Policy q = testing::with_params(*p, t);
+        const policy::Policy q = testing::with_params(*p, t);
         auto ga = return_gradient(q, o, 31337);
         auto gb = return_gradient(q, o, 4711);
         std::printf("   eps %g: same episodes %+.3f, other episodes %+.3f\n", eps, ga->mean_return - g->mean_return,

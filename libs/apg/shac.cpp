@@ -59,9 +59,9 @@ Shac::Shac(Shac&&) noexcept = default;
 Shac& Shac::operator=(Shac&&) noexcept = default;
 Shac::~Shac() = default;
 
-Shac::Shac(const tqc::Policy& start, const ShacOptions& o)
+Shac::Shac(const policy::Policy& start, const ShacOptions& o)
     : o_(o),
-      policy_(std::make_unique<tqc::Policy>(start)),
+      policy_(std::make_unique<policy::Policy>(start)),
       critic_(nn::MlpShape{start.obs_size(), o.critic_hidden, 1}, o.critic_batch),
       target_(critic_),
       actor_adam_(start.mlp().num_params()),
@@ -85,15 +85,15 @@ Shac::Shac(const tqc::Policy& start, const ShacOptions& o)
   }
 }
 
-Result<Shac> Shac::create(const tqc::Policy& start, const ShacOptions& options) {
+Result<Shac> Shac::create(const policy::Policy& start, const ShacOptions& options) {
   ShacOptions o = options;
-  o.env.ep_encoding = control::observation_encoding(start.info());
+  o.env.ep_encoding = start.info().ep_encoding;
   o.env.rate_scale = start.info().rate_scale;
   if (auto p = o.validate(); !p.empty()) return Error{"shac: " + join_problems(p)};
-  if (start.obs_size() != env::observation_size(o.env.ep_encoding) || start.act_size() != 1)
+  if (start.obs_size() != policy::observation_size(o.env.ep_encoding) || start.act_size() != 1)
     return Error{"shac: the policy has " + std::to_string(start.obs_size()) + " inputs and " +
                  std::to_string(start.act_size()) + " outputs; its encoding needs " +
-                 std::to_string(env::observation_size(o.env.ep_encoding)) + " and 1"};
+                 std::to_string(policy::observation_size(o.env.ep_encoding)) + " and 1"};
   return Shac(start, o);
 }
 
@@ -133,7 +133,7 @@ Result<ShacIteration> Shac::step(bool train_actor) {
   std::vector<char> bootstrap(static_cast<std::size_t>(N), 1);  // V at x_end (not after a limit)
   std::vector<char> ended(static_cast<std::size_t>(N), 0);      // the episode is over
   auto write_obs = [&](int t, int i) {
-    env::write_observation<model::StdTrig>(x[at(t, i)], static_cast<int>(goal_[i]), e.ep_encoding, e.rate_scale,
+    policy::write_observation<model::StdTrig>(x[at(t, i)], static_cast<int>(goal_[i]), e.ep_encoding, e.rate_scale,
                                            obs.data() + at(t, i) * obs_n);
   };
   auto obs_at = [&](int t) { return nn::ConstMatrixMap<float>(obs.data() + at(t, 0) * obs_n, obs_n, N); };
@@ -313,7 +313,7 @@ Status Shac::load(std::istream& in) {
   if (head[2] != n)
     return Error{"shac.head: the state runs " + std::to_string(head[2]) + " episodes, the options " + std::to_string(n)};
   if (Status s = nn::read_record<std::int64_t>(in, "shac.rng", rng, 4); !s) return s;
-  tqc::Policy actor = *policy_;
+  policy::Policy actor = *policy_;
   nn::Mlp<float> critic = critic_, target = target_;
   nn::AdamState<float> actor_adam(actor_adam_.size()), critic_adam(critic_adam_.size());
   std::vector<double> x(static_cast<std::size_t>(6 * n)), returns(static_cast<std::size_t>(n));

@@ -24,7 +24,7 @@
 #include "model/dynamics.h"
 #include "nn/adam.h"
 #include "nn/mlp.h"
-#include "tqc/policy.h"
+#include "policy/policy.h"
 
 namespace rdip::apg {
 
@@ -60,13 +60,13 @@ struct ShacIteration {
 class Shac {
  public:
   // Errors: invalid options; a policy whose sizes do not fit its encoding.
-  static Result<Shac> create(const tqc::Policy& start, const ShacOptions& options);
+  static Result<Shac> create(const policy::Policy& start, const ShacOptions& options);
   Shac(Shac&&) noexcept;
   Shac& operator=(Shac&&) noexcept;
   ~Shac();
 
   Result<ShacIteration> step(bool train_actor);
-  const tqc::Policy& policy() const { return *policy_; }
+  const policy::Policy& policy() const { return *policy_; }
   int iteration() const { return iteration_; }
 
   // The whole state (the actor, the critic and its target copy, both optimisers, the running
@@ -78,13 +78,13 @@ class Shac {
 
  private:
   struct Window;  // the window's buffers, sized once (step allocates nothing of the window's size)
-  Shac(const tqc::Policy& start, const ShacOptions& options);
+  Shac(const policy::Policy& start, const ShacOptions& options);
   // A new episode in slot i: its start, target and (with param_spread) parameters.
   model::State draw_start(int i, model::Equilibrium& target);
   model::State redraw(int i, std::uint64_t draw, model::Equilibrium& target);  // draw number `draw`
 
   ShacOptions o_;
-  std::unique_ptr<tqc::Policy> policy_;
+  std::unique_ptr<policy::Policy> policy_;
   nn::Mlp<float> critic_, target_;
   nn::AdamState<float> actor_adam_, critic_adam_;
   std::vector<model::State> x_;

@@ -15,7 +15,7 @@
 namespace rdip::apg {
 namespace {
 
-tqc::Policy small_policy(std::uint64_t seed) { return testing::random_policy(seed); }
+policy::Policy small_policy(std::uint64_t seed) { return testing::random_policy(seed); }
 
 ShacOptions small_options() {
   ShacOptions o;
@@ -36,7 +36,7 @@ using testing::with_params;
 // the window's end) against central differences: on a window that runs to its end, and on one
 // where every episode reaches its own end (12 steps) inside it.
 TEST(Shac, WindowGradientMatchesFiniteDifferences) {
-  const tqc::Policy p = small_policy(1);
+  const policy::Policy p = small_policy(1);
   const auto src = p.mlp().params();
   const std::vector<float> theta(src.data(), src.data() + src.size());
   for (int episode_steps : {30, 12}) {
@@ -76,7 +76,7 @@ TEST(Shac, WindowGradientMatchesFiniteDifferences) {
 // its targets are the windows' discounted returns (the bootstrap weighs 0.8^20 ~ 0.01), and its
 // error on them falls well below their spread.
 TEST(Shac, TheCriticLearnsWhileTheActorIsFrozen) {
-  const tqc::Policy p = small_policy(2);
+  const policy::Policy p = small_policy(2);
   ShacOptions o = small_options();
   o.envs = 32;
   o.episode_steps = 200;
@@ -101,7 +101,7 @@ TEST(Shac, TheCriticLearnsWhileTheActorIsFrozen) {
 // byte for byte (actor updates, episode ends and the episodes' own parameters included); a state
 // of another size is refused.
 TEST(Shac, ResumesExactly) {
-  const tqc::Policy p = small_policy(4);
+  const policy::Policy p = small_policy(4);
   ShacOptions o = small_options();
   o.env.param_spread = 0.1;  // each episode's own parameters are restored too
   auto whole = Shac::create(p, o), first = Shac::create(p, o), second = Shac::create(p, o);
@@ -150,7 +150,7 @@ double env_or(const char* name, double fallback) {
 // An experiment, not a check: SHAC from $SHAC_POLICY, $SHAC_WARMUP critic-only iterations, then
 // $SHAC_ITERATIONS, validating every 200 on the evaluator's reward; the best into $SHAC_OUT.
 TEST(ShacProbe, DISABLED_FromThePolicy) {
-  auto p = tqc::Policy::load(std::getenv("SHAC_POLICY"));
+  auto p = policy::Policy::load(std::getenv("SHAC_POLICY"));
   ASSERT_TRUE(p.ok()) << p.message();
   ShacOptions o;
   o.env.start.at_equilibrium = env_or("SHAC_AT_REST", 0.25);
@@ -171,7 +171,7 @@ TEST(ShacProbe, DISABLED_FromThePolicy) {
     if (k % 100 == 0) {
       std::string val;
       if (k % 200 == 0) {
-        tqc::Policy q = s->policy();
+        policy::Policy q = s->policy();
         const double m = eval::mean_return(q, v, 777000001).value();
         val = " validation " + std::to_string(m);
         if (k > warm && m > best) best = m, (void)q.save(std::getenv("SHAC_OUT"));

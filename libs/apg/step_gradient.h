@@ -9,10 +9,10 @@
 #include <Eigen/Core>
 #include <unsupported/Eigen/AutoDiff>
 
-#include "env/observation.h"
 #include "env/options.h"
 #include "env/reward.h"
 #include "model/dynamics.h"
+#include "policy/observation.h"
 
 namespace rdip::apg::detail {
 
@@ -83,7 +83,7 @@ inline bool violates(const env::Limits& lim, const model::State& x) {
 }
 
 // Adds the observation's part of dJ/dx at x to `adj` from dJ/do (`dobs`, every `stride` floats):
-// o = (sin, cos) of each angle, then the rates times rate_scale (env/observation.h).
+// o = (sin, cos) of each angle, then the rates times rate_scale (policy/observation.h).
 template <class D>
 inline void add_observation_adjoint(const model::State& s, const D& dobs, int col, double rate_scale, Vec6& adj) {
   adj[0] += dobs(0, col) * std::cos(s.theta) - dobs(1, col) * std::sin(s.theta);

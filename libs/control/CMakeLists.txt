@@ -10,5 +10,5 @@ rdip_add_test(control_test SOURCES lqr_test.cpp LIBS rdip::control rdip::rig_pro
 # near the target (the controller service and the evaluator share it).
 add_library(rdip_policy_controller policy_controller.cpp)
 add_library(rdip::policy_controller ALIAS rdip_policy_controller)
-target_link_libraries(rdip_policy_controller PUBLIC rdip::control rdip::tqc rdip::env)
+target_link_libraries(rdip_policy_controller PUBLIC rdip::control rdip::policy rdip::env)
 rdip_add_test(policy_controller_test SOURCES policy_controller_test.cpp LIBS rdip::policy_controller)

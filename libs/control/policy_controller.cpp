@@ -1,7 +1,7 @@
 #include "control/policy_controller.h"
 
-#include "env/observation.h"
 #include "model/fast_trig.h"
+#include "policy/observation.h"
 
 namespace rdip::control {
 
@@ -21,7 +21,7 @@ Result<LqrController> catch_lqr(const env::EnvOptions& e, LqrOptions o) {
   return c;
 }
 
-PolicyController::PolicyController(LqrController lqr, std::optional<tqc::Policy> policy,
+PolicyController::PolicyController(LqrController lqr, std::optional<policy::Policy> policy,
                                    const PolicyControllerOptions& o)
     : lqr_(std::move(lqr)), policy_(std::move(policy)), o_(o), catch_(o) {}
 
@@ -46,9 +46,8 @@ void PolicyController::reset() { catch_.reset(); }
 
 double PolicyController::command(const model::State& x, model::Equilibrium target) {
   if (!policy_ || (o_.fallback && catch_.update(x, target, lqr_))) return lqr_.control(x, target);
-  const tqc::PolicyInfo& info = policy_->info();
-  env::write_observation<model::FastTrig>(x, static_cast<int>(target), observation_encoding(info), info.rate_scale,
-                                          obs_);
+  const policy::PolicyInfo& info = policy_->info();
+  policy::write_observation<model::FastTrig>(x, static_cast<int>(target), info.ep_encoding, info.rate_scale, obs_);
   float a = 0;
   policy_->act(obs_, 1, &a);
   return static_cast<double>(a) * info.u_max;

@@ -1,5 +1,5 @@
-// The deployed controller's decision, one call per control period (10 ms): an exported TQC
-// policy (docs/policy_format.md) on the Eq. (13) observation, or the LQR of lqr.h, or the policy
+// The deployed controller's decision, one call per control period (10 ms): an exported policy
+// (policy/policy.h) on the Eq. (13) observation, or the LQR of lqr.h, or the policy
 // with the LQR as a fallback that catches the pendulums near the target. The fallback switches
 // with hysteresis: to the LQR inside the catch region, back to the policy only outside twice its
 // size. The region is either a box (in_catch_region with catch_angle and catch_rate) or a level
@@ -19,15 +19,9 @@
 #include "control/lqr.h"
 #include "env/options.h"
 #include "model/dynamics.h"
-#include "tqc/policy.h"
+#include "policy/policy.h"
 
 namespace rdip::control {
-
-// The observation encoding a policy was trained with (its PolicyInfo), as libs/env names it.
-inline env::EpEncoding observation_encoding(const tqc::PolicyInfo& info) {
-  return info.ep_encoding == tqc::PolicyInfo::EpEncoding::kOneHot ? env::EpEncoding::kOneHot
-                                                                  : env::EpEncoding::kScalar;
-}
 
 // The catch region's shape.
 enum class CatchRule {
@@ -78,7 +72,7 @@ inline float apply_catch(CatchSwitch& sw, const LqrController& lqr, const model:
 class PolicyController {
  public:
   // Without a policy it is the LQR alone.
-  PolicyController(LqrController lqr, std::optional<tqc::Policy> policy, const PolicyControllerOptions& o);
+  PolicyController(LqrController lqr, std::optional<policy::Policy> policy, const PolicyControllerOptions& o);
 
   // The arm acceleration u [rad/s^2] for state x toward target.
   double command(const model::State& x, model::Equilibrium target);
@@ -91,7 +85,7 @@ class PolicyController {
 
  private:
   LqrController lqr_;
-  std::optional<tqc::Policy> policy_;
+  std::optional<policy::Policy> policy_;
   PolicyControllerOptions o_;
   CatchSwitch catch_;
   float obs_[16] = {};

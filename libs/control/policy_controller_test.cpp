@@ -32,7 +32,7 @@ TEST(PolicyController, FallbackCatchesNearTheTargetWithHysteresis) {
   const State start{0.0, 0.1, -0.1, 0.0, 0.0, 0.0};
   PolicyControllerOptions box;
   box.rule = CatchRule::kBox;
-  PolicyController with(lqr(), tqc::Policy::zero(13, 1), box);
+  PolicyController with(lqr(), policy::Policy::zero(13, 1), box);
   EXPECT_FALSE(with.lqr_active());
   const State held = run(with, start, Equilibrium::kUpUp, 3.0);
   EXPECT_TRUE(with.lqr_active());
@@ -49,7 +49,7 @@ TEST(PolicyController, FallbackCatchesNearTheTargetWithHysteresis) {
 
   PolicyControllerOptions off = box;
   off.fallback = false;
-  PolicyController without(lqr(), tqc::Policy::zero(13, 1), off);
+  PolicyController without(lqr(), policy::Policy::zero(13, 1), off);
   const State fallen = run(without, start, Equilibrium::kUpUp, 3.0);
   EXPECT_FALSE(without.lqr_active());
   EXPECT_FALSE(in_catch_region(fallen, Equilibrium::kUpUp));

@@ -1,11 +1,11 @@
 #include "env/batch_env.h"
-#include "env/observation.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include "env/reward.h"
 #include "model/fast_trig.h"
+#include "policy/observation.h"
 
 namespace rdip::env {
 
@@ -47,7 +47,7 @@ BatchEnv::BatchEnv(const EnvOptions& options, int num_envs)
     : options_(options),
       h_(model::coefficients(options.params)),
       n_(num_envs),
-      obs_size_(observation_size(options.ep_encoding)),
+      obs_size_(policy::observation_size(options.ep_encoding)),
       x_(static_cast<std::size_t>(num_envs)),
       u_(num_envs, 0.0),
       target_(num_envs, Equilibrium::kDownDown),
@@ -219,14 +219,14 @@ void BatchEnv::sense(int i, bool new_sample, double u) {
   }
 }
 
-// Eq. (13), through the function the controller shares (observation.h).
+// Eq. (13), through the function the controller shares (policy/observation.h).
 void BatchEnv::write_observation(int i, float* o) const {
   const std::size_t k = static_cast<std::size_t>(i);
   const model::State x = measured_.empty()
                              ? model::State{x_.theta[k], x_.alpha[k], x_.beta[k], x_.dtheta[k], x_.dalpha[k], x_.dbeta[k]}
                              : measured_[k];
-  env::write_observation<model::FastTrig>(x, static_cast<int>(target_[i]), options_.ep_encoding,
-                                          options_.rate_scale, o);
+  policy::write_observation<model::FastTrig>(x, static_cast<int>(target_[i]), options_.ep_encoding,
+                                             options_.rate_scale, o);
 }
 
 // `steps` physics steps with u held; with encoders, one at a time, each followed by a reading.

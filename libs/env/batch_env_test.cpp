@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "env/observation.h"
 #include "env/reward.h"
 #include "estimation/compensated_difference.h"
 #include "estimation/observer.h"
+#include "policy/observation.h"
 #include "rig_protocol/encoders.h"
 
 namespace rdip::env {
@@ -35,7 +35,7 @@ TEST(BatchEnv, ObservationLayoutOfEq13) {
                             std::sin(1.5f), std::cos(1.5f), 4.0f, -6.0f, 9.0f, 2.0f};
   for (int j = 0; j < 10; ++j) EXPECT_NEAR(ob[j], expect[j], 1e-6) << j;
 
-  o.ep_encoding = EpEncoding::kOneHot;
+  o.ep_encoding = policy::EpEncoding::kOneHot;
   o.rate_scale = 0.1;
   BatchEnv hot = make(o, 1);
   EXPECT_EQ(hot.obs_size(), 13);
@@ -48,15 +48,15 @@ TEST(BatchEnv, ObservationLayoutOfEq13) {
   EXPECT_EQ(oh[12], 0.0f);
 }
 
-// mirror_coordinates(): the mirrored state's observation is the observation with those
+// policy::mirror_coordinates(): the mirrored state's observation is the observation with those
 // coordinates negated, and the mirrored state and input earn the same reward.
 TEST(BatchEnv, MirrorCoordinatesNegateWhatTheMirroredStateNegates) {
   const State x{0.3, -2.0, 2.9, 4.0, -6.0, 9.0}, m{-0.3, 2.0, -2.9, -4.0, 6.0, -9.0};
-  const std::vector<int> flip = mirror_coordinates();
+  const std::vector<int> flip = policy::mirror_coordinates();
   for (int ep = 0; ep < 4; ++ep) {
     float ox[13], om[13];
-    write_observation<model::StdTrig>(x, ep, EpEncoding::kOneHot, 0.1, ox);
-    write_observation<model::StdTrig>(m, ep, EpEncoding::kOneHot, 0.1, om);
+    policy::write_observation<model::StdTrig>(x, ep, policy::EpEncoding::kOneHot, 0.1, ox);
+    policy::write_observation<model::StdTrig>(m, ep, policy::EpEncoding::kOneHot, 0.1, om);
     for (int j = 0; j < 13; ++j) {
       const bool flipped = std::find(flip.begin(), flip.end(), j) != flip.end();
       EXPECT_FLOAT_EQ(om[j], flipped ? -ox[j] : ox[j]) << "EP" << ep << " coordinate " << j;

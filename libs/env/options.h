@@ -9,15 +9,10 @@
 #include <vector>
 
 #include "model/params.h"
+#include "policy/observation.h"
 #include "rig_protocol/encoders.h"
 
 namespace rdip::env {
-
-// How the target EP enters the observation (Eq. 13 prints a scalar).
-enum class EpEncoding {
-  kScalar,  // EP as a number 0..3, as printed
-  kOneHot,  // four 0/1 entries
-};
 
 // Eq. (16) as printed (R_beta_dot twice, no R_beta, no R_theta_dot) or as intended (ERRATA.md).
 enum class RewardForm { kCorrected, kPrinted };
@@ -105,7 +100,7 @@ struct EnvOptions {
   int substeps = 10;          // physics steps per agent step: the agent acts every 10 ms
   int episode_steps = 1000;   // 10 s episodes; reaching it truncates (not terminal)
   double u_max = 50.0;        // action [-1, 1] scales to u in [-u_max, u_max] rad/s^2
-  EpEncoding ep_encoding = EpEncoding::kScalar;
+  policy::EpEncoding ep_encoding = policy::EpEncoding::kScalar;
   RewardForm reward = RewardForm::kCorrected;
   StartDistribution start;
   Limits limits;
@@ -130,8 +125,5 @@ struct EnvOptions {
 
 // A latency in milliseconds as EnvOptions::latency_steps: whole physics steps of dt seconds.
 inline int latency_steps_for(double ms, double dt) { return static_cast<int>(std::llround(ms * 1e-3 / dt)); }
-
-// Observation length for an encoding: 9 state entries of Eq. (13) plus the EP part.
-inline int observation_size(EpEncoding e) { return e == EpEncoding::kScalar ? 10 : 13; }
 
 }  // namespace rdip::env

@@ -2,6 +2,7 @@
 add_library(rdip_eval success.cpp evaluator.cpp)
 add_library(rdip::eval ALIAS rdip_eval)
 target_include_directories(rdip_eval PUBLIC ${PROJECT_SOURCE_DIR}/libs)
-target_link_libraries(rdip_eval PUBLIC rdip::env rdip::tqc rdip::policy_controller rdip::planned Threads::Threads)
+target_link_libraries(rdip_eval PUBLIC rdip::env rdip::policy rdip::policy_controller rdip::planned Threads::Threads)
 
-rdip_add_test(eval_test SOURCES success_test.cpp evaluator_test.cpp LIBS rdip::eval)
+# tqc: a random policy from a fresh agent (evaluator_test.cpp).
+rdip_add_test(eval_test SOURCES success_test.cpp evaluator_test.cpp LIBS rdip::eval rdip::tqc)

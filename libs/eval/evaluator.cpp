@@ -82,7 +82,7 @@ class Rollout {
  public:
   // With `lqr` the policy's action is replaced by the LQR's wherever the instance's catch switch
   // says so (the deployed controller); without, the policy alone.
-  Rollout(tqc::Policy& policy, env::BatchEnv env, const control::LqrController* lqr = nullptr,
+  Rollout(policy::Policy& policy, env::BatchEnv env, const control::LqrController* lqr = nullptr,
           const control::PolicyControllerOptions& catch_options = {})
       : policy_(policy), env_(std::move(env)), lqr_(lqr), switches_(env_.size(), control::CatchSwitch(catch_options)),
         alive_(env_.size(), 1), inside_(env_.size(), 0), returns_(env_.size(), 0.0), actions_(env_.size()) {}
@@ -213,7 +213,7 @@ class Rollout {
     return z ^ (z >> 31);
   }
 
-  tqc::Policy& policy_;
+  policy::Policy& policy_;
   env::BatchEnv env_;
   const control::LqrController* lqr_;
   std::vector<mpc::PlannedController>* planners_ = nullptr;
@@ -252,25 +252,25 @@ struct Prepared {
   const control::LqrController* catcher() const { return lqr ? &*lqr : nullptr; }
   // A rollout of the prepared controller (planned when asked for; `tag` tells its plans' seeds
   // from another rollout's of the same evaluation).
-  Rollout rollout(tqc::Policy& policy, env::BatchEnv env, std::uint64_t tag) {
+  Rollout rollout(policy::Policy& policy, env::BatchEnv env, std::uint64_t tag) {
     Rollout roll(policy, std::move(env), catcher(), o.catch_options);
     if (!planners.empty()) roll.plan_with(&planners, o.seed * 0x9E3779B97F4A7C15ULL + tag);
     return roll;
   }
 };
 
-Result<Prepared> prepare(const tqc::Policy& policy, const EvalOptions& options) {
+Result<Prepared> prepare(const policy::Policy& policy, const EvalOptions& options) {
   if (auto p = options.validate(); !p.empty()) return Error{"evaluation options: " + join_problems(p)};
   Prepared prep{options, std::nullopt, {}};
   EvalOptions& o = prep.o;
-  const tqc::PolicyInfo& info = policy.info();
-  o.env.ep_encoding = control::observation_encoding(info);
+  const policy::PolicyInfo& info = policy.info();
+  o.env.ep_encoding = info.ep_encoding;
   o.env.rate_scale = info.rate_scale;
   o.env.u_max = info.u_max;
-  if (policy.obs_size() != env::observation_size(o.env.ep_encoding) || policy.act_size() != 1)
+  if (policy.obs_size() != policy::observation_size(o.env.ep_encoding) || policy.act_size() != 1)
     return Error{"policy takes " + std::to_string(policy.obs_size()) + " observations and gives " +
                  std::to_string(policy.act_size()) + " actions; the environment has " +
-                 std::to_string(env::observation_size(o.env.ep_encoding)) + " and 1"};
+                 std::to_string(policy::observation_size(o.env.ep_encoding)) + " and 1"};
   if (o.lqr_catch) {
     auto c = control::catch_lqr(o.env, o.lqr);
     if (!c) return Error{c.message()};
@@ -292,7 +292,7 @@ Result<Prepared> prepare(const tqc::Policy& policy, const EvalOptions& options) 
 
 // The mean return of o.reward_episodes episodes of the environment's start distribution with
 // random targets, instance k drawn from Rng(env_seed + k); their breakdown into `b` if given.
-Result<double> reward_episodes(tqc::Policy& policy, Prepared& prep, std::uint64_t env_seed,
+Result<double> reward_episodes(policy::Policy& policy, Prepared& prep, std::uint64_t env_seed,
                                RewardBreakdown* b) {
   const EvalOptions& o = prep.o;
   env::EnvOptions e = o.env;
@@ -311,7 +311,7 @@ Result<double> reward_episodes(tqc::Policy& policy, Prepared& prep, std::uint64_
 }
 
 // The matrix, the mean reward (unless !with_reward) and recovery, in that order from one Rng.
-Result<EvalReport> run_evaluation(tqc::Policy& policy, const EvalOptions& options, bool with_reward) {
+Result<EvalReport> run_evaluation(policy::Policy& policy, const EvalOptions& options, bool with_reward) {
   auto prepared = prepare(policy, options);
   if (!prepared) return Error{prepared.message()};
   const EvalOptions& o = prepared->o;
@@ -502,11 +502,11 @@ Result<BlockMeans> block_means(const std::vector<double>& returns, int block, do
   return m;
 }
 
-Result<EvalReport> evaluate(tqc::Policy& policy, const EvalOptions& options) {
+Result<EvalReport> evaluate(policy::Policy& policy, const EvalOptions& options) {
   return run_evaluation(policy, options, true);
 }
 
-Result<double> mean_return(tqc::Policy& policy, const EvalOptions& options, std::uint64_t env_seed) {
+Result<double> mean_return(policy::Policy& policy, const EvalOptions& options, std::uint64_t env_seed) {
   auto prepared = prepare(policy, options);
   if (!prepared) return Error{prepared.message()};
   return reward_episodes(policy, *prepared, env_seed, nullptr);
@@ -525,7 +525,7 @@ std::vector<Condition> robustness_conditions(const env::EnvOptions& e) {
   return {nominal, params, encoders, lat1, lat2, all};
 }
 
-Result<std::vector<ConditionReport>> evaluate_robustness(tqc::Policy& policy, const EvalOptions& options,
+Result<std::vector<ConditionReport>> evaluate_robustness(policy::Policy& policy, const EvalOptions& options,
                                                          const std::vector<Condition>& conditions) {
   std::vector<ConditionReport> out;
   for (const Condition& c : conditions) {

@@ -23,7 +23,7 @@
 #include "env/options.h"
 #include "eval/success.h"
 #include "mpc/mppi.h"
-#include "tqc/policy.h"
+#include "policy/policy.h"
 
 namespace rdip::eval {
 
@@ -119,13 +119,13 @@ struct EvalReport {
 };
 
 // Errors: invalid options, or a policy whose observation size does not fit its encoding.
-Result<EvalReport> evaluate(tqc::Policy& policy, const EvalOptions& options);
+Result<EvalReport> evaluate(policy::Policy& policy, const EvalOptions& options);
 
 // The reward part of evaluate() alone, for optimisers (libs/es): the mean return of
 // options.reward_episodes episodes of options.env's start distribution (Eq. 15, and
 // EnvOptions::start's extra starts) with random targets, instance k drawn from Rng(env_seed + k).
 // Errors: as evaluate().
-Result<double> mean_return(tqc::Policy& policy, const EvalOptions& options, std::uint64_t env_seed);
+Result<double> mean_return(policy::Policy& policy, const EvalOptions& options, std::uint64_t env_seed);
 
 // A robustness condition: the deployed-path options the matrix and recovery run under. They
 // replace those of EvalOptions::env; everything else (parameters, limits, seed) stays.
@@ -147,7 +147,7 @@ struct ConditionReport {
 // The matrix and recovery under each condition, with the same seed (the same start
 // perturbations) for all, so that the conditions differ only in what they change.
 // Errors: as evaluate().
-Result<std::vector<ConditionReport>> evaluate_robustness(tqc::Policy& policy, const EvalOptions& options,
+Result<std::vector<ConditionReport>> evaluate_robustness(policy::Policy& policy, const EvalOptions& options,
                                                          const std::vector<Condition>& conditions);
 
 // report.json: the report, the rule and options it was made with, and the robustness section

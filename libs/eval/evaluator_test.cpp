@@ -5,15 +5,16 @@
 #include <cmath>
 
 #include "tqc/agent.h"
+#include "tqc/export.h"
 
 namespace rdip::eval {
 namespace {
 
 // A policy that always outputs 0: the pendulums swing freely.
-tqc::Policy zero_policy() { return tqc::Policy::zero(10, 1); }
+policy::Policy zero_policy() { return policy::Policy::zero(10, 1); }
 
 TEST(Evaluator, DoingNothingHoldsDownDownOnly) {
-  tqc::Policy policy = zero_policy();
+  policy::Policy policy = zero_policy();
   EvalOptions o;
   o.trials = 4;
   o.reward_episodes = 8;
@@ -59,7 +60,7 @@ TEST(Evaluator, DoingNothingHoldsDownDownOnly) {
 // every equilibrium (each start is inside the catch region) and still reaches no other one;
 // under the rig's encoders too (the catch is fed the measured state).
 TEST(Evaluator, LqrCatchHoldsEveryEquilibriumWithADoNothingPolicy) {
-  tqc::Policy policy = zero_policy();
+  policy::Policy policy = zero_policy();
   EvalOptions o;
   o.trials = 3;
   o.reward_episodes = 4;
@@ -92,7 +93,7 @@ TEST(Evaluator, SettleTimesSummariseAsMedianAndSlowest) {
 // per-target returns average to it, and a do-nothing policy aimed at EP0 ends with the
 // pendulums' angle factors far from 1 (an undamped swing from a random start).
 TEST(Evaluator, RewardBreakdownAddsUpToTheMeanReward) {
-  tqc::Policy policy = zero_policy();
+  policy::Policy policy = zero_policy();
   EvalOptions o;
   o.trials = 1;
   o.reward_episodes = 24;
@@ -131,7 +132,7 @@ TEST(Evaluator, RewardBreakdownAddsUpToTheMeanReward) {
 // Another seed draws other reward episodes, not the same ones shifted by one: with a do-nothing
 // policy (deterministic), seed 1's single episode is not seed 0's second.
 TEST(Evaluator, SeedsDrawDisjointRewardEpisodes) {
-  tqc::Policy policy = zero_policy();
+  policy::Policy policy = zero_policy();
   EvalOptions o;
   o.trials = 1;
   auto mean = [&](std::uint64_t seed, int episodes) {
@@ -149,7 +150,7 @@ TEST(Evaluator, SeedsDrawDisjointRewardEpisodes) {
 // those of env seed 1000003 (S + 1)), with or without the catch; another seed, other episodes;
 // bad options are refused.
 TEST(Evaluator, MeanReturnIsTheRewardPartOnTheGivenEpisodes) {
-  tqc::Policy policy = zero_policy();
+  policy::Policy policy = zero_policy();
   for (bool catcher : {false, true}) {
     EvalOptions o;
     o.trials = 1, o.reward_episodes = 6, o.seed = 4, o.lqr_catch = catcher;
@@ -176,7 +177,7 @@ TEST(Evaluator, RejectsAPolicyOfTheWrongShape) {
   o.critic_hidden = {8};
   o.batch_size = 4;
   auto agent = std::move(tqc::Agent::create(o)).value();
-  tqc::Policy p = tqc::Policy::from_agent(agent, {});
+  policy::Policy p = tqc::export_policy(agent, {});
   auto r = evaluate(p, {});
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.message().find("takes 7 observations"), std::string::npos) << r.message();
@@ -208,7 +209,7 @@ TEST(Evaluator, RobustnessConditionsAreIssue7s) {
 // The nominal condition is evaluate()'s matrix and recovery (same seed, same starts: the
 // skipped mean reward does not shift them); every condition is in the report.
 TEST(Evaluator, RobustnessRunsTheMatrixAndRecoveryPerCondition) {
-  tqc::Policy policy = zero_policy();
+  policy::Policy policy = zero_policy();
   EvalOptions o;
   o.trials = 2;
   o.reward_episodes = 2;
@@ -240,7 +241,7 @@ TEST(Evaluator, RobustnessRunsTheMatrixAndRecoveryPerCondition) {
 // Each of a condition's settings reaches the environment: an invalid one is refused, naming the
 // condition and the field.
 TEST(Evaluator, RobustnessConditionsReachTheEnvironment) {
-  tqc::Policy policy = zero_policy();
+  policy::Policy policy = zero_policy();
   EvalOptions o;
   o.trials = 1;
   Condition late{"late", "late", {}, 10, 0.0}, spread{"wide", "wide", {}, 0, 1.5}, enc{"enc", "enc", {}, 0, 0.0};
@@ -264,7 +265,7 @@ namespace {
 // EP0 (a higher mean reward than the policy alone), and the report does not depend on how many
 // threads plan (each plan is seeded by the seed, the instance and the step).
 TEST(Evaluator, PlanningAtRunTimeBeatsItsPriorOnAnyNumberOfThreads) {
-  tqc::Policy policy = zero_policy();
+  policy::Policy policy = zero_policy();
   EvalOptions o;
   o.trials = 1, o.reward_episodes = 4, o.seed = 3;
   o.horizon_s = 1.5, o.hold_s = 0.5, o.settle_s = 0.2, o.recover_s = 0.5;
@@ -318,7 +319,7 @@ TEST(Evaluator, BlockMeansAreThePapersTenEpisodeAverages) {
 // an alpha' impulse up to ~1.2 rad/s and from none of 1.45; spread by +-30 % over its trials,
 // some of the 1.45 impulses fall below the edge and some above.
 TEST(Evaluator, ImpulseSpreadDrawsEachTrialsImpulseAroundTheStatedOne) {
-  tqc::Policy policy = zero_policy();
+  policy::Policy policy = zero_policy();
   EvalOptions o;
   o.trials = 20;
   o.reward_episodes = 1;

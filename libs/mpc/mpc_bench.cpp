@@ -5,6 +5,7 @@
 
 #include "mpc/planned_controller.h"
 #include "tqc/agent.h"
+#include "tqc/export.h"
 
 namespace {
 
@@ -12,21 +13,21 @@ using namespace rdip;
 
 // A policy of the shipped one's shape (13 -> 256 -> 256 -> 1, one-hot EP, rates x 0.1); the
 // cost does not depend on its weights.
-tqc::Policy shipped_shape() {
+policy::Policy shipped_shape() {
   tqc::TqcOptions o;
   o.obs_size = 13;
   o.actor_hidden = {256, 256};
   o.critic_hidden = {8};
   o.batch_size = 4;
-  tqc::PolicyInfo info;
-  info.ep_encoding = tqc::PolicyInfo::EpEncoding::kOneHot;
+  policy::PolicyInfo info;
+  info.ep_encoding = policy::EpEncoding::kOneHot;
   info.rate_scale = 0.1f;
-  return tqc::Policy::from_agent(std::move(tqc::Agent::create(o)).value(), info);
+  return tqc::export_policy(std::move(tqc::Agent::create(o)).value(), info);
 }
 
 // Args: samples, horizon (agent steps).
 void BM_PlannedControlStep(benchmark::State& state) {
-  const tqc::Policy policy = shipped_shape();
+  const policy::Policy policy = shipped_shape();
   mpc::MppiOptions m;
   m.samples = static_cast<int>(state.range(0));
   m.horizon = static_cast<int>(state.range(1));

@@ -5,18 +5,18 @@
 namespace rdip::mpc {
 
 struct PlannedController::Impl {
-  Impl(const tqc::Policy& p, const control::LqrController* l, const control::PolicyControllerOptions& c, int samples)
+  Impl(const policy::Policy& p, const control::LqrController* l, const control::PolicyControllerOptions& c, int samples)
       : policy(p), switches(static_cast<std::size_t>(samples), control::CatchSwitch(c)) {
     if (l) lqr.emplace(*l);
   }
-  tqc::Policy policy;  // the prior in the rollouts (its own copy: act() keeps a workspace)
+  policy::Policy policy;  // the prior in the rollouts (its own copy: act() keeps a workspace)
   std::optional<control::LqrController> lqr;
   std::vector<control::CatchSwitch> switches;  // the catch's, one per sample
   double u_max = 1;
   std::optional<Mppi> planner;
 };
 
-Prior deployed_prior(tqc::Policy& policy, const control::LqrController* lqr,
+Prior deployed_prior(policy::Policy& policy, const control::LqrController* lqr,
                      std::vector<control::CatchSwitch>& switches, double u_max) {
   return [&policy, lqr, &switches, u_max](const env::BatchEnv& rollouts, bool restart, float* a, char* locked) {
     policy.act(rollouts.observations(), rollouts.size(), a);
@@ -36,17 +36,17 @@ PlannedController::PlannedController(PlannedController&&) noexcept = default;
 PlannedController& PlannedController::operator=(PlannedController&&) noexcept = default;
 PlannedController::~PlannedController() = default;
 
-Result<PlannedController> PlannedController::create(const tqc::Policy& policy, const env::EnvOptions& env,
+Result<PlannedController> PlannedController::create(const policy::Policy& policy, const env::EnvOptions& env,
                                                     const MppiOptions& mppi, const control::LqrController* lqr,
                                                     const control::PolicyControllerOptions& catch_options) {
   if (auto p = mppi.validate(); !p.empty()) return Error{"planner: " + join_problems(p)};
   env::EnvOptions e = env;
   e.encoders = {};      // the rollouts are the controller's model: exact states in them
   e.param_spread = 0;   // and the nominal parameters
-  e.ep_encoding = control::observation_encoding(policy.info());
+  e.ep_encoding = policy.info().ep_encoding;
   e.rate_scale = policy.info().rate_scale;
   e.u_max = policy.info().u_max;
-  if (policy.obs_size() != env::observation_size(e.ep_encoding) || policy.act_size() != 1)
+  if (policy.obs_size() != policy::observation_size(e.ep_encoding) || policy.act_size() != 1)
     return Error{"planner: the policy's sizes (obs " + std::to_string(policy.obs_size()) + ", act " +
                  std::to_string(policy.act_size()) + ") do not fit its encoding"};
   auto impl = std::make_unique<Impl>(policy, lqr, catch_options, mppi.samples);

@@ -22,7 +22,7 @@
 #include "core/result.h"
 #include "env/options.h"
 #include "mpc/mppi.h"
-#include "tqc/policy.h"
+#include "policy/policy.h"
 
 namespace rdip::mpc {
 
@@ -38,7 +38,7 @@ inline MppiOptions default_planning() {
 // with `lqr`, the catch on what the rollout measures, one switch per rollout (`switches`, one
 // per sample, reset on a rollout's first step); where the catch acts the action is locked (no
 // residual). `policy`, `lqr` and `switches` must outlive the prior.
-Prior deployed_prior(tqc::Policy& policy, const control::LqrController* lqr,
+Prior deployed_prior(policy::Policy& policy, const control::LqrController* lqr,
                      std::vector<control::CatchSwitch>& switches, double u_max);
 
 class PlannedController {
@@ -47,7 +47,7 @@ class PlannedController {
   // parameter spread are the plant's and are not planned with). `lqr` (may be null: the policy
   // alone) is copied. Errors: invalid MPPI or environment options, a policy that does not fit
   // the environment's encoding.
-  static Result<PlannedController> create(const tqc::Policy& policy, const env::EnvOptions& env,
+  static Result<PlannedController> create(const policy::Policy& policy, const env::EnvOptions& env,
                                           const MppiOptions& mppi, const control::LqrController* lqr,
                                           const control::PolicyControllerOptions& catch_options = {});
   PlannedController(PlannedController&&) noexcept;

@@ -9,7 +9,7 @@
 
 #include "env/batch_env.h"
 #include "model/dynamics.h"
-#include "tqc/policy.h"
+#include "policy/policy.h"
 
 namespace rdip::mpc {
 namespace {
@@ -29,7 +29,7 @@ model::State swinging() {
 }
 
 TEST(PlannedController, EachPlanIsAFunctionOfItsStateAndSeedAlone) {
-  const tqc::Policy zero = tqc::Policy::zero(10, 1);
+  const policy::Policy zero = policy::Policy::zero(10, 1);
   auto pc = PlannedController::create(zero, env::EnvOptions{}, small(), nullptr);
   ASSERT_TRUE(pc.ok()) << pc.message();
   const model::State x = swinging();
@@ -50,7 +50,7 @@ TEST(PlannedController, EachPlanIsAFunctionOfItsStateAndSeedAlone) {
 }
 
 TEST(PlannedController, StopsTheArmWhereItsPriorDoesNot) {
-  const tqc::Policy zero = tqc::Policy::zero(10, 1);
+  const policy::Policy zero = policy::Policy::zero(10, 1);
   env::EnvOptions e;
   auto pc = PlannedController::create(zero, e, small(), nullptr);
   ASSERT_TRUE(pc.ok()) << pc.message();
@@ -72,13 +72,13 @@ TEST(PlannedController, StopsTheArmWhereItsPriorDoesNot) {
 }
 
 TEST(PlannedController, RefusesBadOptionsNamingThem) {
-  const tqc::Policy zero = tqc::Policy::zero(10, 1);
+  const policy::Policy zero = policy::Policy::zero(10, 1);
   MppiOptions o = small();
   o.samples = 1;
   auto bad = PlannedController::create(zero, env::EnvOptions{}, o, nullptr);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.message().find("samples"), std::string::npos) << bad.message();
-  const tqc::Policy wrong = tqc::Policy::zero(7, 1);  // fits no encoding
+  const policy::Policy wrong = policy::Policy::zero(7, 1);  // fits no encoding
   auto misfit = PlannedController::create(wrong, env::EnvOptions{}, small(), nullptr);
   ASSERT_FALSE(misfit.ok());
   EXPECT_NE(misfit.message().find("obs 7"), std::string::npos) << misfit.message();
@@ -91,10 +91,10 @@ TEST(PlannedController, RefusesBadOptionsNamingThem) {
 // plan's mean squared difference to the policy its systematic correction.
 //   build/libs/mpc/mpc_test --gtest_also_run_disabled_tests --gtest_filter='PlannedControllerProbe.*'
 TEST(PlannedControllerProbe, DISABLED_LabelNoise) {
-  auto policy = tqc::Policy::load(RDIP_SOURCE_DIR "/policies/rdip.rdpol");
+  auto policy = policy::Policy::load(RDIP_SOURCE_DIR "/policies/rdip.rdpol");
   ASSERT_TRUE(policy) << policy.message();
   env::EnvOptions e;
-  e.ep_encoding = control::observation_encoding(policy->info());
+  e.ep_encoding = policy->info().ep_encoding;
   e.rate_scale = policy->info().rate_scale, e.u_max = policy->info().u_max;
   e.seed = 424242;
   constexpr int kEnvs = 16, kPlans = 4;

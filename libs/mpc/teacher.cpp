@@ -20,10 +20,10 @@ std::vector<std::string> TeacherOptions::validate() const {
   return p;
 }
 
-Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trainer::Demos& out,
+Result<TeacherProgress> teach(policy::Policy& policy, const TeacherOptions& o, trainer::Demos& out,
                               const std::atomic<bool>& stop,
                               const std::function<void(const TeacherProgress&)>& on_episode,
-                              tqc::Policy* student) {
+                              policy::Policy* student) {
   const bool deployed_kind = o.kind == TeacherKind::kDeployed;
   if (auto p = o.validate(); !p.empty()) return Error{join_problems(p)};
   if (student && !deployed_kind) return Error{"a student is for the deployed controller as teacher"};
@@ -35,10 +35,10 @@ Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trai
   // The deployed controller (the prior) acts itself: its paired run would be the same episode.
   const bool prior_acts = deployed_kind ? student == nullptr : o.label_only;
   env::EnvOptions e = o.env;
-  e.ep_encoding = control::observation_encoding(policy.info());
+  e.ep_encoding = policy.info().ep_encoding;
   e.rate_scale = policy.info().rate_scale;
   e.u_max = policy.info().u_max;
-  if (policy.obs_size() != env::observation_size(e.ep_encoding) || policy.act_size() != 1)
+  if (policy.obs_size() != policy::observation_size(e.ep_encoding) || policy.act_size() != 1)
     return Error{"the policy's sizes (obs " + std::to_string(policy.obs_size()) + ", act " +
                  std::to_string(policy.act_size()) + ") do not fit the environment"};
   auto world = env::BatchEnv::create(e, 1);

@@ -38,8 +38,8 @@
 #include "core/result.h"
 #include "env/options.h"
 #include "mpc/mppi.h"
+#include "policy/policy.h"
 #include "trainer/demos.h"
-#include "tqc/policy.h"
 
 namespace rdip::mpc {
 
@@ -74,9 +74,9 @@ struct TeacherProgress {
 // it is appended to).
 // `student` (kind kDeployed only; null: none) must have the policy's observation and action form.
 // Errors: invalid options, a policy that does not fit the environment, `out` in another encoding.
-Result<TeacherProgress> teach(tqc::Policy& policy, const TeacherOptions& o, trainer::Demos& out,
+Result<TeacherProgress> teach(policy::Policy& policy, const TeacherOptions& o, trainer::Demos& out,
                               const std::atomic<bool>& stop,
                               const std::function<void(const TeacherProgress&)>& on_episode = {},
-                              tqc::Policy* student = nullptr);
+                              policy::Policy* student = nullptr);
 
 }  // namespace rdip::mpc

@@ -31,7 +31,7 @@ void gather(const float* src, nn::Index rows, const std::size_t* idx, std::size_
 
 }  // namespace
 
-Result<DistillResult> distill(Policy& policy, const float* obs, const float* labels, std::size_t n,
+Result<DistillResult> distill(policy::Policy& policy, const float* obs, const float* labels, std::size_t n,
                               const DistillOptions& o, const std::atomic<bool>* stop,
                               const std::function<void(const DistillEpoch&)>& on_epoch) {
   if (auto p = o.validate(); !p.empty()) return Error{join_problems(p)};

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "core/result.h"
-#include "tqc/policy.h"
+#include "policy/policy.h"
 
 namespace rdip::tqc {
 
@@ -30,7 +30,7 @@ struct DistillOptions {
   double holdout = 0.1;   // share of the labels kept out of the fit, to choose the epoch by
   int holdout_block = 1000;  // consecutive labels held out together (1: one by one)
   bool keep_best = true;     // the best epoch's weights; false: the last epoch's
-  // A sign-flip symmetry of the task (env::mirror_coordinates for the RDIP): the mirror image of
+  // A sign-flip symmetry of the task (policy::mirror_coordinates for the RDIP): the mirror image of
   // a label negates these observation coordinates and the action. Each training column is
   // mirrored with probability 1/2 (the held-out error is measured on the labels as they are).
   // Empty: off.
@@ -56,7 +56,7 @@ struct DistillResult {
 // `on_epoch` after each epoch (and for epoch 0); `stop` ends the fit after the current minibatch
 // (the best epoch so far is kept). Errors: invalid options, n too small to hold out one label
 // and train on one minibatch, a non-finite observation or label; the policy is unchanged then.
-Result<DistillResult> distill(Policy& policy, const float* obs, const float* labels, std::size_t n,
+Result<DistillResult> distill(policy::Policy& policy, const float* obs, const float* labels, std::size_t n,
                               const DistillOptions& options, const std::atomic<bool>* stop = nullptr,
                               const std::function<void(const DistillEpoch&)>& on_epoch = {});
 

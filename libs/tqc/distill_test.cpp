@@ -7,9 +7,12 @@
 
 #include "core/rng.h"
 #include "tqc/agent.h"
+#include "tqc/export.h"
 
 namespace rdip::tqc {
 namespace {
+
+using policy::Policy;
 
 Policy random_policy(std::uint64_t seed, std::vector<int> hidden = {32, 32}) {
   TqcOptions o;
@@ -18,7 +21,7 @@ Policy random_policy(std::uint64_t seed, std::vector<int> hidden = {32, 32}) {
   o.critic_hidden = {8};
   o.batch_size = 4;
   o.seed = seed;
-  return Policy::from_agent(std::move(Agent::create(o)).value(), {});
+  return export_policy(std::move(Agent::create(o)).value(), {});
 }
 
 std::vector<float> random_obs(std::size_t n, std::uint64_t seed) {

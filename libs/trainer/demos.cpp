@@ -55,7 +55,7 @@ std::string environment_key(const env::EnvOptions& e) {
   return buf + rates + model::to_yaml(e.params);
 }
 
-std::string Demos::form_mismatch(env::EpEncoding encoding, double other_rate_scale, double other_u_max,
+std::string Demos::form_mismatch(policy::EpEncoding encoding, double other_rate_scale, double other_u_max,
                                  int other_obs_size, int other_act_size, const std::string& whose) const {
   std::string m;
   auto add = [&](const std::string& s) { m += (m.empty() ? "" : "; ") + s; };
@@ -101,7 +101,7 @@ Status save_demos(const std::string& path, const Demos& d) {
   w.put<std::uint32_t>(kVersion);
   w.put<std::int32_t>(d.obs_size);
   w.put<std::int32_t>(d.act_size);
-  w.put<std::uint32_t>(d.ep_encoding == env::EpEncoding::kOneHot ? 1u : 0u);
+  w.put<std::uint32_t>(d.ep_encoding == policy::EpEncoding::kOneHot ? 1u : 0u);
   w.put<double>(d.rate_scale);
   w.put<double>(d.u_max);
   w.put_string(d.notes);
@@ -155,7 +155,7 @@ Result<Demos> load_demos(const std::string& path) {
     return Error{path + ": truncated: the header says " + std::to_string(n) + " transitions, the file holds fewer"};
   if (version == 1) d.environment = environment_key(env::EnvOptions{});  // all rdip demos made then
   d.labels_only = labels_only == 1;
-  d.ep_encoding = encoding == 1 ? env::EpEncoding::kOneHot : env::EpEncoding::kScalar;
+  d.ep_encoding = encoding == 1 ? policy::EpEncoding::kOneHot : policy::EpEncoding::kScalar;
   const std::size_t no = n * static_cast<std::size_t>(d.obs_size), na = n * static_cast<std::size_t>(d.act_size);
   d.obs.resize(no), d.act.resize(na), d.reward.resize(n), d.next_obs.resize(no), d.terminal.resize(n);
   s = r.get_array(d.obs.data(), no);

@@ -33,7 +33,7 @@ namespace rdip::trainer {
 
 struct Demos {
   int obs_size = 0, act_size = 1;
-  env::EpEncoding ep_encoding = env::EpEncoding::kScalar;
+  policy::EpEncoding ep_encoding = policy::EpEncoding::kScalar;
   double rate_scale = 1.0, u_max = 50.0;
   std::string notes;        // who made them: the teacher and its options
   std::string environment;  // environment_key() of the environment they were made in
@@ -49,7 +49,7 @@ struct Demos {
   std::string mismatch(const env::EnvOptions& e, int obs_size) const;
   // The observation and action form alone (sizes, EP encoding, rate_scale, u_max): "" when they
   // are these, else what differs, each with `whose` value (e.g. "the environment's").
-  std::string form_mismatch(env::EpEncoding encoding, double rate_scale, double u_max, int obs_size, int act_size,
+  std::string form_mismatch(policy::EpEncoding encoding, double rate_scale, double u_max, int obs_size, int act_size,
                             const std::string& whose) const;
 };
 

@@ -16,7 +16,7 @@ namespace {
 
 Demos three(int obs_size) {
   Demos d;
-  d.obs_size = obs_size, d.ep_encoding = env::EpEncoding::kOneHot, d.rate_scale = 0.1, d.notes = "test";
+  d.obs_size = obs_size, d.ep_encoding = policy::EpEncoding::kOneHot, d.rate_scale = 0.1, d.notes = "test";
   d.environment = environment_key(env::EnvOptions{});
   std::vector<float> o(obs_size), n(obs_size);
   for (int i = 0; i < 3; ++i) {
@@ -41,7 +41,7 @@ TEST(Demos, RoundTripsExactly) {
   EXPECT_EQ(r->terminal, d.terminal);
   EXPECT_EQ(r->notes, "test");
   EXPECT_EQ(r->environment, d.environment);
-  EXPECT_EQ(r->ep_encoding, env::EpEncoding::kOneHot);
+  EXPECT_EQ(r->ep_encoding, policy::EpEncoding::kOneHot);
   EXPECT_DOUBLE_EQ(r->rate_scale, 0.1);
 }
 
@@ -126,11 +126,11 @@ TEST(Demos, RefusesWhatIsNotOneNamingTheFile) {
 TEST(Demos, MismatchNamesWhatDiffers) {
   const Demos d = three(16);
   env::EnvOptions e;
-  e.ep_encoding = env::EpEncoding::kOneHot, e.rate_scale = 0.1;
+  e.ep_encoding = policy::EpEncoding::kOneHot, e.rate_scale = 0.1;
   EXPECT_EQ(d.mismatch(e, 16), "");
   e.rate_scale = static_cast<float>(0.1);  // as a policy file stores it
   EXPECT_EQ(d.mismatch(e, 16), "");
-  e.rate_scale = 1.0, e.ep_encoding = env::EpEncoding::kScalar;
+  e.rate_scale = 1.0, e.ep_encoding = policy::EpEncoding::kScalar;
   const std::string m = d.mismatch(e, 13);
   for (const char* w : {"obs_size 16", "EP encoding", "rate_scale"}) EXPECT_NE(m.find(w), std::string::npos) << m;
 }
@@ -139,7 +139,7 @@ TEST(Demos, MismatchNamesWhatDiffers) {
 TEST(Demos, MismatchNamesADifferentEnvironment) {
   const Demos d = three(16);
   env::EnvOptions e;
-  e.ep_encoding = env::EpEncoding::kOneHot, e.rate_scale = 0.1;
+  e.ep_encoding = policy::EpEncoding::kOneHot, e.rate_scale = 0.1;
   e.reward = env::RewardForm::kPrinted;
   EXPECT_NE(d.mismatch(e, 16).find("made with 'reward=corrected' where this environment has 'reward=printed'"),
             std::string::npos)

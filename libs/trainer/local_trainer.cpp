@@ -13,11 +13,12 @@
 #include "core/binary_io.h"
 #include "core/format.h"
 #include "env/batch_env.h"
+#include "policy/policy.h"
 #include "replay/replay_store.h"
 #include "trainer/demos.h"
 #include "trainer/learn_step.h"
 #include "tqc/agent.h"
-#include "tqc/policy.h"
+#include "tqc/export.h"
 
 namespace rdip::trainer {
 
@@ -26,7 +27,7 @@ namespace fs = std::filesystem;
 std::vector<std::string> TrainConfig::validate() const {
   std::vector<std::string> p = env.validate();
   tqc::TqcOptions t = tqc;
-  t.obs_size = env::observation_size(env.ep_encoding);
+  t.obs_size = policy::observation_size(env.ep_encoding);
   t.act_size = env::BatchEnv::kActionSize;
   for (auto& s : t.validate()) p.push_back(s);
   if (num_envs < 1) p.push_back("num_envs must be >= 1, got " + std::to_string(num_envs));
@@ -200,16 +201,15 @@ struct LocalTrainer::Impl {
   }
 
   Status export_policy() const {
-    tqc::PolicyInfo info;
-    info.ep_encoding = cfg.env.ep_encoding == env::EpEncoding::kOneHot ? tqc::PolicyInfo::EpEncoding::kOneHot
-                                                                        : tqc::PolicyInfo::EpEncoding::kScalar;
+    policy::PolicyInfo info;
+    info.ep_encoding = cfg.env.ep_encoding;
     info.rate_scale = static_cast<float>(cfg.env.rate_scale);
     info.u_max = static_cast<float>(cfg.env.u_max);
     char notes[256];
     std::snprintf(notes, sizeof notes, "rdip train --local: %lld steps, %lld updates, mean return %.1f",
                   static_cast<long long>(steps), static_cast<long long>(agent.updates()), mean_return());
     info.notes = notes;
-    const std::vector<std::uint8_t> bytes = tqc::Policy::from_agent(agent, info).serialize();
+    const std::vector<std::uint8_t> bytes = tqc::export_policy(agent, info).serialize();
     if (cfg.keep_policies) {
       std::error_code ec;
       fs::create_directories(path("policies"), ec);
@@ -300,9 +300,9 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
   if (!resume && !cfg.init_from.empty()) {
     fs::path from = cfg.init_from;
     if (from.extension() == ".rdpol") {
-      auto policy = tqc::Policy::load(from.string());
+      auto policy = policy::Policy::load(from.string());
       if (!policy) return Error{"init_from: " + policy.message()};
-      if (control::observation_encoding(policy->info()) != cfg.env.ep_encoding ||
+      if (policy->info().ep_encoding != cfg.env.ep_encoding ||
           std::abs(policy->info().rate_scale - cfg.env.rate_scale) > 1e-6 * cfg.env.rate_scale ||
           std::abs(policy->info().u_max - cfg.env.u_max) > 1e-6 * cfg.env.u_max)
         return Error{"init_from: " + from.string() + " observes or acts otherwise than this run (its EP encoding, "

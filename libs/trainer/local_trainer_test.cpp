@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "core/binary_io.h"
-#include "tqc/policy.h"
+#include "policy/policy.h"
 
 namespace rdip::trainer {
 namespace {
@@ -56,7 +56,7 @@ TEST(LocalTrainer, ShortRunWritesProgressCheckpointAndPolicy) {
   EXPECT_GT(rows, 0);
   for (const char* f : {"agent.ckpt", "trainer.state", "policy.rdpol", "progress.csv"})
     EXPECT_TRUE(fs::exists(fs::path(c.run_dir) / f)) << f;
-  auto policy = tqc::Policy::load((fs::path(c.run_dir) / "policy.rdpol").string());
+  auto policy = policy::Policy::load((fs::path(c.run_dir) / "policy.rdpol").string());
   ASSERT_TRUE(policy.ok()) << policy.message();
   EXPECT_EQ(policy->obs_size(), 10);
   std::ifstream csv(fs::path(c.run_dir) / "progress.csv");
@@ -83,8 +83,8 @@ TEST(LocalTrainer, InitFromStartsWithTheOtherRunsAgent) {
   auto sum = make(c, false).run();
   ASSERT_TRUE(sum.ok()) << sum.message();
   EXPECT_EQ(sum->updates, (2000 - 800) / 4 + 1);
-  auto a = tqc::Policy::load((fs::path(source.run_dir) / "policy.rdpol").string());
-  auto b = tqc::Policy::load((fs::path(c.run_dir) / "policy.rdpol").string());
+  auto a = policy::Policy::load((fs::path(source.run_dir) / "policy.rdpol").string());
+  auto b = policy::Policy::load((fs::path(c.run_dir) / "policy.rdpol").string());
   ASSERT_TRUE(a.ok() && b.ok());
   std::vector<float> obs(100), ua(10), ub(10), uf(10);
   for (int j = 0; j < 100; ++j) obs[j] = std::sin(0.7f * j);
@@ -94,7 +94,7 @@ TEST(LocalTrainer, InitFromStartsWithTheOtherRunsAgent) {
   TrainConfig fresh = tiny("init_fresh");
   fresh.total_steps = 400;
   ASSERT_TRUE(make(fresh, false).run().ok());
-  auto f = tqc::Policy::load((fs::path(fresh.run_dir) / "policy.rdpol").string());
+  auto f = policy::Policy::load((fs::path(fresh.run_dir) / "policy.rdpol").string());
   ASSERT_TRUE(f.ok());
   f->act(obs.data(), 10, uf.data());
   EXPECT_NE(ua, uf) << "the comparison cannot tell agents apart";
@@ -137,8 +137,8 @@ TEST(LocalTrainer, InitFromAPolicyFileTrainsFreshCriticsFirst) {
   EXPECT_GT(learning, 0);
   EXPECT_EQ(sum->updates, (2000 - 800) / 4 + 1);  // a fresh agent's count, all of them critic-only
   auto a = read_file(file);
-  auto b = tqc::Policy::load((fs::path(c.run_dir) / "policy.rdpol").string());
-  auto src = tqc::Policy::load(file);
+  auto b = policy::Policy::load((fs::path(c.run_dir) / "policy.rdpol").string());
+  auto src = policy::Policy::load(file);
   ASSERT_TRUE(a.ok() && b.ok() && src.ok());
   EXPECT_EQ(b->mlp().params(), src->mlp().params());
   // After the freeze the actor follows the critics.
@@ -147,7 +147,7 @@ TEST(LocalTrainer, InitFromAPolicyFileTrainsFreshCriticsFirst) {
   fs::remove_all(thawed.run_dir);
   thawed.actor_freeze = 100;
   ASSERT_TRUE(make(thawed, false).run().ok());
-  auto t = tqc::Policy::load((fs::path(thawed.run_dir) / "policy.rdpol").string());
+  auto t = policy::Policy::load((fs::path(thawed.run_dir) / "policy.rdpol").string());
   ASSERT_TRUE(t.ok());
   EXPECT_NE(t->mlp().params(), src->mlp().params()) << "after the freeze the actor should learn";
 
@@ -160,7 +160,7 @@ TEST(LocalTrainer, InitFromAPolicyFileTrainsFreshCriticsFirst) {
   EXPECT_NE(w.message().find("10-32-32-1 do not fit the actor's 10-64-64-2"), std::string::npos) << w.message();
   TrainConfig onehot = tiny("policy_onehot");
   onehot.init_from = file;
-  onehot.env.ep_encoding = env::EpEncoding::kOneHot;
+  onehot.env.ep_encoding = policy::EpEncoding::kOneHot;
   auto h = LocalTrainer::create(onehot, false);
   ASSERT_FALSE(h.ok());
   EXPECT_NE(h.message().find("observes or acts otherwise"), std::string::npos) << h.message();

@@ -3,7 +3,7 @@
 // training), in one of two modes:
 //   lqr     the LQR stabiliser about the target (libs/control/lqr.h), the baseline;
 //   policy  an exported TQC policy (docs/policy_format.md) on the Eq. 13 observation built by
-//           libs/env/observation.h, with the LQR as fallback inside its catch region
+//           libs/policy/observation.h, with the LQR as fallback inside its catch region
 //           (libs/control/policy_controller.h, the decision the evaluator also runs);
 //           with --plan, each of its actions outside the catch refined by a fresh MPPI plan from
 //           the measured state with the policy as the prior (libs/mpc/planned_controller.h, as
@@ -24,9 +24,9 @@
 #include "control/rt_loop.h"
 #include "mpc/planned_controller.h"
 #include "cyclone/rt_topics.h"
-#include "env/observation.h"
+#include "policy/observation.h"
+#include "policy/policy.h"
 #include "shared/catch_options.h"
-#include "tqc/policy.h"
 
 namespace rdip::controller {
 namespace {
@@ -72,7 +72,7 @@ struct Config {
 
 class ControllerService {
  public:
-  ControllerService(const Config& c, control::LqrController lqr, std::optional<tqc::Policy> policy,
+  ControllerService(const Config& c, control::LqrController lqr, std::optional<policy::Policy> policy,
                     std::optional<mpc::PlannedController> planner)
       : c_(c), ctl_(std::move(lqr), std::move(policy), c.catching), planner_(std::move(planner)) {
     if (planner_) u_max_ = planner_->u_max();  // the policy's action scale
@@ -241,15 +241,15 @@ int main(int argc, char** argv) {
   if (auto p = model::validate(params); !p.empty()) return bad_config(join_problems(p));
   auto lqr = control::LqrController::create(params, c.lqr);
   if (!lqr) return bad_config(lqr.message());
-  std::optional<tqc::Policy> policy;
+  std::optional<policy::Policy> policy;
   if (c.mode == "policy") {
-    auto p = tqc::Policy::load(c.policy);
+    auto p = policy::Policy::load(c.policy);
     if (!p) return bad_config(p.message());
-    const auto enc = control::observation_encoding(p->info());
-    if (p->obs_size() != env::observation_size(enc) || p->act_size() != 1)
+    const auto enc = p->info().ep_encoding;
+    if (p->obs_size() != policy::observation_size(enc) || p->act_size() != 1)
       return bad_config("policy " + c.policy + " has " + std::to_string(p->obs_size()) + " inputs and " +
                         std::to_string(p->act_size()) + " outputs; expected " +
-                        std::to_string(env::observation_size(enc)) + " and 1");
+                        std::to_string(policy::observation_size(enc)) + " and 1");
     policy.emplace(std::move(*p));
   }
   std::optional<mpc::PlannedController> planner;

@@ -12,8 +12,9 @@
 #include "core/format.h"
 #include "fastdds/healthPubSubTypes.h"
 #include "fastdds/trainPubSubTypes.h"
+#include "policy/policy.h"
 #include "tqc/agent.h"
-#include "tqc/policy.h"
+#include "tqc/export.h"
 
 namespace rdip::learner {
 
@@ -127,8 +128,8 @@ struct Learner::Impl {
     w.put(wall);
     // The pair replaces the last one whole (tqc::save_checkpoint_pair): a crash keeps a pair.
     if (auto s = tqc::save_checkpoint_pair(agent, path("agent.ckpt"), path("learner.state"), w.bytes()); !s) return s;
-    tqc::PolicyInfo info;
-    info.ep_encoding = cfg.ep_one_hot ? tqc::PolicyInfo::EpEncoding::kOneHot : tqc::PolicyInfo::EpEncoding::kScalar;
+    policy::PolicyInfo info;
+    info.ep_encoding = cfg.ep_one_hot ? policy::EpEncoding::kOneHot : policy::EpEncoding::kScalar;
     info.rate_scale = cfg.rate_scale;
     info.u_max = cfg.u_max;
     char notes[160];
@@ -137,7 +138,7 @@ struct Learner::Impl {
     info.notes = notes;
     if (!cfg.run_options.empty())
       if (auto s = save_run_options(path("learner.args"), cfg.run_options); !s) return s;
-    return tqc::Policy::from_agent(agent, info).save(path("policy.rdpol"));
+    return tqc::export_policy(agent, info).save(path("policy.rdpol"));
   }
 
   Status load_state() {

@@ -68,14 +68,14 @@ std::string describe(const DemosArgs& a) {
 
 int run_demos(DemosArgs a) {
   if (auto st = apply_deployed_path(a.path, a.teacher.env); !st) return report_error(kWho, st.message()), kBadInput;
-  auto policy = tqc::Policy::load(a.policy);
+  auto policy = policy::Policy::load(a.policy);
   if (!policy) {
     report_error(kWho, policy.message());
     return kBadInput;
   }
-  std::optional<tqc::Policy> student;
+  std::optional<policy::Policy> student;
   if (!a.student.empty()) {
-    auto s = tqc::Policy::load(a.student);
+    auto s = policy::Policy::load(a.student);
     if (!s) return report_error(kWho, s.message()), kBadInput;
     student.emplace(std::move(*s));
   }

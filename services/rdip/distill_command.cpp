@@ -12,7 +12,7 @@
 #include "output_file.h"
 #include "control/policy_controller.h"
 #include "core/stop_signal.h"
-#include "env/observation.h"
+#include "policy/observation.h"
 #include "trainer/demos.h"
 #include "tqc/distill.h"
 
@@ -33,14 +33,14 @@ struct DistillArgs {
 int run_distill(const DistillArgs& a) {
   if (std::filesystem::exists(a.out)) return report_error(kWho, "'" + a.out + "' exists: give another --out"), kBadInput;
   if (Status s = can_write_beside(a.out); !s) return report_error(kWho, s.message()), kOutputFailed;
-  auto policy = tqc::Policy::load(a.policy);
+  auto policy = policy::Policy::load(a.policy);
   if (!policy) return report_error(kWho, policy.message()), kBadInput;
   std::vector<float> obs, labels;
   for (const std::string& f : a.demos) {
     auto d = trainer::load_demos(f);
     if (!d) return report_error(kWho, d.message()), kBadInput;
-    const tqc::PolicyInfo& info = policy->info();
-    if (const std::string m = d->form_mismatch(control::observation_encoding(info), info.rate_scale, info.u_max,
+    const policy::PolicyInfo& info = policy->info();
+    if (const std::string m = d->form_mismatch(info.ep_encoding, info.rate_scale, info.u_max,
                                                policy->obs_size(), policy->act_size(), "the policy's");
         !m.empty())
       return report_error(kWho, f + " does not fit the policy: " + m), kBadInput;
@@ -116,7 +116,7 @@ void add_distill_command(CLI::App& app, int& exit_code) {
               "negated, the action too), each minibatch column with probability 1/2");
   c->callback([a, &exit_code] {
     a->options.keep_best = a->keep == "best";
-    if (a->mirror) a->options.mirror = env::mirror_coordinates();
+    if (a->mirror) a->options.mirror = policy::mirror_coordinates();
     exit_code = run_distill(*a);
   });
 }

@@ -165,7 +165,7 @@ Status apply_deployed_path(const EvaluateArgs& a, env::EnvOptions& e) {
 }
 
 int run_evaluate(EvaluateArgs a) {
-  auto policy = tqc::Policy::load(a.policy);
+  auto policy = policy::Policy::load(a.policy);
   if (!policy) {
     report_error(kWho, policy.message());
     return kBadInput;

@@ -14,8 +14,8 @@
 #include "output_file.h"
 #include "core/format.h"
 #include "core/rng.h"
-#include "policy_onnx/onnx_policy.h"
-#include "tqc/policy.h"
+#include "policy/onnx.h"
+#include "policy/policy.h"
 
 namespace rdip::cli {
 
@@ -30,7 +30,7 @@ struct ExportArgs {
 
 int run_export(const ExportArgs& a) {
   if (Status s = output_is_not_an_input(a.out, "OUT", {a.policy}); !s) return report_error(kWho, s.message()), kBadInput;
-  auto policy = tqc::Policy::load(a.policy);
+  auto policy = policy::Policy::load(a.policy);
   if (!policy) return report_error(kWho, policy.message()), kBadInput;
   // Written beside OUT and renamed over it once checked: a graph that fails leaves OUT as it was.
   const std::string tmp = a.out + ".tmp-" + std::to_string(::getpid());
@@ -38,8 +38,8 @@ int run_export(const ExportArgs& a) {
     const std::string& path;
     ~Remove() { std::remove(path.c_str()); }
   } remove_tmp{tmp};
-  if (auto s = policy_onnx::export_onnx(*policy, tmp); !s) return report_error(kWho, s.message()), kOutputFailed;
-  auto onnx = policy_onnx::OnnxPolicy::load(tmp);
+  if (auto s = policy::export_onnx(*policy, tmp); !s) return report_error(kWho, s.message()), kOutputFailed;
+  auto onnx = policy::OnnxPolicy::load(tmp);
   if (!onnx) return report_error(kWho, "the written model does not read back: " + onnx.message()), kOutputFailed;
   // Observations over the ranges the policy sees: sin/cos in [-1, 1], scaled rates, EP entries.
   Rng rng(1);

@@ -1,5 +1,5 @@
 // `rdip export-onnx POLICY OUT.onnx`: the exported policy (.rdpol) as an ONNX model
-// (libs/policy_onnx), read back and checked against the policy on random observations.
+// (libs/policy/onnx.h), read back and checked against the policy on random observations.
 #pragma once
 
 #include <CLI/CLI.hpp>

@@ -15,7 +15,7 @@
 #include "deployed_path.h"
 #include "es/es.h"
 #include "eval/evaluator.h"
-#include "tqc/policy.h"
+#include "policy/policy.h"
 
 namespace rdip::cli {
 
@@ -50,12 +50,12 @@ struct FinetuneArgs {
   std::vector<RunOption> run_options;
 };
 
-inline void set_params(tqc::Policy& p, const std::vector<float>& theta) {
+inline void set_params(policy::Policy& p, const std::vector<float>& theta) {
   auto dst = p.mlp().params();
   for (nn::Index i = 0; i < dst.size(); ++i) dst[i] = theta[static_cast<std::size_t>(i)];
 }
 
-inline std::vector<float> get_params(const tqc::Policy& p) {
+inline std::vector<float> get_params(const policy::Policy& p) {
   const auto src = p.mlp().params();
   return {src.data(), src.data() + src.size()};
 }
@@ -90,13 +90,14 @@ inline std::string run_files_problem(const FinetuneArgs& a, const std::string& s
 
 // On --resume: the validation reward of the policy OUT holds.
 inline Result<double> validation_of_kept(const FinetuneArgs& a, const eval::EvalOptions& check) {
-  auto kept = tqc::Policy::load(a.out);
+  auto kept = policy::Policy::load(a.out);
   if (!kept) return Error{kept.message()};
   return eval::mean_return(*kept, check, a.validate_seed);
 }
 
 // OUT written as `kept`, its notes the start policy's followed by `note`.
-inline Status save_kept(const tqc::Policy& start, tqc::Policy kept, const std::string& note, const std::string& out) {
+inline Status save_kept(const policy::Policy& start, policy::Policy kept, const std::string& note,
+                        const std::string& out) {
   kept.set_notes(start.info().notes + (start.info().notes.empty() ? "" : "\n") + note);
   return kept.save(out);
 }

@@ -21,7 +21,7 @@
 #include "core/stop_signal.h"
 #include "es/es.h"
 #include "eval/evaluator.h"
-#include "tqc/policy.h"
+#include "policy/policy.h"
 
 namespace rdip::cli {
 
@@ -45,7 +45,7 @@ int run_finetune(const FinetuneArgs& a) {
   if (const std::string p = run_files_problem(a, state_path); !p.empty()) return report_error(kWho, p), kBadInput;
   if (a.method == "apg" && a.lqr_catch)
     return report_error(kWho, "--method apg differentiates the policy alone: drop --lqr-catch"), kBadInput;
-  auto loaded = tqc::Policy::load(a.policy);
+  auto loaded = policy::Policy::load(a.policy);
   if (!loaded) return report_error(kWho, loaded.message()), kBadInput;
   eval::EvalOptions train = objective_options(a, a.episodes, a.episode_steps, a.at_equilibrium);
   if (Status s = apply_deployed_path(a.path, train.env); !s) return report_error(kWho, s.message()), kBadInput;
@@ -65,7 +65,7 @@ int run_finetune(const FinetuneArgs& a) {
   rollout.threads = a.es.threads;
   if (a.method == "apg")
     if (auto p = rollout.validate(); !p.empty()) return report_error(kWho, "--method apg: " + join_problems(p)), kBadInput;
-  std::vector<tqc::Policy> workers(static_cast<std::size_t>(a.es.threads), *loaded);
+  std::vector<policy::Policy> workers(static_cast<std::size_t>(a.es.threads), *loaded);
   auto created = es::Es::create(get_params(*loaded), a.es);
   if (!created) return report_error(kWho, created.message()), kBadInput;
   es::Es& opt = *created;
@@ -105,7 +105,7 @@ int run_finetune(const FinetuneArgs& a) {
               a.path.encoders || a.path.latency_ms ? " (on the same sensing path, Table 2)" : "");
   std::fflush(stdout);
   const es::Objective objective = [&](int w, const std::vector<float>& theta, std::uint64_t seed) {
-    tqc::Policy& p = workers[static_cast<std::size_t>(w)];
+    policy::Policy& p = workers[static_cast<std::size_t>(w)];
     set_params(p, theta);
     return eval::mean_return(p, train, seed);
   };
@@ -140,7 +140,7 @@ int run_finetune(const FinetuneArgs& a) {
       best = std::max(best, *v);
       if (*v >= best || a.keep == "last") {
         kept_validation = *v;
-        tqc::Policy kept = *loaded;
+        policy::Policy kept = *loaded;
         set_params(kept, opt.params());
         char note[256];
         if (a.method == "apg")

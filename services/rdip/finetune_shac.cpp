@@ -25,7 +25,7 @@ int run_finetune_shac(const FinetuneArgs& a) {
     return report_error(kWho, "needs the exact state: drop --encoders and --latency-ms"), kBadInput;
   env::EnvOptions unused;  // --rates and --observer-bandwidth without --encoders are refused, not ignored
   if (Status st = apply_deployed_path(a.path, unused); !st) return report_error(kWho, st.message()), kBadInput;
-  auto loaded = tqc::Policy::load(a.policy);
+  auto loaded = policy::Policy::load(a.policy);
   if (!loaded) return report_error(kWho, loaded.message()), kBadInput;
   apg::ShacOptions o;
   o.env.start.at_equilibrium = a.at_equilibrium;
@@ -45,7 +45,7 @@ int run_finetune_shac(const FinetuneArgs& a) {
   eval::EvalOptions check;
   check.reward_episodes = a.validate_episodes;
   auto validate = [&] {
-    tqc::Policy p = shac.policy();
+    policy::Policy p = shac.policy();
     return eval::mean_return(p, check, a.validate_seed);
   };
   double best = -1e300, kept_validation = -1e300;

@@ -231,7 +231,7 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.checkpoint_every_s = a.checkpoint_every;
   c.progress_every_s = a.progress_every;
   c.env.seed = a.seed;
-  c.env.ep_encoding = a.ep_encoding == "onehot" ? env::EpEncoding::kOneHot : env::EpEncoding::kScalar;
+  c.env.ep_encoding = a.ep_encoding == "onehot" ? policy::EpEncoding::kOneHot : policy::EpEncoding::kScalar;
   c.env.reward = a.reward == "printed" ? env::RewardForm::kPrinted : env::RewardForm::kCorrected;
   c.env.rate_scale = a.rate_scale;
   c.env.limits.max_arm_speed = a.max_arm_speed;

@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sim_worker: --cvode-fraction takes effect only without --latency-ms\n");
     return 2;
   }
-  c.env.ep_encoding = ep_encoding == "onehot" ? env::EpEncoding::kOneHot : env::EpEncoding::kScalar;
+  c.env.ep_encoding = ep_encoding == "onehot" ? policy::EpEncoding::kOneHot : policy::EpEncoding::kScalar;
   c.env.reward = reward == "printed" ? env::RewardForm::kPrinted : env::RewardForm::kCorrected;
   if (auto p = model::params_from_options(params_path, sets, c.env.params); p)
     c.env.params = *p;

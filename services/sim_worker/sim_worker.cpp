@@ -30,7 +30,7 @@ std::vector<std::string> WorkerConfig::validate() const {
   for (auto& s : env.validate()) p.push_back("env: " + s);
   if (index < 0 || index > 9999) p.push_back("index must be in [0, 9999], got " + std::to_string(index));
   if (num_envs < 1 || num_envs > 4096) p.push_back("num_envs must be in [1, 4096], got " + std::to_string(num_envs));
-  const int obs = env::observation_size(env.ep_encoding);
+  const int obs = policy::observation_size(env.ep_encoding);
   const int max_batch = static_cast<int>(std::min(idl::kMaxTransitionsPerBatch, 8192 / static_cast<std::uint32_t>(obs)));
   if (publish_batch < 1 || publish_batch > max_batch)
     p.push_back("publish_batch must be in [1, " + std::to_string(max_batch) + "] (TransitionBatch bound), got " +

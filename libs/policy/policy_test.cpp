@@ -1,47 +1,46 @@
-#include "tqc/policy.h"
+#include "policy/policy.h"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
 
 #include "core/binary_io.h"
-#include "tqc/agent.h"
+#include "core/rng.h"
 
-namespace rdip::tqc {
+namespace rdip::policy {
 namespace {
 
-Agent small_agent() {
-  TqcOptions o;
-  o.obs_size = 4;
-  o.act_size = 2;
-  o.actor_hidden = {16, 8};
-  o.critic_hidden = {8};
-  o.batch_size = 4;
-  o.seed = 5;
-  return std::move(Agent::create(o)).value();
+// A network with PyTorch's default initialisation, as a producer would hand it over.
+Policy random_policy(const PolicyInfo& info = {}) {
+  nn::Mlp<float> mlp({4, {16, 8}, 2}, 1);
+  Rng rng(5);
+  mlp.init_pytorch_default(rng);
+  return Policy::from_mlp(std::move(mlp), info);
 }
 
-TEST(Policy, ExportedPolicyActsAsTheAgentsDeterministicActor) {
-  Agent agent = small_agent();
+TEST(Policy, RoundTripsItsNetworkAndInfo) {
   PolicyInfo info;
-  info.ep_encoding = PolicyInfo::EpEncoding::kOneHot;
+  info.ep_encoding = EpEncoding::kOneHot;
   info.rate_scale = 0.1f;
+  info.u_max = 40.0f;
   info.notes = "test export";
+  Policy policy = random_policy(info);
   const std::string path = testing::TempDir() + "policy_test.rdpol";
-  ASSERT_TRUE(Policy::from_agent(agent, info).save(path).ok());
+  ASSERT_TRUE(policy.save(path).ok());
   auto loaded = Policy::load(path);
   ASSERT_TRUE(loaded.ok()) << loaded.message();
   EXPECT_EQ(loaded->obs_size(), 4);
   EXPECT_EQ(loaded->act_size(), 2);
-  EXPECT_EQ(loaded->info().ep_encoding, PolicyInfo::EpEncoding::kOneHot);
+  EXPECT_EQ(loaded->info().ep_encoding, EpEncoding::kOneHot);
   EXPECT_EQ(loaded->info().rate_scale, 0.1f);
+  EXPECT_EQ(loaded->info().u_max, 40.0f);
   EXPECT_EQ(loaded->info().notes, "test export");
+  EXPECT_EQ(loaded->serialize(), policy.serialize());
   const float obs[12] = {0.1f, -0.2f, 0.3f, 1.0f, 0.5f, 0.5f, -1.0f, 2.0f, 0, 0, 0, 0};
   float a[6], b[6];
-  Rng unused(0);
-  agent.act(obs, 3, a, true, unused);
+  policy.act(obs, 3, a);
   loaded->act(obs, 3, b);
-  for (int i = 0; i < 6; ++i) EXPECT_FLOAT_EQ(a[i], b[i]);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(a[i], b[i]);
 }
 
 TEST(Policy, ZeroPolicyAlwaysActsZeroAndRoundTrips) {
@@ -58,9 +57,8 @@ TEST(Policy, ZeroPolicyAlwaysActsZeroAndRoundTrips) {
 }
 
 TEST(Policy, CorruptTruncatedOrForeignFilesAreClearErrors) {
-  Agent agent = small_agent();
   const std::string path = testing::TempDir() + "policy_corrupt.rdpol";
-  ASSERT_TRUE(Policy::from_agent(agent, {}).save(path).ok());
+  ASSERT_TRUE(random_policy().save(path).ok());
   auto bytes = std::move(read_file(path)).value();
 
   auto expect_error = [&](std::vector<std::uint8_t> b, const std::string& text) {
@@ -82,4 +80,4 @@ TEST(Policy, CorruptTruncatedOrForeignFilesAreClearErrors) {
 }
 
 }  // namespace
-}  // namespace rdip::tqc
+}  // namespace rdip::policy

@@ -1,15 +1,25 @@
-// The observation of Eq. (13), shared by the training environment (BatchEnv) and the deployed
-// controller so that both build it the same way: sin/cos of theta, alpha, beta, the three rates
-// times rate_scale, and the target EP (a scalar 0..3, or one-hot). `o` holds
+// The observation of Eq. (13), shared by the training environment (env::BatchEnv) and the
+// deployed controller so that both build it the same way: sin/cos of theta, alpha, beta, the
+// three rates times rate_scale, and the target EP (a scalar 0..3, or one-hot). `o` holds
 // observation_size(encoding) floats. Trig is model::FastTrig in both (bit-identical inputs).
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
-#include "env/options.h"
 #include "model/dynamics.h"
 
-namespace rdip::env {
+namespace rdip::policy {
+
+// How the target EP enters the observation (Eq. 13 prints a scalar). The values are the policy
+// file's (docs/policy_format.md) and the demonstrations' (trainer/demos.h).
+enum class EpEncoding : std::uint32_t {
+  kScalar = 0,  // EP as a number 0..3, as printed
+  kOneHot = 1,  // four 0/1 entries
+};
+
+// Observation length for an encoding: 9 state entries of Eq. (13) plus the EP part.
+inline int observation_size(EpEncoding e) { return e == EpEncoding::kScalar ? 10 : 13; }
 
 template <class Trig>
 inline void write_observation(const model::State& x, int ep, EpEncoding encoding,
@@ -37,4 +47,4 @@ inline void write_observation(const model::State& x, int ep, EpEncoding encoding
 // the rates (these coordinates) and keeps the cosines and the target; the action is negated.
 inline std::vector<int> mirror_coordinates() { return {0, 2, 4, 6, 7, 8}; }
 
-}  // namespace rdip::env
+}  // namespace rdip::policy

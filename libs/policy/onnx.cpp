@@ -1,4 +1,4 @@
-#include "policy_onnx/onnx_policy.h"
+#include "policy/onnx.h"
 
 #include <onnx/checker.h>
 #include <onnx/onnx_pb.h>
@@ -11,7 +11,7 @@
 #include "core/binary_io.h"
 #include "core/format.h"
 
-namespace rdip::policy_onnx {
+namespace rdip::policy {
 
 namespace {
 
@@ -45,7 +45,7 @@ std::vector<float> floats(const onnx::TensorProto& t) {
 
 }  // namespace
 
-Status export_onnx(const tqc::Policy& policy, const std::string& path) {
+Status export_onnx(const Policy& policy, const std::string& path) {
   const auto& mlp = policy.mlp();
   onnx::ModelProto m;
   m.set_ir_version(onnx::IR_VERSION);
@@ -61,7 +61,7 @@ Status export_onnx(const tqc::Policy& policy, const std::string& path) {
     p->set_key(k);
     p->set_value(v);
   };
-  meta("ep_encoding", info.ep_encoding == tqc::PolicyInfo::EpEncoding::kOneHot ? "onehot" : "scalar");
+  meta("ep_encoding", info.ep_encoding == EpEncoding::kOneHot ? "onehot" : "scalar");
   meta("rate_scale", format_number(info.rate_scale, 9));
   meta("u_max", format_number(info.u_max, 9));
   meta("notes", info.notes);
@@ -198,4 +198,4 @@ void OnnxPolicy::act(const float* obs, int n, float* actions) const {
   }
 }
 
-}  // namespace rdip::policy_onnx
+}  // namespace rdip::policy

@@ -1,11 +1,10 @@
-#include "tqc/policy.h"
+#include "policy/policy.h"
 
 #include <cmath>
 
 #include "core/binary_io.h"
-#include "tqc/agent.h"
 
-namespace rdip::tqc {
+namespace rdip::policy {
 
 namespace {
 
@@ -16,51 +15,6 @@ constexpr std::uint32_t kMaxLayers = 64;
 
 
 }  // namespace
-
-Policy Policy::from_agent(const Agent& agent, const PolicyInfo& info) {
-  const nn::Mlp<float>& actor = agent.actor();
-  const nn::MlpShape& s = actor.shape();
-  const nn::Index act = s.output / 2;
-  nn::Mlp<float> mlp({s.input, s.hidden, act}, 1);
-  // Same layout layer by layer; the last layer keeps only its first `act` rows (the mean).
-  for (nn::Index l = 0; l < actor.num_layers(); ++l) {
-    const auto& src = actor.layer(l);
-    auto& dst = mlp.layer(l);
-    dst.weight() = src.weight().topRows(dst.out());
-    dst.bias() = src.bias().head(dst.out());
-  }
-  return Policy(std::move(mlp), info);
-}
-
-Status init_actor(Agent& agent, const Policy& policy, float log_std) {
-  nn::Mlp<float>& actor = agent.actor();
-  const nn::MlpShape& s = actor.shape();
-  const nn::MlpShape& p = policy.mlp().shape();
-  if (p.input != s.input || p.hidden != s.hidden || 2 * p.output != s.output) {
-    auto dims = [](const std::vector<nn::Index>& d) {
-      std::string t;
-      for (auto v : d) {
-        if (!t.empty()) t += '-';
-        t += std::to_string(v);
-      }
-      return t;
-    };
-    return Error{"the policy's layers " + dims(p.dims()) + " do not fit the actor's " + dims(s.dims()) +
-                 " (its last layer is the mean and log-std rows)"};
-  }
-  for (nn::Index l = 0; l < actor.num_layers(); ++l) {
-    const auto& src = policy.mlp().layer(l);
-    auto& dst = actor.layer(l);
-    const nn::Index rows = src.out();
-    dst.weight().topRows(rows) = src.weight();
-    dst.bias().head(rows) = src.bias();
-    if (l + 1 == actor.num_layers()) {
-      dst.weight().bottomRows(dst.out() - rows).setZero();
-      dst.bias().tail(dst.out() - rows).setConstant(log_std);
-    }
-  }
-  return Status::Ok();
-}
 
 Policy Policy::zero(int obs_size, int act_size, const PolicyInfo& info) {
   nn::Mlp<float> mlp({obs_size, {1}, act_size}, 1);
@@ -120,7 +74,7 @@ Result<Policy> Policy::load(const std::string& path) {
   PolicyInfo info;
   if (s) s = r.get(enc);
   if (s && enc > 1) return fail("unknown EP encoding " + std::to_string(enc));
-  info.ep_encoding = static_cast<PolicyInfo::EpEncoding>(enc);
+  info.ep_encoding = static_cast<EpEncoding>(enc);
   if (s) s = r.get(info.rate_scale);
   if (s) s = r.get(info.u_max);
   if (s) s = r.get_string(info.notes, 1 << 20);
@@ -142,4 +96,4 @@ void Policy::act(const float* obs, int n, float* actions) {
   nn::MatrixMap<float>(actions, act_size(), n) = y.array().tanh().matrix();
 }
 
-}  // namespace rdip::tqc
+}  // namespace rdip::policy

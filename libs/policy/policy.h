@@ -1,8 +1,9 @@
-// The exported deterministic policy: the actor's trunk and the mean rows of its last layer,
-// action = tanh(mean) in [-1, 1], with what a runtime needs to build the observation and scale
-// the action. The file format is documented in docs/policy_format.md; the workers and the
-// controller load it without the critics. Policy::act is not thread-safe (one workspace);
-// copies are independent.
+// The deployable policy, what every producer (TQC's export, distillation, ES, SHAC) writes and
+// every consumer (controller, evaluator, planner) reads: a deterministic network, action =
+// tanh(mlp(obs)) in [-1, 1], with what a runtime needs to build the observation
+// (policy/observation.h) and scale the action. The file format is documented in
+// docs/policy_format.md; the workers and the controller load it without any training code.
+// Policy::act is not thread-safe (one workspace); copies are independent.
 #pragma once
 
 #include <cstdint>
@@ -11,13 +12,11 @@
 
 #include "core/result.h"
 #include "nn/mlp.h"
+#include "policy/observation.h"
 
-namespace rdip::tqc {
-
-class Agent;
+namespace rdip::policy {
 
 struct PolicyInfo {
-  enum class EpEncoding : std::uint32_t { kScalar = 0, kOneHot = 1 };  // as libs/env's
   EpEncoding ep_encoding = EpEncoding::kScalar;
   float rate_scale = 1.0f;  // observation rates were multiplied by this in training
   float u_max = 50.0f;      // action 1 means u = u_max [rad/s^2]
@@ -29,8 +28,9 @@ class Policy {
   // Errors: unreadable file, wrong magic or version, truncated data, checksum mismatch,
   // inconsistent shapes; each message names the file and what is wrong.
   static Result<Policy> load(const std::string& path);
-  // The deterministic actor of `agent`.
-  static Policy from_agent(const Agent& agent, const PolicyInfo& info);
+  // The network as it is (its output is the pre-tanh action), as a producer made it
+  // (tqc::export_policy, ...).
+  static Policy from_mlp(nn::Mlp<float> mlp, PolicyInfo info) { return Policy(std::move(mlp), std::move(info)); }
   // The do-nothing baseline: action 0 for every observation (a one-unit network of zeros).
   static Policy zero(int obs_size, int act_size, const PolicyInfo& info = {});
 
@@ -54,11 +54,4 @@ class Policy {
   PolicyInfo info_;
 };
 
-// The reverse of Policy::from_agent: the agent's actor becomes `policy` (its trunk and mean
-// rows), with the log-std rows of the last layer set to the constant `log_std` (weights 0) —
-// the exported file has no spread to restore. The critics, targets and optimiser state are left
-// as they are. Errors: the policy's layer sizes differ from the actor's (naming both); the agent
-// is unchanged then.
-Status init_actor(Agent& agent, const Policy& policy, float log_std);
-
-}  // namespace rdip::tqc
+}  // namespace rdip::policy

@@ -1,6 +1,6 @@
 // The exported policy (docs/policy_format.md) as an ONNX model, so that other runtimes can run it
 // (issue 7): input "obs" float [batch, obs_size], output "action" float [batch, act_size] in
-// [-1, 1], the same function as tqc::Policy::act: Gemm (+ Relu) per hidden layer, Gemm, Tanh.
+// [-1, 1], the same function as Policy::act: Gemm (+ Relu) per hidden layer, Gemm, Tanh.
 // Opset 13; what a runtime needs to build the observation and scale the action is in the
 // model's metadata (ep_encoding, rate_scale, u_max, notes).
 //
@@ -14,12 +14,12 @@
 #include <vector>
 
 #include "core/result.h"
-#include "tqc/policy.h"
+#include "policy/policy.h"
 
-namespace rdip::policy_onnx {
+namespace rdip::policy {
 
 // Writes the model atomically. Errors: the file cannot be written.
-Status export_onnx(const tqc::Policy& policy, const std::string& path);
+Status export_onnx(const Policy& policy, const std::string& path);
 
 class OnnxPolicy {
  public:
@@ -32,7 +32,7 @@ class OnnxPolicy {
   const std::map<std::string, std::string>& metadata() const { return metadata_; }
   int opset() const { return opset_; }
 
-  // actions (act_size x n, column per observation) for obs (obs_size x n), as tqc::Policy::act.
+  // actions (act_size x n, column per observation) for obs (obs_size x n), as Policy::act.
   void act(const float* obs, int n, float* actions) const;
 
  private:
@@ -46,4 +46,4 @@ class OnnxPolicy {
   std::map<std::string, std::string> metadata_;
 };
 
-}  // namespace rdip::policy_onnx
+}  // namespace rdip::policy

@@ -1,4 +1,4 @@
-#include "policy_onnx/onnx_policy.h"
+#include "policy/onnx.h"
 
 #include <gtest/gtest.h>
 
@@ -7,26 +7,22 @@
 #include <fstream>
 
 #include "core/rng.h"
-#include "tqc/agent.h"
 
-namespace rdip::policy_onnx {
+namespace rdip::policy {
 namespace {
 
 namespace fs = std::filesystem;
 
-tqc::Policy random_policy(int obs, std::vector<int> hidden, std::uint64_t seed) {
-  tqc::TqcOptions o;
-  o.obs_size = obs;
-  o.actor_hidden = std::move(hidden);
-  o.critic_hidden = {8};
-  o.seed = seed;
-  auto agent = tqc::Agent::create(o);
-  EXPECT_TRUE(agent) << agent.message();
-  tqc::PolicyInfo info;
-  info.ep_encoding = tqc::PolicyInfo::EpEncoding::kOneHot;
+// A network with PyTorch's default initialisation, one action, as a producer would hand it over.
+Policy random_policy(int obs, std::vector<int> hidden, std::uint64_t seed) {
+  nn::Mlp<float> mlp({obs, {hidden.begin(), hidden.end()}, 1}, 1);
+  Rng rng(seed);
+  mlp.init_pytorch_default(rng);
+  PolicyInfo info;
+  info.ep_encoding = EpEncoding::kOneHot;
   info.rate_scale = 0.1f;
   info.notes = "onnx test";
-  return tqc::Policy::from_agent(*agent, info);
+  return Policy::from_mlp(std::move(mlp), info);
 }
 
 std::vector<float> observations(int obs, int n) {
@@ -82,4 +78,4 @@ TEST(PolicyOnnx, BadFilesAreRefusedWithTheReason) {
 }
 
 }  // namespace
-}  // namespace rdip::policy_onnx
+}  // namespace rdip::policy
