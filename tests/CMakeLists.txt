@@ -109,3 +109,9 @@ rdip_add_test(distill_scripts_test SOURCES distill_scripts_test.cpp LIBS rdip::t
 rdip_add_test(finetune_cli_test SOURCES finetune_cli_test.cpp LIBS rdip::test_util rdip::policy)
 target_compile_definitions(finetune_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(finetune_cli_test rdip)
+
+# `rdip make-policy` (issue 28) on a tiny recipe: the stages in order, the files, a resume from
+# inside the DAgger stage equal to the uninterrupted run, bad input.
+rdip_add_test(make_policy_cli_test SOURCES make_policy_cli_test.cpp LIBS rdip::test_util rdip_rt_test_util TIMEOUT 600)
+target_compile_definitions(make_policy_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
+add_dependencies(make_policy_cli_test rdip)

@@ -128,7 +128,7 @@ TEST(EvaluateCli, DeployedPathOptionsApplyToTheMainEvaluation) {
 }
 
 // The catch's LQR weights are taken and recorded in the report (that they reach the LQR:
-// control::catch_lqr(env, lqr), as the controller service's --lqr-q); the factors by second are
+// control::catch_lqr(env, catching, lqr), as the controller service's --lqr-q); the factors by second are
 // printed.
 TEST(EvaluateCli, LqrWeightsAreTakenAndRecorded) {
   const std::string policy = zero_policy("evaluate_cli_lqr.rdpol");

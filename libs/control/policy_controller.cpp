@@ -13,10 +13,10 @@ std::vector<std::string> PolicyControllerOptions::validate() const {
   return p;
 }
 
-Result<LqrController> catch_lqr(const env::EnvOptions& e, LqrOptions o) {
+Result<LqrController> catch_lqr(const env::EnvOptions& e, const PolicyControllerOptions& catching, LqrOptions o) {
   o.dt = e.dt * e.substeps;
   o.u_max = e.u_max;
-  auto c = LqrController::create(model::Params{}, o);
+  auto c = LqrController::create(catching.lqr_model, o);
   if (!c) return Error{"LQR of the catch: " + c.message()};
   return c;
 }

@@ -35,15 +35,20 @@ struct PolicyControllerOptions {
   double catch_rate = 4.0;    // [rad/s] (kBox)
   CatchRule rule = CatchRule::kLevel;  // the box was the default before session 4
   double catch_level = 2.0;   // (kLevel)
+  // The model the catching LQR is designed on (catch_lqr): what the controller is told of the
+  // plant, its --params (a rig's identified parameters); Table 2 by default. The plant itself
+  // may differ (EnvOptions::params, param_spread): the controller does not know its error.
+  model::Params lqr_model;
 
   // Every problem, naming the field; empty when valid.
   std::vector<std::string> validate() const;
 };
 
-// The LQR the deployed controller catches with, for an environment `e`: designed on Table 2 (the
-// controller does not know the plant's error) at the agent period, clamped to its action scale.
-// The evaluator (--lqr-catch) and the trainer (--lqr-catch) build theirs so.
-Result<LqrController> catch_lqr(const env::EnvOptions& e, LqrOptions o = {});
+// The LQR the deployed controller catches with, for an environment `e`: designed on c.lqr_model
+// (Table 2 unless the controller is told otherwise; not on e.params: the controller does not
+// know the plant's error) at the agent period, clamped to its action scale. The evaluator
+// (--lqr-catch), the trainer (--lqr-catch) and the teacher build theirs so.
+Result<LqrController> catch_lqr(const env::EnvOptions& e, const PolicyControllerOptions& c, LqrOptions o = {});
 
 // The fallback's switching rule alone, one per controlled instance (the evaluator keeps one per
 // trial): true while the LQR should act.

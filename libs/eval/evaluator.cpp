@@ -272,15 +272,15 @@ Result<Prepared> prepare(const policy::Policy& policy, const EvalOptions& option
                  std::to_string(policy.act_size()) + " actions; the environment has " +
                  std::to_string(policy::observation_size(o.env.ep_encoding)) + " and 1"};
   if (o.lqr_catch) {
-    auto c = control::catch_lqr(o.env, o.lqr);
+    auto c = control::catch_lqr(o.env, o.catch_options, o.lqr);
     if (!c) return Error{c.message()};
     prep.lqr.emplace(std::move(*c));
   }
   if (o.plan) {
-    // The plans' model is Table 2, as the catch's LQR: the controller does not know the plant's
-    // parameters (--params, --set, the spread are the plant's).
+    // The plans' model is the controller's, as the catch's LQR (Table 2 unless it is told the
+    // rig's): it does not know the plant's parameters (--params, --set, the spread are the plant's).
     env::EnvOptions plan_env = o.env;
-    plan_env.params = model::Params{};
+    plan_env.params = o.catch_options.lqr_model;
     for (int j = 0; j < o.plan_threads; ++j) {
       auto pc = mpc::PlannedController::create(policy, plan_env, *o.plan, prep.catcher(), o.catch_options);
       if (!pc) return Error{pc.message()};

@@ -48,15 +48,16 @@ struct EvalOptions {
   std::uint64_t seed = 0;
   // The deployed controller instead of the policy alone: the policy with the LQR catching near
   // the target (control::PolicyController's rule, the controller service's default), the LQR
-  // designed on Table 2 as the controller service's is (not on env.params: the deployed
-  // controller does not know the plant's error), at the agent period, and fed what the policy
+  // designed on catch_options.lqr_model (Table 2 unless told the rig's) as the controller
+  // service's is (not on env.params: the deployed controller does not know the plant's error),
+  // at the agent period, and fed what the policy
   // is fed (the measured state when encoders are on).
   bool lqr_catch = false;
   control::PolicyControllerOptions catch_options;
   control::LqrOptions lqr;
   // Planning at run time (mpc/planned_controller.h): the controller above (the policy, or the
   // deployed one) refined at every agent step by a fresh MPPI plan with itself as the prior,
-  // planned from the state it measures, on Table 2 (as the catch's LQR, not on env.params: the
+  // planned from the state it measures, on catch_options.lqr_model (as the catch's LQR, not on env.params: the
   // controller does not know the plant's error). Unset: no planning. The plans of
   // a step's instances are spread over plan_threads threads; the result does not depend on how
   // many (each plan's noise is seeded by the evaluation's seed, the instance and the step).

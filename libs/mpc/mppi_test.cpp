@@ -90,7 +90,7 @@ TEST(Mppi, LockedPriorActsUnchanged) {
 // the prior from a start it holds, the planned controller holds too and earns about as much.
 TEST(Mppi, KeepsWhatAGoodPriorEarns) {
   const env::EnvOptions e;
-  auto lqr = control::catch_lqr(e);
+  auto lqr = control::catch_lqr(e, {});
   ASSERT_TRUE(lqr.ok()) << lqr.message();
   const auto ep = model::Equilibrium::kUpUp;
   auto lqr_action = [&](const model::State& s) { return std::clamp(lqr->control(s, ep) / e.u_max, -1.0, 1.0); };

@@ -57,7 +57,7 @@ Result<TeacherProgress> teach(policy::Policy& policy, const TeacherOptions& o, t
   }
   std::optional<control::LqrController> lqr;
   if (o.lqr_catch) {
-    auto c = control::catch_lqr(e);
+    auto c = control::catch_lqr(e, o.catch_options);
     if (!c) return Error{c.message()};
     lqr.emplace(std::move(*c));
   }

@@ -96,4 +96,14 @@ void Policy::act(const float* obs, int n, float* actions) {
   nn::MatrixMap<float>(actions, act_size(), n) = y.array().tanh().matrix();
 }
 
+std::vector<float> get_params(const Policy& p) {
+  const auto src = p.mlp().params();
+  return {src.data(), src.data() + src.size()};
+}
+
+void set_params(Policy& p, const std::vector<float>& theta) {
+  auto dst = p.mlp().params();
+  for (nn::Index i = 0; i < dst.size(); ++i) dst[i] = theta[static_cast<std::size_t>(i)];
+}
+
 }  // namespace rdip::policy

@@ -54,4 +54,9 @@ class Policy {
   PolicyInfo info_;
 };
 
+// The network's parameters as one vector (nn::Mlp's order), for optimisers that search in them
+// (libs/es), and back; set_params takes a vector of exactly that size.
+std::vector<float> get_params(const Policy& p);
+void set_params(Policy& p, const std::vector<float>& theta);
+
 }  // namespace rdip::policy

@@ -42,6 +42,7 @@ std::vector<std::string> TrainConfig::validate() const {
     p.push_back("replay_capacity must be >= batch_size (" + std::to_string(tqc.batch_size) + ")");
   if (run_dir.empty()) p.push_back("run_dir must be given");
   if (!(checkpoint_every_s > 0)) p.push_back("checkpoint_every_s must be > 0");
+  if (candidate_every < 0) p.push_back("candidate_every must be >= 0");
   if (!(progress_every_s > 0)) p.push_back("progress_every_s must be > 0");
   if (return_window < 1) p.push_back("return_window must be >= 1");
   if (!demos.empty()) {
@@ -200,7 +201,8 @@ struct LocalTrainer::Impl {
     return export_policy();
   }
 
-  Status export_policy() const {
+  // The deterministic policy now, as policy.rdpol holds it.
+  policy::Policy deterministic_policy() const {
     policy::PolicyInfo info;
     info.ep_encoding = cfg.env.ep_encoding;
     info.rate_scale = static_cast<float>(cfg.env.rate_scale);
@@ -209,7 +211,11 @@ struct LocalTrainer::Impl {
     std::snprintf(notes, sizeof notes, "rdip train --local: %lld steps, %lld updates, mean return %.1f",
                   static_cast<long long>(steps), static_cast<long long>(agent.updates()), mean_return());
     info.notes = notes;
-    const std::vector<std::uint8_t> bytes = tqc::export_policy(agent, info).serialize();
+    return tqc::export_policy(agent, info);
+  }
+
+  Status export_policy() const {
+    const std::vector<std::uint8_t> bytes = deterministic_policy().serialize();
     if (cfg.keep_policies) {
       std::error_code ec;
       fs::create_directories(path("policies"), ec);
@@ -255,7 +261,7 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
   if (!agent) return Error{agent.message()};
   auto impl = std::make_unique<Impl>(cfg, std::move(*env), std::move(*store), std::move(*agent));
   if (cfg.lqr_catch) {
-    auto c = control::catch_lqr(cfg.env);
+    auto c = control::catch_lqr(cfg.env, cfg.catch_options);
     if (!c) return Error{c.message()};
     impl->lqr.emplace(std::move(*c));
     impl->switches.assign(static_cast<std::size_t>(cfg.num_envs), control::CatchSwitch(cfg.catch_options));
@@ -334,7 +340,8 @@ LocalTrainer::LocalTrainer(LocalTrainer&&) noexcept = default;
 LocalTrainer& LocalTrainer::operator=(LocalTrainer&&) noexcept = default;
 void LocalTrainer::stop() { impl_->stop.store(true); }
 
-Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRow&)>& on_progress) {
+Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRow&)>& on_progress,
+                                       const CandidateFn& on_candidate) {
   Impl& m = *impl_;
   const TrainConfig& c = m.cfg;
   using clock = std::chrono::steady_clock;
@@ -408,6 +415,10 @@ Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRo
         m.update_credit -= 1.0;
       }
     }
+    // A candidate at the first step at or past each multiple of candidate_every: at step counts
+    // alone, so that a resumed run makes the same ones.
+    if (on_candidate && c.candidate_every > 0 && m.steps / c.candidate_every > (m.steps - N) / c.candidate_every)
+      if (on_candidate(m.deterministic_policy(), m.steps, m.agent.updates())) m.stop.store(true);
     const double now = elapsed();
     if (now - last_progress >= c.progress_every_s) report(now);
     if (now - last_checkpoint >= c.checkpoint_every_s) {

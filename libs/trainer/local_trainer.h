@@ -30,6 +30,7 @@
 #include "control/policy_controller.h"
 #include "core/result.h"
 #include "env/options.h"
+#include "policy/policy.h"
 #include "replay/priority.h"
 #include "tqc/options.h"
 
@@ -81,6 +82,10 @@ struct TrainConfig {
   std::vector<std::string> demos;
   double demo_fraction = 0.25;
   bool keep_policies = true;
+  // Every candidate_every transitions (at the first step at or past each multiple; 0: never)
+  // run() hands the deterministic policy to its candidate callback (e.g. to score it):
+  // at step counts, not wall time, so a resumed run hands over the same ones.
+  std::int64_t candidate_every = 0;
   double checkpoint_every_s = 300;
   double progress_every_s = 10;
   int return_window = 100;  // episodes in the running mean return
@@ -124,8 +129,12 @@ class LocalTrainer {
   LocalTrainer(LocalTrainer&&) noexcept;
   LocalTrainer& operator=(LocalTrainer&&) noexcept;
 
+  // A candidate (TrainConfig::candidate_every): the policy, transitions and updates so far;
+  // returning true stops the run there (checkpointed, as stop()).
+  using CandidateFn = std::function<bool(const policy::Policy&, std::int64_t steps, std::int64_t updates)>;
   // Trains until total_steps or stop(). `on_progress` receives every progress row.
-  Result<TrainSummary> run(const std::function<void(const ProgressRow&)>& on_progress = {});
+  Result<TrainSummary> run(const std::function<void(const ProgressRow&)>& on_progress = {},
+                           const CandidateFn& on_candidate = {});
   // Async-signal-safe: sets an atomic flag that run() checks every environment step.
   void stop();
 

@@ -11,6 +11,7 @@
 
 #include "cli.h"
 #include "deployed_path.h"
+#include "evaluation_files.h"
 #include "gnuplot.h"
 #include "core/binary_io.h"
 #include "core/format.h"
@@ -130,33 +131,6 @@ void print_robustness(const std::vector<eval::ConditionReport>& conditions, int 
   }
 }
 
-// "# from to success_rate" rows for gnuplot's image plot (x = target, y = start).
-std::string matrix_csv(const eval::EvalReport& r) {
-  std::string csv = "# from to success_rate\n";
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) csv += std::to_string(j) + " " + std::to_string(i) + " " + std::to_string(r.matrix[i][j].rate()) + "\n";
-  return csv;
-}
-
-// A heat map `stem`.png, drawn by gnuplot from `csv` (in dir). A missing gnuplot is a warning,
-// not an error.
-void plot_heatmap(const std::filesystem::path& dir, const std::string& csv, const std::string& stem,
-                  const std::string& title) {
-  const auto script = dir / (stem + ".gp");
-  std::ofstream gp(script);
-  gp << "set terminal pngcairo size 640,560 font ',11'\n"
-     << "set output '" << (dir / (stem + ".png")).string() << "'\n"
-     << "set title '" << title << "'\n"
-     << "set xlabel 'target'\nset ylabel 'start'\n"
-     << "set xtics ('EP0' 0, 'EP1' 1, 'EP2' 2, 'EP3' 3)\nset ytics ('EP0' 0, 'EP1' 1, 'EP2' 2, 'EP3' 3)\n"
-     << "set yrange [3.5:-0.5]\nset xrange [-0.5:3.5]\nset cbrange [0:1]\n"
-     << "set palette defined (0 '#b2182b', 0.5 '#f7f7f7', 1 '#2166ac')\n"
-     << "plot '" << (dir / csv).string() << "' using 1:2:3 with image notitle, "
-     << "'' using 1:2:(sprintf('%.2f', $3)) with labels notitle\n";
-  gp.close();
-  run_gnuplot(script.string(), kWho, (dir / (stem + ".png")).string());
-}
-
 // The deployed-path options (--param-spread is checked as it is parsed).
 Status apply_deployed_path(const EvaluateArgs& a, env::EnvOptions& e) {
   if (auto st = apply_deployed_path(a.path, e); !st) return st;
@@ -208,28 +182,10 @@ int run_evaluate(EvaluateArgs a) {
     print_robustness(robust, a.eval.trials);
   }
   if (!a.out_dir.empty()) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    fs::create_directories(a.out_dir, ec);
-    const fs::path dir(a.out_dir);
-    // The per-condition files of an earlier run there go: the folder holds one run's report.
-    for (const auto& e : fs::directory_iterator(dir, ec)) {
-      const std::string n = e.path().filename().string(), x = e.path().extension().string();
-      if ((n.rfind("matrix_", 0) == 0 && x == ".csv") || (n.rfind("heatmap_", 0) == 0 && (x == ".png" || x == ".gp")))
-        fs::remove(e.path(), ec);
+    if (Status st = write_evaluation_files(a.out_dir, *report, a.eval, a.policy, robust, kWho); !st) {
+      report_error(kWho, st.message());
+      return kOutputFailed;
     }
-    std::vector<std::pair<std::string, std::string>> files{{"report.json", eval::to_json(*report, a.eval, a.policy, robust)},
-                                                           {"matrix.csv", matrix_csv(*report)}};
-    for (const auto& c : robust) files.emplace_back("matrix_" + c.condition.name + ".csv", matrix_csv(c.report));
-    for (const auto& [name, text] : files)
-      if (auto s = write_text_atomically((dir / name).string(), text); !s) {
-        report_error(kWho, s.message());
-        return kOutputFailed;
-      }
-    plot_heatmap(dir, "matrix.csv", "heatmap", "Transition success rate (from row to column)");
-    for (const auto& c : robust)
-      plot_heatmap(dir, "matrix_" + c.condition.name + ".csv", "heatmap_" + c.condition.name,
-                   "Transition success rate, " + c.condition.label);
     std::printf("wrote %s/report.json, matrix.csv, heatmap.png%s\n", a.out_dir.c_str(),
                 robust.empty() ? "" : " and matrix_CONDITION.csv, heatmap_CONDITION.png per condition");
   }

@@ -50,16 +50,6 @@ struct FinetuneArgs {
   std::vector<RunOption> run_options;
 };
 
-inline void set_params(policy::Policy& p, const std::vector<float>& theta) {
-  auto dst = p.mlp().params();
-  for (nn::Index i = 0; i < dst.size(); ++i) dst[i] = theta[static_cast<std::size_t>(i)];
-}
-
-inline std::vector<float> get_params(const policy::Policy& p) {
-  const auto src = p.mlp().params();
-  return {src.data(), src.data() + src.size()};
-}
-
 // OUT.args: the run's options (FinetuneArgs::run_options; core/run_options.h).
 inline std::string args_path(const FinetuneArgs& a) { return a.out + ".args"; }
 

@@ -66,7 +66,7 @@ int run_finetune(const FinetuneArgs& a) {
   if (a.method == "apg")
     if (auto p = rollout.validate(); !p.empty()) return report_error(kWho, "--method apg: " + join_problems(p)), kBadInput;
   std::vector<policy::Policy> workers(static_cast<std::size_t>(a.es.threads), *loaded);
-  auto created = es::Es::create(get_params(*loaded), a.es);
+  auto created = es::Es::create(policy::get_params(*loaded), a.es);
   if (!created) return report_error(kWho, created.message()), kBadInput;
   es::Es& opt = *created;
   double best = -1e300, kept_validation = -1e300;  // the best validation seen; that of the policy in OUT
@@ -81,7 +81,7 @@ int run_finetune(const FinetuneArgs& a) {
     cut_curve(curve_path, opt.iteration());
   }
   auto validate = [&](const std::vector<float>& theta) -> Result<double> {
-    set_params(workers[0], theta);
+    policy::set_params(workers[0], theta);
     return eval::mean_return(workers[0], check, a.validate_seed);
   };
   if (!a.resume) {
@@ -106,12 +106,12 @@ int run_finetune(const FinetuneArgs& a) {
   std::fflush(stdout);
   const es::Objective objective = [&](int w, const std::vector<float>& theta, std::uint64_t seed) {
     policy::Policy& p = workers[static_cast<std::size_t>(w)];
-    set_params(p, theta);
+    policy::set_params(p, theta);
     return eval::mean_return(p, train, seed);
   };
   const es::GradientObjective gradient = [&](const std::vector<float>& theta,
                                              std::uint64_t seed) -> Result<es::ScoreGradient> {
-    set_params(workers[0], theta);
+    policy::set_params(workers[0], theta);
     auto g = apg::return_gradient(workers[0], rollout, seed);
     if (!g) return Error{g.message()};
     return es::ScoreGradient{g->mean_return, std::move(g->gradient)};
@@ -141,7 +141,7 @@ int run_finetune(const FinetuneArgs& a) {
       if (*v >= best || a.keep == "last") {
         kept_validation = *v;
         policy::Policy kept = *loaded;
-        set_params(kept, opt.params());
+        policy::set_params(kept, opt.params());
         char note[256];
         if (a.method == "apg")
           std::snprintf(note, sizeof note,

@@ -15,6 +15,7 @@
 #include "evaluate_command.h"
 #include "export_onnx_command.h"
 #include "identify_command.h"
+#include "make_policy_command.h"
 #include "validate_command.h"
 #include "sim_command.h"
 #include "train_command.h"
@@ -25,6 +26,7 @@ int main(int argc, char** argv) {
   int exit_code = rdip::cli::kOk;
   rdip::cli::add_sim_command(app, exit_code);
   rdip::cli::add_train_command(app, exit_code);
+  rdip::cli::add_make_policy_command(app, exit_code);
   rdip::cli::add_monitor_command(app, exit_code);
   rdip::cli::add_evaluate_command(app, exit_code);
   rdip::cli::add_identify_command(app, exit_code);

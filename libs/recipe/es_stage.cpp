@@ -1,0 +1,189 @@
+// Stage 3: evolution strategies on the policy alone's closed-loop return (recipe/options.h,
+// EsStage; scripts/finetune_es.sh's two stages as its two parts), from the best DAgger student
+// (or the teacher when there is none). Part 0 runs on the plant's parameters and keeps the
+// iterate of the best validation; part 1 runs with every episode's parameters off by up to
+// +-spread and keeps the last. Each part's files: es/part-P.rdpol (the kept iterate),
+// es/part-P.kept (its validation), es/part-P.es (the optimiser's state, at every validation and
+// at a stop), es/part-P.csv (the curve). The validation is the mean reward of validate_episodes
+// Eq. (15) episodes of 10 s on seeds of its own (rdip finetune's). The result does not depend on
+// the thread count (es/es.h), and a resume continues exactly: a stop saves the state where it is
+// without validating there (an uninterrupted run would not have).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/binary_io.h"
+#include "core/format.h"
+#include "es/es.h"
+#include "eval/evaluator.h"
+#include "recipe/stages.h"
+
+namespace rdip::recipe {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::uint64_t kValidateSeed = 777'000'001;  // rdip finetune's validation episodes
+
+std::string part_file(int part, const char* ext) { return "es/part-" + std::to_string(part) + ext; }
+
+eval::EvalOptions objective_options(const Context& c, int episodes, int steps, double at_equilibrium, double spread) {
+  eval::EvalOptions o;
+  o.env = training_env(c.o, 0);
+  o.reward_episodes = episodes;
+  o.env.episode_steps = steps;
+  o.env.start.at_equilibrium = at_equilibrium;
+  o.env.param_spread = spread;
+  return o;
+}
+
+Status save_es_state(const es::Es& opt, const std::string& path) {
+  std::ostringstream out;
+  if (auto s = opt.save(out); !s) return s;
+  return write_text_atomically(path, out.str());
+}
+
+// The curve's rows up to `iteration` (a resumed part redoes the rows after its saved state).
+Status cut_curve(const std::string& path, int iteration) {
+  std::ifstream in(path);
+  std::string text, line;
+  for (bool header = true; std::getline(in, line); header = false) {
+    const auto row = number_in(line.substr(0, line.find(',')));
+    if (header || (row && *row <= iteration)) text += line + "\n";
+  }
+  return write_text_atomically(path, text);
+}
+
+// One part, from `start`; returns the kept policy.
+Result<policy::Policy> run_part(Context& c, int part, const policy::Policy& start, bool& cut) {
+  const EsStage& e = c.o.es;
+  const int iterations = part == 0 ? e.iterations : e.spread_iterations;
+  const bool keep_last = part == 1;
+  es::EsOptions eo;
+  eo.pairs = e.pairs, eo.sigma = e.sigma, eo.lr = e.lr, eo.threads = c.o.threads;
+  eo.seed = c.o.seed * 1000 + 21 * static_cast<std::uint64_t>(part);
+  auto created = es::Es::create(policy::get_params(start), eo);
+  if (!created) return Error{created.message()};
+  es::Es& opt = *created;
+  const eval::EvalOptions train = objective_options(c, e.episodes, e.episode_steps, 0.25, part == 0 ? 0.0 : e.spread);
+  const eval::EvalOptions check = objective_options(c, e.validate_episodes, 1000, 0.0, 0.0);
+  std::vector<policy::Policy> workers(static_cast<std::size_t>(c.o.threads), start);
+  auto validate = [&](const std::vector<float>& theta) {
+    policy::set_params(workers[0], theta);
+    return eval::mean_return(workers[0], check, kValidateSeed);
+  };
+  const std::string state_path = c.path(part_file(part, ".es")), kept_path = c.path(part_file(part, ".rdpol")),
+                    best_path = c.path(part_file(part, ".kept")), curve_path = c.path(part_file(part, ".csv"));
+  double best = -1e300;
+  if (fs::exists(state_path)) {
+    std::ifstream in(state_path, std::ios::binary);
+    if (auto s = opt.load(in); !s) return Error{state_path + ": " + s.message()};
+    std::ifstream b(best_path);
+    std::string word;
+    if (!(b >> word >> best) || word != "validation") return Error{best_path + ": no 'validation VALUE'"};
+    if (auto s = cut_curve(curve_path, opt.iteration()); !s) return Error{s.message()};
+  } else {
+    auto v = validate(opt.params());
+    if (!v) return Error{v.message()};
+    best = *v;
+    if (auto s = start.save(kept_path); !s) return Error{s.message()};
+    if (auto s = write_text_atomically(best_path, "validation " + format_number(best, 17) + "\n"); !s) return Error{s.message()};
+    if (auto s = write_text_atomically(curve_path, "iteration,mean_score,validation\n0,," + format_number(best, 17) + "\n"); !s)
+      return Error{s.message()};
+    if (auto s = save_es_state(opt, state_path); !s) return Error{s.message()};
+  }
+  const es::Objective objective = [&](int w, const std::vector<float>& theta, std::uint64_t seed) {
+    policy::Policy& p = workers[static_cast<std::size_t>(w)];
+    policy::set_params(p, theta);
+    return eval::mean_return(p, train, seed);
+  };
+  const auto session_start = std::chrono::steady_clock::now();
+  const int first = opt.iteration();
+  while (opt.iteration() < iterations) {
+    if (c.stop.load()) break;
+    if (c.past_deadline()) {
+      cut = true;
+      break;
+    }
+    auto it = opt.step(objective);
+    if (!it) return Error{it.message()};
+    std::string validation;
+    const bool at_check = opt.iteration() % e.validate_every == 0 || opt.iteration() == iterations;
+    if (at_check) {
+      auto v = validate(opt.params());
+      if (!v) return Error{v.message()};
+      validation = format_number(*v, 17);
+      if (*v >= best || keep_last) {
+        best = std::max(best, *v);
+        policy::Policy kept = start;
+        policy::set_params(kept, opt.params());
+        char note[200];
+        std::snprintf(note, sizeof note, "rdip make-policy: evolution strategies part %d, %d iterations of %d pairs%s; validation %.1f",
+                      part, opt.iteration(), e.pairs, part == 0 ? "" : " with parameter spread", *v);
+        kept.set_notes(note);
+        if (auto s = kept.save(kept_path); !s) return Error{s.message()};
+        if (auto s = write_text_atomically(best_path, "validation " + format_number(*v, 17) + "\n"); !s) return Error{s.message()};
+      }
+    }
+    std::ofstream(curve_path, std::ios::app) << it->iteration << ',' << format_number(it->mean_score, 17) << ',' << validation << "\n";
+    if (at_check)
+      if (auto s = save_es_state(opt, state_path); !s) return Error{s.message()};
+    Progress p;
+    p.stage = Stage::kEs;
+    const int total = e.iterations + e.spread_iterations, done = (part == 0 ? 0 : e.iterations) + opt.iteration();
+    p.fraction = static_cast<double>(done) / total;
+    p.units = "iteration " + std::to_string(done) + " of " + std::to_string(total);
+    const double per_it = std::chrono::duration<double>(std::chrono::steady_clock::now() - session_start).count() /
+                          (opt.iteration() - first);
+    p.eta_s = per_it * (total - done);
+    char detail[128];
+    std::snprintf(detail, sizeof detail, "part %d%s, score %.1f, best validation %.1f", part,
+                  part == 0 ? "" : " (parameter spread)", it->mean_score, best);
+    p.detail = detail;
+    c.progress(p);
+  }
+  if (c.stop.load() && opt.iteration() < iterations) {
+    // Where it is, without validating there (an uninterrupted run would not have).
+    if (auto s = save_es_state(opt, state_path); !s) return Error{s.message()};
+  }
+  auto kept = policy::Policy::load(kept_path);
+  if (!kept) return Error{kept.message()};
+  return *kept;
+}
+
+}  // namespace
+
+Status run_es(Context& c) {
+  std::error_code ec;
+  fs::create_directories(c.path("es"), ec);
+  if (ec) return Error{"es: cannot create " + c.path("es") + ": " + ec.message()};
+  const Candidate* from = c.best("dagger");
+  const std::string start_file = c.state.es_part == 0 ? (from ? from->file : c.state.teacher) : part_file(0, ".rdpol");
+  auto start = policy::Policy::load(c.path(start_file));
+  if (!start) return Error{"es: " + start.message()};
+  policy::Policy current = *start;
+  std::string why = "both parts done";
+  for (int part = c.state.es_part; part < 2; ++part) {
+    bool cut = false;
+    auto kept = run_part(c, part, current, cut);
+    if (!kept) return Error{"es: part " + std::to_string(part) + ": " + kept.message()};
+    if (c.stop.load()) return c.save();
+    auto added = c.add_candidate("es", part, part_file(part, ".rdpol"), *kept);
+    if (!added) return Error{"es: part " + std::to_string(part) + ": " + added.message()};
+    current = *kept;
+    c.state.es_part = part + 1;
+    if (auto s = c.save(); !s) return s;
+    if (cut) {
+      why = "the budget's share for it was spent";
+      break;
+    }
+  }
+  c.log("es: done (" + why + ")");
+  c.state.stage = Stage::kReport;
+  return c.save();
+}
+
+}  // namespace rdip::recipe

@@ -1,0 +1,166 @@
+#include "recipe/recipe.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <optional>
+
+#include "core/binary_io.h"
+#include "core/format.h"
+#include "recipe/plan.h"
+#include "recipe/report.h"
+#include "recipe/stages.h"
+
+namespace rdip::recipe {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kStateFile = "recipe.state";
+constexpr const char* kCandidatesFile = "candidates.csv";
+
+Result<std::string> read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{"cannot read " + path};
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+Result<policy::Policy> load_start_policy(const std::string& path) {
+  auto p = policy::Policy::load(path);
+  if (!p) return Error{p.message()};
+  const policy::PolicyInfo& i = p->info();
+  if (i.ep_encoding != policy::EpEncoding::kOneHot || i.rate_scale != 0.1f || p->obs_size() != 13 || p->act_size() != 1)
+    return Error{path + " is not in the recipe's observation (one-hot target, rates times 0.1, 13 inputs, 1 output)"};
+  return p;
+}
+
+env::EnvOptions training_env(const RecipeOptions& o, std::uint64_t seed) {
+  env::EnvOptions e;
+  e.params = o.params;
+  e.ep_encoding = policy::EpEncoding::kOneHot;
+  e.rate_scale = 0.1;
+  e.seed = seed;
+  return e;
+}
+
+Status Context::save() {
+  state.elapsed_s = elapsed();
+  if (auto s = write_text_atomically(path(kCandidatesFile), candidates_csv(candidates)); !s) return s;
+  return write_text_atomically(path(kStateFile), state.text());
+}
+
+Result<Candidate> Context::add_candidate(const std::string& stage, std::int64_t id, const std::string& file,
+                                         policy::Policy& p) {
+  if (!fs::exists(path(file)))
+    if (auto s = p.save(path(file)); !s) return Error{s.message()};
+  auto sc = score(p, o.params, o.bar);
+  if (!sc) return Error{sc.message()};
+  Candidate k{stage, id, file, elapsed(), *sc};
+  bool replaced = false;
+  for (Candidate& old : candidates)
+    if (old.stage == stage && old.id == id) old = k, replaced = true;
+  if (!replaced) candidates.push_back(k);
+  log(std::string(stage) + " candidate " + std::to_string(id) + ": " + sc->line() + " (" + file + ")");
+  Progress pr;
+  pr.stage = state.stage;
+  pr.latest = k;
+  progress(pr);
+  if (auto s = save(); !s) return Error{s.message()};
+  return k;
+}
+
+void Context::progress(Progress p) {
+  if (!on_progress) return;
+  if (p.units.empty() && p.stage == last.stage) {
+    p.fraction = last.fraction, p.units = last.units, p.eta_s = last.eta_s;
+    if (p.detail.empty()) p.detail = last.detail;
+  }
+  if (!p.latest && last.latest && p.stage == last.stage) p.latest = last.latest;
+  last = p;
+  p.elapsed_s = elapsed();
+  p.budget_s = o.budget_s;
+  if (const Candidate* b = best()) p.best = *b;
+  on_progress(p);
+}
+
+Result<RunSummary> run(const RecipeOptions& options, bool resume, const std::atomic<bool>& stop,
+                       const std::function<void(const Progress&)>& on_progress,
+                       const std::function<void(const std::string&)>& log) {
+  if (auto p = options.validate(); !p.empty()) return Error{join_problems(p)};
+  std::optional<policy::Policy> init;
+  if (!options.init_from.empty() && !resume) {
+    auto p = load_start_policy(options.init_from);
+    if (!p) return Error{p.message()};
+    init = std::move(*p);
+  }
+  const std::string state_path = options.out_dir + "/" + kStateFile;
+  RecipeState state;
+  std::vector<Candidate> candidates;
+  if (resume) {
+    auto text = read_text(state_path);
+    if (!text) return Error{options.out_dir + " holds no make-policy run to resume (no " + kStateFile + ")"};
+    auto parsed = RecipeState::parse(*text, state_path);
+    if (!parsed) return Error{parsed.message()};
+    state = *parsed;
+    const std::string table = options.out_dir + "/" + kCandidatesFile;
+    if (fs::exists(table)) {
+      auto t = read_text(table);
+      if (!t) return Error{t.message()};
+      auto c = parse_candidates(*t, table);
+      if (!c) return Error{c.message()};
+      candidates = *c;
+    }
+  } else {
+    std::error_code ec;
+    if (fs::exists(options.out_dir) && !fs::is_empty(options.out_dir, ec))
+      return Error{options.out_dir + " is not empty: give a new directory, or --resume the run in it"};
+    fs::create_directories(options.out_dir, ec);
+    if (ec) return Error{"cannot create " + options.out_dir + ": " + ec.message()};
+    if (init) {
+      if (auto s = init->save(options.out_dir + "/init.rdpol"); !s) return Error{s.message()};
+      state.teacher = "init.rdpol";
+      state.stage = Stage::kDagger;
+    }
+  }
+  auto say = [&](const std::string& line) {
+    if (log) log(line);
+  };
+  Context c{options, state, candidates, stop, on_progress, say, state.elapsed_s};
+  if (auto s = c.save(); !s) return Error{s.message()};
+  while (state.stage != Stage::kReport && state.stage != Stage::kDone && !stop.load()) {
+    const Stage at = state.stage;
+    c.deadline_s = stage_deadline(at, options);
+    say(std::string("stage ") + stage_name(at) + ": to end by " + format_number(c.deadline_s / 60, 4) + " min into the run (budget " +
+        format_number(options.budget_s / 60, 4) + " min)");
+    Status s = at == Stage::kTqc ? run_tqc(c) : at == Stage::kDagger ? run_dagger(c) : run_es(c);
+    if (!s) return Error{s.message()};
+    if (state.stage == at && !stop.load()) return Error{std::string(stage_name(at)) + ": ended without finishing"};
+    if (c.elapsed() >= options.budget_s) state.budget_spent = true;
+  }
+  RunSummary sum;
+  sum.stopped = stop.load() && state.stage != Stage::kDone;
+  if (sum.stopped) {
+    if (auto s = c.save(); !s) return Error{s.message()};
+    sum.elapsed_s = c.elapsed();
+    if (const Candidate* b = c.best()) sum.best = *b;
+    return sum;
+  }
+  const Candidate* best = c.best();
+  if (!best) return Error{"no candidate was made"};
+  sum.best = *best;
+  auto report = write_report(c, *best);
+  if (!report) return Error{"report: " + report.message()};
+  sum.report = *report;
+  sum.meets_bar = report->score.meets(options.bar);
+  sum.budget_spent = state.budget_spent;
+  state.stage = Stage::kDone;
+  if (auto s = c.save(); !s) return Error{s.message()};
+  sum.elapsed_s = c.elapsed();
+  return sum;
+}
+
+}  // namespace rdip::recipe

@@ -1,0 +1,200 @@
+#include "recipe/recipe.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "recipe/plan.h"
+
+namespace rdip::recipe {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// A recipe small enough for a test: every stage, a few candidates each.
+RecipeOptions tiny(const std::string& dir) {
+  RecipeOptions o;
+  o.out_dir = dir;
+  o.seed = 3;
+  o.budget_s = 3600;
+  o.bar.trials = 1;
+  o.bar.reward_episodes = 8;
+  o.tqc.steps = 4000;
+  o.tqc.candidate_every = 2000;
+  o.tqc.envs = 4;
+  o.tqc.learning_starts = 1000;
+  o.tqc.buffer = 10'000;
+  o.dagger.rounds = 3;
+  o.dagger.fast_rounds = 2;
+  o.dagger.robust_from = 2;
+  o.dagger.labels = 1000;
+  o.dagger.episode_steps = 100;
+  o.es.iterations = 4;
+  o.es.spread_iterations = 2;
+  o.es.pairs = 2;
+  o.es.episodes = 4;
+  o.es.episode_steps = 100;
+  o.es.validate_every = 2;
+  o.es.validate_episodes = 8;
+  return o;
+}
+
+std::string fresh_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("rdip_recipe_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p.string();
+}
+
+// candidates.csv without the wall-time column (the one thing two runs differ in).
+std::string candidates_without_time(const std::string& dir) {
+  std::istringstream in(slurp(dir + "/candidates.csv"));
+  std::string out, line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f(1);
+    for (char ch : line) {
+      if (ch == ',')
+        f.emplace_back();
+      else
+        f.back().push_back(ch);
+    }
+    for (std::size_t i = 0; i < f.size(); ++i)
+      if (i != 3) out += f[i] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+TEST(RecipeState, ReadsBackWhatItWrites) {
+  RecipeState s;
+  s.stage = Stage::kEs;
+  s.elapsed_s = 1234.5678901234;
+  s.teacher = "tqc/candidate-00000200000.rdpol";
+  s.dagger_rounds = 7;
+  s.es_part = 1;
+  s.budget_spent = true;
+  auto back = RecipeState::parse(s.text(), "x");
+  ASSERT_TRUE(back) << back.message();
+  EXPECT_EQ(back->text(), s.text());
+  auto bad = RecipeState::parse("stage dagger\nrounds 3\n", "run/recipe.state");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.message().find("run/recipe.state: rounds: unknown key"), std::string::npos) << bad.message();
+  EXPECT_FALSE(RecipeState::parse("stage warmup\n", "x"));
+  EXPECT_FALSE(RecipeState::parse("elapsed_s 1\n", "x"));  // no stage
+}
+
+TEST(RecipeState, CandidatesReadBackAndTheBestIsByTheBar) {
+  Candidate a{"tqc", 200000, "tqc/a.rdpol", 10, {0.0, 1.0, 0.9, 600, 800}};
+  Candidate b{"dagger", 3, "dagger/b.rdpol", 20, {0.95, 1.0, 0.85, 815, 812}};
+  Candidate c{"es", 0, "es/c.rdpol", 30, {1.0, 1.0, 0.85, 838, 836}};
+  auto back = parse_candidates(candidates_csv({a, b, c}), "t.csv");
+  ASSERT_TRUE(back) << back.message();
+  ASSERT_EQ(back->size(), 3u);
+  EXPECT_EQ((*back)[1].file, "dagger/b.rdpol");
+  EXPECT_EQ((*back)[2].score.alone_reward, 838);
+  const Bar bar;
+  EXPECT_EQ(best_candidate(*back, bar)->file, "es/c.rdpol");
+  EXPECT_EQ(best_candidate(*back, bar, "tqc")->file, "tqc/a.rdpol");
+  EXPECT_TRUE(c.score.meets(bar));
+  EXPECT_FALSE(b.score.meets(bar));  // 815 < 820
+  EXPECT_NEAR(b.score.shortfall(bar), 0.05, 1e-12);
+  EXPECT_FALSE(parse_candidates("stage,id\n", "t.csv"));
+  auto row = parse_candidates(candidates_csv({a}) + "es,1,f,x,1,1,1,1,1\n", "t.csv");
+  ASSERT_FALSE(row);
+  EXPECT_NE(row.message().find("row 3"), std::string::npos) << row.message();
+}
+
+TEST(RecipePlan, TheTqcStageGetsWhatTheOthersLeave) {
+  RecipeOptions o;
+  o.budget_s = 7200;
+  const double later = expected_seconds(Stage::kDagger, o) + expected_seconds(Stage::kEs, o) +
+                       expected_seconds(Stage::kReport, o);
+  EXPECT_GT(later, 600);   // the default DAgger and ES stages take minutes ...
+  EXPECT_LT(later, 3600);  // ... not the budget
+  EXPECT_DOUBLE_EQ(stage_deadline(Stage::kTqc, o), 7200 - later);
+  EXPECT_DOUBLE_EQ(stage_deadline(Stage::kReport, o), 7200);
+  o.budget_s = 600;  // less than the rest expects: TQC still gets a quarter
+  EXPECT_DOUBLE_EQ(stage_deadline(Stage::kTqc, o), 150);
+}
+
+TEST(Recipe, RefusesBadOptionsAndADirectoryOfAnotherRun) {
+  std::atomic<bool> stop{false};
+  RecipeOptions o = tiny(fresh_dir("bad"));
+  o.tqc.start_at_target = 0.8;
+  o.es.pairs = 0;
+  auto r = run(o, false, stop);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.message().find("tqc: start_at_equilibrium + start_at_target must be at most 1"), std::string::npos);
+  EXPECT_NE(r.message().find("es: pairs must be in [1, 10000], got 0"), std::string::npos) << r.message();
+  EXPECT_FALSE(fs::exists(o.out_dir));  // nothing written
+  RecipeOptions fine = tiny(o.out_dir);
+  auto resumed = run(fine, true, stop);
+  ASSERT_FALSE(resumed);
+  EXPECT_NE(resumed.message().find("holds no make-policy run"), std::string::npos) << resumed.message();
+  fs::create_directories(o.out_dir);
+  std::ofstream(o.out_dir + "/notes.txt") << "mine\n";
+  auto taken = run(fine, false, stop);
+  ASSERT_FALSE(taken);
+  EXPECT_NE(taken.message().find("is not empty"), std::string::npos) << taken.message();
+  EXPECT_EQ(slurp(o.out_dir + "/notes.txt"), "mine\n");  // nothing lost
+  fs::remove_all(o.out_dir);
+}
+
+// Every stage in order, and a run stopped inside the TQC stage and inside the DAgger stage
+// resumes to the same candidates and the same policy, byte for byte.
+TEST(Recipe, GoesThroughTheStagesAndAResumeIsTheUninterruptedRun) {
+  std::atomic<bool> never{false};
+  const std::string whole = fresh_dir("whole");
+  std::vector<std::string> lines;
+  auto r = run(tiny(whole), false, never, {}, [&](const std::string& l) { lines.push_back(l); });
+  ASSERT_TRUE(r) << r.message();
+  EXPECT_FALSE(r->stopped);
+  std::string log;
+  for (const auto& l : lines) log += l + "\n";
+  const std::size_t tqc = log.find("stage tqc"), dagger = log.find("stage dagger"), es = log.find("stage es"),
+                    report = log.find("report: ");
+  ASSERT_NE(report, std::string::npos) << log;
+  EXPECT_TRUE(tqc < dagger && dagger < es && es < report) << log;
+  EXPECT_NE(log.find("tqc candidate 2000"), std::string::npos) << log;
+  EXPECT_NE(log.find("dagger candidate 2"), std::string::npos) << log;
+  EXPECT_NE(log.find("es candidate 1"), std::string::npos) << log;
+  for (const char* f : {"policy.rdpol", "policy.onnx", "candidates.csv", "recipe.state", "tqc/agent.ckpt",
+                        "dagger/labels-02-2.bin", "es/part-1.es"})
+    EXPECT_TRUE(fs::exists(whole + "/" + f)) << f;
+  EXPECT_EQ(r->report.alone.robustness.size(), 6u);
+
+  const std::string parts = fresh_dir("parts");
+  std::atomic<bool> stop{false};
+  int stops = 0;
+  auto stop_inside = [&](const Progress& p) {
+    // Inside the TQC stage (after its first candidate), inside DAgger's last round and inside
+    // the ES stage's first part, between two validations.
+    if ((stops == 0 && p.stage == Stage::kTqc && p.latest && p.latest->stage == "tqc") ||
+        (stops == 1 && p.stage == Stage::kDagger && p.units == "round 3 of 3") ||
+        (stops == 2 && p.stage == Stage::kEs && p.units == "iteration 3 of 6"))
+      stop = true;
+  };
+  // Three runs stopped where stop_inside says, then one to the end.
+  Result<RunSummary> last = Error{"not run"};
+  for (stops = 0; stops <= 3; ++stops) {
+    stop = false;
+    last = run(tiny(parts), stops > 0, stop, stop_inside);
+    ASSERT_TRUE(last) << last.message();
+    EXPECT_EQ(last->stopped, stops < 3) << stops;
+  }
+  EXPECT_EQ(candidates_without_time(parts), candidates_without_time(whole));
+  EXPECT_EQ(slurp(parts + "/policy.rdpol"), slurp(whole + "/policy.rdpol"));
+  EXPECT_EQ(last->best.file, r->best.file);
+  EXPECT_EQ(slurp(parts + "/es/part-0.csv"), slurp(whole + "/es/part-0.csv"));
+  fs::remove_all(whole);
+  fs::remove_all(parts);
+}
+
+}  // namespace
+}  // namespace rdip::recipe

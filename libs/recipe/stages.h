@@ -1,0 +1,59 @@
+// Inside the recipe: what every stage is given (the run's options, state, candidates, clock and
+// budget), and the stages themselves. Each stage runs from where the state says it is to its
+// end, the deadline or a stop; it saves the state whenever its own files are complete.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/result.h"
+#include "env/options.h"
+#include "policy/policy.h"
+#include "recipe/recipe.h"
+
+namespace rdip::recipe {
+
+struct Context {
+  const RecipeOptions& o;
+  RecipeState& state;
+  std::vector<Candidate>& candidates;
+  const std::atomic<bool>& stop;
+  std::function<void(const Progress&)> on_progress;
+  std::function<void(const std::string&)> log;
+  double elapsed_before = 0;  // state.elapsed_s when this session started
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+  double deadline_s = 0;      // the current stage's end in the run's elapsed time (plan.h)
+
+  double elapsed() const {
+    return elapsed_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  }
+  bool past_deadline() const { return elapsed() >= deadline_s; }
+  std::string path(const std::string& relative) const { return o.out_dir + "/" + relative; }
+  // Writes recipe.state (with the elapsed time) and candidates.csv, each whole.
+  Status save();
+  // Scores `p` (saved as `file`, relative to the run directory, unless it is there already),
+  // adds it to the candidates (replacing one of the same stage and id: a resumed stage that
+  // remade it) and saves; logs its line.
+  Result<Candidate> add_candidate(const std::string& stage, std::int64_t id, const std::string& file,
+                                  policy::Policy& p);
+  const Candidate* best(const std::string& stage = "") const { return best_candidate(candidates, o.bar, stage); }
+  // To on_progress, with the run's clock and best candidate; an event without units (a
+  // candidate) keeps the stage's last figures.
+  void progress(Progress p);
+  Progress last;  // the stage's last progress
+};
+
+// The environment every stage trains in, on the plant's parameters: the recipe's observation
+// (one-hot target, rates times 0.1), the rig's action scale, and the episodes' seed.
+env::EnvOptions training_env(const RecipeOptions& o, std::uint64_t seed);
+
+// The stages (tqc_stage.cpp, dagger_stage.cpp, es_stage.cpp). Each returns an error only for a
+// failure; a stop or the deadline ends it with its state saved.
+Status run_tqc(Context& c);
+Status run_dagger(Context& c);
+Status run_es(Context& c);
+
+}  // namespace rdip::recipe

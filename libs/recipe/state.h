@@ -1,0 +1,49 @@
+// What a make-policy run keeps in its directory to resume where it stopped: the stage it is in
+// and how far (recipe.state), and every candidate measured so far with its score
+// (candidates.csv). Each stage's own state is its own files (the TQC run's checkpoints, the
+// DAgger rounds' labels and students, the ES optimiser's state), written before the recipe
+// state that points past them, so that a stop at any moment resumes to the same result.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/result.h"
+#include "recipe/candidate.h"
+
+namespace rdip::recipe {
+
+enum class Stage { kTqc = 0, kDagger = 1, kEs = 2, kReport = 3, kDone = 4 };
+const char* stage_name(Stage s);  // "tqc", "dagger", "es", "report", "done"
+constexpr int kStages = 4;        // the stages a run goes through (done is none)
+
+struct RecipeState {
+  Stage stage = Stage::kTqc;
+  double elapsed_s = 0;          // the run's wall time so far, over every session of it
+  std::string teacher;           // the DAgger stage's teacher (a file in the run directory)
+  int dagger_rounds = 0;         // DAgger rounds done
+  int es_part = 0;               // ES parts done (0, 1: nominal done, 2: with spread done)
+  bool budget_spent = false;     // a stage was cut by the budget
+  std::string stopped_by;        // why the last stage ended early: "" or the reason
+
+  std::string text() const;  // "key value" lines
+  static Result<RecipeState> parse(const std::string& text, const std::string& source);
+};
+
+struct Candidate {
+  std::string stage;        // the stage that made it
+  std::int64_t id = 0;      // its place in that stage: transitions, round, iteration
+  std::string file;         // relative to the run directory
+  double wall_s = 0;        // the run's elapsed time when it was measured
+  Score score;
+};
+
+std::string candidates_csv(const std::vector<Candidate>& c);
+Result<std::vector<Candidate>> parse_candidates(const std::string& text, const std::string& source);
+
+// The best of `c` by the bar (recipe/candidate.h's `better`), or null when empty; with `stage`,
+// among that stage's only.
+const Candidate* best_candidate(const std::vector<Candidate>& c, const Bar& bar, const std::string& stage = "");
+
+}  // namespace rdip::recipe

@@ -1,0 +1,173 @@
+#include "make_policy_command.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli.h"
+#include "core/binary_io.h"
+#include "core/run_options.h"
+#include "core/stop_signal.h"
+#include "evaluation_files.h"
+#include "make_policy_view.h"
+#include "recipe/recipe.h"
+
+namespace rdip::cli {
+
+namespace {
+
+constexpr const char* kWho = "rdip make-policy";
+constexpr int kBelowBar = 4;  // as rdip evaluate's gates
+
+struct MakePolicyArgs {
+  recipe::RecipeOptions o;
+  std::string params_path;
+  std::vector<std::string> sets;
+  std::string budget = "4h";
+  bool resume = false;
+  std::vector<RunOption> run_options;  // what shapes the run (saved in OUT/make_policy.args)
+};
+
+std::string args_path(const std::string& out) { return out + "/make_policy.args"; }
+
+// "90", "90s", "45m", "2h", "1h30m": seconds. Errors name the value.
+Result<double> parse_duration(const std::string& text) {
+  double total = 0;
+  std::size_t i = 0;
+  bool any = false;
+  while (i < text.size()) {
+    std::size_t j = i;
+    while (j < text.size() && (std::isdigit(static_cast<unsigned char>(text[j])) || text[j] == '.')) ++j;
+    const auto v = number_in(text.substr(i, j - i));
+    if (!v) break;
+    double unit = 1;
+    if (j < text.size()) {
+      const char u = text[j++];
+      unit = u == 'h' ? 3600 : u == 'm' ? 60 : u == 's' ? 1 : -1;
+      if (unit < 0) break;
+    } else if (any) {
+      break;  // "1h30": a unit is needed after the first part
+    }
+    total += *v * unit;
+    any = true;
+    i = j;
+    if (i == text.size()) return total;
+  }
+  return Error{"must be a duration such as 7200, 90m, 2h or 1h30m, got '" + text + "'"};
+}
+
+// Makes the saved options and, on --resume, compares them: only the budget and the threads
+// may change (the threads do not change the result).
+int check_run_options(const MakePolicyArgs& a) {
+  if (!a.resume) return kOk;
+  const auto saved = load_run_options(args_path(a.o.out_dir));
+  if (!saved) return report_error(kWho, "--resume: " + a.o.out_dir + " holds no make-policy run (no make_policy.args)"), kBadInput;
+  if (const std::string d = run_options_difference(*saved, a.run_options, args_path(a.o.out_dir),
+                                                   "only --budget and --threads may change");
+      !d.empty())
+    return report_error(kWho, d), kBadInput;
+  return kOk;
+}
+
+int run_make_policy(MakePolicyArgs a) {
+  auto params = model::params_from_options(a.params_path, a.sets);
+  if (!params) return report_error(kWho, params.message()), kBadInput;
+  a.o.params = *params;
+  a.o.params_source = a.params_path.empty() ? "Table 2" : a.params_path;
+  auto budget = parse_duration(a.budget);
+  if (!budget) return report_error(kWho, "--budget: " + budget.message()), kBadInput;
+  if (*budget < 1) return report_error(kWho, "--budget: must be at least 1 s, got '" + a.budget + "'"), kBadInput;
+  a.o.budget_s = *budget;
+  if (auto p = a.o.validate(); !p.empty()) return report_error(kWho, join_problems(p)), kBadInput;
+  if (!a.o.init_from.empty())
+    if (auto p = recipe::load_start_policy(a.o.init_from); !p) return report_error(kWho, "--init-from: " + p.message()), kBadInput;
+  if (int s = check_run_options(a); s != kOk) return s;
+  if (!a.resume && std::filesystem::exists(a.o.out_dir) && !std::filesystem::is_empty(a.o.out_dir))
+    return report_error(kWho, "--out " + a.o.out_dir + " is not empty: give a new directory, or --resume the run in it"),
+           kBadInput;
+  View view(a.o, kWho);
+  StopFlag stop;
+  StopOnSignal<StopFlag>::install();
+  StopOnSignal<StopFlag>::attach(&stop);
+  bool wrote_args = a.resume;
+  auto log = [&](const std::string& line) {
+    if (!wrote_args) {  // the run's directory exists from the first line on
+      wrote_args = save_run_options(args_path(a.o.out_dir), a.run_options).ok();
+    }
+    view.log(line);
+  };
+  log(std::string(a.resume ? "resumed" : "started") + ": " + a.o.params_source + ", seed " + std::to_string(a.o.seed) +
+      ", budget " + a.budget);
+  auto r = recipe::run(a.o, a.resume, stop.flag, [&](const recipe::Progress& p) { view.progress(p); }, log);
+  StopOnSignal<StopFlag>::detach();
+  view.finish();
+  if (!r) return report_error(kWho, r.message()), kRunFailed;
+  if (r->stopped) {
+    std::printf("stopped; continue with: rdip make-policy --resume --out %s (and the same options)\n", a.o.out_dir.c_str());
+    return kOk;
+  }
+  const std::string report_dir = a.o.out_dir + "/report";
+  const recipe::FinalReport& f = r->report;
+  const std::string policy_path = a.o.out_dir + "/policy.rdpol";
+  for (const auto& [name, e] : {std::pair{"alone", &f.alone}, std::pair{"deployed", &f.deployed}})
+    if (Status s = write_evaluation_files(report_dir + "/" + name, e->report, e->options, policy_path, e->robustness, kWho); !s)
+      return report_error(kWho, s.message()), kOutputFailed;
+  view.plot_curve();
+  view.done(r->meets_bar ? "done: meets the bar" : "done: below the bar", r->best, f.score);
+  std::printf("%s: %s (%s)\nreport: %s/{alone,deployed}/report.json\n", r->meets_bar ? "meets the bar" : "below the bar",
+              policy_path.c_str(), f.score.line().c_str(), report_dir.c_str());
+  return r->meets_bar ? kOk : kBelowBar;
+}
+
+}  // namespace
+
+void add_make_policy_command(CLI::App& app, int& exit_code) {
+  auto a = std::make_shared<MakePolicyArgs>();
+  CLI::App* c = app.add_subcommand("make-policy", "Make a deployable policy for a rig's parameters, from scratch");
+  c->footer(
+      "Stages: tqc (TQC with the LQR catch in the loop), dagger (the catch distilled into the policy), es (evolution "
+      "strategies on its return), report. Every candidate is scored on the parameters given; the best is OUT/policy.rdpol "
+      "(and policy.onnx), evaluated as rdip evaluate does in OUT/report/alone and OUT/report/deployed. Exit 0 when it meets "
+      "the bar, 4 when not, 2 for bad input, 3 when a stage failed; Ctrl-C stops at a safe point (--resume continues "
+      "exactly). docs/training.md, 'make-policy'.");
+  auto& o = a->o;
+  c->add_option("--out", o.out_dir, "Run directory (new, or with --resume the run's)")->required();
+  c->add_flag("--resume", a->resume, "Continue the run in --out where it stopped");
+  c->add_option("--params", a->params_path, "The rig's parameter YAML (rdip identify's --out; default Table 2)");
+  c->add_option("--set", a->sets, "NAME=VALUE model parameter override; repeatable");
+  c->add_option("--budget", a->budget, "Wall time for the whole run: seconds, or 90m, 2h, 1h30m")->capture_default_str();
+  c->add_option("--seed", o.seed, "Seed of every stage")->capture_default_str();
+  c->add_option("--threads", o.threads, "Threads of the labelling and ES (the result does not depend on it)")
+      ->check(in_range(1, 256))->capture_default_str();
+  c->add_option("--init-from", o.init_from, "Start from this policy (.rdpol) instead of training one: a rig near Table 2");
+  c->add_option("--tqc-steps", o.tqc.steps, "TQC stage: transitions at most")->check(finite_at_least(1))->capture_default_str();
+  c->add_option("--candidate-every", o.tqc.candidate_every, "TQC stage: transitions between candidates")
+      ->check(finite_at_least(1))->capture_default_str();
+  c->add_option("--envs", o.tqc.envs, "TQC stage: environments stepped together")->check(in_range(1, 4096))->capture_default_str();
+  c->add_option("--dagger-rounds", o.dagger.rounds, "DAgger stage: rounds")->check(in_range(0, 1000))->capture_default_str();
+  c->add_option("--dagger-labels", o.dagger.labels, "DAgger stage: labels per round")->check(in_range(2, 1e8))->capture_default_str();
+  c->add_option("--es-iterations", o.es.iterations, "ES stage: iterations on the parameters given")
+      ->check(in_range(0, 1e6))->capture_default_str();
+  c->add_option("--es-spread-iterations", o.es.spread_iterations, "ES stage: iterations with parameter spread after them")
+      ->check(in_range(0, 1e6))->capture_default_str();
+  c->add_option("--trials", o.bar.trials, "Trials per cell of every evaluation")->check(in_range(1, 1000))->capture_default_str();
+  c->add_option("--reward-episodes", o.bar.reward_episodes, "Eq. (15) episodes of every mean reward")
+      ->check(in_range(1, 100000))->capture_default_str();
+  c->add_option("--min-deployed", o.bar.deployed_cell, "Bar: the deployed controller's worst cell")->check(in_range(0, 1))->capture_default_str();
+  c->add_option("--min-alone", o.bar.alone_cell, "Bar: the policy alone's worst cell")->check(in_range(0, 1))->capture_default_str();
+  c->add_option("--min-reward", o.bar.alone_reward, "Bar: the policy alone's mean reward")->check(in_range(0, 1000))->capture_default_str();
+  c->add_option("--min-spread", o.bar.spread_cell, "Bar: the deployed controller's worst cell with parameters +-10 %")
+      ->check(in_range(0, 1))->capture_default_str();
+  c->callback([a, c, &exit_code] {
+    a->run_options = run_options_of(*c, {"--resume", "--out", "--budget", "--threads"});
+    exit_code = run_make_policy(*a);
+  });
+}
+
+}  // namespace rdip::cli

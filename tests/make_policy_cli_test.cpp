@@ -1,0 +1,138 @@
+// `rdip make-policy` end to end on a tiny recipe (every stage, a few candidates each; the bar is
+// out of reach of so small a run): the stages in order, the files a user gets, a run stopped in
+// the middle of a stage and resumed equals the uninterrupted one, and bad input refused before
+// anything is written.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "rt_process.h"
+#include "test_util/refused.h"
+#include "test_util/run_command.h"
+
+namespace rdip {
+namespace {
+
+namespace fs = std::filesystem;
+using test::read_file;
+using test::run_command;
+using test::split_lines;
+
+std::string fresh(const std::string& name) {
+  const fs::path dir = fs::path(testing::TempDir()) / name;
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+std::vector<std::string> tiny(const std::string& out, std::vector<std::string> extra = {}) {
+  std::vector<std::string> v = {RDIP_BIN, "make-policy", "--out", out, "--seed", "2", "--tqc-steps", "3000",
+                                "--candidate-every", "1500", "--envs", "4", "--dagger-rounds", "3", "--dagger-labels",
+                                "1000", "--es-iterations", "2", "--es-spread-iterations", "2", "--trials", "1",
+                                "--reward-episodes", "8"};
+  v.insert(v.end(), extra.begin(), extra.end());
+  return v;
+}
+
+// candidates.csv without its wall-time column.
+std::string candidates(const std::string& dir) {
+  std::string out;
+  for (const std::string& line : split_lines(read_file(dir + "/candidates.csv"))) {
+    std::vector<std::string> f(1);
+    for (char ch : line) {
+      if (ch == ',')
+        f.emplace_back();
+      else
+        f.back().push_back(ch);
+    }
+    for (std::size_t i = 0; i < f.size(); ++i)
+      if (i != 3) out += f[i] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+TEST(MakePolicyCli, RunsEveryStageAndWritesThePolicyItsReportAndItsLog) {
+  const std::string out = fresh("make_policy_whole");
+  const auto r = run_command(tiny(out));
+  ASSERT_EQ(r.exit_code, 4) << r.out << r.err;  // below the bar: the best candidate is written all the same
+  const std::size_t tqc = r.out.find("stage tqc"), dagger = r.out.find("stage dagger"), es = r.out.find("stage es"),
+                    report = r.out.find("report: ");
+  ASSERT_NE(report, std::string::npos) << r.out;
+  EXPECT_TRUE(tqc < dagger && dagger < es && es < report) << r.out;
+  EXPECT_NE(r.out.find("below the bar: " + out + "/policy.rdpol"), std::string::npos) << r.out;
+  for (const char* f : {"policy.rdpol", "policy.onnx", "candidates.csv", "make_policy.log", "make_policy.args",
+                        "status.txt", "report/alone/report.json", "report/deployed/report.json",
+                        "report/deployed/matrix_params10.csv"})
+    EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+  EXPECT_NE(read_file(out + "/make_policy.log").find("stage dagger"), std::string::npos);
+  EXPECT_NE(read_file(out + "/report/deployed/report.json").find("\"controller\": \"policy + LQR catch\""),
+            std::string::npos);
+  // 2 TQC candidates, 3 DAgger students, 2 ES parts.
+  EXPECT_EQ(split_lines(read_file(out + "/candidates.csv")).size(), 1u + 2 + 3 + 2);
+  // The same directory again is refused, and kept.
+  const std::string before = read_file(out + "/candidates.csv");
+  const auto again = run_command(tiny(out));
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("is not empty"), std::string::npos) << again.err;
+  EXPECT_EQ(read_file(out + "/candidates.csv"), before);
+
+  // Stopped (SIGTERM) inside the DAgger stage and resumed: the same candidates and policy.
+  const std::string parts = fresh("make_policy_parts");
+  {
+    test::Process p(tiny(parts));
+    ASSERT_TRUE(p.started());
+    ASSERT_TRUE(test::eventually([&] { return read_file(parts + "/status.txt").rfind("dagger 2/4", 0) == 0; },
+                                 std::chrono::seconds(120), std::chrono::milliseconds(20)));
+    EXPECT_EQ(p.stop(30), 0) << p.out() << p.err();
+    EXPECT_NE(p.out().find("stopped; continue with: rdip make-policy --resume --out " + parts), std::string::npos) << p.out();
+  }
+  EXPECT_NE(read_file(parts + "/recipe.state").find("stage dagger"), std::string::npos);
+  auto resume = tiny(parts, {"--resume", "--threads", "1"});
+  const auto resumed = run_command(resume);
+  ASSERT_EQ(resumed.exit_code, 4) << resumed.out << resumed.err;
+  EXPECT_NE(resumed.out.find("resumed"), std::string::npos);
+  EXPECT_EQ(candidates(parts), candidates(out));
+  EXPECT_EQ(read_file(parts + "/policy.rdpol"), read_file(out + "/policy.rdpol"));
+  EXPECT_EQ(read_file(parts + "/es/part-1.es"), read_file(out + "/es/part-1.es"));
+  // A resume with another option that shapes the run is refused, naming it.
+  auto changed = tiny(parts, {"--resume"});
+  *(std::find(changed.begin(), changed.end(), "--dagger-rounds") + 1) = "4";
+  const auto other = run_command(changed);
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_NE(other.err.find("'--dagger-rounds 3'"), std::string::npos) << other.err;
+  EXPECT_EQ(split_lines(other.err).size(), 1u) << other.err;
+  fs::remove_all(out);
+  fs::remove_all(parts);
+}
+
+TEST(MakePolicyCli, BadInputIsOneLineBeforeAnythingIsWritten) {
+  const std::string out = fresh("make_policy_bad");
+  const std::string yaml = fs::path(testing::TempDir()) / "make_policy_bad.yaml";
+  std::ofstream(yaml) << "M1: -0.2\n";
+  struct Case {
+    std::vector<std::string> extra;
+    std::string says;
+  };
+  for (const Case& c : std::vector<Case>{{{"--params", "/nonexistent/rig.yaml"}, "/nonexistent/rig.yaml"},
+                                          {{"--params", yaml}, "M1"},
+                                          {{"--set", "l1=abc"}, "l1"},
+                                          {{"--budget", "2x"}, "--budget: must be a duration"},
+                                          {{"--budget", "0"}, "--budget: must be at least 1 s"},
+                                          {{"--tqc-steps", "0"}, "--tqc-steps"},
+                                          {{"--min-reward", "2000"}, "--min-reward"},
+                                          {{"--init-from", "/nonexistent.rdpol"}, "/nonexistent.rdpol"},
+                                          {{"--resume"}, "holds no make-policy run"}}) {
+    const auto r = run_command(tiny(out, c.extra));
+    EXPECT_EQ(r.exit_code, 2) << c.says << ": " << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+    EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << c.says;
+  }
+}
+
+}  // namespace
+}  // namespace rdip
