@@ -142,6 +142,30 @@ TEST(EvaluateCli, LqrWeightsAreTakenAndRecorded) {
   EXPECT_NE(r.out.find("Eq. (16)'s factors by second (episodes still running):\n    u      "), std::string::npos) << r.out;
 }
 
+// --controller-params: the catch's LQR designed on a rig's model, recorded beside the plant's;
+// a report on Table 2 has neither line.
+TEST(EvaluateCli, TheControllersModelIsTakenAndRecorded) {
+  const std::string policy = zero_policy("evaluate_cli_model.rdpol");
+  const std::string dir = testing::TempDir() + "evaluate_cli_model", rig = RDIP_SOURCE_DIR "/tests/data/rig_b.yaml";
+  fs::remove_all(dir);
+  const auto r = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--lqr-catch",
+                              "--params", rig, "--controller-params", rig, "--out-dir", dir});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string json = read_file(fs::path(dir) / "report.json");
+  EXPECT_NE(json.find("\"plant_params_off_table2\": {\"M1\": 0.20944,"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"controller_params_off_table2\": {\"M1\": 0.20944,"), std::string::npos) << json;
+  const auto plain = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--lqr-catch",
+                                  "--out-dir", dir});
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_EQ(read_file(fs::path(dir) / "report.json").find("off_table2"), std::string::npos);
+  const auto alone = run_command({RDIP_BIN, "evaluate", policy, "--controller-params", rig});
+  EXPECT_EQ(alone.exit_code, 2);
+  EXPECT_NE(alone.err.find("--controller-params takes effect only with --lqr-catch or --plan"), std::string::npos) << alone.err;
+  const auto missing = run_command({RDIP_BIN, "evaluate", policy, "--lqr-catch", "--controller-params", "/nonexistent.yaml"});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("--controller-params: "), std::string::npos) << missing.err;
+}
+
 // --plan: the controller refined by fresh plans, said on stdout and in report.json.
 TEST(EvaluateCli, PlanningAtRunTimeIsTakenAndRecorded) {
   const std::string policy = zero_policy("evaluate_cli_plan.rdpol");

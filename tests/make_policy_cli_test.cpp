@@ -73,6 +73,11 @@ TEST(MakePolicyCli, RunsEveryStageAndWritesThePolicyItsReportAndItsLog) {
             std::string::npos);
   // 2 TQC candidates, 3 DAgger students, 2 ES parts.
   EXPECT_EQ(split_lines(read_file(out + "/candidates.csv")).size(), 1u + 2 + 3 + 2);
+  // rdip monitor --run shows the run's last view.
+  const auto monitor = run_command({RDIP_BIN, "monitor", "--run", out, "--once"});
+  EXPECT_EQ(monitor.exit_code, 0) << monitor.err;
+  EXPECT_EQ(monitor.out.rfind("done: below the bar after ", 0), 0u) << monitor.out;
+  EXPECT_NE(monitor.out.find("report (seed 0): alone "), std::string::npos) << monitor.out;
   // The same directory again is refused, and kept.
   const std::string before = read_file(out + "/candidates.csv");
   const auto again = run_command(tiny(out));

@@ -116,5 +116,25 @@ TEST(PolicyController, WithoutAPolicyItIsTheLqr) {
   EXPECT_DOUBLE_EQ(c.command(x, Equilibrium::kUpDown), ref.control(x, Equilibrium::kUpDown));
 }
 
+// The catch's LQR is designed on the controller's model (its --params), not on Table 2 when
+// told another, and never on the plant's parameters in the environment.
+TEST(CatchLqr, IsDesignedOnTheControllersModel) {
+  env::EnvOptions e;
+  e.params.L1 *= 1.07;  // the plant: ignored by the design
+  PolicyControllerOptions table2, rig;
+  rig.lqr_model.M1 *= 1.12;
+  rig.lqr_model.L1 *= 1.07;
+  LqrOptions o;
+  o.dt = e.dt * e.substeps;
+  o.u_max = e.u_max;
+  auto a = catch_lqr(e, table2), b = catch_lqr(e, rig);
+  auto direct_table2 = LqrController::create(model::Params{}, o), direct_rig = LqrController::create(rig.lqr_model, o);
+  ASSERT_TRUE(a && b && direct_table2 && direct_rig);
+  const auto ep = model::Equilibrium::kUpUp;
+  EXPECT_TRUE(a->gain(ep) == direct_table2->gain(ep));
+  EXPECT_TRUE(b->gain(ep) == direct_rig->gain(ep));
+  EXPECT_GT((a->gain(ep) - b->gain(ep)).norm(), 1e-3 * a->gain(ep).norm());
+}
+
 }  // namespace
 }  // namespace rdip::control

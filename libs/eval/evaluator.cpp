@@ -424,6 +424,21 @@ std::string rate_rows(const std::array<std::array<Cell, Cols>, 4>& cells, const 
 }
 
 // The deployed-path options an evaluation ran under.
+// `"key": {"NAME": value, ...},\n` for the fields of `p` that differ from Table 2; "" when none
+// (a report on Table 2 reads as it always has).
+std::string params_off_table2_json(const char* key, const model::Params& p) {
+  const model::Params table2;
+  std::string fields;
+  for (const model::FieldInfo& f : model::param_fields()) {
+    if (p.*f.member == table2.*f.member) continue;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%s\"%.*s\": %.10g", fields.empty() ? "" : ", ", static_cast<int>(f.name.size()),
+                  f.name.data(), p.*f.member);
+    fields += buf;
+  }
+  return fields.empty() ? "" : "  \"" + std::string(key) + "\": {" + fields + "},\n";
+}
+
 std::string deployed_path_json(const env::Encoders& e, int latency_steps, double dt, double spread) {
   char buf[320];
   std::snprintf(buf, sizeof buf,
@@ -561,6 +576,8 @@ std::string to_json(const EvalReport& report, const EvalOptions& o, const std::s
                 o.catch_options.catch_rate, o.catch_options.catch_level, o.lqr.q[0], o.lqr.q[1], o.lqr.q[2], o.lqr.q[3],
                 o.lqr.q[4], o.lqr.q[5], o.lqr.r);
   s += buf;
+  s += params_off_table2_json("plant_params_off_table2", o.env.params);
+  if (o.lqr_catch || o.plan) s += params_off_table2_json("controller_params_off_table2", o.catch_options.lqr_model);
   if (o.plan) {
     std::snprintf(buf, sizeof buf,
                   "  \"planning\": {\"samples\": %d, \"horizon_steps\": %d, \"sigma\": %g, \"temperature\": %g, "

@@ -208,6 +208,10 @@ int main(int argc, char** argv) {
       ->check(finite_at_least(0));
   app.add_option("--lqr-q", q, "six state weights")->expected(6)->check(finite_at_least(0));  // each
   app.add_option("--lqr-r", c.lqr.r, "input weight")->check(above(0));
+  std::string params_file;
+  app.add_option("--params", params_file,
+                 "the rig's model for the LQR design and the plans (YAML, libs/model format, e.g. rdip identify's; "
+                 "default Table 2); a policy from rdip make-policy --params FILE is run with the same FILE");
   app.add_option("--set", sets, "NAME=VALUE: model parameter for the LQR design (and the plans' model)");
   app.add_flag("--plan", c.plan, "policy mode: refine each action by a fresh MPPI plan from the measured state");
   app.add_option("--plan-samples", c.planning.samples, "--plan: sampled input sequences per step")
@@ -235,7 +239,7 @@ int main(int argc, char** argv) {
     for (int i = 0; i < 6; ++i) c.lqr.q[i] = q[i];
   c.lqr.dt = c.period_ms * 1e-3;
   if (auto p = c.validate(); !p.empty()) return bad_config(join_problems(p));
-  auto set = model::params_from_options("", sets);
+  auto set = model::params_from_options(params_file, sets);
   if (!set) return bad_config(set.message());
   const model::Params params = *set;
   if (auto p = model::validate(params); !p.empty()) return bad_config(join_problems(p));

@@ -33,6 +33,7 @@ struct EvaluateArgs {
   eval::EvalOptions eval;
   std::string params_path;
   std::vector<std::string> sets;
+  std::string controller_params;  // --controller-params: the controller's model (its --params)
   double min_success = -1;  // fail (exit 4) below this success rate in any of the 16 cells
   double min_reward = -1;   // fail (exit 4) below this mean reward
   std::vector<double> lqr_q;  // --lqr-q: the catch's LQR state weights (empty: its defaults)
@@ -150,6 +151,13 @@ int run_evaluate(EvaluateArgs a) {
     report_error(kWho, p.message());
     return kBadInput;
   }
+  if (!a.controller_params.empty()) {
+    if (!a.eval.lqr_catch && !a.plan)
+      return report_error(kWho, "--controller-params takes effect only with --lqr-catch or --plan"), kBadInput;
+    auto m = model::params_from_options(a.controller_params, {});
+    if (!m) return report_error(kWho, "--controller-params: " + m.message()), kBadInput;
+    a.eval.catch_options.lqr_model = *m;
+  }
   for (std::size_t i = 0; i < a.lqr_q.size() && i < a.eval.lqr.q.size(); ++i) a.eval.lqr.q[i] = a.lqr_q[i];
   if (auto st = apply_deployed_path(a, a.eval.env); !st) {
     report_error(kWho, st.message());
@@ -244,6 +252,9 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
       ->check(interval(0, 3600, "(]"));
   c->add_option("--params", a->params_path, "Model parameter YAML (robustness: evaluate off the training model)");
   c->add_option("--set", a->sets, "NAME=VALUE model parameter override; repeatable");
+  c->add_option("--controller-params", a->controller_params,
+                "With --lqr-catch or --plan: the model the controller's LQR and plans are designed on, as the controller "
+                "service's --params (default Table 2; a policy from rdip make-policy --params FILE: the same FILE)");
   c->add_option("--reward", a->eval.env.reward,
                 "The mean reward's Eq. (16): corrected (ERRATA.md, as trained) or printed (to compare with the paper's figure)")
       ->transform(CLI::CheckedTransformer(std::map<std::string, env::RewardForm>{{"corrected", env::RewardForm::kCorrected},

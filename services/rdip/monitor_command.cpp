@@ -9,7 +9,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
+#include <thread>
 
 #include "bus/cli.h"
 #include "cli.h"
@@ -28,12 +30,47 @@ struct MonitorArgs {
   double every_s = 1;
   double duration_s = 0;
   std::string csv;
+  std::string run;  // --run: a make-policy run directory instead of the plane
 };
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_monitor_signal(int) { g_stop.store(true); }
 
+// --run DIR: a make-policy run's view (DIR/status.txt, rewritten by the run at every step of
+// its progress), printed whenever it changes (at most every --every seconds), or once.
+int run_make_policy_monitor(const MonitorArgs& a) {
+  const std::string path = a.run + "/status.txt";
+  auto read = [&] {
+    std::ifstream in(path);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  if (!std::filesystem::exists(path)) {
+    report_error(kWho, "--run " + a.run + ": no status.txt there (not a make-policy run, or not started yet)");
+    return kBadInput;
+  }
+  std::signal(SIGINT, on_monitor_signal);
+  std::signal(SIGTERM, on_monitor_signal);
+  const bool tty = ::isatty(STDOUT_FILENO);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string shown;
+  while (!g_stop.load()) {
+    const std::string now = read();
+    if (now != shown || a.once) {
+      if (tty && !a.once) std::fputs("\033[H\033[2J", stdout);
+      std::fputs(now.c_str(), stdout);
+      std::fflush(stdout);
+      shown = now;
+    }
+    if (a.once || now.rfind("done", 0) == 0) break;  // a finished run's view does not change
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (a.duration_s > 0 && elapsed >= a.duration_s) break;
+    std::this_thread::sleep_for(std::chrono::duration<double>(a.every_s));
+  }
+  return kOk;
+}
+
 int run_monitor(MonitorArgs a) {
+  if (!a.run.empty()) return run_make_policy_monitor(a);
   a.bus.name = "rdip_monitor";
   if (auto p = a.bus.validate(); !p.empty()) {
     report_error(kWho, join_problems(p));
@@ -102,7 +139,7 @@ int run_monitor(MonitorArgs a) {
 
 void add_monitor_command(CLI::App& app, int& exit_code) {
   auto a = std::make_shared<MonitorArgs>();
-  CLI::App* c = app.add_subcommand("monitor", "Show the training plane's metrics (learner, buffer, workers)");
+  CLI::App* c = app.add_subcommand("monitor", "Show the training plane's metrics (learner, buffer, workers), or a make-policy run's progress (--run)");
   c->footer("Output: one line per publisher, 'KIND NAME field=value ...'. Exit status: 0; 2 bad input; "
             "1 the CSV could not be written; 3 --once heard nothing.");
   bus::add_bus_options(*c, a->bus);
@@ -114,8 +151,20 @@ void add_monitor_command(CLI::App& app, int& exit_code) {
   c->add_option("--duration", a->duration_s, "Stop after this many seconds (0: at Ctrl-C; not with --once)")->check(finite_at_least(0))
       ->capture_default_str()
       ->excludes(once);
-  c->add_option("--csv", a->csv, "Append every view to this CSV file");
-  c->callback([a, &exit_code] { exit_code = run_monitor(*a); });
+  CLI::Option* csv = c->add_option("--csv", a->csv, "Append every view to this CSV file");
+  c->add_option("--run", a->run, "Show a make-policy run's progress (its --out directory) instead of the plane's")
+      ->excludes(csv);
+  c->callback([a, c, &exit_code] {
+    if (!a->run.empty())  // the plane's options say nothing about a run directory
+      for (const CLI::Option* o : c->get_options())
+        if (o->count() > 0 && o->get_name() != "--run" && o->get_name() != "--once" && o->get_name() != "--every" &&
+            o->get_name() != "--duration") {
+          report_error(kWho, o->get_name() + " is the plane's: it takes no effect with --run");
+          exit_code = kBadInput;
+          return;
+        }
+    exit_code = run_monitor(*a);
+  });
 }
 
 }  // namespace rdip::cli
