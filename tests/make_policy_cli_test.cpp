@@ -130,6 +130,9 @@ TEST(MakePolicyCli, BadInputIsOneLineBeforeAnythingIsWritten) {
                                           {{"--tqc-steps", "0"}, "--tqc-steps"},
                                           {{"--min-reward", "2000"}, "--min-reward"},
                                           {{"--init-from", "/nonexistent.rdpol"}, "/nonexistent.rdpol"},
+                                          {{"--init-from", yaml}, "--init-from: "},
+                                          {{"--identify-report", "/nonexistent.json"}, "--identify-report: cannot read"},
+                                          {{"--identify-report", yaml}, "--identify-report: "},
                                           {{"--resume"}, "holds no make-policy run"}}) {
     const auto r = run_command(tiny(out, c.extra));
     EXPECT_EQ(r.exit_code, 2) << c.says << ": " << r.err;

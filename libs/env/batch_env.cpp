@@ -57,7 +57,7 @@ BatchEnv::BatchEnv(const EnvOptions& options, int num_envs)
   rng_.reserve(num_envs);
   for (int k = 0; k < num_envs; ++k) rng_.emplace_back(options.seed + static_cast<std::uint64_t>(k));
   const std::size_t n = static_cast<std::size_t>(num_envs);
-  if (options.param_spread > 0) {
+  if (options.spreads()) {
     params_.assign(n, options.params);
     hb_.resize(n);
     hb_.printed_d2 = h_.printed_d2;
@@ -140,12 +140,14 @@ const model::Params& BatchEnv::params(int i) const { return params_.empty() ? op
 // identified value. A draw that model::validate rejects (the pendulums' mass matrix singular,
 // possible only for large s) is drawn again; after 100 such draws the nominal parameters stand.
 void BatchEnv::draw_params(int i) {
-  const double s = options_.param_spread;
+  const auto& fields = model::param_fields();
   model::Params p = options_.params;
   for (int attempt = 0; attempt < 100; ++attempt) {
     model::Params q = options_.params;
-    for (const model::FieldInfo& f : model::param_fields())
-      if (f.kind != model::FieldKind::kGravity) q.*f.member *= rng_[i].uniform(1.0 - s, 1.0 + s);
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      const double s = std::max(options_.param_spread, options_.field_spread[k]);
+      if (fields[k].kind != model::FieldKind::kGravity) q.*fields[k].member *= rng_[i].uniform(1.0 - s, 1.0 + s);
+    }
     if (model::validate(q).empty()) {
       p = q;
       break;

@@ -480,6 +480,48 @@ TEST(BatchEnv, SetHeldActionIsWhatTheFirstLatencyStepsApply) {
   EXPECT_NEAR(c.state(0).dtheta, x0.dtheta + 0.25 * 50 * 0.01, 1e-12);
 }
 
+// field_spread: a parameter's own spread where wider than param_spread, the others at
+// param_spread's (0 here: nominal), and with every field_spread 0 the draws are param_spread's.
+TEST(BatchEnv, FieldSpreadWidensOnlyItsOwnParameter) {
+  EnvOptions o;
+  o.episode_steps = 1;
+  o.seed = 9;
+  const auto& fields = model::param_fields();
+  const std::size_t l1 = static_cast<std::size_t>(
+      std::find_if(fields.begin(), fields.end(), [](const model::FieldInfo& f) { return f.name == "L1"; }) - fields.begin());
+  o.field_spread[l1] = 0.2;
+  ASSERT_TRUE(o.spreads());
+  BatchEnv env = make(o, 2);
+  StepOutput out;
+  std::vector<float> zeros(2, 0.0f);
+  const model::Params nominal;
+  double lo = 2, hi = 0;
+  for (int k = 0; k < 300; ++k, env.step(zeros.data(), out))
+    for (int i = 0; i < 2; ++i) {
+      const model::Params p = env.params(i);
+      lo = std::min(lo, p.L1 / nominal.L1), hi = std::max(hi, p.L1 / nominal.L1);
+      for (std::size_t f = 0; f < fields.size(); ++f) {
+        if (f == l1) continue;
+        ASSERT_EQ(p.*fields[f].member, nominal.*fields[f].member) << fields[f].name;
+      }
+    }
+  EXPECT_LT(lo, 0.82);
+  EXPECT_GT(hi, 1.18);
+  EXPECT_GE(lo, 0.8 - 1e-12);
+  EXPECT_LE(hi, 1.2 + 1e-12);
+  // Below param_spread it changes nothing: the same draws as param_spread alone.
+  EnvOptions a, b;
+  a.episode_steps = b.episode_steps = 1;
+  a.param_spread = b.param_spread = 0.1;
+  b.field_spread[l1] = 0.05;
+  BatchEnv ea = make(a, 2), eb = make(b, 2);
+  for (int k = 0; k < 20; ++k, ea.step(zeros.data(), out), eb.step(zeros.data(), out))
+    ASSERT_EQ(ea.params(1).L1, eb.params(1).L1) << k;
+  EnvOptions bad;
+  bad.field_spread[0] = 1.0;
+  EXPECT_FALSE(bad.validate().empty());
+}
+
 // param_spread: every episode each parameter but g is its nominal value times U(1 - s, 1 + s),
 // a new draw every episode and for every instance, reproducible by seed, and the physics runs
 // on the instance's own parameters.

@@ -75,6 +75,10 @@ std::vector<std::string> EnvOptions::validate() const {
                 std::to_string(latency_steps));
   if (!(param_spread >= 0 && param_spread < 1))
     p.push_back("param_spread must be in [0, 1), got " + format_number(param_spread));
+  for (std::size_t k = 0; k < field_spread.size(); ++k)
+    if (!(field_spread[k] >= 0 && field_spread[k] < 1))
+      p.push_back("field_spread of " + std::string(model::param_fields()[k].name) + " must be in [0, 1), got " +
+                  format_number(field_spread[k]));
   if (fixed_target < -1 || fixed_target > 3)
     p.push_back("fixed_target must be -1 (random) or 0..3, got " + std::to_string(fixed_target));
   return p;

@@ -3,6 +3,7 @@
 // printed form available, and the default is documented beside it.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -117,7 +118,19 @@ struct EnvOptions {
   double param_spread = 0.0;        // s: every episode, each physical parameter of `params`
                                     // (all but g) times its own U(1 - s, 1 + s) from the
                                     // instance's Rng; 0.1 is +-10 %
+  // Each parameter's own spread where it is wider than param_spread (model::param_fields order;
+  // g's is unused): parameter k times U(1 - s_k, 1 + s_k), s_k = max(param_spread,
+  // field_spread[k]). All 0: param_spread alone. rdip make-policy widens it where rdip
+  // identify's report says a parameter is not determined (recipe/spread.h).
+  std::array<double, 19> field_spread{};
   bool reference_kernel = false;    // std::sin RK4 instead of the SIMD kernel (for tests)
+
+  // Whether episodes draw their own parameters (param_spread or field_spread above 0).
+  bool spreads() const {
+    for (double s : field_spread)
+      if (s > 0) return true;
+    return param_spread > 0;
+  }
 
   // Every problem, naming the field and the allowed range; empty when valid.
   std::vector<std::string> validate() const;

@@ -2,10 +2,10 @@
 # catch in the loop, DAgger of the catch, evolution strategies), candidates scored against the
 # bar on the plant's parameters, the budget's plan, resume.
 add_library(rdip_recipe options.cpp candidate.cpp state.cpp plan.cpp tqc_stage.cpp dagger_stage.cpp es_stage.cpp
-            report.cpp recipe.cpp)
+            report.cpp spread.cpp recipe.cpp)
 add_library(rdip::recipe ALIAS rdip_recipe)
 target_include_directories(rdip_recipe PUBLIC ${PROJECT_SOURCE_DIR}/libs)
 target_link_libraries(rdip_recipe PUBLIC rdip::eval rdip::policy rdip::core
-                      PRIVATE rdip::trainer rdip::teacher rdip::tqc rdip::es rdip::policy_onnx Threads::Threads)
+                      PRIVATE nlohmann_json::nlohmann_json rdip::trainer rdip::teacher rdip::tqc rdip::es rdip::policy_onnx Threads::Threads)
 
 rdip_add_test(recipe_test SOURCES recipe_test.cpp LIBS rdip::recipe TIMEOUT 600)

@@ -89,6 +89,7 @@ Result<trainer::Demos> make_labels(const Context& c, const policy::Policy& teach
     t.env.start.at_target = mix.at_target;
     t.env.start.target_rate = mix.target_rate;
     t.env.param_spread = mix.spread;
+    if (mix.spread > 0) t.env.field_spread = c.o.field_spread;  // wider where identification was unsure
     t.lqr_catch = true;
     t.catch_options.catch_level = c.o.tqc.catch_level;
     t.catch_options.lqr_model = c.o.params;

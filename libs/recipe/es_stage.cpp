@@ -37,6 +37,7 @@ eval::EvalOptions objective_options(const Context& c, int episodes, int steps, d
   o.env.episode_steps = steps;
   o.env.start.at_equilibrium = at_equilibrium;
   o.env.param_spread = spread;
+  if (spread > 0) o.env.field_spread = c.o.field_spread;  // wider where identification was unsure
   return o;
 }
 

@@ -84,6 +84,10 @@ std::vector<std::string> RecipeOptions::validate() const {
   if (auto e = model::validate(params); !e.empty()) prefixed(p, "params: ", e);
   in(p, "threads", threads, 1, 256);
   in(p, "budget_s", budget_s, 1, 30 * 86400.0);
+  for (std::size_t k = 0; k < field_spread.size(); ++k)
+    if (!(field_spread[k] >= 0 && field_spread[k] <= 0.5))
+      p.push_back("field_spread of " + std::string(model::param_fields()[k].name) + " must be in [0, 0.5], got " +
+                  format_number(field_spread[k]));
   prefixed(p, "bar: ", bar.validate());
   prefixed(p, "tqc: ", tqc.validate());
   prefixed(p, "dagger: ", dagger.validate());

@@ -4,6 +4,7 @@
 // in wall time caps the whole (recipe/plan.h).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -94,6 +95,11 @@ struct RecipeOptions {
   std::uint64_t seed = 1;
   int threads = 2;             // labelling, fits' evaluations, ES (the result does not depend on it)
   double budget_s = 4 * 3600;  // wall time for everything; the plan fits the stages inside it
+  // Each parameter's own spread in the stages that train under parameter error (the DAgger
+  // stage's spread rounds, the ES stage's second part), where wider than their `spread`
+  // (env::EnvOptions::field_spread, model::param_fields order): recipe/spread.h makes it from
+  // rdip identify's report. All 0: their `spread` for every parameter.
+  std::array<double, 19> field_spread{};
   // A policy to start from instead of training one (a rig near Table 2: the shipped policy):
   // the TQC stage is skipped and it is the DAgger stage's teacher.
   std::string init_from;

@@ -6,7 +6,9 @@
 #include <fstream>
 #include <iterator>
 
+#include "model/params.h"
 #include "recipe/plan.h"
+#include "recipe/spread.h"
 
 namespace rdip::recipe {
 namespace {
@@ -108,6 +110,47 @@ TEST(RecipeState, CandidatesReadBackAndTheBestIsByTheBar) {
   auto row = parse_candidates(candidates_csv({a}) + "es,1,f,x,1,1,1,1,1\n", "t.csv");
   ASSERT_FALSE(row);
   EXPECT_NE(row.message().find("row 3"), std::string::npos) << row.message();
+}
+
+// The spread from rdip identify's report: 3 standard errors where determined (at least the
+// base), 0.2 where not (identify writes its infinite error as null), the base where not fitted.
+TEST(RecipeSpread, WiderWhereTheReportIsUnsure) {
+  const std::string path = fresh_dir("spread") + ".json";
+  std::ofstream(path) << R"({"parameters": [
+    {"name": "M1", "start": 0.187, "fitted": 0.187, "moved_percent": 0},
+    {"name": "Ixx1", "start": 1e-3, "fitted": 1.1e-3, "relative_std": 0.001, "determined": true},
+    {"name": "Ixz1", "start": 1e-4, "fitted": 1.1e-4, "relative_std": 0.05, "determined": true},
+    {"name": "Iyy1", "start": 4e-3, "fitted": 4.1e-3, "relative_std": 0.9, "determined": false},
+    {"name": "Izz1", "start": 3e-3, "fitted": 3.1e-3, "relative_std": null, "determined": false}]})";
+  auto s = spread_from_identify_report(path);
+  ASSERT_TRUE(s) << s.message();
+  auto at = [&](const char* name) {
+    for (std::size_t k = 0; k < model::param_fields().size(); ++k)
+      if (model::param_fields()[k].name == name) return (*s)[k];
+    return -1.0;
+  };
+  EXPECT_DOUBLE_EQ(at("M1"), 0.1);
+  EXPECT_DOUBLE_EQ(at("Ixx1"), 0.1);
+  EXPECT_NEAR(at("Ixz1"), 0.15, 1e-12);
+  EXPECT_DOUBLE_EQ(at("Iyy1"), 0.2);
+  EXPECT_DOUBLE_EQ(at("Izz1"), 0.2);
+  EXPECT_DOUBLE_EQ(at("L1"), 0.1);  // not in the report: held at its start
+  EXPECT_DOUBLE_EQ(at("g"), 0.0);
+  EXPECT_EQ(wider_than(*s, 0.1), "Iyy1 +-20 %, Izz1 +-20 %, Ixz1 +-15 %");  // Table 2 order
+  for (const auto& [text, says] : std::vector<std::pair<std::string, std::string>>{
+           {"not json", "not JSON"},
+           {R"({"recordings": []})", "no \"parameters\" list"},
+           {R"({"parameters": [{"start": 1}]})", "without a \"name\""},
+           {R"({"parameters": [{"name": "M3"}]})", "unknown parameter \"M3\""},
+           {R"({"parameters": [{"name": "M1", "relative_std": -1, "determined": true}]})", "M1: relative_std must be >= 0"}}) {
+    std::ofstream(path) << text;
+    auto bad = spread_from_identify_report(path);
+    ASSERT_FALSE(bad) << text;
+    EXPECT_NE(bad.message().find(says), std::string::npos) << bad.message();
+    EXPECT_NE(bad.message().find(path), std::string::npos) << bad.message();
+  }
+  EXPECT_FALSE(spread_from_identify_report(path + ".missing"));
+  fs::remove(path);
 }
 
 TEST(RecipePlan, TheTqcStageGetsWhatTheOthersLeave) {

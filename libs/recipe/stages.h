@@ -43,7 +43,7 @@ struct Context {
   // To on_progress, with the run's clock and best candidate; an event without units (a
   // candidate) keeps the stage's last figures.
   void progress(Progress p);
-  Progress last;  // the stage's last progress
+  Progress last{};  // the stage's last progress
 };
 
 // The environment every stage trains in, on the plant's parameters: the recipe's observation

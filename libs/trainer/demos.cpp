@@ -52,7 +52,12 @@ std::string environment_key(const env::EnvOptions& e) {
     if (e.encoders.rates == env::RateEstimate::kObserver) rates += "/" + format_number(e.encoders.observer_bandwidth, 17);
     rates += "\n";
   }
-  return buf + rates + model::to_yaml(e.params);
+  // Each parameter's own spread only where one is set, so the key of a file without is as before.
+  std::string fields;
+  for (std::size_t k = 0; k < e.field_spread.size(); ++k)
+    if (e.field_spread[k] > 0)
+      fields += "field_spread_" + std::string(model::param_fields()[k].name) + "=" + format_number(e.field_spread[k], 17) + "\n";
+  return buf + rates + fields + model::to_yaml(e.params);
 }
 
 std::string Demos::form_mismatch(policy::EpEncoding encoding, double other_rate_scale, double other_u_max,

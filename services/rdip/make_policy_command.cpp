@@ -17,6 +17,7 @@
 #include "evaluation_files.h"
 #include "make_policy_view.h"
 #include "recipe/recipe.h"
+#include "recipe/spread.h"
 
 namespace rdip::cli {
 
@@ -29,6 +30,7 @@ struct MakePolicyArgs {
   recipe::RecipeOptions o;
   std::string params_path;
   std::vector<std::string> sets;
+  std::string identify_report;
   std::string budget = "4h";
   bool resume = false;
   std::vector<RunOption> run_options;  // what shapes the run (saved in OUT/make_policy.args)
@@ -80,6 +82,11 @@ int run_make_policy(MakePolicyArgs a) {
   if (!params) return report_error(kWho, params.message()), kBadInput;
   a.o.params = *params;
   a.o.params_source = a.params_path.empty() ? "Table 2" : a.params_path;
+  if (!a.identify_report.empty()) {
+    auto spread = recipe::spread_from_identify_report(a.identify_report, {.base = a.o.dagger.spread});
+    if (!spread) return report_error(kWho, "--identify-report: " + spread.message()), kBadInput;
+    a.o.field_spread = *spread;
+  }
   auto budget = parse_duration(a.budget);
   if (!budget) return report_error(kWho, "--budget: " + budget.message()), kBadInput;
   if (*budget < 1) return report_error(kWho, "--budget: must be at least 1 s, got '" + a.budget + "'"), kBadInput;
@@ -104,6 +111,8 @@ int run_make_policy(MakePolicyArgs a) {
   };
   log(std::string(a.resume ? "resumed" : "started") + ": " + a.o.params_source + ", seed " + std::to_string(a.o.seed) +
       ", budget " + a.budget);
+  if (const std::string wide = recipe::wider_than(a.o.field_spread, a.o.dagger.spread); !wide.empty())
+    log("parameter spread wider where " + a.identify_report + " says the fit was unsure: " + wide);
   auto r = recipe::run(a.o, a.resume, stop.flag, [&](const recipe::Progress& p) { view.progress(p); }, log);
   StopOnSignal<StopFlag>::detach();
   view.finish();
@@ -141,6 +150,9 @@ void add_make_policy_command(CLI::App& app, int& exit_code) {
   c->add_flag("--resume", a->resume, "Continue the run in --out where it stopped");
   c->add_option("--params", a->params_path, "The rig's parameter YAML (rdip identify's --out; default Table 2)");
   c->add_option("--set", a->sets, "NAME=VALUE model parameter override; repeatable");
+  c->add_option("--identify-report", a->identify_report,
+                "rdip identify's --report JSON: train under a wider parameter spread where it says a parameter is not "
+                "determined (3 standard errors where it is, at least +-10 %; +-20 % where not)");
   c->add_option("--budget", a->budget, "Wall time for the whole run: seconds, or 90m, 2h, 1h30m")->capture_default_str();
   c->add_option("--seed", o.seed, "Seed of every stage")->capture_default_str();
   c->add_option("--threads", o.threads, "Threads of the labelling and ES (the result does not depend on it)")

@@ -29,8 +29,12 @@ std::string duration(double s) {
 }
 
 std::string bar(double fraction, int width = 20) {
-  const int full = static_cast<int>(std::lround(std::clamp(fraction, 0.0, 1.0) * width));
-  return "[" + std::string(static_cast<std::size_t>(full), '#') + std::string(static_cast<std::size_t>(width - full), '-') + "]";
+  const auto full = static_cast<std::size_t>(std::lround(std::clamp(fraction, 0.0, 1.0) * width));
+  std::string out(1, '[');
+  out.append(full, '#');
+  out.append(static_cast<std::size_t>(width) - full, '-');
+  out += ']';
+  return out;
 }
 
 std::string candidate_text(const recipe::Candidate& c) {

@@ -102,7 +102,7 @@ struct SimWorker::Impl {
     // not what the model saw: no check then.
     if (cfg.env.latency_steps > 0) r.on = false;
     r.input.clear();
-    if (r.on) r.x0 = env.state(i), r.h = cfg.env.param_spread > 0 ? model::coefficients(env.params(i)) : h;
+    if (r.on) r.x0 = env.state(i), r.h = cfg.env.spreads() ? model::coefficients(env.params(i)) : h;
   }
 
   void finish_recording(int i) {
