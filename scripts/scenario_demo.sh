@@ -7,7 +7,9 @@
 #        [OUT=out/scenario]
 # Environment: RDIP_BUILD_DIR (build), RDIP_DOMAIN (DDS domain, 120), RDIP_PORT (rig UDP port;
 # the bridge uses the next, 47610), CONTROLLER_ARGS (extra controller options, e.g. --no-fallback),
-# BRIDGE_ARGS (extra bridge options, e.g. --rate-estimator difference).
+# BRIDGE_ARGS (extra bridge options, e.g. --rate-estimator difference), RIG_PARAMS (a parameter
+# YAML: the virtual rig's plant, the bridge's rate-estimate model and the controller's LQR model,
+# as for a rig identified to it and a policy from rdip make-policy --params RIG_PARAMS).
 # Writes OUT/report.json, run.csv, plot.png (scenario_runner) and the services' logs; exits with
 # the runner's status (non-zero when a check fails).
 # Paths given are relative to the current directory; the defaults and RDIP_BUILD_DIR are the
@@ -39,15 +41,21 @@ cleanup() {
 }
 trap cleanup EXIT
 common=(--domain "$domain" --topic-prefix "$prefix")
-"$build/services/virtual_rig/virtual_rig" --port "$port" "${common[@]}" >"$out/virtual_rig.log" 2>&1 & pids+=($!)
+rig=()
+if [[ -n ${RIG_PARAMS:-} ]]; then
+  rig_params=$(given "$RIG_PARAMS")
+  [[ -r $rig_params ]] || { echo "scenario_demo: cannot read RIG_PARAMS '$rig_params'" >&2; exit 2; }
+  rig=(--params "$rig_params")
+fi
+"$build/services/virtual_rig/virtual_rig" --port "$port" "${common[@]}" "${rig[@]}" >"$out/virtual_rig.log" 2>&1 & pids+=($!)
 sleep 0.2
 # A shared machine can stall a process for tens of ms: a generous link timeout keeps the demo
 # from tripping on that (the rig default, 50 ms, is for real hardware).
 # shellcheck disable=SC2086
 "$build/services/hardware_bridge/hardware_bridge" --rig-port "$port" --port $((port + 1)) "${common[@]}" \
-  --link-timeout-ms 500 ${BRIDGE_ARGS:-} >"$out/hardware_bridge.log" 2>&1 & pids+=($!)
+  --link-timeout-ms 500 "${rig[@]}" ${BRIDGE_ARGS:-} >"$out/hardware_bridge.log" 2>&1 & pids+=($!)
 # shellcheck disable=SC2086
-"$build/services/controller/controller" --mode policy --policy "$policy" "${common[@]}" ${CONTROLLER_ARGS:-} \
+"$build/services/controller/controller" --mode policy --policy "$policy" "${common[@]}" "${rig[@]}" ${CONTROLLER_ARGS:-} \
   >"$out/controller.log" 2>&1 & pids+=($!)
 status=0
 "$build/services/scenario_runner/scenario_runner" "$scenario" "${common[@]}" --out "$out" || status=$?

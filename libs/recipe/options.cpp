@@ -38,6 +38,7 @@ std::vector<std::string> TqcStage::validate() const {
   in(p, "steps", static_cast<double>(steps), 1, 1e10);
   in(p, "candidate_every", static_cast<double>(candidate_every), 1, 1e10);
   in(p, "envs", envs, 1, 4096);
+  in(p, "learners", learners, 1, 16);
   in(p, "updates_per_step", updates_per_step, 1e-6, 64);
   in(p, "learning_starts", static_cast<double>(learning_starts), 0, 1e10);
   in(p, "buffer", static_cast<double>(buffer), 256, 1 << 28);

@@ -37,6 +37,10 @@ struct Bar {
 struct TqcStage {
   std::int64_t steps = 8'000'000;          // transitions at most
   std::int64_t candidate_every = 100'000;  // transitions between candidates
+  // Learners side by side, each on its own seed (seed + 1000 k) and core, their candidates
+  // pooled: the stage ends at the first transition count where one met the teacher's bar, each
+  // learner run to it.
+  int learners = 1;
   int envs = 16;
   double updates_per_step = 0.5;
   std::int64_t learning_starts = 10'000;

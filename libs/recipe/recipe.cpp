@@ -1,10 +1,12 @@
 #include "recipe/recipe.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <optional>
+#include <tuple>
 
 #include "core/binary_io.h"
 #include "core/format.h"
@@ -59,11 +61,18 @@ Result<Candidate> Context::add_candidate(const std::string& stage, std::int64_t 
     if (auto s = p.save(path(file)); !s) return Error{s.message()};
   auto sc = score(p, o.params, o.bar);
   if (!sc) return Error{sc.message()};
+  std::lock_guard<std::mutex> lock(mutex);
   Candidate k{stage, id, file, elapsed(), *sc};
   bool replaced = false;
   for (Candidate& old : candidates)
     if (old.stage == stage && old.id == id) old = k, replaced = true;
   if (!replaced) candidates.push_back(k);
+  // One order whatever the order they were made in (learners side by side): by stage, then
+  // transitions or round, then learner; the best of equals is then the same in every run.
+  auto rank = [](const Candidate& x) { return x.stage.rfind("tqc", 0) == 0 ? 0 : x.stage == "dagger" ? 1 : 2; };
+  std::stable_sort(candidates.begin(), candidates.end(), [&](const Candidate& a, const Candidate& b) {
+    return std::make_tuple(rank(a), a.id, a.stage) < std::make_tuple(rank(b), b.id, b.stage);
+  });
   log(std::string(stage) + " candidate " + std::to_string(id) + ": " + sc->line() + " (" + file + ")");
   Progress pr;
   pr.stage = state.stage;
@@ -129,7 +138,7 @@ Result<RunSummary> run(const RecipeOptions& options, bool resume, const std::ato
   auto say = [&](const std::string& line) {
     if (log) log(line);
   };
-  Context c{options, state, candidates, stop, on_progress, say, state.elapsed_s};
+  Context c{options, state, candidates, stop, on_progress, say, state.elapsed_s, std::chrono::steady_clock::now(), 0, {}, {}};
   if (auto s = c.save(); !s) return Error{s.message()};
   while (state.stage != Stage::kReport && state.stage != Stage::kDone && !stop.load()) {
     const Stage at = state.stage;

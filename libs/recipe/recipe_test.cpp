@@ -239,5 +239,32 @@ TEST(Recipe, GoesThroughTheStagesAndAResumeIsTheUninterruptedRun) {
   fs::remove_all(parts);
 }
 
+// Two learners: their candidates pooled, the stage ended at the first transition count where
+// one met the teacher's bar (here trivially low: the first candidate), each learner run to it,
+// whatever their speeds; twice the same run gives the same candidates and teacher.
+TEST(Recipe, TwoLearnersEndAtTheFirstTeacherWhateverTheirSpeeds) {
+  std::vector<std::string> runs;
+  for (int r = 0; r < 2; ++r) {
+    RecipeOptions o = tiny(fresh_dir("learners" + std::to_string(r)));
+    o.tqc.learners = 2;
+    o.tqc.teacher_cell = 0;
+    o.tqc.teacher_reward = 0;
+    o.dagger.rounds = 1;
+    o.es.iterations = o.es.spread_iterations = 0;
+    std::atomic<bool> never{false};
+    std::string log;
+    auto done = run(o, false, never, {}, [&](const std::string& l) { log += l + "\n"; });
+    ASSERT_TRUE(done) << done.message();
+    EXPECT_NE(log.find("tqc: done (a candidate met the teacher's bar)"), std::string::npos) << log;
+    EXPECT_NE(log.find("tqc-1 candidate 2000"), std::string::npos) << log;
+    EXPECT_EQ(log.find("candidate 4000"), std::string::npos) << log;  // neither ran past the teacher's step
+    const std::string state = slurp(o.out_dir + "/recipe.state");
+    const std::size_t teacher = state.find("teacher ");
+    runs.push_back(candidates_without_time(o.out_dir) + state.substr(teacher, state.find('\n', teacher) - teacher));
+    fs::remove_all(o.out_dir);
+  }
+  EXPECT_EQ(runs[0], runs[1]);
+}
+
 }  // namespace
 }  // namespace rdip::recipe

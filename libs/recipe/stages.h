@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,9 @@ struct Context {
   double elapsed_before = 0;  // state.elapsed_s when this session started
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   double deadline_s = 0;      // the current stage's end in the run's elapsed time (plan.h)
+  // Guards the candidates, the state and the progress between the TQC stage's learners
+  // (add_candidate takes it; a learner's progress takes it around progress()).
+  std::mutex mutex;
 
   double elapsed() const {
     return elapsed_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -36,7 +40,7 @@ struct Context {
   Status save();
   // Scores `p` (saved as `file`, relative to the run directory, unless it is there already),
   // adds it to the candidates (replacing one of the same stage and id: a resumed stage that
-  // remade it) and saves; logs its line.
+  // remade it) and saves; logs its line. Takes `mutex` (not held by the caller) after scoring.
   Result<Candidate> add_candidate(const std::string& stage, std::int64_t id, const std::string& file,
                                   policy::Policy& p);
   const Candidate* best(const std::string& stage = "") const { return best_candidate(candidates, o.bar, stage); }

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <mutex>
 #include <thread>
+#include <vector>
 
 #include "core/format.h"
 #include "recipe/stages.h"
@@ -18,10 +20,26 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const Candidate* best_teacher(const std::vector<Candidate>& cs, const TqcStage& t) {
+// Learner k's candidates are stage "tqc" (k = 0) or "tqc-K"; its run is in out_dir/tqc or tqc-K.
+std::string learner_name(int k) { return k == 0 ? "tqc" : "tqc-" + std::to_string(k); }
+bool is_tqc(const Candidate& c) { return c.stage == "tqc" || c.stage.rfind("tqc-", 0) == 0; }
+
+// The first transition count at which a candidate met the teacher's bar (0: none yet). With
+// several learners the stage ends there: every learner runs to it, and their candidates after
+// it do not count (which learner got there first depends on timing, the result must not).
+std::int64_t teacher_step(const std::vector<Candidate>& cs, const TqcStage& t) {
+  std::int64_t x = 0;
+  for (const Candidate& c : cs)
+    if (is_tqc(c) && c.score.teacher_shortfall(t.teacher_cell, t.teacher_reward) == 0 && (x == 0 || c.id < x)) x = c.id;
+  return x;
+}
+
+// The best teacher among the candidates up to `up_to` transitions (0: all): by the deployed
+// controller's cells and reward, then its reward.
+const Candidate* best_teacher(const std::vector<Candidate>& cs, const TqcStage& t, std::int64_t up_to) {
   const Candidate* best = nullptr;
   for (const Candidate& c : cs) {
-    if (c.stage != "tqc") continue;
+    if (!is_tqc(c) || (up_to > 0 && c.id > up_to)) continue;
     if (!best) {
       best = &c;
       continue;
@@ -33,20 +51,21 @@ const Candidate* best_teacher(const std::vector<Candidate>& cs, const TqcStage& 
   return best;
 }
 
-trainer::TrainConfig tqc_config(const Context& c) {
+trainer::TrainConfig tqc_config(const Context& c, int k) {
   const TqcStage& t = c.o.tqc;
   trainer::TrainConfig cfg;
-  cfg.env = training_env(c.o, c.o.seed);
+  const std::uint64_t seed = c.o.seed + 1000 * static_cast<std::uint64_t>(k);
+  cfg.env = training_env(c.o, seed);
   cfg.env.start.at_equilibrium = t.start_at_equilibrium;
   cfg.env.start.at_target = t.start_at_target;
   cfg.env.episode_steps = t.episode_steps;
-  cfg.tqc.seed = c.o.seed;
+  cfg.tqc.seed = seed;
   cfg.num_envs = t.envs;
   cfg.total_steps = t.steps;
   cfg.learning_starts = t.learning_starts;
   cfg.updates_per_step = t.updates_per_step;
   cfg.replay_capacity = t.buffer;
-  cfg.run_dir = c.path("tqc");
+  cfg.run_dir = c.path(learner_name(k));
   cfg.lqr_catch = true;
   cfg.catch_options.catch_level = t.catch_level;
   cfg.catch_options.lqr_model = c.o.params;
@@ -57,80 +76,109 @@ trainer::TrainConfig tqc_config(const Context& c) {
   return cfg;
 }
 
+struct LearnerEnd {
+  Status status;
+  bool done = false;  // reached the teacher's step or all its transitions
+  bool cut = false;   // by the deadline
+};
+
+// Learner k from where its run stopped to the stage's end for it (its transitions, the
+// teacher's step, a stop or the deadline).
+LearnerEnd run_learner(Context& c, int k, std::vector<std::atomic<std::int64_t>>& steps) {
+  const TqcStage& t = c.o.tqc;
+  const std::string name = learner_name(k);
+  LearnerEnd end;
+  std::int64_t last = 0;
+  {
+    std::lock_guard<std::mutex> lock(c.mutex);
+    for (const Candidate& x : c.candidates)
+      if (x.stage == name) last = std::max(last, x.id);
+    const std::int64_t found = teacher_step(c.candidates, t);
+    if (last >= t.steps || (found > 0 && last >= found)) return end.done = true, end;
+  }
+  const trainer::TrainConfig cfg = tqc_config(c, k);
+  auto created = trainer::LocalTrainer::create(cfg, fs::exists(fs::path(cfg.run_dir) / "agent.ckpt"));
+  if (!created) return end.status = Error{name + ": " + created.message()}, end;
+  trainer::LocalTrainer& tr = *created;
+  std::atomic<bool> running{true}, cut{false};
+  Status failed;
+  // Stops and the deadline reach the trainer within 0.1 s (it checks its flag every step).
+  std::thread watcher([&] {
+    while (running.load()) {
+      if (c.stop.load()) tr.stop();
+      if (c.past_deadline()) cut = true, tr.stop();
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  });
+  auto on_row = [&](const trainer::ProgressRow& r) {
+    steps[static_cast<std::size_t>(k)] = r.steps;
+    if (k != 0) return;  // the first learner speaks for the stage
+    Progress p;
+    p.stage = Stage::kTqc;
+    p.fraction = static_cast<double>(r.steps) / static_cast<double>(t.steps);
+    char units[96], detail[200];
+    std::snprintf(units, sizeof units, "transitions %.2fM of %.2fM", r.steps / 1e6, t.steps / 1e6);
+    std::snprintf(detail, sizeof detail, "updates %lld (%.0f/s), mean return %s", static_cast<long long>(r.updates),
+                  r.updates_per_s, std::isfinite(r.mean_return) ? format_number(r.mean_return, 4).c_str()
+                                                                : "(no episode finished yet)");
+    p.units = units, p.detail = detail;
+    for (std::size_t j = 1; j < steps.size(); ++j)
+      p.detail += "; learner " + std::to_string(j + 1) + " at " + format_number(steps[j] / 1e6, 3) + "M";
+    p.eta_s = r.steps_per_s > 0 ? (t.steps - r.steps) / r.steps_per_s : NAN;
+    std::lock_guard<std::mutex> lock(c.mutex);
+    c.progress(p);
+  };
+  auto on_candidate = [&](const policy::Policy& policy, std::int64_t at, std::int64_t) {
+    policy::Policy copy = policy;
+    char file[64];
+    std::snprintf(file, sizeof file, "%s/candidate-%011lld.rdpol", name.c_str(), static_cast<long long>(at));
+    auto added = c.add_candidate(name, at, file, copy);
+    if (!added) {
+      failed = Error{name + ": candidate at " + std::to_string(at) + " transitions: " + added.message()};
+      return true;
+    }
+    std::lock_guard<std::mutex> lock(c.mutex);
+    const std::int64_t found = teacher_step(c.candidates, t);
+    return found > 0 && at >= found;
+  };
+  auto summary = tr.run(on_row, on_candidate);
+  running = false;
+  watcher.join();
+  if (!summary) return end.status = Error{name + ": " + summary.message()}, end;
+  if (!failed) return end.status = failed, end;
+  std::lock_guard<std::mutex> lock(c.mutex);
+  const std::int64_t found = teacher_step(c.candidates, t);
+  end.done = !summary->stopped_early || (found > 0 && summary->steps >= found);
+  end.cut = cut.load() && !c.stop.load();
+  return end;
+}
+
 }  // namespace
 
 Status run_tqc(Context& c) {
   const TqcStage& t = c.o.tqc;
-  auto teacher_found = [&] {
-    const Candidate* b = best_teacher(c.candidates, t);
-    return b && b->score.teacher_shortfall(t.teacher_cell, t.teacher_reward) == 0;
-  };
-  bool finished = teacher_found();  // a candidate made before a stop already met it
-  std::string why = finished ? "a candidate met the teacher's bar" : "";
-  if (!finished) {
-    const trainer::TrainConfig cfg = tqc_config(c);
-    const bool resume = fs::exists(fs::path(cfg.run_dir) / "agent.ckpt");
-    const Candidate* last = nullptr;
-    for (const Candidate& k : c.candidates)
-      if (k.stage == "tqc" && (!last || k.id > last->id)) last = &k;
-    if (resume && last && last->id >= t.steps) {
-      finished = true, why = "all transitions done";
-    } else {
-      auto created = trainer::LocalTrainer::create(cfg, resume);
-      if (!created) return Error{"tqc: " + created.message()};
-      trainer::LocalTrainer& tr = *created;
-      std::atomic<bool> done{false}, cut{false};
-      Status failed;
-      // Stops and the deadline reach the trainer within 0.1 s (it checks its flag every step).
-      std::thread watcher([&] {
-        while (!done.load()) {
-          if (c.stop.load()) tr.stop();
-          if (c.past_deadline()) cut = true, tr.stop();
-          std::this_thread::sleep_for(std::chrono::milliseconds(100));
-        }
-      });
-      trainer::ProgressRow last_row;
-      auto on_row = [&](const trainer::ProgressRow& r) {
-        last_row = r;
-        Progress p;
-        p.stage = Stage::kTqc;
-        p.fraction = static_cast<double>(r.steps) / static_cast<double>(t.steps);
-        char units[96], detail[160];
-        std::snprintf(units, sizeof units, "transitions %.2fM of %.2fM", r.steps / 1e6, t.steps / 1e6);
-        std::snprintf(detail, sizeof detail, "updates %lld (%.0f/s), mean return %s", static_cast<long long>(r.updates),
-                      r.updates_per_s, std::isfinite(r.mean_return) ? format_number(r.mean_return, 4).c_str()
-                                                                    : "(no episode finished yet)");
-        p.units = units, p.detail = detail;
-        p.eta_s = r.steps_per_s > 0 ? (t.steps - r.steps) / r.steps_per_s : NAN;
-        c.progress(p);
-      };
-      auto on_candidate = [&](const policy::Policy& policy, std::int64_t steps, std::int64_t) {
-        policy::Policy copy = policy;
-        char file[64];
-        std::snprintf(file, sizeof file, "tqc/candidate-%011lld.rdpol", static_cast<long long>(steps));
-        auto added = c.add_candidate("tqc", steps, file, copy);
-        if (!added) {
-          failed = Error{"tqc: candidate at " + std::to_string(steps) + " transitions: " + added.message()};
-          return true;
-        }
-        return teacher_found();
-      };
-      auto summary = tr.run(on_row, on_candidate);
-      done = true;
-      watcher.join();
-      if (!summary) return Error{"tqc: " + summary.message()};
-      if (!failed) return failed;
-      if (teacher_found()) {
-        finished = true, why = "a candidate met the teacher's bar";
-      } else if (!summary->stopped_early) {
-        finished = true, why = "all transitions done";
-      } else if (cut.load() && !c.stop.load()) {
-        finished = true, why = "the budget's share for it was spent";
-      }
-    }
+  const int n = t.learners;
+  std::vector<std::atomic<std::int64_t>> steps(static_cast<std::size_t>(n));
+  std::vector<LearnerEnd> ends(static_cast<std::size_t>(n));
+  std::vector<std::thread> pool;
+  for (int k = 1; k < n; ++k) pool.emplace_back([&, k] { ends[static_cast<std::size_t>(k)] = run_learner(c, k, steps); });
+  ends[0] = run_learner(c, 0, steps);
+  for (auto& th : pool) th.join();
+  bool all_done = true, any_cut = false;
+  for (const LearnerEnd& e : ends) {
+    if (!e.status) return Error{"tqc: " + e.status.message()};
+    all_done = all_done && e.done;
+    any_cut = any_cut || e.cut;
   }
-  if (!finished) return c.save();  // stopped: resumed later from the trainer's checkpoint
-  const Candidate* teacher = best_teacher(c.candidates, t);
+  const std::int64_t found = teacher_step(c.candidates, t);
+  std::string why;
+  if (all_done)
+    why = found > 0 ? "a candidate met the teacher's bar" : "all transitions done";
+  else if (any_cut && !c.stop.load())
+    why = "the budget's share for it was spent";
+  else
+    return c.save();  // stopped: resumed later from the trainers' checkpoints
+  const Candidate* teacher = best_teacher(c.candidates, t, found);
   if (!teacher) return Error{"tqc: the stage ended before its first candidate (" + why + ")"};
   c.log("tqc: done (" + why + "); the teacher: " + teacher->file + " (" + teacher->score.line() + ")");
   c.state.teacher = teacher->file;

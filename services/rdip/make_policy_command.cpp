@@ -161,6 +161,8 @@ void add_make_policy_command(CLI::App& app, int& exit_code) {
   c->add_option("--tqc-steps", o.tqc.steps, "TQC stage: transitions at most")->check(finite_at_least(1))->capture_default_str();
   c->add_option("--candidate-every", o.tqc.candidate_every, "TQC stage: transitions between candidates")
       ->check(finite_at_least(1))->capture_default_str();
+  c->add_option("--tqc-learners", o.tqc.learners, "TQC stage: learners side by side, each on its own seed and core")
+      ->check(in_range(1, 16))->capture_default_str();
   c->add_option("--envs", o.tqc.envs, "TQC stage: environments stepped together")->check(in_range(1, 4096))->capture_default_str();
   c->add_option("--dagger-rounds", o.dagger.rounds, "DAgger stage: rounds")->check(in_range(0, 1000))->capture_default_str();
   c->add_option("--dagger-labels", o.dagger.labels, "DAgger stage: labels per round")->check(in_range(2, 1e8))->capture_default_str();
