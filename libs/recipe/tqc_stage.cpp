@@ -3,6 +3,7 @@
 // exactly); a candidate is exported every candidate_every transitions, at fixed step counts, so
 // that a resumed run makes the same candidates. The teacher of the DAgger stage is the best
 // candidate by the deployed controller's cells, then its reward.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -115,7 +116,9 @@ LearnerEnd run_learner(Context& c, int k, std::vector<std::atomic<std::int64_t>>
     if (k != 0) return;  // the first learner speaks for the stage
     Progress p;
     p.stage = Stage::kTqc;
-    p.fraction = static_cast<double>(r.steps) / static_cast<double>(t.steps);
+    // The stage ends at its transitions or its deadline, whichever comes first.
+    const double elapsed = c.elapsed();
+    p.fraction = std::max(static_cast<double>(r.steps) / static_cast<double>(t.steps), elapsed / c.deadline_s);
     char units[96], detail[200];
     std::snprintf(units, sizeof units, "transitions %.2fM of %.2fM", r.steps / 1e6, t.steps / 1e6);
     std::snprintf(detail, sizeof detail, "updates %lld (%.0f/s), mean return %s", static_cast<long long>(r.updates),
@@ -124,7 +127,7 @@ LearnerEnd run_learner(Context& c, int k, std::vector<std::atomic<std::int64_t>>
     p.units = units, p.detail = detail;
     for (std::size_t j = 1; j < steps.size(); ++j)
       p.detail += "; learner " + std::to_string(j + 1) + " at " + format_number(steps[j] / 1e6, 3) + "M";
-    p.eta_s = r.steps_per_s > 0 ? (t.steps - r.steps) / r.steps_per_s : NAN;
+    p.eta_s = std::min(r.steps_per_s > 0 ? (t.steps - r.steps) / r.steps_per_s : INFINITY, c.deadline_s - elapsed);
     std::lock_guard<std::mutex> lock(c.mutex);
     c.progress(p);
   };
