@@ -248,7 +248,9 @@ TEST(PlaneE2E, PrioritizedRunAppliesPriorityUpdates) {
                            "--rates", "compensated", "--latency-ms", "1", "--start-at-target", "0.3",
                            // A real value below std::to_string's six decimals reaches the learner as
                            // given (it once became 0, and the learner refused it).
-                           "--lr", "4e-7"});
+                           "--lr", "4e-7",
+                           // The deployed controller in the loop, in the workers (as rdip train --local).
+                           "--lqr-catch", "--catch-level", "3", "--catch-targets", "1,3"});
   Child plane(argv, testing::TempDir() + "plane_e2e_prioritized.out");
   ASSERT_GT(plane.pid(), 0);
   std::vector<Seen> seen;
@@ -271,6 +273,8 @@ TEST(PlaneE2E, PrioritizedRunAppliesPriorityUpdates) {
   EXPECT_NE(read_file(dir + "/train_args.txt").find("--prioritized"), std::string::npos);  // kept for --resume
   EXPECT_NE(read_file(dir + "/train_args.txt").find("--param-spread"), std::string::npos);
   EXPECT_NE(read_file(dir + "/train_args.txt").find("--rates"), std::string::npos);
+  EXPECT_NE(read_file(dir + "/logs/sim_worker_0.log").find("the deployed controller in the loop: the LQR catches (level 3) toward EP1, EP3"),
+            std::string::npos) << read_file(dir + "/logs/sim_worker_0.log");
   // The worker was given the rate estimate (not its default, the observer).
   EXPECT_NE(read_file(dir + "/logs/sim_worker_0.log").find("deployed path: the rig's encoders (rate estimate: compensated)"),
             std::string::npos) << read_file(dir + "/logs/sim_worker_0.log");

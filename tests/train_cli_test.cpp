@@ -271,7 +271,7 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--rates", "difference"}, "--rates difference needs --encoders"},
       {{"--workers", "1", "--run-dir", dir, "--encoders", "--rates", "kalman"}, "--rates: unknown rate estimate"},
       {{"--local", "--run-dir", dir, "--param-spread", "1.5"}, "--param-spread: must be in [0, 1), got 1.5"},
-      {{"--workers", "1", "--run-dir", dir, "--lqr-catch"}, "--lqr-catch is available with --local only"},
+      {{"--workers", "1", "--run-dir", dir, "--fixed-target", "3"}, "--fixed-target is available with --local only"},
       {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-rate", "0"}, "--catch-rate: must be in (0, 1000), got 0"},
       {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-rule", "round"}, "--catch-rule"},
       {{"--local", "--run-dir", dir, "--catch-level", "3"}, "--catch-level takes effect only with --lqr-catch"},

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <optional>
 
+#include "control/batch_catch.h"
 #include "core/binary_io.h"
 #include "core/format.h"
 #include "env/batch_env.h"
@@ -117,9 +118,7 @@ struct LocalTrainer::Impl {
   std::atomic<bool> stop{false};
 
   // With cfg.lqr_catch: the catching LQR and one switch per instance.
-  std::optional<control::LqrController> lqr;
-  std::vector<control::CatchSwitch> switches;
-  std::array<bool, 4> catch_for{};  // per target EP: the catch acts
+  std::optional<control::BatchCatch> catching;
 
   // With cfg.demos: all their transitions, and how many of each minibatch come from them.
   std::optional<replay::ReplayStore> demo_store;
@@ -130,12 +129,10 @@ struct LocalTrainer::Impl {
 
   // The actions the environment receives: the policy's, or the LQR's where the switch is on.
   void apply_catch(const float* actions, float* applied) {
-    const int n = env.size();
-    std::copy_n(actions, n * env::BatchEnv::kActionSize, applied);
-    if (!lqr) return;
-    for (int i = 0; i < n; ++i)
-      if (catch_for[static_cast<int>(env.target(i))])
-        applied[i] = control::apply_catch(switches[i], *lqr, env.measured(i), env.target(i), cfg.env.u_max, applied[i]);
+    if (catching)
+      catching->apply(env, actions, applied);
+    else
+      std::copy_n(actions, env.size() * env::BatchEnv::kActionSize, applied);
   }
 
   std::string path(const char* name) const { return (fs::path(cfg.run_dir) / name).string(); }
@@ -261,11 +258,9 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
   if (!agent) return Error{agent.message()};
   auto impl = std::make_unique<Impl>(cfg, std::move(*env), std::move(*store), std::move(*agent));
   if (cfg.lqr_catch) {
-    auto c = control::catch_lqr(cfg.env, cfg.catch_options);
+    auto c = control::BatchCatch::create(cfg.env, cfg.num_envs, cfg.catch_options, cfg.catch_targets);
     if (!c) return Error{c.message()};
-    impl->lqr.emplace(std::move(*c));
-    impl->switches.assign(static_cast<std::size_t>(cfg.num_envs), control::CatchSwitch(cfg.catch_options));
-    for (int t : cfg.catch_targets) impl->catch_for[static_cast<std::size_t>(t)] = true;
+    impl->catching.emplace(std::move(*c));
   }
   if (!cfg.demos.empty()) {
     // Two passes, so that only one file is held beside the store: check and count, then copy; a
@@ -396,7 +391,7 @@ Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRo
     m.apply_catch(actions.data(), applied.data());
     m.env.step(applied.data(), out);
     for (int i = 0; i < N; ++i) {
-      if (!m.switches.empty() && out.done(i)) m.switches[i].reset();  // a new episode
+      if (m.catching && out.done(i)) m.catching->episode_ended(i);  // a new episode
       if (out.end[i] == env::EndReason::kNonFinite) continue;  // counted by the environment
       (void)m.store.add(obs.data() + i * O, actions.data() + i * A, out.reward[i],
                         out.next_obs.data() + i * O, out.terminal(i));

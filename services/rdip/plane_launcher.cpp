@@ -272,6 +272,12 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
                                   num(l.target_start_rate), "--episode-steps",
                                   std::to_string(l.episode_steps), "--publish-batch", std::to_string(publish_batch)};
     w.insert(w.end(), {"--latency-ms", std::to_string(l.latency_ms), "--param-spread", num(l.param_spread)});
+    if (l.lqr_catch) {
+      const control::PolicyControllerOptions& k = l.catching;
+      w.insert(w.end(), {"--lqr-catch", "--catch-rule", k.rule == control::CatchRule::kLevel ? "level" : "box",
+                         "--catch-angle", num(k.catch_angle), "--catch-rate", num(k.catch_rate), "--catch-level",
+                         num(k.catch_level), "--catch-targets", join(l.catch_targets)});
+    }
     if (l.encoders) w.push_back("--encoders");
     if (!l.rates.empty()) w.insert(w.end(), {"--rates", l.rates});
     if (!l.params_path.empty()) w.insert(w.end(), {"--params", l.params_path});

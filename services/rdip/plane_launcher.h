@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "control/policy_controller.h"
+
 namespace rdip::cli {
 
 // What the launcher passes on to the services (from `rdip train`'s options).
@@ -41,6 +43,9 @@ struct PlaneLaunch {
   std::string rates;  // with encoders; empty: the workers' default
   int latency_ms = 0;
   double param_spread = 0;
+  bool lqr_catch = false;  // the workers run the deployed controller's catch (control::BatchCatch)
+  control::PolicyControllerOptions catching;
+  std::vector<int> catch_targets{0, 1, 2, 3};
   int episode_steps = 1000;
   std::string params_path;
   std::vector<std::string> sets;

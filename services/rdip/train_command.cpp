@@ -193,7 +193,7 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
                               "mean |Q| (TD3+BC's scale; summed over the batch, so it grows with --demo-fraction; 0: off)")->check(as_float(finite_at_least(0)));
   shaping(t.bc_weight);
   shaping(c->add_flag("--lqr-catch", a.lqr_catch,
-                      "--local: train the deployed controller: the LQR acts wherever it would catch the "
+                      "Train the deployed controller: the LQR acts wherever it would catch the "
                       "pendulums near the target (the controller service's rule); the policy learns to get there"));
   for (CLI::Option* o : cli::add_catch_options(*c, a.catching, "With --lqr-catch: ")) t.run_shaping.push_back(o), t.catching.push_back(o);
   CLI::Option* targets = c->add_option("--catch-targets", a.catch_targets,
@@ -343,6 +343,7 @@ PlaneLaunch to_launch(const TrainArgs& a) {
   l.encoders = a.encoders, l.rates = a.rates, l.latency_ms = a.latency_ms, l.param_spread = a.param_spread;
   l.sets = a.sets, l.checkpoint_every = a.checkpoint_every, l.progress_every = a.progress_every;
   l.publish_every = a.publish_every;
+  l.lqr_catch = a.lqr_catch, l.catching = a.catching, l.catch_targets = a.catch_targets;
   return l;
 }
 
@@ -441,7 +442,6 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
                              : args.actor_freeze > 0           ? "--actor-freeze"
                              : args.initial_alpha != tqc::TqcOptions{}.initial_alpha ? "--initial-alpha"
                              : !args.demos.empty()             ? "--demos"
-                             : args.lqr_catch                  ? "--lqr-catch"
                              : args.fixed_target != -1         ? "--fixed-target"
                              : args.target_entropy != "auto"   ? "--target-entropy"
                              : args.actor_lr != 0              ? "--actor-lr"

@@ -2,7 +2,7 @@
 add_library(rdip_sim_worker_lib STATIC sim_worker.cpp)
 target_include_directories(rdip_sim_worker_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rdip_sim_worker_lib
-  PUBLIC rdip::bus rdip::env rdip::core
+  PUBLIC rdip::bus rdip::env rdip::core rdip::policy_controller
   PRIVATE rdip::bus_plane rdip::tqc rdip::model rdip::idl_train_fastdds rdip::idl_health_fastdds)
 
 add_executable(sim_worker main.cpp)

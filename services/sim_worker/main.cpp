@@ -10,6 +10,7 @@
 #include "bus/cli.h"
 #include "core/stop_signal.h"
 #include "model/params.h"
+#include "shared/catch_options.h"
 #include "shared/option_pairs.h"
 #include "sim_worker.h"
 
@@ -53,8 +54,19 @@ int main(int argc, char** argv) {
   app.add_option("--cvode-fraction", c.cvode_fraction, "Fraction of episodes checked against CVODE")->capture_default_str()->check(rdip::in_range(0, 1));
   app.add_option("--cvode-seconds", c.cvode_seconds, "Seconds of each checked episode")->capture_default_str()->check(rdip::interval(0, 3600, "(]"));
   app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str()->check(rdip::positive());
+  app.add_flag("--lqr-catch", c.lqr_catch,
+                                        "Train the deployed controller: the LQR acts wherever it would catch (as rdip train --local --lqr-catch)");
+  std::vector<CLI::Option*> catching = cli::add_catch_options(app, c.catch_options, "With --lqr-catch: ");
+  catching.push_back(app.add_option("--catch-targets", c.catch_targets, "With --lqr-catch: the target EPs the catch acts for")
+                         ->delimiter(',')->check(rdip::in_range(0, 3))->capture_default_str());
   app.add_option("--max-steps", c.max_steps, "Stop after this many transitions (0: until stopped)")->capture_default_str()->check(rdip::whole_number());
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "sim_worker")) return *exit_status;
+  if (!c.lqr_catch)
+    for (const CLI::Option* o : catching)
+      if (o->count() > 0) {
+        std::fprintf(stderr, "sim_worker: %s takes effect only with --lqr-catch\n", o->get_name().c_str());
+        return 2;
+      }
   if (const std::string p = cli::start_shares_problem(c.env.start.at_equilibrium, c.env.start.at_target); !p.empty()) {
     std::fprintf(stderr, "sim_worker: %s\n", p.c_str());
     return 2;
@@ -86,6 +98,15 @@ int main(int argc, char** argv) {
   if (auto p = c.validate(); !p.empty()) {
     std::fprintf(stderr, "sim_worker: config: %s\n", join_problems(p).c_str());
     return 2;
+  }
+  if (c.lqr_catch) {  // the deployed controller in the loop, in the log
+    std::string targets;
+    for (int t : c.catch_targets) targets += (targets.empty() ? "EP" : ", EP") + std::to_string(t);
+    std::printf("%s: the deployed controller in the loop: the LQR catches (%s %g) toward %s\n", c.name().c_str(),
+                c.catch_options.rule == control::CatchRule::kLevel ? "level" : "box",
+                c.catch_options.rule == control::CatchRule::kLevel ? c.catch_options.catch_level : c.catch_options.catch_angle,
+                targets.c_str());
+    std::fflush(stdout);
   }
   if (encoders) {  // what the workers observe through, in the log (the bridge's estimate by name)
     std::printf("%s: deployed path: the rig's encoders (rate estimate: %s), latency %d ms\n", c.name().c_str(),

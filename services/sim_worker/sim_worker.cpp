@@ -9,6 +9,7 @@
 #include "bus/heartbeat.h"
 #include "bus/plane.h"
 #include "bus/policy_chunks.h"
+#include "control/batch_catch.h"
 #include "core/format.h"
 #include "core/rng.h"
 #include "env/batch_env.h"
@@ -42,6 +43,12 @@ std::vector<std::string> WorkerConfig::validate() const {
   if (!(cvode_seconds > 0 && cvode_seconds <= 3600)) p.push_back("cvode_seconds must be in (0, 3600], got " + format_number(cvode_seconds));
   if (!(stats_every_s > 0)) p.push_back("stats_every_s must be > 0");
   if (max_steps < 0) p.push_back("max_steps must be >= 0");
+  if (lqr_catch) {
+    for (auto& s : catch_options.validate()) p.push_back("catch: " + s);
+    if (catch_targets.empty()) p.push_back("catch_targets must name at least one EP");
+    for (int t : catch_targets)
+      if (t < 0 || t > 3) p.push_back("catch_targets must be EPs 0..3, got " + std::to_string(t));
+  }
   return p;
 }
 
@@ -58,6 +65,7 @@ struct SimWorker::Impl {
   tqc::Agent agent;
   model::Coefficients h;
   bus::PolicyAssembler assembler;
+  std::optional<control::BatchCatch> catching;  // with cfg.lqr_catch
   std::uint32_t version = 0;  // the version acted with now
   Rng explore, check_rng;
   idl::TransitionBatch pending;
@@ -220,8 +228,15 @@ Result<std::unique_ptr<SimWorker>> SimWorker::create(const WorkerConfig& c) {
   auto f = p->reader<idl::InsertFlow, idl::InsertFlowPubSubType>(pl::kInsertFlow, pl::kStatsReader);
   for (const Status& st : {t.status(), pw.status(), s.status(), hb.status(), f.status()})
     if (!st) return Error{st.message()};
+  std::optional<control::BatchCatch> catching;
+  if (c.lqr_catch) {
+    auto b = control::BatchCatch::create(eo, c.num_envs, c.catch_options, c.catch_targets);
+    if (!b) return Error{b.message()};
+    catching.emplace(std::move(*b));
+  }
   auto impl = std::make_unique<Impl>(c, std::move(*p), std::move(*t), std::move(*pw), std::move(*s), std::move(*hb),
                                      std::move(*f), std::move(*e), std::move(*agent));
+  impl->catching = std::move(catching);
   return std::unique_ptr<SimWorker>(new SimWorker(std::move(impl)));
 }
 
@@ -232,7 +247,7 @@ Result<WorkerSummary> SimWorker::run() {
   Impl& m = *impl_;
   const WorkerConfig& c = m.cfg;
   const int N = m.env.size(), O = m.env.obs_size(), A = env::BatchEnv::kActionSize;
-  std::vector<float> obs(static_cast<std::size_t>(N) * O), actions(static_cast<std::size_t>(N) * A);
+  std::vector<float> obs(static_cast<std::size_t>(N) * O), actions(static_cast<std::size_t>(N) * A), applied(actions.size());
   env::StepOutput out;
   const double step_s = c.env.dt * c.env.substeps;
   const auto record_limit = static_cast<std::size_t>(std::ceil(c.cvode_seconds / step_s));
@@ -250,15 +265,20 @@ Result<WorkerSummary> SimWorker::run() {
     } else {
       m.agent.act(obs.data(), N, actions.data(), false, m.explore);
     }
+    if (m.catching)
+      m.catching->apply(m.env, actions.data(), applied.data());
+    else
+      applied = actions;
     for (int i = 0; i < N; ++i) {
       auto& r = m.rec[static_cast<std::size_t>(i)];
-      if (r.on) r.input.push_back({step_s * static_cast<double>(r.input.size()), c.env.u_max * std::clamp(actions[i * A], -1.0f, 1.0f)});
+      if (r.on) r.input.push_back({step_s * static_cast<double>(r.input.size()), c.env.u_max * std::clamp(applied[i * A], -1.0f, 1.0f)});
     }
-    m.env.step(actions.data(), out);
+    m.env.step(applied.data(), out);
     bool episode_ended = false;
     auto& p = m.pending;
     for (int i = 0; i < N; ++i) {
       auto& r = m.rec[static_cast<std::size_t>(i)];
+      if (m.catching && out.done(i)) m.catching->episode_ended(i);  // a new episode
       if (out.end[i] == env::EndReason::kNonFinite) {  // counted by the environment
         r.on = false;
         m.maybe_record(i);

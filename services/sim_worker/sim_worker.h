@@ -7,6 +7,8 @@
 // arrive; a complete newer version is applied at the next step at which an episode of the batch
 // ends (auto-reset desynchronises the instances, so "between episodes" is per batch step), and
 // each TransitionBatch carries the version its actions came from (a batch never mixes versions).
+// With lqr_catch the environment receives the deployed controller's action (the LQR where the
+// catch holds) and the batch the policy's; the CVODE check sees what the environment received.
 // The CVODE check (model/cvode_check.h) runs on a fraction cvode_fraction of episodes (chosen at
 // their start, on instance 0 .. n-1 alike) over their first cvode_seconds; its divergence goes
 // into WorkerStats.
@@ -22,6 +24,7 @@
 #include <vector>
 
 #include "bus/bus.h"
+#include "control/policy_controller.h"
 #include "core/result.h"
 #include "env/options.h"
 
@@ -38,6 +41,12 @@ struct WorkerConfig {
   double cvode_seconds = 2.0;    // of each checked episode
   double stats_every_s = 1.0;
   std::int64_t max_steps = 0;    // stop after this many transitions; 0: run until stopped
+  // The deployed controller in the loop (control::BatchCatch, as rdip train --local
+  // --lqr-catch): the LQR acts wherever an instance's catch switch is on, toward catch_targets;
+  // the batches carry the policy's own action.
+  bool lqr_catch = false;
+  control::PolicyControllerOptions catch_options;
+  std::vector<int> catch_targets{0, 1, 2, 3};
 
   std::string name() const { return "sim_worker/" + std::to_string(index); }
   std::vector<std::string> validate() const;
