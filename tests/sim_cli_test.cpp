@@ -378,6 +378,11 @@ const BadInput kBadInputs[] = {
     {"duration_inf", {"--u", "0", "--duration", "inf"}, "--duration: must be a number > 0, got inf"},
     {"duration_off_grid", {"--u", "0", "--duration", "1.0005"},
      "--duration (1.0005 s) must be a multiple of --dt (0.001 s)"},
+    // Sizes are bounded before anything is allocated (1e12 s once aborted with std::bad_alloc).
+    {"duration_too_many_rows", {"--u", "0", "--duration", "1e12"},
+     "--duration (1e+12 s) over --sample (0.01 s) is more than 10000000 rows"},
+    {"duration_too_many_steps", {"--u", "0", "--duration", "2e7", "--sample", "1e4"},
+     "--duration (20000000 s) over --dt (0.001 s) is more than 1e+10 steps"},
     {"dt_zero", {"--u", "0", "--duration", "1", "--dt", "0"}, "--dt: must be a number > 0, got 0"},
     {"dt_negative", {"--u", "0", "--duration", "1", "--dt", "-0.001"}, "--dt: must be a number > 0, got -0.001"},
     {"dt_nan", {"--u", "0", "--duration", "1", "--dt", "nan"}, "--dt: must be a number > 0, got nan"},

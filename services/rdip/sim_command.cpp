@@ -95,6 +95,14 @@ Result<SimRun> prepare(const SimArgs& args) {
   if (model::whole_steps(o.duration, o.dt) < 1) return off_grid("--duration", o.duration, "--dt", o.dt);
   // simulate() would stop at the last whole sample; the promise here is a row at the duration.
   if (model::whole_steps(o.duration, o.sample) < 0) return off_grid("--duration", o.duration, "--sample", o.sample);
+  // Bounds before allocation: the rows are held in memory (64 bytes each), the steps take time.
+  constexpr double kMaxRows = 1e7, kMaxSteps = 1e10;
+  if (o.duration / o.sample + 1 > kMaxRows)
+    return Error{"--duration (" + format_number(o.duration) + " s) over --sample (" + format_number(o.sample) +
+                 " s) is more than " + format_number(kMaxRows) + " rows: a longer --sample or a shorter --duration"};
+  if (o.duration / o.dt > kMaxSteps)
+    return Error{"--duration (" + format_number(o.duration) + " s) over --dt (" + format_number(o.dt) + " s) is more than " +
+                 format_number(kMaxSteps) + " steps: a shorter --duration"};
   // The options alone first (with a stand-in input that is always valid), so that a bad --dt is
   // reported as such and not as every input time failing to be a multiple of it.
   if (auto problems = model::validate(o, {{0.0, 0.0}}); !problems.empty())
