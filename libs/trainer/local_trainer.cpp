@@ -92,10 +92,15 @@ std::string ProgressRow::csv(bool with_bc) const {
 
 std::string ProgressRow::line() const {
   char buf[512];
+  char ret[48];
+  if (std::isfinite(mean_return))
+    std::snprintf(ret, sizeof ret, "return %.1f", mean_return);
+  else
+    std::snprintf(ret, sizeof ret, "no episode finished yet");
   std::snprintf(buf, sizeof buf,
-                "[%7.0fs] steps %lld  episodes %lld  return %.1f  updates %lld (%.0f/s)  "
+                "[%7.0fs] steps %lld  episodes %lld  %s  updates %lld (%.0f/s)  "
                 "critic %.4g  actor %.4g  alpha %.3g  q %.3g",
-                wall_s, static_cast<long long>(steps), static_cast<long long>(episodes), mean_return,
+                wall_s, static_cast<long long>(steps), static_cast<long long>(episodes), ret,
                 static_cast<long long>(updates), updates_per_s, critic_loss, actor_loss, alpha, q_mean);
   std::string s = buf;
   if (bc_error > 0) {

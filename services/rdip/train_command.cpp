@@ -496,10 +496,11 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     report_error(kWho, "training failed: " + summary.message());
     return kSimulationFailed;
   }
-  std::printf("%s after %lld steps, %lld updates, %.0f s; mean return %.1f; policy %s/policy.rdpol\n",
+  const std::string mean = std::isfinite(summary->mean_return) ? "mean return " + format_number(summary->mean_return, 4)
+                                                                : std::string("no episode finished");
+  std::printf("%s after %lld steps, %lld updates, %.0f s; %s; policy %s/policy.rdpol\n",
               summary->stopped_early ? "stopped" : "done", static_cast<long long>(summary->steps),
-              static_cast<long long>(summary->updates), summary->wall_s, summary->mean_return,
-              args.run_dir.c_str());
+              static_cast<long long>(summary->updates), summary->wall_s, mean.c_str(), args.run_dir.c_str());
   if (summary->stopped_early)
     std::printf("continue with: rdip train --local --resume --run-dir %s\n", args.run_dir.c_str());
   return kOk;
