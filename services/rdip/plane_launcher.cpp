@@ -166,11 +166,15 @@ std::string progress_line(double wall, const std::vector<Report>& r, int workers
       if (std::isfinite(m)) ret += m, ++rets;
     }
   }
-  char buf[512];
+  char buf[512], mean[48];
+  if (rets > 0)
+    std::snprintf(mean, sizeof mean, "return %.1f", ret / rets);
+  else
+    std::snprintf(mean, sizeof mean, "no episode finished yet");
   std::snprintf(buf, sizeof buf,
-                "[%7.0fs] inserted %.0f  worker steps %.0f  return %.1f  updates %.0f (%.0f/s)  policy v%.0f  "
+                "[%7.0fs] inserted %.0f  worker steps %.0f  %s  updates %.0f (%.0f/s)  policy v%.0f  "
                 "buffer %.0f/%.0f  workers %d/%d",
-                wall, inserted, steps, rets ? ret / rets : NAN, updates, ups, version, size, capacity, seen_workers, workers);
+                wall, inserted, steps, mean, updates, ups, version, size, capacity, seen_workers, workers);
   return buf;
 }
 
