@@ -37,6 +37,16 @@ std::vector<std::string> tiny(const std::string& out, std::vector<std::string> e
   return v;
 }
 
+// argv with FLAG's value replaced (tiny() gives it) or, when absent, FLAG VALUE added.
+std::vector<std::string> with(std::vector<std::string> argv, const std::string& flag, const std::string& value) {
+  const auto at = std::find(argv.begin(), argv.end(), flag);
+  if (at != argv.end())
+    *(at + 1) = value;
+  else
+    argv.insert(argv.end(), {flag, value});
+  return argv;
+}
+
 // candidates.csv without its wall-time column.
 std::string candidates(const std::string& dir) {
   std::string out;
@@ -73,6 +83,14 @@ TEST(MakePolicyCli, RunsEveryStageAndWritesThePolicyItsReportAndItsLog) {
             std::string::npos);
   // 2 TQC candidates, 3 DAgger students, 2 ES parts.
   EXPECT_EQ(split_lines(read_file(out + "/candidates.csv")).size(), 1u + 2 + 3 + 2);
+  // An empty --out that exists is the run's (nothing was written into it before it was).
+  const std::string empty = fresh("make_policy_empty");
+  fs::create_directories(empty);
+  const auto in_empty = run_command(
+      with(with(with(tiny(empty), "--dagger-rounds", "0"), "--es-iterations", "0"), "--es-spread-iterations", "0"));
+  EXPECT_EQ(in_empty.exit_code, 4) << in_empty.err;
+  EXPECT_NE(read_file(empty + "/make_policy.log").find("started: Table 2"), std::string::npos);
+  fs::remove_all(empty);
   // rdip monitor --run shows the run's last view.
   const auto monitor = run_command({RDIP_BIN, "monitor", "--run", out, "--once"});
   EXPECT_EQ(monitor.exit_code, 0) << monitor.err;
@@ -104,9 +122,7 @@ TEST(MakePolicyCli, RunsEveryStageAndWritesThePolicyItsReportAndItsLog) {
   EXPECT_EQ(read_file(parts + "/policy.rdpol"), read_file(out + "/policy.rdpol"));
   EXPECT_EQ(read_file(parts + "/es/part-1.es"), read_file(out + "/es/part-1.es"));
   // A resume with another option that shapes the run is refused, naming it.
-  auto changed = tiny(parts, {"--resume"});
-  *(std::find(changed.begin(), changed.end(), "--dagger-rounds") + 1) = "4";
-  const auto other = run_command(changed);
+  const auto other = run_command(with(tiny(parts, {"--resume"}), "--dagger-rounds", "4"));
   EXPECT_EQ(other.exit_code, 2);
   EXPECT_NE(other.err.find("'--dagger-rounds 3'"), std::string::npos) << other.err;
   EXPECT_EQ(split_lines(other.err).size(), 1u) << other.err;
@@ -128,13 +144,17 @@ TEST(MakePolicyCli, BadInputIsOneLineBeforeAnythingIsWritten) {
                                           {{"--budget", "2x"}, "--budget: must be a duration"},
                                           {{"--budget", "0"}, "--budget: must be at least 1 s"},
                                           {{"--tqc-steps", "0"}, "--tqc-steps"},
+                                          {{"--tqc-steps", "3100"}, "--tqc-steps (3100) must be a multiple of --candidate-every (1500)"},
                                           {{"--min-reward", "2000"}, "--min-reward"},
                                           {{"--init-from", "/nonexistent.rdpol"}, "/nonexistent.rdpol"},
                                           {{"--init-from", yaml}, "--init-from: "},
                                           {{"--identify-report", "/nonexistent.json"}, "--identify-report: cannot read"},
                                           {{"--identify-report", yaml}, "--identify-report: "},
                                           {{"--resume"}, "holds no make-policy run"}}) {
-    const auto r = run_command(tiny(out, c.extra));
+    std::vector<std::string> argv = tiny(out);
+    for (std::size_t i = 0; i < c.extra.size(); i += 2)
+      argv = i + 1 < c.extra.size() ? with(argv, c.extra[i], c.extra[i + 1]) : tiny(out, {c.extra[i]});
+    const auto r = run_command(argv);
     EXPECT_EQ(r.exit_code, 2) << c.says << ": " << r.err;
     EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
     EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;

@@ -25,4 +25,17 @@ void BatchCatch::apply(const env::BatchEnv& env, const float* actions, float* ap
       applied[i] = apply_catch(switches_[static_cast<std::size_t>(i)], lqr_, env.measured(i), env.target(i), u_max_, applied[i]);
 }
 
+std::vector<std::uint8_t> BatchCatch::states() const {
+  std::vector<std::uint8_t> on;
+  for (const CatchSwitch& s : switches_) on.push_back(s.lqr_active() ? 1 : 0);
+  return on;
+}
+
+Status BatchCatch::restore(const std::vector<std::uint8_t>& on) {
+  if (on.size() != switches_.size())
+    return Error{"catch switches for " + std::to_string(on.size()) + " instances, not " + std::to_string(switches_.size())};
+  for (std::size_t i = 0; i < on.size(); ++i) switches_[i].set_lqr_active(on[i] != 0);
+  return Status::Ok();
+}
+
 }  // namespace rdip::control

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "control/policy_controller.h"
@@ -26,6 +27,10 @@ class BatchCatch {
   void apply(const env::BatchEnv& env, const float* actions, float* applied);
   // Instance i starts a new episode: its switch goes off.
   void episode_ended(int i) { switches_[static_cast<std::size_t>(i)].reset(); }
+  // The switches' states (1: the LQR acts), for a checkpoint; restore takes them back.
+  std::vector<std::uint8_t> states() const;
+  // Errors: another number of instances (the switches are unchanged then).
+  Status restore(const std::vector<std::uint8_t>& on);
 
  private:
   BatchCatch(LqrController lqr, std::vector<CatchSwitch> switches, std::array<bool, 4> catch_for, double u_max)

@@ -58,6 +58,9 @@ class CatchSwitch {
   // `lqr` is the controller that would catch (its Lyapunov function, for kLevel).
   bool update(const model::State& x, model::Equilibrium target, const LqrController& lqr);
   void reset() { lqr_active_ = false; }
+  // For a checkpoint that resumes mid-episode (the hysteresis keeps the LQR on up to four times
+  // the level it switched on below).
+  void set_lqr_active(bool on) { lqr_active_ = on; }
   bool lqr_active() const { return lqr_active_; }
   std::uint64_t switches() const { return switches_; }
 

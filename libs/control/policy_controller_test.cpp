@@ -1,4 +1,5 @@
 #include "control/policy_controller.h"
+#include "control/batch_catch.h"
 
 #include <gtest/gtest.h>
 
@@ -134,6 +135,43 @@ TEST(CatchLqr, IsDesignedOnTheControllersModel) {
   EXPECT_TRUE(a->gain(ep) == direct_table2->gain(ep));
   EXPECT_TRUE(b->gain(ep) == direct_rig->gain(ep));
   EXPECT_GT((a->gain(ep) - b->gain(ep)).norm(), 1e-3 * a->gain(ep).norm());
+}
+
+// A switch that is on stays on in the hysteresis band (above the level it switched on below,
+// below four times it); one that starts off there leaves the policy acting. So a checkpoint
+// must carry the switches: restored, the catch acts as before; lost, it does not.
+TEST(BatchCatch, RestoredSwitchesKeepTheLqrActingInTheHysteresisBand) {
+  env::EnvOptions e;
+  PolicyControllerOptions o;  // level rule, level 2
+  auto lqr = catch_lqr(e, o);
+  ASSERT_TRUE(lqr);
+  const Equilibrium ep = Equilibrium::kUpUp;
+  State near = model::equilibrium_state(ep);
+  near.alpha += 0.01, near.beta -= 0.01;
+  // The same direction scaled to level 4 (in the band 2..8): the level is quadratic in the error.
+  const double scale = std::sqrt(4.0 / lqr->catch_level(near, ep));
+  State band = model::equilibrium_state(ep);
+  band.alpha += 0.01 * scale, band.beta -= 0.01 * scale;
+  ASSERT_NEAR(lqr->catch_level(band, ep), 4.0, 1e-6);
+  auto env = env::BatchEnv::create(e, 1);
+  ASSERT_TRUE(env);
+  auto on = BatchCatch::create(e, 1, o, {3}), fresh = BatchCatch::create(e, 1, o, {3}), restored = BatchCatch::create(e, 1, o, {3});
+  ASSERT_TRUE(on && fresh && restored);
+  const float policy_action = 0.25f;
+  float applied = 0;
+  env->reset_to(0, near, ep);
+  on->apply(*env, &policy_action, &applied);
+  ASSERT_EQ(on->states(), std::vector<std::uint8_t>{1});
+  ASSERT_TRUE(restored->restore(on->states()));
+  env->reset_to(0, band, ep);
+  float kept = 0, lost = 0, back = 0;
+  on->apply(*env, &policy_action, &kept);
+  fresh->apply(*env, &policy_action, &lost);
+  restored->apply(*env, &policy_action, &back);
+  EXPECT_NE(kept, policy_action);  // the LQR still acts
+  EXPECT_EQ(back, kept);
+  EXPECT_EQ(lost, policy_action);  // a switch that starts off leaves the policy acting
+  EXPECT_FALSE(restored->restore({1, 0}));  // another batch's switches
 }
 
 }  // namespace

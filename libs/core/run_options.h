@@ -63,10 +63,15 @@ inline std::string canonical_float_value(const std::string& v) {
   return buf;
 }
 
-inline Status save_run_options(const std::string& path, const std::vector<RunOption>& options) {
+// The file's text: "NAME VALUE" a line, the default mark after those not given.
+inline std::string run_options_text(const std::vector<RunOption>& options) {
   std::string text;
   for (const auto& o : options) text += o.name + ' ' + o.value + (o.given ? "" : kRunOptionDefaultMark) + "\n";
-  return write_text_atomically(path, text);
+  return text;
+}
+
+inline Status save_run_options(const std::string& path, const std::vector<RunOption>& options) {
+  return write_text_atomically(path, run_options_text(options));
 }
 
 // The saved options, or nullopt when `path` cannot be read (a run from before it was saved).

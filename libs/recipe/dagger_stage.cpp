@@ -42,9 +42,9 @@ std::vector<StartMix> mixes(const DaggerStage& d, int r) {
 
 // Round r's fit of n labels; blocks of 1000 consecutive labels held out (an episode's labels
 // are alike), fewer when there are under 20 000 labels (a small run).
-tqc::DistillOptions fit_options(const DaggerStage& d, int r, std::size_t n) {
+tqc::DistillOptions fit_options(const DaggerStage& d, int r, std::size_t n, std::uint64_t seed) {
   tqc::DistillOptions f;
-  f.seed = static_cast<std::uint64_t>(r);
+  f.seed = seed * 1000 + static_cast<std::uint64_t>(r);
   f.holdout_block = static_cast<int>(std::clamp<std::size_t>(n / 20, 1, 1000));
   if (r < d.fast_rounds) {
     f.epochs = r == 0 ? 30 : 20;
@@ -166,10 +166,10 @@ Status run_dagger(Context& c) {
     p.detail = "fitting " + std::to_string(labels.size()) + " labels";
     c.progress(p);
     policy::Policy next = student;
-    auto fit = tqc::distill(next, labels.obs.data(), labels.label.data(), labels.size(), fit_options(d, r, labels.size()), &c.stop);
+    auto fit = tqc::distill(next, labels.obs.data(), labels.label.data(), labels.size(), fit_options(d, r, labels.size(), c.o.seed), &c.stop);
     if (!fit) return Error{"dagger: round " + std::to_string(r) + ": " + fit.message()};
     if (c.stop.load()) return c.save();
-    const tqc::DistillEpoch& kept = fit->epochs[static_cast<std::size_t>(fit_options(d, r, labels.size()).keep_best ? fit->best_epoch : fit->epochs.size() - 1)];
+    const tqc::DistillEpoch& kept = fit->epochs[static_cast<std::size_t>(fit_options(d, r, labels.size(), c.o.seed).keep_best ? fit->best_epoch : fit->epochs.size() - 1)];
     char note[160];
     std::snprintf(note, sizeof note, "rdip make-policy: DAgger round %d of the deployed controller, %zu labels, held-out error %.4g",
                   r, labels.size(), kept.holdout_mse);

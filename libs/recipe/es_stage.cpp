@@ -79,7 +79,7 @@ Result<policy::Policy> run_part(Context& c, int part, const policy::Policy& star
   const std::string state_path = c.path(part_file(part, ".es")), kept_path = c.path(part_file(part, ".rdpol")),
                     best_path = c.path(part_file(part, ".kept")), curve_path = c.path(part_file(part, ".csv"));
   double best = -1e300;
-  if (fs::exists(state_path)) {
+  if (std::error_code ec; fs::exists(state_path, ec)) {
     std::ifstream in(state_path, std::ios::binary);
     if (auto s = opt.load(in); !s) return Error{state_path + ": " + s.message()};
     std::ifstream b(best_path);

@@ -50,6 +50,10 @@ std::vector<std::string> TqcStage::validate() const {
   in(p, "teacher_cell", teacher_cell, 0, 1);
   in(p, "teacher_reward", teacher_reward, 0, 1000);
   if (!(checkpoint_every_s > 0)) p.push_back("checkpoint_every_s must be > 0, got " + format_number(checkpoint_every_s));
+  // The last candidate is then at the last transition: a run that did them all is seen as done.
+  if (candidate_every >= 1 && steps % candidate_every != 0)
+    p.push_back("steps (" + std::to_string(steps) + ") must be a multiple of candidate_every (" +
+                std::to_string(candidate_every) + ")");
   return p;
 }
 

@@ -107,6 +107,9 @@ struct RecipeOptions {
   // A policy to start from instead of training one (a rig near Table 2: the shipped policy):
   // the TQC stage is skipped and it is the DAgger stage's teacher.
   std::string init_from;
+  // Written as out_dir/make_policy.args when a new run claims its directory, before anything
+  // else (the rdip command's options, which it compares on --resume); empty: none.
+  std::string saved_options;
   Bar bar;
   TqcStage tqc;
   DaggerStage dagger;

@@ -1,7 +1,8 @@
 // The budget's plan: how long each stage after the TQC stage is expected to take at its size,
 // so that the TQC stage (the one whose length is open) ends in time for them. The rates are
-// what this 2-core machine measured (docs/benchmarks.md, "make-policy"); a machine twice as fast
-// only leaves more of the budget to the TQC stage.
+// this 2-core machine's (sessions 6 and 10 of docs/training.md; docs/benchmarks.md,
+// "make-policy", has the first runs'); a machine twice as fast only leaves more of the budget to
+// the TQC stage.
 #pragma once
 
 #include "recipe/options.h"

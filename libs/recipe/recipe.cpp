@@ -10,6 +10,7 @@
 
 #include "core/binary_io.h"
 #include "core/format.h"
+#include "model/params.h"
 #include "recipe/plan.h"
 #include "recipe/report.h"
 #include "recipe/stages.h"
@@ -22,6 +23,17 @@ namespace fs = std::filesystem;
 
 constexpr const char* kStateFile = "recipe.state";
 constexpr const char* kCandidatesFile = "candidates.csv";
+constexpr const char* kArgsFile = "make_policy.args";
+constexpr const char* kPlantFile = "plant.txt";
+
+// The plant the run is for: its parameters and each one's spread where set.
+std::string plant_text(const RecipeOptions& o) {
+  std::string t = model::to_yaml(o.params);
+  for (std::size_t k = 0; k < o.field_spread.size(); ++k)
+    if (o.field_spread[k] > 0)
+      t += "# spread " + std::string(model::param_fields()[k].name) + " " + format_number(o.field_spread[k], 17) + "\n";
+  return t;
+}
 
 Result<std::string> read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -57,7 +69,7 @@ Status Context::save() {
 
 Result<Candidate> Context::add_candidate(const std::string& stage, std::int64_t id, const std::string& file,
                                          policy::Policy& p) {
-  if (!fs::exists(path(file)))
+  if (std::error_code ec; !fs::exists(path(file), ec))
     if (auto s = p.save(path(file)); !s) return Error{s.message()};
   auto sc = score(p, o.params, o.bar);
   if (!sc) return Error{sc.message()};
@@ -115,8 +127,13 @@ Result<RunSummary> run(const RecipeOptions& options, bool resume, const std::ato
     auto parsed = RecipeState::parse(*text, state_path);
     if (!parsed) return Error{parsed.message()};
     state = *parsed;
+    // The plant the run was made for: a parameter file edited since would change it silently.
+    const std::string plant = options.out_dir + "/" + kPlantFile;
+    if (auto saved = read_text(plant); saved && *saved != plant_text(options))
+      return Error{"the parameters (or their spread) differ from the run's (" + plant +
+                   "): give the run's --params, --set and --identify-report as they were"};
     const std::string table = options.out_dir + "/" + kCandidatesFile;
-    if (fs::exists(table)) {
+    if (std::error_code ec; fs::exists(table, ec)) {
       auto t = read_text(table);
       if (!t) return Error{t.message()};
       auto c = parse_candidates(*t, table);
@@ -125,10 +142,13 @@ Result<RunSummary> run(const RecipeOptions& options, bool resume, const std::ato
     }
   } else {
     std::error_code ec;
-    if (fs::exists(options.out_dir) && !fs::is_empty(options.out_dir, ec))
+    if (fs::exists(options.out_dir, ec) && !fs::is_empty(options.out_dir, ec))
       return Error{options.out_dir + " is not empty: give a new directory, or --resume the run in it"};
     fs::create_directories(options.out_dir, ec);
     if (ec) return Error{"cannot create " + options.out_dir + ": " + ec.message()};
+    if (!options.saved_options.empty())
+      if (auto s = write_text_atomically(options.out_dir + "/" + kArgsFile, options.saved_options); !s) return Error{s.message()};
+    if (auto s = write_text_atomically(options.out_dir + "/" + kPlantFile, plant_text(options)); !s) return Error{s.message()};
     if (init) {
       if (auto s = init->save(options.out_dir + "/init.rdpol"); !s) return Error{s.message()};
       state.teacher = "init.rdpol";
@@ -140,6 +160,8 @@ Result<RunSummary> run(const RecipeOptions& options, bool resume, const std::ato
   };
   Context c{options, state, candidates, stop, on_progress, say, state.elapsed_s, std::chrono::steady_clock::now(), 0, {}, {}};
   if (auto s = c.save(); !s) return Error{s.message()};
+  say(std::string(resume ? "resumed" : "started") + ": " + options.params_source + ", seed " + std::to_string(options.seed) +
+      ", budget " + format_number(options.budget_s / 60, 4) + " min, at stage " + stage_name(state.stage));
   while (state.stage != Stage::kReport && state.stage != Stage::kDone && !stop.load()) {
     const Stage at = state.stage;
     c.deadline_s = stage_deadline(at, options);

@@ -55,8 +55,9 @@ struct RunSummary {
 // Errors: unreadable, or another observation or action form (naming the file).
 Result<policy::Policy> load_start_policy(const std::string& path);
 
-// Errors: invalid options (every problem), a directory that holds another run (new) or no run
-// or another run's options (resume), a stage that failed (its message); a stop is no error.
+// Errors: invalid options (every problem), a directory that is not empty (new) or holds no run
+// or another plant's parameters (resume; the caller compares its other options, e.g. with
+// saved_options), a stage that failed (its message); a stop is no error.
 Result<RunSummary> run(const RecipeOptions& options, bool resume, const std::atomic<bool>& stop,
                        const std::function<void(const Progress&)>& on_progress = {},
                        const std::function<void(const std::string&)>& log = {});

@@ -180,6 +180,15 @@ TEST(Recipe, RefusesBadOptionsAndADirectoryOfAnotherRun) {
   auto resumed = run(fine, true, stop);
   ASSERT_FALSE(resumed);
   EXPECT_NE(resumed.message().find("holds no make-policy run"), std::string::npos) << resumed.message();
+  // A run stopped at once, resumed on other parameters: refused (an edited parameter file).
+  std::atomic<bool> stopped{true};
+  ASSERT_TRUE(run(fine, false, stopped));
+  RecipeOptions edited = fine;
+  edited.params.L1 *= 1.01;
+  auto other_plant = run(edited, true, stop);
+  ASSERT_FALSE(other_plant);
+  EXPECT_NE(other_plant.message().find("differ from the run's"), std::string::npos) << other_plant.message();
+  fs::remove_all(o.out_dir);
   fs::create_directories(o.out_dir);
   std::ofstream(o.out_dir + "/notes.txt") << "mine\n";
   auto taken = run(fine, false, stop);

@@ -33,7 +33,7 @@ Result<FieldSpread> spread_from_identify_report(const std::string& path, const S
     // identify writes an undetermined parameter's infinite error as a string or null.
     const bool finite = r.is_number() && std::isfinite(r.get<double>());
     if (finite && r.get<double>() < 0) return Error{path + ": " + name + ": relative_std must be >= 0"};
-    const bool determined = p.value("determined", false) && finite;
+    const bool determined = p.contains("determined") && p["determined"].is_boolean() && p["determined"].get<bool>() && finite;
     const double spread = determined ? std::max(rule.base, rule.std_factor * r.get<double>()) : rule.undetermined;
     s[k] = std::min(rule.at_most, spread);
   }

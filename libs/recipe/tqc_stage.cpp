@@ -81,6 +81,7 @@ struct LearnerEnd {
   Status status;
   bool done = false;  // reached the teacher's step or all its transitions
   bool cut = false;   // by the deadline
+  std::int64_t steps = 0;
 };
 
 // Learner k from where its run stopped to the stage's end for it (its transitions, the
@@ -98,11 +99,15 @@ LearnerEnd run_learner(Context& c, int k, std::vector<std::atomic<std::int64_t>>
     if (last >= t.steps || (found > 0 && last >= found)) return end.done = true, end;
   }
   const trainer::TrainConfig cfg = tqc_config(c, k);
-  auto created = trainer::LocalTrainer::create(cfg, fs::exists(fs::path(cfg.run_dir) / "agent.ckpt"));
+  std::error_code ec;
+  const bool resume = fs::exists(fs::path(cfg.run_dir) / "agent.ckpt", ec);
+  // Stopped (or killed) before its first checkpoint: it starts again (its candidates are remade
+  // the same and replace theirs).
+  if (!resume) fs::remove_all(cfg.run_dir, ec);
+  auto created = trainer::LocalTrainer::create(cfg, resume);
   if (!created) return end.status = Error{name + ": " + created.message()}, end;
   trainer::LocalTrainer& tr = *created;
   std::atomic<bool> running{true}, cut{false};
-  Status failed;
   // Stops and the deadline reach the trainer within 0.1 s (it checks its flag every step).
   std::thread watcher([&] {
     while (running.load()) {
@@ -131,15 +136,13 @@ LearnerEnd run_learner(Context& c, int k, std::vector<std::atomic<std::int64_t>>
     std::lock_guard<std::mutex> lock(c.mutex);
     c.progress(p);
   };
-  auto on_candidate = [&](const policy::Policy& policy, std::int64_t at, std::int64_t) {
+  // A candidate that cannot be scored ends the run without a checkpoint: a resume makes it again.
+  auto on_candidate = [&](const policy::Policy& policy, std::int64_t at, std::int64_t) -> Result<bool> {
     policy::Policy copy = policy;
     char file[64];
     std::snprintf(file, sizeof file, "%s/candidate-%011lld.rdpol", name.c_str(), static_cast<long long>(at));
     auto added = c.add_candidate(name, at, file, copy);
-    if (!added) {
-      failed = Error{name + ": candidate at " + std::to_string(at) + " transitions: " + added.message()};
-      return true;
-    }
+    if (!added) return Error{"candidate at " + std::to_string(at) + " transitions: " + added.message()};
     std::lock_guard<std::mutex> lock(c.mutex);
     const std::int64_t found = teacher_step(c.candidates, t);
     return found > 0 && at >= found;
@@ -148,11 +151,11 @@ LearnerEnd run_learner(Context& c, int k, std::vector<std::atomic<std::int64_t>>
   running = false;
   watcher.join();
   if (!summary) return end.status = Error{name + ": " + summary.message()}, end;
-  if (!failed) return end.status = failed, end;
   std::lock_guard<std::mutex> lock(c.mutex);
   const std::int64_t found = teacher_step(c.candidates, t);
   end.done = !summary->stopped_early || (found > 0 && summary->steps >= found);
   end.cut = cut.load() && !c.stop.load();
+  end.steps = summary->steps;
   return end;
 }
 
@@ -181,8 +184,19 @@ Status run_tqc(Context& c) {
     why = "the budget's share for it was spent";
   else
     return c.save();  // stopped: resumed later from the trainers' checkpoints
+  if (found > 0)  // past the teacher's step: which learner got how far depends on timing
+    c.candidates.erase(std::remove_if(c.candidates.begin(), c.candidates.end(),
+                                      [&](const Candidate& x) { return is_tqc(x) && x.id > found; }),
+                       c.candidates.end());
+  if (!best_teacher(c.candidates, t, found)) {
+    // The budget cut it before its first candidate: the first learner's policy as it stands
+    // (policy.rdpol, written at its last checkpoint) is the only one there is.
+    auto p = policy::Policy::load(c.path("tqc/policy.rdpol"));
+    if (!p) return Error{"tqc: the stage ended before its first candidate (" + why + "): " + p.message()};
+    auto added = c.add_candidate("tqc", ends[0].steps, "tqc/candidate-last.rdpol", *p);
+    if (!added) return Error{"tqc: " + added.message()};
+  }
   const Candidate* teacher = best_teacher(c.candidates, t, found);
-  if (!teacher) return Error{"tqc: the stage ended before its first candidate (" + why + ")"};
   c.log("tqc: done (" + why + "); the teacher: " + teacher->file + " (" + teacher->score.line() + ")");
   c.state.teacher = teacher->file;
   c.state.stage = Stage::kDagger;

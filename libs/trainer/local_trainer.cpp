@@ -149,8 +149,10 @@ struct LocalTrainer::Impl {
     return s / static_cast<double>(returns.size());
   }
 
-  // trainer.state format: 1 before prioritized replay, 2 with the store's priority section.
-  static constexpr std::uint32_t kStateVersion = 2;
+  // trainer.state format: 1 before prioritized replay, 2 with the store's priority section, 3
+  // with the catch switches (a run with --lqr-catch resumes mid-episode exactly; from 1 and 2
+  // every switch resumes off).
+  static constexpr std::uint32_t kStateVersion = 3;
 
   void save_state(BinaryWriter& w, double wall) const {
     w.put<std::uint32_t>(kStateVersion);
@@ -164,6 +166,7 @@ struct LocalTrainer::Impl {
     w.put_vector(r);
     env.save(w);
     store.save(w);
+    w.put_vector(catching ? catching->states() : std::vector<std::uint8_t>{});
   }
 
   Status load_state(const std::string& file) {
@@ -175,8 +178,8 @@ struct LocalTrainer::Impl {
     Rng::State st{};
     std::vector<float> rets;
     Status s = r.get(version);
-    if (s && version != 1 && version != 2)
-      return Error{file + ": format version " + std::to_string(version) + ", this build reads 1 and 2"};
+    if (s && (version < 1 || version > 3))
+      return Error{file + ": format version " + std::to_string(version) + ", this build reads 1 to 3"};
     if (s) s = r.get(updates);
     if (s && updates != agent.updates())
       return Error{file + " belongs with " + std::to_string(updates) + " updates but agent.ckpt has " +
@@ -188,8 +191,12 @@ struct LocalTrainer::Impl {
     if (s) s = r.get(st);
     if (s) s = r.get_vector(rets, 1u << 20);
     if (s) s = env.load(r);
-    if (s) s = store.load(r, version);  // trainer.state 1 holds a replay snapshot of format 1
+    if (s) s = store.load(r, version == 1 ? 1 : 2);  // trainer.state 1 holds a replay snapshot of format 1
+    std::vector<std::uint8_t> switches;
+    if (s && version >= 3) s = r.get_vector(switches, 1u << 20);
     if (!s) return s;
+    if (catching && !switches.empty())
+      if (Status c = catching->restore(switches); !c) return Error{file + ": " + c.message()};
     explore.set_state(st);
     returns.assign(rets.begin(), rets.end());
     return Status::Ok();
@@ -417,8 +424,11 @@ Result<TrainSummary> LocalTrainer::run(const std::function<void(const ProgressRo
     }
     // A candidate at the first step at or past each multiple of candidate_every: at step counts
     // alone, so that a resumed run makes the same ones.
-    if (on_candidate && c.candidate_every > 0 && m.steps / c.candidate_every > (m.steps - N) / c.candidate_every)
-      if (on_candidate(m.deterministic_policy(), m.steps, m.agent.updates())) m.stop.store(true);
+    if (on_candidate && c.candidate_every > 0 && m.steps / c.candidate_every > (m.steps - N) / c.candidate_every) {
+      auto stop_here = on_candidate(m.deterministic_policy(), m.steps, m.agent.updates());
+      if (!stop_here) return Error{stop_here.message()};
+      if (*stop_here) m.stop.store(true);
+    }
     const double now = elapsed();
     if (now - last_progress >= c.progress_every_s) report(now);
     if (now - last_checkpoint >= c.checkpoint_every_s) {

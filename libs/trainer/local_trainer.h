@@ -65,8 +65,8 @@ struct TrainConfig {
   // controller service's) acts instead of the policy. The replay store keeps the policy's own
   // action for those steps, which the environment then ignored: to the critic, the catch is part
   // of the environment, so the policy learns what the deployed controller needs of it: bring the
-  // pendulums into the catch region. The switches are not checkpointed (a resumed instance starts
-  // with the policy; the next step re-decides).
+  // pendulums into the catch region. The switches are checkpointed (trainer.state 3), so a run
+  // resumes mid-episode exactly.
   bool lqr_catch = false;
   control::PolicyControllerOptions catch_options;
   // The targets the catch acts for (EP0..EP3); toward the others the policy acts alone, so it
@@ -130,8 +130,9 @@ class LocalTrainer {
   LocalTrainer& operator=(LocalTrainer&&) noexcept;
 
   // A candidate (TrainConfig::candidate_every): the policy, transitions and updates so far;
-  // returning true stops the run there (checkpointed, as stop()).
-  using CandidateFn = std::function<bool(const policy::Policy&, std::int64_t steps, std::int64_t updates)>;
+  // true stops the run there (checkpointed, as stop()); an error ends run() with it at once,
+  // without a checkpoint (so a resume comes back to that candidate).
+  using CandidateFn = std::function<Result<bool>(const policy::Policy&, std::int64_t steps, std::int64_t updates)>;
   // Trains until total_steps or stop(). `on_progress` receives every progress row.
   Result<TrainSummary> run(const std::function<void(const ProgressRow&)>& on_progress = {},
                            const CandidateFn& on_candidate = {});

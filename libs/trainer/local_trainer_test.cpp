@@ -214,6 +214,31 @@ TEST(LocalTrainer, ResumeContinuesExactly) {
   EXPECT_TRUE(*a == *b) << "resumed run's agent differs from the uninterrupted run's";
 }
 
+// With the catch in the loop and the split mid-episode, the resumed run is still the
+// uninterrupted one (the switches are in trainer.state 3; BatchCatch.RestoredSwitchesKeep...
+// shows what their loss would change).
+TEST(LocalTrainer, LqrCatchResumeMidEpisodeContinuesExactly) {
+  auto catching = [](const std::string& name) {
+    TrainConfig c = tiny(name);
+    c.lqr_catch = true;
+    c.env.episode_steps = 400;  // the split at 1000 transitions is 250 steps into each episode
+    c.env.start.at_target = 1.0;
+    c.env.ep_encoding = policy::EpEncoding::kOneHot;
+    return c;
+  };
+  const TrainConfig straight = catching("catch_straight");
+  ASSERT_TRUE(make(straight, false).run().ok());
+  TrainConfig split = catching("catch_split");
+  split.total_steps = 1000;
+  ASSERT_TRUE(make(split, false).run().ok());
+  split.total_steps = 2000;
+  ASSERT_TRUE(make(split, true).run().ok());
+  auto a = read_file((fs::path(straight.run_dir) / "agent.ckpt").string());
+  auto b = read_file((fs::path(split.run_dir) / "agent.ckpt").string());
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_TRUE(*a == *b) << "resumed run with the catch differs from the uninterrupted run";
+}
+
 // A checkpoint a crash interrupted: before the pair's renames the last pair stands (the new
 // files are dropped); between them the new trainer.state.next goes with the new agent.ckpt. In
 // both the resumed run is the uninterrupted one.

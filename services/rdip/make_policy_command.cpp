@@ -91,6 +91,10 @@ int run_make_policy(MakePolicyArgs a) {
   if (!budget) return report_error(kWho, "--budget: " + budget.message()), kBadInput;
   if (*budget < 1) return report_error(kWho, "--budget: must be at least 1 s, got '" + a.budget + "'"), kBadInput;
   a.o.budget_s = *budget;
+  if (a.o.tqc.steps % a.o.tqc.candidate_every != 0)
+    return report_error(kWho, "--tqc-steps (" + std::to_string(a.o.tqc.steps) + ") must be a multiple of --candidate-every (" +
+                                  std::to_string(a.o.tqc.candidate_every) + ")"),
+           kBadInput;
   if (auto p = a.o.validate(); !p.empty()) return report_error(kWho, join_problems(p)), kBadInput;
   if (!a.o.init_from.empty())
     if (auto p = recipe::load_start_policy(a.o.init_from); !p) return report_error(kWho, "--init-from: " + p.message()), kBadInput;
@@ -102,15 +106,8 @@ int run_make_policy(MakePolicyArgs a) {
   StopFlag stop;
   StopOnSignal<StopFlag>::install();
   StopOnSignal<StopFlag>::attach(&stop);
-  bool wrote_args = a.resume;
-  auto log = [&](const std::string& line) {
-    if (!wrote_args) {  // the run's directory exists from the first line on
-      wrote_args = save_run_options(args_path(a.o.out_dir), a.run_options).ok();
-    }
-    view.log(line);
-  };
-  log(std::string(a.resume ? "resumed" : "started") + ": " + a.o.params_source + ", seed " + std::to_string(a.o.seed) +
-      ", budget " + a.budget);
+  a.o.saved_options = run_options_text(a.run_options);  // written by the run as it claims --out
+  auto log = [&](const std::string& line) { view.log(line); };
   if (const std::string wide = recipe::wider_than(a.o.field_spread, a.o.dagger.spread); !wide.empty())
     log("parameter spread wider where " + a.identify_report + " says the fit was unsure: " + wide);
   auto r = recipe::run(a.o, a.resume, stop.flag, [&](const recipe::Progress& p) { view.progress(p); }, log);

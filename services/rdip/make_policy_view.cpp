@@ -51,7 +51,14 @@ void View::log(const std::string& line) {
   std::snprintf(stamp, sizeof stamp, "[%8s] ", duration(last_elapsed_).c_str());
   std::printf("%s%s\n", stamp, line.c_str());
   std::fflush(stdout);
-  if (std::filesystem::is_directory(o_.out_dir)) std::ofstream(o_.out_dir + "/make_policy.log", std::ios::app) << stamp << line << "\n";
+  // Into the run's log once the run has claimed --out (a line before that waits: an empty
+  // directory given is not to be written into before it is the run's).
+  pending_ += stamp + line + "\n";
+  std::error_code ec;
+  if (std::filesystem::exists(o_.out_dir + "/recipe.state", ec)) {
+    std::ofstream(o_.out_dir + "/make_policy.log", std::ios::app) << pending_;
+    pending_.clear();
+  }
 }
 
 void View::progress(const recipe::Progress& p) {
@@ -70,7 +77,8 @@ void View::progress(const recipe::Progress& p) {
     line += " | best " + candidate_text(*p.best);
     status += "  best candidate " + candidate_text(*p.best) + (p.best->score.meets(o_.bar) ? " (meets the bar)" : "") + "\n";
   }
-  if (std::filesystem::is_directory(o_.out_dir)) (void)write_text_atomically(o_.out_dir + "/status.txt", status);
+  if (std::error_code ec; std::filesystem::exists(o_.out_dir + "/recipe.state", ec))
+    (void)write_text_atomically(o_.out_dir + "/status.txt", status);
   if (tty_) {
     std::printf("\r\033[K%s", line.c_str());
     drawn_ = true;

@@ -28,6 +28,7 @@ class View {
   bool tty_ = false, drawn_ = false;
   std::chrono::steady_clock::time_point last_draw_{}, last_print_{};
   double last_elapsed_ = 0;
+  std::string pending_;  // log lines not yet in OUT/make_policy.log
 };
 
 }  // namespace rdip::cli
