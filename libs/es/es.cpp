@@ -1,4 +1,5 @@
 #include "es/es.h"
+#include "core/format.h"
 
 #include <algorithm>
 #include <atomic>
@@ -17,8 +18,8 @@ namespace rdip::es {
 std::vector<std::string> EsOptions::validate() const {
   std::vector<std::string> p;
   if (pairs < 1) p.push_back("pairs must be >= 1, got " + std::to_string(pairs));
-  if (!(sigma > 0) || !std::isfinite(sigma)) p.push_back("sigma must be > 0, got " + std::to_string(sigma));
-  if (!(lr > 0) || !std::isfinite(lr)) p.push_back("lr must be > 0, got " + std::to_string(lr));
+  if (!(sigma > 0) || !std::isfinite(sigma)) p.push_back("sigma must be > 0, got " + format_number(sigma));
+  if (!(lr > 0) || !std::isfinite(lr)) p.push_back("lr must be > 0, got " + format_number(lr));
   if (!(anchor_decay >= 0) || !std::isfinite(anchor_decay))
     p.push_back("anchor_decay must be >= 0, got " + std::to_string(anchor_decay));
   if (threads < 1 || threads > 256) p.push_back("threads must be in [1, 256], got " + std::to_string(threads));

@@ -1,4 +1,5 @@
 #include "mpc/mppi.h"
+#include "core/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +12,7 @@ std::vector<std::string> MppiOptions::validate() const {
   if (horizon < 1) p.push_back("horizon must be >= 1, got " + std::to_string(horizon));
   if (iterations < 1) p.push_back("iterations must be >= 1, got " + std::to_string(iterations));
   if (knot_steps < 1) p.push_back("knot_steps must be >= 1, got " + std::to_string(knot_steps));
-  if (!(sigma > 0) || !std::isfinite(sigma)) p.push_back("sigma must be > 0, got " + std::to_string(sigma));
+  if (!(sigma > 0) || !std::isfinite(sigma)) p.push_back("sigma must be > 0, got " + format_number(sigma));
   if (!(temperature > 0) || !std::isfinite(temperature))
     p.push_back("temperature must be > 0, got " + std::to_string(temperature));
   return p;

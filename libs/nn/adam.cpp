@@ -1,4 +1,5 @@
 #include "nn/adam.h"
+#include "core/format.h"
 
 #include <cassert>
 #include <cmath>
@@ -15,7 +16,7 @@ Status AdamOptions::validate() const {
     if (!problems.empty()) problems += "; ";
     problems += p;
   };
-  if (!(lr > 0.0 && std::isfinite(lr))) add("lr = " + std::to_string(lr) + " must be in (0, inf)");
+  if (!(lr > 0.0 && std::isfinite(lr))) add("lr = " + format_number(lr) + " must be in (0, inf)");
   if (!(beta1 >= 0.0 && beta1 < 1.0)) add("beta1 = " + std::to_string(beta1) + " must be in [0, 1)");
   if (!(beta2 >= 0.0 && beta2 < 1.0)) add("beta2 = " + std::to_string(beta2) + " must be in [0, 1)");
   if (!(eps > 0.0 && std::isfinite(eps))) add("eps = " + std::to_string(eps) + " must be in (0, inf)");

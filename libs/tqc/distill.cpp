@@ -1,4 +1,5 @@
 #include "tqc/distill.h"
+#include "core/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -14,7 +15,7 @@ std::vector<std::string> DistillOptions::validate() const {
   std::vector<std::string> p;
   if (epochs < 1) p.push_back("epochs must be >= 1, got " + std::to_string(epochs));
   if (batch_size < 1) p.push_back("batch_size must be >= 1, got " + std::to_string(batch_size));
-  if (!(lr > 0 && lr < 1)) p.push_back("lr must be in (0, 1), got " + std::to_string(lr));
+  if (!(lr > 0 && lr < 1)) p.push_back("lr must be in (0, 1), got " + format_number(lr));
   if (!(holdout > 0 && holdout < 1)) p.push_back("holdout must be in (0, 1), got " + std::to_string(holdout));
   if (holdout_block < 1) p.push_back("holdout_block must be >= 1, got " + std::to_string(holdout_block));
   return p;

@@ -1,4 +1,5 @@
 #include "tqc/options.h"
+#include "core/format.h"
 
 #include <cmath>
 
@@ -25,7 +26,7 @@ std::vector<std::string> TqcOptions::validate() const {
   for (int h : actor_hidden) at_least("actor_hidden sizes", h, 1);
   for (int h : critic_hidden) at_least("critic_hidden sizes", h, 1);
   for (auto [name, lr] : {std::pair{"actor_lr", actor_lr}, {"critic_lr", critic_lr}, {"alpha_lr", alpha_lr}})
-    if (!(lr > 0.0f) || !std::isfinite(lr)) p.push_back(std::string(name) + " must be > 0, got " + std::to_string(lr));
+    if (!(lr > 0.0f) || !std::isfinite(lr)) p.push_back(std::string(name) + " must be > 0, got " + format_number(lr));
   in_open_unit("gamma", gamma, false);
   in_open_unit("tau", tau, true);
   if (!(initial_alpha > 0.0f) || !std::isfinite(initial_alpha))

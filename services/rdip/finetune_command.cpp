@@ -1,4 +1,5 @@
 #include "finetune_command.h"
+#include "core/format.h"
 
 #include <algorithm>
 #include <atomic>
@@ -94,13 +95,13 @@ int run_finetune(const FinetuneArgs& a) {
     if (!save_run_options(a)) return report_error(kWho, "could not write " + args_path(a)), kOutputFailed;
   }
   const std::string method = a.method == "apg" ? "analytic gradient" + (a.adjoint_clip > 0 ? " (adjoint clip " + std::to_string(a.adjoint_clip) + ")" : std::string())
-                                               : std::to_string(a.es.pairs) + " pairs, sigma " + std::to_string(a.es.sigma);
+                                               : std::to_string(a.es.pairs) + " pairs, sigma " + format_number(a.es.sigma);
   std::printf("rdip finetune %s: %s, lr %g, anchor %g, %d episodes of %d steps (%g at rest, %g near the target%s%s%s), %s; "
               "validation %.1f on %d episodes%s\n",
               a.policy.c_str(), method.c_str(), a.es.lr, a.es.anchor_decay, a.episodes, a.episode_steps,
               a.at_equilibrium, a.at_target, a.path.encoders ? (std::string(", encoders, rates by the ") + env::rate_estimate_name(train.env.encoders.rates)).c_str() : "",
               a.path.latency_ms ? (", latency " + std::to_string(a.path.latency_ms) + " ms").c_str() : "",
-              a.param_spread > 0 ? (", parameters +-" + std::to_string(a.param_spread)).c_str() : "",
+              a.param_spread > 0 ? (", parameters +-" + format_number(a.param_spread)).c_str() : "",
               a.lqr_catch ? "deployed (--lqr-catch)" : "the policy alone", best, a.validate_episodes,
               a.path.encoders || a.path.latency_ms ? " (on the same sensing path, Table 2)" : "");
   std::fflush(stdout);

@@ -1,4 +1,5 @@
 #include "finetune_shac.h"
+#include "core/format.h"
 
 #include <cstdio>
 #include <fstream>
@@ -70,7 +71,7 @@ int run_finetune_shac(const FinetuneArgs& a) {
   std::printf("%s %s: %d episodes of %d steps (%g at rest, %g near the target%s), windows of %d steps, gamma %g; "
               "%d critic-only iterations, then %d with the actor at lr %g (critic %g); validation %.1f on %d episodes\n",
               kWho, a.policy.c_str(), a.episodes, a.episode_steps, a.at_equilibrium, a.at_target,
-              a.param_spread > 0 ? (", parameters +-" + std::to_string(a.param_spread)).c_str() : "", a.window, a.gamma,
+              a.param_spread > 0 ? (", parameters +-" + format_number(a.param_spread)).c_str() : "", a.window, a.gamma,
               a.warmup, a.iterations, a.actor_lr, a.critic_lr, best, a.validate_episodes);
   std::fflush(stdout);
   StopFlag stop;

@@ -1,4 +1,5 @@
 #include "monitor_command.h"
+#include "core/format.h"
 
 #include <unistd.h>
 
@@ -115,7 +116,7 @@ int run_monitor(MonitorArgs a) {
     std::fputs(PlaneMonitor::view(r).c_str(), stdout);
     if (csv) csv << PlaneMonitor::csv_rows(since(t0), r);
     if (r.empty()) {
-      report_error(kWho, "nothing heard within " + std::to_string(a.wait_s) + " s on domain " + std::to_string(a.bus.domain_id));
+      report_error(kWho, "nothing heard within " + format_number(a.wait_s) + " s on domain " + std::to_string(a.bus.domain_id));
       return kSimulationFailed;
     }
     return kOk;
