@@ -130,6 +130,25 @@ TEST(MakePolicyCli, RunsEveryStageAndWritesThePolicyItsReportAndItsLog) {
   fs::remove_all(parts);
 }
 
+// A budget smaller than the stages would take: the TQC stage ends on the clock (its share of
+// the budget), the later stages run in what is left, and the best candidate is written with its
+// report all the same, exit 4 (below the bar).
+TEST(MakePolicyCli, TheBudgetCutsTheTqcStageAndTheBestIsWritten) {
+  const std::string out = fresh("make_policy_budget");
+  auto argv = with(with(tiny(out), "--tqc-steps", "8000000"), "--candidate-every", "2000");
+  argv = with(argv, "--budget", "25s");
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = run_command(argv);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(r.exit_code, 4) << r.out << r.err;
+  EXPECT_NE(r.out.find("tqc: done (the budget's share for it was spent)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("report: "), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(out + "/policy.rdpol"));
+  EXPECT_TRUE(fs::exists(out + "/report/deployed/report.json"));
+  EXPECT_LT(took, 120) << "the budget was 25 s";  // bounded: the plan, not the 8 M transitions
+  fs::remove_all(out);
+}
+
 TEST(MakePolicyCli, BadInputIsOneLineBeforeAnythingIsWritten) {
   const std::string out = fresh("make_policy_bad");
   const std::string yaml = fs::path(testing::TempDir()) / "make_policy_bad.yaml";
