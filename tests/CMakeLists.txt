@@ -115,3 +115,9 @@ add_dependencies(finetune_cli_test rdip)
 rdip_add_test(make_policy_cli_test SOURCES make_policy_cli_test.cpp LIBS rdip::test_util rdip_rt_test_util TIMEOUT 600)
 target_compile_definitions(make_policy_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
 add_dependencies(make_policy_cli_test rdip)
+
+# The layering's walls (issue 25): no library includes a service, only libs/bus and libs/cyclone
+# see DDS, no service includes another's files (scripts/check_walls.sh), on the tree and on a
+# copy with a deliberate violation of each kind.
+add_test(NAME WallsCheck COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/walls_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(WallsCheck PROPERTIES TIMEOUT 120)
