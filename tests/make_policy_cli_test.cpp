@@ -113,7 +113,11 @@ TEST(MakePolicyCli, RunsEveryStageAndWritesThePolicyItsReportAndItsLog) {
     EXPECT_EQ(p.stop(30), 0) << p.out() << p.err();
     EXPECT_NE(p.out().find("stopped; continue with: rdip make-policy --resume --out " + parts), std::string::npos) << p.out();
   }
-  EXPECT_NE(read_file(parts + "/recipe.state").find("stage dagger"), std::string::npos);
+  // Inside DAgger (or, on a machine fast enough to finish its three tiny rounds before the
+  // signal lands, inside ES): a stage in the middle, not between runs.
+  const std::string stopped_at = read_file(parts + "/recipe.state");
+  EXPECT_TRUE(stopped_at.find("stage dagger") != std::string::npos || stopped_at.find("stage es") != std::string::npos)
+      << stopped_at;
   auto resume = tiny(parts, {"--resume", "--threads", "1"});
   const auto resumed = run_command(resume);
   ASSERT_EQ(resumed.exit_code, 4) << resumed.out << resumed.err;
