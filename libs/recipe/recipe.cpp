@@ -63,6 +63,8 @@ env::EnvOptions training_env(const RecipeOptions& o, std::uint64_t seed) {
 
 Status Context::save() {
   state.elapsed_s = elapsed();
+  if (static_cast<int>(stage) < kStages)
+    state.stage_s[static_cast<std::size_t>(stage)] = stage_spent_before + (state.elapsed_s - stage_began);
   if (auto s = write_text_atomically(path(kCandidatesFile), candidates_csv(candidates)); !s) return s;
   return write_text_atomically(path(kStateFile), state.text());
 }
@@ -158,7 +160,8 @@ Result<RunSummary> run(const RecipeOptions& options, bool resume, const std::ato
   auto say = [&](const std::string& line) {
     if (log) log(line);
   };
-  Context c{options, state, candidates, stop, on_progress, say, state.elapsed_s, std::chrono::steady_clock::now(), 0, {}, {}};
+  Context c{options, state, candidates, stop, on_progress, say, state.elapsed_s, std::chrono::steady_clock::now(), 0, {}, {}, state.stage, 0, 0};
+  c.stage_began = state.elapsed_s, c.stage_spent_before = state.stage_s[std::min<std::size_t>(static_cast<std::size_t>(state.stage), kStages - 1)];
   if (auto s = c.save(); !s) return Error{s.message()};
   say(std::string(resume ? "resumed" : "started") + ": " + options.params_source + ", seed " + std::to_string(options.seed) +
       ", budget " + format_number(options.budget_s / 60, 4) + " min, at stage " + stage_name(state.stage));
@@ -167,8 +170,15 @@ Result<RunSummary> run(const RecipeOptions& options, bool resume, const std::ato
     c.deadline_s = stage_deadline(at, options);
     say(std::string("stage ") + stage_name(at) + ": to end by " + format_number(c.deadline_s / 60, 4) + " min into the run (budget " +
         format_number(options.budget_s / 60, 4) + " min)");
+    const double began = c.elapsed(), spent_before = state.stage_s[static_cast<std::size_t>(at)];
+    // The stage's own save()s carry its time so far (Context::save adds the current stage's).
+    c.stage_began = began, c.stage_spent_before = spent_before, c.stage = at;
     Status s = at == Stage::kTqc ? run_tqc(c) : at == Stage::kDagger ? run_dagger(c) : run_es(c);
+    state.stage_s[static_cast<std::size_t>(at)] = spent_before + (c.elapsed() - began);
     if (!s) return Error{s.message()};
+    if (state.stage != at)
+      say(std::string(stage_name(at)) + ": " + format_number(state.stage_s[static_cast<std::size_t>(at)] / 60, 4) +
+          " min in all");
     if (state.stage == at && !stop.load()) return Error{std::string(stage_name(at)) + ": ended without finishing"};
     if (c.elapsed() >= options.budget_s) state.budget_spent = true;
   }
@@ -183,8 +193,18 @@ Result<RunSummary> run(const RecipeOptions& options, bool resume, const std::ato
   const Candidate* best = c.best();
   if (!best) return Error{"no candidate was made"};
   sum.best = *best;
+  const double report_began = c.elapsed();
+  c.stage_began = report_began, c.stage_spent_before = state.stage_s[static_cast<std::size_t>(Stage::kReport)];
+  c.stage = Stage::kReport;
   auto report = write_report(c, *best);
   if (!report) return Error{"report: " + report.message()};
+  std::string shares;
+  if (auto s = c.save(); !s) return Error{s.message()};  // the report's time into stage_s
+  for (int k = 0; k < kStages; ++k)
+    shares += std::string(k ? ", " : "") + stage_name(static_cast<Stage>(k)) + " " +
+              format_number(state.stage_s[static_cast<std::size_t>(k)] / 60, 3) + " min (" +
+              format_number(100 * state.stage_s[static_cast<std::size_t>(k)] / std::max(1e-9, c.elapsed()), 2) + " %)";
+  say("time: " + shares + " of " + format_number(c.elapsed() / 60, 4) + " min");
   sum.report = *report;
   sum.meets_bar = report->score.meets(options.bar);
   sum.budget_spent = state.budget_spent;

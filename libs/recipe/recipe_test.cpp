@@ -84,6 +84,10 @@ TEST(RecipeState, ReadsBackWhatItWrites) {
   auto back = RecipeState::parse(s.text(), "x");
   ASSERT_TRUE(back) << back.message();
   EXPECT_EQ(back->text(), s.text());
+  // A state from before the stages' times were kept: its time is its stage's.
+  auto old = RecipeState::parse("stage tqc\nelapsed_s 100\nstopped_by \n", "x");
+  ASSERT_TRUE(old) << old.message();
+  EXPECT_EQ(old->stage_s[0], 100);
   auto bad = RecipeState::parse("stage dagger\nrounds 3\n", "run/recipe.state");
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.message().find("run/recipe.state: rounds: unknown key"), std::string::npos) << bad.message();
@@ -220,6 +224,8 @@ TEST(Recipe, GoesThroughTheStagesAndAResumeIsTheUninterruptedRun) {
                         "dagger/labels-02-2.bin", "es/part-1.es"})
     EXPECT_TRUE(fs::exists(whole + "/" + f)) << f;
   EXPECT_EQ(r->report.alone.robustness.size(), 6u);
+  EXPECT_NE(log.find("time: tqc "), std::string::npos) << log;  // each stage's share of the run
+  EXPECT_NE(slurp(whole + "/recipe.state").find("seconds_dagger "), std::string::npos);
 
   const std::string parts = fresh_dir("parts");
   std::atomic<bool> stop{false};

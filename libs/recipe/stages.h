@@ -48,6 +48,10 @@ struct Context {
   // candidate) keeps the stage's last figures.
   void progress(Progress p);
   Progress last{};  // the stage's last progress
+  // The stage running, when it began (the run's elapsed time) and its time before this session:
+  // save() keeps state.stage_s[stage] current.
+  Stage stage = Stage::kTqc;
+  double stage_began = 0, stage_spent_before = 0;
 };
 
 // The environment every stage trains in, on the plant's parameters: the recipe's observation

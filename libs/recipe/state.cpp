@@ -44,15 +44,15 @@ std::string RecipeState::text() const {
       << "teacher " << teacher << "\n"
       << "dagger_rounds " << dagger_rounds << "\n"
       << "es_part " << es_part << "\n"
-      << "budget_spent " << (budget_spent ? 1 : 0) << "\n"
-      << "stopped_by " << stopped_by << "\n";
+      << "budget_spent " << (budget_spent ? 1 : 0) << "\n";
+  for (int k = 0; k < kStages; ++k) out << "seconds_" << kStageNames[static_cast<std::size_t>(k)] << " " << number(stage_s[static_cast<std::size_t>(k)]) << "\n";
   return out.str();
 }
 
 Result<RecipeState> RecipeState::parse(const std::string& text, const std::string& source) {
   RecipeState s;
   std::istringstream in(text);
-  bool has_stage = false;
+  bool has_stage = false, has_seconds = false;
   for (std::string line; std::getline(in, line);) {
     if (line.empty()) continue;
     const std::size_t space = line.find(' ');
@@ -66,8 +66,17 @@ Result<RecipeState> RecipeState::parse(const std::string& text, const std::strin
       has_stage = true;
     } else if (key == "teacher") {
       s.teacher = value;
-    } else if (key == "stopped_by") {
-      s.stopped_by = value;
+    } else if (key == "stopped_by") {  // written before stage_s (never set): ignored
+    } else if (key.rfind("seconds_", 0) == 0) {
+      bool known = false;
+      for (int k = 0; k < kStages; ++k)
+        if (key == std::string("seconds_") + kStageNames[static_cast<std::size_t>(k)]) {
+          auto v = number_field(value, where);
+          if (!v) return Error{v.message()};
+          s.stage_s[static_cast<std::size_t>(k)] = *v;
+          known = has_seconds = true;
+        }
+      if (!known) return Error{where + ": unknown key"};
     } else if (key == "elapsed_s" || key == "dagger_rounds" || key == "es_part" || key == "budget_spent") {
       auto v = number_field(value, where);
       if (!v) return Error{v.message()};
@@ -80,6 +89,8 @@ Result<RecipeState> RecipeState::parse(const std::string& text, const std::strin
     }
   }
   if (!has_stage) return Error{source + ": no stage"};
+  if (!has_seconds && s.stage != Stage::kDone && static_cast<int>(s.stage) < kStages)
+    s.stage_s[static_cast<std::size_t>(s.stage)] = s.elapsed_s;
   return s;
 }
 

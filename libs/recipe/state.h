@@ -5,6 +5,7 @@
 // state that points past them, so that a stop at any moment resumes to the same result.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -24,8 +25,10 @@ struct RecipeState {
   std::string teacher;           // the DAgger stage's teacher (a file in the run directory)
   int dagger_rounds = 0;         // DAgger rounds done
   int es_part = 0;               // ES parts done (0, 1: nominal done, 2: with spread done)
-  bool budget_spent = false;     // a stage was cut by the budget
-  std::string stopped_by;        // why the last stage ended early: "" or the reason
+  bool budget_spent = false;     // the whole budget was spent
+  // Each stage's wall time so far, over every session (tqc, dagger, es, report): its share of the
+  // run's time. A state written before they were kept gives its elapsed time to its stage.
+  std::array<double, kStages> stage_s{};
 
   std::string text() const;  // "key value" lines
   static Result<RecipeState> parse(const std::string& text, const std::string& source);
