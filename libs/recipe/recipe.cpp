@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <optional>
 #include <tuple>
 
@@ -36,9 +34,9 @@ std::string plant_text(const RecipeOptions& o) {
 }
 
 Result<std::string> read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{"cannot read " + path};
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto bytes = read_file(path);  // core/binary_io.h
+  if (!bytes) return Error{bytes.message()};
+  return std::string(bytes->begin(), bytes->end());
 }
 
 }  // namespace
@@ -83,7 +81,7 @@ Result<Candidate> Context::add_candidate(const std::string& stage, std::int64_t 
   if (!replaced) candidates.push_back(k);
   // One order whatever the order they were made in (learners side by side): by stage, then
   // transitions or round, then learner; the best of equals is then the same in every run.
-  auto rank = [](const Candidate& x) { return x.stage.rfind("tqc", 0) == 0 ? 0 : x.stage == "dagger" ? 1 : 2; };
+  auto rank = [](const Candidate& x) { return from_tqc(x) ? 0 : x.stage == "dagger" ? 1 : 2; };
   std::stable_sort(candidates.begin(), candidates.end(), [&](const Candidate& a, const Candidate& b) {
     return std::make_tuple(rank(a), a.id, a.stage) < std::make_tuple(rank(b), b.id, b.stage);
   });

@@ -42,6 +42,9 @@ struct Candidate {
   Score score;
 };
 
+// A TQC learner's candidate: stage "tqc" (the first learner) or "tqc-K".
+inline bool from_tqc(const Candidate& c) { return c.stage == "tqc" || c.stage.rfind("tqc-", 0) == 0; }
+
 std::string candidates_csv(const std::vector<Candidate>& c);
 Result<std::vector<Candidate>> parse_candidates(const std::string& text, const std::string& source);
 

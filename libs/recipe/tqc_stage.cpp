@@ -21,9 +21,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Learner k's candidates are stage "tqc" (k = 0) or "tqc-K"; its run is in out_dir/tqc or tqc-K.
+// Learner k's candidates are stage "tqc" (k = 0) or "tqc-K" (from_tqc); its run is in out_dir/tqc or tqc-K.
 std::string learner_name(int k) { return k == 0 ? "tqc" : "tqc-" + std::to_string(k); }
-bool is_tqc(const Candidate& c) { return c.stage == "tqc" || c.stage.rfind("tqc-", 0) == 0; }
 
 // The first transition count at which a candidate met the teacher's bar (0: none yet). With
 // several learners the stage ends there: every learner runs to it, and their candidates after
@@ -31,7 +30,7 @@ bool is_tqc(const Candidate& c) { return c.stage == "tqc" || c.stage.rfind("tqc-
 std::int64_t teacher_step(const std::vector<Candidate>& cs, const TqcStage& t) {
   std::int64_t x = 0;
   for (const Candidate& c : cs)
-    if (is_tqc(c) && c.score.teacher_shortfall(t.teacher_cell, t.teacher_reward) == 0 && (x == 0 || c.id < x)) x = c.id;
+    if (from_tqc(c) && c.score.teacher_shortfall(t.teacher_cell, t.teacher_reward) == 0 && (x == 0 || c.id < x)) x = c.id;
   return x;
 }
 
@@ -40,7 +39,7 @@ std::int64_t teacher_step(const std::vector<Candidate>& cs, const TqcStage& t) {
 const Candidate* best_teacher(const std::vector<Candidate>& cs, const TqcStage& t, std::int64_t up_to) {
   const Candidate* best = nullptr;
   for (const Candidate& c : cs) {
-    if (!is_tqc(c) || (up_to > 0 && c.id > up_to)) continue;
+    if (!from_tqc(c) || (up_to > 0 && c.id > up_to)) continue;
     if (!best) {
       best = &c;
       continue;
@@ -186,7 +185,7 @@ Status run_tqc(Context& c) {
     return c.save();  // stopped: resumed later from the trainers' checkpoints
   if (found > 0)  // past the teacher's step: which learner got how far depends on timing
     c.candidates.erase(std::remove_if(c.candidates.begin(), c.candidates.end(),
-                                      [&](const Candidate& x) { return is_tqc(x) && x.id > found; }),
+                                      [&](const Candidate& x) { return from_tqc(x) && x.id > found; }),
                        c.candidates.end());
   if (!best_teacher(c.candidates, t, found)) {
     // The budget cut it before its first candidate: the first learner's policy as it stands
