@@ -153,6 +153,49 @@ TEST(MakePolicyCli, TheBudgetCutsTheTqcStageAndTheBestIsWritten) {
   fs::remove_all(out);
 }
 
+// The TQC stage on the training plane (--workers): the buffer, the learner and a worker as
+// processes over DDS (domain 201, this test's own), the learner's candidates scored as they
+// appear, the later stages as without it; stopped in the TQC stage and resumed from the plane's
+// checkpoint (not bit-exact: the workers run asynchronously), it makes every candidate once.
+TEST(MakePolicyCli, TheTqcStageRunsOnTheTrainingPlane) {
+  const std::string out = fresh("make_policy_plane");
+  auto argv = with(with(tiny(out, {"--workers", "1", "--domain", "201"}), "--tqc-steps", "20000"), "--candidate-every",
+                   "10000");
+  argv = with(with(with(argv, "--dagger-rounds", "1"), "--es-iterations", "0"), "--es-spread-iterations", "0");
+  {
+    test::Process p(argv);
+    ASSERT_TRUE(p.started());
+    // Stopped once the first candidate is scored (the learner past 10 000 transitions).
+    ASSERT_TRUE(test::eventually([&] { return split_lines(read_file(out + "/candidates.csv")).size() >= 2; },
+                                 std::chrono::seconds(240), std::chrono::milliseconds(50)))
+        << p.out() << p.err();
+    EXPECT_EQ(p.stop(120), 0) << p.out() << p.err();
+    EXPECT_NE(p.out().find("training plane: buffer, learner and 1 workers on domain 201"), std::string::npos) << p.out();
+  }
+  EXPECT_NE(read_file(out + "/recipe.state").find("stage tqc"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out + "/tqc/agent.ckpt"));
+  EXPECT_TRUE(fs::exists(out + "/tqc/logs/learner.log"));
+  EXPECT_TRUE(fs::exists(out + "/tqc/candidates/candidate-00000010000.rdpol"));
+  auto resume = argv;
+  resume.push_back("--resume");
+  const auto r = run_command(with(resume, "--candidate-every", "5000"));
+  ASSERT_EQ(r.exit_code, 2) << r.out << r.err;  // another option than the run's: refused, naming it
+  EXPECT_NE(r.err.find("'--candidate-every 10000'"), std::string::npos) << r.err;
+  const auto resumed = run_command(resume);
+  ASSERT_EQ(resumed.exit_code, 4) << resumed.out << resumed.err;
+  EXPECT_NE(resumed.out.find("resumed"), std::string::npos);
+  // The plane's two candidates, each once, then the DAgger student and the two ES parts.
+  std::vector<std::string> rows = split_lines(read_file(out + "/candidates.csv"));
+  ASSERT_EQ(rows.size(), 1u + 2 + 1 + 2) << read_file(out + "/candidates.csv");
+  for (int k = 1; k <= 2; ++k)
+    EXPECT_EQ(rows[static_cast<std::size_t>(k)].rfind("tqc," + std::to_string(10000 * k) + ",tqc/candidate-", 0), 0u)
+        << rows[static_cast<std::size_t>(k)];
+  EXPECT_EQ(rows[3].rfind("dagger,", 0), 0u) << rows[3];
+  EXPECT_EQ(rows[5].rfind("es,1,", 0), 0u) << rows[5];
+  EXPECT_TRUE(fs::exists(out + "/report/deployed/report.json"));
+  fs::remove_all(out);
+}
+
 TEST(MakePolicyCli, BadInputIsOneLineBeforeAnythingIsWritten) {
   const std::string out = fresh("make_policy_bad");
   const std::string yaml = fs::path(testing::TempDir()) / "make_policy_bad.yaml";
@@ -173,7 +216,12 @@ TEST(MakePolicyCli, BadInputIsOneLineBeforeAnythingIsWritten) {
                                           {{"--init-from", yaml}, "--init-from: "},
                                           {{"--identify-report", "/nonexistent.json"}, "--identify-report: cannot read"},
                                           {{"--identify-report", yaml}, "--identify-report: "},
-                                          {{"--resume"}, "holds no make-policy run"}}) {
+                                          {{"--resume"}, "holds no make-policy run"},
+                                          {{"--domain", "5"}, "--domain takes effect only with --workers"},
+                                          {{"--workers", "1"}, "must be more than its learning starts (10000)"},
+                                          {{"--workers", "300"}, "--workers"},
+                                          {{"--workers", "1", "--tqc-learners", "2"}, "--tqc-learners 2 takes effect only without --workers"},
+                                          {{"--workers", "1", "--domain", "300"}, "--domain: must be in [0, 232], got 300"}}) {
     std::vector<std::string> argv = tiny(out);
     for (std::size_t i = 0; i < c.extra.size(); i += 2)
       argv = i + 1 < c.extra.size() ? with(argv, c.extra[i], c.extra[i + 1]) : tiny(out, {c.extra[i]});

@@ -110,7 +110,7 @@ void Context::progress(Progress p) {
 
 Result<RunSummary> run(const RecipeOptions& options, bool resume, const std::atomic<bool>& stop,
                        const std::function<void(const Progress&)>& on_progress,
-                       const std::function<void(const std::string&)>& log) {
+                       const std::function<void(const std::string&)>& log, const TqcRunner& tqc_runner) {
   if (auto p = options.validate(); !p.empty()) return Error{join_problems(p)};
   std::optional<policy::Policy> init;
   if (!options.init_from.empty() && !resume) {
@@ -158,7 +158,7 @@ Result<RunSummary> run(const RecipeOptions& options, bool resume, const std::ato
   auto say = [&](const std::string& line) {
     if (log) log(line);
   };
-  Context c{options, state, candidates, stop, on_progress, say, state.elapsed_s, std::chrono::steady_clock::now(), 0, {}, {}, state.stage, 0, 0};
+  Context c{options, state, candidates, stop, on_progress, say, state.elapsed_s, std::chrono::steady_clock::now(), 0, {}, {}, state.stage, 0, 0, tqc_runner};
   c.stage_began = state.elapsed_s, c.stage_spent_before = state.stage_s[std::min<std::size_t>(static_cast<std::size_t>(state.stage), kStages - 1)];
   if (auto s = c.save(); !s) return Error{s.message()};
   say(std::string(resume ? "resumed" : "started") + ": " + options.params_source + ", seed " + std::to_string(options.seed) +

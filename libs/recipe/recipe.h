@@ -26,6 +26,7 @@
 #include "recipe/options.h"
 #include "recipe/report.h"
 #include "recipe/state.h"
+#include "recipe/tqc_runner.h"
 
 namespace rdip::recipe {
 
@@ -57,9 +58,10 @@ Result<policy::Policy> load_start_policy(const std::string& path);
 
 // Errors: invalid options (every problem), a directory that is not empty (new) or holds no run
 // or another plant's parameters (resume; the caller compares its other options, e.g. with
-// saved_options), a stage that failed (its message); a stop is no error.
+// saved_options), a stage that failed (its message); a stop is no error. `tqc_runner` runs the
+// TQC stage's learner (recipe/tqc_runner.h; empty: in this process).
 Result<RunSummary> run(const RecipeOptions& options, bool resume, const std::atomic<bool>& stop,
                        const std::function<void(const Progress&)>& on_progress = {},
-                       const std::function<void(const std::string&)>& log = {});
+                       const std::function<void(const std::string&)>& log = {}, const TqcRunner& tqc_runner = {});
 
 }  // namespace rdip::recipe

@@ -14,6 +14,7 @@
 #include "env/options.h"
 #include "policy/policy.h"
 #include "recipe/recipe.h"
+#include "recipe/tqc_runner.h"
 
 namespace rdip::recipe {
 
@@ -52,6 +53,7 @@ struct Context {
   // save() keeps state.stage_s[stage] current.
   Stage stage = Stage::kTqc;
   double stage_began = 0, stage_spent_before = 0;
+  TqcRunner tqc_runner;  // empty: run_tqc_locally
 };
 
 // The environment every stage trains in, on the plant's parameters: the recipe's observation

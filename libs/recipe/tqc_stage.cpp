@@ -13,6 +13,7 @@
 
 #include "core/format.h"
 #include "recipe/stages.h"
+#include "recipe/tqc_runner.h"
 #include "trainer/local_trainer.h"
 
 namespace rdip::recipe {
@@ -51,30 +52,7 @@ const Candidate* best_teacher(const std::vector<Candidate>& cs, const TqcStage& 
   return best;
 }
 
-trainer::TrainConfig tqc_config(const Context& c, int k) {
-  const TqcStage& t = c.o.tqc;
-  trainer::TrainConfig cfg;
-  const std::uint64_t seed = c.o.seed + 1000 * static_cast<std::uint64_t>(k);
-  cfg.env = training_env(c.o, seed);
-  cfg.env.start.at_equilibrium = t.start_at_equilibrium;
-  cfg.env.start.at_target = t.start_at_target;
-  cfg.env.episode_steps = t.episode_steps;
-  cfg.tqc.seed = seed;
-  cfg.num_envs = t.envs;
-  cfg.total_steps = t.steps;
-  cfg.learning_starts = t.learning_starts;
-  cfg.updates_per_step = t.updates_per_step;
-  cfg.replay_capacity = t.buffer;
-  cfg.run_dir = c.path(learner_name(k));
-  cfg.lqr_catch = true;
-  cfg.catch_options.catch_level = t.catch_level;
-  cfg.catch_options.lqr_model = c.o.params;
-  cfg.keep_policies = false;  // the candidates are the stage's kept policies
-  cfg.checkpoint_every_s = t.checkpoint_every_s;
-  cfg.progress_every_s = 5;
-  cfg.candidate_every = t.candidate_every;
-  return cfg;
-}
+trainer::TrainConfig tqc_config(const Context& c, int k) { return tqc_stage_config(c.o, k, c.path(learner_name(k))); }
 
 struct LearnerEnd {
   Status status;
@@ -103,15 +81,12 @@ LearnerEnd run_learner(Context& c, int k, std::vector<std::atomic<std::int64_t>>
   // Stopped (or killed) before its first checkpoint: it starts again (its candidates are remade
   // the same and replace theirs).
   if (!resume) fs::remove_all(cfg.run_dir, ec);
-  auto created = trainer::LocalTrainer::create(cfg, resume);
-  if (!created) return end.status = Error{name + ": " + created.message()}, end;
-  trainer::LocalTrainer& tr = *created;
-  std::atomic<bool> running{true}, cut{false};
-  // Stops and the deadline reach the trainer within 0.1 s (it checks its flag every step).
+  std::atomic<bool> running{true}, halt{false}, cut{false};
+  // Stops and the deadline reach the runner within 0.1 s.
   std::thread watcher([&] {
     while (running.load()) {
-      if (c.stop.load()) tr.stop();
-      if (c.past_deadline()) cut = true, tr.stop();
+      if (c.stop.load()) halt = true;
+      if (c.past_deadline()) cut = true, halt = true;
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
   });
@@ -137,6 +112,14 @@ LearnerEnd run_learner(Context& c, int k, std::vector<std::atomic<std::int64_t>>
   };
   // A candidate that cannot be scored ends the run without a checkpoint: a resume makes it again.
   auto on_candidate = [&](const policy::Policy& policy, std::int64_t at, std::int64_t) -> Result<bool> {
+    {  // scored before (a runner that hands over again what it made before a stop): kept
+      std::lock_guard<std::mutex> lock(c.mutex);
+      for (const Candidate& x : c.candidates)
+        if (x.stage == name && x.id == at) {
+          const std::int64_t found = teacher_step(c.candidates, t);
+          return found > 0 && at >= found;
+        }
+    }
     policy::Policy copy = policy;
     char file[64];
     std::snprintf(file, sizeof file, "%s/candidate-%011lld.rdpol", name.c_str(), static_cast<long long>(at));
@@ -146,7 +129,8 @@ LearnerEnd run_learner(Context& c, int k, std::vector<std::atomic<std::int64_t>>
     const std::int64_t found = teacher_step(c.candidates, t);
     return found > 0 && at >= found;
   };
-  auto summary = tr.run(on_row, on_candidate);
+  const TqcRunner& runner = c.tqc_runner ? c.tqc_runner : TqcRunner(run_tqc_locally);
+  auto summary = runner(cfg, resume, on_row, on_candidate, halt);
   running = false;
   watcher.join();
   if (!summary) return end.status = Error{name + ": " + summary.message()}, end;
@@ -159,6 +143,31 @@ LearnerEnd run_learner(Context& c, int k, std::vector<std::atomic<std::int64_t>>
 }
 
 }  // namespace
+
+trainer::TrainConfig tqc_stage_config(const RecipeOptions& o, int k, const std::string& run_dir) {
+  const TqcStage& t = o.tqc;
+  trainer::TrainConfig cfg;
+  const std::uint64_t seed = o.seed + 1000 * static_cast<std::uint64_t>(k);
+  cfg.env = training_env(o, seed);
+  cfg.env.start.at_equilibrium = t.start_at_equilibrium;
+  cfg.env.start.at_target = t.start_at_target;
+  cfg.env.episode_steps = t.episode_steps;
+  cfg.tqc.seed = seed;
+  cfg.num_envs = t.envs;
+  cfg.total_steps = t.steps;
+  cfg.learning_starts = t.learning_starts;
+  cfg.updates_per_step = t.updates_per_step;
+  cfg.replay_capacity = t.buffer;
+  cfg.run_dir = run_dir;
+  cfg.lqr_catch = true;
+  cfg.catch_options.catch_level = t.catch_level;
+  cfg.catch_options.lqr_model = o.params;
+  cfg.keep_policies = false;  // the candidates are the stage's kept policies
+  cfg.checkpoint_every_s = t.checkpoint_every_s;
+  cfg.progress_every_s = 5;
+  cfg.candidate_every = t.candidate_every;
+  return cfg;
+}
 
 Status run_tqc(Context& c) {
   const TqcStage& t = c.o.tqc;

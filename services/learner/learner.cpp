@@ -43,6 +43,7 @@ std::vector<std::string> LearnerConfig::validate() const {
   if (!(metrics_every_s > 0)) p.push_back("metrics_every_s must be > 0");
   if (!(request_timeout_s > 0)) p.push_back("request_timeout_s must be > 0");
   if (total_steps < 0 || max_updates < 0) p.push_back("total_steps and max_updates must be >= 0");
+  if (candidate_every < 0) p.push_back("candidate_every must be >= 0, got " + std::to_string(candidate_every));
   if (name.empty() || name.size() > 63) p.push_back("name must have 1 to 63 characters");
   // They go into the exported policy, which a non-positive one would make unusable.
   if (!(rate_scale > 0 && std::isfinite(rate_scale))) p.push_back("rate_scale must be > 0, got " + format_number(rate_scale));
@@ -62,6 +63,7 @@ struct Learner::Impl {
   tqc::Agent agent;
   std::uint32_t version = 0;
   std::uint64_t request_seq = 0, heartbeats = 0, received = 0, refused = 0, inserted = 0, buffer_size = 0;
+  long long last_candidate = -1;  // the multiple of candidate_every last written (or found written)
   int outstanding = 0;
   double wall_before = 0;
   tqc::UpdateStats st;
@@ -95,7 +97,7 @@ struct Learner::Impl {
     return Status::Ok();
   }
 
-  std::string path(const char* name) const { return (fs::path(cfg.run_dir) / name).string(); }
+  std::string path(const std::string& name) const { return (fs::path(cfg.run_dir) / name).string(); }
 
   void credit(std::uint32_t n, bool reset) {
     idl::SampleRequest q;
@@ -128,6 +130,12 @@ struct Learner::Impl {
     w.put(wall);
     // The pair replaces the last one whole (tqc::save_checkpoint_pair): a crash keeps a pair.
     if (auto s = tqc::save_checkpoint_pair(agent, path("agent.ckpt"), path("learner.state"), w.bytes()); !s) return s;
+    if (!cfg.run_options.empty())
+      if (auto s = save_run_options(path("learner.args"), cfg.run_options); !s) return s;
+    return exported().save(path("policy.rdpol"));
+  }
+
+  policy::Policy exported() const {
     policy::PolicyInfo info;
     info.ep_encoding = cfg.ep_one_hot ? policy::EpEncoding::kOneHot : policy::EpEncoding::kScalar;
     info.rate_scale = cfg.rate_scale;
@@ -136,9 +144,27 @@ struct Learner::Impl {
     std::snprintf(notes, sizeof notes, "rdip training plane: %lld updates, policy version %u",
                   static_cast<long long>(agent.updates()), version);
     info.notes = notes;
-    if (!cfg.run_options.empty())
-      if (auto s = save_run_options(path("learner.args"), cfg.run_options); !s) return s;
-    return tqc::export_policy(agent, info).save(path("policy.rdpol"));
+    return tqc::export_policy(agent, info);
+  }
+
+  // The candidate of the last multiple of candidate_every that `inserted` reached, unless it
+  // was written before (LearnerConfig::candidate_every).
+  Status write_candidate() {
+    if (cfg.candidate_every <= 0 || inserted < static_cast<std::uint64_t>(cfg.candidate_every)) return {};
+    const auto at = static_cast<long long>(inserted / static_cast<std::uint64_t>(cfg.candidate_every)) * cfg.candidate_every;
+    if (at == last_candidate) return {};
+    last_candidate = at;
+    char name[64];
+    std::snprintf(name, sizeof name, "candidates/candidate-%011lld.rdpol", at);
+    std::error_code ec;
+    if (fs::exists(path(name), ec)) return {};
+    fs::create_directories(path("candidates"), ec);
+    if (ec) return Error{"cannot create " + path("candidates") + ": " + ec.message()};
+    const std::string tmp = path(name) + ".tmp";
+    if (auto s = exported().save(tmp); !s) return s;
+    fs::rename(tmp, path(name), ec);
+    if (ec) return Error{"cannot write " + path(name) + ": " + ec.message()};
+    return {};
   }
 
   Status load_state() {
@@ -274,6 +300,7 @@ Result<LearnerSummary> Learner::run() {
             " (--ep-encoding) and action size " + std::to_string(c.tqc.act_size));
       if (auto s = m.learn(sb); !s) return Error{s.message()};
       if (m.agent.updates() % c.publish_every == 0) m.publish_policy();
+      if (auto s = m.write_candidate(); !s) return fail_after_checkpoint("candidate: " + s.message());
       if (m.outstanding <= c.prefetch / 2) m.credit(static_cast<std::uint32_t>(c.prefetch - m.outstanding), false);
       done = (c.total_steps > 0 && m.inserted >= static_cast<std::uint64_t>(c.total_steps)) ||
              (c.max_updates > 0 && m.agent.updates() >= c.max_updates);

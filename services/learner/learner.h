@@ -11,7 +11,7 @@
 // and renamed, tqc::save_checkpoint_pair; one whose update counts disagree is refused on resume),
 // learner.args (the options that shape the run, run_options: a resume with other values is
 // refused, naming the option; a run without the file takes those given), policy.rdpol; written every
-// checkpoint_every_s and when stopped. Stops by itself once the buffer reports total_steps
+// checkpoint_every_s and when stopped; candidates/ (candidate_every). Stops by itself once the buffer reports total_steps
 // transitions inserted (0: never) or after max_updates (0: never).
 // Thread-safety: run() on one thread; stop() from any thread or a signal handler.
 #pragma once
@@ -42,6 +42,12 @@ struct LearnerConfig {
   double request_timeout_s = 2;
   std::int64_t total_steps = 0;  // stop once the buffer holds this many inserts; 0: never
   std::int64_t max_updates = 0;  // 0: never
+  // Every candidate_every transitions inserted (at the first batch at or past each multiple;
+  // 0: never) the policy is also written as run_dir/candidates/candidate-<multiple, 11
+  // digits>.rdpol, once per multiple (a file already there stays: a restart from an older
+  // checkpoint does not replace it), whole (renamed into place): rdip make-policy --workers
+  // scores them.
+  std::int64_t candidate_every = 0;
   // For the exported policy.rdpol (docs/policy_format.md).
   bool ep_one_hot = false;
   float rate_scale = 1.0f;
@@ -50,7 +56,7 @@ struct LearnerConfig {
   // learner.args, compared on resume. Empty: nothing saved or compared.
   std::vector<RunOption> run_options;
   std::string may_change = "only --total-steps, --max-updates, --checkpoint-every, --metrics-every, --publish-every, "
-                           "--prefetch, --name and the bus options may change";
+                           "--prefetch, --candidate-every, --name and the bus options may change";
 
   std::vector<std::string> validate() const;
 };

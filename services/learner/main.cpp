@@ -44,6 +44,9 @@ int main(int argc, char** argv) {
   app.add_option("--checkpoint-every", c.checkpoint_every_s, "Seconds between checkpoints")->capture_default_str()->check(positive());
   app.add_option("--metrics-every", c.metrics_every_s, "Seconds between metrics")->capture_default_str()->check(positive());
   app.add_option("--total-steps", c.total_steps, "Stop once the buffer has inserted this many transitions (0: never)")->capture_default_str()->check(whole_number());
+  app.add_option("--candidate-every", c.candidate_every,
+                 "Also write the policy as RUN_DIR/candidates/candidate-N.rdpol at every N transitions inserted (0: never)")
+      ->capture_default_str()->check(whole_number());
   app.add_option("--max-updates", c.max_updates, "Stop after this many updates (0: never)")->capture_default_str()->check(whole_number());
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "learner")) return *exit_status;
   if (const std::string p = cli::drop_problem(c.tqc.quantiles_to_drop, c.tqc.n_quantiles); !p.empty()) {
@@ -53,7 +56,7 @@ int main(int argc, char** argv) {
   // What shapes the run (learner.args): every option but those that may change on a resume.
   c.run_options = run_options_of(app, {"--run-dir", "--resume", "--name", "--domain", "--qos-file", "--participant-profile",
                                        "--discovery-server", "--publish-every", "--prefetch", "--checkpoint-every",
-                                       "--metrics-every", "--total-steps", "--max-updates"});
+                                       "--metrics-every", "--total-steps", "--max-updates", "--candidate-every"});
   for (RunOption& o : c.run_options)  // float options in a float's one spelling
     if (o.name == "--lr" || o.name == "--gamma" || o.name == "--tau" || o.name == "--rate-scale")
       o.value = canonical_float_value(o.value);

@@ -8,7 +8,7 @@ add_executable(rdip main.cpp sim_command.cpp train_command.cpp evaluate_command.
                     monitor.cpp monitor_command.cpp plane_launcher.cpp record_command.cpp
                     identify_command.cpp validate_command.cpp gnuplot.cpp export_onnx_command.cpp demos_command.cpp
                     distill_command.cpp finetune_command.cpp finetune_shac.cpp evaluation_files.cpp
-                    make_policy_command.cpp make_policy_view.cpp)
+                    make_policy_command.cpp make_policy_plane.cpp make_policy_view.cpp)
 target_include_directories(rdip PRIVATE ${PROJECT_SOURCE_DIR}/services)
 target_link_libraries(rdip PRIVATE rdip_cli_io rdip::model rdip::trainer rdip::eval CLI11::CLI11
                                    rdip::bus rdip::idl_train_fastdds rdip::idl_health_fastdds

@@ -15,6 +15,7 @@
 #include "core/run_options.h"
 #include "core/stop_signal.h"
 #include "evaluation_files.h"
+#include "make_policy_plane.h"
 #include "make_policy_view.h"
 #include "recipe/recipe.h"
 #include "recipe/spread.h"
@@ -33,6 +34,7 @@ struct MakePolicyArgs {
   std::string identify_report;
   std::string budget = "4h";
   bool resume = false;
+  PlaneTqcOptions plane;  // --workers: the TQC stage on the training plane
   std::vector<RunOption> run_options;  // what shapes the run (saved in OUT/make_policy.args)
 };
 
@@ -71,7 +73,7 @@ int check_run_options(const MakePolicyArgs& a) {
   const auto saved = load_run_options(args_path(a.o.out_dir));
   if (!saved) return report_error(kWho, "--resume: " + a.o.out_dir + " holds no make-policy run (no make_policy.args)"), kBadInput;
   if (const std::string d = run_options_difference(*saved, a.run_options, args_path(a.o.out_dir),
-                                                   "only --budget and --threads may change");
+                                                   "only --budget, --threads, --domain and --discovery-server may change");
       !d.empty())
     return report_error(kWho, d), kBadInput;
   return kOk;
@@ -98,6 +100,18 @@ int run_make_policy(MakePolicyArgs a) {
   if (auto p = a.o.validate(); !p.empty()) return report_error(kWho, join_problems(p)), kBadInput;
   if (!a.o.init_from.empty())
     if (auto p = recipe::load_start_policy(a.o.init_from); !p) return report_error(kWho, "--init-from: " + p.message()), kBadInput;
+  if (a.plane.workers > 0) {
+    if (a.o.tqc.learners > 1)
+      return report_error(kWho, "--tqc-learners " + std::to_string(a.o.tqc.learners) +
+                                    " takes effect only without --workers (the plane's pool is one learner)"),
+             kBadInput;
+    if (!a.o.init_from.empty())
+      return report_error(kWho, "--workers takes effect only without --init-from (it skips the TQC stage)"), kBadInput;
+    if (a.plane.domain < 0 || a.plane.domain > 232)
+      return report_error(kWho, "--domain: must be in [0, 232], got " + std::to_string(a.plane.domain)), kBadInput;
+    if (auto p = plane_problems(recipe::tqc_stage_config(a.o, 0, a.o.out_dir + "/tqc"), a.plane.workers); !p.empty())
+      return report_error(kWho, join_problems(p)), kBadInput;
+  }
   if (int s = check_run_options(a); s != kOk) return s;
   if (!a.resume && std::filesystem::exists(a.o.out_dir) && !std::filesystem::is_empty(a.o.out_dir))
     return report_error(kWho, "--out " + a.o.out_dir + " is not empty: give a new directory, or --resume the run in it"),
@@ -110,7 +124,9 @@ int run_make_policy(MakePolicyArgs a) {
   auto log = [&](const std::string& line) { view.log(line); };
   if (const std::string wide = recipe::wider_than(a.o.field_spread, a.o.dagger.spread); !wide.empty())
     log("parameter spread wider where " + a.identify_report + " says the fit was unsure: " + wide);
-  auto r = recipe::run(a.o, a.resume, stop.flag, [&](const recipe::Progress& p) { view.progress(p); }, log);
+  recipe::TqcRunner runner;
+  if (a.plane.workers > 0) runner = plane_tqc_runner(a.plane, log);
+  auto r = recipe::run(a.o, a.resume, stop.flag, [&](const recipe::Progress& p) { view.progress(p); }, log, runner);
   StopOnSignal<StopFlag>::detach();
   view.finish();
   if (!r) return report_error(kWho, r.message()), kRunFailed;
@@ -160,7 +176,14 @@ void add_make_policy_command(CLI::App& app, int& exit_code) {
       ->check(finite_at_least(1))->capture_default_str();
   c->add_option("--tqc-learners", o.tqc.learners, "TQC stage: learners side by side, each on its own seed and core")
       ->check(in_range(1, 16))->capture_default_str();
-  c->add_option("--envs", o.tqc.envs, "TQC stage: environments stepped together")->check(in_range(1, 4096))->capture_default_str();
+  c->add_option("--workers", a->plane.workers,
+                "TQC stage on the training plane: this many simulation workers, with the replay buffer and the learner, "
+                "as processes over DDS (0: in this process, bit-exact on --resume; the plane's resume is not)")
+      ->check(in_range(0, 256))->capture_default_str();
+  c->add_option("--domain", a->plane.domain, "With --workers: the DDS domain")->capture_default_str();
+  c->add_option("--discovery-server", a->plane.discovery_server,
+                "With --workers: a Fast DDS discovery server (host:port), for workers on other machines");
+  c->add_option("--envs", o.tqc.envs, "TQC stage: environments stepped together (with --workers, shared among the workers)")->check(in_range(1, 4096))->capture_default_str();
   c->add_option("--dagger-rounds", o.dagger.rounds, "DAgger stage: rounds")->check(in_range(0, 1000))->capture_default_str();
   c->add_option("--dagger-labels", o.dagger.labels, "DAgger stage: labels per round")->check(in_range(2, 1e8))->capture_default_str();
   c->add_option("--es-iterations", o.es.iterations, "ES stage: iterations on the parameters given")
@@ -176,7 +199,13 @@ void add_make_policy_command(CLI::App& app, int& exit_code) {
   c->add_option("--min-spread", o.bar.spread_cell, "Bar: the deployed controller's worst cell with parameters +-10 %")
       ->check(in_range(0, 1))->capture_default_str();
   c->callback([a, c, &exit_code] {
-    a->run_options = run_options_of(*c, {"--resume", "--out", "--budget", "--threads"});
+    for (const char* name : {"--domain", "--discovery-server"})
+      if (a->plane.workers == 0 && c->get_option(name)->count() > 0) {
+        report_error(kWho, std::string(name) + " takes effect only with --workers");
+        exit_code = kBadInput;
+        return;
+      }
+    a->run_options = run_options_of(*c, {"--resume", "--out", "--budget", "--threads", "--domain", "--discovery-server"});
     exit_code = run_make_policy(*a);
   });
 }

@@ -180,7 +180,13 @@ std::string progress_line(double wall, const std::vector<Report>& r, int workers
 
 }  // namespace
 
-int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
+int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, const PlaneHooks& hooks) {
+  const char* who = hooks.who.empty() ? kWho : hooks.who.c_str();
+  auto say = [&](const std::string& line) {
+    if (hooks.say) return hooks.say(line);
+    std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+  };
   const int obs = l.ep_encoding == "onehot" ? 13 : 10;
   std::vector<std::string> problems;
   if (l.workers < 1 || l.workers > 256) problems.push_back("--workers must be in [1, 256], got " + std::to_string(l.workers));
@@ -207,7 +213,7 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
                                  : "one that never checkpointed (no agent.ckpt): remove its files or choose another"));
   if (l.resume && !has_ckpt) problems.push_back("nothing to resume in '" + l.run_dir + "' (no agent.ckpt)");
   if (!problems.empty()) {
-    report_error(kWho, join_problems(problems));
+    report_error(who, join_problems(problems));
     return kBadInput;
   }
   // The plane's own participant first: a bus it cannot join writes nothing into the run directory.
@@ -217,14 +223,14 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
   mo.discovery_server = l.discovery_server;
   auto monitor = PlaneMonitor::create(mo);
   if (!monitor) {
-    report_error(kWho, monitor.message());
+    report_error(who, monitor.message());
     return kBadInput;
   }
   if (!before_start()) return kOutputFailed;
   std::error_code ec;
   fs::create_directories(p.logs, ec);
   if (ec) {
-    report_error(kWho, "cannot create '" + p.logs + "': " + ec.message());
+    report_error(who, "cannot create '" + p.logs + "': " + ec.message());
     return kOutputFailed;
   }
 
@@ -264,6 +270,7 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
                                       "--checkpoint-every", num(l.checkpoint_every), "--total-steps",
                                       std::to_string(l.steps)};
   if (l.resume) learner.push_back("--resume");
+  if (l.candidate_every > 0) learner.insert(learner.end(), {"--candidate-every", std::to_string(l.candidate_every)});
   p.children.push_back({Role::kLearner, "learner", with_bus(learner)});
   for (int k = 0; k < l.workers; ++k) {
     std::vector<std::string> w = {bins[2], "--index", std::to_string(k), "--envs", std::to_string(l.envs), "--seed",
@@ -281,6 +288,7 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
       w.insert(w.end(), {"--lqr-catch", "--catch-rule", k.rule == control::CatchRule::kLevel ? "level" : "box",
                          "--catch-angle", num(k.catch_angle), "--catch-rate", num(k.catch_rate), "--catch-level",
                          num(k.catch_level), "--catch-targets", join(l.catch_targets)});
+      if (!l.catch_params_path.empty()) w.insert(w.end(), {"--catch-params", l.catch_params_path});
     }
     if (l.encoders) w.push_back("--encoders");
     if (!l.rates.empty()) w.insert(w.end(), {"--rates", l.rates});
@@ -290,25 +298,27 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
   }
 
   g_stop.store(false);
-  std::signal(SIGINT, on_plane_signal);
-  std::signal(SIGTERM, on_plane_signal);
+  if (hooks.handle_signals) {
+    std::signal(SIGINT, on_plane_signal);
+    std::signal(SIGTERM, on_plane_signal);
+  }
   for (auto& c : p.children)
     if (!p.start(c)) {
-      report_error(kWho, "cannot start " + c.argv[0]);
+      report_error(who, "cannot start " + c.argv[0]);
       p.stop_all();
       return kOutputFailed;
     }
   p.write_pids();
-  std::printf("training plane: buffer, learner and %d workers on domain %d; logs in %s\n", l.workers, l.domain, p.logs.c_str());
-  std::fflush(stdout);
+  say("training plane: buffer, learner and " + std::to_string(l.workers) + " workers on domain " + std::to_string(l.domain) +
+      "; logs in " + p.logs);
 
   std::ofstream csv(fs::path(l.run_dir) / "plane_progress.csv", std::ios::app);
   if (csv.tellp() == 0) csv << PlaneMonitor::csv_header() << "\n";
   const auto t0 = clock::now();
-  auto last_progress = clock::now();
+  auto last_progress = clock::now(), last_poll = clock::now();
   int exit_code = kOk;
-  bool learner_done = false;
-  while (!g_stop.load() && !learner_done) {
+  bool learner_done = false, halted = false;
+  while (!g_stop.load() && !learner_done && !halted) {
     (*monitor)->poll(100);
     int status = 0;
     for (pid_t pid; (pid = ::waitpid(-1, &status, WNOHANG)) > 0;) {
@@ -320,14 +330,14 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
           if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
             learner_done = true;
           } else {
-            report_error(kWho, "the learner " + describe(status) + " (see " + p.log_of(c) + ")");
+            report_error(who, "the learner " + describe(status) + " (see " + p.log_of(c) + ")");
             exit_code = config_error ? kBadInput : kSimulationFailed;
           }
         } else if (config_error) {
-          report_error(kWho, c.name + " refused its configuration (see " + p.log_of(c) + ")");
+          report_error(who, c.name + " refused its configuration (see " + p.log_of(c) + ")");
           exit_code = kBadInput;
         } else if ((c.quick_failures = seconds_since(c.started) < 2 ? c.quick_failures + 1 : 0) >= 5) {
-          report_error(kWho, c.name + " died 5 times in a row within 2 s of starting: giving up (see " + p.log_of(c) + ")");
+          report_error(who, c.name + " died 5 times in a row within 2 s of starting: giving up (see " + p.log_of(c) + ")");
           exit_code = kSimulationFailed;
         } else {
           // A process killed by a signal could not delete its participant. rdip's profiles use no
@@ -337,32 +347,35 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
             Child clean{Role::kWorker, "shm_clean", {"/usr/bin/fastdds", "shm", "clean"}};
             if (const pid_t cp = spawn(clean, p.log_of(clean)); cp > 0) ::waitpid(cp, nullptr, 0);
           }
-          std::printf("%s %s: restarting it (restart %d)\n", c.name.c_str(), describe(status).c_str(), ++c.restarts);
-          std::fflush(stdout);
+          say(c.name + " " + describe(status) + ": restarting it (restart " + std::to_string(++c.restarts) + ")");
           if (!p.start(c)) exit_code = kOutputFailed;
           p.write_pids();
         }
       }
     }
     if (exit_code != kOk) break;
+    if (hooks.on_poll && seconds_since(last_poll) >= 0.5) {
+      last_poll = clock::now();
+      halted = !hooks.on_poll((*monitor)->reports());
+    }
     if (seconds_since(last_progress) >= l.progress_every) {
       last_progress = clock::now();
       const auto r = (*monitor)->reports();
-      std::printf("%s\n", progress_line(seconds_since(t0), r, l.workers).c_str());
-      std::fflush(stdout);
+      if (!hooks.on_poll) say(progress_line(seconds_since(t0), r, l.workers));
       csv << PlaneMonitor::csv_rows(seconds_since(t0), r) << std::flush;
     }
   }
-  std::printf("training plane: stopping (workers, then learner checkpoint, then buffer snapshot)\n");
-  std::fflush(stdout);
+  say("training plane: stopping (workers, then learner checkpoint, then buffer snapshot)");
   p.stop_all();
   p.write_pids();
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  if (hooks.handle_signals) {
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+  }
   (*monitor)->poll(10);
   const auto r = (*monitor)->reports();
-  std::printf("%s\n", progress_line(seconds_since(t0), r, l.workers).c_str());
-  if (exit_code != kOk) return exit_code;
+  say(progress_line(seconds_since(t0), r, l.workers));
+  if (exit_code != kOk || hooks.on_poll) return exit_code;
   if (learner_done) {
     std::printf("done: the learner reached %lld transitions; policy %s/policy.rdpol\n", static_cast<long long>(l.steps),
                 l.run_dir.c_str());

@@ -47,14 +47,30 @@ struct PlaneLaunch {
   control::PolicyControllerOptions catching;
   std::vector<int> catch_targets{0, 1, 2, 3};
   int episode_steps = 1000;
+  std::string catch_params_path;  // the catch's LQR designed on this YAML (empty: Table 2)
   std::string params_path;
   std::vector<std::string> sets;
+  std::int64_t candidate_every = 0;  // the learner's candidates (learner.h); 0: none
   double checkpoint_every = 300, progress_every = 10;
   int publish_every = 100;
 };
 
+struct Report;  // monitor.h
+
+// For a caller that drives the plane itself (rdip make-policy's TQC stage): where the plane's
+// messages go, what it is told about the plane's progress, and whether it owns the signals.
+struct PlaneHooks {
+  std::string who;                              // its errors' first word; empty: rdip train
+  std::function<void(const std::string&)> say;  // the plane's messages; empty: stdout
+  // Every ~0.5 s with the plane's latest reports, instead of the progress lines on stdout
+  // (plane_progress.csv is still written); false stops the plane as a signal does, and the run
+  // ends without the closing line (the caller says what happened).
+  std::function<bool(const std::vector<Report>&)> on_poll;
+  bool handle_signals = true;  // false: SIGINT/SIGTERM stay the caller's (its on_poll stops the plane)
+};
+
 // Runs the plane to the end or to a signal; returns the exit status (cli.h). `before_start` runs
 // once the launch is validated, before any directory is made or process started; false aborts.
-int run_plane(const PlaneLaunch& launch, const std::function<bool()>& before_start);
+int run_plane(const PlaneLaunch& launch, const std::function<bool()>& before_start, const PlaneHooks& hooks = {});
 
 }  // namespace rdip::cli

@@ -19,7 +19,7 @@ using Signals = rdip::StopOnSignal<rdip::sim_worker::SimWorker>;
 int main(int argc, char** argv) {
   using namespace rdip;
   sim_worker::WorkerConfig c;
-  std::string ep_encoding = "scalar", reward = "corrected", params_path;
+  std::string ep_encoding = "scalar", reward = "corrected", params_path, catch_params_path;
   std::vector<std::string> sets;
   CLI::App app{"rdip simulation worker: batched environments acting with the latest policy", "sim_worker"};
   app.set_config("--config", "", "TOML/INI file with any of these options");
@@ -59,6 +59,9 @@ int main(int argc, char** argv) {
   std::vector<CLI::Option*> catching = cli::add_catch_options(app, c.catch_options, "With --lqr-catch: ");
   catching.push_back(app.add_option("--catch-targets", c.catch_targets, "With --lqr-catch: the target EPs the catch acts for")
                          ->delimiter(',')->check(rdip::in_range(0, 3))->capture_default_str());
+  catching.push_back(app.add_option("--catch-params", catch_params_path,
+                                    "With --lqr-catch: the parameter YAML the catch's LQR is designed on (the controller's "
+                                    "--params; default Table 2)"));
   app.add_option("--max-steps", c.max_steps, "Stop after this many transitions (0: until stopped)")->capture_default_str()->check(rdip::whole_number());
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "sim_worker")) return *exit_status;
   if (!c.lqr_catch)
@@ -94,6 +97,14 @@ int main(int argc, char** argv) {
   else {
     std::fprintf(stderr, "sim_worker: %s\n", p.message().c_str());
     return 2;
+  }
+  if (!catch_params_path.empty()) {
+    auto m = model::load_params_yaml(catch_params_path);
+    if (!m) {
+      std::fprintf(stderr, "sim_worker: --catch-params: %s\n", m.message().c_str());
+      return 2;
+    }
+    c.catch_options.lqr_model = *m;
   }
   if (auto p = c.validate(); !p.empty()) {
     std::fprintf(stderr, "sim_worker: config: %s\n", join_problems(p).c_str());
