@@ -35,9 +35,19 @@ done
 export CYCLONEDDS_URI=file://$PWD/deploy/cyclone/loopback.xml
 mkdir -p "$out"
 pids=()
+# The rig link is authenticated (docs/rig_protocol.md): RDIP_LINK_KEY names a key file, else a
+# fresh one is made for this run (mktemp: mode 0600) and removed at the end.
+key=${RDIP_LINK_KEY:-}
+made_key=""
+if [[ -z $key ]]; then
+  key=$(mktemp "${TMPDIR:-/tmp}/rdip_link_XXXXXX.key") made_key=$key
+  od -An -tx1 -N32 /dev/urandom | tr -d ' \n' >"$key"
+fi
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
   for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+  [[ -n $made_key ]] && rm -f "$made_key"
+  return 0
 }
 trap cleanup EXIT
 common=(--domain "$domain" --topic-prefix "$prefix")
@@ -47,13 +57,13 @@ if [[ -n ${RIG_PARAMS:-} ]]; then
   [[ -r $rig_params ]] || { echo "scenario_demo: cannot read RIG_PARAMS '$rig_params'" >&2; exit 2; }
   rig=(--params "$rig_params")
 fi
-"$build/services/virtual_rig/virtual_rig" --port "$port" "${common[@]}" "${rig[@]}" >"$out/virtual_rig.log" 2>&1 & pids+=($!)
+"$build/services/virtual_rig/virtual_rig" --port "$port" --link-key "$key" "${common[@]}" "${rig[@]}" >"$out/virtual_rig.log" 2>&1 & pids+=($!)
 sleep 0.2
 # A shared machine can stall a process for tens of ms: a generous link timeout keeps the demo
 # from tripping on that (the rig default, 50 ms, is for real hardware).
 # shellcheck disable=SC2086
-"$build/services/hardware_bridge/hardware_bridge" --rig-port "$port" --port $((port + 1)) "${common[@]}" \
-  --link-timeout-ms 500 "${rig[@]}" ${BRIDGE_ARGS:-} >"$out/hardware_bridge.log" 2>&1 & pids+=($!)
+"$build/services/hardware_bridge/hardware_bridge" --rig-port "$port" --port $((port + 1)) --link-key "$key" \
+  "${common[@]}" --link-timeout-ms 500 "${rig[@]}" ${BRIDGE_ARGS:-} >"$out/hardware_bridge.log" 2>&1 & pids+=($!)
 # shellcheck disable=SC2086
 "$build/services/controller/controller" --mode policy --policy "$policy" "${common[@]}" "${rig[@]}" ${CONTROLLER_ARGS:-} \
   >"$out/controller.log" 2>&1 & pids+=($!)

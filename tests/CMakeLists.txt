@@ -121,3 +121,12 @@ add_dependencies(make_policy_cli_test rdip)
 # copy with a deliberate violation of each kind.
 add_test(NAME WallsCheck COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/walls_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(WallsCheck PROPERTIES TIMEOUT 120)
+
+# The rig link's defences (issue 24, item 4): the real virtual_rig and hardware_bridge on real UDP
+# sockets, the test as the other end and as rogue senders (domains 180..189, UDP ports 47100..47199).
+rdip_add_test(rig_link_test SOURCES rig_link_test.cpp
+  LIBS rdip::test_util rdip_rt_test_util rdip::cyclone rdip::rig_protocol rdip::control TIMEOUT 120 LABELS rt
+  RESOURCE_LOCK busy_processes)
+target_compile_definitions(rig_link_test PRIVATE
+  RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>" RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>")
+add_dependencies(rig_link_test virtual_rig hardware_bridge)

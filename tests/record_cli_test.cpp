@@ -33,15 +33,16 @@ class RigProcesses {
                const std::vector<std::string>& bridge_args = {})
       : domain_(std::to_string(domain)), prefix_("rec_test/" + domain_) {
     use_loopback_cyclone();
+    const std::string key = make_link_key("rec_test_" + domain_);
     std::vector<std::string> rig{RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", domain_,
-                                 "--topic-prefix", prefix_};
+                                 "--topic-prefix", prefix_, "--link-key", key};
     rig.insert(rig.end(), rig_args.begin(), rig_args.end());
     rig_.emplace(rig);
     std::this_thread::sleep_for(50ms);
     // --link-timeout-ms: a loaded test machine may stall the rig for tens of ms.
     std::vector<std::string> bridge{RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port",
                                     std::to_string(port + 1), "--domain", domain_, "--topic-prefix",
-                                    prefix_, "--no-realtime", "--link-timeout-ms", "500"};
+                                    prefix_, "--no-realtime", "--link-timeout-ms", "500", "--link-key", key};
     bridge.insert(bridge.end(), bridge_args.begin(), bridge_args.end());
     bridge_.emplace(bridge);
   }

@@ -53,12 +53,13 @@ class Rig {
   Rig(int domain, int port, std::vector<std::string> bridge_args = {}) : domain_(domain), port_(port) {
     use_loopback_cyclone();
     prefix_ = "rt_test/" + std::to_string(domain);
+    const std::string key = make_link_key("rt_test_" + std::to_string(domain));
     rig_.emplace(std::vector<std::string>{RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain",
-                                          std::to_string(domain), "--topic-prefix", prefix_});
+                                          std::to_string(domain), "--topic-prefix", prefix_, "--link-key", key});
     std::vector<std::string> b{RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1),
                                "--domain", std::to_string(domain), "--topic-prefix", prefix_, "--no-realtime",
                                // a loaded test machine may stall the rig for tens of ms
-                               "--link-timeout-ms", "500"};
+                               "--link-timeout-ms", "500", "--link-key", key};
     b.insert(b.end(), bridge_args.begin(), bridge_args.end());
     std::this_thread::sleep_for(100ms);
     bridge_.emplace(b);
@@ -242,7 +243,7 @@ TEST(RtBridge, EStopLatchesRampsToRestAndNeedsReleaseAndActivate) {
   EXPECT_EQ(json_number(r.stop_bridge(), "estops"), 1);
 }
 
-TEST(RtBridge, MalformedAndOutOfOrderPacketsAreRefusedAndCounted) {
+TEST(RtBridge, MalformedAndUntaggedPacketsAreRefusedAndCounted) {
   Rig r(74, 6240);
   auto sock = rig::UdpSocket::bind("127.0.0.1", 0);
   ASSERT_TRUE(sock);
@@ -250,7 +251,8 @@ TEST(RtBridge, MalformedAndOutOfOrderPacketsAreRefusedAndCounted) {
   auto rig_ep = rig::make_endpoint("127.0.0.1", r.port());
   ASSERT_TRUE(bridge && rig_ep);
   rig::Buffer b;
-  // To the bridge: a short packet, a corrupted one, and telemetry with an old sequence number.
+  // To the bridge: a short packet, a corrupted one, and telemetry without a tag (the link is
+  // authenticated; replays, sequence jumps and other senders: tests/rig_link_test.cpp).
   const std::uint8_t junk[5] = {1, 2, 3, 4, 5};
   sock->send(junk, *bridge);
   std::size_t n = rig::encode(rig::TelemetryPacket{.seq = 1}, b);
@@ -271,7 +273,7 @@ TEST(RtBridge, MalformedAndOutOfOrderPacketsAreRefusedAndCounted) {
   const std::string json = r.stop_bridge();
   EXPECT_GE(json_number(json, "rx_malformed"), 1) << json;
   EXPECT_GE(json_number(json, "rx_bad_checksum"), 1) << json;
-  EXPECT_GE(json_number(json, "rx_out_of_order"), 3) << json;
+  EXPECT_GE(json_number(json, "rx_bad_tag"), 3) << json;
   r.rig_process().stop();
   const std::string summary = r.rig_process().err();
   std::smatch m;
@@ -457,9 +459,11 @@ TEST(RtController, PolicyModeActsOnTheEq13ObservationOfTheState) {
 TEST(RtEndToEnd, LqrHoldAndRecoverScenarioPasses) {
   use_loopback_cyclone();
   const std::string d = "75", prefix = "rt_test/75", port = "6250";
-  Process rig({RDIP_VIRTUAL_RIG, "--port", port, "--domain", d, "--topic-prefix", prefix});
+  const std::string key = make_link_key("rt_test_" + d);
+  Process rig({RDIP_VIRTUAL_RIG, "--port", port, "--domain", d, "--topic-prefix", prefix, "--link-key", key});
   std::this_thread::sleep_for(100ms);
-  Process bridge({RDIP_BRIDGE, "--rig-port", port, "--port", "6251", "--domain", d, "--topic-prefix", prefix});
+  Process bridge({RDIP_BRIDGE, "--rig-port", port, "--port", "6251", "--domain", d, "--topic-prefix", prefix,
+                  "--link-key", key});
   Process controller({RDIP_CONTROLLER, "--mode", "lqr", "--domain", d, "--topic-prefix", prefix});
   const auto out = std::filesystem::temp_directory_path() / "rt_e2e_ep3";
   std::filesystem::remove_all(out);
@@ -488,10 +492,12 @@ TEST(RtEndToEnd, PolicyModeFallsBackToTheLqrInsideTheCatchRegion) {
   ASSERT_TRUE(policy::Policy::zero(10, 1).save(path).ok());
   const std::string d = "78", prefix = "rt_test/78";
   auto run = [&](bool fallback, int port) {
-    Process rig({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", d, "--topic-prefix", prefix});
+    const std::string key = make_link_key("rt_test_" + d);
+    Process rig({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", d, "--topic-prefix", prefix,
+                 "--link-key", key});
     std::this_thread::sleep_for(100ms);
     Process bridge({RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1), "--domain", d,
-                    "--topic-prefix", prefix});
+                    "--topic-prefix", prefix, "--link-key", key});
     std::vector<std::string> c{RDIP_CONTROLLER, "--mode", "policy", "--policy", path, "--domain", d, "--topic-prefix", prefix};
     if (!fallback) c.push_back("--no-fallback");
     Process controller(c);

@@ -85,10 +85,11 @@ bool take(fdds::DataReader* r, T& out) {
 TEST(RtCrossVendor, FastDdsReadsTheBridgesStateAndChangesTheTarget) {
   use_loopback_cyclone();
   const std::string d = "76", prefix = "rt_test/76", port = "6260";
-  Process rig({RDIP_VIRTUAL_RIG, "--port", port, "--domain", d, "--topic-prefix", prefix});
+  const std::string key = make_link_key("rt_test_" + d);
+  Process rig({RDIP_VIRTUAL_RIG, "--port", port, "--domain", d, "--topic-prefix", prefix, "--link-key", key});
   std::this_thread::sleep_for(100ms);
   Process bridge({RDIP_BRIDGE, "--rig-port", port, "--port", "6261", "--domain", d, "--topic-prefix", prefix,
-                  "--no-realtime"});
+                  "--no-realtime", "--link-key", key});
   Process controller({RDIP_CONTROLLER, "--mode", "lqr", "--target", "0", "--domain", d, "--topic-prefix", prefix});
   {
     FastClient fast(76);

@@ -3,12 +3,14 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <random>
 #include <thread>
 
 extern char** environ;
@@ -34,6 +36,24 @@ std::string read_all(int fd) {
   return text;
 }
 }  // namespace
+
+std::string make_link_key(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / "rdip_link_keys";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / (name + ".key")).string();
+  std::random_device rd;
+  static constexpr char kDigits[] = "0123456789abcdef";
+  std::string text;
+  for (int i = 0; i < 64; ++i) text += kDigits[rd() % 16];
+  text += "\n";
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  if (fd >= 0) {
+    ::fchmod(fd, 0600);
+    if (::write(fd, text.data(), text.size()) != static_cast<ssize_t>(text.size())) text.clear();
+    ::close(fd);
+  }
+  return path;
+}
 
 void use_loopback_cyclone() {
   ::setenv("CYCLONEDDS_URI", "file://" RDIP_SOURCE_DIR "/deploy/cyclone/loopback.xml", 1);

@@ -14,6 +14,11 @@ namespace rdip::test {
 // Points CYCLONEDDS_URI at deploy/cyclone/loopback.xml (children inherit it).
 void use_loopback_cyclone();
 
+// A fresh random rig-link key (docs/rig_protocol.md, "Key file") written to
+// <tmp>/rdip_link_keys/<name>.key with mode 0600; its path. For the bridge's and the rig's
+// --link-key, so the tests run the link authenticated as it is deployed.
+std::string make_link_key(const std::string& name);
+
 class Process {
  public:
   explicit Process(const std::vector<std::string>& argv);

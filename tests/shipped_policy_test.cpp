@@ -85,10 +85,12 @@ TEST(ShippedPolicy, PassesTheReducedMatrix) {
 void paper_sequence(const std::string& d, int port, const std::vector<std::string>& extra) {
   use_loopback_cyclone();
   const std::string prefix = "rt_test/" + d;
-  Process rig({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", d, "--topic-prefix", prefix});
+  const std::string key = make_link_key("shipped_policy_" + d);
+  Process rig({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", d, "--topic-prefix", prefix,
+               "--link-key", key});
   std::this_thread::sleep_for(100ms);
   Process bridge({RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1), "--domain", d,
-                  "--topic-prefix", prefix, "--link-timeout-ms", "500"});
+                  "--topic-prefix", prefix, "--link-timeout-ms", "500", "--link-key", key});
   std::vector<std::string> controller_args = {RDIP_CONTROLLER, "--mode", "policy", "--policy", kPolicy, "--domain", d,
                                               "--topic-prefix", prefix};
   controller_args.insert(controller_args.end(), extra.begin(), extra.end());

@@ -98,17 +98,20 @@ TEST(Packet, MalformedPacketsAreRefusedWithTheReason) {
 TEST(SequenceTracker, ClassifiesNextGapsDuplicatesAndOutOfOrderAcrossWrap) {
   SequenceTracker t;
   using V = SequenceTracker::Verdict;
-  EXPECT_EQ(t.accept(0xFFFFFFFEu), V::kFirst);
-  EXPECT_EQ(t.accept(0xFFFFFFFFu), V::kNext);
-  EXPECT_EQ(t.accept(0u), V::kNext);  // wraps
-  EXPECT_EQ(t.accept(3u), V::kGap);
+  std::int64_t stamp = 0;
+  EXPECT_EQ(t.accept(0xFFFFFFFEu, ++stamp), V::kFirst);
+  EXPECT_EQ(t.accept(0xFFFFFFFFu, ++stamp), V::kNext);
+  EXPECT_EQ(t.accept(0u, ++stamp), V::kNext);  // wraps
+  EXPECT_EQ(t.accept(3u, ++stamp), V::kGap);
   EXPECT_EQ(t.lost(), 2u);
-  EXPECT_EQ(t.accept(3u), V::kDuplicate);
-  EXPECT_EQ(t.accept(2u), V::kOutOfOrder);
-  EXPECT_EQ(t.accept(0xFFFFFFFFu), V::kOutOfOrder);
+  EXPECT_EQ(t.accept(3u, ++stamp), V::kDuplicate);
+  EXPECT_EQ(t.accept(2u, ++stamp), V::kOutOfOrder);
+  EXPECT_EQ(t.accept(0xFFFFFFFFu, ++stamp), V::kOutOfOrder);
   EXPECT_EQ(t.out_of_order(), 2u);
   EXPECT_EQ(t.duplicates(), 1u);
-  EXPECT_EQ(t.accept(4u), V::kNext);
+  EXPECT_EQ(t.accept(4u, ++stamp), V::kNext);
+  EXPECT_EQ(t.accept(4u + SequenceTracker::kWindow, ++stamp), V::kGap);  // the window's edge
+  EXPECT_EQ(t.jumps(), 0u);
 }
 
 TEST(Encoders, QuantiseAtThePapersResolutions) {
@@ -148,10 +151,10 @@ TEST(Udp, LoopbackDatagramArrivesAndOversizeIsReportedAtFullLength) {
   Buffer rx;
   Endpoint from;
   EXPECT_EQ(b->recv(rx, from), static_cast<long>(n));
-  std::array<std::uint8_t, 100> big{};
+  std::array<std::uint8_t, 200> big{};
   ASSERT_TRUE(a->send(big, *to));
   ASSERT_TRUE(b->wait_readable(1'000'000'000));
-  EXPECT_EQ(b->recv(rx, from), 100);  // longer than any packet: the caller refuses it by size
+  EXPECT_EQ(b->recv(rx, from), 200);  // longer than any packet: the caller refuses it by size
   EXPECT_FALSE(make_endpoint("localhost", 1));
   EXPECT_FALSE(UdpSocket::bind("127.0.0.1", 70000));
 }

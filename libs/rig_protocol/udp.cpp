@@ -11,6 +11,12 @@
 
 namespace rdip::rig {
 
+std::string to_string(const Endpoint& e) {
+  char ip[INET_ADDRSTRLEN] = "?";
+  ::inet_ntop(AF_INET, &e.addr.sin_addr, ip, sizeof ip);
+  return std::string(ip) + ":" + std::to_string(ntohs(e.addr.sin_port));
+}
+
 Result<Endpoint> make_endpoint(const std::string& ip, int port) {
   Endpoint e;
   e.addr.sin_family = AF_INET;

@@ -17,6 +17,9 @@ struct Endpoint {
   bool valid = false;
 };
 
+// "127.0.0.1:5000" (for messages; allocates).
+std::string to_string(const Endpoint& e);
+
 // "127.0.0.1", 5000 -> Endpoint; an error names the address when it is not dotted IPv4.
 Result<Endpoint> make_endpoint(const std::string& ip, int port);
 

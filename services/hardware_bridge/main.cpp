@@ -2,7 +2,8 @@
 // telemetry (UDP, docs/rig_protocol.md) -> publish State (DEADLINE QoS) -> apply the newest
 // Command through the safety governor (safety.h) -> write the command packet; on absolute
 // deadlines, SCHED_FIFO + mlockall when permitted. Loop statistics go to "<prefix>/bridge_stats"
-// and, at exit, as one JSON line on stdout.
+// and, at exit, as one JSON line on stdout. The rig link is authenticated (--link-key FILE:
+// HMAC-SHA256, docs/rig_protocol.md) unless --insecure-link says explicitly that it is not.
 // Exit codes: 0 stopped by a signal or --duration, 2 bad configuration, 1 failure.
 #include <CLI/CLI.hpp>
 
@@ -23,6 +24,8 @@
 #include "estimation/observer.h"
 #include "model/params.h"
 #include "rig_protocol/encoders.h"
+#include "rig_protocol/link.h"
+#include "rig_protocol/link_key.h"
 #include "rig_protocol/packet.h"
 #include "rig_protocol/udp.h"
 #include "services/hardware_bridge/safety.h"
@@ -38,6 +41,9 @@ struct Config {
   int port = 0;  // local UDP port (0: any)
   std::string rig_ip = "127.0.0.1";
   int rig_port = 47110;
+  std::string link_key;        // the rig link's key file (docs/rig_protocol.md, "Key file")
+  bool insecure_link = false;  // explicitly unauthenticated
+  std::optional<rig::LinkKey> key;  // read from link_key by main
   int domain = 60;
   std::string topic_prefix = "rdip/rt";
   std::string rig_name = "rig0";
@@ -106,6 +112,8 @@ class BridgeService {
     auto peer = rig::make_endpoint(c_.rig_ip, c_.rig_port);
     if (!peer) return peer.status();
     rig_ = *peer;
+    if (c_.key) key_.emplace(*c_.key);
+    link_.emplace(key_ ? &*key_ : nullptr, rig_);
     auto p = cyclone::Participant::create(c_.domain);
     if (!p) return p.status();
     dp_.emplace(std::move(*p));
@@ -150,19 +158,10 @@ class BridgeService {
       rig::Endpoint from;
       bool fresh = false;
       for (long n; (n = sock_->recv(buf, from)) >= 0;) {
-        ++rx_packets_;
-        if (from.addr.sin_addr.s_addr != rig_.addr.sin_addr.s_addr) {
-          ++rx_malformed_;  // not from the rig
-          continue;
-        }
         rig::TelemetryPacket t;
-        const auto e = n > static_cast<long>(buf.size())
-                           ? rig::DecodeError::kWrongSize
-                           : rig::decode({buf.data(), static_cast<std::size_t>(n)}, t);
-        if (e == rig::DecodeError::kBadChecksum) { ++rx_bad_checksum_; continue; }
-        if (e != rig::DecodeError::kNone) { ++rx_malformed_; continue; }
-        const auto v = seq_.accept(t.seq);
-        if (v == rig::SequenceTracker::Verdict::kOutOfOrder || v == rig::SequenceTracker::Verdict::kDuplicate) continue;
+        const bool accepted = link_->receive(buf, n, from, start, t);
+        say_first_refusals(from);
+        if (!accepted) continue;  // counted by link_ (docs/rig_protocol.md, "Validation")
         if (fresh) {
           st.seq = ++state_seq_;
           st.stamp_ns = control::monotonic_ns();
@@ -223,7 +222,7 @@ class BridgeService {
       p.flags = out.enable ? rig::kCommandEnableMotor : 0;
       p.value = static_cast<float>(st.u);
       p.ack_seq = 0;
-      const std::size_t n = rig::encode(p, buf);
+      const std::size_t n = rig::encode(p, buf, key_ ? &*key_ : nullptr);
       sock_->send({buf.data(), n}, rig_);
 
       if (k % static_cast<std::uint64_t>(c_.stats_every) == 0) publish_stats(timer, k + 1);
@@ -282,6 +281,21 @@ class BridgeService {
     st.dtheta = x.dtheta, st.dalpha = x.dalpha, st.dbeta = x.dbeta;
   }
 
+  // The first packet refused for a wrong tag, a foreign sender or a sequence jump is named on
+  // stderr, once per kind (a flood is only counted: BridgeStats and the exit JSON).
+  void say_first_refusals(const rig::Endpoint& from) {
+    const rig::LinkCounters n = link_->counters();
+    const auto say = [&](std::uint64_t now, std::uint64_t& before, const char* what, const char* counter) {
+      if (now > 0 && before == 0)
+        std::fprintf(stderr, "hardware_bridge: refused telemetry from %s: %s (counted in %s; further ones only counted)\n",
+                     rig::to_string(from).c_str(), what, counter);
+      before = now;
+    };
+    say(n.bad_tag, said_.bad_tag, "authentication tag missing or wrong", "rx_bad_tag");
+    say(n.foreign, said_.foreign, "not the rig's address and port", "rx_foreign");
+    say(n.jumps, said_.jumps, "sequence number beyond the window", "rx_seq_jumps");
+  }
+
   void fill_stats(const control::PeriodicTimer& timer, std::uint64_t loops, rdip_rt_BridgeStats& s) {
     cyclone::set_string(s.rig, c_.rig_name);
     s.lifecycle = static_cast<rdip_rt_LifecycleState>(gov_.state());
@@ -295,11 +309,16 @@ class BridgeService {
     s.speed_trips = n.speed_trips;
     s.accel_clamps = n.accel_clamps;
     s.estops = n.estops;
-    s.rx_packets = rx_packets_;
-    s.rx_malformed = rx_malformed_;
-    s.rx_bad_checksum = rx_bad_checksum_;
-    s.rx_out_of_order = seq_.out_of_order() + seq_.duplicates();
-    s.rx_lost = seq_.lost();
+    const rig::LinkCounters rx = link_->counters();
+    s.rx_packets = rx.packets;
+    s.rx_malformed = rx.malformed;
+    s.rx_bad_checksum = rx.bad_checksum;
+    s.rx_out_of_order = rx.out_of_order;
+    s.rx_lost = rx.lost;
+    s.rx_bad_tag = rx.bad_tag;
+    s.rx_foreign = rx.foreign;
+    s.rx_seq_jumps = rx.jumps;
+    s.link_authenticated = link_->authenticated();
     s.period_p50_ns = period_hist_.quantile(0.5);
     s.period_p99_ns = period_hist_.quantile(0.99);
     s.period_p999_ns = period_hist_.quantile(0.999);
@@ -321,7 +340,8 @@ class BridgeService {
         "{\"loops\": %llu, \"overruns\": %llu, \"state_deadline_missed\": %llu, "
         "\"command_deadline_missed\": %llu, \"stale_events\": %llu, \"speed_trips\": %llu, "
         "\"accel_clamps\": %llu, \"estops\": %llu, \"rx_packets\": %llu, \"rx_malformed\": %llu, "
-        "\"rx_bad_checksum\": %llu, \"rx_out_of_order\": %llu, \"rx_lost\": %llu, "
+        "\"rx_bad_checksum\": %llu, \"rx_out_of_order\": %llu, \"rx_lost\": %llu, \"rx_bad_tag\": %llu, "
+        "\"rx_foreign\": %llu, \"rx_seq_jumps\": %llu, \"link_authenticated\": %s, "
         "\"period_p50_us\": %.1f, \"period_p99_us\": %.1f, \"period_p999_us\": %.1f, "
         "\"period_max_us\": %.1f, \"latency_p50_us\": %.1f, \"latency_p99_us\": %.1f, "
         "\"latency_max_us\": %.1f, \"latency_samples\": %llu, \"link_losses\": %llu, \"controller_p50_us\": %.1f, "
@@ -333,7 +353,8 @@ class BridgeService {
         (unsigned long long)s.accel_clamps, (unsigned long long)s.estops,
         (unsigned long long)s.rx_packets, (unsigned long long)s.rx_malformed,
         (unsigned long long)s.rx_bad_checksum, (unsigned long long)s.rx_out_of_order,
-        (unsigned long long)s.rx_lost, 1e-3 * s.period_p50_ns, 1e-3 * s.period_p99_ns,
+        (unsigned long long)s.rx_lost, (unsigned long long)s.rx_bad_tag, (unsigned long long)s.rx_foreign,
+        (unsigned long long)s.rx_seq_jumps, s.link_authenticated ? "true" : "false", 1e-3 * s.period_p50_ns, 1e-3 * s.period_p99_ns,
         1e-3 * s.period_p999_ns, 1e-3 * s.period_max_ns, 1e-3 * s.latency_p50_ns,
         1e-3 * s.latency_p99_ns, 1e-3 * s.latency_max_ns,
         (unsigned long long)latency_hist_.count(), (unsigned long long)gov_.counters().link_losses,
@@ -358,8 +379,10 @@ class BridgeService {
   std::int64_t last_stamp_ = 0;  // the rig stamp of the last sample
   std::optional<rig::UdpSocket> sock_;
   rig::Endpoint rig_;
-  rig::SequenceTracker seq_;
-  std::uint64_t rx_packets_ = 0, rx_malformed_ = 0, rx_bad_checksum_ = 0, loops_ = 0, state_seq_ = 0;
+  std::optional<rig::HmacSha256> key_;  // none on an --insecure-link
+  std::optional<rig::LinkReceiver> link_;
+  rig::LinkCounters said_{};  // the refusals already named on stderr (the first of each kind)
+  std::uint64_t loops_ = 0, state_seq_ = 0;
   // latency_hist_: State stamp -> the Command answering it taken by this loop (includes the wait
   // for the next bridge period); compute_hist_: State stamp -> the controller's Command stamp
   // (DDS delivery + the controller's computation).
@@ -391,6 +414,9 @@ int main(int argc, char** argv) {
   app.add_option("--port", c.port, "local UDP port (0: any)")->check(in_range(0, 65535));
   app.add_option("--rig-ip", c.rig_ip, "rig address");
   app.add_option("--rig-port", c.rig_port, "rig UDP port")->check(in_range(1, 65535));
+  app.add_option("--link-key", c.link_key, "the rig link's pre-shared key file (64 hex digits, mode 0600; "
+                 "docs/rig_protocol.md)");
+  app.add_flag("--insecure-link", c.insecure_link, "run the rig link unauthenticated (no --link-key)");
   app.add_option("--domain", c.domain, "DDS domain")->check(in_range(0, 232));
   app.add_option("--topic-prefix", c.topic_prefix, "DDS topic prefix");
   app.add_option("--rig", c.rig_name, "rig name (DDS key)")->check(text_length(1, 32));
@@ -445,6 +471,12 @@ int main(int argc, char** argv) {
   else
     return bad_config(p.message());
   if (auto p = c.validate(); !p.empty()) return bad_config(join_problems(p));
+  if (auto p = rig::link_security_problem(c.link_key, c.insecure_link); !p.empty()) return bad_config(p);
+  if (!c.insecure_link) {
+    auto k = rig::read_link_key(c.link_key);
+    if (!k) return bad_config(k.message());
+    c.key = *k;
+  }
   std::atomic<bool> stop{false};
   control::install_stop_signals(&stop);
   BridgeService service(c);

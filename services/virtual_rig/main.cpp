@@ -1,7 +1,9 @@
 // virtual_rig: the emulated RDIP behind the rig's UDP protocol (docs/rig_protocol.md), for the
 // hardware bridge, tests and the scenario runner. Receives command packets on --bind:--port,
-// answers with telemetry at 1 kHz to the sender of the newest valid command, and takes
-// disturbances (impulses, set-state) from the DDS topic "<prefix>/disturbance".
+// answers with telemetry at 1 kHz to the bridge it paired with (the sender of the first valid
+// command, until it is silent for the command timeout), and takes disturbances (impulses,
+// set-state) from the DDS topic "<prefix>/disturbance". The link is authenticated (--link-key
+// FILE: HMAC-SHA256, docs/rig_protocol.md) unless --insecure-link says explicitly that it is not.
 // Exit codes: 0 stopped by a signal or --duration, 2 bad configuration, 1 failure.
 #include <CLI/CLI.hpp>
 
@@ -17,6 +19,8 @@
 #include "control/rt_loop.h"
 #include "cyclone/rt_topics.h"
 #include "model/params.h"
+#include "rig_protocol/link.h"
+#include "rig_protocol/link_key.h"
 #include "rig_protocol/udp.h"
 #include "services/virtual_rig/rig_sim.h"
 
@@ -35,6 +39,9 @@ struct Config {
   double duration = 0.0;      // seconds; 0: until a signal
   bool realtime = false;
   int hold_cycles = 100;      // a set-state disturbance holds the rig this long before release
+  std::string link_key;       // the link's key file (docs/rig_protocol.md, "Key file")
+  bool insecure_link = false; // explicitly unauthenticated
+  std::optional<rig::LinkKey> key;  // read from link_key by main
 
   std::vector<std::string> validate() const {
     auto p = rig.validate();
@@ -48,7 +55,12 @@ struct Config {
 
 class VirtualRigService {
  public:
-  VirtualRigService(const Config& c, rig::UdpSocket sock) : c_(c), sock_(std::move(sock)), sim_(c.rig) {}
+  VirtualRigService(const Config& c, rig::UdpSocket sock)
+      : c_(c), sock_(std::move(sock)), sim_(c.rig),
+        key_(c.key ? std::optional<rig::HmacSha256>(std::in_place, *c.key) : std::nullopt),
+        // The bridge's endpoint is paired, and may change after the rig's command timeout.
+        link_(key_ ? &*key_ : nullptr, rig::Endpoint{},
+              static_cast<std::int64_t>(c.rig.command_timeout_cycles * c.rig.dt * 1e9)) {}
 
   Status init_dds() {
     if (!c_.dds) return Status::Ok();
@@ -69,43 +81,33 @@ class VirtualRigService {
     control::PeriodicTimer timer(static_cast<std::int64_t>(c_.rig.dt * 1e9));
     const std::int64_t t0 = control::monotonic_ns();
     const auto limit = static_cast<std::uint64_t>(c_.duration / c_.rig.dt);
-    rig::Endpoint peer;
     rig::Buffer buf;
     for (std::uint64_t k = 0; !stop.load(std::memory_order_relaxed); ++k) {
       if (limit > 0 && k >= limit) break;
       rig::Endpoint from;
+      const std::int64_t now = control::monotonic_ns();
       for (long n; (n = sock_.recv(buf, from)) >= 0;) {
-        ++rx_;
         rig::CommandPacket cmd;
-        const auto e = n > static_cast<long>(buf.size())
-                           ? rig::DecodeError::kWrongSize
-                           : rig::decode({buf.data(), static_cast<std::size_t>(n)}, cmd);
-        if (e != rig::DecodeError::kNone) {
-          ++malformed_;
-          continue;
-        }
-        const auto v = seq_.accept(cmd.seq);
-        if (v == rig::SequenceTracker::Verdict::kOutOfOrder ||
-            v == rig::SequenceTracker::Verdict::kDuplicate)
-          continue;
-        sim_.receive(cmd);
-        peer = from;
+        if (link_.receive(buf, n, from, now, cmd)) sim_.receive(cmd);
       }
       poll_disturbances();
       // The rig's clock is its sample clock: t0 + k * dt.
       const rig::TelemetryPacket t = sim_.step(t0 + static_cast<std::int64_t>((k + 1) * c_.rig.dt * 1e9));
-      const std::size_t n = rig::encode(t, buf);
-      if (peer.valid) sock_.send({buf.data(), n}, peer);
+      const std::size_t n = rig::encode(t, buf, key_ ? &*key_ : nullptr);
+      if (link_.peer().valid) sock_.send({buf.data(), n}, link_.peer());
       timer.wait();
     }
+    const rig::LinkCounters n = link_.counters();
+    // "malformed" counts every packet refused by its content (framing, CRC, tag, range).
     std::fprintf(stderr,
-                 "virtual_rig: %llu packets received, %llu malformed, %llu out of order, %llu "
-                 "duplicate, %llu lost, %llu overruns\n",
-                 static_cast<unsigned long long>(rx_), static_cast<unsigned long long>(malformed_),
-                 static_cast<unsigned long long>(seq_.out_of_order()),
-                 static_cast<unsigned long long>(seq_.duplicates()),
-                 static_cast<unsigned long long>(seq_.lost()),
-                 static_cast<unsigned long long>(timer.overruns()));
+                 "virtual_rig: %llu packets received, %llu malformed, %llu bad tag, %llu foreign, %llu out of "
+                 "order, %llu sequence jumps, %llu lost, %llu overruns, link %s\n",
+                 static_cast<unsigned long long>(n.packets),
+                 static_cast<unsigned long long>(n.malformed + n.bad_checksum + n.bad_tag),
+                 static_cast<unsigned long long>(n.bad_tag), static_cast<unsigned long long>(n.foreign),
+                 static_cast<unsigned long long>(n.out_of_order), static_cast<unsigned long long>(n.jumps),
+                 static_cast<unsigned long long>(n.lost), static_cast<unsigned long long>(timer.overruns()),
+                 key_ ? "authenticated" : "insecure");
     return 0;
   }
 
@@ -125,8 +127,8 @@ class VirtualRigService {
   Config c_;
   rig::UdpSocket sock_;
   RigSim sim_;
-  rig::SequenceTracker seq_;
-  std::uint64_t rx_ = 0, malformed_ = 0;
+  std::optional<rig::HmacSha256> key_;  // none on an --insecure-link
+  rig::LinkReceiver link_;
   std::optional<cyclone::Participant> participant_;
   std::optional<cyclone::Topic> topic_;
   std::optional<cyclone::Reader<rdip_rt_Disturbance>> reader_;
@@ -154,6 +156,9 @@ int main(int argc, char** argv) {
   app.add_option("--domain", c.domain, "DDS domain for the disturbance topic")->check(in_range(0, 232));
   app.add_option("--topic-prefix", c.topic_prefix, "DDS topic prefix");
   app.add_option("--rig", c.rig_name, "rig name (DDS key)");
+  app.add_option("--link-key", c.link_key, "the link's pre-shared key file (64 hex digits, mode 0600; "
+                 "docs/rig_protocol.md)");
+  app.add_flag("--insecure-link", c.insecure_link, "run the link unauthenticated (no --link-key)");
   app.add_flag("!--no-dds", c.dds, "do not subscribe to disturbances");
   app.add_option("--params", params_file, "true plant parameters (YAML, libs/model format)");
   app.add_option("--set", sets, "NAME=VALUE: parameter error on the true plant");
@@ -185,6 +190,12 @@ int main(int argc, char** argv) {
   }
   c.rig.latency_cycles = static_cast<int>(std::lround(c.latency_ms * 1e-3 / c.rig.dt));
   if (auto p = c.validate(); !p.empty()) return fail_config(join_problems(p));
+  if (auto p = rig::link_security_problem(c.link_key, c.insecure_link); !p.empty()) return fail_config(p);
+  if (!c.insecure_link) {
+    auto k = rig::read_link_key(c.link_key);
+    if (!k) return fail_config(k.message());
+    c.key = *k;
+  }
   auto sock = rig::UdpSocket::bind(c.bind, c.port);
   if (!sock) return fail_config(sock.message());
 
