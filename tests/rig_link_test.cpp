@@ -188,13 +188,19 @@ TEST_P(RigSide, TheRigRefusesReplaysJumpsAndOtherPortsAndKeepsItsPeer) {
     std::this_thread::sleep_for(1ms);
     read_telemetry();
   }
-  std::this_thread::sleep_for(20ms);
-  read_telemetry();
+  // 4. The bridge alone again: the rig follows it (within a few packets; 2 s for a loaded machine).
+  bool follows = false;
+  for (int i = 0; i < 2000 && !follows; ++i) {
+    good(false, 0.0f);
+    std::this_thread::sleep_for(1ms);
+    read_telemetry();
+    follows = last && last->command_seq + 10 >= newest_good;
+  }
+  EXPECT_TRUE(follows) << "the rig stopped following its bridge (locked out)";
   EXPECT_FALSE(telemetry_refused) << "telemetry the bridge could not verify";
   EXPECT_FALSE(ever_enabled_after_off) << "a refused packet turned the motor on";
   EXPECT_FALSE(wrong_seq_applied) << "the rig applied a command the bridge never sent";
   ASSERT_TRUE(last);
-  EXPECT_GE(last->command_seq + 50, newest_good) << "the rig stopped following its bridge (locked out)";
   // The rig's telemetry is tagged exactly when the link is authenticated.
   if (authenticated) {
     rig::Buffer b;
@@ -291,7 +297,7 @@ TEST(RigLink, ABridgeThatHearsOnlyBadPacketsLosesTheLink) {
     Sender rig(port, &signer);
     Process bridge({RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1), "--domain",
                     std::to_string(domain), "--topic-prefix", "riglink_test/" + std::to_string(domain),
-                    "--no-realtime", "--autostart", "--link-timeout-ms", "200", "--duration", "1.5",
+                    "--no-realtime", "--autostart", "--link-timeout-ms", "500", "--duration", "1.5",
                     "--link-key", key_file});
     std::uint32_t seq = 0;
     for (const auto end = std::chrono::steady_clock::now() + 2500ms; std::chrono::steady_clock::now() < end && bridge.running();) {
