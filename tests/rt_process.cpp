@@ -40,7 +40,8 @@ std::string read_all(int fd) {
 std::string make_link_key(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / "rdip_link_keys";
   std::filesystem::create_directories(dir);
-  const std::string path = (dir / (name + ".key")).string();
+  // The pid keeps a concurrent run of the same test (another checkout) off this file.
+  const std::string path = (dir / (name + "." + std::to_string(::getpid()) + ".key")).string();
   std::random_device rd;
   static constexpr char kDigits[] = "0123456789abcdef";
   std::string text;

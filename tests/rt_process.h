@@ -15,7 +15,7 @@ namespace rdip::test {
 void use_loopback_cyclone();
 
 // A fresh random rig-link key (docs/rig_protocol.md, "Key file") written to
-// <tmp>/rdip_link_keys/<name>.key with mode 0600; its path. For the bridge's and the rig's
+// <tmp>/rdip_link_keys/<name>.<pid>.key with mode 0600; its path. For the bridge's and the rig's
 // --link-key, so the tests run the link authenticated as it is deployed.
 std::string make_link_key(const std::string& name);
 
