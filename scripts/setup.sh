@@ -7,7 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libsundials-dev libyaml-cpp-dev libcli11-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev libceres-dev libonnx-dev libprotobuf-dev
-  gnuplot-nox nlohmann-json3-dev
+  gnuplot-nox nlohmann-json3-dev graphviz
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools cyclonedds-dev cyclonedds-tools
   libssl-dev
 )

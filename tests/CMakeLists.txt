@@ -122,6 +122,12 @@ add_dependencies(make_policy_cli_test rdip)
 add_test(NAME WallsCheck COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/walls_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(WallsCheck PROPERTIES TIMEOUT 120)
 
+# The README's map (docs/dependencies.dot and .png) is the build's own graph of targets
+# (scripts/dependency_graph.sh, from CMake's --graphviz): fails when a link changed and the
+# picture was not drawn again.
+add_test(NAME DependencyGraph COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/dependency_graph.sh --check)
+set_tests_properties(DependencyGraph PROPERTIES TIMEOUT 120)
+
 # The rig link's defences (issue 24, item 4): the real virtual_rig and hardware_bridge on real UDP
 # sockets, the test as the other end and as rogue senders (domains 180..189, UDP ports 47100..47199).
 rdip_add_test(rig_link_test SOURCES rig_link_test.cpp
