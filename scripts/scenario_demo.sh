@@ -9,7 +9,9 @@
 # the bridge uses the next, 47610), CONTROLLER_ARGS (extra controller options, e.g. --no-fallback),
 # BRIDGE_ARGS (extra bridge options, e.g. --rate-estimator difference), RIG_PARAMS (a parameter
 # YAML: the virtual rig's plant, the bridge's rate-estimate model and the controller's LQR model,
-# as for a rig identified to it and a policy from rdip make-policy --params RIG_PARAMS).
+# as for a rig identified to it and a policy from rdip make-policy --params RIG_PARAMS),
+# RDIP_SECURITY (a folder made by `rdip security init` with the roles bridge, controller,
+# runner, rig; default OUT/security, made on the first run), RDIP_INSECURE=1 (no DDS-Security).
 # Writes OUT/report.json, run.csv, plot.png (scenario_runner) and the services' logs; exits with
 # the runner's status (non-zero when a check fails).
 # Paths given are relative to the current directory; the defaults and RDIP_BUILD_DIR are the
@@ -29,7 +31,7 @@ prefix=demo/$domain
 for f in "$scenario" "$policy"; do
   [[ -r $f ]] || { echo "scenario_demo: cannot read '$f'" >&2; exit 2; }
 done
-for b in virtual_rig/virtual_rig hardware_bridge/hardware_bridge controller/controller scenario_runner/scenario_runner; do
+for b in virtual_rig/virtual_rig hardware_bridge/hardware_bridge controller/controller scenario_runner/scenario_runner rdip/rdip; do
   [[ -x $build/services/$b ]] || { echo "scenario_demo: $build/services/$b not found; build first (scripts/build.sh)" >&2; exit 1; }
 done
 export CYCLONEDDS_URI=file://$PWD/deploy/cyclone/loopback.xml
@@ -41,24 +43,36 @@ cleanup() {
 }
 trap cleanup EXIT
 common=(--domain "$domain" --topic-prefix "$prefix")
+# DDS-Security (docs/security.md): every process joins as its identity, unless RDIP_INSECURE=1.
+sec() { echo --insecure; }
+if [[ ${RDIP_INSECURE:-0} != 1 ]]; then
+  security=${RDIP_SECURITY:+$(given "$RDIP_SECURITY")}
+  security=${security:-$out/security}
+  if [[ ! -e $security/ca.pem ]]; then
+    "$build/services/rdip/rdip" security init "$security" --roles bridge,controller,runner,rig >/dev/null
+  fi
+  sec() { echo --security "$security" --identity "$1"; }
+fi
 rig=()
 if [[ -n ${RIG_PARAMS:-} ]]; then
   rig_params=$(given "$RIG_PARAMS")
   [[ -r $rig_params ]] || { echo "scenario_demo: cannot read RIG_PARAMS '$rig_params'" >&2; exit 2; }
   rig=(--params "$rig_params")
 fi
-"$build/services/virtual_rig/virtual_rig" --port "$port" "${common[@]}" "${rig[@]}" >"$out/virtual_rig.log" 2>&1 & pids+=($!)
+# shellcheck disable=SC2046
+"$build/services/virtual_rig/virtual_rig" --port "$port" "${common[@]}" "${rig[@]}" $(sec rig) >"$out/virtual_rig.log" 2>&1 & pids+=($!)
 sleep 0.2
 # A shared machine can stall a process for tens of ms: a generous link timeout keeps the demo
 # from tripping on that (the rig default, 50 ms, is for real hardware).
-# shellcheck disable=SC2086
+# shellcheck disable=SC2086,SC2046
 "$build/services/hardware_bridge/hardware_bridge" --rig-port "$port" --port $((port + 1)) "${common[@]}" \
-  --link-timeout-ms 500 "${rig[@]}" ${BRIDGE_ARGS:-} >"$out/hardware_bridge.log" 2>&1 & pids+=($!)
-# shellcheck disable=SC2086
-"$build/services/controller/controller" --mode policy --policy "$policy" "${common[@]}" "${rig[@]}" ${CONTROLLER_ARGS:-} \
-  >"$out/controller.log" 2>&1 & pids+=($!)
+  --link-timeout-ms 500 "${rig[@]}" $(sec bridge) ${BRIDGE_ARGS:-} >"$out/hardware_bridge.log" 2>&1 & pids+=($!)
+# shellcheck disable=SC2086,SC2046
+"$build/services/controller/controller" --mode policy --policy "$policy" "${common[@]}" "${rig[@]}" $(sec controller) \
+  ${CONTROLLER_ARGS:-} >"$out/controller.log" 2>&1 & pids+=($!)
 status=0
-"$build/services/scenario_runner/scenario_runner" "$scenario" "${common[@]}" --out "$out" || status=$?
+# shellcheck disable=SC2046
+"$build/services/scenario_runner/scenario_runner" "$scenario" "${common[@]}" $(sec runner) --out "$out" || status=$?
 cleanup
 trap - EXIT
 echo "scenario_demo: $scenario with $policy: exit $status; report in $out/ (report.json, run.csv, plot.png)"

@@ -28,6 +28,7 @@ add_dependencies(train_cli_test rdip)
 # the EP3 scenario (its loop's longest period 3.8 ms); alone it passes.
 add_library(rdip_rt_test_util STATIC rt_process.cpp)
 target_include_directories(rdip_rt_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rdip_rt_test_util PUBLIC rdip::security)
 target_compile_definitions(rdip_rt_test_util PRIVATE RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rdip_add_test(rt_bridge_test SOURCES rt_bridge_test.cpp
   LIBS rdip::test_util rdip_rt_test_util rdip::cyclone rdip::rig_protocol rdip::env rdip::tqc TIMEOUT 120
@@ -121,3 +122,17 @@ add_dependencies(make_policy_cli_test rdip)
 # copy with a deliberate violation of each kind.
 add_test(NAME WallsCheck COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/walls_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(WallsCheck PROPERTIES TIMEOUT 120)
+
+# DDS-Security on the real-time plane (issue 24, docs/security.md): the real virtual_rig,
+# hardware_bridge, controller and scenario_runner joined as identities of a folder the test makes,
+# against rt_intruder (unauthenticated, forged, or the read-only observer). Domains 190..193, UDP
+# ports 47200..47231.
+add_executable(rt_intruder rt_intruder.cpp)
+target_link_libraries(rt_intruder PRIVATE rdip::cyclone CLI11::CLI11)
+rdip_add_test(rt_security_test SOURCES rt_security_test.cpp
+  LIBS rdip::test_util rdip_rt_test_util rdip::cyclone rdip::security TIMEOUT 120 LABELS rt RESOURCE_LOCK busy_processes)
+target_compile_definitions(rt_security_test PRIVATE
+  RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>" RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>"
+  RDIP_CONTROLLER="$<TARGET_FILE:controller>" RDIP_RUNNER="$<TARGET_FILE:scenario_runner>"
+  RDIP_INTRUDER="$<TARGET_FILE:rt_intruder>" RDIP_BIN="$<TARGET_FILE:rdip>")
+add_dependencies(rt_security_test virtual_rig hardware_bridge controller scenario_runner rt_intruder rdip)

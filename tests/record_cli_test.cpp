@@ -36,6 +36,7 @@ class RigProcesses {
     std::vector<std::string> rig{RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", domain_,
                                  "--topic-prefix", prefix_};
     rig.insert(rig.end(), rig_args.begin(), rig_args.end());
+    for (auto& a : secure_as("rig")) rig.push_back(a);
     rig_.emplace(rig);
     std::this_thread::sleep_for(50ms);
     // --link-timeout-ms: a loaded test machine may stall the rig for tens of ms.
@@ -43,14 +44,19 @@ class RigProcesses {
                                     std::to_string(port + 1), "--domain", domain_, "--topic-prefix",
                                     prefix_, "--no-realtime", "--link-timeout-ms", "500"};
     bridge.insert(bridge.end(), bridge_args.begin(), bridge_args.end());
+    for (auto& a : secure_as("bridge")) bridge.push_back(a);
     bridge_.emplace(bridge);
   }
   ~RigProcesses() {
     if (bridge_) bridge_->stop();
     if (rig_) rig_->stop();
   }
-  // The DDS arguments of an rdip record on this rig.
-  std::vector<std::string> dds_args() const { return {"--domain", domain_, "--topic-prefix", prefix_}; }
+  // The DDS arguments of an rdip record on this rig (as the recorder's identity).
+  std::vector<std::string> dds_args() const {
+    std::vector<std::string> a{"--domain", domain_, "--topic-prefix", prefix_};
+    for (auto& s : secure_as("recorder")) a.push_back(s);
+    return a;
+  }
   // Stops the bridge; its exit JSON (loop statistics).
   std::string stop_bridge() {
     EXPECT_EQ(bridge_->stop(), 0) << bridge_->err();

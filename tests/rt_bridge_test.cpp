@@ -2,6 +2,8 @@
 // UDP on loopback, the test standing in for the controller over Cyclone DDS; and the whole chain
 // runner -> controller -> bridge -> virtual rig for an LQR hold-and-recover scenario.
 // Domains 70..79, one per test; UDP ports 6200..6299, one pair per test (below every DDS port).
+// Every process joins with DDS-Security as its identity (rt_security_dir(), docs/security.md);
+// the test's own participant is the recorder's identity (it commands and operates).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -19,6 +21,7 @@
 #include "rig_protocol/packet.h"
 #include "rig_protocol/udp.h"
 #include "rt_process.h"
+#include "rt_samples.h"
 #include "test_util/run_command.h"
 #include "model/fast_trig.h"
 #include "tqc/agent.h"
@@ -41,6 +44,12 @@ double json_number(const std::string& json, const std::string& key) {
   return std::stod(m[1]);
 }
 
+// argv with `role`'s security options appended.
+std::vector<std::string> as(std::vector<std::string> argv, const std::string& role) {
+  for (auto& a : secure_as(role)) argv.push_back(a);
+  return argv;
+}
+
 template <class T>
 T must(Result<T> r) {
   if (!r) ADD_FAILURE() << r.message();
@@ -53,16 +62,18 @@ class Rig {
   Rig(int domain, int port, std::vector<std::string> bridge_args = {}) : domain_(domain), port_(port) {
     use_loopback_cyclone();
     prefix_ = "rt_test/" + std::to_string(domain);
-    rig_.emplace(std::vector<std::string>{RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain",
-                                          std::to_string(domain), "--topic-prefix", prefix_});
+    rig_.emplace(as({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", std::to_string(domain),
+                     "--topic-prefix", prefix_},
+                    "rig"));
     std::vector<std::string> b{RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1),
                                "--domain", std::to_string(domain), "--topic-prefix", prefix_, "--no-realtime",
                                // a loaded test machine may stall the rig for tens of ms
                                "--link-timeout-ms", "500"};
+    b = as(b, "bridge");
     b.insert(b.end(), bridge_args.begin(), bridge_args.end());
     std::this_thread::sleep_for(100ms);
     bridge_.emplace(b);
-    auto p = cyclone::Participant::create(domain);
+    auto p = cyclone::Participant::create(domain, security::SecurityFiles::in_folder(rt_security_dir(), "recorder"));
     EXPECT_TRUE(p) << p.message();
     dp_.emplace(std::move(*p));
     const cyclone::RtTopicNames n{prefix_};
@@ -75,14 +86,18 @@ class Rig {
     tc_.emplace(topic(&rdip_rt_Command_desc, n.command()));
     tl_.emplace(topic(&rdip_rt_LifecycleRequest_desc, n.lifecycle()));
     te_.emplace(topic(&rdip_rt_EStop_desc, n.estop()));
+    tr_.emplace(topic(&rdip_rt_EStop_desc, n.estop_release()));
     tstat_.emplace(topic(&rdip_rt_BridgeStats_desc, n.stats()));
     state_.emplace(must(cyclone::Reader<rdip_rt_State>::create(*dp_, *ts_, cyclone::qos::state(50ms))));
     command_.emplace(must(cyclone::Writer<rdip_rt_Command>::create(*dp_, *tc_, cyclone::qos::command(20ms))));
     lifecycle_.emplace(must(cyclone::Writer<rdip_rt_LifecycleRequest>::create(*dp_, *tl_, cyclone::qos::event())));
     estop_.emplace(must(cyclone::Writer<rdip_rt_EStop>::create(*dp_, *te_, cyclone::qos::latched())));
+    release_.emplace(must(cyclone::Writer<rdip_rt_EStop>::create(*dp_, *tr_, cyclone::qos::event())));
     stats_.emplace(must(cyclone::Reader<rdip_rt_BridgeStats>::create(*dp_, *tstat_, cyclone::qos::stats())));
     EXPECT_TRUE(eventually([&] { return latest().has_value(); }, 5000ms)) << "no State from the bridge";
-    EXPECT_TRUE(eventually([&] { return lifecycle_->matched_readers() > 0 && command_->matched_readers() > 0; }, 3000ms));
+    EXPECT_TRUE(eventually([&] {
+      return lifecycle_->matched_readers() > 0 && command_->matched_readers() > 0 && release_->matched_readers() > 0;
+    }, 3000ms));
   }
   ~Rig() {
     dp_.reset();
@@ -104,24 +119,11 @@ class Rig {
       return s && f(*s);
     }, limit);
   }
-  void request(rdip_rt_LifecycleTransition t) {
-    rdip_rt_LifecycleRequest r{};
-    cyclone::set_string(r.rig, "rig0");
-    r.seq = ++seq_;
-    r.transition = t;
-    lifecycle_->write(r);
-  }
-  void estop(bool engaged) {
-    rdip_rt_EStop e{};
-    cyclone::set_string(e.rig, "rig0");
-    e.engaged = engaged;
-    estop_->write(e);
-  }
+  void request(rdip_rt_LifecycleTransition t) { lifecycle_->write(lifecycle_request(++seq_, t)); }
+  // A press, or an operator's release.
+  void estop(bool engaged) { (engaged ? estop_ : release_)->write(estop_sample(engaged)); }
   void command(double u) {
-    rdip_rt_Command c{};
-    cyclone::set_string(c.rig, "rig0");
-    c.seq = ++seq_;
-    c.u = u;
+    rdip_rt_Command c = command_sample(++seq_, u);
     c.stamp_ns = c.state_stamp_ns = last_ ? last_->stamp_ns : 0;
     command_->write(c);
   }
@@ -149,11 +151,11 @@ class Rig {
   std::string prefix_;
   std::optional<Process> rig_, bridge_;
   std::optional<cyclone::Participant> dp_;
-  std::optional<cyclone::Topic> ts_, tc_, tl_, te_, tstat_;
+  std::optional<cyclone::Topic> ts_, tc_, tl_, te_, tr_, tstat_;
   std::optional<cyclone::Reader<rdip_rt_State>> state_;
   std::optional<cyclone::Writer<rdip_rt_Command>> command_;
   std::optional<cyclone::Writer<rdip_rt_LifecycleRequest>> lifecycle_;
-  std::optional<cyclone::Writer<rdip_rt_EStop>> estop_;
+  std::optional<cyclone::Writer<rdip_rt_EStop>> estop_, release_;
   std::optional<cyclone::Reader<rdip_rt_BridgeStats>> stats_;
   std::optional<rdip_rt_State> last_;
   std::optional<rdip_rt_BridgeStats> last_stats_;
@@ -414,8 +416,9 @@ TEST(RtController, PolicyModeActsOnTheEq13ObservationOfTheState) {
   auto commands = must(cyclone::Reader<rdip_rt_Command>::create(r.participant(), r.command_topic(),
                                                                 {cyclone::QosSpec::Reliability::kReliable,
                                                                  cyclone::QosSpec::Durability::kVolatile, 64, std::nullopt}));
-  Process controller({RDIP_CONTROLLER, "--mode", "policy", "--policy", path, "--no-fallback", "--target", "3",
-                      "--domain", "77", "--topic-prefix", r.prefix()});
+  Process controller(as({RDIP_CONTROLLER, "--mode", "policy", "--policy", path, "--no-fallback", "--target", "3",
+                         "--domain", "77", "--topic-prefix", r.prefix()},
+                        "controller"));
   std::vector<rdip_rt_State> seen;
   int checked = 0;
   const auto end = std::chrono::steady_clock::now() + 10s;
@@ -457,14 +460,15 @@ TEST(RtController, PolicyModeActsOnTheEq13ObservationOfTheState) {
 TEST(RtEndToEnd, LqrHoldAndRecoverScenarioPasses) {
   use_loopback_cyclone();
   const std::string d = "75", prefix = "rt_test/75", port = "6250";
-  Process rig({RDIP_VIRTUAL_RIG, "--port", port, "--domain", d, "--topic-prefix", prefix});
+  Process rig(as({RDIP_VIRTUAL_RIG, "--port", port, "--domain", d, "--topic-prefix", prefix}, "rig"));
   std::this_thread::sleep_for(100ms);
-  Process bridge({RDIP_BRIDGE, "--rig-port", port, "--port", "6251", "--domain", d, "--topic-prefix", prefix});
-  Process controller({RDIP_CONTROLLER, "--mode", "lqr", "--domain", d, "--topic-prefix", prefix});
+  Process bridge(as({RDIP_BRIDGE, "--rig-port", port, "--port", "6251", "--domain", d, "--topic-prefix", prefix}, "bridge"));
+  Process controller(as({RDIP_CONTROLLER, "--mode", "lqr", "--domain", d, "--topic-prefix", prefix}, "controller"));
   const auto out = std::filesystem::temp_directory_path() / "rt_e2e_ep3";
   std::filesystem::remove_all(out);
-  auto r = run_command({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/lqr_hold_recover_ep3.yaml", "--domain", d,
-                        "--topic-prefix", prefix, "--out", out.string()});
+  auto r = run_command(as({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/lqr_hold_recover_ep3.yaml", "--domain", d,
+                           "--topic-prefix", prefix, "--out", out.string()},
+                          "runner"));
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("PASS  recovers EP3 after the impulse"), std::string::npos) << r.out;
   EXPECT_TRUE(std::filesystem::exists(out / "report.json"));
@@ -488,16 +492,19 @@ TEST(RtEndToEnd, PolicyModeFallsBackToTheLqrInsideTheCatchRegion) {
   ASSERT_TRUE(policy::Policy::zero(10, 1).save(path).ok());
   const std::string d = "78", prefix = "rt_test/78";
   auto run = [&](bool fallback, int port) {
-    Process rig({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", d, "--topic-prefix", prefix});
+    Process rig(as({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", d, "--topic-prefix", prefix}, "rig"));
     std::this_thread::sleep_for(100ms);
-    Process bridge({RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1), "--domain", d,
-                    "--topic-prefix", prefix});
-    std::vector<std::string> c{RDIP_CONTROLLER, "--mode", "policy", "--policy", path, "--domain", d, "--topic-prefix", prefix};
+    Process bridge(as({RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1), "--domain",
+                       d, "--topic-prefix", prefix},
+                      "bridge"));
+    std::vector<std::string> c =
+        as({RDIP_CONTROLLER, "--mode", "policy", "--policy", path, "--domain", d, "--topic-prefix", prefix}, "controller");
     if (!fallback) c.push_back("--no-fallback");
     Process controller(c);
     const auto out = std::filesystem::temp_directory_path() / ("rt_fallback_" + std::to_string(port));
-    auto r = run_command({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/lqr_hold_recover_ep2.yaml", "--domain", d,
-                          "--topic-prefix", prefix, "--no-plot", "--out", out.string()});
+    auto r = run_command(as({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/lqr_hold_recover_ep2.yaml", "--domain", d,
+                             "--topic-prefix", prefix, "--no-plot", "--out", out.string()},
+                            "runner"));
     std::filesystem::remove_all(out);
     EXPECT_EQ(controller.stop(), 0);
     EXPECT_EQ(bridge.stop(), 0);

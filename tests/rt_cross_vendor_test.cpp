@@ -87,8 +87,9 @@ TEST(RtCrossVendor, FastDdsReadsTheBridgesStateAndChangesTheTarget) {
   const std::string d = "76", prefix = "rt_test/76", port = "6260";
   Process rig({RDIP_VIRTUAL_RIG, "--port", port, "--domain", d, "--topic-prefix", prefix});
   std::this_thread::sleep_for(100ms);
+  // Insecure: this Fast DDS reader joins without DDS-Security (secured cross-vendor: issue 24 item 2).
   Process bridge({RDIP_BRIDGE, "--rig-port", port, "--port", "6261", "--domain", d, "--topic-prefix", prefix,
-                  "--no-realtime"});
+                  "--no-realtime", "--insecure"});
   Process controller({RDIP_CONTROLLER, "--mode", "lqr", "--target", "0", "--domain", d, "--topic-prefix", prefix});
   {
     FastClient fast(76);

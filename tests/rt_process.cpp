@@ -7,9 +7,13 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <ctime>
 #include <cstdlib>
 #include <filesystem>
 #include <thread>
+
+#include "security/files.h"
 
 extern char** environ;
 
@@ -38,6 +42,22 @@ std::string read_all(int fd) {
 void use_loopback_cyclone() {
   ::setenv("CYCLONEDDS_URI", "file://" RDIP_SOURCE_DIR "/deploy/cyclone/loopback.xml", 1);
 }
+
+const std::string& rt_security_dir() {
+  static const std::string dir = [] {
+    const std::string d = (std::filesystem::temp_directory_path() / ("rdip_rt_security_" + std::to_string(::getpid()))).string();
+    std::filesystem::remove_all(d);
+    security::InitOptions o;
+    o.roles = {"bridge", "controller", "runner", "recorder", "observer", "rig"};
+    if (Status st = security::init_folder(d, o, std::time(nullptr)); !st) std::fprintf(stderr, "rt_security_dir: %s\n", st.message().c_str());
+    static const std::string removed = d;
+    std::atexit([] { std::filesystem::remove_all(removed); });
+    return d;
+  }();
+  return dir;
+}
+
+std::vector<std::string> secure_as(const std::string& role) { return {"--security", rt_security_dir(), "--identity", role}; }
 
 Process::Process(const std::vector<std::string>& argv) {
   out_fd_ = anonymous_file();

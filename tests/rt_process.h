@@ -14,6 +14,12 @@ namespace rdip::test {
 // Points CYCLONEDDS_URI at deploy/cyclone/loopback.xml (children inherit it).
 void use_loopback_cyclone();
 
+// A DDS-Security folder made once per test process (libs/security init_folder, every role kind:
+// bridge, controller, runner, recorder, observer, rig) in a temporary folder removed at exit.
+const std::string& rt_security_dir();
+// A service's options to join as `role` from rt_security_dir(): {"--security", DIR, "--identity", ROLE}.
+std::vector<std::string> secure_as(const std::string& role);
+
 class Process {
  public:
   explicit Process(const std::vector<std::string>& argv);

@@ -85,17 +85,24 @@ TEST(ShippedPolicy, PassesTheReducedMatrix) {
 void paper_sequence(const std::string& d, int port, const std::vector<std::string>& extra) {
   use_loopback_cyclone();
   const std::string prefix = "rt_test/" + d;
-  Process rig({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", d, "--topic-prefix", prefix});
+  const auto as = [](std::vector<std::string> argv, const std::string& role) {
+    for (auto& a : secure_as(role)) argv.push_back(a);
+    return argv;
+  };
+  Process rig(as({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", d, "--topic-prefix", prefix}, "rig"));
   std::this_thread::sleep_for(100ms);
-  Process bridge({RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1), "--domain", d,
-                  "--topic-prefix", prefix, "--link-timeout-ms", "500"});
-  std::vector<std::string> controller_args = {RDIP_CONTROLLER, "--mode", "policy", "--policy", kPolicy, "--domain", d,
-                                              "--topic-prefix", prefix};
+  Process bridge(as({RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1), "--domain", d,
+                     "--topic-prefix", prefix, "--link-timeout-ms", "500"},
+                    "bridge"));
+  std::vector<std::string> controller_args = as({RDIP_CONTROLLER, "--mode", "policy", "--policy", kPolicy, "--domain", d,
+                                                 "--topic-prefix", prefix},
+                                                "controller");
   controller_args.insert(controller_args.end(), extra.begin(), extra.end());
   Process controller(controller_args);
   const auto out = std::filesystem::temp_directory_path() / ("rdip_shipped_paper_sequence_" + d);
-  const auto r = run_command({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/paper_sequence_60s.yaml", "--domain", d,
-                              "--topic-prefix", prefix, "--no-plot", "--out", out.string()});
+  const auto r = run_command(as({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/paper_sequence_60s.yaml", "--domain", d,
+                                 "--topic-prefix", prefix, "--no-plot", "--out", out.string()},
+                                "runner"));
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("PASS  reaches EP3"), std::string::npos) << r.out;
   EXPECT_TRUE(std::filesystem::exists(out / "report.json"));

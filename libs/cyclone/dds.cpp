@@ -1,5 +1,10 @@
 #include "cyclone/dds.h"
 
+#include <dds/security/dds_security_api_defs.h>
+
+#include <ctime>
+#include <filesystem>
+
 namespace rdip::cyclone {
 
 std::string error_text(dds_return_t rc) { return dds_strretcode(rc); }
@@ -17,10 +22,60 @@ Entity::~Entity() {
   if (h_ > 0) dds_delete(h_);
 }
 
-Result<Participant> Participant::create(int domain) {
+namespace {
+
+#ifdef RDIP_CYCLONE_SECURITY_DIR
+// The participant QoS properties of Cyclone 0.10's builtin plugins (dds_security_api_defs.h):
+// each library by its path, and each file as a "file:" URI.
+dds_qos_t* security_qos(const security::SecurityFiles& f) {
+  dds_qos_t* q = dds_create_qos();
+  const auto lib = [](const char* name) { return std::string(RDIP_CYCLONE_SECURITY_DIR "/lib") + name + ".so"; };
+  dds_qset_prop(q, DDS_SEC_PROP_AUTH_LIBRARY_PATH, lib("dds_security_auth").c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_AUTH_LIBRARY_INIT, "init_authentication");
+  dds_qset_prop(q, DDS_SEC_PROP_AUTH_LIBRARY_FINALIZE, "finalize_authentication");
+  dds_qset_prop(q, DDS_SEC_PROP_CRYPTO_LIBRARY_PATH, lib("dds_security_crypto").c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_CRYPTO_LIBRARY_INIT, "init_crypto");
+  dds_qset_prop(q, DDS_SEC_PROP_CRYPTO_LIBRARY_FINALIZE, "finalize_crypto");
+  dds_qset_prop(q, DDS_SEC_PROP_ACCESS_LIBRARY_PATH, lib("dds_security_ac").c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_ACCESS_LIBRARY_INIT, "init_access_control");
+  dds_qset_prop(q, DDS_SEC_PROP_ACCESS_LIBRARY_FINALIZE, "finalize_access_control");
+  const auto uri = [](const std::string& path) { return "file:" + std::filesystem::absolute(path).string(); };
+  dds_qset_prop(q, DDS_SEC_PROP_AUTH_IDENTITY_CA, uri(f.identity_ca).c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_AUTH_IDENTITY_CERT, uri(f.certificate).c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_AUTH_PRIV_KEY, uri(f.private_key).c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_ACCESS_PERMISSIONS_CA, uri(f.permissions_ca).c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_ACCESS_GOVERNANCE, uri(f.governance).c_str());
+  dds_qset_prop(q, DDS_SEC_PROP_ACCESS_PERMISSIONS, uri(f.permissions).c_str());
+  return q;
+}
+#endif
+
+}  // namespace
+
+bool Participant::security_available() {
+#ifdef RDIP_CYCLONE_SECURITY_DIR
+  return true;
+#else
+  return false;
+#endif
+}
+
+Result<Participant> Participant::create(int domain, const std::optional<security::SecurityFiles>& security) {
   if (domain < 0 || domain > 232) return Error{"domain " + std::to_string(domain) + " out of range 0..232"};
-  const dds_entity_t h = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
-  if (h < 0) return Error{"cannot create a participant in domain " + std::to_string(domain) + ": " + error_text(h)};
+  dds_qos_t* qos = nullptr;
+  if (security) {
+#ifdef RDIP_CYCLONE_SECURITY_DIR
+    if (Status st = security->check(std::time(nullptr)); !st) return Error{st.message()};
+    qos = security_qos(*security);
+#else
+    return Error{"this build of rdip found no Cyclone DDS security plugins (libdds_security_auth.so, libddsc0debian)"};
+#endif
+  }
+  const dds_entity_t h = dds_create_participant(static_cast<dds_domainid_t>(domain), qos, nullptr);
+  if (qos != nullptr) dds_delete_qos(qos);
+  if (h < 0)
+    return Error{std::string("cannot create a ") + (security ? "secure " : "") + "participant in domain " +
+                 std::to_string(domain) + ": " + error_text(h)};
   return Participant(h);
 }
 

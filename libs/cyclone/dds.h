@@ -14,6 +14,7 @@
 #include <string>
 
 #include "core/result.h"
+#include "security/files.h"
 
 namespace rdip::cyclone {
 
@@ -46,8 +47,15 @@ struct QosSpec {
 
 class Participant {
  public:
-  // Joins `domain` (configured by CYCLONEDDS_URI, e.g. deploy/cyclone/loopback.xml).
-  static Result<Participant> create(int domain);
+  // Joins `domain` (configured by CYCLONEDDS_URI, e.g. deploy/cyclone/loopback.xml). With
+  // `security`, as that identity through Cyclone's builtin DDS-Security plugins (PKI-DH
+  // authentication, access control by the signed governance and permissions, AES-GCM): the files
+  // are checked first (SecurityFiles::check), and the error names the first bad one. A secure
+  // participant matches only participants the same CA authenticated; an endpoint its permissions
+  // do not allow is refused at creation (DDS_RETCODE_NOT_ALLOWED_BY_SECURITY).
+  static Result<Participant> create(int domain, const std::optional<security::SecurityFiles>& security = std::nullopt);
+  // Whether this build found Cyclone's security plugins (libdds_security_auth.so, ...).
+  static bool security_available();
   dds_entity_t handle() const { return e_.handle(); }
 
  private:

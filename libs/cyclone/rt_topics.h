@@ -16,7 +16,10 @@ struct RtTopicNames {
   std::string state() const { return prefix + "/state"; }
   std::string command() const { return prefix + "/command"; }
   std::string target() const { return prefix + "/target"; }
+  // E-stop presses (any authenticated identity) and releases (operators only): two topics, so
+  // that the permissions can tell them apart (docs/security.md).
   std::string estop() const { return prefix + "/estop"; }
+  std::string estop_release() const { return prefix + "/estop_release"; }
   std::string lifecycle() const { return prefix + "/lifecycle"; }
   std::string disturbance() const { return prefix + "/disturbance"; }
   std::string stats() const { return prefix + "/bridge_stats"; }

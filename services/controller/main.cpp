@@ -27,6 +27,7 @@
 #include "policy/observation.h"
 #include "policy/policy.h"
 #include "shared/catch_options.h"
+#include "shared/security_options.h"
 
 namespace rdip::controller {
 namespace {
@@ -49,6 +50,7 @@ struct Config {
   mpc::MppiOptions planning = mpc::default_planning();
   double plan_latency_ms = 0;  // the delay the plans assume before their first input acts
   double plan_budget_ms = 8;   // a plan that took longer: the next period acts unplanned
+  std::optional<security::SecurityFiles> security;  // DDS-Security (docs/security.md); none: without
 
   std::vector<std::string> validate() const {
     auto p = lqr.validate();
@@ -79,7 +81,7 @@ class ControllerService {
   }
 
   Status init() {
-    auto p = cyclone::Participant::create(c_.domain);
+    auto p = cyclone::Participant::create(c_.domain, c_.security);
     if (!p) return p.status();
     dp_.emplace(std::move(*p));
     const cyclone::RtTopicNames n{c_.topic_prefix};
@@ -223,7 +225,12 @@ int main(int argc, char** argv) {
       ->check(finite_at_least(0));
   app.add_option("--plan-budget-ms", c.plan_budget_ms, "--plan: after a plan that took longer, one period acts unplanned [ms]")
       ->check(above(0));
+  cli::SecurityOptions security;
+  security.add_to(app, "controller");
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "controller")) return *exit_status;
+  if (auto p = security.problem(false); !p.empty()) return bad_config(p);
+  if (auto st = security.check(); !st) return bad_config(st.message());
+  c.security = security.files();
   for (const char* name : {"--plan-samples", "--plan-horizon", "--plan-sigma", "--plan-latency-ms", "--plan-budget-ms"})
     if (!c.plan && app.get_option(name)->count() > 0) return bad_config(std::string(name) + " takes effect only with --plan");
   if (c.mode != "policy" && app.get_option("--no-fallback")->count() > 0)

@@ -5,7 +5,10 @@
 # and with one busy loop per core ("loaded"). Prints one line per configuration with the bridge's
 # exit JSON. Usage: bench_bridge.sh BUILD_DIR [SECONDS=600]; LOADS, DEADLINES, SCHEDS (space-
 # separated) select configurations, e.g. LOADS=idle DEADLINES=1 SCHEDS=fifo; PIN=N pins the 1 kHz
-# loops of the rig and the bridge to CPU N (sched_setaffinity).
+# loops of the rig and the bridge to CPU N (sched_setaffinity). SECURITY (default "off") lists
+# DDS-Security settings, each a configuration of its own in the order given: off (--insecure) or
+# on (every process joins as its identity from a folder `rdip security init` makes for the run),
+# e.g. SECURITY="off on off on" for the on/off comparison of docs/benchmarks.md in one run.
 set -euo pipefail
 build=${1:?build dir}
 secs=${2:-600}
@@ -15,6 +18,11 @@ rig=$build/services/virtual_rig/virtual_rig
 bridge=$build/services/hardware_bridge/hardware_bridge
 ctl=$build/services/controller/controller
 domain=108
+security_dir=$(mktemp -d)
+trap 'rm -rf "$security_dir"' EXIT
+"$build/services/rdip/rdip" security init "$security_dir/sec" --roles bridge,controller,rig >/dev/null
+for sec in ${SECURITY:-off}; do
+as() { if [[ $sec == on ]]; then echo --security "$security_dir/sec" --identity "$1"; else [[ $1 == bridge ]] && echo --insecure; fi; }
 for load in ${LOADS:-idle loaded}; do
   for deadline in ${DEADLINES:-1 2}; do
     for rt in ${SCHEDS:-fifo normal}; do
@@ -22,19 +30,23 @@ for load in ${LOADS:-idle loaded}; do
       if [[ $load == loaded ]]; then
         for _ in $(seq "$(nproc)"); do (while :; do :; done) & hogs+=($!); done
       fi
-      prefix=bench/$load/$deadline/$rt
+      prefix=bench/$load/$deadline/$rt/$sec
       rtflag=(); [[ $rt == normal ]] && rtflag=(--no-realtime)
       rigrt=(); [[ $rt == fifo ]] && rigrt=(--realtime)
       pin=(); [[ -n ${PIN:-} ]] && pin=(--cpu "$PIN")
-      "$rig" --port 47490 --domain $domain --topic-prefix "$prefix" "${rigrt[@]}" "${pin[@]}" 2>/dev/null & rig_pid=$!
+      # shellcheck disable=SC2046
+      "$rig" --port 47490 --domain $domain --topic-prefix "$prefix" "${rigrt[@]}" "${pin[@]}" $(as rig) 2>/dev/null & rig_pid=$!
       sleep 0.2
-      "$ctl" --mode lqr --target 0 --domain $domain --topic-prefix "$prefix" 2>/dev/null & ctl_pid=$!
+      # shellcheck disable=SC2046
+      "$ctl" --mode lqr --target 0 --domain $domain --topic-prefix "$prefix" $(as controller) 2>/dev/null & ctl_pid=$!
+      # shellcheck disable=SC2046
       json=$("$bridge" --rig-port 47490 --port 47491 --domain $domain --topic-prefix "$prefix" \
-             --state-deadline-ms "$deadline" --autostart --duration "$secs" "${rtflag[@]}" "${pin[@]}" 2>/dev/null)
+             --state-deadline-ms "$deadline" --autostart --duration "$secs" "${rtflag[@]}" "${pin[@]}" $(as bridge) 2>/dev/null)
       kill "$ctl_pid" "$rig_pid" || true; wait "$ctl_pid" "$rig_pid" || true
       for h in "${hogs[@]}"; do kill "$h" || true; done
       for h in "${hogs[@]}"; do wait "$h" 2>/dev/null || true; done
-      echo "load=$load deadline_ms=$deadline sched=$rt pin=${PIN:-none} $json"
+      echo "security=$sec load=$load deadline_ms=$deadline sched=$rt pin=${PIN:-none} $json"
     done
   done
+done
 done

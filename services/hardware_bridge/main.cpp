@@ -2,7 +2,8 @@
 // telemetry (UDP, docs/rig_protocol.md) -> publish State (DEADLINE QoS) -> apply the newest
 // Command through the safety governor (safety.h) -> write the command packet; on absolute
 // deadlines, SCHED_FIFO + mlockall when permitted. Loop statistics go to "<prefix>/bridge_stats"
-// and, at exit, as one JSON line on stdout.
+// and, at exit, as one JSON line on stdout. DDS-Security (docs/security.md) is required: the bridge
+// joins as its identity (--security DIR) or, only when told so, without (--insecure).
 // Exit codes: 0 stopped by a signal or --duration, 2 bad configuration, 1 failure.
 #include <CLI/CLI.hpp>
 
@@ -26,6 +27,7 @@
 #include "rig_protocol/packet.h"
 #include "rig_protocol/udp.h"
 #include "services/hardware_bridge/safety.h"
+#include "shared/security_options.h"
 
 namespace rdip::bridge {
 namespace {
@@ -61,6 +63,7 @@ struct Config {
   bool autostart = false;             // ACTIVATE at start
   double duration = 0.0;              // seconds; 0: until a signal
   int stats_every = 100;              // publish BridgeStats every this many loops
+  std::optional<security::SecurityFiles> security;  // none: --insecure
 
   std::vector<std::string> validate() const {
     auto p = safety.validate();
@@ -106,7 +109,7 @@ class BridgeService {
     auto peer = rig::make_endpoint(c_.rig_ip, c_.rig_port);
     if (!peer) return peer.status();
     rig_ = *peer;
-    auto p = cyclone::Participant::create(c_.domain);
+    auto p = cyclone::Participant::create(c_.domain, c_.security);
     if (!p) return p.status();
     dp_.emplace(std::move(*p));
     const cyclone::RtTopicNames n{c_.topic_prefix};
@@ -115,6 +118,7 @@ class BridgeService {
     if (auto st = make_writer(stats_, &rdip_rt_BridgeStats_desc, n.stats(), cyclone::qos::stats()); !st) return st;
     if (auto st = make_reader(command_, &rdip_rt_Command_desc, n.command(), cyclone::qos::command(ns(c_.command_deadline_ms))); !st) return st;
     if (auto st = make_reader(estop_, &rdip_rt_EStop_desc, n.estop(), cyclone::qos::latched()); !st) return st;
+    if (auto st = make_reader(release_, &rdip_rt_EStop_desc, n.estop_release(), cyclone::qos::event()); !st) return st;
     if (auto st = make_reader(lifecycle_, &rdip_rt_LifecycleRequest_desc, n.lifecycle(), cyclone::qos::event()); !st) return st;
     return Status::Ok();
   }
@@ -185,7 +189,11 @@ class BridgeService {
         latency_hist_.add(start - cmd.state_stamp_ns);
         compute_hist_.add(cmd.stamp_ns - cmd.state_stamp_ns);
       }
-      if (estop_->take_latest(es) > 0 && c_.rig_name == es.rig) estop = es.engaged;
+      // Presses latch (any identity may press: "<prefix>/estop"); only a release on the
+      // operators' topic ("<prefix>/estop_release") unlatches. A release on the press topic is
+      // ignored, so that the permissions decide who releases.
+      if (estop_->take_latest(es) > 0 && c_.rig_name == es.rig && es.engaged) estop = true;
+      if (release_->take_latest(es) > 0 && c_.rig_name == es.rig && !es.engaged) estop = false;
       while (lifecycle_->take_one(lr))
         if (c_.rig_name == lr.rig) pending = static_cast<Transition>(lr.transition);
 
@@ -368,7 +376,7 @@ class BridgeService {
   Endpoint<cyclone::Writer<rdip_rt_State>> state_;
   Endpoint<cyclone::Writer<rdip_rt_BridgeStats>> stats_;
   Endpoint<cyclone::Reader<rdip_rt_Command>> command_;
-  Endpoint<cyclone::Reader<rdip_rt_EStop>> estop_;
+  Endpoint<cyclone::Reader<rdip_rt_EStop>> estop_, release_;
   Endpoint<cyclone::Reader<rdip_rt_LifecycleRequest>> lifecycle_;
 };
 
@@ -427,6 +435,8 @@ int main(int argc, char** argv) {
   app.add_option("--cpu", cpu, "pin the 1 kHz loop to this CPU (-1: not pinned)")->check(in_range(-1, CPU_SETSIZE - 1));
   app.add_flag("--autostart", c.autostart, "ACTIVATE at start");
   app.add_option("--duration", c.duration, "stop after this many seconds (0: until a signal)")->check(finite_at_least(0));
+  cli::SecurityOptions security;
+  security.add_to(app, "bridge");
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "hardware_bridge")) return *exit_status;
   c.safety.stale_timeout = stale_timeout_ms / 1e3;
   c.safety.link_timeout = link_timeout_ms / 1e3;
@@ -445,6 +455,9 @@ int main(int argc, char** argv) {
   else
     return bad_config(p.message());
   if (auto p = c.validate(); !p.empty()) return bad_config(join_problems(p));
+  if (auto p = security.problem(true); !p.empty()) return bad_config(p);
+  if (auto st = security.check(); !st) return bad_config(st.message());
+  c.security = security.files();
   std::atomic<bool> stop{false};
   control::install_stop_signals(&stop);
   BridgeService service(c);

@@ -8,11 +8,11 @@ add_executable(rdip main.cpp sim_command.cpp train_command.cpp evaluate_command.
                     monitor.cpp monitor_command.cpp plane_launcher.cpp record_command.cpp
                     identify_command.cpp validate_command.cpp gnuplot.cpp export_onnx_command.cpp demos_command.cpp
                     distill_command.cpp finetune_command.cpp finetune_shac.cpp evaluation_files.cpp
-                    make_policy_command.cpp make_policy_view.cpp)
+                    make_policy_command.cpp make_policy_view.cpp security_command.cpp)
 target_include_directories(rdip PRIVATE ${PROJECT_SOURCE_DIR}/services)
 target_link_libraries(rdip PRIVATE rdip_cli_io rdip::model rdip::trainer rdip::eval CLI11::CLI11
                                    rdip::bus rdip::idl_train_fastdds rdip::idl_health_fastdds
-                                   rdip::cyclone rdip::idl_rt_cyclone rdip::sysid rdip::policy_onnx rdip::teacher rdip::es rdip::apg rdip::recipe)
+                                   rdip::cyclone rdip::idl_rt_cyclone rdip::sysid rdip::policy_onnx rdip::teacher rdip::es rdip::apg rdip::recipe rdip::security)
 # `rdip train --workers` (plane_launcher.cpp) starts these from beside rdip's build folder.
 add_dependencies(rdip replay_buffer learner sim_worker)
 

@@ -12,6 +12,7 @@
 #include "finetune_command.h"
 #include "monitor_command.h"
 #include "record_command.h"
+#include "security_command.h"
 #include "evaluate_command.h"
 #include "export_onnx_command.h"
 #include "identify_command.h"
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
   rdip::cli::add_validate_command(app, exit_code);
   rdip::cli::add_export_onnx_command(app, exit_code);
   rdip::cli::add_record_command(app, exit_code);
+  rdip::cli::add_security_command(app, exit_code);
   rdip::cli::add_demos_command(app, exit_code);
   rdip::cli::add_distill_command(app, exit_code);
   rdip::cli::add_finetune_command(app, exit_code);

@@ -13,6 +13,7 @@
 #include "core/format.h"
 #include "core/stop_signal.h"
 #include "cyclone/rt_topics.h"
+#include "shared/security_options.h"
 #include "sysid/excitation.h"
 #include "sysid/recording.h"
 
@@ -42,6 +43,7 @@ struct RecordArgs {
   bool activate = true;         // with --excite: send ACTIVATE before and DEACTIVATE after
   double max_arm_speed = 20;    // [rad/s] refuse programs that ask for more
   bool force = false;           // write over an existing --out
+  SecurityOptions security;     // DDS-Security (docs/security.md): --security, --identity
 
   std::vector<std::string> validate(bool duration_given) const {
     std::vector<std::string> p;
@@ -104,7 +106,7 @@ class Recorder {
   ~Recorder() { deactivate(); }
 
   Status init() {
-    auto p = cyclone::Participant::create(a_.domain);
+    auto p = cyclone::Participant::create(a_.domain, a_.security.files());
     if (!p) return p.status();
     dp_.emplace(std::move(*p));
     auto ts = cyclone::Topic::create(*dp_, &rdip_rt_State_desc, names_.state());
@@ -405,6 +407,7 @@ void add_record_command(CLI::App& app, int& exit_code) {
       c->add_option("--max-arm-speed", a->max_arm_speed, "With --excite: refuse programs faster than this [rad/s]")
           ->capture_default_str();
   c->add_flag("--force", a->force, "Write over an existing --out");
+  a->security.add_to(*c, "recorder");
   c->callback([a, duration, no_activate, max_speed, &exit_code] {
     for (const CLI::Option* o : {no_activate, max_speed})
       if (a->excite.empty() && o->count() > 0) {
@@ -412,6 +415,13 @@ void add_record_command(CLI::App& app, int& exit_code) {
         exit_code = kBadInput;
         return;
       }
+    std::string bad = a->security.problem(false);
+    if (Status st = a->security.check(); bad.empty() && !st) bad = st.message();
+    if (!bad.empty()) {
+      report_error(kWho, bad);
+      exit_code = kBadInput;
+      return;
+    }
     exit_code = run_record(*a, duration->count() > 0);
   });
 }

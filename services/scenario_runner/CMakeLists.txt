@@ -5,5 +5,6 @@ target_link_libraries(rdip_scenario PUBLIC rdip::model rdip::core PRIVATE yaml-c
 
 add_executable(scenario_runner main.cpp)
 target_link_libraries(scenario_runner PRIVATE rdip_scenario rdip::control rdip::cyclone CLI11::CLI11)
+target_include_directories(scenario_runner PRIVATE ${PROJECT_SOURCE_DIR}/services)  # shared/
 
 rdip_add_test(scenario_test SOURCES scenario_test.cpp LIBS rdip_scenario)

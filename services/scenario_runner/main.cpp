@@ -23,6 +23,7 @@
 #include "control/rt_loop.h"
 #include "cyclone/rt_topics.h"
 #include "services/scenario_runner/scenario.h"
+#include "shared/security_options.h"
 
 namespace rdip::scenario {
 namespace {
@@ -42,6 +43,7 @@ struct Config {
   double wait = 10.0;       // seconds to wait for the bridge's State
   double settle = 0.3;      // after placing the rig: hold + release time before t = 0 [s]
   bool plot = true;
+  std::optional<security::SecurityFiles> security;  // DDS-Security (docs/security.md); none: without
 
   std::vector<std::string> validate() const {
     std::vector<std::string> p;
@@ -58,7 +60,7 @@ class Runner {
   Runner(const Config& c, Scenario s) : c_(c), s_(std::move(s)) {}
 
   Status init() {
-    auto p = cyclone::Participant::create(c_.domain);
+    auto p = cyclone::Participant::create(c_.domain, c_.security);
     if (!p) return p.status();
     dp_.emplace(std::move(*p));
     const cyclone::RtTopicNames n{c_.topic_prefix};
@@ -66,7 +68,8 @@ class Runner {
                                     std::tuple{&tt_, &rdip_rt_Target_desc, n.target()},
                                     std::tuple{&td_, &rdip_rt_Disturbance_desc, n.disturbance()},
                                     std::tuple{&tl_, &rdip_rt_LifecycleRequest_desc, n.lifecycle()},
-                                    std::tuple{&te_, &rdip_rt_EStop_desc, n.estop()}}) {
+                                    std::tuple{&te_, &rdip_rt_EStop_desc, n.estop()},
+                                    std::tuple{&tr_, &rdip_rt_EStop_desc, n.estop_release()}}) {
       auto t = cyclone::Topic::create(*dp_, desc, name);
       if (!t) return t.status();
       slot->emplace(std::move(*t));
@@ -80,7 +83,9 @@ class Runner {
     auto wd = cyclone::Writer<rdip_rt_Disturbance>::create(*dp_, *td_, cyclone::qos::event());
     auto wl = cyclone::Writer<rdip_rt_LifecycleRequest>::create(*dp_, *tl_, cyclone::qos::event());
     auto we = cyclone::Writer<rdip_rt_EStop>::create(*dp_, *te_, cyclone::qos::latched());
+    auto wr = cyclone::Writer<rdip_rt_EStop>::create(*dp_, *tr_, cyclone::qos::event());
     if (!wt) return wt.status();
+    if (!wr) return wr.status();
     if (!wd) return wd.status();
     if (!wl) return wl.status();
     if (!we) return we.status();
@@ -88,6 +93,7 @@ class Runner {
     disturbance_.emplace(std::move(*wd));
     lifecycle_.emplace(std::move(*wl));
     estop_.emplace(std::move(*we));
+    release_.emplace(std::move(*wr));
     return Status::Ok();
   }
 
@@ -102,6 +108,7 @@ class Runner {
     // Subscribers of the events must be matched before anything is sent.
     wait_for([&] { return lifecycle_->matched_readers() > 0; }, 2.0, stop);
     wait_for([&] { return !c_.virtual_rig || disturbance_->matched_readers() > 0; }, 2.0, stop);
+    wait_for([&] { return release_->matched_readers() > 0; }, 2.0, stop);
     std::optional<int> first_target;
     for (const auto& e : s_.events)
       if (e.target && e.at <= 0.0) first_target = e.target;
@@ -162,10 +169,13 @@ class Runner {
     r.transition = tr;
     lifecycle_->write(r);
   }
+  // A release goes on the operators' topic; the press topic gets engaged = false too, so that
+  // this writer's latched press does not latch a bridge that starts later.
   void release_estop() {
     rdip_rt_EStop e{};
     cyclone::set_string(e.rig, c_.rig_name);
     e.engaged = false;
+    release_->write(e);
     estop_->write(e);
   }
   void send_disturbance(rdip_rt_DisturbanceKind kind, const model::State& x) {
@@ -186,7 +196,10 @@ class Runner {
       cyclone::set_string(m.rig, c_.rig_name);
       m.engaged = *e.estop;
       cyclone::set_string(m.reason, "scenario " + s_.name);
-      estop_->write(m);
+      if (m.engaged)
+        estop_->write(m);
+      else
+        release_estop();
     }
   }
 
@@ -278,12 +291,12 @@ class Runner {
   std::vector<Sample> run_;
   unsigned long long seq_ = 0;
   std::optional<cyclone::Participant> dp_;
-  std::optional<cyclone::Topic> ts_, tt_, td_, tl_, te_;
+  std::optional<cyclone::Topic> ts_, tt_, td_, tl_, te_, tr_;
   std::optional<cyclone::Reader<rdip_rt_State>> state_;
   std::optional<cyclone::Writer<rdip_rt_Target>> target_;
   std::optional<cyclone::Writer<rdip_rt_Disturbance>> disturbance_;
   std::optional<cyclone::Writer<rdip_rt_LifecycleRequest>> lifecycle_;
-  std::optional<cyclone::Writer<rdip_rt_EStop>> estop_;
+  std::optional<cyclone::Writer<rdip_rt_EStop>> estop_, release_;
 };
 
 }  // namespace
@@ -303,7 +316,18 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-activate", c.activate, "do not ACTIVATE/DEACTIVATE the bridge");
   app.add_option("--wait", c.wait, "seconds to wait for the bridge")->check(positive());
   app.add_flag("!--no-plot", c.plot, "skip plot.png");
+  cli::SecurityOptions security;
+  security.add_to(app, "runner");
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "scenario_runner")) return *exit_status;
+  if (auto p = security.problem(false); !p.empty()) {
+    std::fprintf(stderr, "scenario_runner: %s\n", p.c_str());
+    return 2;
+  }
+  if (auto st = security.check(); !st) {
+    std::fprintf(stderr, "scenario_runner: %s\n", st.message().c_str());
+    return 2;
+  }
+  c.security = security.files();
   if (auto p = c.validate(); !p.empty()) {
     std::fprintf(stderr, "scenario_runner: %s\n", join_problems(p).c_str());
     return 2;

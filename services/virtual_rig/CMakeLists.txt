@@ -5,5 +5,6 @@ target_link_libraries(rdip_virtual_rig_sim PUBLIC rdip::model rdip::rig_protocol
 
 add_executable(virtual_rig main.cpp)
 target_link_libraries(virtual_rig PRIVATE rdip_virtual_rig_sim rdip::control rdip::cyclone CLI11::CLI11)
+target_include_directories(virtual_rig PRIVATE ${PROJECT_SOURCE_DIR}/services)  # shared/
 
 rdip_add_test(virtual_rig_test SOURCES rig_sim_test.cpp LIBS rdip_virtual_rig_sim)

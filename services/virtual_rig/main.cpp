@@ -16,6 +16,7 @@
 #include "core/command_line.h"
 #include "control/rt_loop.h"
 #include "cyclone/rt_topics.h"
+#include "shared/security_options.h"
 #include "model/params.h"
 #include "rig_protocol/udp.h"
 #include "services/virtual_rig/rig_sim.h"
@@ -35,6 +36,7 @@ struct Config {
   double duration = 0.0;      // seconds; 0: until a signal
   bool realtime = false;
   int hold_cycles = 100;      // a set-state disturbance holds the rig this long before release
+  std::optional<security::SecurityFiles> security;  // DDS-Security (docs/security.md); none: without
 
   std::vector<std::string> validate() const {
     auto p = rig.validate();
@@ -52,7 +54,7 @@ class VirtualRigService {
 
   Status init_dds() {
     if (!c_.dds) return Status::Ok();
-    auto p = cyclone::Participant::create(c_.domain);
+    auto p = cyclone::Participant::create(c_.domain, c_.security);
     if (!p) return p.status();
     participant_.emplace(std::move(*p));
     cyclone::RtTopicNames names{c_.topic_prefix};
@@ -171,7 +173,12 @@ int main(int argc, char** argv) {
   app.add_flag("--realtime", c.realtime, "SCHED_FIFO + mlockall");
   int cpu = -1;
   app.add_option("--cpu", cpu, "pin the 1 kHz loop to this CPU (-1: not pinned)")->check(in_range(-1, CPU_SETSIZE - 1));
+  cli::SecurityOptions security;
+  security.add_to(app, "rig");
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "virtual_rig")) return *exit_status;
+  if (auto p = security.problem(false); !p.empty()) return fail_config(p);
+  if (auto st = security.check(); !st) return fail_config(st.message());
+  c.security = security.files();
   auto params = model::params_from_options(params_file, sets, c.rig.params);
   if (!params) return fail_config(params.message());
   c.rig.params = *params;
