@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   int domain = 0;
   std::string prefix = "rdip/rt", dir, identity;
   double seconds = 2, u = 20;
-  bool press = false;
+  bool press = false, cyclone_only = false;
   app.add_option("--domain", domain)->required();
   app.add_option("--topic-prefix", prefix);
   app.add_option("--security", dir);
@@ -41,10 +41,12 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", seconds);
   app.add_option("--u", u);
   app.add_flag("--press", press, "press the E-stop once at the start");
+  app.add_flag("--cyclone-only", cyclone_only, "join without rdip's check of the files: Cyclone alone judges them");
   CLI11_PARSE(app, argc, argv);
   std::optional<security::SecurityFiles> files;
   if (!dir.empty()) files = security::SecurityFiles::in_folder(dir, identity);
-  auto p = cyclone::Participant::create(domain, files);
+  auto p = cyclone_only && files ? cyclone::Participant::create_unchecked(domain, *files)
+                                 : cyclone::Participant::create(domain, files);
   if (!p) {
     std::printf("{\"participant\": \"%s\"}\n", p.message().c_str());
     return 2;

@@ -3,7 +3,8 @@
 // test itself an operator (the runner's identity), and rt_intruder (tests/rt_intruder.cpp) as the
 // participant that tries to drive the rig: unauthenticated, with a forged folder (its own CA), or
 // authenticated as the read-only observer. And every service refuses bad security files with one
-// line naming the file. Domains 190..193; UDP ports 47200..47231.
+// line naming the file, and Cyclone itself refuses them too. Domains 190..193; UDP ports
+// 47200..47231.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -14,6 +15,8 @@
 #include <optional>
 #include <regex>
 #include <thread>
+#include <tuple>
+#include <utility>
 
 #include "core/binary_io.h"
 #include "cyclone/rt_topics.h"
@@ -279,6 +282,53 @@ TEST(RtSecurity, BadSecurityFilesStopEveryServiceWithOneLineNamingTheFile) {
                  "rdip record: security file " + f.dir() + "/governance.p7s: missing");
   expect_refused({RDIP_CONTROLLER, "--identity", "observer"}, "controller: --identity takes effect only with --security");
   EXPECT_FALSE(fs::exists(f.dir() + "/rec.csv"));
+}
+
+// Without rdip's check of the files (rt_intruder --cyclone-only), Cyclone itself refuses to join
+// as an expired certificate, one of another CA, permissions signed by another CA or an expired
+// grant; its reasons are in its log on stderr.
+TEST(RtSecurity, CycloneItselfRefusesExpiredForgedAndWronglySignedFiles) {
+  use_loopback_cyclone();
+  const std::int64_t now = std::time(nullptr);
+  SpoiltFolder f;
+  auto other = security::make_ca("rdip-ca", {now - 60, now + 86400});
+  ASSERT_TRUE(other);
+  const auto join_as = [&](const std::string& role) {
+    Process p({RDIP_INTRUDER, "--domain", "193", "--seconds", "0", "--cyclone-only", "--security", f.dir(), "--identity", role});
+    const int code = p.wait(10);
+    return std::pair{code, p.out() + p.err()};
+  };
+  auto [code, said] = join_as("controller");
+  EXPECT_EQ(code, 0) << said;  // the folder as made joins
+  auto expired = security::issue(f.ca(), "controller", {now - 3 * 86400, now - 86400});
+  ASSERT_TRUE(expired);
+  f.put("controller/cert.pem", expired->certificate);
+  f.put("controller/key.pem", expired->private_key);
+  std::tie(code, said) = join_as("controller");
+  EXPECT_EQ(code, 2) << said;
+  EXPECT_NE(said.find("cannot create a secure participant in domain 193"), std::string::npos) << said;
+  EXPECT_NE(said.find("certificate has expired"), std::string::npos) << said;
+  auto forged = security::issue(*other, "runner", {now - 60, now + 86400});
+  ASSERT_TRUE(forged);
+  f.put("runner/cert.pem", forged->certificate);
+  f.put("runner/key.pem", forged->private_key);
+  std::tie(code, said) = join_as("runner");
+  EXPECT_EQ(code, 2) << said;
+  EXPECT_NE(said.find("unable to get local issuer certificate"), std::string::npos) << said;
+  auto wrongly = security::smime_sign(f.get("observer/permissions.xml"), *other);
+  ASSERT_TRUE(wrongly);
+  f.put("observer/permissions.p7s", *wrongly);
+  std::tie(code, said) = join_as("observer");
+  EXPECT_EQ(code, 2) << said;
+  EXPECT_NE(said.find("PKCS7_verify:certificate verify error"), std::string::npos) << said;
+  auto g = security::grant_for("recorder");
+  ASSERT_TRUE(g);
+  auto old = security::smime_sign(security::permissions_xml("CN=recorder,O=rdip", *g, {}, {now - 3 * 86400, now - 86400}), f.ca());
+  ASSERT_TRUE(old);
+  f.put("recorder/permissions.p7s", *old);
+  std::tie(code, said) = join_as("recorder");
+  EXPECT_EQ(code, 2) << said;
+  EXPECT_NE(said.find("Permissions validity period expired for CN=recorder,O=rdip"), std::string::npos) << said;
 }
 
 // rdip security: init makes a folder every service accepts, refuses to overwrite it, check reports

@@ -60,14 +60,15 @@ bool Participant::security_available() {
 #endif
 }
 
-Result<Participant> Participant::create(int domain, const std::optional<security::SecurityFiles>& security) {
+Result<Participant> Participant::make(int domain, const security::SecurityFiles* security, bool check) {
   if (domain < 0 || domain > 232) return Error{"domain " + std::to_string(domain) + " out of range 0..232"};
   dds_qos_t* qos = nullptr;
   if (security) {
 #ifdef RDIP_CYCLONE_SECURITY_DIR
-    if (Status st = security->check(std::time(nullptr)); !st) return Error{st.message()};
+    if (Status st = check ? security->check(std::time(nullptr)) : Status::Ok(); !st) return Error{st.message()};
     qos = security_qos(*security);
 #else
+    (void)check;
     return Error{"this build of rdip found no Cyclone DDS security plugins (libdds_security_auth.so, libddsc0debian)"};
 #endif
   }
@@ -77,6 +78,14 @@ Result<Participant> Participant::create(int domain, const std::optional<security
     return Error{std::string("cannot create a ") + (security ? "secure " : "") + "participant in domain " +
                  std::to_string(domain) + ": " + error_text(h)};
   return Participant(h);
+}
+
+Result<Participant> Participant::create(int domain, const std::optional<security::SecurityFiles>& security) {
+  return make(domain, security ? &*security : nullptr, true);
+}
+
+Result<Participant> Participant::create_unchecked(int domain, const security::SecurityFiles& security) {
+  return make(domain, &security, false);
 }
 
 Result<Topic> Topic::create(const Participant& p, const dds_topic_descriptor_t* type,

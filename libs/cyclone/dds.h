@@ -54,12 +54,16 @@ class Participant {
   // participant matches only participants the same CA authenticated; an endpoint its permissions
   // do not allow is refused at creation (DDS_RETCODE_NOT_ALLOWED_BY_SECURITY).
   static Result<Participant> create(int domain, const std::optional<security::SecurityFiles>& security = std::nullopt);
+  // The same with Cyclone alone judging the files (no SecurityFiles::check; its reasons go to its
+  // log on stderr): for the tests of what Cyclone itself refuses.
+  static Result<Participant> create_unchecked(int domain, const security::SecurityFiles& security);
   // Whether this build found Cyclone's security plugins (libdds_security_auth.so, ...).
   static bool security_available();
   dds_entity_t handle() const { return e_.handle(); }
 
  private:
   explicit Participant(dds_entity_t h) : e_(h) {}
+  static Result<Participant> make(int domain, const security::SecurityFiles* security, bool check);
   Entity e_;
 };
 

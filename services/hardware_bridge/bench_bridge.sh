@@ -9,6 +9,7 @@
 # DDS-Security settings, each a configuration of its own in the order given: off (--insecure) or
 # on (every process joins as its identity from a folder `rdip security init` makes for the run),
 # e.g. SECURITY="off on off on" for the on/off comparison of docs/benchmarks.md in one run.
+# RDIP_DOMAIN (108) and RDIP_PORT (the rig's UDP port, 47490; the bridge the next) move it aside.
 set -euo pipefail
 build=${1:?build dir}
 secs=${2:-600}
@@ -17,7 +18,8 @@ export CYCLONEDDS_URI=file://$root/deploy/cyclone/loopback.xml
 rig=$build/services/virtual_rig/virtual_rig
 bridge=$build/services/hardware_bridge/hardware_bridge
 ctl=$build/services/controller/controller
-domain=108
+domain=${RDIP_DOMAIN:-108}
+port=${RDIP_PORT:-47490}
 security_dir=$(mktemp -d)
 trap 'rm -rf "$security_dir"' EXIT
 "$build/services/rdip/rdip" security init "$security_dir/sec" --roles bridge,controller,rig >/dev/null
@@ -35,12 +37,12 @@ for load in ${LOADS:-idle loaded}; do
       rigrt=(); [[ $rt == fifo ]] && rigrt=(--realtime)
       pin=(); [[ -n ${PIN:-} ]] && pin=(--cpu "$PIN")
       # shellcheck disable=SC2046
-      "$rig" --port 47490 --domain $domain --topic-prefix "$prefix" "${rigrt[@]}" "${pin[@]}" $(as rig) 2>/dev/null & rig_pid=$!
+      "$rig" --port "$port" --domain $domain --topic-prefix "$prefix" "${rigrt[@]}" "${pin[@]}" $(as rig) 2>/dev/null & rig_pid=$!
       sleep 0.2
       # shellcheck disable=SC2046
       "$ctl" --mode lqr --target 0 --domain $domain --topic-prefix "$prefix" $(as controller) 2>/dev/null & ctl_pid=$!
       # shellcheck disable=SC2046
-      json=$("$bridge" --rig-port 47490 --port 47491 --domain $domain --topic-prefix "$prefix" \
+      json=$("$bridge" --rig-port "$port" --port $((port + 1)) --domain $domain --topic-prefix "$prefix" \
              --state-deadline-ms "$deadline" --autostart --duration "$secs" "${rtflag[@]}" "${pin[@]}" $(as bridge) 2>/dev/null)
       kill "$ctl_pid" "$rig_pid" || true; wait "$ctl_pid" "$rig_pid" || true
       for h in "${hogs[@]}"; do kill "$h" || true; done
