@@ -122,6 +122,8 @@ class Rig {
   void request(rdip_rt_LifecycleTransition t) { lifecycle_->write(lifecycle_request(++seq_, t)); }
   // A press, or an operator's release.
   void estop(bool engaged) { (engaged ? estop_ : release_)->write(estop_sample(engaged)); }
+  // A sample on the press topic whatever `engaged` says (a release there is to be ignored).
+  void on_press_topic(bool engaged) { estop_->write(estop_sample(engaged)); }
   void command(double u) {
     rdip_rt_Command c = command_sample(++seq_, u);
     c.stamp_ns = c.state_stamp_ns = last_ ? last_->stamp_ns : 0;
@@ -235,6 +237,7 @@ TEST(RtBridge, EStopLatchesRampsToRestAndNeedsReleaseAndActivate) {
   ASSERT_TRUE(r.until([](const auto& s) { return std::abs(s.dtheta) < 0.05 && !(s.flags & kMotor); }, 3000ms,
                       [&] { r.command(20.0); }));
   r.request(rdip_rt_TRANSITION_ACTIVATE);  // refused while engaged
+  r.on_press_topic(false);                  // not a release: only estop_release releases
   std::this_thread::sleep_for(100ms);
   EXPECT_EQ(r.latest()->lifecycle, rdip_rt_LIFECYCLE_ESTOP);
   r.estop(false);

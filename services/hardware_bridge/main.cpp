@@ -191,9 +191,12 @@ class BridgeService {
       }
       // Presses latch (any identity may press: "<prefix>/estop"); only a release on the
       // operators' topic ("<prefix>/estop_release") unlatches. A release on the press topic is
-      // ignored, so that the permissions decide who releases.
-      if (estop_->take_latest(es) > 0 && c_.rig_name == es.rig && es.engaged) estop = true;
-      if (release_->take_latest(es) > 0 && c_.rig_name == es.rig && !es.engaged) estop = false;
+      // ignored, so that the permissions decide who releases. Every pending sample is looked at
+      // (a press is never hidden behind a later sample), and a press in the loop of a release wins.
+      while (release_->take_one(es))
+        if (c_.rig_name == es.rig && !es.engaged) estop = false;
+      while (estop_->take_one(es))
+        if (c_.rig_name == es.rig && es.engaged) estop = true;
       while (lifecycle_->take_one(lr))
         if (c_.rig_name == lr.rig) pending = static_cast<Transition>(lr.transition);
 
