@@ -120,7 +120,7 @@ TEST_P(RigSide, TheRigRefusesReplaysJumpsAndOtherPortsAndKeepsItsPeer) {
   const rig::HmacSha256* k = authenticated ? &key : nullptr;
   std::vector<std::string> argv{RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--no-dds"};
   if (authenticated)
-    argv.insert(argv.end(), {"--link-key", key_file});
+    argv.insert(argv.end(), {"--link-key", key_file, "--insecure"});
   else
     argv.push_back("--insecure-link");
   Process rig(argv);
@@ -230,7 +230,7 @@ TEST(RigLink, TheBridgeRefusesForgedReplayedForeignAndJumpingTelemetryAndKeepsTh
   StateReader states(domain, prefix);
   Process bridge({RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1), "--domain",
                   std::to_string(domain), "--topic-prefix", prefix, "--no-realtime", "--link-timeout-ms", "500",
-                  "--link-key", key_file});
+                  "--link-key", key_file, "--insecure"});
   // The real rig's arm turns slowly forward (a quarter count per packet); every rogue packet says
   // -3000 counts, and a replayed one is older: any of them accepted shows as theta < 0 or a step back.
   double min_theta = 0, last_theta = 0;
@@ -298,7 +298,7 @@ TEST(RigLink, ABridgeThatHearsOnlyBadPacketsLosesTheLink) {
     Process bridge({RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1), "--domain",
                     std::to_string(domain), "--topic-prefix", "riglink_test/" + std::to_string(domain),
                     "--no-realtime", "--autostart", "--link-timeout-ms", "500", "--duration", "1.5",
-                    "--link-key", key_file});
+                    "--link-key", key_file, "--insecure"});
     std::uint32_t seq = 0;
     for (const auto end = std::chrono::steady_clock::now() + 2500ms; std::chrono::steady_clock::now() < end && bridge.running();) {
       rig.send(rig::TelemetryPacket{.seq = ++seq, .stamp_ns = control::monotonic_ns()}, port + 1);
@@ -326,12 +326,12 @@ TEST(RigLink, RogueCommandsToTheRealRigLeaveTheArmAtRest) {
   const rig::HmacSha256 key = key_of(key_file);
   const rig::HmacSha256 wrong = wrong_key(0x33);
   Process rig({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", std::to_string(domain), "--topic-prefix",
-               prefix, "--link-key", key_file});
+               prefix, "--link-key", key_file, "--insecure"});
   std::this_thread::sleep_for(200ms);
   StateReader states(domain, prefix);
   Process bridge({RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1), "--domain",
                   std::to_string(domain), "--topic-prefix", prefix, "--no-realtime", "--link-timeout-ms", "500",
-                  "--autostart", "--link-key", key_file});
+                  "--autostart", "--link-key", key_file, "--insecure"});
   Sender rogue(port + 2, &wrong), insider(port + 3, &key);
   double max_speed = 0, max_theta = 0;
   int n_states = 0, sent_bad = 0, sent_foreign = 0;

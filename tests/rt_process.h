@@ -19,6 +19,12 @@ void use_loopback_cyclone();
 // --link-key, so the tests run the link authenticated as it is deployed.
 std::string make_link_key(const std::string& name);
 
+// A DDS-Security folder made once per test process (libs/security init_folder, every role kind:
+// bridge, controller, runner, recorder, observer, rig) in a temporary folder removed at exit.
+const std::string& rt_security_dir();
+// A service's options to join as `role` from rt_security_dir(): {"--security", DIR, "--identity", ROLE}.
+std::vector<std::string> secure_as(const std::string& role);
+
 class Process {
  public:
   explicit Process(const std::vector<std::string>& argv);

@@ -8,7 +8,11 @@
 # loops of the rig and the bridge to CPU N (sched_setaffinity); LINKS (space-separated: key,
 # insecure; default key) runs the rig link authenticated (HMAC-SHA256 with a fresh key file) and/or
 # --insecure-link, alternating per configuration, ROUNDS times, so the tag's cost is measured in
-# one run; DOMAIN (108) and PORT (47490, and PORT+1) move the run off other users' ids.
+# one run. SECURITY (default "off") lists DDS-Security settings, each a configuration of its own
+# in the order given: off (--insecure) or on (every process joins as its identity from a folder
+# `rdip security init` makes for the run), e.g. SECURITY="off on off on" for the on/off comparison
+# of docs/benchmarks.md in one run. RDIP_DOMAIN or DOMAIN (108) and RDIP_PORT or PORT (the rig's
+# UDP port, 47490; the bridge the next) move the run off other users' ids.
 set -euo pipefail
 build=${1:?build dir}
 secs=${2:-600}
@@ -17,11 +21,16 @@ export CYCLONEDDS_URI=file://$root/deploy/cyclone/loopback.xml
 rig=$build/services/virtual_rig/virtual_rig
 bridge=$build/services/hardware_bridge/hardware_bridge
 ctl=$build/services/controller/controller
-domain=${DOMAIN:-108} port=${PORT:-47490}
-key=$(mktemp "${TMPDIR:-/tmp}/rdip_bench_XXXXXX.key")
-trap 'rm -f "$key"' EXIT
-od -An -tx1 -N32 /dev/urandom | tr -d ' \n' >"$key"
+domain=${RDIP_DOMAIN:-${DOMAIN:-108}}
+port=${RDIP_PORT:-${PORT:-47490}}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+key=$work/link.key
+(umask 077; od -An -tx1 -N32 /dev/urandom | tr -d ' \n' >"$key")
+"$build/services/rdip/rdip" security init "$work/sec" --roles bridge,controller,rig >/dev/null
 for round in $(seq "${ROUNDS:-1}"); do
+for sec in ${SECURITY:-off}; do
+as() { if [[ $sec == on ]]; then echo --security "$work/sec" --identity "$1"; else [[ $1 == bridge ]] && echo --insecure; fi; }
 for load in ${LOADS:-idle loaded}; do
   for deadline in ${DEADLINES:-1 2}; do
     for rt in ${SCHEDS:-fifo normal}; do
@@ -31,21 +40,27 @@ for load in ${LOADS:-idle loaded}; do
       if [[ $load == loaded ]]; then
         for _ in $(seq "$(nproc)"); do (while :; do :; done) & hogs+=($!); done
       fi
-      prefix=bench/$load/$deadline/$rt/$link
+      prefix=bench/$load/$deadline/$rt/$link/$sec
       rtflag=(); [[ $rt == normal ]] && rtflag=(--no-realtime)
       rigrt=(); [[ $rt == fifo ]] && rigrt=(--realtime)
       pin=(); [[ -n ${PIN:-} ]] && pin=(--cpu "$PIN")
-      "$rig" --port "$port" --domain $domain --topic-prefix "$prefix" "${linkflag[@]}" "${rigrt[@]}" "${pin[@]}" 2>/dev/null & rig_pid=$!
+      # shellcheck disable=SC2046
+      "$rig" --port "$port" --domain $domain --topic-prefix "$prefix" "${linkflag[@]}" "${rigrt[@]}" "${pin[@]}" $(as rig) \
+        2>/dev/null & rig_pid=$!
       sleep 0.2
-      "$ctl" --mode lqr --target 0 --domain $domain --topic-prefix "$prefix" 2>/dev/null & ctl_pid=$!
+      # shellcheck disable=SC2046
+      "$ctl" --mode lqr --target 0 --domain $domain --topic-prefix "$prefix" $(as controller) 2>/dev/null & ctl_pid=$!
+      # shellcheck disable=SC2046
       json=$("$bridge" --rig-port "$port" --port $((port + 1)) --domain $domain --topic-prefix "$prefix" \
-             --state-deadline-ms "$deadline" --autostart --duration "$secs" "${linkflag[@]}" "${rtflag[@]}" "${pin[@]}" 2>/dev/null)
+             --state-deadline-ms "$deadline" --autostart --duration "$secs" "${linkflag[@]}" "${rtflag[@]}" "${pin[@]}" \
+             $(as bridge) 2>/dev/null)
       kill "$ctl_pid" "$rig_pid" || true; wait "$ctl_pid" "$rig_pid" || true
       for h in "${hogs[@]}"; do kill "$h" || true; done
       for h in "${hogs[@]}"; do wait "$h" 2>/dev/null || true; done
-      echo "round=$round link=$link load=$load deadline_ms=$deadline sched=$rt pin=${PIN:-none} $json"
+      echo "round=$round security=$sec link=$link load=$load deadline_ms=$deadline sched=$rt pin=${PIN:-none} $json"
      done
     done
   done
+done
 done
 done
