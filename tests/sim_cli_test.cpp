@@ -247,6 +247,30 @@ TEST(SimCli, CvodeToleranceOptionsAreUsed) {
   EXPECT_GT(max_state_difference(parse_rows(tight.out), parse_rows(coarse.out)), 1e-9);
 }
 
+// The reference says how far it can be trusted (issue 26): on a chaotic run (arm spinning at
+// 3 rad/s, undamped, near EP3) its own error beside RK4's divergence, one line on stderr.
+TEST(SimCli, CvodeEstimatesItsOwnErrorAndSaysWhetherItJudgesRk4) {
+  const std::vector<std::string> args{"--x0", "0,-0.4,0.1,3,2,2", "--u", "0", "--duration", "2", "--set", "c1=0",
+                                      "--set", "c2=0", "--integrator", "cvode"};
+  const CommandResult r = sim(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("the reference's own error"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("it judges RK4"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  std::vector<std::string> loose = args;
+  loose.insert(loose.end(), {"--rtol", "1e-10", "--atol", "1e-12", "--max-order", "12"});
+  const CommandResult l = sim(loose);
+  ASSERT_EQ(l.exit_code, 0) << l.err;
+  EXPECT_NE(l.err.find("NOT accurate enough to judge RK4"), std::string::npos) << l.err;
+  EXPECT_NE(parse_rows(l.out), parse_rows(r.out));  // --max-order and the tolerances were used
+  std::vector<std::string> quiet = args;
+  quiet.push_back("--no-error-estimate");
+  const CommandResult q = sim(quiet);
+  ASSERT_EQ(q.exit_code, 0) << q.err;
+  EXPECT_EQ(q.err, "");
+  EXPECT_EQ(q.out, r.out);
+}
+
 TEST(SimCli, SetOverridesAParameter) {
   const std::vector<std::string> args = with_x0({"--u", "0", "--duration", "1", "--sample", "0.5"});
   std::vector<std::string> undamped = args;
@@ -399,6 +423,13 @@ const BadInput kBadInputs[] = {
     {"cvode_tolerance_zero",
      {"--u", "0", "--duration", "1", "--integrator", "cvode", "--atol", "0"},
      "--atol: must be a number > 0, got 0"},
+    {"max_order_without_cvode", {"--u", "0", "--duration", "1", "--max-order", "5"},
+     "apply to --integrator cvode only"},
+    {"estimate_without_cvode", {"--u", "0", "--duration", "1", "--no-error-estimate"},
+     "--no-error-estimate applies to --integrator cvode only"},
+    {"cvode_max_order_out_of_range",
+     {"--u", "0", "--duration", "1", "--integrator", "cvode", "--max-order", "13"},
+     "--max-order: must be in [1, 12], got 13"},
     {"cvode_rtol_nan", {"--u", "0", "--duration", "1", "--integrator", "cvode", "--rtol", "nan"},
      "--rtol: must be a number > 0, got nan"},
 };

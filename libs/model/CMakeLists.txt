@@ -19,3 +19,6 @@ rdip_add_test(model_test
   SOURCES params_test.cpp dynamics_test.cpp energy_test.cpp integrators_test.cpp
           linearize_test.cpp cvode_check_test.cpp batch_rk4_test.cpp
   LIBS rdip::model)
+
+# The cost of the CVODE reference and its error estimate (docs/benchmarks.md, issue 26).
+rdip_add_benchmark(cvode_bench SOURCES cvode_bench.cpp LIBS rdip::model)

@@ -91,6 +91,8 @@ Status CvodeIntegrator::restart(double t, const State& x, double u) {
     if (CVodeSetLinearSolver(s.mem, s.LS, s.A) != CV_SUCCESS)
       return Error{"CVODE: CVodeSetLinearSolver failed"};
     CVodeSetMaxNumSteps(s.mem, s.options.max_steps);
+    if (CVodeSetMaxOrd(s.mem, s.options.max_order) != CV_SUCCESS)
+      return Error{"CVODE: max_order rejected (" + std::to_string(s.options.max_order) + ")"};
     s.initialised = true;
   } else if (CVodeReInit(s.mem, t, s.y) != CV_SUCCESS) {
     return Error{"CVODE: CVodeReInit failed at t = " + std::to_string(t)};

@@ -28,6 +28,16 @@ inline double jacobi_integral(const Coefficients& h, const State& x) {
   return kinetic + potential - 0.5 * x.dtheta * x.dtheta * arm_frame_inertia(h, x.alpha, x.beta);
 }
 
+// Max over a run's samples (anything with a State .x) of |E(x) - E(x0)| / |E(x0)|: the drift of
+// a conserved Jacobi integral (constant theta', c1 = c2 = 0), as the integrators' tests measure it.
+template <class Samples>
+double jacobi_drift(const Coefficients& h, const State& x0, const Samples& run) {
+  const double e0 = jacobi_integral(h, x0);
+  double drift = 0;
+  for (const auto& s : run) drift = std::fmax(drift, std::abs(jacobi_integral(h, s.x) - e0) / std::abs(e0));
+  return drift;
+}
+
 // dE/dt = input - damping, with input = -u (n1 a' + n2 b' + theta' J) the work of the arm's
 // acceleration and damping = c1 a'^2 + c2 b'^2 >= 0 the Rayleigh dissipation.
 struct PowerBalance {

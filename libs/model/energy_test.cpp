@@ -27,11 +27,7 @@ SimOptions tight(double duration, double sample) {
 double jacobi_drift(const Coefficients& h, const State& x0) {
   auto traj = simulate(h, x0, {{0.0, 0.0}}, tight(10.0, 0.01));
   EXPECT_TRUE(traj.ok()) << traj.message();
-  if (!traj.ok()) return INFINITY;
-  const double e0 = jacobi_integral(h, x0);
-  double drift = 0;
-  for (const auto& s : *traj) drift = std::max(drift, std::abs(jacobi_integral(h, s.x) - e0) / std::abs(e0));
-  return drift;
+  return traj.ok() ? model::jacobi_drift(h, x0, *traj) : INFINITY;
 }
 
 const State kStarts[] = {

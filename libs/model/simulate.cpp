@@ -54,6 +54,9 @@ std::vector<std::string> validate(const SimOptions& o, const InputSignal& input)
   if (o.integrator == Integrator::kCvode) {
     if (!(o.cvode.rtol > 0)) p.push_back("cvode rtol must be > 0, got " + format_number(o.cvode.rtol));
     if (!(o.cvode.atol > 0)) p.push_back("cvode atol must be > 0, got " + format_number(o.cvode.atol));
+    const int top = o.cvode.method == CvodeOptions::Method::kBdf ? 5 : 12;
+    if (o.cvode.max_order < 1 || o.cvode.max_order > top)
+      p.push_back("cvode max_order must be in [1, " + std::to_string(top) + "], got " + std::to_string(o.cvode.max_order));
     if (o.cvode.max_steps < 1) p.push_back("cvode max_steps must be >= 1");
   }
   if (input.empty()) {

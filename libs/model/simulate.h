@@ -13,13 +13,23 @@ namespace rdip::model {
 
 enum class Integrator { kRk4, kCvode };
 
+// The defaults are the reference's (issue 26): on the chaotic test trajectories of
+// cvode_check_test.cpp (arm spinning at 3 rad/s, undamped, near EP3, 2 s) they keep CVODE within
+// 3e-9 rad of a long-double solution, where RK4 at 1 ms is 5e-7 to 1e-5 away. At the old
+// rtol 1e-10, atol 1e-12 it was up to 6e-6 away: looser than RK4. At full order (12) the error
+// of Adams at these tolerances is erratic on a chaotic run (a looser tolerance is sometimes
+// closer, up to 1e-8 at 1e-14); order 5 makes it regular (a step limit instead broke the
+// Jacobi integral's conservation at 7 rad/s). The cost: docs/benchmarks.md.
 struct CvodeOptions {
   enum class Method { kAdams, kBdf };
   Method method = Method::kAdams;  // Adams-Moulton: the non-stiff reference
-  double rtol = 1e-10;
-  double atol = 1e-12;
+  double rtol = 1e-14;
+  double atol = 1e-16;
+  int max_order = 5;           // Adams 1..12, BDF 1..5
   long max_steps = 1'000'000;  // internal steps per output interval before giving up
 };
+// The tightest rtol CVODE accepts in double (below it: CV_TOO_MUCH_ACC, uround * ||y|| > 1).
+inline constexpr double kTightestRtol = 3e-16;
 
 // u is held from t_start until the next segment's t_start (the last one to the end).
 struct InputSegment {

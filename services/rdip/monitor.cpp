@@ -15,7 +15,8 @@ namespace {
 // The CSV's columns: every field any report has, in this order.
 const std::vector<std::string> kColumns = {
     "steps", "episodes", "mean_return", "policy_version", "latest_version", "steps_per_s", "nonfinite_resets",
-    "cvode_checks", "cvode_max_angle_error", "cvode_max_rate_error", "cvode_exceeded", "updates", "updates_per_s",
+    "cvode_checks", "cvode_max_angle_error", "cvode_max_rate_error", "cvode_exceeded", "cvode_reference_error",
+    "cvode_unjudged", "updates", "updates_per_s",
     "critic_loss", "actor_loss", "alpha", "q_mean", "entropy", "batches_received", "size", "capacity", "inserted",
     "rejected_nonfinite", "rejected_range", "sampled", "refused_requests", "inserts_per_s", "samples_per_insert",
     "insert_blocked", "sample_blocked", "snapshots", "last_snapshot_s", "prioritized", "priorities_applied",
@@ -49,7 +50,9 @@ Report from(const idl::WorkerStats& w) {
            {"mean_return", w.mean_return()}, {"policy_version", w.policy_version()}, {"latest_version", w.latest_version()},
            {"steps_per_s", w.steps_per_s()}, {"nonfinite_resets", static_cast<double>(w.nonfinite_resets())},
            {"cvode_checks", static_cast<double>(w.cvode_checks())}, {"cvode_max_angle_error", w.cvode_max_angle_error()},
-           {"cvode_max_rate_error", w.cvode_max_rate_error()}, {"cvode_exceeded", static_cast<double>(w.cvode_exceeded())}}};
+           {"cvode_max_rate_error", w.cvode_max_rate_error()}, {"cvode_exceeded", static_cast<double>(w.cvode_exceeded())},
+           {"cvode_reference_error", w.cvode_reference_error()},
+           {"cvode_unjudged", static_cast<double>(w.cvode_unjudged())}}};
 }
 
 std::string number(double v) {

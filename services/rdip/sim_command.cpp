@@ -14,6 +14,7 @@
 #include "cli.h"
 #include "core/format.h"
 #include "input_csv.h"
+#include "model/cvode_check.h"
 #include "model/params.h"
 #include "model/simulate.h"
 #include "output_file.h"
@@ -35,11 +36,13 @@ struct SimArgs {
   std::string integrator = "rk4";
   double rtol = model::CvodeOptions{}.rtol;
   double atol = model::CvodeOptions{}.atol;
+  int max_order = model::CvodeOptions{}.max_order;
+  bool no_estimate = false;
   std::string params_path;
   std::vector<std::string> sets;
   std::string out_path;
   // Whether these options were given at all, which their values cannot tell.
-  bool u_given = false, input_given = false, tolerances_given = false;
+  bool u_given = false, input_given = false, tolerances_given = false, estimate_given = false;
 };
 
 struct SimRun {
@@ -84,8 +87,11 @@ Result<SimRun> prepare(const SimArgs& args) {
   o.duration = args.duration;
   o.cvode.rtol = args.rtol;
   o.cvode.atol = args.atol;
+  o.cvode.max_order = args.max_order;
   if (args.tolerances_given && o.integrator != model::Integrator::kCvode)
-    return Error{"--rtol and --atol apply to --integrator cvode only"};
+    return Error{"--rtol, --atol and --max-order apply to --integrator cvode only"};
+  if (args.estimate_given && o.integrator != model::Integrator::kCvode)
+    return Error{"--no-error-estimate applies to --integrator cvode only"};
   // The grids, naming the flags (each is > 0 and finite: checked as the command line was read).
   auto off_grid = [](const char* what, double span, const char* of, double step) {
     return Error{std::string(what) + " (" + format_number(span) + " s) must be a multiple of " + of + " (" +
@@ -156,6 +162,30 @@ void write_csv(std::FILE* f, const std::vector<model::Sample>& samples, std::siz
   }
 }
 
+// The reference's own error (a second solve, tighter) and RK4's divergence from it at --dt, one
+// line on stderr (issue 26): a CVODE run says how far it can be trusted.
+int report_reference(const SimRun& run, const std::vector<model::Sample>& reference) {
+  auto est = model::estimate_reference_error(run.h, run.x0, run.input, run.options, reference);
+  if (!est) {
+    report_error(kWho, "error estimate failed: " + est.message());
+    return kSimulationFailed;
+  }
+  model::SimOptions rk4 = run.options;
+  rk4.integrator = model::Integrator::kRk4;
+  auto rk = model::simulate(run.h, run.x0, run.input, rk4);
+  model::DivergenceReport r;
+  r.duration = run.options.duration;
+  r.reference_estimated = true;
+  r.reference = *est;
+  if (rk) {
+    const model::Divergence d = model::max_divergence(*rk, reference);
+    r.max_angle_error = d.angle, r.max_rate_error = d.rate;
+    r.reference_judges_rk4 = model::reference_judges(est->error, d, model::DivergenceOptions{}.judge_ratio);
+  }
+  std::fprintf(stderr, "%s: %s (RK4 at dt %s)\n", kWho, model::describe(r).c_str(), format_number(run.options.dt).c_str());
+  return kOk;
+}
+
 int run_sim(const SimArgs& args) {
   if (Status s = output_is_not_an_input(args.out_path, "--out", {args.input_path, args.params_path}); !s)
     return report_error(kWho, s.message()), kBadInput;
@@ -185,6 +215,7 @@ int run_sim(const SimArgs& args) {
     report_error(kWho, "state became non-finite by t=" + format_number(bad->t) + " s");
     return kSimulationFailed;
   }
+  if (run->options.integrator == model::Integrator::kCvode && !args.no_estimate) return report_reference(*run, *samples);
   return kOk;
 }
 
@@ -199,7 +230,10 @@ void add_sim_command(CLI::App& app, int& exit_code) {
       "the input held at t), every number as the shortest text that reads back exactly.\n"
       "Exit status: 0 done; 1 the output could not be written; 2 bad input (one line on stderr "
       "says what); 3 the state became non-finite (the rows up to the first non-finite one are "
-      "written) or CVODE failed.");
+      "written) or CVODE failed.\n"
+      "With --integrator cvode, one line on stderr estimates the reference's own error (a second "
+      "solve at tolerances 100x tighter, rtol not below 3e-16) and compares it with RK4 at --dt: "
+      "the reference judges RK4 when its error is at least 100x below their difference.");
   sim->add_option("--x0", args->x0,
                   "Initial state theta,alpha,beta,dtheta,dalpha,dbeta [rad, rad/s]; alpha = 0 is "
                   "pendulum 1 up, beta is relative to it. The default is the upright equilibrium "
@@ -232,6 +266,12 @@ void add_sim_command(CLI::App& app, int& exit_code) {
   CLI::Option* atol = sim->add_option("--atol", args->atol, "CVODE absolute tolerance")
                           ->capture_default_str()
                           ->check(above(0));
+  CLI::Option* max_order = sim->add_option("--max-order", args->max_order, "CVODE's highest Adams order (1-12)")
+                               ->capture_default_str()
+                               ->check(in_range(1, 12));
+  CLI::Option* no_estimate =
+      sim->add_flag("--no-error-estimate", args->no_estimate,
+                    "CVODE without the second, tighter solve that estimates its own error (about half the time)");
   sim->add_option("--params", args->params_path,
                   "Parameter YAML (NAME: value, over the Table 2 defaults)");
   sim->add_option("--set", args->sets,
@@ -239,10 +279,11 @@ void add_sim_command(CLI::App& app, int& exit_code) {
   sim->add_option("--out", args->out_path,
                   "Output CSV (written whole or not at all); default standard output");
 
-  sim->callback([args, u, input, rtol, atol, &exit_code] {
+  sim->callback([args, u, input, rtol, atol, max_order, no_estimate, &exit_code] {
     args->u_given = u->count() > 0;
     args->input_given = input->count() > 0;
-    args->tolerances_given = rtol->count() > 0 || atol->count() > 0;
+    args->tolerances_given = rtol->count() > 0 || atol->count() > 0 || max_order->count() > 0;
+    args->estimate_given = no_estimate->count() > 0;
     exit_code = run_sim(*args);
   });
 }

@@ -127,6 +127,9 @@ struct SimWorker::Impl {
     stats.cvode_max_angle_error(rep->max_angle_error);
     stats.cvode_max_rate_error(rep->max_rate_error);
     if (rep->exceeded) stats.cvode_exceeded(stats.cvode_exceeded() + 1);
+    // The reference's own error beside RK4's: a divergence it cannot judge is counted apart.
+    stats.cvode_reference_error(rep->reference.error.angle);
+    if (!rep->reference_judges_rk4) stats.cvode_unjudged(stats.cvode_unjudged() + 1);
   }
 
   // Writes the pending transitions; retries while the buffer holds them back (a full reliable

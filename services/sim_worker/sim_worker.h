@@ -11,7 +11,7 @@
 // catch holds) and the batch the policy's; the CVODE check sees what the environment received.
 // The CVODE check (model/cvode_check.h) runs on a fraction cvode_fraction of episodes (chosen at
 // their start, on instance 0 .. n-1 alike) over their first cvode_seconds; its divergence goes
-// into WorkerStats.
+// into WorkerStats, with the reference's own estimated error and whether it could judge RK4.
 // Seeds: instance i of worker k draws from Rng(seed + k * envs + i); exploration from
 // seed + k ^ a constant.
 // Thread-safety: run() on one thread; stop() from any thread or a signal handler.
