@@ -121,3 +121,10 @@ add_dependencies(make_policy_cli_test rdip)
 # copy with a deliberate violation of each kind.
 add_test(NAME WallsCheck COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/walls_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(WallsCheck PROPERTIES TIMEOUT 120)
+
+# Identification that knows when it cannot fit (issue 26): a plant with its lengths off Table 2.
+rdip_add_test(sysid_misfit_test SOURCES sysid_misfit_test.cpp
+              LIBS rdip::sysid rdip_virtual_rig_sim rdip::test_util TIMEOUT 300)
+target_include_directories(sysid_misfit_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(sysid_misfit_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
+add_dependencies(sysid_misfit_test rdip)

@@ -45,15 +45,7 @@ model::Params measured(const model::Params& t) {
   return p;
 }
 
-sysid::Recording recording(const char* spec, std::uint64_t seed) {
-  virtual_rig::RigOptions o;
-  o.params = truth();
-  o.count_noise = 0.5;
-  o.seed = seed;
-  auto e = sysid::parse_excitation(spec);
-  EXPECT_TRUE(e) << e.message();
-  return virtual_recording(o, *e);
-}
+sysid::Recording recording(const char* spec, std::uint64_t seed) { return virtual_recording(truth(), spec, seed); }
 
 sysid::Dataset dataset(const char* spec, std::uint64_t seed) {
   auto d = sysid::make_dataset(recording(spec, seed), spec);
@@ -174,6 +166,10 @@ TEST(SysidIdentify, CommandLineIdentifiesWritesParamsAndValidates) {
   EXPECT_NE(r.out.find("least squares, Eqs. (7)-(12)"), std::string::npos);
   EXPECT_NE(r.out.find("combinations the data does not determine"), std::string::npos);
   EXPECT_NE(r.out.find("Ixx1"), std::string::npos);
+  // This plant's lengths are Table 2's: the fit explains the data to about a count, no warning
+  // (the misfit side: tests/sysid_misfit_test.cpp), and the report says what was held.
+  EXPECT_EQ(r.out.find("WARNING"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("held at Table 2: L1, R1, r1, r2\n"), std::string::npos) << r.out;
   auto p = model::load_params_yaml(f.path("fitted.yaml"));
   ASSERT_TRUE(p) << p.message();
   EXPECT_LT(rel(p->Ixx1, truth().Ixx1), 0.01);
@@ -182,6 +178,8 @@ TEST(SysidIdentify, CommandLineIdentifiesWritesParamsAndValidates) {
   const std::string json((std::istreambuf_iterator<char>(js)), {});
   EXPECT_NE(json.find("\"moved_percent\""), std::string::npos);
   EXPECT_NE(json.find("\"undetermined\""), std::string::npos);
+  EXPECT_NE(json.find("\"model_fits\": true"), std::string::npos);
+  EXPECT_NE(json.find("\"determined\": true"), std::string::npos);
 
   // Fig. 3's comparison on the held-out recording: the fit passes a bound Table 2 fails.
   auto v = run_command({RDIP_BIN, "validate", f.path("fitted.yaml"), sine, "--out-dir", f.path("val"), "--max-rms", "0.005"});
@@ -262,6 +260,12 @@ TEST(SysidIdentify, BadRecordingsGetClearErrorsAndNothingStoredIsLost) {
   r = run_command({RDIP_BIN, "identify", kept, "--out", out, "--no-fit", "--fix", "M1"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--fix takes effect only with the fit (drop --no-fit)"), std::string::npos) << r.err;
+  r = run_command({RDIP_BIN, "identify", kept, "--out", out, "--no-fit", "--strict"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--strict takes effect only with the fit (drop --no-fit)"), std::string::npos) << r.err;
+  r = run_command({RDIP_BIN, "identify", kept, "--out", out, "--length-bound", "0.2"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--length-bound takes effect only with --fit-lengths"), std::string::npos) << r.err;
   r = run_command({RDIP_BIN, "identify", kept, "--out", out, "--threshold", "nan"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--threshold: must be a number > 0, got nan"), std::string::npos) << r.err;
@@ -273,7 +277,7 @@ TEST(SysidIdentify, BadOptionValuesNameTheFlag) {
   const std::string dir = testing::TempDir();
   for (const auto& [flag, value] : std::vector<std::pair<std::string, std::string>>{
            {"--segment", "0.02"}, {"--segment", "nan"}, {"--max-iterations", "-1"}, {"--cutoff-hz", "-1"},
-           {"--cutoff-hz", "inf"}}) {
+           {"--cutoff-hz", "inf"}, {"--length-bound", "1"}, {"--max-floor-ratio", "1"}}) {
     test::expect_refused_naming({RDIP_BIN, "identify", dir + "sysid_values_none.csv", "--out", dir + "sysid_values.yaml",
                                  flag, value},
                                 flag, value);

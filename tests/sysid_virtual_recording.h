@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 
 #include "rig_protocol/encoders.h"
 #include "services/virtual_rig/rig_sim.h"
@@ -40,6 +41,18 @@ inline sysid::Recording virtual_recording(const virtual_rig::RigOptions& rig, co
     r.samples.push_back(s);
   }
   return r;
+}
+
+// The identification tests' recording: `plant` behind the paper's encoders with round(0.5 N(0,1))
+// counts of noise, driven by the excitation `spec` (which must parse).
+inline sysid::Recording virtual_recording(const model::Params& plant, const char* spec, std::uint64_t seed) {
+  virtual_rig::RigOptions o;
+  o.params = plant;
+  o.count_noise = 0.5;
+  o.seed = seed;
+  auto e = sysid::parse_excitation(spec);
+  if (!e) throw std::invalid_argument(e.message());
+  return virtual_recording(o, *e);
 }
 
 }  // namespace rdip::test

@@ -84,6 +84,20 @@ std::vector<FreeParameter> table1_free_parameters() {
   return f;
 }
 
+const std::vector<std::string>& length_names() {
+  static const std::vector<std::string> names{"l1", "l2", "L1", "R1", "r1", "r2"};
+  return names;
+}
+
+std::vector<FreeParameter> length_parameters(const model::Params& start, double bound) {
+  std::vector<FreeParameter> f;
+  for (const auto& n : length_names()) {
+    const double v = start.*(model::find_field(n)->member);
+    f.push_back({n, v * (1 - bound), v * (1 + bound)});
+  }
+  return f;
+}
+
 std::vector<std::string> FitOptions::validate(const model::Params&) const {
   std::vector<std::string> p;
   if (free.empty()) p.push_back("fit: no free parameters");

@@ -28,6 +28,12 @@ struct FreeParameter {
 // damping in [3e-7, 1e-4] N m s/rad; masses and lengths are measured (lower = upper in Table 1).
 std::vector<FreeParameter> table1_free_parameters();
 
+// The lengths a ruler or CAD gives (l1, l2, L1, R1, r1, r2), freed within `bound` (a fraction)
+// of their values in `start`: for a rig whose geometry is uncertain (issue 26). A length the
+// data does not see shows as undetermined in the identifiability report.
+std::vector<FreeParameter> length_parameters(const model::Params& start, double bound);
+const std::vector<std::string>& length_names();
+
 struct FitOptions {
   std::vector<FreeParameter> free = table1_free_parameters();
   double segment = 2.0;         // [s]

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <set>
 #include <memory>
 #include <optional>
 #include <string>
@@ -18,6 +20,7 @@
 #include "model/params.h"
 #include "sysid/dataset.h"
 #include "sysid/fit.h"
+#include "sysid/fit_quality.h"
 #include "sysid/identifiability.h"
 #include "sysid/least_squares.h"
 
@@ -38,8 +41,44 @@ struct IdentifyArgs {
   sysid::LeastSquaresOptions ls;
   sysid::FitOptions fit;
   sysid::IdentifiabilityOptions ident;
+  sysid::FitQualityOptions quality;
   bool no_fit = false;
+  bool fit_lengths = false;   // free l1, l2, L1, R1, r1, r2 within length_bound of their start
+  double length_bound = 0.1;
+  bool strict = false;        // a fit that does not explain the data is an error (exit 4)
 };
+
+constexpr int kModelDoesNotFit = 4;
+
+// The parameters the user gave: --set NAME=... and the keys of --params (a flat `NAME: value` map).
+std::set<std::string> given_names(const std::string& params_path, const std::vector<std::string>& sets) {
+  std::set<std::string> names;
+  for (const auto& s : sets) names.insert(s.substr(0, s.find('=')));
+  if (!params_path.empty()) {
+    std::ifstream in(params_path);
+    for (std::string line; std::getline(in, line);) {
+      const auto start = line.find_first_not_of(" \t");
+      const auto colon = line.find(':');
+      if (start == std::string::npos || line[start] == '#' || colon == std::string::npos) continue;
+      std::string key = line.substr(start, colon - start);
+      key.erase(key.find_last_not_of(" \t") + 1);
+      names.insert(key);
+    }
+  }
+  return names;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out.empty() ? "none" : out;
+}
+
+std::string json_names(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + json_string(n);
+  return "[" + out + "]";
+}
 
 std::string num(double v) { return std::isfinite(v) ? format_number(v, 8) : "null"; }
 
@@ -69,6 +108,9 @@ int run_identify(IdentifyArgs a) {
   if (!measured) return report_error(kWho, measured.message()), kBadInput;
   const model::Params table2 = *measured;
   if (auto p = model::validate(table2); !p.empty()) return report_error(kWho, join_problems(p)), kBadInput;
+  const std::set<std::string> given = given_names(a.params_path, a.sets);
+  if (a.fit_lengths)
+    for (const auto& f : sysid::length_parameters(table2, a.length_bound)) a.fit.free.push_back(f);
   for (const auto& name : a.fix) {
     auto it = std::find_if(a.fit.free.begin(), a.fit.free.end(), [&](const auto& f) { return f.name == name; });
     if (it == a.fit.free.end()) {
@@ -81,6 +123,7 @@ int run_identify(IdentifyArgs a) {
   if (auto p = a.fit.validate(table2); !p.empty() && !a.no_fit) return report_error(kWho, join_problems(p)), kBadInput;
 
   std::vector<sysid::Dataset> data;
+  std::vector<sysid::Recording> raw;
   for (const auto& path : a.recordings) {
     auto r = sysid::read_csv(path);
     if (!r) return report_error(kWho, r.message()), kBadInput;
@@ -88,13 +131,36 @@ int run_identify(IdentifyArgs a) {
     if (!d) return report_error(kWho, d.message()), kBadInput;
     std::printf("%s: %.2f s at %.4g kHz, excitation: %s\n", path.c_str(), d->t.back(), 1e-3 / d->dt, r->excitation.c_str());
     data.push_back(std::move(*d));
+    raw.push_back(std::move(*r));
   }
+  // Where every parameter comes from (issue 26): given, fitted, or held at its start.
+  const std::string start_label = a.params_path.empty() ? "Table 2" : "start";
+  auto fitted_here = [&](const std::string& n) {
+    return !a.no_fit && std::any_of(a.fit.free.begin(), a.fit.free.end(), [&](const auto& f) { return f.name == n; });
+  };
+  auto from_least_squares = [](const std::string& n) { return n == "Ixx1" || n == "Ixx2" || n == "c1" || n == "c2"; };
+  std::vector<std::string> given_list, fitted_list, held_list;
+  for (const auto& f : model::param_fields()) {
+    const std::string n(f.name);
+    if (fitted_here(n) || (a.no_fit && from_least_squares(n))) fitted_list.push_back(n);
+    else if (given.count(n)) given_list.push_back(n);
+    else if (f.kind != model::FieldKind::kGravity) held_list.push_back(n);
+  }
+  auto source = [&](const std::string& n) {
+    if (std::find(fitted_list.begin(), fitted_list.end(), n) != fitted_list.end()) return std::string(a.no_fit ? "least squares" : "fitted");
+    if (given.count(n)) return std::string("given");
+    return "held at " + start_label;
+  };
   std::printf("derivatives: 2nd-order Butterworth low-pass at %.4g Hz run forward and backward, then central differences\n",
               a.derivatives.cutoff_hz);
 
   auto ls = sysid::identify_least_squares(data, table2, a.ls);
   if (!ls) return report_error(kWho, ls.message()), kSimulationFailed;
-  std::printf("least squares, Eqs. (7)-(12), on the free swing (arm at rest); M, l and L1 given:\n");
+  std::vector<std::string> ls_inputs;
+  for (const char* n : {"M1", "M2", "l1", "l2", "L1"})
+    ls_inputs.push_back(std::string(n) + (given.count(n) ? " given" : " at " + start_label) +
+                        (fitted_here(n) ? " (fitted next)" : ""));
+  std::printf("least squares, Eqs. (7)-(12), on the free swing (arm at rest), with %s:\n", joined(ls_inputs).c_str());
   print_pendulum("1", ls->pendulum1, "Ixx1", "c1");
   print_pendulum("2", ls->pendulum2, "Ixx2", "c2");
 
@@ -120,10 +186,25 @@ int run_identify(IdentifyArgs a) {
                 1e3 * fit->error_start.rms_alpha, 1e3 * fit->error_start.rms_beta, 1e3 * fit->error_final.rms_alpha,
                 1e3 * fit->error_final.rms_beta);
   }
-
-  const std::string start_label = a.params_path.empty() ? "Table 2" : "start";
-  std::printf("\n%-6s %14s %14s %14s %9s  %s\n", "param", start_label.c_str(), "least squares", "fitted", "moved",
-              fit ? "determined by the data (relative std)" : "");
+  std::optional<sysid::FitQuality> quality;
+  if (fit) {
+    quality = sysid::assess_fit(fit->error_final, sysid::measurement_floor(raw, data), a.quality);
+    std::printf("  the encoders explain %.3g, %.3g mrad (step %.3g, %.3g; noise %.3g, %.3g mrad rms): the fit's error is "
+                "%.3g and %.3g times that\n",
+                1e3 * quality->floor.alpha(), 1e3 * quality->floor.beta(), 1e3 * quality->floor.alpha_step,
+                1e3 * quality->floor.beta_step, 1e3 * quality->floor.alpha_noise, 1e3 * quality->floor.beta_noise,
+                quality->alpha_ratio, quality->beta_ratio);
+    if (!quality->fits) {
+      std::printf("WARNING: %s\n", quality->warning.c_str());
+      report_error(kWho, "warning: " + quality->warning);
+    }
+  }
+  const bool misfit = quality && !quality->fits;
+  std::printf("given: %s\n%s: %s\nheld at %s: %s\n", joined(given_list).c_str(), a.no_fit ? "least squares" : "fitted",
+              joined(fitted_list).c_str(), start_label.c_str(), joined(held_list).c_str());
+  std::printf("\n%-6s %-14s %14s %14s %14s %9s  %s\n", "param", "source", start_label.c_str(), "least squares", "fitted",
+              "moved", !fit ? "" : misfit ? "relative std (NOT a determination: the model does not fit)"
+                                          : "determined by the data (relative std)");
   std::string rows;
   for (const auto& f : model::param_fields()) {
     const double v0 = table2.*f.member, v1 = ls->params.*f.member, v2 = result.*f.member;
@@ -134,13 +215,16 @@ int run_identify(IdentifyArgs a) {
     const bool changed = v0 != v1 || v0 != v2 || id;
     if (!changed) continue;
     const double moved = v0 != 0 ? 100 * (v2 - v0) / std::abs(v0) : 0;
-    std::printf("%-6s %14.6g %14.6g %14.6g %+8.1f%%  %s\n", std::string(f.name).c_str(), v0, v1, v2, moved,
-                id ? (std::string(id->determined ? "yes" : "no ") + " (" + format_number(id->relative_std, 2) + ")").c_str()
-                   : "");
+    const bool determined = id && id->determined && !misfit;
+    const std::string verdict = !id ? "" : misfit ? "(" + format_number(id->relative_std, 2) + ")"
+                                                  : std::string(determined ? "yes" : "no ") + " (" + format_number(id->relative_std, 2) + ")";
+    const std::string from = source(std::string(f.name));
+    std::printf("%-6s %-14s %14.6g %14.6g %14.6g %+8.1f%%  %s\n", std::string(f.name).c_str(), from.c_str(), v0, v1, v2,
+                moved, verdict.c_str());
     rows += std::string(rows.empty() ? "" : ",\n") + "    {\"name\": " + json_string(std::string(f.name)) +
-            ", \"start\": " + num(v0) + ", \"least_squares\": " + num(v1) + ", \"fitted\": " + num(v2) +
-            ", \"moved_percent\": " + num(moved) +
-            (id ? ", \"relative_std\": " + num(id->relative_std) + ", \"determined\": " + (id->determined ? "true" : "false")
+            ", \"source\": " + json_string(from) + ", \"start\": " + num(v0) + ", \"least_squares\": " + num(v1) +
+            ", \"fitted\": " + num(v2) + ", \"moved_percent\": " + num(moved) +
+            (id ? ", \"relative_std\": " + num(id->relative_std) + ", \"determined\": " + (determined ? "true" : "false")
                 : std::string()) +
             "}";
   }
@@ -168,14 +252,24 @@ int run_identify(IdentifyArgs a) {
   std::string yaml = "# rdip identify: " + std::string(fit ? "trajectory fit" : "least squares") + " from";
   for (const auto& r : a.recordings) yaml += " " + r;
   yaml += "\n" + model::to_yaml(result);
-  if (auto s = write_file_atomically(a.out, {yaml.begin(), yaml.end()}); !s) return report_error(kWho, s.message()), kOutputFailed;
-  std::printf("\nwrote %s\n", a.out.c_str());
+  if (misfit && a.strict) {
+    std::printf("\n--strict: %s not written (the model does not fit)\n", a.out.c_str());
+  } else {
+    if (auto s = write_file_atomically(a.out, {yaml.begin(), yaml.end()}); !s) return report_error(kWho, s.message()), kOutputFailed;
+    std::printf("\nwrote %s\n", a.out.c_str());
+  }
   if (!a.report.empty()) {
     std::string j = "{\n  \"recordings\": [";
     for (std::size_t i = 0; i < a.recordings.size(); ++i) j += (i ? ", " : "") + json_string(a.recordings[i]);
     j += "],\n  \"filter_cutoff_hz\": " + num(a.derivatives.cutoff_hz) + ",\n  \"start\": " + json_string(start_label) +
          ",\n  \"least_squares\": {\"pendulum1\": " + pendulum_json(ls->pendulum1) +
-         ", \"pendulum2\": " + pendulum_json(ls->pendulum2) + "},\n";
+         ", \"pendulum2\": " + pendulum_json(ls->pendulum2) + "},\n  \"given\": " + json_names(given_list) +
+         ",\n  \"fitted\": " + json_names(fitted_list) + ",\n  \"held\": " + json_names(held_list) + ",\n";
+    if (quality)
+      j += "  \"model_fits\": " + std::string(quality->fits ? "true" : "false") + ",\n  \"fit_warning\": " +
+           (quality->fits ? std::string("null") : json_string(quality->warning)) + ",\n  \"floor\": {\"alpha\": " +
+           num(quality->floor.alpha()) + ", \"beta\": " + num(quality->floor.beta()) + ", \"alpha_ratio\": " +
+           num(quality->alpha_ratio) + ", \"beta_ratio\": " + num(quality->beta_ratio) + "},\n";
     if (fit) {
       j += "  \"fit\": {\"iterations\": " + std::to_string(fit->iterations) + ", \"residuals\": " +
            std::to_string(fit->residuals) + ", \"segment_s\": " + num(a.fit.segment) + ", \"cost_start\": " +
@@ -187,11 +281,11 @@ int run_identify(IdentifyArgs a) {
       for (std::size_t i = 0; i < ident->singular_values.size(); ++i) j += (i ? ", " : "") + num(ident->singular_values[i]);
       j += "],\n  \"undetermined\": [" + dirs + "],\n";
     }
-    j += "  \"parameters\": [\n" + rows + "\n  ],\n  \"output\": " + json_string(a.out) + "\n}\n";
+    j += "  \"parameters\": [\n" + rows + "\n  ],\n  \"output\": " + (misfit && a.strict ? std::string("null") : json_string(a.out)) + "\n}\n";
     if (auto s = write_file_atomically(a.report, {j.begin(), j.end()}); !s) return report_error(kWho, s.message()), kOutputFailed;
     std::printf("wrote %s\n", a.report.c_str());
   }
-  return kOk;
+  return misfit && a.strict ? kModelDoesNotFit : kOk;
 }
 
 }  // namespace
@@ -199,7 +293,9 @@ int run_identify(IdentifyArgs a) {
 void add_identify_command(CLI::App& app, int& exit_code) {
   auto a = std::make_shared<IdentifyArgs>();
   CLI::App* c = app.add_subcommand("identify", "Identify the model's parameters from rig recordings (paper §2.2)");
-  c->footer("Exit status: 0 done; 2 bad input (options, recordings); 3 identification failed; 1 output not written.");
+  c->footer("Exit status: 0 done; 2 bad input (options, recordings); 3 identification failed; 1 output not written; "
+            "4 with --strict, the fit does not explain the data (its error more than --max-floor-ratio times what the "
+            "encoders' resolution and noise explain; the report is written, --out is not).");
   c->add_option("recordings", a->recordings, "Recording files (CSV, rdip record)")->required();
   c->add_option("--out", a->out, "Parameter YAML to write")->required();
   c->add_option("--report", a->report, "Report JSON to write");
@@ -207,6 +303,16 @@ void add_identify_command(CLI::App& app, int& exit_code) {
   c->add_option("--set", a->sets, "NAME=VALUE: a measured value; repeatable");
   c->add_option("--fix", a->fix, "Keep this parameter at its start value in the fit; repeatable");
   c->add_flag("--no-fit", a->no_fit, "Least squares only (no trajectory fit)");
+  c->add_flag("--fit-lengths", a->fit_lengths,
+              "Fit the lengths too (l1, l2, L1, R1, r1, r2), each within --length-bound of its given or Table 2 value");
+  c->add_option("--length-bound", a->length_bound, "With --fit-lengths: the bound, a fraction of each length")
+      ->capture_default_str()
+      ->check(interval(0, 1, "()"));
+  c->add_option("--max-floor-ratio", a->quality.max_floor_ratio,
+                "A fit error above this many times what the encoders explain is a misfit (a warning; exit 4 with --strict)")
+      ->capture_default_str()
+      ->check(above(1));
+  c->add_flag("--strict", a->strict, "A fit that does not explain the data is an error: exit 4, --out not written");
   // The bounds of sysid::DerivativeOptions and FitOptions (the cutoff's upper one, below Nyquist,
   // depends on the recording), checked here so that the message names the flag.
   c->add_option("--cutoff-hz", a->derivatives.cutoff_hz, "Low-pass corner before differentiating [Hz] (0: no filter)")
@@ -223,12 +329,17 @@ void add_identify_command(CLI::App& app, int& exit_code) {
       ->check(above(0));
   c->callback([a, c, &exit_code] {
     // The fit's options with --no-fit are refused, not ignored.
-    for (const char* name : {"--fix", "--segment", "--max-iterations"})
+    for (const char* name : {"--fix", "--segment", "--max-iterations", "--fit-lengths", "--length-bound", "--strict"})
       if (a->no_fit && c->get_option(name)->count() > 0) {
         report_error(kWho, std::string(name) + " takes effect only with the fit (drop --no-fit)");
         exit_code = kBadInput;
         return;
       }
+    if (!a->fit_lengths && c->get_option("--length-bound")->count() > 0) {
+      report_error(kWho, "--length-bound takes effect only with --fit-lengths");
+      exit_code = kBadInput;
+      return;
+    }
     exit_code = run_identify(*a);
   });
 }
