@@ -126,7 +126,9 @@ Result<Scenario> parse_scenario(const std::string& text, const std::string& sour
       Check c;
       const std::string kind = n["kind"] ? n["kind"].as<std::string>() : "";
       // Each kind's own keys: a stay has a duration, a reach or recover a window and a hold.
-      if (kind == "stay")
+      if (kind == "quiet")
+        p.unknown_keys(n, where + " (quiet)", {"name", "kind", "from", "duration", "max_std", "max_rate_rms"});
+      else if (kind == "stay")
         p.unknown_keys(n, where + " (stay)", {"name", "kind", "target", "from", "duration", "tolerance"});
       else if (kind == "recover")
         p.unknown_keys(n, where + " (recover)", {"name", "kind", "target", "after", "within", "hold", "tolerance"});
@@ -135,19 +137,28 @@ Result<Scenario> parse_scenario(const std::string& text, const std::string& sour
       if (kind == "reach") c.kind = Check::Kind::kReach;
       else if (kind == "stay") c.kind = Check::Kind::kStay;
       else if (kind == "recover") c.kind = Check::Kind::kRecover;
-      else p.problems.push_back(where + ".kind must be reach, stay or recover (got '" + kind + "')");
-      c.name = n["name"] ? n["name"].as<std::string>() : kind + " EP" + (n["target"] ? n["target"].as<std::string>() : "?");
-      if (auto t = p.ep(n, "target", where, true)) c.target = *t;
+      else if (kind == "quiet") c.kind = Check::Kind::kQuiet;
+      else p.problems.push_back(where + ".kind must be reach, stay, recover or quiet (got '" + kind + "')");
+      const bool quiet = c.kind == Check::Kind::kQuiet;
+      c.name = n["name"] ? n["name"].as<std::string>()
+                         : quiet ? std::string("quiet") : kind + " EP" + (n["target"] ? n["target"].as<std::string>() : "?");
+      if (quiet) {
+        if (auto m = p.number(n, "max_std", where, 0.0, 1e4, true)) c.max_std = *m;
+        c.max_rate_rms = p.number(n, "max_rate_rms", where, 0.0, 1e7, false);
+      } else if (auto t = p.ep(n, "target", where, true)) {
+        c.target = *t;
+      }
       const char* start_key = c.kind == Check::Kind::kRecover ? "after" : "from";
       if (auto f = p.number(n, start_key, where, 0, s.duration, true)) c.from = *f;
-      if (c.kind == Check::Kind::kStay) {
+      if (c.kind == Check::Kind::kStay || quiet) {
         if (auto d = p.number(n, "duration", where, 0.001, s.duration, true)) c.duration = *d;
         if (c.from + c.duration > s.duration + 1e-9) p.problems.push_back(where + ": from + duration is past the scenario's end");
       } else {
         if (auto w = p.number(n, "within", where, 0.001, s.duration, true)) c.within = *w;
         if (auto h = p.number(n, "hold", where, 0.0, s.duration, false)) c.hold = *h;
       }
-      if (auto t = p.number(n, "tolerance", where, 1e-4, 3.2, false)) c.tolerance = *t;
+      if (!quiet)
+        if (auto t = p.number(n, "tolerance", where, 1e-4, 3.2, false)) c.tolerance = *t;
       s.checks.push_back(c);
     }
   } catch (const YAML::Exception& e) {
@@ -162,7 +173,42 @@ double ep_error(const model::State& x, int ep) {
   return std::max(std::abs(model::wrap_angle(x.alpha - t.alpha)), std::abs(model::wrap_angle(x.beta - t.beta)));
 }
 
+namespace {
+
+// The input over [from, from + duration]: its standard deviation and the rms of its rate of
+// change between consecutive samples in the window.
+CheckResult evaluate_quiet(const Check& c, const std::vector<Sample>& run) {
+  CheckResult r;
+  r.name = c.name;
+  double sum = 0, sum2 = 0, rate2 = 0;
+  std::size_t n = 0, rates = 0;
+  const Sample* prev = nullptr;
+  for (const auto& s : run) {
+    if (s.t < c.from || s.t > c.from + c.duration) continue;
+    sum += s.u, sum2 += s.u * s.u, ++n;
+    if (prev && s.t > prev->t) {
+      const double rate = (s.u - prev->u) / (s.t - prev->t);
+      rate2 += rate * rate, ++rates;
+    }
+    prev = &s;
+  }
+  const double mean = n ? sum / static_cast<double>(n) : 0.0;
+  const double sd = n ? std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean)) : 0.0;
+  const double rate_rms = rates ? std::sqrt(rate2 / static_cast<double>(rates)) : 0.0;
+  r.passed = n > 1 && sd <= c.max_std && (!c.max_rate_rms || rate_rms <= *c.max_rate_rms);
+  char limit[48] = "";
+  if (c.max_rate_rms) std::snprintf(limit, sizeof limit, " (at most %.3g)", *c.max_rate_rms);
+  char buf[240];
+  std::snprintf(buf, sizeof buf, "u std %.3g rad/s^2 (at most %.3g), mean %.3g, rate rms %.3g rad/s^3%s over %zu samples in [%.2f, %.2f] s",
+                sd, c.max_std, mean, rate_rms, limit, n, c.from, c.from + c.duration);
+  r.detail = buf;
+  return r;
+}
+
+}  // namespace
+
 CheckResult evaluate(const Check& c, const std::vector<Sample>& run) {
+  if (c.kind == Check::Kind::kQuiet) return evaluate_quiet(c, run);
   CheckResult r;
   r.name = c.name;
   char buf[200];

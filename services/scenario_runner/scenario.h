@@ -20,7 +20,7 @@ struct Event {
 };
 
 struct Check {
-  enum class Kind { kReach, kStay, kRecover };
+  enum class Kind { kReach, kStay, kRecover, kQuiet };
   std::string name;
   Kind kind = Kind::kStay;
   int target = 0;
@@ -29,6 +29,10 @@ struct Check {
   double duration = 0.0;   // stay: window length
   double hold = 0.5;       // reach/recover: and stay inside for this long
   double tolerance = 0.1;  // on max(|wrap(alpha - alpha*)|, |wrap(beta - beta*)|) [rad]
+  // quiet (issue 26): over [from, from + duration] the input's standard deviation [rad/s^2] and,
+  // when given, the rms of its rate of change between samples [rad/s^3]. No target.
+  double max_std = 0.0;
+  std::optional<double> max_rate_rms;
 };
 
 struct Scenario {

@@ -50,7 +50,7 @@ TEST(Scenario, BadFilesAreRejectedNamingTheField) {
   expect_error("name: x\nduration: 5\nevents: [{at: 9, target: 1}]\n", "events[0].at = 9 is outside [0, 5]");
   expect_error("name: x\nduration: 5\nevents: [{at: 1, target: 7}]\n", "events[0].target = 7");
   expect_error("name: x\nduration: 5\nevents: [{at: 1}]\n", "events[0] does nothing");
-  expect_error("name: x\nduration: 5\nchecks: [{kind: hover, target: 1, from: 0}]\n", "checks[0].kind must be reach, stay or recover");
+  expect_error("name: x\nduration: 5\nchecks: [{kind: hover, target: 1, from: 0}]\n", "checks[0].kind must be reach, stay, recover or quiet");
   expect_error("name: x\nduration: 5\nchecks: [{kind: stay, target: 1, from: 4, duration: 3}]\n", "past the scenario's end");
   expect_error("name: x\nduration: 5\nchecks: [{kind: reach, target: 1, from: 0}]\n", "checks[0].within is required");
   expect_error("name: x\nduration: 5\nevents: [{at: x, target: 1}]\n", "events[0].at must be a number");
@@ -86,6 +86,39 @@ TEST(Scenario, ChecksEvaluateReachStayAndRecover) {
   EXPECT_FALSE(evaluate(s->checks[0], late).passed);
   EXPECT_TRUE(evaluate(s->checks[2], late).passed);
   EXPECT_NEAR(ep_error({0, 2 * 3.14159265358979323846 + 0.2, 0, 0, 0, 0}, 3), 0.2, 1e-9);
+}
+
+// The input's quietness over a window (issue 26): its standard deviation and, when asked, the
+// rms of its rate of change; a chattering hold fails, a steady offset does not.
+TEST(Scenario, QuietCheckMeasuresTheInputsSpreadAndRate) {
+  const auto s = parse_scenario(
+      "name: q\nduration: 4\nchecks:\n"
+      "  - {name: EP3 quiet, kind: quiet, from: 1, duration: 2, max_std: 1.0}\n"
+      "  - {kind: quiet, from: 1, duration: 2, max_std: 1.0, max_rate_rms: 100}\n");
+  ASSERT_TRUE(s) << s.message();
+  ASSERT_EQ(s->checks.size(), 2u);
+  EXPECT_EQ(s->checks[0].name, "EP3 quiet");
+  EXPECT_EQ(s->checks[1].name, "quiet");
+  auto run_with = [](double offset, double chatter) {
+    std::vector<Sample> run;
+    for (int k = 0; k <= 4000; ++k) {
+      const double t = 1e-3 * k;
+      run.push_back({t, {}, offset + chatter * ((k % 2) ? 1.0 : -1.0), 1, 0});  // +-chatter every 1 ms
+    }
+    return run;
+  };
+  const auto steady = run_with(5.0, 0.0), small = run_with(5.0, 0.5), loud = run_with(0.0, 2.0);
+  EXPECT_TRUE(evaluate(s->checks[0], steady).passed) << evaluate(s->checks[0], steady).detail;
+  EXPECT_TRUE(evaluate(s->checks[0], small).passed);   // std 0.5
+  EXPECT_FALSE(evaluate(s->checks[0], loud).passed);   // std 2
+  EXPECT_FALSE(evaluate(s->checks[1], small).passed);  // changes by 1 rad/s^2 every ms: rate rms 1000
+  EXPECT_NE(evaluate(s->checks[0], loud).detail.find("u std 2 rad/s^2 (at most 1)"), std::string::npos)
+      << evaluate(s->checks[0], loud).detail;
+  expect_error("name: x\nduration: 5\nchecks: [{kind: quiet, from: 0, duration: 2, max_std: 1, target: 3}]\n",
+               "checks[0] (quiet): unknown key 'target'");
+  expect_error("name: x\nduration: 5\nchecks: [{kind: quiet, from: 0, duration: 2}]\n", "max_std");
+  expect_error("name: x\nduration: 5\nchecks: [{kind: quiet, from: 4, duration: 2, max_std: 1}]\n",
+               "past the scenario's end");
 }
 
 TEST(Scenario, EveryShippedScenarioFileIsValid) {
