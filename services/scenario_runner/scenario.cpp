@@ -175,26 +175,27 @@ double ep_error(const model::State& x, int ep) {
 
 namespace {
 
-// The input over [from, from + duration]: its standard deviation and the rms of its rate of
-// change between consecutive samples in the window.
+// The input over [from, from + duration]: its standard deviation and the rms of its change
+// between consecutive samples over the window's mean sample period (the recorded stamps of two
+// States can lie microseconds apart: per-pair periods would blow the rate up).
 CheckResult evaluate_quiet(const Check& c, const std::vector<Sample>& run) {
   CheckResult r;
   r.name = c.name;
-  double sum = 0, sum2 = 0, rate2 = 0;
-  std::size_t n = 0, rates = 0;
+  double sum = 0, sum2 = 0, step2 = 0, first = 0, last = 0;
+  std::size_t n = 0;
   const Sample* prev = nullptr;
   for (const auto& s : run) {
     if (s.t < c.from || s.t > c.from + c.duration) continue;
     sum += s.u, sum2 += s.u * s.u, ++n;
-    if (prev && s.t > prev->t) {
-      const double rate = (s.u - prev->u) / (s.t - prev->t);
-      rate2 += rate * rate, ++rates;
-    }
+    if (prev) step2 += (s.u - prev->u) * (s.u - prev->u);
+    if (!prev) first = s.t;
+    last = s.t;
     prev = &s;
   }
   const double mean = n ? sum / static_cast<double>(n) : 0.0;
   const double sd = n ? std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean)) : 0.0;
-  const double rate_rms = rates ? std::sqrt(rate2 / static_cast<double>(rates)) : 0.0;
+  const double period = n > 1 ? (last - first) / static_cast<double>(n - 1) : 0.0;
+  const double rate_rms = period > 0 ? std::sqrt(step2 / static_cast<double>(n - 1)) / period : 0.0;
   r.passed = n > 1 && sd <= c.max_std && (!c.max_rate_rms || rate_rms <= *c.max_rate_rms);
   char limit[48] = "";
   if (c.max_rate_rms) std::snprintf(limit, sizeof limit, " (at most %.3g)", *c.max_rate_rms);
