@@ -151,3 +151,10 @@ target_compile_definitions(rt_security_test PRIVATE
   RDIP_CONTROLLER="$<TARGET_FILE:controller>" RDIP_RUNNER="$<TARGET_FILE:scenario_runner>"
   RDIP_INTRUDER="$<TARGET_FILE:rt_intruder>" RDIP_BIN="$<TARGET_FILE:rdip>")
 add_dependencies(rt_security_test virtual_rig hardware_bridge controller scenario_runner rt_intruder rdip)
+
+# Identification that knows when it cannot fit (issue 26): a plant with its lengths off Table 2.
+rdip_add_test(sysid_misfit_test SOURCES sysid_misfit_test.cpp
+              LIBS rdip::sysid rdip_virtual_rig_sim rdip::test_util TIMEOUT 300)
+target_include_directories(sysid_misfit_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(sysid_misfit_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
+add_dependencies(sysid_misfit_test rdip)
