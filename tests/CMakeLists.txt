@@ -61,6 +61,20 @@ target_compile_definitions(plane_e2e_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
   RDIP_WORKER="$<TARGET_FILE:sim_worker>")
 add_dependencies(plane_e2e_test rdip replay_buffer learner sim_worker)
 
+# A killed service loses nothing (issue 27): the buffer killed under full ingest, a worker killed
+# inside `rdip train` (domains 160-161).
+rdip_add_test(plane_durability_test SOURCES plane_durability_test.cpp
+              LIBS rdip::test_util rdip_rt_test_util rdip::bus rdip::idl_train_fastdds TIMEOUT 600 LABELS dds
+              RESOURCE_LOCK busy_processes)
+target_compile_definitions(plane_durability_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
+  RDIP_BUFFER="$<TARGET_FILE:replay_buffer>" RDIP_WORKER="$<TARGET_FILE:sim_worker>")
+add_dependencies(plane_durability_test rdip replay_buffer learner sim_worker)
+
+# Bounds before allocation (issue 27): every size-taking option refuses an absurd value, exit 2.
+rdip_add_test(size_bounds_cli_test SOURCES size_bounds_cli_test.cpp LIBS rdip::test_util)
+target_compile_definitions(size_bounds_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(size_bounds_cli_test rdip)
+
 # `rdip evaluate` end to end: report files, bar check, bad input.
 rdip_add_test(evaluate_cli_test SOURCES evaluate_cli_test.cpp LIBS rdip::test_util rdip::policy)
 target_compile_definitions(evaluate_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")

@@ -249,7 +249,7 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
   const std::vector<Case> cases = {
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("x.bin"), "--catch-level", "3"}, "only with --lqr-catch"},
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("y.bin"), "--samples", "1"},
-       "--samples: must be a finite number >= 2, got 1"},
+       "--samples: must be in [2, 65536], got 1"},
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("q.bin"), "--start-at-equilibrium", "0.6", "--start-at-target", "0.5"},
        "--start-at-equilibrium (0.6) + --start-at-target (0.5) must be at most 1"},
       {{RDIP_BIN, "demos", kPolicy, "--out", fresh("l.bin"), "--latency-ms", "10"}, "--latency-ms must be in [0, 9]"},

@@ -279,7 +279,7 @@ TEST(FinetuneCli, BadInputIsRefused) {
   const std::string dir = setup("finetune_cli_bad");
   const auto p = run_command(small_run(dir, "a.rdpol", "2", "0"));
   EXPECT_EQ(p.exit_code, 2);
-  EXPECT_NE(p.err.find("--pairs: must be a finite number >= 1, got 0"), std::string::npos) << p.err;
+  EXPECT_NE(p.err.find("--pairs: must be in [1, 1024], got 0"), std::string::npos) << p.err;
   auto resume = small_run(dir, "never.rdpol", "2");
   resume.push_back("--resume");
   const auto n = run_command(resume);

@@ -98,6 +98,16 @@ int Process::stop(double grace_s) {
   return exit_code_;
 }
 
+int Process::kill() {
+  if (pid_ <= 0) return exit_code_;
+  ::kill(pid_, SIGKILL);
+  int status = 0;
+  ::waitpid(pid_, &status, 0);
+  exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  pid_ = -1;
+  return exit_code_;
+}
+
 std::string Process::out() const { return read_all(out_fd_); }
 std::string Process::err() const { return read_all(err_fd_); }
 

@@ -26,6 +26,8 @@ class Process {
   bool running();
   // SIGTERM, wait up to grace_s, then SIGKILL. Returns the exit code (128 + N if killed by N).
   int stop(double grace_s = 5.0);
+  // SIGKILL at once, as a crash would; the exit code (128 + 9).
+  int kill();
   // Waits for a natural exit up to timeout_s (then stops it); the exit code.
   int wait(double timeout_s);
   std::string out() const;

@@ -2,13 +2,15 @@
 # Training-plane figures for docs/benchmarks.md (issue 4), on this machine, loopback only.
 #   ingest N...   transitions/s taken in by the replay buffer from N workers (no learner, no
 #                 rate limit): each worker steps 16 environments for STEPS transitions.
+#   durability [N] transitions/s from N workers (default 2) into a buffer without and with its
+#                 durable log (--snapshot), alternating ROUNDS times (default 3), and the log's size.
 #   buffer        resident memory of a buffer holding 1M transitions, snapshot write and restore.
 #   curve S [N]   mean episode return against wall time: `rdip train --local` for S seconds, then
 #                 `rdip train --workers N` (default 1) for S seconds, same options; one row per
 #                 30 s of each (the runs' own progress files), side by side.
-# Usage: deploy/bench/plane_bench.sh BUILD_DIR ingest 1 2 4 | buffer | curve 600 [1]
+# Usage: deploy/bench/plane_bench.sh BUILD_DIR ingest 1 2 4 | durability [2] | buffer | curve 600 [1]
 set -euo pipefail
-usage() { echo "usage: plane_bench.sh BUILD_DIR ingest N... | buffer | curve SECONDS [WORKERS]" >&2; exit 2; }
+usage() { echo "usage: plane_bench.sh BUILD_DIR ingest N... | durability [N] | buffer | curve SECONDS [WORKERS]" >&2; exit 2; }
 (($# >= 2)) || usage
 build=$1; what=$2; shift 2
 svc=$build/services
@@ -33,31 +35,79 @@ trap finish EXIT
 
 rss_kb() { awk '/VmRSS/ {print $2}' "/proc/$1/status"; }
 
+# One ingest run: N workers of STEPS transitions each into a buffer started with the remaining
+# arguments. Sets inserted, secs, rate (transitions/s, worker start-up included) and log_bytes (the
+# buffer's log beside $tmp/snap when the workers are done, before the stop's snapshot).
+ingest_once() {
+  local n=$1; shift
+  rm -f "$tmp"/snap*
+  "$svc/replay_buffer/replay_buffer" --domain "$domain" --capacity 1000000 --stats-every 0.5 "$@" >"$tmp/b.out" 2>&1 &
+  local b=$!
+  sleep 1
+  local t0 t1 k pids=()
+  t0=$(date +%s.%N)
+  for ((k = 0; k < n; k++)); do
+    "$svc/sim_worker/sim_worker" --domain "$domain" --index "$k" --envs 16 --max-steps "$steps" \
+      --cvode-fraction 0 >"$tmp/w$k.out" 2>&1 &
+    pids+=($!)
+  done
+  for p in "${pids[@]}"; do wait "$p"; done
+  t1=$(date +%s.%N)
+  log_bytes=$( (cat "$tmp"/snap.log.* 2>/dev/null || true) | wc -c)
+  sleep 0.5
+  sent=$(cat "$tmp"/w*.out | (grep -o 'sent [0-9]*' || true) | awk '{s += $2} END {print s + 0}')
+  if [[ ${kill_buffer:-} ]]; then
+    kill -KILL "$b"; wait "$b" 2>/dev/null || true
+    inserted=$sent
+  else
+    kill -TERM "$b"; wait "$b" || true
+    inserted=$(grep -o '[0-9]* inserted' "$tmp/b.out" | awk '{print $1}')
+  fi
+  secs=$(echo "$t1 - $t0" | bc -l)
+  rate=$(echo "$inserted / $secs" | bc -l | cut -d. -f1)
+}
+
+steps=${STEPS:-200000}
+is_count "$steps" || { echo "plane_bench: STEPS must be >= 1, got '$steps'" >&2; exit 2; }
 case $what in
 ingest)
-  steps=${STEPS:-200000}
-  is_count "$steps" || { echo "plane_bench: STEPS must be >= 1, got '$steps'" >&2; exit 2; }
   (($#)) || usage
   for n in "$@"; do is_count "$n" || { echo "plane_bench: worker counts must be >= 1, got '$n'" >&2; exit 2; }; done
   for n in "$@"; do
-    "$svc/replay_buffer/replay_buffer" --domain "$domain" --capacity 1000000 --stats-every 0.5 >"$tmp/b.out" 2>&1 &
-    b=$!
-    sleep 1
-    t0=$(date +%s.%N)
-    pids=()
-    for ((k = 0; k < n; k++)); do
-      "$svc/sim_worker/sim_worker" --domain "$domain" --index "$k" --envs 16 --max-steps "$steps" \
-        --cvode-fraction 0 >"$tmp/w$k.out" 2>&1 &
-      pids+=($!)
-    done
-    for p in "${pids[@]}"; do wait "$p"; done
-    t1=$(date +%s.%N)
-    sleep 0.5
-    kill -TERM "$b"; wait "$b" || true
-    inserted=$(grep -o '[0-9]* inserted' "$tmp/b.out" | awk '{print $1}')
-    echo "workers $n: $inserted transitions in $(echo "$t1 - $t0" | bc -l | cut -c1-6) s:" \
-         "$(echo "$inserted / ($t1 - $t0)" | bc -l | cut -d. -f1) transitions/s (worker start-up included)"
+    ingest_once "$n"
+    echo "workers $n: $inserted transitions in $(echo "$secs" | cut -c1-6) s: $rate transitions/s (worker start-up included)"
   done ;;
+durability)
+  # The cost of the buffer's durability (issue 27): the same ingest into a buffer without a
+  # snapshot (acknowledged from memory) and one with --snapshot (every batch logged and synced
+  # before it is acknowledged; no periodic snapshot during the run), alternating, ROUNDS times.
+  n=${1:-2}; rounds=${ROUNDS:-3}
+  if ! is_count "$n" || ! is_count "$rounds"; then echo "plane_bench: WORKERS and ROUNDS must be >= 1" >&2; exit 2; fi
+  mem=(); logged=()
+  for ((r = 1; r <= rounds; r++)); do
+    ingest_once "$n"
+    echo "round $r, memory: $inserted transitions, $rate transitions/s"
+    mem+=("$rate")
+    ingest_once "$n" --snapshot "$tmp/snap" --snapshot-every 100000
+    echo "round $r, logged: $inserted transitions, $rate transitions/s, log $((log_bytes / 1048576)) MiB" \
+         "($((log_bytes / inserted)) B per transition)"
+    logged+=("$rate")
+  done
+  # Medians: on a shared machine single rounds swing by 2x either way.
+  median() { printf '%s\n' "$@" | sort -n | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
+  m_mem=$(median "${mem[@]}"); m_log=$(median "${logged[@]}")
+  echo "median: memory $m_mem, logged $m_log transitions/s; logged / memory $(echo "$m_log / $m_mem" | bc -l | cut -c1-5)"
+  # SIGKILL once the workers are done (all acknowledged), then a restart: what it restores from
+  # the log alone, and how long that takes.
+  kill_buffer=1 ingest_once "$n" --snapshot "$tmp/snap" --snapshot-every 100000
+  t0=$(date +%s.%N)
+  "$svc/replay_buffer/replay_buffer" --domain "$domain" --capacity 1000000 --snapshot "$tmp/snap" >"$tmp/b2.out" 2>&1 &
+  b=$!
+  for _ in $(seq 600); do grep -q restored "$tmp/b2.out" && break; sleep 0.1; done
+  t1=$(date +%s.%N)
+  kill -TERM "$b"; wait "$b" || true
+  echo "after SIGKILL: the workers sent $sent; $(grep -o 'restored [0-9]* transitions' "$tmp/b2.out")," \
+       "ready $(echo "$t1 - $t0" | bc -l | cut -c1-5) s after the restart ($(grep -o 'in [0-9.]* s$' "$tmp/b2.out") restoring)" ;;
 curve)
   secs=${1:-600}; workers=${2:-1}
   if ! is_count "$secs" || ! is_count "$workers"; then echo "plane_bench: SECONDS and WORKERS must be >= 1" >&2; exit 2; fi

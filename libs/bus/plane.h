@@ -6,6 +6,7 @@ namespace rdip::bus::plane {
 
 inline constexpr const char* kTransitions = "rdip/train/transitions";
 inline constexpr const char* kInsertFlow = "rdip/train/insert_flow";
+inline constexpr const char* kInsertAck = "rdip/train/insert_ack";
 inline constexpr const char* kSampleRequest = "rdip/train/sample_request";
 inline constexpr const char* kSampleBatch = "rdip/train/sample_batch";
 inline constexpr const char* kPriorityUpdate = "rdip/train/priority_update";

@@ -17,7 +17,8 @@ namespace rdip::es {
 
 std::vector<std::string> EsOptions::validate() const {
   std::vector<std::string> p;
-  if (pairs < 1) p.push_back("pairs must be >= 1, got " + std::to_string(pairs));
+  if (pairs < 1 || pairs > kMaxPairs)
+    p.push_back("pairs must be in [1, " + std::to_string(kMaxPairs) + "], got " + std::to_string(pairs));
   if (!(sigma > 0) || !std::isfinite(sigma)) p.push_back("sigma must be > 0, got " + format_number(sigma));
   if (!(lr > 0) || !std::isfinite(lr)) p.push_back("lr must be > 0, got " + format_number(lr));
   if (!(anchor_decay >= 0) || !std::isfinite(anchor_decay))

@@ -24,6 +24,8 @@ namespace rdip::es {
 
 struct EsOptions {
   int pairs = 16;               // antithetic pairs per iteration (2 * pairs evaluations)
+  // Bounds before allocation (issue 27): each pair holds a perturbation of every parameter.
+  static constexpr int kMaxPairs = 1024;
   double sigma = 0.01;          // std of the parameter perturbation
   double lr = 1e-3;             // Adam's step
   double anchor_decay = 0.0;    // theta -= lr * anchor_decay * (theta - theta_start) each step

@@ -36,9 +36,10 @@ double Cell::settle_max_s() const {
 std::vector<std::string> EvalOptions::validate() const {
   std::vector<std::string> p = env.validate();
   // Bounded so that the episodes' step counts and the batch's size stay within an int.
-  if (trials < 1 || trials > 100000) p.push_back("trials must be in [1, 100000], got " + std::to_string(trials));
-  if (reward_episodes < 1 || reward_episodes > 10000000)
-    p.push_back("reward_episodes must be in [1, 10000000], got " + std::to_string(reward_episodes));
+  if (trials < 1 || trials > kMaxTrials)
+    p.push_back("trials must be in [1, " + std::to_string(kMaxTrials) + "], got " + std::to_string(trials));
+  if (reward_episodes < 1 || reward_episodes > kMaxRewardEpisodes)
+    p.push_back("reward_episodes must be in [1, " + std::to_string(kMaxRewardEpisodes) + "], got " + std::to_string(reward_episodes));
   constexpr double kMaxSeconds = 3600;
   if (!(horizon_s > hold_s) || !(hold_s > 0) || !(horizon_s <= kMaxSeconds))
     p.push_back("need horizon_s > hold_s > 0, horizon_s at most 3600 s");
@@ -55,7 +56,8 @@ std::vector<std::string> EvalOptions::validate() const {
   }
   if (plan)
     for (auto& q : plan->validate()) p.push_back("plan: " + q);
-  if (plan_threads < 1) p.push_back("plan_threads must be >= 1");
+  if (plan_threads < 1 || plan_threads > kMaxPlanThreads)
+    p.push_back("plan_threads must be in [1, " + std::to_string(kMaxPlanThreads) + "], got " + std::to_string(plan_threads));
   return p;
 }
 

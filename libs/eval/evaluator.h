@@ -63,6 +63,11 @@ struct EvalOptions {
   // many (each plan's noise is seeded by the evaluation's seed, the instance and the step).
   std::optional<mpc::MppiOptions> plan;
   int plan_threads = 1;
+  // Bounds before allocation (issue 27): the episodes of one measurement run as one batch of
+  // environments (1e7 of them took > 4 GB and kept growing).
+  static constexpr int kMaxTrials = 100000;
+  static constexpr int kMaxRewardEpisodes = 100000;
+  static constexpr int kMaxPlanThreads = 256;
 
   std::vector<std::string> validate() const;
 };

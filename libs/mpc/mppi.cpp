@@ -1,4 +1,5 @@
 #include "mpc/mppi.h"
+#include "core/check_range.h"
 #include "core/format.h"
 
 #include <algorithm>
@@ -8,10 +9,10 @@ namespace rdip::mpc {
 
 std::vector<std::string> MppiOptions::validate() const {
   std::vector<std::string> p;
-  if (samples < 2) p.push_back("samples must be >= 2, got " + std::to_string(samples));
-  if (horizon < 1) p.push_back("horizon must be >= 1, got " + std::to_string(horizon));
-  if (iterations < 1) p.push_back("iterations must be >= 1, got " + std::to_string(iterations));
-  if (knot_steps < 1) p.push_back("knot_steps must be >= 1, got " + std::to_string(knot_steps));
+  check_range(p, "samples", samples, 2, kMaxSamples);
+  check_range(p, "horizon", horizon, 1, kMaxHorizon);
+  check_range(p, "iterations", iterations, 1, kMaxIterations);
+  check_range(p, "knot_steps", knot_steps, 1, kMaxHorizon);
   if (!(sigma > 0) || !std::isfinite(sigma)) p.push_back("sigma must be > 0, got " + format_number(sigma));
   if (!(temperature > 0) || !std::isfinite(temperature))
     p.push_back("temperature must be > 0, got " + std::to_string(temperature));

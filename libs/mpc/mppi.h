@@ -41,6 +41,11 @@ struct MppiOptions {
   double temperature = 0.1;  // softmax temperature, in standard deviations of the scores
   std::uint64_t seed = 0;
 
+  // Bounds before allocation (issue 27): samples x horizon rollouts are held per iteration.
+  static constexpr int kMaxSamples = 65536;
+  static constexpr int kMaxHorizon = 10000;  // 100 s
+  static constexpr int kMaxIterations = 1000;
+
   std::vector<std::string> validate() const;
 };
 

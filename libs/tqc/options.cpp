@@ -1,4 +1,5 @@
 #include "tqc/options.h"
+#include "core/check_range.h"
 #include "core/format.h"
 
 #include <cmath>
@@ -7,24 +8,25 @@ namespace rdip::tqc {
 
 std::vector<std::string> TqcOptions::validate() const {
   std::vector<std::string> p;
-  auto at_least = [&](const char* name, long v, long lo) {
-    if (v < lo) p.push_back(std::string(name) + " must be >= " + std::to_string(lo) + ", got " + std::to_string(v));
-  };
   auto in_open_unit = [&](const char* name, float v, bool allow_one) {
     if (!(v > 0.0f) || !(allow_one ? v <= 1.0f : v < 1.0f))
       p.push_back(std::string(name) + " must be in (0, " + (allow_one ? "1]" : "1)") + ", got " + std::to_string(v));
   };
-  at_least("obs_size", obs_size, 1);
-  at_least("act_size", act_size, 1);
-  at_least("n_critics", n_critics, 1);
-  at_least("n_quantiles", n_quantiles, 1);
-  at_least("batch_size", batch_size, 1);
+  check_range(p, "obs_size", obs_size, 1, kMaxLayerSize);
+  check_range(p, "act_size", act_size, 1, kMaxLayerSize);
+  check_range(p, "n_critics", n_critics, 1, kMaxCritics);
+  check_range(p, "n_quantiles", n_quantiles, 1, kMaxQuantiles);
+  check_range(p, "batch_size", batch_size, 1, kMaxBatch);
   if (quantiles_to_drop < 0 || quantiles_to_drop >= n_quantiles)
     p.push_back("quantiles_to_drop must be in [0, n_quantiles), got " + std::to_string(quantiles_to_drop));
   if (actor_hidden.empty()) p.push_back("actor_hidden must list at least one layer size");
   if (critic_hidden.empty()) p.push_back("critic_hidden must list at least one layer size");
-  for (int h : actor_hidden) at_least("actor_hidden sizes", h, 1);
-  for (int h : critic_hidden) at_least("critic_hidden sizes", h, 1);
+  for (int h : actor_hidden) check_range(p, "actor_hidden sizes", h, 1, kMaxLayerSize);
+  for (int h : critic_hidden) check_range(p, "critic_hidden sizes", h, 1, kMaxLayerSize);
+  for (auto [name, layers] : {std::pair{"actor_hidden", actor_hidden.size()}, {"critic_hidden", critic_hidden.size()}})
+    if (layers > static_cast<std::size_t>(kMaxHiddenLayers))
+      p.push_back(std::string(name) + " must list at most " + std::to_string(kMaxHiddenLayers) + " layers, got " +
+                  std::to_string(layers));
   for (auto [name, lr] : {std::pair{"actor_lr", actor_lr}, {"critic_lr", critic_lr}, {"alpha_lr", alpha_lr}})
     if (!(lr > 0.0f) || !std::isfinite(lr)) p.push_back(std::string(name) + " must be > 0, got " + format_number(lr));
   in_open_unit("gamma", gamma, false);

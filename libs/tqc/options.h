@@ -39,6 +39,15 @@ struct TqcOptions {
   }
   int target_atoms() const { return n_critics * (n_quantiles - quantiles_to_drop); }
 
+  // Bounds before allocation (issue 27): past these a network or a batch asks for more memory
+  // than a machine here has; validate() refuses them and the CLIs check the same constants, so
+  // that an absurd size is one line naming the option, never std::bad_alloc.
+  static constexpr int kMaxLayerSize = 4096;
+  static constexpr int kMaxHiddenLayers = 14;  // idl::PolicyWeights dims: input + 14 + output <= 16
+  static constexpr int kMaxCritics = 64;
+  static constexpr int kMaxQuantiles = 1024;
+  static constexpr int kMaxBatch = 65536;
+
   // Every problem in words, naming the field and the allowed range; empty when valid.
   std::vector<std::string> validate() const;
 };

@@ -31,7 +31,10 @@ std::vector<std::string> TrainConfig::validate() const {
   t.obs_size = policy::observation_size(env.ep_encoding);
   t.act_size = env::BatchEnv::kActionSize;
   for (auto& s : t.validate()) p.push_back(s);
-  if (num_envs < 1) p.push_back("num_envs must be >= 1, got " + std::to_string(num_envs));
+  if (num_envs < 1 || num_envs > kMaxEnvs)
+    p.push_back("num_envs must be in [1, " + std::to_string(kMaxEnvs) + "], got " + std::to_string(num_envs));
+  if (replay_capacity > kMaxReplayCapacity)
+    p.push_back("replay_capacity must be at most 2^28, got " + std::to_string(replay_capacity));
   if (total_steps < 1) p.push_back("total_steps must be >= 1");
   if (learning_starts < 0) p.push_back("learning_starts must be >= 0");
   // Bounded: one step's updates run to the end before a stop is seen.

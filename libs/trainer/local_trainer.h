@@ -37,6 +37,11 @@
 namespace rdip::trainer {
 
 struct TrainConfig {
+  // Bounds before allocation (issue 27), as the plane's services have them (sim_worker's
+  // environments, the replay buffer's capacity).
+  static constexpr int kMaxEnvs = 4096;
+  static constexpr std::int64_t kMaxReplayCapacity = std::int64_t{1} << 28;
+
   env::EnvOptions env;
   tqc::TqcOptions tqc;             // obs_size and act_size are filled in from the environment
   int num_envs = 16;

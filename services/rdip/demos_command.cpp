@@ -208,10 +208,10 @@ void add_demos_command(CLI::App& app, int& exit_code) {
   std::vector<CLI::Option*> planning = {
       c->add_option("--samples", m.samples, "MPPI: sampled input sequences per step")
           ->capture_default_str()
-          ->check(finite_at_least(2)),
+          ->check(in_range(2, mpc::MppiOptions::kMaxSamples)),
       c->add_option("--horizon", m.horizon, "MPPI: agent steps planned ahead")
           ->capture_default_str()
-          ->check(finite_at_least(1)),
+          ->check(in_range(1, mpc::MppiOptions::kMaxHorizon)),
       c->add_option("--sigma", m.sigma, "MPPI: noise std on the policy's action (action units)")
           ->capture_default_str()
           ->check(above(0)),
@@ -220,10 +220,10 @@ void add_demos_command(CLI::App& app, int& exit_code) {
           ->check(above(0)),
       c->add_option("--iterations", m.iterations, "MPPI: plan refinements per step")
           ->capture_default_str()
-          ->check(finite_at_least(1)),
+          ->check(in_range(1, mpc::MppiOptions::kMaxIterations)),
       c->add_option("--knot-steps", m.knot_steps, "MPPI: agent steps between noise knots")
           ->capture_default_str()
-          ->check(finite_at_least(1))};
+          ->check(in_range(1, mpc::MppiOptions::kMaxHorizon))};
   c->add_flag("--lqr-catch", t.lqr_catch, "The deployed controller: the LQR catches near the target (as rdip train --lqr-catch)");
   std::vector<CLI::Option*> catching = add_catch_options(*c, t.catch_options, "With --lqr-catch: ");
   c->add_option("--save-every", a->save_every, "Seconds between saves of --out (0: after every episode)")

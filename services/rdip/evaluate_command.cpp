@@ -221,10 +221,10 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
   // The bounds are eval::EvalOptions::validate()'s, checked here so that the message names the flag.
   c->add_option("--trials", a->eval.trials, "Trials per transition, hold and recovery case")
       ->capture_default_str()
-      ->check(in_range(1, 100000));
+      ->check(in_range(1, eval::EvalOptions::kMaxTrials));
   c->add_option("--reward-episodes", a->eval.reward_episodes, "Eq. (15) episodes for the mean reward")
       ->capture_default_str()
-      ->check(in_range(1, 10000000));
+      ->check(in_range(1, eval::EvalOptions::kMaxRewardEpisodes));
   c->add_option("--seed", a->eval.seed, "Seed of the start perturbations and episodes")
       ->capture_default_str()
       ->check(whole_number());
@@ -281,17 +281,17 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
                            "steps per step)");
   mpc::MppiOptions& m = a->planning;  // the bounds: mpc::MppiOptions::validate()'s
   c->add_option("--plan-samples", m.samples, "With --plan: sampled input sequences per step")
-      ->capture_default_str()->check(finite_at_least(2))->needs(plan);
+      ->capture_default_str()->check(in_range(2, mpc::MppiOptions::kMaxSamples))->needs(plan);
   c->add_option("--plan-horizon", m.horizon, "With --plan: agent steps planned ahead")
-      ->capture_default_str()->check(finite_at_least(1))->needs(plan);
+      ->capture_default_str()->check(in_range(1, mpc::MppiOptions::kMaxHorizon))->needs(plan);
   c->add_option("--plan-sigma", m.sigma, "With --plan: noise std on the action (action units)")
       ->capture_default_str()->check(above(0))->needs(plan);
   c->add_option("--plan-temperature", m.temperature, "With --plan: softmax temperature in standard deviations of the scores")
       ->capture_default_str()->check(above(0))->needs(plan);
   c->add_option("--plan-iterations", m.iterations, "With --plan: plan refinements per step")
-      ->capture_default_str()->check(finite_at_least(1))->needs(plan);
+      ->capture_default_str()->check(in_range(1, mpc::MppiOptions::kMaxIterations))->needs(plan);
   c->add_option("--plan-threads", a->eval.plan_threads, "With --plan: threads planning a step's instances (the result does not depend on it)")
-      ->capture_default_str()->check(finite_at_least(1))->needs(plan);
+      ->capture_default_str()->check(in_range(1, eval::EvalOptions::kMaxPlanThreads))->needs(plan);
   c->add_option("--param-spread", a->param_spread, "Each parameter times U(1-S, 1+S) per trial (0.1: +-10 %)")->check(interval(0, 1, "[)"))->capture_default_str();
   auto* robust = c->add_flag("--robustness", a->robustness,
                              "Also the matrix and recovery under: nominal, params +-10 %, encoders, latency 1 ms, 2 ms, all combined");

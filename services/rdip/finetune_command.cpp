@@ -241,7 +241,7 @@ void add_finetune_command(CLI::App& app, int& exit_code) {
       ->check(interval(0, 1, "(]"));
   c->add_option("--pairs", o.pairs, "Antithetic pairs of perturbations per iteration")
       ->capture_default_str()
-      ->check(finite_at_least(1));
+      ->check(in_range(1, es::EsOptions::kMaxPairs));
   c->add_option("--sigma", o.sigma, "Std of the parameter perturbation")->capture_default_str()->check(above(0));
   c->add_option("--lr", o.lr, "Adam's step on the parameters")->capture_default_str()->check(above(0));
   c->add_option("--anchor-decay", o.anchor_decay, "Pull toward the start policy's parameters (0: none)")

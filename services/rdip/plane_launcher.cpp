@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -46,7 +47,23 @@ struct Child {
   int restarts = 0;
   int quick_failures = 0;  // deaths in a row within 2 s of starting
   clock::time_point started;
+  std::vector<clock::time_point> deaths;  // the learner's, within kCrashLoopWindowS
 };
+
+// A learner that dies this many times within this many seconds is in a crash loop: the run stops.
+constexpr int kCrashLoopDeaths = 3;
+constexpr double kCrashLoopWindowS = 120;
+
+// The last `n` lines of a log, each indented (for a message that ends a run).
+std::string last_lines(const std::string& path, int n) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  std::string out;
+  for (std::size_t i = lines.size() > static_cast<std::size_t>(n) ? lines.size() - n : 0; i < lines.size(); ++i)
+    out += "    " + lines[i] + "\n";
+  return out.empty() ? "    (the log is empty)\n" : out;
+}
 
 std::string join(const std::vector<int>& v) {
   std::string s;
@@ -144,6 +161,31 @@ struct Plane {
       }
       c.pid = -1;
     }
+  }
+
+  // A dead learner is restarted from its last checkpoint (--resume; from the start when it had
+  // none yet) while the buffer and the workers go on; the updates since that checkpoint are lost
+  // (at most --checkpoint-every s of them). kCrashLoopDeaths within kCrashLoopWindowS stop the run
+  // with what to do. False: the run must stop.
+  bool restart_learner(Child& c, int status) {
+    const auto now = clock::now();
+    c.deaths.push_back(now);
+    std::erase_if(c.deaths, [&](clock::time_point t) { return std::chrono::duration<double>(now - t).count() > kCrashLoopWindowS; });
+    if (static_cast<int>(c.deaths.size()) >= kCrashLoopDeaths) {
+      report_error(kWho, "the learner " + describe(status) + " (" + std::to_string(c.deaths.size()) + " deaths within " +
+                             format_number(kCrashLoopWindowS) + " s): stopping the run. Its log is " + log_of(c) +
+                             "; fix what it says, then continue with: rdip train --resume --run-dir " + l.run_dir);
+      std::fprintf(stderr, "the learner's last lines:\n%s", last_lines(log_of(c), 10).c_str());
+      return false;
+    }
+    const bool checkpoint = fs::exists(fs::path(l.run_dir) / "agent.ckpt");
+    if (checkpoint && std::find(c.argv.begin(), c.argv.end(), "--resume") == c.argv.end()) c.argv.push_back("--resume");
+    std::printf("learner %s: restarting it %s (restart %d)\n", describe(status).c_str(),
+                checkpoint ? "from its last checkpoint" : "from the start (no checkpoint yet)", ++c.restarts);
+    std::fflush(stdout);
+    const bool started = start(c);
+    write_pids();
+    return started;
   }
 
   void stop_all() {
@@ -276,6 +318,8 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
                                   num(l.target_start_rate), "--episode-steps",
                                   std::to_string(l.episode_steps), "--publish-batch", std::to_string(publish_batch)};
     w.insert(w.end(), {"--latency-ms", std::to_string(l.latency_ms), "--param-spread", num(l.param_spread)});
+    // Its counters across restarts (and --resume): a restarted worker's steps never go back.
+    w.insert(w.end(), {"--state", (fs::path(l.run_dir) / ("sim_worker_" + std::to_string(k) + ".state")).string()});
     if (l.lqr_catch) {
       const control::PolicyControllerOptions& k = l.catching;
       w.insert(w.end(), {"--lqr-catch", "--catch-rule", k.rule == control::CatchRule::kLevel ? "level" : "box",
@@ -319,9 +363,11 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
         if (c.role == Role::kLearner) {
           if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
             learner_done = true;
-          } else {
+          } else if (config_error) {
             report_error(kWho, "the learner " + describe(status) + " (see " + p.log_of(c) + ")");
-            exit_code = config_error ? kBadInput : kSimulationFailed;
+            exit_code = kBadInput;
+          } else if (!p.restart_learner(c, status)) {
+            exit_code = kSimulationFailed;
           }
         } else if (config_error) {
           report_error(kWho, c.name + " refused its configuration (see " + p.log_of(c) + ")");

@@ -1,7 +1,9 @@
 // `rdip train --workers N`: the whole training plane on this machine. Starts the replay buffer,
 // the learner and N simulation workers as their own processes (binaries beside `rdip`, or in
 // $RDIP_SERVICE_DIR), each in its own process group and logging to RUN_DIR/logs/NAME.log;
-// restarts a worker or the buffer that dies (the buffer restores its snapshot); shows progress
+// restarts a worker or the buffer that dies (the buffer restores its snapshot and log, a worker
+// its counters), and the learner from its last checkpoint (a crash loop, 3 deaths within 120 s,
+// stops the run saying what to do); shows progress
 // from the plane's metrics; on SIGINT/SIGTERM stops the workers, then the learner (checkpoint),
 // then the buffer (snapshot). The run ends when the learner reports the step budget done.
 // RUN_DIR/plane.pids lists "NAME PID" of the running services (rewritten on every change).

@@ -116,12 +116,16 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   c->add_option("--run-dir", a.run_dir, "Run directory: progress.csv, checkpoints, policy.rdpol")->required();
   t.steps = c->add_option("--steps", a.steps, "Total environment transitions (may be raised on --resume)")->check(finite_at_least(1))->capture_default_str();
   auto shaping = [&](CLI::Option* o) { t.run_shaping.push_back(o->capture_default_str()); };
-  shaping(c->add_option("--envs", a.envs, "Environments stepped together")->check(finite_at_least(1)));
+  // Sizes are bounded before anything is allocated (issue 27): the bounds are the libraries' own.
+  using Tqc = tqc::TqcOptions;
+  using Train = trainer::TrainConfig;
+  shaping(c->add_option("--envs", a.envs, "Environments stepped together")->check(in_range(1, Train::kMaxEnvs)));
   shaping(c->add_option("--seed", a.seed, "Seed of environments (instance k uses seed + k) and agent")
               ->check(whole_number()));
   shaping(c->add_option("--learning-starts", a.learning_starts, "Transitions with uniform random actions before learning")->check(whole_number()));
   shaping(c->add_option("--updates-per-step", a.updates_per_step, "TQC updates per environment transition")->check(interval(0, 64, "(]")));
-  shaping(c->add_option("--buffer", a.buffer, "Replay capacity [transitions]")->check(finite_at_least(1)));
+  shaping(c->add_option("--buffer", a.buffer, "Replay capacity [transitions]")
+              ->check(in_range(1, static_cast<double>(Train::kMaxReplayCapacity))));
   shaping(c->add_flag("--prioritized", a.prioritized,
                       "Proportional prioritized replay (Schaul et al. 2016) instead of uniform sampling"));
   auto per = [&](CLI::Option* o) { shaping(o), t.per.push_back(o); };
@@ -130,11 +134,13 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   per(c->add_option("--per-beta-updates", a.per_beta_updates,
                     "With --prioritized: learner updates over which beta rises linearly to 1")->check(finite_at_least(1)));
   per(c->add_option("--per-eps", a.per_eps, "With --prioritized: p_i = |TD error| + eps")->check(above(0)));
-  shaping(c->add_option("--batch", a.batch, "Minibatch size")->check(finite_at_least(1)));
-  shaping(c->add_option("--actor-hidden", a.actor_hidden, "Actor hidden layer sizes, e.g. 256,256")->check(finite_at_least(1))->delimiter(','));
-  shaping(c->add_option("--critic-hidden", a.critic_hidden, "Critic hidden layer sizes, e.g. 256,256")->check(finite_at_least(1))->delimiter(','));
-  shaping(c->add_option("--critics", a.critics, "Number of critics N")->check(finite_at_least(1)));
-  shaping(c->add_option("--quantiles", a.quantiles, "Quantiles per critic M")->check(finite_at_least(1)));
+  shaping(c->add_option("--batch", a.batch, "Minibatch size")->check(in_range(1, Tqc::kMaxBatch)));
+  shaping(c->add_option("--actor-hidden", a.actor_hidden, "Actor hidden layer sizes, e.g. 256,256")
+              ->check(in_range(1, Tqc::kMaxLayerSize))->delimiter(','));
+  shaping(c->add_option("--critic-hidden", a.critic_hidden, "Critic hidden layer sizes, e.g. 256,256")
+              ->check(in_range(1, Tqc::kMaxLayerSize))->delimiter(','));
+  shaping(c->add_option("--critics", a.critics, "Number of critics N")->check(in_range(1, Tqc::kMaxCritics)));
+  shaping(c->add_option("--quantiles", a.quantiles, "Quantiles per critic M")->check(in_range(1, Tqc::kMaxQuantiles)));
   shaping(c->add_option("--drop", a.drop, "Top quantiles dropped per critic d")->check(finite_at_least(0)));
   shaping(c->add_option("--lr", a.lr, "Learning rate of actor (unless --actor-lr), critics and entropy coefficient")->check(as_float(above(0))));
   shaping(c->add_option("--actor-lr", a.actor_lr,
@@ -349,6 +355,10 @@ PlaneLaunch to_launch(const TrainArgs& a) {
 
 // One option against another, named both (each alone is checked as it is parsed); empty when none.
 std::string cross_option_problem(const TrainArgs& a) {
+  for (const auto& [name, layers] : {std::pair{"--actor-hidden", a.actor_hidden.size()}, {"--critic-hidden", a.critic_hidden.size()}})
+    if (layers > static_cast<std::size_t>(tqc::TqcOptions::kMaxHiddenLayers))
+      return std::string(name) + ": at most " + std::to_string(tqc::TqcOptions::kMaxHiddenLayers) + " layers, got " +
+             std::to_string(layers);
   if (std::string p = drop_problem(a.drop, a.quantiles); !p.empty()) return p;
   if (a.buffer < a.batch)
     return "--buffer (" + std::to_string(a.buffer) + ") must be at least --batch (" + std::to_string(a.batch) + ")";

@@ -37,8 +37,9 @@ int main(int argc, char** argv) {
   app.add_option("--per-beta", c.per.beta0, "With --prioritized: importance-sampling exponent beta at the start")->capture_default_str()->check(rdip::in_range(0, 1));
   app.add_option("--per-beta-updates", c.per.beta_updates, "With --prioritized: batches served over which beta rises to 1")->capture_default_str()->check(rdip::finite_at_least(1));
   app.add_option("--per-eps", c.per.eps, "With --prioritized: p_i = |TD error| + eps")->capture_default_str()->check(rdip::above(0));
-  app.add_option("--snapshot", c.snapshot_path, "Snapshot file: restored on start when present, written periodically and on SIGTERM");
+  app.add_option("--snapshot", c.snapshot_path, "Snapshot file: restored on start when present, written periodically and on SIGTERM; every stored batch is logged beside it (FILE.log.N) and acknowledged once synced");
   app.add_option("--snapshot-every", c.snapshot_every_s, "Seconds between snapshots")->capture_default_str()->check(rdip::positive());
+  app.add_option("--log-max-mb", c.log_max_mb, "With --snapshot: a snapshot once the log since the last one holds this many MiB")->capture_default_str()->check(rdip::in_range(1, 1 << 20));
   app.add_option("--stats-every", c.stats_every_s, "Seconds between statistics")->capture_default_str()->check(rdip::positive());
   app.add_option("--seed", c.seed, "Sampling seed")
       ->capture_default_str()
@@ -65,10 +66,11 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (c.snapshot_path.empty() && app.get_option("--snapshot-every")->count() > 0) {
-    std::fprintf(stderr, "replay_buffer: --snapshot-every takes effect only with --snapshot\n");
-    return 2;
-  }
+  for (const char* name : {"--snapshot-every", "--log-max-mb"})
+    if (c.snapshot_path.empty() && app.get_option(name)->count() > 0) {
+      std::fprintf(stderr, "replay_buffer: %s takes effect only with --snapshot\n", name);
+      return 2;
+    }
   if (auto p = c.validate(); !p.empty()) {
     std::fprintf(stderr, "replay_buffer: config: %s\n", rdip::join_problems(p).c_str());
     return 2;

@@ -16,6 +16,7 @@
 #include "core/rng.h"
 #include "fastdds/healthPubSubTypes.h"
 #include "fastdds/trainPubSubTypes.h"
+#include "ingest_log.h"
 #include "replay/replay_store.h"
 
 namespace rdip::replay_buffer {
@@ -23,8 +24,9 @@ namespace rdip::replay_buffer {
 namespace {
 constexpr std::uint64_t kSnapshotMagic = 0x31534252'50494452ULL;  // "RDIPRBS1"
 // 1: before prioritized replay; 2: adds the prioritized batch count and priority counters, and the
-// store's snapshot of format 2 (its priorities).
-constexpr std::uint32_t kSnapshotVersion = 2;
+// store's snapshot of format 2 (its priorities); 3: adds the first log segment after it and the
+// workers' batches stored (ingest_log.h).
+constexpr std::uint32_t kSnapshotVersion = 3;
 using clock = std::chrono::steady_clock;
 double seconds_since(clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); }
 }  // namespace
@@ -42,6 +44,8 @@ std::vector<std::string> BufferConfig::validate() const {
   if (per.enabled)
     for (auto& s : per.validate()) p.push_back(s);
   if (!(snapshot_every_s > 0)) p.push_back("snapshot_every_s must be > 0");
+  if (log_max_mb < 1 || log_max_mb > (std::int64_t{1} << 20))
+    p.push_back("log_max_mb must be in [1, 2^20], got " + std::to_string(log_max_mb));
   if (!(stats_every_s > 0)) p.push_back("stats_every_s must be > 0");
   if (name.empty() || name.size() > 63) p.push_back("name must have 1 to 63 characters");
   if (!snapshot_path.empty()) {
@@ -96,7 +100,10 @@ struct ReplayBuffer::Impl {
   bus::Writer<idl::BufferStats> stats_writer;
   bus::Writer<idl::Heartbeat> health;
   bus::Writer<idl::InsertFlow> flow;
+  bus::Writer<idl::InsertAck> acks;
   replay::ReplayStore store;
+  IngestLog log;
+  std::uint64_t log_first_segment = 0;  // of the snapshot loaded or written last
   RateLimiter limiter;
   Rng rng;
   std::set<std::string> misfit_said_;  // workers whose misfit batches were reported (ingest)
@@ -117,16 +124,18 @@ struct ReplayBuffer::Impl {
 
   Impl(const BufferConfig& c, bus::Participant p, bus::Reader<idl::TransitionBatch> t, bus::Reader<idl::SampleRequest> r,
        bus::Reader<idl::PriorityUpdate> pu, bus::Writer<idl::SampleBatch> b, bus::Writer<idl::BufferStats> s,
-       bus::Writer<idl::Heartbeat> h, bus::Writer<idl::InsertFlow> f, replay::ReplayStore st)
+       bus::Writer<idl::Heartbeat> h, bus::Writer<idl::InsertFlow> f, bus::Writer<idl::InsertAck> a,
+       replay::ReplayStore st)
       : cfg(c), participant(std::move(p)), transitions(std::move(t)), requests(std::move(r)),
         priority_updates(std::move(pu)), batches(std::move(b)), stats_writer(std::move(s)), health(std::move(h)),
-        flow(std::move(f)), store(std::move(st)), limiter(c.rate), rng(c.seed ^ 0xb0ffe5) {
+        flow(std::move(f)), acks(std::move(a)), store(std::move(st)), log(c.snapshot_path, c.obs_size, c.act_size),
+        limiter(c.rate), rng(c.seed ^ 0xb0ffe5) {
     stats.buffer(cfg.name);
     stats.capacity(static_cast<std::uint64_t>(cfg.capacity));
     stats.prioritized(cfg.per.enabled);
   }
 
-  void save(BinaryWriter& w) const {
+  void save(BinaryWriter& w, std::uint64_t first_segment) const {
     w.put(kSnapshotMagic);
     w.put(kSnapshotVersion);
     for (std::uint64_t v : {stats.inserted(), stats.rejected_nonfinite(), stats.rejected_range(), stats.sampled(),
@@ -136,6 +145,8 @@ struct ReplayBuffer::Impl {
     for (std::uint64_t v : {prioritized_batches, stats.priorities_applied(), stats.priorities_stale(),
                             stats.priority_updates_refused()})
       w.put(v);
+    w.put(first_segment);
+    log.save_sources(w);
     store.save(w);
   }
 
@@ -149,14 +160,16 @@ struct ReplayBuffer::Impl {
     Status s = r.get(magic);
     if (s && magic != kSnapshotMagic) return Error{path + ": not a replay buffer snapshot"};
     if (s) s = r.get(version);
-    if (s && version != 1 && version != 2)
-      return Error{path + ": snapshot version " + std::to_string(version) + ", this build reads 1 and 2"};
+    if (s && (version < 1 || version > kSnapshotVersion))
+      return Error{path + ": snapshot version " + std::to_string(version) + ", this build reads 1 to 3"};
     for (auto& x : v)
       if (s) s = r.get(x);
     if (s) s = r.get(st);
     for (auto& x : per)
       if (s && version >= 2) s = r.get(x);
-    if (s) s = store.load(r, version);  // snapshot version n holds a store of format n
+    if (s && version >= 3) s = r.get(log_first_segment);
+    if (s && version >= 3) s = log.load_sources(r);
+    if (s) s = store.load(r, std::min<std::uint32_t>(version, 2));  // versions 2 and 3 hold a store of format 2
     if (!s) return s;
     prioritized_batches = per[0];
     stats.priorities_applied(per[1]), stats.priorities_stale(per[2]), stats.priority_updates_refused(per[3]);
@@ -170,15 +183,28 @@ struct ReplayBuffer::Impl {
   Status snapshot() {
     if (cfg.snapshot_path.empty()) return Status::Ok();
     const auto t0 = clock::now();
+    // Everything logged so far is synced into the segment that ends here; the snapshot covers it
+    // and replaces it once written.
+    auto first = log.begin_snapshot();
+    if (!first) return Error{first.message()};
     BinaryWriter w;
-    save(w);
+    save(w, *first);
     if (auto s = write_file_atomically(cfg.snapshot_path, w.bytes()); !s) return s;
+    log.end_snapshot(*first);
+    log_first_segment = *first;
     stats.snapshots(stats.snapshots() + 1);
     stats.last_snapshot_s(seconds_since(t0));
     return Status::Ok();
   }
 
   void ingest(const idl::TransitionBatch& b) {
+    // Each batch of a worker process once and in order: one sent again after a restart of this
+    // buffer (or of the worker's acknowledgement timer) is stored already.
+    if (const Admit a = log.admit(b); a != Admit::kStore) {
+      if (a == Admit::kResent) stats.batches_resent(stats.batches_resent() + 1);
+      if (a == Admit::kAhead) stats.batches_ahead(stats.batches_ahead() + 1);
+      return;
+    }
     const BatchCheck c = check_batch(b, cfg.obs_size, cfg.act_size, cfg.obs_limit);
     // A worker whose batches do not fit (another observation encoding, a wrong --obs-size) is
     // said once on stderr with both sizes: otherwise it shows only as a count of rejections.
@@ -201,6 +227,36 @@ struct ReplayBuffer::Impl {
     }
     stats.inserted(stats.inserted() + added);
     limiter.inserted(added);
+    log.stored(b, c.ok, added);
+  }
+
+  // A logged batch back into the store (restore): its rows were checked when first received.
+  std::uint64_t restore_batch(const LoggedBatch& b) {
+    const int O = b.obs_size, A = b.act_size;
+    const std::size_t row = static_cast<std::size_t>(2 * O + A + 2);
+    std::uint64_t added = 0;
+    for (std::uint32_t i = 0; i < b.count; ++i) {
+      const float* x = b.rows + i * row;
+      if (store.add(x, x + O, x[O + A], x + O + A + 1, x[2 * O + A + 1] != 0)) ++added;
+    }
+    stats.inserted(stats.inserted() + added);
+    limiter.inserted(added);
+    return added;
+  }
+
+  void publish_ack(const std::string& worker) {
+    const SourceState* s = log.acknowledged().find(worker);
+    if (!s) return;
+    idl::InsertAck a;
+    a.worker(worker);
+    a.buffer(cfg.name);
+    a.buffer_epoch(epoch);
+    a.worker_epoch(s->epoch);
+    a.batches(s->batches);
+    a.transitions(s->transitions);
+    a.durable(log.durable());
+    a.stamp_ns(bus::monotonic_ns());
+    (void)acks.write(a);
   }
 
   void refuse(const std::string& learner, std::uint64_t seq, const std::string& why) {
@@ -309,10 +365,49 @@ struct ReplayBuffer::Impl {
     const double ins = static_cast<double>(stats.inserted() - inserted_before);
     stats.inserts_per_s(ins / std::max(1e-9, interval_s));
     stats.samples_per_insert(ins > 0 ? static_cast<double>(stats.sampled() - sampled_before) / ins : 0.0);
-    (void)stats_writer.write(stats);
+    stats.log_bytes(log.log_bytes());
+    // The count users watch is of acknowledged transitions: a restart restores all of them, so
+    // it never goes back.
+    idl::BufferStats out = stats;
+    out.inserted(log.acknowledged_transitions());
+    (void)stats_writer.write(out);
     (void)health.write(bus::next_heartbeat(cfg.name, "replay_buffer", heartbeats, stats.stamp_ns(), stopping));
   }
 };
+
+// The snapshot, when there is one, then the log's segments after it (ingest_log.h).
+namespace {
+Status restore(ReplayBuffer::Impl& m) {
+  const BufferConfig& c = m.cfg;
+  if (c.snapshot_path.empty()) return Status::Ok();
+  const auto t0 = clock::now();
+  // A snapshot write cut short by a kill left its temporary file (write_file_atomically's).
+  const std::filesystem::path snap(c.snapshot_path);
+  const std::string tmp_prefix = snap.filename().string() + ".tmp.";
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(snap.parent_path().empty() ? "." : snap.parent_path(), ec))
+    if (e.path().filename().string().rfind(tmp_prefix, 0) == 0) std::filesystem::remove(e.path(), ec);
+  const bool snapshot = std::filesystem::exists(c.snapshot_path);
+  if (snapshot)
+    if (auto st = m.load(c.snapshot_path); !st) return Error{"cannot restore the snapshot: " + st.message()};
+  const std::uint64_t from_snapshot = m.stats.inserted();
+  auto logged = m.log.restore(m.log_first_segment, from_snapshot, [&](const LoggedBatch& b) { return m.restore_batch(b); });
+  if (!logged) return Error{"cannot restore the log: " + logged.message()};
+  if (snapshot || logged->batches > 0) {
+    std::printf("replay_buffer: restored %zu transitions (%llu inserted in all: %llu from %s, %llu from %llu batches in "
+                "%llu log segments) in %.2f s\n",
+                m.store.size(), static_cast<unsigned long long>(m.stats.inserted()),
+                static_cast<unsigned long long>(from_snapshot), snapshot ? c.snapshot_path.c_str() : "no snapshot",
+                static_cast<unsigned long long>(logged->transitions), static_cast<unsigned long long>(logged->batches),
+                static_cast<unsigned long long>(logged->segments), seconds_since(t0));
+    if (logged->torn_bytes > 0)
+      std::printf("replay_buffer: dropped %llu bytes of the log's last records, never synced (never acknowledged)\n",
+                  static_cast<unsigned long long>(logged->torn_bytes));
+    std::fflush(stdout);
+  }
+  return Status::Ok();
+}
+}  // namespace
 
 Result<std::unique_ptr<ReplayBuffer>> ReplayBuffer::create(const BufferConfig& c) {
   if (auto p = c.validate(); !p.empty()) return Error{"replay buffer config: " + join_problems(p)};
@@ -330,17 +425,12 @@ Result<std::unique_ptr<ReplayBuffer>> ReplayBuffer::create(const BufferConfig& c
   auto s = p->writer<idl::BufferStats, idl::BufferStatsPubSubType>(pl::kBufferStats, pl::kStatsWriter);
   auto h = p->writer<idl::Heartbeat, idl::HeartbeatPubSubType>(pl::kHealth, pl::kStatsWriter);
   auto f = p->writer<idl::InsertFlow, idl::InsertFlowPubSubType>(pl::kInsertFlow, pl::kStatsWriter);
-  for (const Status& st : {t.status(), r.status(), pu.status(), b.status(), s.status(), h.status(), f.status()})
+  auto a = p->writer<idl::InsertAck, idl::InsertAckPubSubType>(pl::kInsertAck, pl::kStatsWriter);
+  for (const Status& st : {t.status(), r.status(), pu.status(), b.status(), s.status(), h.status(), f.status(), a.status()})
     if (!st) return Error{st.message()};
   auto impl = std::make_unique<Impl>(c, std::move(*p), std::move(*t), std::move(*r), std::move(*pu), std::move(*b),
-                                     std::move(*s), std::move(*h), std::move(*f), std::move(*store));
-  if (!c.snapshot_path.empty() && std::filesystem::exists(c.snapshot_path)) {
-    const auto t0 = clock::now();
-    if (auto st = impl->load(c.snapshot_path); !st) return Error{"cannot restore the snapshot: " + st.message()};
-    std::printf("replay_buffer: restored %zu transitions (%llu inserted in all) from %s in %.2f s\n", impl->store.size(),
-                static_cast<unsigned long long>(impl->stats.inserted()), c.snapshot_path.c_str(), seconds_since(t0));
-    std::fflush(stdout);
-  }
+                                     std::move(*s), std::move(*h), std::move(*f), std::move(*a), std::move(*store));
+  if (auto st = restore(*impl); !st) return Error{st.message()};
   return std::unique_ptr<ReplayBuffer>(new ReplayBuffer(std::move(impl)));
 }
 
@@ -384,24 +474,32 @@ Result<BufferSummary> ReplayBuffer::run() {
       if (i % 8 == 7) m.serve();
     }
     m.serve();
+    // What the log has synced is acknowledged; every worker's latest again with the flow (a
+    // worker that started or missed one learns where it stands).
+    for (const auto& w : m.log.advance()) m.publish_ack(w);
+    if (auto s = m.log.error(); !s) return Error{"log: " + s.message()};
     const bool now_open = queued.empty() && m.limiter.can_insert(1);
     if (open && !now_open) m.stats.insert_blocked(m.stats.insert_blocked() + 1);
     if (now_open != open || seconds_since(last_flow) >= 0.5) {
       open = now_open;
       publish_flow();
+      for (const auto& [w, st] : m.log.acknowledged().all()) m.publish_ack(w);
     }
     if (seconds_since(last_stats) >= m.cfg.stats_every_s) {
       m.publish(seconds_since(last_stats), inserted_mark, sampled_mark, false);
       inserted_mark = m.stats.inserted(), sampled_mark = m.stats.sampled();
       last_stats = clock::now();
     }
-    if (!m.cfg.snapshot_path.empty() && seconds_since(last_snapshot) >= m.cfg.snapshot_every_s) {
+    if (!m.cfg.snapshot_path.empty() && (seconds_since(last_snapshot) >= m.cfg.snapshot_every_s ||
+                                         m.log.log_bytes() >= static_cast<std::uint64_t>(m.cfg.log_max_mb) << 20)) {
       if (auto s = m.snapshot(); !s) return Error{"snapshot: " + s.message()};
       last_snapshot = clock::now();
     }
   }
-  m.publish(seconds_since(last_stats), inserted_mark, sampled_mark, true);
   if (auto s = m.snapshot(); !s) return Error{"snapshot: " + s.message()};
+  (void)m.log.advance();
+  for (const auto& [w, st] : m.log.acknowledged().all()) m.publish_ack(w);
+  m.publish(seconds_since(last_stats), inserted_mark, sampled_mark, true);
   BufferSummary sum;
   sum.size = m.store.size();
   sum.inserted = m.stats.inserted();

@@ -7,7 +7,10 @@
 // importance weights (beta annealed over the prioritized batches it has served), and the
 // learners' PriorityUpdate messages set the priorities (ids overwritten since are skipped).
 // Snapshots the store (priorities included) and its counters to `snapshot_path` every
-// snapshot_every_s and when stopped, and restores it on start when the file exists.
+// snapshot_every_s (or once the log holds log_max_mb) and when stopped, and restores it on start
+// when the file exists. With a snapshot path every stored batch is also logged beside it and
+// acknowledged to its worker (idl::InsertAck) once synced (ingest_log.h): a SIGKILL loses no
+// acknowledged transition.
 // Thread-safety: run() on one thread; stop() from any thread or a signal handler (atomic flag;
 // run() notices within 20 ms).
 #pragma once
@@ -40,6 +43,7 @@ struct BufferConfig {
   replay::PriorityOptions per;  // prioritized sampling when per.enabled
   std::string snapshot_path;  // empty: no snapshots
   double snapshot_every_s = 300;
+  std::int64_t log_max_mb = 1024;  // a snapshot once the log since the last one holds this much
   double stats_every_s = 1;
   std::uint64_t seed = 0;
 

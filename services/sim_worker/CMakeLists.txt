@@ -1,5 +1,5 @@
 # sim_worker — one simulation worker of the training plane (issue 4).
-add_library(rdip_sim_worker_lib STATIC sim_worker.cpp)
+add_library(rdip_sim_worker_lib STATIC delivery.cpp sim_worker.cpp)
 target_include_directories(rdip_sim_worker_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rdip_sim_worker_lib
   PUBLIC rdip::bus rdip::env rdip::core rdip::policy_controller

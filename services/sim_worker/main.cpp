@@ -59,7 +59,9 @@ int main(int argc, char** argv) {
   std::vector<CLI::Option*> catching = cli::add_catch_options(app, c.catch_options, "With --lqr-catch: ");
   catching.push_back(app.add_option("--catch-targets", c.catch_targets, "With --lqr-catch: the target EPs the catch acts for")
                          ->delimiter(',')->check(rdip::in_range(0, 3))->capture_default_str());
-  app.add_option("--max-steps", c.max_steps, "Stop after this many transitions (0: until stopped)")->capture_default_str()->check(rdip::whole_number());
+  app.add_option("--max-steps", c.max_steps, "Stop after this many transitions (0: until stopped; with --state, over the worker's restarts)")->capture_default_str()->check(rdip::whole_number());
+  app.add_option("--state", c.state_path, "File keeping the steps and episodes counted: resumed from at start, so a restarted worker's counts never go back");
+  app.add_option("--ack-wait", c.ack_wait_s, "Seconds to wait on stopping for the buffer to acknowledge the last batches")->capture_default_str()->check(rdip::in_range(0, 3600));
   if (auto exit_status = rdip::parse_command_line(app, argc, argv, "sim_worker")) return *exit_status;
   if (!c.lqr_catch)
     for (const CLI::Option* o : catching)
@@ -128,6 +130,17 @@ int main(int argc, char** argv) {
   }
   std::printf("%s: stopped: %llu steps, %llu episodes, %llu batches, policy version %u\n", c.name().c_str(),
               static_cast<unsigned long long>(sum->steps), static_cast<unsigned long long>(sum->episodes),
-              static_cast<unsigned long long>(sum->batches), sum->policy_version);
+              static_cast<unsigned long long>(sum->delivery.batches), sum->policy_version);
+  // What reached the buffer: each batch is kept and sent again until acknowledged (delivery.h).
+  const sim_worker::DeliveryCounts& d = sum->delivery;
+  const char* kept = d.durable ? "acknowledged durable" : "acknowledged (in the buffer's memory: it has no snapshot)";
+  if (d.unacked_batches == 0)
+    std::printf("%s: sent %llu transitions, all %s (%llu batches sent again, %llu buffer restarts)\n", c.name().c_str(),
+                static_cast<unsigned long long>(d.transitions), kept, static_cast<unsigned long long>(d.resent),
+                static_cast<unsigned long long>(d.buffer_restarts));
+  else
+    std::printf("%s: sent %llu transitions; %llu of them (%llu batches) were not acknowledged before it stopped: lost\n",
+                c.name().c_str(), static_cast<unsigned long long>(d.transitions),
+                static_cast<unsigned long long>(d.unacked_transitions), static_cast<unsigned long long>(d.unacked_batches));
   return 0;
 }

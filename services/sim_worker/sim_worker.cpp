@@ -4,17 +4,22 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <filesystem>
 #include <thread>
+
+#include <unistd.h>
 
 #include "bus/heartbeat.h"
 #include "bus/plane.h"
 #include "bus/policy_chunks.h"
 #include "control/batch_catch.h"
+#include "core/binary_io.h"
 #include "core/format.h"
 #include "core/rng.h"
 #include "env/batch_env.h"
 #include "fastdds/healthPubSubTypes.h"
 #include "fastdds/trainPubSubTypes.h"
+#include "delivery.h"
 #include "model/cvode_check.h"
 #include "tqc/agent.h"
 
@@ -24,6 +29,7 @@ namespace {
 using clock = std::chrono::steady_clock;
 double seconds_since(clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); }
 constexpr int kReturnWindow = 100;
+constexpr std::uint64_t kStateMagic = 0x31545357'50494452ULL;  // "RDIPWST1"
 }  // namespace
 
 std::vector<std::string> WorkerConfig::validate() const {
@@ -43,6 +49,13 @@ std::vector<std::string> WorkerConfig::validate() const {
   if (!(cvode_seconds > 0 && cvode_seconds <= 3600)) p.push_back("cvode_seconds must be in (0, 3600], got " + format_number(cvode_seconds));
   if (!(stats_every_s > 0)) p.push_back("stats_every_s must be > 0");
   if (max_steps < 0) p.push_back("max_steps must be >= 0");
+  if (max_unacked < 1 || max_unacked > 256) p.push_back("max_unacked must be in [1, 256], got " + std::to_string(max_unacked));
+  if (!(resend_after_s > 0 && resend_after_s <= 3600)) p.push_back("resend_after_s must be in (0, 3600]");
+  if (!(ack_wait_s >= 0 && ack_wait_s <= 3600)) p.push_back("ack_wait_s must be in [0, 3600]");
+  if (!state_path.empty()) {
+    const auto dir = std::filesystem::path(state_path).parent_path();
+    if (!dir.empty() && !std::filesystem::is_directory(dir)) p.push_back("state_path's folder '" + dir.string() + "' does not exist");
+  }
   if (lqr_catch) {
     for (auto& s : catch_options.validate()) p.push_back("catch: " + s);
     if (catch_targets.empty()) p.push_back("catch_targets must name at least one EP");
@@ -55,7 +68,7 @@ std::vector<std::string> WorkerConfig::validate() const {
 struct SimWorker::Impl {
   WorkerConfig cfg;
   bus::Participant participant;
-  bus::Writer<idl::TransitionBatch> transitions;
+  Delivery delivery;
   bus::Reader<idl::PolicyWeights> policy;
   bus::Writer<idl::WorkerStats> stats_writer;
   bus::Writer<idl::Heartbeat> health;
@@ -69,7 +82,9 @@ struct SimWorker::Impl {
   std::uint32_t version = 0;  // the version acted with now
   Rng explore, check_rng;
   idl::TransitionBatch pending;
-  std::uint64_t seq = 0, steps = 0, episodes = 0, heartbeats = 0;
+  std::uint64_t steps = 0, episodes = 0, heartbeats = 0;
+  const std::atomic<bool>* stopping = nullptr;  // run()'s stop flag
+  bool state_failed_said = false;
   std::deque<float> returns;
   idl::WorkerStats stats;
   // CVODE check recording per instance: start state, the episode's coefficients (its own with
@@ -82,10 +97,10 @@ struct SimWorker::Impl {
   };
   std::vector<Recording> rec;
 
-  Impl(const WorkerConfig& c, bus::Participant p, bus::Writer<idl::TransitionBatch> t, bus::Reader<idl::PolicyWeights> pw,
+  Impl(const WorkerConfig& c, bus::Participant p, Delivery d, bus::Reader<idl::PolicyWeights> pw,
        bus::Writer<idl::WorkerStats> s, bus::Writer<idl::Heartbeat> hb, bus::Reader<idl::InsertFlow> f, env::BatchEnv e,
        tqc::Agent a)
-      : cfg(c), participant(std::move(p)), transitions(std::move(t)), policy(std::move(pw)), stats_writer(std::move(s)),
+      : cfg(c), participant(std::move(p)), delivery(std::move(d)), policy(std::move(pw)), stats_writer(std::move(s)),
         health(std::move(hb)), flow(std::move(f)), env(std::move(e)), agent(std::move(a)), h(model::coefficients(c.env.params)),
         explore((c.env.seed + static_cast<std::uint64_t>(c.index)) ^ 0x5eed), check_rng(c.env.seed * 31 + c.index),
         rec(static_cast<std::size_t>(c.num_envs)) {
@@ -129,18 +144,18 @@ struct SimWorker::Impl {
     if (rep->exceeded) stats.cvode_exceeded(stats.cvode_exceeded() + 1);
   }
 
-  // Writes the pending transitions; retries while the buffer holds them back (a full reliable
-  // history blocks each write at most the profile's max_blocking_time).
+  // Sends the pending transitions (delivery.h: kept until acknowledged); waits while the buffer
+  // holds inserts back.
   void flush(const std::atomic<bool>& stop) {
     if (pending.reward().empty()) return;
-    pending.seq(seq++);
     pending.policy_version(version);
     // Held back while the buffer's rate limiter is closed; statistics go on meanwhile.
     for (take_flow(); !flow_open && !stop.load(); take_flow()) {
       tick();
+      delivery.hold();
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
-    while (!transitions.write(pending) && !stop.load()) tick();
+    delivery.send(pending, [this] { tick_stats(); }, stop);
     pending.obs().clear(), pending.act().clear(), pending.reward().clear();
     pending.next_obs().clear(), pending.terminal().clear();
   }
@@ -172,18 +187,48 @@ struct SimWorker::Impl {
     version = assembler.version();
   }
 
-  // Statistics when due, and policy chunks: called every step and while a write is held back.
+  // Statistics when due, policy chunks and acknowledgements: called every step and while a write
+  // is held back.
   clock::time_point last_stats = clock::now();
   std::uint64_t steps_mark = 0;
-  void tick() {
+  void tick_stats() {
     take_policy();
     if (seconds_since(last_stats) >= cfg.stats_every_s) {
       publish_stats(seconds_since(last_stats), steps_mark, false);
       steps_mark = steps, last_stats = clock::now();
     }
   }
+  void tick() {
+    tick_stats();
+    delivery.poll([this] { tick_stats(); }, *stopping);
+  }
+
+  // The counters a restarted worker resumes (WorkerConfig::state_path).
+  Status load_state() {
+    if (cfg.state_path.empty() || !std::filesystem::exists(cfg.state_path)) return Status::Ok();
+    auto bytes = read_file(cfg.state_path);
+    if (!bytes) return Error{bytes.message()};
+    BinaryReader r(std::move(*bytes), cfg.state_path);
+    std::uint64_t magic = 0;
+    Status s = r.get(magic);
+    if (s && magic != kStateMagic) return Error{cfg.state_path + ": not a sim_worker state file"};
+    if (s) s = r.get(steps);
+    if (s) s = r.get(episodes);
+    steps_mark = steps;
+    return s;
+  }
+  void save_state() {
+    if (cfg.state_path.empty()) return;
+    BinaryWriter w;
+    w.put(kStateMagic), w.put(steps), w.put(episodes);
+    if (auto s = write_file_atomically(cfg.state_path, w.bytes()); !s && !state_failed_said) {
+      std::fprintf(stderr, "%s: cannot save its counters: %s\n", cfg.name().c_str(), s.message().c_str());
+      state_failed_said = true;
+    }
+  }
 
   void publish_stats(double interval_s, std::uint64_t steps_before, bool stopping) {
+    save_state();  // first: a count shown is a count a restart resumes from
     stats.stamp_ns(bus::monotonic_ns());
     stats.steps(steps);
     stats.episodes(episodes);
@@ -222,11 +267,12 @@ Result<std::unique_ptr<SimWorker>> SimWorker::create(const WorkerConfig& c) {
   if (!p) return Error{p.message()};
   namespace pl = bus::plane;
   auto t = p->writer<idl::TransitionBatch, idl::TransitionBatchPubSubType>(pl::kTransitions, pl::kTransitionsWriter);
+  auto ack = p->reader<idl::InsertAck, idl::InsertAckPubSubType>(pl::kInsertAck, pl::kStatsReader);
   auto pw = p->reader<idl::PolicyWeights, idl::PolicyWeightsPubSubType>(pl::kPolicy, pl::kPolicyReader);
   auto s = p->writer<idl::WorkerStats, idl::WorkerStatsPubSubType>(pl::kWorkerStats, pl::kStatsWriter);
   auto hb = p->writer<idl::Heartbeat, idl::HeartbeatPubSubType>(pl::kHealth, pl::kStatsWriter);
   auto f = p->reader<idl::InsertFlow, idl::InsertFlowPubSubType>(pl::kInsertFlow, pl::kStatsReader);
-  for (const Status& st : {t.status(), pw.status(), s.status(), hb.status(), f.status()})
+  for (const Status& st : {t.status(), ack.status(), pw.status(), s.status(), hb.status(), f.status()})
     if (!st) return Error{st.message()};
   std::optional<control::BatchCatch> catching;
   if (c.lqr_catch) {
@@ -234,9 +280,17 @@ Result<std::unique_ptr<SimWorker>> SimWorker::create(const WorkerConfig& c) {
     if (!b) return Error{b.message()};
     catching.emplace(std::move(*b));
   }
-  auto impl = std::make_unique<Impl>(c, std::move(*p), std::move(*t), std::move(*pw), std::move(*s), std::move(*hb),
+  // Names this process's batches (never 0: that is an unsequenced sender).
+  const std::uint64_t epoch =
+      (static_cast<std::uint64_t>(bus::monotonic_ns()) ^ (static_cast<std::uint64_t>(::getpid()) << 40)) | 1;
+  DeliveryOptions dopt;
+  dopt.max_unacked = c.max_unacked;
+  dopt.resend_after_s = c.resend_after_s;
+  Delivery delivery(c.name(), epoch, dopt, std::move(*t), std::move(*ack));
+  auto impl = std::make_unique<Impl>(c, std::move(*p), std::move(delivery), std::move(*pw), std::move(*s), std::move(*hb),
                                      std::move(*f), std::move(*e), std::move(*agent));
   impl->catching = std::move(catching);
+  if (auto st = impl->load_state(); !st) return Error{"cannot resume the counters: " + st.message()};
   return std::unique_ptr<SimWorker>(new SimWorker(std::move(impl)));
 }
 
@@ -251,11 +305,12 @@ Result<WorkerSummary> SimWorker::run() {
   env::StepOutput out;
   const double step_s = c.env.dt * c.env.substeps;
   const auto record_limit = static_cast<std::size_t>(std::ceil(c.cvode_seconds / step_s));
-  m.publish_stats(0, 0, false);
+  m.stopping = &stop_;
+  m.publish_stats(0, m.steps, false);
   while (!stop_.load() && (c.max_steps == 0 || m.steps < static_cast<std::uint64_t>(c.max_steps))) {
     m.tick();
     // Without a buffer the transitions would be lost: wait for one (also while it restarts).
-    if (m.transitions.matched() == 0) {
+    if (m.delivery.matched() == 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       continue;
     }
@@ -307,13 +362,9 @@ Result<WorkerSummary> SimWorker::run() {
     }
   }
   m.flush(stop_);
+  (void)m.delivery.drain(c.ack_wait_s, [&m] { m.tick_stats(); });
   m.publish_stats(seconds_since(m.last_stats), m.steps_mark, true);
-  WorkerSummary sum;
-  sum.steps = m.steps;
-  sum.episodes = m.episodes;
-  sum.batches = m.seq;
-  sum.policy_version = m.version;
-  return sum;
+  return WorkerSummary{m.steps, m.episodes, m.version, m.delivery.counts()};
 }
 
 }  // namespace rdip::sim_worker

@@ -14,6 +14,11 @@
 // into WorkerStats.
 // Seeds: instance i of worker k draws from Rng(seed + k * envs + i); exploration from
 // seed + k ^ a constant.
+// Delivery (delivery.h): each batch is kept until the buffer acknowledges it and sent again when
+// the buffer restarts; on stopping the worker waits up to ack_wait_s for the last ones.
+// Counters (issue 27): with state_path the steps and episodes are saved there before each
+// WorkerStats that shows them and resumed from it at start, so that a restarted worker's counts
+// go on from where they were (they never go back; max_steps then counts over its processes).
 // Thread-safety: run() on one thread; stop() from any thread or a signal handler.
 #pragma once
 
@@ -26,6 +31,7 @@
 #include "bus/bus.h"
 #include "control/policy_controller.h"
 #include "core/result.h"
+#include "delivery_counts.h"
 #include "env/options.h"
 
 namespace rdip::sim_worker {
@@ -41,6 +47,10 @@ struct WorkerConfig {
   double cvode_seconds = 2.0;    // of each checked episode
   double stats_every_s = 1.0;
   std::int64_t max_steps = 0;    // stop after this many transitions; 0: run until stopped
+  std::string state_path;        // the counters across restarts; empty: none
+  int max_unacked = 128;         // batches sent and not yet acknowledged, at most
+  double resend_after_s = 3.0;   // without an acknowledgement: send the unacknowledged again
+  double ack_wait_s = 5.0;       // on stopping, for the last acknowledgements
   // The deployed controller in the loop (control::BatchCatch, as rdip train --local
   // --lqr-catch): the LQR acts wherever an instance's catch switch is on, toward catch_targets;
   // the batches carry the policy's own action.
@@ -53,8 +63,9 @@ struct WorkerConfig {
 };
 
 struct WorkerSummary {
-  std::uint64_t steps = 0, episodes = 0, batches = 0;
+  std::uint64_t steps = 0, episodes = 0;
   std::uint32_t policy_version = 0;
+  DeliveryCounts delivery;  // of this process
 };
 
 class SimWorker {
