@@ -1,5 +1,5 @@
 # replay_buffer — the training plane's replay buffer service (issue 4).
-add_library(rdip_replay_buffer_lib STATIC ingest_log.cpp rate_limiter.cpp replay_buffer.cpp)
+add_library(rdip_replay_buffer_lib STATIC buffer_snapshot.cpp ingest_log.cpp rate_limiter.cpp replay_buffer.cpp)
 target_include_directories(rdip_replay_buffer_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rdip_replay_buffer_lib
   PUBLIC rdip::bus rdip::core rdip::replay

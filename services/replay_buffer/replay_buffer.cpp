@@ -10,26 +10,11 @@
 
 #include <unistd.h>
 
-#include "bus/heartbeat.h"
 #include "bus/plane.h"
-#include "core/binary_io.h"
-#include "core/rng.h"
-#include "fastdds/healthPubSubTypes.h"
-#include "fastdds/trainPubSubTypes.h"
-#include "ingest_log.h"
-#include "replay/replay_store.h"
+#include "buffer_impl.h"
 
 namespace rdip::replay_buffer {
 
-namespace {
-constexpr std::uint64_t kSnapshotMagic = 0x31534252'50494452ULL;  // "RDIPRBS1"
-// 1: before prioritized replay; 2: adds the prioritized batch count and priority counters, and the
-// store's snapshot of format 2 (its priorities); 3: adds the first log segment after it and the
-// workers' batches stored (ingest_log.h).
-constexpr std::uint32_t kSnapshotVersion = 3;
-using clock = std::chrono::steady_clock;
-double seconds_since(clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); }
-}  // namespace
 
 std::vector<std::string> BufferConfig::validate() const {
   std::vector<std::string> p = bus.validate();
@@ -90,324 +75,168 @@ BatchCheck check_batch(const idl::TransitionBatch& b, int obs_size, int act_size
   return c;
 }
 
-struct ReplayBuffer::Impl {
-  BufferConfig cfg;
-  bus::Participant participant;
-  bus::Reader<idl::TransitionBatch> transitions;
-  bus::Reader<idl::SampleRequest> requests;
-  bus::Reader<idl::PriorityUpdate> priority_updates;
-  bus::Writer<idl::SampleBatch> batches;
-  bus::Writer<idl::BufferStats> stats_writer;
-  bus::Writer<idl::Heartbeat> health;
-  bus::Writer<idl::InsertFlow> flow;
-  bus::Writer<idl::InsertAck> acks;
-  replay::ReplayStore store;
-  IngestLog log;
-  std::uint64_t log_first_segment = 0;  // of the snapshot loaded or written last
-  RateLimiter limiter;
-  Rng rng;
-  std::set<std::string> misfit_said_;  // workers whose misfit batches were reported (ingest)
-  struct Credit {
-    std::uint32_t batch_size = 0;
-    std::uint64_t credits = 0;
-    std::uint64_t seq = 0;
-  };
-  std::map<std::string, Credit> credit;
-  idl::BufferStats stats;
-  std::uint64_t heartbeats = 0;
-  std::uint64_t prioritized_batches = 0;  // served, all time: beta anneals over it
-  // Names this process in prioritized batches: a PriorityUpdate of another epoch answers a batch
-  // of an earlier buffer process, whose ids may since name other transitions.
-  const std::uint64_t epoch =
-      static_cast<std::uint64_t>(bus::monotonic_ns()) ^ (static_cast<std::uint64_t>(::getpid()) << 40);
-  replay::Batch batch;
-
-  Impl(const BufferConfig& c, bus::Participant p, bus::Reader<idl::TransitionBatch> t, bus::Reader<idl::SampleRequest> r,
-       bus::Reader<idl::PriorityUpdate> pu, bus::Writer<idl::SampleBatch> b, bus::Writer<idl::BufferStats> s,
-       bus::Writer<idl::Heartbeat> h, bus::Writer<idl::InsertFlow> f, bus::Writer<idl::InsertAck> a,
-       replay::ReplayStore st)
-      : cfg(c), participant(std::move(p)), transitions(std::move(t)), requests(std::move(r)),
-        priority_updates(std::move(pu)), batches(std::move(b)), stats_writer(std::move(s)), health(std::move(h)),
-        flow(std::move(f)), acks(std::move(a)), store(std::move(st)), log(c.snapshot_path, c.obs_size, c.act_size),
-        limiter(c.rate), rng(c.seed ^ 0xb0ffe5) {
-    stats.buffer(cfg.name);
-    stats.capacity(static_cast<std::uint64_t>(cfg.capacity));
-    stats.prioritized(cfg.per.enabled);
+void ReplayBuffer::Impl::ingest(const idl::TransitionBatch& b) {
+  // Each batch of a worker process once and in order: one sent again after a restart of this
+  // buffer (or of the worker's acknowledgement timer) is stored already.
+  if (const Admit a = log.admit(b); a != Admit::kStore) {
+    if (a == Admit::kResent) stats.batches_resent(stats.batches_resent() + 1);
+    if (a == Admit::kAhead) stats.batches_ahead(stats.batches_ahead() + 1);
+    return;
   }
-
-  void save(BinaryWriter& w, std::uint64_t first_segment) const {
-    w.put(kSnapshotMagic);
-    w.put(kSnapshotVersion);
-    for (std::uint64_t v : {stats.inserted(), stats.rejected_nonfinite(), stats.rejected_range(), stats.sampled(),
-                            stats.refused_requests(), limiter.inserts(), limiter.samples()})
-      w.put(v);
-    w.put(rng.state());
-    for (std::uint64_t v : {prioritized_batches, stats.priorities_applied(), stats.priorities_stale(),
-                            stats.priority_updates_refused()})
-      w.put(v);
-    w.put(first_segment);
-    log.save_sources(w);
-    store.save(w);
+  const BatchCheck c = check_batch(b, cfg.obs_size, cfg.act_size, cfg.obs_limit);
+  // A worker whose batches do not fit (another observation encoding, a wrong --obs-size) is
+  // said once on stderr with both sizes: otherwise it shows only as a count of rejections.
+  if (c.ok.empty() && c.out_of_range > 0 && misfit_said_.insert(b.worker().to_string()).second)
+    std::fprintf(stderr,
+                 "replay_buffer: batches of worker '%s' (obs_size %u, act_size %u) do not fit this buffer's "
+                 "--obs-size %d and --act-size %d: refused (check --ep-encoding)\n",
+                 b.worker().to_string().c_str(), static_cast<unsigned>(b.obs_size()), static_cast<unsigned>(b.act_size()),
+                 cfg.obs_size, cfg.act_size);
+  stats.rejected_range(stats.rejected_range() + c.out_of_range);
+  stats.rejected_nonfinite(stats.rejected_nonfinite() + c.nonfinite);
+  std::uint64_t added = 0;
+  const int O = cfg.obs_size, A = cfg.act_size;
+  for (std::size_t i = 0; i < c.ok.size(); ++i) {
+    if (!c.ok[i]) continue;
+    // The store checks finiteness again; check_batch has already counted any such refusal.
+    if (store.add(b.obs().data() + i * O, b.act().data() + i * A, b.reward()[i], b.next_obs().data() + i * O,
+                  b.terminal()[i] != 0))
+      ++added;
   }
-
-  Status load(const std::string& path) {
-    auto bytes = read_file(path);
-    if (!bytes) return Error{bytes.message()};
-    BinaryReader r(std::move(*bytes), path);
-    std::uint64_t magic = 0, v[7] = {}, per[4] = {};
-    std::uint32_t version = 0;
-    Rng::State st{};
-    Status s = r.get(magic);
-    if (s && magic != kSnapshotMagic) return Error{path + ": not a replay buffer snapshot"};
-    if (s) s = r.get(version);
-    if (s && (version < 1 || version > kSnapshotVersion))
-      return Error{path + ": snapshot version " + std::to_string(version) + ", this build reads 1 to 3"};
-    for (auto& x : v)
-      if (s) s = r.get(x);
-    if (s) s = r.get(st);
-    for (auto& x : per)
-      if (s && version >= 2) s = r.get(x);
-    if (s && version >= 3) s = r.get(log_first_segment);
-    if (s && version >= 3) s = log.load_sources(r);
-    if (s) s = store.load(r, std::min<std::uint32_t>(version, 2));  // versions 2 and 3 hold a store of format 2
-    if (!s) return s;
-    prioritized_batches = per[0];
-    stats.priorities_applied(per[1]), stats.priorities_stale(per[2]), stats.priority_updates_refused(per[3]);
-    stats.inserted(v[0]), stats.rejected_nonfinite(v[1]), stats.rejected_range(v[2]), stats.sampled(v[3]);
-    stats.refused_requests(v[4]);
-    limiter.set_counts(v[5], v[6]);
-    rng.set_state(st);
-    return Status::Ok();
-  }
-
-  Status snapshot() {
-    if (cfg.snapshot_path.empty()) return Status::Ok();
-    const auto t0 = clock::now();
-    // Everything logged so far is synced into the segment that ends here; the snapshot covers it
-    // and replaces it once written.
-    auto first = log.begin_snapshot();
-    if (!first) return Error{first.message()};
-    BinaryWriter w;
-    save(w, *first);
-    if (auto s = write_file_atomically(cfg.snapshot_path, w.bytes()); !s) return s;
-    log.end_snapshot(*first);
-    log_first_segment = *first;
-    stats.snapshots(stats.snapshots() + 1);
-    stats.last_snapshot_s(seconds_since(t0));
-    return Status::Ok();
-  }
-
-  void ingest(const idl::TransitionBatch& b) {
-    // Each batch of a worker process once and in order: one sent again after a restart of this
-    // buffer (or of the worker's acknowledgement timer) is stored already.
-    if (const Admit a = log.admit(b); a != Admit::kStore) {
-      if (a == Admit::kResent) stats.batches_resent(stats.batches_resent() + 1);
-      if (a == Admit::kAhead) stats.batches_ahead(stats.batches_ahead() + 1);
-      return;
-    }
-    const BatchCheck c = check_batch(b, cfg.obs_size, cfg.act_size, cfg.obs_limit);
-    // A worker whose batches do not fit (another observation encoding, a wrong --obs-size) is
-    // said once on stderr with both sizes: otherwise it shows only as a count of rejections.
-    if (c.ok.empty() && c.out_of_range > 0 && misfit_said_.insert(b.worker().to_string()).second)
-      std::fprintf(stderr,
-                   "replay_buffer: batches of worker '%s' (obs_size %u, act_size %u) do not fit this buffer's "
-                   "--obs-size %d and --act-size %d: refused (check --ep-encoding)\n",
-                   b.worker().to_string().c_str(), static_cast<unsigned>(b.obs_size()), static_cast<unsigned>(b.act_size()),
-                   cfg.obs_size, cfg.act_size);
-    stats.rejected_range(stats.rejected_range() + c.out_of_range);
-    stats.rejected_nonfinite(stats.rejected_nonfinite() + c.nonfinite);
-    std::uint64_t added = 0;
-    const int O = cfg.obs_size, A = cfg.act_size;
-    for (std::size_t i = 0; i < c.ok.size(); ++i) {
-      if (!c.ok[i]) continue;
-      // The store checks finiteness again; check_batch has already counted any such refusal.
-      if (store.add(b.obs().data() + i * O, b.act().data() + i * A, b.reward()[i], b.next_obs().data() + i * O,
-                    b.terminal()[i] != 0))
-        ++added;
-    }
-    stats.inserted(stats.inserted() + added);
-    limiter.inserted(added);
-    log.stored(b, c.ok, added);
-  }
-
-  // A logged batch back into the store (restore): its rows were checked when first received.
-  std::uint64_t restore_batch(const LoggedBatch& b) {
-    const int O = b.obs_size, A = b.act_size;
-    const std::size_t row = static_cast<std::size_t>(2 * O + A + 2);
-    std::uint64_t added = 0;
-    for (std::uint32_t i = 0; i < b.count; ++i) {
-      const float* x = b.rows + i * row;
-      if (store.add(x, x + O, x[O + A], x + O + A + 1, x[2 * O + A + 1] != 0)) ++added;
-    }
-    stats.inserted(stats.inserted() + added);
-    limiter.inserted(added);
-    return added;
-  }
-
-  void publish_ack(const std::string& worker) {
-    const SourceState* s = log.acknowledged().find(worker);
-    if (!s) return;
-    idl::InsertAck a;
-    a.worker(worker);
-    a.buffer(cfg.name);
-    a.buffer_epoch(epoch);
-    a.worker_epoch(s->epoch);
-    a.batches(s->batches);
-    a.transitions(s->transitions);
-    a.durable(log.durable());
-    a.stamp_ns(bus::monotonic_ns());
-    (void)acks.write(a);
-  }
-
-  void refuse(const std::string& learner, std::uint64_t seq, const std::string& why) {
-    idl::SampleBatch sb;
-    sb.learner(learner);
-    sb.request_seq(seq);
-    sb.status(idl::SAMPLE_REFUSED);
-    sb.reason(why.substr(0, 255));
-    stats.refused_requests(stats.refused_requests() + 1);
-    (void)batches.write(sb);
-  }
-
-  void on_request(const idl::SampleRequest& q) {
-    const std::string learner = q.learner().to_string();
-    const std::uint64_t n = q.batch_size();
-    std::string why;
-    if (n < 1 || n > idl::kMaxSampleBatch)
-      why = "batch_size " + std::to_string(n) + " is outside [1, " + std::to_string(idl::kMaxSampleBatch) + "]";
-    else if (n * cfg.obs_size > 16384 || n * cfg.act_size > 4096)
-      why = "batch_size " + std::to_string(n) + " x obs_size " + std::to_string(cfg.obs_size) +
-            " exceeds the SampleBatch bound of 16384 floats";
-    if (!why.empty()) {
-      credit.erase(learner);
-      refuse(learner, q.seq(), why);
-      return;
-    }
-    Credit& c = credit[learner];
-    c.batch_size = q.batch_size();
-    c.credits = q.reset() ? q.credits() : c.credits + q.credits();
-    c.seq = q.seq();
-  }
-
-  // Prioritized replay: the TD errors of a batch this buffer served set its transitions' priorities.
-  void on_priorities(const idl::PriorityUpdate& u) {
-    const std::size_t n = u.ids().size();
-    if (!store.prioritized() || u.td_errors().size() != n) {
-      stats.priority_updates_refused(stats.priority_updates_refused() + 1);
-      return;
-    }
-    if (u.epoch() != epoch) {
-      stats.priorities_stale(stats.priorities_stale() + n);
-      return;
-    }
-    auto applied = store.update_priorities(u.ids().data(), u.td_errors().data(), static_cast<int>(n));
-    if (!applied) {
-      stats.priority_updates_refused(stats.priority_updates_refused() + 1);
-      return;
-    }
-    stats.priorities_applied(stats.priorities_applied() + *applied);
-    stats.priorities_stale(stats.priorities_stale() + (n - *applied));
-  }
-
-  // Sends what credits and the rate limiter allow; true when it sent anything.
-  bool serve() {
-    bool sent = false, blocked = false;
-    for (auto& [learner, c] : credit) {
-      while (c.credits > 0) {
-        if (store.size() == 0 || !limiter.can_sample(c.batch_size)) {
-          blocked = true;
-          break;
-        }
-        if (!store.prioritized()) {
-          store.sample(rng, static_cast<int>(c.batch_size), batch);
-        } else if (!store.sample_prioritized(rng, static_cast<int>(c.batch_size),
-                                             cfg.per.beta(static_cast<std::int64_t>(prioritized_batches)), batch)) {
-          blocked = true;  // not reached: the store holds transitions and beta is in [0, 1]
-          break;
-        }
-        idl::SampleBatch sb;
-        sb.learner(learner);
-        sb.request_seq(c.seq);
-        sb.status(idl::SAMPLE_OK);
-        sb.size(c.batch_size);
-        sb.obs_size(static_cast<std::uint16_t>(cfg.obs_size));
-        sb.act_size(static_cast<std::uint16_t>(cfg.act_size));
-        sb.buffer_size(store.size());
-        sb.inserted(stats.inserted());
-        sb.epoch(store.prioritized() ? epoch : 0);
-        // Swapped in and out rather than copied: the store's batch buffers are reused.
-        auto swap_fields = [&] {
-          sb.obs().swap(batch.obs), sb.act().swap(batch.act), sb.reward().swap(batch.reward);
-          sb.next_obs().swap(batch.next_obs), sb.terminal().swap(batch.terminal);
-          if (store.prioritized()) sb.ids().swap(batch.ids), sb.weights().swap(batch.weights);
-        };
-        swap_fields();
-        const Status s = batches.write(sb);
-        swap_fields();
-        if (!s) {
-          blocked = true;
-          break;
-        }
-        limiter.sampled(c.batch_size);
-        stats.sampled(stats.sampled() + c.batch_size);
-        if (store.prioritized()) ++prioritized_batches;
-        --c.credits;
-        sent = true;
-      }
-    }
-    if (blocked) stats.sample_blocked(stats.sample_blocked() + 1);
-    return sent;
-  }
-
-  void publish(double interval_s, std::uint64_t inserted_before, std::uint64_t sampled_before, bool stopping) {
-    stats.stamp_ns(bus::monotonic_ns());
-    stats.size(store.size());
-    const double ins = static_cast<double>(stats.inserted() - inserted_before);
-    stats.inserts_per_s(ins / std::max(1e-9, interval_s));
-    stats.samples_per_insert(ins > 0 ? static_cast<double>(stats.sampled() - sampled_before) / ins : 0.0);
-    stats.log_bytes(log.log_bytes());
-    // The count users watch is of acknowledged transitions: a restart restores all of them, so
-    // it never goes back.
-    idl::BufferStats out = stats;
-    out.inserted(log.acknowledged_transitions());
-    (void)stats_writer.write(out);
-    (void)health.write(bus::next_heartbeat(cfg.name, "replay_buffer", heartbeats, stats.stamp_ns(), stopping));
-  }
-};
-
-// The snapshot, when there is one, then the log's segments after it (ingest_log.h).
-namespace {
-Status restore(ReplayBuffer::Impl& m) {
-  const BufferConfig& c = m.cfg;
-  if (c.snapshot_path.empty()) return Status::Ok();
-  const auto t0 = clock::now();
-  // A snapshot write cut short by a kill left its temporary file (write_file_atomically's).
-  const std::filesystem::path snap(c.snapshot_path);
-  const std::string tmp_prefix = snap.filename().string() + ".tmp.";
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(snap.parent_path().empty() ? "." : snap.parent_path(), ec))
-    if (e.path().filename().string().rfind(tmp_prefix, 0) == 0) std::filesystem::remove(e.path(), ec);
-  const bool snapshot = std::filesystem::exists(c.snapshot_path);
-  if (snapshot)
-    if (auto st = m.load(c.snapshot_path); !st) return Error{"cannot restore the snapshot: " + st.message()};
-  const std::uint64_t from_snapshot = m.stats.inserted();
-  auto logged = m.log.restore(m.log_first_segment, from_snapshot, [&](const LoggedBatch& b) { return m.restore_batch(b); });
-  if (!logged) return Error{"cannot restore the log: " + logged.message()};
-  if (snapshot || logged->batches > 0) {
-    std::printf("replay_buffer: restored %zu transitions (%llu inserted in all: %llu from %s, %llu from %llu batches in "
-                "%llu log segments) in %.2f s\n",
-                m.store.size(), static_cast<unsigned long long>(m.stats.inserted()),
-                static_cast<unsigned long long>(from_snapshot), snapshot ? c.snapshot_path.c_str() : "no snapshot",
-                static_cast<unsigned long long>(logged->transitions), static_cast<unsigned long long>(logged->batches),
-                static_cast<unsigned long long>(logged->segments), seconds_since(t0));
-    if (logged->torn_bytes > 0)
-      std::printf("replay_buffer: dropped %llu bytes of the log's last records, never synced (never acknowledged)\n",
-                  static_cast<unsigned long long>(logged->torn_bytes));
-    std::fflush(stdout);
-  }
-  return Status::Ok();
+  stats.inserted(stats.inserted() + added);
+  limiter.inserted(added);
+  log.stored(b, c.ok, added);
 }
-}  // namespace
+
+void ReplayBuffer::Impl::publish_ack(const std::string& worker) {
+  const SourceState* s = log.acknowledged().find(worker);
+  if (!s) return;
+  idl::InsertAck a;
+  a.worker(worker);
+  a.buffer(cfg.name);
+  a.buffer_epoch(epoch);
+  a.worker_epoch(s->epoch);
+  a.batches(s->batches);
+  a.transitions(s->transitions);
+  a.durable(log.durable());
+  a.stamp_ns(bus::monotonic_ns());
+  (void)acks.write(a);
+}
+
+void ReplayBuffer::Impl::refuse(const std::string& learner, std::uint64_t seq, const std::string& why) {
+  idl::SampleBatch sb;
+  sb.learner(learner);
+  sb.request_seq(seq);
+  sb.status(idl::SAMPLE_REFUSED);
+  sb.reason(why.substr(0, 255));
+  stats.refused_requests(stats.refused_requests() + 1);
+  (void)batches.write(sb);
+}
+
+void ReplayBuffer::Impl::on_request(const idl::SampleRequest& q) {
+  const std::string learner = q.learner().to_string();
+  const std::uint64_t n = q.batch_size();
+  std::string why;
+  if (n < 1 || n > idl::kMaxSampleBatch)
+    why = "batch_size " + std::to_string(n) + " is outside [1, " + std::to_string(idl::kMaxSampleBatch) + "]";
+  else if (n * cfg.obs_size > 16384 || n * cfg.act_size > 4096)
+    why = "batch_size " + std::to_string(n) + " x obs_size " + std::to_string(cfg.obs_size) +
+          " exceeds the SampleBatch bound of 16384 floats";
+  if (!why.empty()) {
+    credit.erase(learner);
+    refuse(learner, q.seq(), why);
+    return;
+  }
+  Credit& c = credit[learner];
+  c.batch_size = q.batch_size();
+  c.credits = q.reset() ? q.credits() : c.credits + q.credits();
+  c.seq = q.seq();
+}
+
+// Prioritized replay: the TD errors of a batch this buffer served set its transitions' priorities.
+void ReplayBuffer::Impl::on_priorities(const idl::PriorityUpdate& u) {
+  const std::size_t n = u.ids().size();
+  if (!store.prioritized() || u.td_errors().size() != n) {
+    stats.priority_updates_refused(stats.priority_updates_refused() + 1);
+    return;
+  }
+  if (u.epoch() != epoch) {
+    stats.priorities_stale(stats.priorities_stale() + n);
+    return;
+  }
+  auto applied = store.update_priorities(u.ids().data(), u.td_errors().data(), static_cast<int>(n));
+  if (!applied) {
+    stats.priority_updates_refused(stats.priority_updates_refused() + 1);
+    return;
+  }
+  stats.priorities_applied(stats.priorities_applied() + *applied);
+  stats.priorities_stale(stats.priorities_stale() + (n - *applied));
+}
+
+// Sends what credits and the rate limiter allow; true when it sent anything.
+bool ReplayBuffer::Impl::serve() {
+  bool sent = false, blocked = false;
+  for (auto& [learner, c] : credit) {
+    while (c.credits > 0) {
+      if (store.size() == 0 || !limiter.can_sample(c.batch_size)) {
+        blocked = true;
+        break;
+      }
+      if (!store.prioritized()) {
+        store.sample(rng, static_cast<int>(c.batch_size), batch);
+      } else if (!store.sample_prioritized(rng, static_cast<int>(c.batch_size),
+                                           cfg.per.beta(static_cast<std::int64_t>(prioritized_batches)), batch)) {
+        blocked = true;  // not reached: the store holds transitions and beta is in [0, 1]
+        break;
+      }
+      idl::SampleBatch sb;
+      sb.learner(learner);
+      sb.request_seq(c.seq);
+      sb.status(idl::SAMPLE_OK);
+      sb.size(c.batch_size);
+      sb.obs_size(static_cast<std::uint16_t>(cfg.obs_size));
+      sb.act_size(static_cast<std::uint16_t>(cfg.act_size));
+      sb.buffer_size(store.size());
+      sb.inserted(stats.inserted());
+      sb.epoch(store.prioritized() ? epoch : 0);
+      // Swapped in and out rather than copied: the store's batch buffers are reused.
+      auto swap_fields = [&] {
+        sb.obs().swap(batch.obs), sb.act().swap(batch.act), sb.reward().swap(batch.reward);
+        sb.next_obs().swap(batch.next_obs), sb.terminal().swap(batch.terminal);
+        if (store.prioritized()) sb.ids().swap(batch.ids), sb.weights().swap(batch.weights);
+      };
+      swap_fields();
+      const Status s = batches.write(sb);
+      swap_fields();
+      if (!s) {
+        blocked = true;
+        break;
+      }
+      limiter.sampled(c.batch_size);
+      stats.sampled(stats.sampled() + c.batch_size);
+      if (store.prioritized()) ++prioritized_batches;
+      --c.credits;
+      sent = true;
+    }
+  }
+  if (blocked) stats.sample_blocked(stats.sample_blocked() + 1);
+  return sent;
+}
+
+void ReplayBuffer::Impl::publish(double interval_s, std::uint64_t inserted_before, std::uint64_t sampled_before, bool stopping) {
+  stats.stamp_ns(bus::monotonic_ns());
+  stats.size(store.size());
+  const double ins = static_cast<double>(stats.inserted() - inserted_before);
+  stats.inserts_per_s(ins / std::max(1e-9, interval_s));
+  stats.samples_per_insert(ins > 0 ? static_cast<double>(stats.sampled() - sampled_before) / ins : 0.0);
+  stats.log_bytes(log.log_bytes());
+  // The count users watch is of acknowledged transitions: a restart restores all of them, so
+  // it never goes back.
+  idl::BufferStats out = stats;
+  out.inserted(log.acknowledged_transitions());
+  (void)stats_writer.write(out);
+  (void)health.write(bus::next_heartbeat(cfg.name, "replay_buffer", heartbeats, stats.stamp_ns(), stopping));
+}
 
 Result<std::unique_ptr<ReplayBuffer>> ReplayBuffer::create(const BufferConfig& c) {
   if (auto p = c.validate(); !p.empty()) return Error{"replay buffer config: " + join_problems(p)};
