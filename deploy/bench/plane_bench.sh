@@ -4,13 +4,15 @@
 #                 rate limit): each worker steps 16 environments for STEPS transitions.
 #   durability [N] transitions/s from N workers (default 2) into a buffer without and with its
 #                 durable log (--snapshot), alternating ROUNDS times (default 3), and the log's size.
+#   faults [WAIT] a worker, the buffer and the learner killed with SIGKILL in turn inside
+#                 `rdip train --workers 2`: time back to 90 % of each one's rate, what was lost.
 #   buffer        resident memory of a buffer holding 1M transitions, snapshot write and restore.
 #   curve S [N]   mean episode return against wall time: `rdip train --local` for S seconds, then
 #                 `rdip train --workers N` (default 1) for S seconds, same options; one row per
 #                 30 s of each (the runs' own progress files), side by side.
-# Usage: deploy/bench/plane_bench.sh BUILD_DIR ingest 1 2 4 | durability [2] | buffer | curve 600 [1]
+# Usage: deploy/bench/plane_bench.sh BUILD_DIR ingest 1 2 4 | durability [2] | faults [40] | buffer | curve 600 [1]
 set -euo pipefail
-usage() { echo "usage: plane_bench.sh BUILD_DIR ingest N... | durability [N] | buffer | curve SECONDS [WORKERS]" >&2; exit 2; }
+usage() { echo "usage: plane_bench.sh BUILD_DIR ingest N... | durability [N] | faults [WAIT] | buffer | curve SECONDS [WORKERS]" >&2; exit 2; }
 (($# >= 2)) || usage
 build=$1; what=$2; shift 2
 svc=$build/services
@@ -125,6 +127,61 @@ curve)
            NR > 1 && $2 == "worker" && !k {k = $3}
            NR > 1 && $2 == "worker" && $3 == k && $col["mean_return"] != "" {print $1, u, $col["mean_return"]}' \
     "$tmp/plane/plane_progress.csv" ;;
+faults)
+  # Each service killed with SIGKILL in turn inside `rdip train --workers 2` (a worker, the
+  # buffer, the learner; WAIT s apart, default 40): for each, the seconds until its rate is back
+  # to 90 % of its median over the 10 s before the kill (plane_progress.csv, every 0.5 s), and
+  # what was lost (the learner: updates since its checkpoint; the buffer: acknowledged vs restored).
+  wait_s=${1:-40}
+  is_count "$wait_s" || { echo "plane_bench: WAIT must be >= 1" >&2; exit 2; }
+  run=$tmp/run
+  "$build/services/rdip/rdip" train --workers 2 --run-dir "$run" --domain "$domain" --steps 1000000000 --envs 16 \
+    --learning-starts 2000 --batch 64 --actor-hidden 64,64 --critic-hidden 64,64 --progress-every 0.5 \
+    --checkpoint-every 10 >"$tmp/plane.out" 2>&1 &
+  plane=$!
+  t0=$(date +%s.%N)
+  kills=()
+  for who in sim_worker/0 replay_buffer learner; do
+    sleep "$wait_s"
+    pid=$(awk -v n="$who" '$1 == n {print $2}' "$run/plane.pids")
+    kills+=("$who $(echo "$(date +%s.%N) - $t0" | bc -l)")
+    kill -KILL "$pid"
+  done
+  sleep "$wait_s"
+  kill -INT "$plane"; wait "$plane" || true
+  for k in "${kills[@]}"; do
+    read -r who at <<<"$k"
+    case $who in
+      sim_worker/0) kind=worker key=sim_worker/0 col=steps_per_s ;;
+      replay_buffer) kind=buffer key=replay_buffer col=inserts_per_s ;;
+      learner) kind=learner key=learner col=updates_per_s ;;
+    esac
+    awk -F, -v kind="$kind" -v key="$key" -v col="$col" -v at="$at" '
+      NR == 1 {for (i = 1; i <= NF; i++) c[$i] = i; next}
+      $2 != kind || $3 != key {next}
+      $1 < at && $1 >= at - 10 {pre[++n] = $c[col]; last_updates = $c["updates"]; last_inserted = $c["inserted"]}
+      # The monitor shows a dead process'"'"'s last report until its successor'"'"'s: the outage counts
+      # from the kill to the first row that is the successor'"'"'s and at 90 % of the rate.
+      $1 >= at && !after_seen && kind == "learner" && $c["updates"] != last_updates {after_seen = 1; resumed = $c["updates"]}
+      $1 >= at && kind == "buffer" && $c["inserted"] < last_inserted {went_back = 1}
+      $1 >= at && !back && n > 0 {
+        if (!sorted) {  # median by insertion sort (mawk has no asort)
+          for (i = 2; i <= n; i++) {v = pre[i]; for (j = i - 1; j >= 1 && pre[j] > v; j--) pre[j + 1] = pre[j]; pre[j + 1] = v}
+          med = pre[int((n + 1) / 2)]; sorted = 1
+        }
+        if ($c[col] < 0.9 * med) dipped = 1
+        else if (dipped) back = $1 - at
+      }
+      END {
+        printf "%s killed at %.1f s: %s median %.0f before; back to 90 %% after %s s", key, at, col, med,
+               back ? sprintf("%.1f", back) : "(not within the run)"
+        if (kind == "learner") printf "; updates %d before the kill, %d on restart", last_updates, resumed
+        if (kind == "buffer") printf "; %d acknowledged before the kill, %s", last_inserted,
+                                     went_back ? "fewer after (lost)" : "never fewer after (none lost)"
+        printf "\n"
+      }' "$run/plane_progress.csv"
+  done
+  grep -h "restored\|restarting" "$run/logs/replay_buffer.log" "$tmp/plane.out" | sed 's/^/  /' ;;
 buffer)
   snap=$tmp/buffer.snapshot
   "$svc/replay_buffer/replay_buffer" --domain "$domain" --capacity 1000000 --snapshot "$snap" \

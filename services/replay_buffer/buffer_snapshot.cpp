@@ -88,7 +88,9 @@ std::uint64_t ReplayBuffer::Impl::restore_batch(const LoggedBatch& b) {
     if (store.add(x, x + O, x[O + A], x + O + A + 1, x[2 * O + A + 1] != 0)) ++added;
   }
   stats.inserted(stats.inserted() + added);
-  limiter.inserted(added);
+  // Not into the rate limiter: its counts come back as of the snapshot, balanced. The samples
+  // drawn since are not logged, so counting the replayed inserts alone held the workers back
+  // until the learner had sampled them all again (20.5 s to full rate in plane_bench.sh faults).
   return added;
 }
 Status restore(ReplayBuffer::Impl& m) {
