@@ -53,6 +53,10 @@ struct Child {
 // A learner that dies this many times within this many seconds is in a crash loop: the run stops.
 constexpr int kCrashLoopDeaths = 3;
 constexpr double kCrashLoopWindowS = 120;
+// The learner checkpoints at least this often inside the plane, whatever --checkpoint-every says
+// (which also paces the buffer's snapshots, far costlier): a dead learner is restarted from its
+// checkpoint and loses at most this many seconds of updates.
+constexpr double kLearnerCheckpointMaxS = 60;
 
 // The last `n` lines of a log, each indented (for a message that ends a run).
 std::string last_lines(const std::string& path, int n) {
@@ -303,7 +307,7 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start) {
                                       "--quantiles", std::to_string(l.quantiles), "--drop", std::to_string(l.drop),
                                       "--lr", num_f(l.lr), "--gamma", num_f(l.gamma), "--tau",
                                       num_f(l.tau), "--publish-every", std::to_string(l.publish_every),
-                                      "--checkpoint-every", num(l.checkpoint_every), "--total-steps",
+                                      "--checkpoint-every", num(std::min(l.checkpoint_every, kLearnerCheckpointMaxS)), "--total-steps",
                                       std::to_string(l.steps)};
   if (l.resume) learner.push_back("--resume");
   p.children.push_back({Role::kLearner, "learner", with_bus(learner)});

@@ -211,7 +211,7 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--params", a.params_path, "Model parameter YAML (over Table 2)")
               ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path"));
   shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
-  t.checkpoint_every = c->add_option("--checkpoint-every", a.checkpoint_every, "Seconds between checkpoints")->check(positive())->capture_default_str();
+  t.checkpoint_every = c->add_option("--checkpoint-every", a.checkpoint_every, "Seconds between checkpoints (with --workers: the buffer's snapshots; the learner's, at most 60)")->check(positive())->capture_default_str();
   t.progress_every = c->add_option("--progress-every", a.progress_every, "Seconds between progress lines")->check(positive())->capture_default_str();
   t.domain = c->add_option("--domain", a.domain, "With --workers: DDS domain id of the plane")->check(in_range(0, 232))->capture_default_str();
   t.discovery_server = c->add_option("--discovery-server", a.discovery_server, "With --workers: IP:PORT of a Fast DDS discovery server")->check(bus::ipv4_port());
