@@ -377,6 +377,8 @@ TEST(RtBridge, BadOptionValuesAreRefusedNamingTheFlag) {
       {{RDIP_BRIDGE, "--u-max", "20", "--stop-decel", "30"}, "hardware_bridge: --stop-decel (30) must be <= --u-max (20)"},
       {{RDIP_CONTROLLER, "--mode", "pid"}, "controller: --mode: pid not in {lqr,policy}"},
       {{RDIP_CONTROLLER, "--period-ms", "0.5"}, "controller: --period-ms: must be in [1, 100], got 0.5"},
+      {{RDIP_CONTROLLER, "--plan", "--plan-samples", "1e9"}, "controller: --plan-samples: must be in [2, 65536], got 1e9"},
+      {{RDIP_CONTROLLER, "--plan", "--plan-horizon", "1e9"}, "controller: --plan-horizon: must be in [1, 10000], got 1e9"},
       {{RDIP_CONTROLLER, "--lqr-q", "1", "1", "1", "1", "1", "nan"},
        "controller: --lqr-q: must be a finite number >= 0, got nan"},
       {{RDIP_CONTROLLER, "--catch-angle", "4"}, "controller: --catch-angle: must be in (0, 3.15], got 4"},

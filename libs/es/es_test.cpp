@@ -171,7 +171,7 @@ TEST(Es, BadOptionsAndObjectiveErrors) {
   o.pairs = 0, o.sigma = -1, o.threads = 0;
   auto bad = Es::create({1.0f}, o);
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.message().find("pairs must be >= 1"), std::string::npos) << bad.message();
+  EXPECT_NE(bad.message().find("pairs must be in [1, 1024], got 0"), std::string::npos) << bad.message();
   EXPECT_NE(bad.message().find("sigma must be > 0"), std::string::npos) << bad.message();
   EXPECT_NE(bad.message().find("threads must be in [1, 256]"), std::string::npos) << bad.message();
   EXPECT_FALSE(Es::create({}, EsOptions{}).ok());

@@ -217,8 +217,9 @@ int main(int argc, char** argv) {
   app.add_option("--set", sets, "NAME=VALUE: model parameter for the LQR design (and the plans' model)");
   app.add_flag("--plan", c.plan, "policy mode: refine each action by a fresh MPPI plan from the measured state");
   app.add_option("--plan-samples", c.planning.samples, "--plan: sampled input sequences per step")
-      ->check(finite_at_least(2));
-  app.add_option("--plan-horizon", c.planning.horizon, "--plan: agent steps planned ahead")->check(finite_at_least(1));
+      ->check(in_range(2, mpc::MppiOptions::kMaxSamples));
+  app.add_option("--plan-horizon", c.planning.horizon, "--plan: agent steps planned ahead")
+      ->check(in_range(1, mpc::MppiOptions::kMaxHorizon));
   app.add_option("--plan-sigma", c.planning.sigma, "--plan: noise std on the action (action units)")
       ->check(above(0));
   app.add_option("--plan-latency-ms", c.plan_latency_ms, "--plan: the delay the plans assume before their first input acts [ms]")

@@ -120,6 +120,7 @@ recipe::TqcRunner plane_tqc_runner(const PlaneTqcOptions& o, std::function<void(
     if (auto p = plane_problems(c, o.workers); !p.empty()) return Error{join_problems(p)};
     PlaneLaunch l = launch_for(c, o);
     l.resume = resume;
+    l.resume_command = "rdip make-policy --resume --out " + fs::path(c.run_dir).parent_path().string() + " (and the same options)";
     std::error_code ec;
     fs::create_directories(c.run_dir, ec);
     if (ec) return Error{"cannot create " + c.run_dir + ": " + ec.message()};

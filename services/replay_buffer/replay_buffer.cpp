@@ -10,24 +10,11 @@
 
 #include <unistd.h>
 
-#include "bus/heartbeat.h"
 #include "bus/plane.h"
-#include "core/binary_io.h"
-#include "core/rng.h"
-#include "fastdds/healthPubSubTypes.h"
-#include "fastdds/trainPubSubTypes.h"
-#include "replay/replay_store.h"
+#include "buffer_impl.h"
 
 namespace rdip::replay_buffer {
 
-namespace {
-constexpr std::uint64_t kSnapshotMagic = 0x31534252'50494452ULL;  // "RDIPRBS1"
-// 1: before prioritized replay; 2: adds the prioritized batch count and priority counters, and the
-// store's snapshot of format 2 (its priorities).
-constexpr std::uint32_t kSnapshotVersion = 2;
-using clock = std::chrono::steady_clock;
-double seconds_since(clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); }
-}  // namespace
 
 std::vector<std::string> BufferConfig::validate() const {
   std::vector<std::string> p = bus.validate();
@@ -42,6 +29,8 @@ std::vector<std::string> BufferConfig::validate() const {
   if (per.enabled)
     for (auto& s : per.validate()) p.push_back(s);
   if (!(snapshot_every_s > 0)) p.push_back("snapshot_every_s must be > 0");
+  if (log_max_mb < 1 || log_max_mb > (std::int64_t{1} << 20))
+    p.push_back("log_max_mb must be in [1, 2^20], got " + std::to_string(log_max_mb));
   if (!(stats_every_s > 0)) p.push_back("stats_every_s must be > 0");
   if (name.empty() || name.size() > 63) p.push_back("name must have 1 to 63 characters");
   if (!snapshot_path.empty()) {
@@ -86,233 +75,168 @@ BatchCheck check_batch(const idl::TransitionBatch& b, int obs_size, int act_size
   return c;
 }
 
-struct ReplayBuffer::Impl {
-  BufferConfig cfg;
-  bus::Participant participant;
-  bus::Reader<idl::TransitionBatch> transitions;
-  bus::Reader<idl::SampleRequest> requests;
-  bus::Reader<idl::PriorityUpdate> priority_updates;
-  bus::Writer<idl::SampleBatch> batches;
-  bus::Writer<idl::BufferStats> stats_writer;
-  bus::Writer<idl::Heartbeat> health;
-  bus::Writer<idl::InsertFlow> flow;
-  replay::ReplayStore store;
-  RateLimiter limiter;
-  Rng rng;
-  std::set<std::string> misfit_said_;  // workers whose misfit batches were reported (ingest)
-  struct Credit {
-    std::uint32_t batch_size = 0;
-    std::uint64_t credits = 0;
-    std::uint64_t seq = 0;
-  };
-  std::map<std::string, Credit> credit;
-  idl::BufferStats stats;
-  std::uint64_t heartbeats = 0;
-  std::uint64_t prioritized_batches = 0;  // served, all time: beta anneals over it
-  // Names this process in prioritized batches: a PriorityUpdate of another epoch answers a batch
-  // of an earlier buffer process, whose ids may since name other transitions.
-  const std::uint64_t epoch =
-      static_cast<std::uint64_t>(bus::monotonic_ns()) ^ (static_cast<std::uint64_t>(::getpid()) << 40);
-  replay::Batch batch;
-
-  Impl(const BufferConfig& c, bus::Participant p, bus::Reader<idl::TransitionBatch> t, bus::Reader<idl::SampleRequest> r,
-       bus::Reader<idl::PriorityUpdate> pu, bus::Writer<idl::SampleBatch> b, bus::Writer<idl::BufferStats> s,
-       bus::Writer<idl::Heartbeat> h, bus::Writer<idl::InsertFlow> f, replay::ReplayStore st)
-      : cfg(c), participant(std::move(p)), transitions(std::move(t)), requests(std::move(r)),
-        priority_updates(std::move(pu)), batches(std::move(b)), stats_writer(std::move(s)), health(std::move(h)),
-        flow(std::move(f)), store(std::move(st)), limiter(c.rate), rng(c.seed ^ 0xb0ffe5) {
-    stats.buffer(cfg.name);
-    stats.capacity(static_cast<std::uint64_t>(cfg.capacity));
-    stats.prioritized(cfg.per.enabled);
+void ReplayBuffer::Impl::ingest(const idl::TransitionBatch& b) {
+  // Each batch of a worker process once and in order: one sent again after a restart of this
+  // buffer (or of the worker's acknowledgement timer) is stored already.
+  if (const Admit a = log.admit(b); a != Admit::kStore) {
+    if (a == Admit::kResent) stats.batches_resent(stats.batches_resent() + 1);
+    if (a == Admit::kAhead) stats.batches_ahead(stats.batches_ahead() + 1);
+    return;
   }
-
-  void save(BinaryWriter& w) const {
-    w.put(kSnapshotMagic);
-    w.put(kSnapshotVersion);
-    for (std::uint64_t v : {stats.inserted(), stats.rejected_nonfinite(), stats.rejected_range(), stats.sampled(),
-                            stats.refused_requests(), limiter.inserts(), limiter.samples()})
-      w.put(v);
-    w.put(rng.state());
-    for (std::uint64_t v : {prioritized_batches, stats.priorities_applied(), stats.priorities_stale(),
-                            stats.priority_updates_refused()})
-      w.put(v);
-    store.save(w);
+  const BatchCheck c = check_batch(b, cfg.obs_size, cfg.act_size, cfg.obs_limit);
+  // A worker whose batches do not fit (another observation encoding, a wrong --obs-size) is
+  // said once on stderr with both sizes: otherwise it shows only as a count of rejections.
+  if (c.ok.empty() && c.out_of_range > 0 && misfit_said_.insert(b.worker().to_string()).second)
+    std::fprintf(stderr,
+                 "replay_buffer: batches of worker '%s' (obs_size %u, act_size %u) do not fit this buffer's "
+                 "--obs-size %d and --act-size %d: refused (check --ep-encoding)\n",
+                 b.worker().to_string().c_str(), static_cast<unsigned>(b.obs_size()), static_cast<unsigned>(b.act_size()),
+                 cfg.obs_size, cfg.act_size);
+  stats.rejected_range(stats.rejected_range() + c.out_of_range);
+  stats.rejected_nonfinite(stats.rejected_nonfinite() + c.nonfinite);
+  std::uint64_t added = 0;
+  const int O = cfg.obs_size, A = cfg.act_size;
+  for (std::size_t i = 0; i < c.ok.size(); ++i) {
+    if (!c.ok[i]) continue;
+    // The store checks finiteness again; check_batch has already counted any such refusal.
+    if (store.add(b.obs().data() + i * O, b.act().data() + i * A, b.reward()[i], b.next_obs().data() + i * O,
+                  b.terminal()[i] != 0))
+      ++added;
   }
+  stats.inserted(stats.inserted() + added);
+  limiter.inserted(added);
+  log.stored(b, c.ok, added);
+}
 
-  Status load(const std::string& path) {
-    auto bytes = read_file(path);
-    if (!bytes) return Error{bytes.message()};
-    BinaryReader r(std::move(*bytes), path);
-    std::uint64_t magic = 0, v[7] = {}, per[4] = {};
-    std::uint32_t version = 0;
-    Rng::State st{};
-    Status s = r.get(magic);
-    if (s && magic != kSnapshotMagic) return Error{path + ": not a replay buffer snapshot"};
-    if (s) s = r.get(version);
-    if (s && version != 1 && version != 2)
-      return Error{path + ": snapshot version " + std::to_string(version) + ", this build reads 1 and 2"};
-    for (auto& x : v)
-      if (s) s = r.get(x);
-    if (s) s = r.get(st);
-    for (auto& x : per)
-      if (s && version >= 2) s = r.get(x);
-    if (s) s = store.load(r, version);  // snapshot version n holds a store of format n
-    if (!s) return s;
-    prioritized_batches = per[0];
-    stats.priorities_applied(per[1]), stats.priorities_stale(per[2]), stats.priority_updates_refused(per[3]);
-    stats.inserted(v[0]), stats.rejected_nonfinite(v[1]), stats.rejected_range(v[2]), stats.sampled(v[3]);
-    stats.refused_requests(v[4]);
-    limiter.set_counts(v[5], v[6]);
-    rng.set_state(st);
-    return Status::Ok();
+void ReplayBuffer::Impl::publish_ack(const std::string& worker) {
+  const SourceState* s = log.acknowledged().find(worker);
+  if (!s) return;
+  idl::InsertAck a;
+  a.worker(worker);
+  a.buffer(cfg.name);
+  a.buffer_epoch(epoch);
+  a.worker_epoch(s->epoch);
+  a.batches(s->batches);
+  a.transitions(s->transitions);
+  a.durable(log.durable());
+  a.stamp_ns(bus::monotonic_ns());
+  (void)acks.write(a);
+}
+
+void ReplayBuffer::Impl::refuse(const std::string& learner, std::uint64_t seq, const std::string& why) {
+  idl::SampleBatch sb;
+  sb.learner(learner);
+  sb.request_seq(seq);
+  sb.status(idl::SAMPLE_REFUSED);
+  sb.reason(why.substr(0, 255));
+  stats.refused_requests(stats.refused_requests() + 1);
+  (void)batches.write(sb);
+}
+
+void ReplayBuffer::Impl::on_request(const idl::SampleRequest& q) {
+  const std::string learner = q.learner().to_string();
+  const std::uint64_t n = q.batch_size();
+  std::string why;
+  if (n < 1 || n > idl::kMaxSampleBatch)
+    why = "batch_size " + std::to_string(n) + " is outside [1, " + std::to_string(idl::kMaxSampleBatch) + "]";
+  else if (n * cfg.obs_size > 16384 || n * cfg.act_size > 4096)
+    why = "batch_size " + std::to_string(n) + " x obs_size " + std::to_string(cfg.obs_size) +
+          " exceeds the SampleBatch bound of 16384 floats";
+  if (!why.empty()) {
+    credit.erase(learner);
+    refuse(learner, q.seq(), why);
+    return;
   }
+  Credit& c = credit[learner];
+  c.batch_size = q.batch_size();
+  c.credits = q.reset() ? q.credits() : c.credits + q.credits();
+  c.seq = q.seq();
+}
 
-  Status snapshot() {
-    if (cfg.snapshot_path.empty()) return Status::Ok();
-    const auto t0 = clock::now();
-    BinaryWriter w;
-    save(w);
-    if (auto s = write_file_atomically(cfg.snapshot_path, w.bytes()); !s) return s;
-    stats.snapshots(stats.snapshots() + 1);
-    stats.last_snapshot_s(seconds_since(t0));
-    return Status::Ok();
+// Prioritized replay: the TD errors of a batch this buffer served set its transitions' priorities.
+void ReplayBuffer::Impl::on_priorities(const idl::PriorityUpdate& u) {
+  const std::size_t n = u.ids().size();
+  if (!store.prioritized() || u.td_errors().size() != n) {
+    stats.priority_updates_refused(stats.priority_updates_refused() + 1);
+    return;
   }
-
-  void ingest(const idl::TransitionBatch& b) {
-    const BatchCheck c = check_batch(b, cfg.obs_size, cfg.act_size, cfg.obs_limit);
-    // A worker whose batches do not fit (another observation encoding, a wrong --obs-size) is
-    // said once on stderr with both sizes: otherwise it shows only as a count of rejections.
-    if (c.ok.empty() && c.out_of_range > 0 && misfit_said_.insert(b.worker().to_string()).second)
-      std::fprintf(stderr,
-                   "replay_buffer: batches of worker '%s' (obs_size %u, act_size %u) do not fit this buffer's "
-                   "--obs-size %d and --act-size %d: refused (check --ep-encoding)\n",
-                   b.worker().to_string().c_str(), static_cast<unsigned>(b.obs_size()), static_cast<unsigned>(b.act_size()),
-                   cfg.obs_size, cfg.act_size);
-    stats.rejected_range(stats.rejected_range() + c.out_of_range);
-    stats.rejected_nonfinite(stats.rejected_nonfinite() + c.nonfinite);
-    std::uint64_t added = 0;
-    const int O = cfg.obs_size, A = cfg.act_size;
-    for (std::size_t i = 0; i < c.ok.size(); ++i) {
-      if (!c.ok[i]) continue;
-      // The store checks finiteness again; check_batch has already counted any such refusal.
-      if (store.add(b.obs().data() + i * O, b.act().data() + i * A, b.reward()[i], b.next_obs().data() + i * O,
-                    b.terminal()[i] != 0))
-        ++added;
-    }
-    stats.inserted(stats.inserted() + added);
-    limiter.inserted(added);
+  if (u.epoch() != epoch) {
+    stats.priorities_stale(stats.priorities_stale() + n);
+    return;
   }
-
-  void refuse(const std::string& learner, std::uint64_t seq, const std::string& why) {
-    idl::SampleBatch sb;
-    sb.learner(learner);
-    sb.request_seq(seq);
-    sb.status(idl::SAMPLE_REFUSED);
-    sb.reason(why.substr(0, 255));
-    stats.refused_requests(stats.refused_requests() + 1);
-    (void)batches.write(sb);
+  auto applied = store.update_priorities(u.ids().data(), u.td_errors().data(), static_cast<int>(n));
+  if (!applied) {
+    stats.priority_updates_refused(stats.priority_updates_refused() + 1);
+    return;
   }
+  stats.priorities_applied(stats.priorities_applied() + *applied);
+  stats.priorities_stale(stats.priorities_stale() + (n - *applied));
+}
 
-  void on_request(const idl::SampleRequest& q) {
-    const std::string learner = q.learner().to_string();
-    const std::uint64_t n = q.batch_size();
-    std::string why;
-    if (n < 1 || n > idl::kMaxSampleBatch)
-      why = "batch_size " + std::to_string(n) + " is outside [1, " + std::to_string(idl::kMaxSampleBatch) + "]";
-    else if (n * cfg.obs_size > 16384 || n * cfg.act_size > 4096)
-      why = "batch_size " + std::to_string(n) + " x obs_size " + std::to_string(cfg.obs_size) +
-            " exceeds the SampleBatch bound of 16384 floats";
-    if (!why.empty()) {
-      credit.erase(learner);
-      refuse(learner, q.seq(), why);
-      return;
-    }
-    Credit& c = credit[learner];
-    c.batch_size = q.batch_size();
-    c.credits = q.reset() ? q.credits() : c.credits + q.credits();
-    c.seq = q.seq();
-  }
-
-  // Prioritized replay: the TD errors of a batch this buffer served set its transitions' priorities.
-  void on_priorities(const idl::PriorityUpdate& u) {
-    const std::size_t n = u.ids().size();
-    if (!store.prioritized() || u.td_errors().size() != n) {
-      stats.priority_updates_refused(stats.priority_updates_refused() + 1);
-      return;
-    }
-    if (u.epoch() != epoch) {
-      stats.priorities_stale(stats.priorities_stale() + n);
-      return;
-    }
-    auto applied = store.update_priorities(u.ids().data(), u.td_errors().data(), static_cast<int>(n));
-    if (!applied) {
-      stats.priority_updates_refused(stats.priority_updates_refused() + 1);
-      return;
-    }
-    stats.priorities_applied(stats.priorities_applied() + *applied);
-    stats.priorities_stale(stats.priorities_stale() + (n - *applied));
-  }
-
-  // Sends what credits and the rate limiter allow; true when it sent anything.
-  bool serve() {
-    bool sent = false, blocked = false;
-    for (auto& [learner, c] : credit) {
-      while (c.credits > 0) {
-        if (store.size() == 0 || !limiter.can_sample(c.batch_size)) {
-          blocked = true;
-          break;
-        }
-        if (!store.prioritized()) {
-          store.sample(rng, static_cast<int>(c.batch_size), batch);
-        } else if (!store.sample_prioritized(rng, static_cast<int>(c.batch_size),
-                                             cfg.per.beta(static_cast<std::int64_t>(prioritized_batches)), batch)) {
-          blocked = true;  // not reached: the store holds transitions and beta is in [0, 1]
-          break;
-        }
-        idl::SampleBatch sb;
-        sb.learner(learner);
-        sb.request_seq(c.seq);
-        sb.status(idl::SAMPLE_OK);
-        sb.size(c.batch_size);
-        sb.obs_size(static_cast<std::uint16_t>(cfg.obs_size));
-        sb.act_size(static_cast<std::uint16_t>(cfg.act_size));
-        sb.buffer_size(store.size());
-        sb.inserted(stats.inserted());
-        sb.epoch(store.prioritized() ? epoch : 0);
-        // Swapped in and out rather than copied: the store's batch buffers are reused.
-        auto swap_fields = [&] {
-          sb.obs().swap(batch.obs), sb.act().swap(batch.act), sb.reward().swap(batch.reward);
-          sb.next_obs().swap(batch.next_obs), sb.terminal().swap(batch.terminal);
-          if (store.prioritized()) sb.ids().swap(batch.ids), sb.weights().swap(batch.weights);
-        };
-        swap_fields();
-        const Status s = batches.write(sb);
-        swap_fields();
-        if (!s) {
-          blocked = true;
-          break;
-        }
-        limiter.sampled(c.batch_size);
-        stats.sampled(stats.sampled() + c.batch_size);
-        if (store.prioritized()) ++prioritized_batches;
-        --c.credits;
-        sent = true;
+// Sends what credits and the rate limiter allow; true when it sent anything.
+bool ReplayBuffer::Impl::serve() {
+  bool sent = false, blocked = false;
+  for (auto& [learner, c] : credit) {
+    while (c.credits > 0) {
+      if (store.size() == 0 || !limiter.can_sample(c.batch_size)) {
+        blocked = true;
+        break;
       }
+      if (!store.prioritized()) {
+        store.sample(rng, static_cast<int>(c.batch_size), batch);
+      } else if (!store.sample_prioritized(rng, static_cast<int>(c.batch_size),
+                                           cfg.per.beta(static_cast<std::int64_t>(prioritized_batches)), batch)) {
+        blocked = true;  // not reached: the store holds transitions and beta is in [0, 1]
+        break;
+      }
+      idl::SampleBatch sb;
+      sb.learner(learner);
+      sb.request_seq(c.seq);
+      sb.status(idl::SAMPLE_OK);
+      sb.size(c.batch_size);
+      sb.obs_size(static_cast<std::uint16_t>(cfg.obs_size));
+      sb.act_size(static_cast<std::uint16_t>(cfg.act_size));
+      sb.buffer_size(store.size());
+      sb.inserted(stats.inserted());
+      sb.epoch(store.prioritized() ? epoch : 0);
+      // Swapped in and out rather than copied: the store's batch buffers are reused.
+      auto swap_fields = [&] {
+        sb.obs().swap(batch.obs), sb.act().swap(batch.act), sb.reward().swap(batch.reward);
+        sb.next_obs().swap(batch.next_obs), sb.terminal().swap(batch.terminal);
+        if (store.prioritized()) sb.ids().swap(batch.ids), sb.weights().swap(batch.weights);
+      };
+      swap_fields();
+      const Status s = batches.write(sb);
+      swap_fields();
+      if (!s) {
+        blocked = true;
+        break;
+      }
+      limiter.sampled(c.batch_size);
+      stats.sampled(stats.sampled() + c.batch_size);
+      if (store.prioritized()) ++prioritized_batches;
+      --c.credits;
+      sent = true;
     }
-    if (blocked) stats.sample_blocked(stats.sample_blocked() + 1);
-    return sent;
   }
+  if (blocked) stats.sample_blocked(stats.sample_blocked() + 1);
+  return sent;
+}
 
-  void publish(double interval_s, std::uint64_t inserted_before, std::uint64_t sampled_before, bool stopping) {
-    stats.stamp_ns(bus::monotonic_ns());
-    stats.size(store.size());
-    const double ins = static_cast<double>(stats.inserted() - inserted_before);
-    stats.inserts_per_s(ins / std::max(1e-9, interval_s));
-    stats.samples_per_insert(ins > 0 ? static_cast<double>(stats.sampled() - sampled_before) / ins : 0.0);
-    (void)stats_writer.write(stats);
-    (void)health.write(bus::next_heartbeat(cfg.name, "replay_buffer", heartbeats, stats.stamp_ns(), stopping));
-  }
-};
+void ReplayBuffer::Impl::publish(double interval_s, std::uint64_t inserted_before, std::uint64_t sampled_before, bool stopping) {
+  stats.stamp_ns(bus::monotonic_ns());
+  stats.size(store.size());
+  const double ins = static_cast<double>(stats.inserted() - inserted_before);
+  stats.inserts_per_s(ins / std::max(1e-9, interval_s));
+  stats.samples_per_insert(ins > 0 ? static_cast<double>(stats.sampled() - sampled_before) / ins : 0.0);
+  stats.log_bytes(log.log_bytes());
+  // The count users watch is of acknowledged transitions: a restart restores all of them, so
+  // it never goes back.
+  idl::BufferStats out = stats;
+  out.inserted(log.acknowledged_transitions());
+  (void)stats_writer.write(out);
+  (void)health.write(bus::next_heartbeat(cfg.name, "replay_buffer", heartbeats, stats.stamp_ns(), stopping));
+}
 
 Result<std::unique_ptr<ReplayBuffer>> ReplayBuffer::create(const BufferConfig& c) {
   if (auto p = c.validate(); !p.empty()) return Error{"replay buffer config: " + join_problems(p)};
@@ -330,17 +254,12 @@ Result<std::unique_ptr<ReplayBuffer>> ReplayBuffer::create(const BufferConfig& c
   auto s = p->writer<idl::BufferStats, idl::BufferStatsPubSubType>(pl::kBufferStats, pl::kStatsWriter);
   auto h = p->writer<idl::Heartbeat, idl::HeartbeatPubSubType>(pl::kHealth, pl::kStatsWriter);
   auto f = p->writer<idl::InsertFlow, idl::InsertFlowPubSubType>(pl::kInsertFlow, pl::kStatsWriter);
-  for (const Status& st : {t.status(), r.status(), pu.status(), b.status(), s.status(), h.status(), f.status()})
+  auto a = p->writer<idl::InsertAck, idl::InsertAckPubSubType>(pl::kInsertAck, pl::kStatsWriter);
+  for (const Status& st : {t.status(), r.status(), pu.status(), b.status(), s.status(), h.status(), f.status(), a.status()})
     if (!st) return Error{st.message()};
   auto impl = std::make_unique<Impl>(c, std::move(*p), std::move(*t), std::move(*r), std::move(*pu), std::move(*b),
-                                     std::move(*s), std::move(*h), std::move(*f), std::move(*store));
-  if (!c.snapshot_path.empty() && std::filesystem::exists(c.snapshot_path)) {
-    const auto t0 = clock::now();
-    if (auto st = impl->load(c.snapshot_path); !st) return Error{"cannot restore the snapshot: " + st.message()};
-    std::printf("replay_buffer: restored %zu transitions (%llu inserted in all) from %s in %.2f s\n", impl->store.size(),
-                static_cast<unsigned long long>(impl->stats.inserted()), c.snapshot_path.c_str(), seconds_since(t0));
-    std::fflush(stdout);
-  }
+                                     std::move(*s), std::move(*h), std::move(*f), std::move(*a), std::move(*store));
+  if (auto st = restore(*impl); !st) return Error{st.message()};
   return std::unique_ptr<ReplayBuffer>(new ReplayBuffer(std::move(impl)));
 }
 
@@ -384,24 +303,32 @@ Result<BufferSummary> ReplayBuffer::run() {
       if (i % 8 == 7) m.serve();
     }
     m.serve();
+    // What the log has synced is acknowledged; every worker's latest again with the flow (a
+    // worker that started or missed one learns where it stands).
+    for (const auto& w : m.log.advance()) m.publish_ack(w);
+    if (auto s = m.log.error(); !s) return Error{"log: " + s.message()};
     const bool now_open = queued.empty() && m.limiter.can_insert(1);
     if (open && !now_open) m.stats.insert_blocked(m.stats.insert_blocked() + 1);
     if (now_open != open || seconds_since(last_flow) >= 0.5) {
       open = now_open;
       publish_flow();
+      for (const auto& [w, st] : m.log.acknowledged().all()) m.publish_ack(w);
     }
     if (seconds_since(last_stats) >= m.cfg.stats_every_s) {
       m.publish(seconds_since(last_stats), inserted_mark, sampled_mark, false);
       inserted_mark = m.stats.inserted(), sampled_mark = m.stats.sampled();
       last_stats = clock::now();
     }
-    if (!m.cfg.snapshot_path.empty() && seconds_since(last_snapshot) >= m.cfg.snapshot_every_s) {
+    if (!m.cfg.snapshot_path.empty() && (seconds_since(last_snapshot) >= m.cfg.snapshot_every_s ||
+                                         m.log.log_bytes() >= static_cast<std::uint64_t>(m.cfg.log_max_mb) << 20)) {
       if (auto s = m.snapshot(); !s) return Error{"snapshot: " + s.message()};
       last_snapshot = clock::now();
     }
   }
-  m.publish(seconds_since(last_stats), inserted_mark, sampled_mark, true);
   if (auto s = m.snapshot(); !s) return Error{"snapshot: " + s.message()};
+  (void)m.log.advance();
+  for (const auto& [w, st] : m.log.acknowledged().all()) m.publish_ack(w);
+  m.publish(seconds_since(last_stats), inserted_mark, sampled_mark, true);
   BufferSummary sum;
   sum.size = m.store.size();
   sum.inserted = m.stats.inserted();
