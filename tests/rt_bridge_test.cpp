@@ -327,7 +327,7 @@ TEST(RtBridge, BadConfigurationsExitWithStatus2AndOneLine) {
   EXPECT_NE(r.err.find("--plan needs policy mode"), std::string::npos) << r.err;
   r = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", "x.rdpol", "--plan", "--plan-samples", "1"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--plan-samples: must be a finite number >= 2, got 1"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--plan-samples: must be in [2, 65536], got 1"), std::string::npos) << r.err;
   EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
   r = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", "x.rdpol", "--plan", "--plan-latency-ms", "12"});
   EXPECT_EQ(r.exit_code, 2);
