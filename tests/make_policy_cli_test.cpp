@@ -31,7 +31,8 @@ std::string fresh(const std::string& name) {
 std::vector<std::string> tiny(const std::string& out, std::vector<std::string> extra = {}) {
   std::vector<std::string> v = {RDIP_BIN, "make-policy", "--out", out, "--seed", "2", "--tqc-steps", "3000",
                                 "--candidate-every", "1500", "--envs", "4", "--dagger-rounds", "3", "--dagger-labels",
-                                "1000", "--es-iterations", "2", "--es-spread-iterations", "2", "--trials", "1",
+                                "1000", "--planner-rounds", "2", "--planner-labels", "300", "--es-iterations", "2",
+                                "--es-spread-iterations", "2", "--trials", "1",
                                 "--reward-episodes", "8"};
   v.insert(v.end(), extra.begin(), extra.end());
   return v;
@@ -69,10 +70,10 @@ TEST(MakePolicyCli, RunsEveryStageAndWritesThePolicyItsReportAndItsLog) {
   const std::string out = fresh("make_policy_whole");
   const auto r = run_command(tiny(out));
   ASSERT_EQ(r.exit_code, 4) << r.out << r.err;  // below the bar: the best candidate is written all the same
-  const std::size_t tqc = r.out.find("stage tqc"), dagger = r.out.find("stage dagger"), es = r.out.find("stage es"),
-                    report = r.out.find("report: ");
+  const std::size_t tqc = r.out.find("stage tqc"), dagger = r.out.find("stage dagger"),
+                    planner = r.out.find("stage planner"), es = r.out.find("stage es"), report = r.out.find("report: ");
   ASSERT_NE(report, std::string::npos) << r.out;
-  EXPECT_TRUE(tqc < dagger && dagger < es && es < report) << r.out;
+  EXPECT_TRUE(tqc < dagger && dagger < planner && planner < es && es < report) << r.out;
   EXPECT_NE(r.out.find("below the bar: " + out + "/policy.rdpol"), std::string::npos) << r.out;
   for (const char* f : {"policy.rdpol", "policy.onnx", "candidates.csv", "make_policy.log", "make_policy.args",
                         "status.txt", "report/alone/report.json", "report/deployed/report.json",
@@ -81,13 +82,14 @@ TEST(MakePolicyCli, RunsEveryStageAndWritesThePolicyItsReportAndItsLog) {
   EXPECT_NE(read_file(out + "/make_policy.log").find("stage dagger"), std::string::npos);
   EXPECT_NE(read_file(out + "/report/deployed/report.json").find("\"controller\": \"policy + LQR catch\""),
             std::string::npos);
-  // 2 TQC candidates, 3 DAgger students, 2 ES parts.
-  EXPECT_EQ(split_lines(read_file(out + "/candidates.csv")).size(), 1u + 2 + 3 + 2);
+  // 2 TQC candidates, 3 DAgger students, 2 planner students, 2 ES parts.
+  EXPECT_EQ(split_lines(read_file(out + "/candidates.csv")).size(), 1u + 2 + 3 + 2 + 2);
   // An empty --out that exists is the run's (nothing was written into it before it was).
   const std::string empty = fresh("make_policy_empty");
   fs::create_directories(empty);
   const auto in_empty = run_command(
-      with(with(with(tiny(empty), "--dagger-rounds", "0"), "--es-iterations", "0"), "--es-spread-iterations", "0"));
+      with(with(with(with(tiny(empty), "--dagger-rounds", "0"), "--planner-rounds", "0"), "--es-iterations", "0"),
+           "--es-spread-iterations", "0"));
   EXPECT_EQ(in_empty.exit_code, 4) << in_empty.err;
   EXPECT_NE(read_file(empty + "/make_policy.log").find("started: Table 2"), std::string::npos);
   fs::remove_all(empty);
@@ -108,7 +110,7 @@ TEST(MakePolicyCli, RunsEveryStageAndWritesThePolicyItsReportAndItsLog) {
   {
     test::Process p(tiny(parts));
     ASSERT_TRUE(p.started());
-    ASSERT_TRUE(test::eventually([&] { return read_file(parts + "/status.txt").rfind("dagger 2/4", 0) == 0; },
+    ASSERT_TRUE(test::eventually([&] { return read_file(parts + "/status.txt").rfind("dagger 2/5", 0) == 0; },
                                  std::chrono::seconds(120), std::chrono::milliseconds(20)));
     EXPECT_EQ(p.stop(30), 0) << p.out() << p.err();
     EXPECT_NE(p.out().find("stopped; continue with: rdip make-policy --resume --out " + parts), std::string::npos) << p.out();

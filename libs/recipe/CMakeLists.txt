@@ -1,7 +1,7 @@
 # rdip::recipe — making a policy for a rig (rdip make-policy, issue 28): the stages (TQC with the
 # catch in the loop, DAgger of the catch, evolution strategies), candidates scored against the
 # bar on the plant's parameters, the budget's plan, resume.
-add_library(rdip_recipe options.cpp candidate.cpp state.cpp plan.cpp tqc_stage.cpp tqc_runner.cpp dagger_stage.cpp es_stage.cpp
+add_library(rdip_recipe options.cpp candidate.cpp state.cpp plan.cpp tqc_stage.cpp tqc_runner.cpp dagger_stage.cpp planner_stage.cpp es_stage.cpp
             report.cpp spread.cpp recipe.cpp)
 add_library(rdip::recipe ALIAS rdip_recipe)
 target_include_directories(rdip_recipe PUBLIC ${PROJECT_SOURCE_DIR}/libs)

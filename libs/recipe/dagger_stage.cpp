@@ -9,12 +9,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <thread>
 
 #include "mpc/teacher.h"
 #include "recipe/stages.h"
-#include "tqc/distill.h"
-#include "trainer/demos.h"
 
 namespace rdip::recipe {
 
@@ -55,6 +52,7 @@ tqc::DistillOptions fit_options(const DaggerStage& d, int r, std::size_t n, std:
     f.batch_size = 512;
     f.keep_best = false;
   }
+  f.batch_size = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(f.batch_size), std::max<std::size_t>(1, n * 8 / 10)));  // a small run
   return f;
 }
 
@@ -67,20 +65,13 @@ std::string round_file(const char* what, int r, int m = -1) {
   return name;
 }
 
-void append(trainer::Demos& to, const trainer::Demos& from) {
-  auto add = [](std::vector<float>& a, const std::vector<float>& b) { a.insert(a.end(), b.begin(), b.end()); };
-  add(to.obs, from.obs), add(to.act, from.act), add(to.reward, from.reward), add(to.next_obs, from.next_obs);
-  add(to.terminal, from.terminal), add(to.label, from.label);
-}
-
 // The labels of round r's start mix m: the deployed controller of `teacher` labels (r = 0: acting
 // itself; else the student acts).
 Result<trainer::Demos> make_labels(const Context& c, const policy::Policy& teacher, const policy::Policy* student,
                                    int r, int m, const StartMix& mix) {
   const DaggerStage& d = c.o.dagger;
   std::vector<trainer::Demos> parts(kParts);
-  std::vector<Status> status(kParts);
-  auto label = [&](int k) {
+  auto label = [&](int k) -> Status {
     mpc::TeacherOptions t;
     t.kind = mpc::TeacherKind::kDeployed;
     t.env = training_env(c.o, 5'000'001 + c.o.seed * 100'003 + 1000 * r + 100 * m + 10 * k);
@@ -97,24 +88,35 @@ Result<trainer::Demos> make_labels(const Context& c, const policy::Policy& teach
     policy::Policy p = teacher;
     std::optional<policy::Policy> s;
     if (student) s = *student;
-    auto done = mpc::teach(p, t, parts[k], c.stop, {}, s ? &*s : nullptr);
-    if (!done) status[k] = Error{done.message()};
+    auto done = mpc::teach(p, t, parts[static_cast<std::size_t>(k)], c.stop, {}, s ? &*s : nullptr);
+    if (!done) return Error{done.message()};
+    return {};
   };
-  const int threads = std::max(1, std::min(c.o.threads, kParts));
-  for (int k0 = 0; k0 < kParts; k0 += threads) {
-    std::vector<std::thread> pool;
-    for (int k = k0; k < std::min(kParts, k0 + threads); ++k) pool.emplace_back(label, k);
-    for (auto& th : pool) th.join();
-  }
-  for (const Status& s : status)
-    if (!s) return Error{s.message()};
+  if (auto s = side_by_side(kParts, c.o.threads, label); !s) return Error{s.message()};
   trainer::Demos all = parts[0];
-  for (int k = 1; k < kParts; ++k) append(all, parts[k]);
+  for (int k = 1; k < kParts; ++k) trainer::append_demos(all, parts[k]);
   all.labels_only = student != nullptr;
   return all;
 }
 
 }  // namespace
+
+Result<bool> fit_round(Context& c, const std::string& stage, int r, const std::string& file, const std::string& what,
+                       const trainer::Demos& labels, const tqc::DistillOptions& f, policy::Policy& student) {
+  policy::Policy next = student;
+  auto fit = tqc::distill(next, labels.obs.data(), labels.label.data(), labels.size(), f, &c.stop);
+  if (!fit) return Error{fit.message()};
+  if (c.stop.load()) return false;
+  const tqc::DistillEpoch& kept = fit->epochs[static_cast<std::size_t>(f.keep_best ? fit->best_epoch : fit->epochs.size() - 1)];
+  char note[256];
+  std::snprintf(note, sizeof note, "rdip make-policy: %s, %zu labels, held-out error %.4g", what.c_str(), labels.size(),
+                kept.holdout_mse);
+  next.set_notes(note);
+  auto added = c.add_candidate(stage, r, file, next);
+  if (!added) return Error{added.message()};
+  student = next;
+  return true;
+}
 
 Status run_dagger(Context& c) {
   const DaggerStage& d = c.o.dagger;
@@ -126,7 +128,7 @@ Status run_dagger(Context& c) {
     for (std::size_t m = 0; m < mixes(d, r).size(); ++m) {
       auto l = trainer::load_demos(c.path(round_file("labels", r, static_cast<int>(m))));
       if (!l) return Error{"dagger: " + l.message()};
-      append(labels, *l);
+      trainer::append_demos(labels, *l);
     }
   }
   if (c.state.dagger_rounds > 0) {
@@ -161,27 +163,19 @@ Status run_dagger(Context& c) {
       if (c.stop.load()) return c.save();
       if (auto s = trainer::save_demos(c.path(round_file("labels", r, static_cast<int>(m))), *l); !s)
         return Error{"dagger: " + s.message()};
-      append(labels, *l);
+      trainer::append_demos(labels, *l);
     }
     p.detail = "fitting " + std::to_string(labels.size()) + " labels";
     c.progress(p);
-    policy::Policy next = student;
-    auto fit = tqc::distill(next, labels.obs.data(), labels.label.data(), labels.size(), fit_options(d, r, labels.size(), c.o.seed), &c.stop);
-    if (!fit) return Error{"dagger: round " + std::to_string(r) + ": " + fit.message()};
-    if (c.stop.load()) return c.save();
-    const tqc::DistillEpoch& kept = fit->epochs[static_cast<std::size_t>(fit_options(d, r, labels.size(), c.o.seed).keep_best ? fit->best_epoch : fit->epochs.size() - 1)];
-    char note[160];
-    std::snprintf(note, sizeof note, "rdip make-policy: DAgger round %d of the deployed controller, %zu labels, held-out error %.4g",
-                  r, labels.size(), kept.holdout_mse);
-    next.set_notes(note);
-    auto added = c.add_candidate("dagger", r, round_file("student", r), next);
-    if (!added) return Error{"dagger: round " + std::to_string(r) + ": " + added.message()};
-    student = next;
+    auto fitted = fit_round(c, "dagger", r, round_file("student", r), "DAgger round " + std::to_string(r) + " of the deployed controller",
+                            labels, fit_options(d, r, labels.size(), c.o.seed), student);
+    if (!fitted) return Error{"dagger: round " + std::to_string(r) + ": " + fitted.message()};
+    if (!*fitted) return c.save();
     c.state.dagger_rounds = r + 1;
     if (auto s = c.save(); !s) return s;
   }
   c.log("dagger: done (" + why + ")");
-  c.state.stage = Stage::kEs;
+  c.state.stage = Stage::kPlanner;
   return c.save();
 }
 

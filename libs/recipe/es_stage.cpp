@@ -1,6 +1,6 @@
-// Stage 3: evolution strategies on the policy alone's closed-loop return (recipe/options.h,
-// EsStage; scripts/finetune_es.sh's two stages as its two parts), from the best DAgger student
-// (or the teacher when there is none). Part 0 runs on the plant's parameters and keeps the
+// Stage 4: evolution strategies on the policy alone's closed-loop return (recipe/options.h,
+// EsStage; scripts/finetune_es.sh's two stages as its two parts), from the best student of the
+// planner and DAgger stages (or the teacher when there is none). Part 0 runs on the plant's parameters and keeps the
 // iterate of the best validation; part 1 runs with every episode's parameters off by up to
 // +-spread and keeps the last. Each part's files: es/part-P.rdpol (the kept iterate),
 // es/part-P.kept (its validation), es/part-P.es (the optimiser's state, at every validation and
@@ -161,7 +161,9 @@ Status run_es(Context& c) {
   std::error_code ec;
   fs::create_directories(c.path("es"), ec);
   if (ec) return Error{"es: cannot create " + c.path("es") + ": " + ec.message()};
-  const Candidate* from = c.best("dagger");
+  // The best student of the planner and DAgger stages (the teacher when there is none).
+  const Candidate* from = c.best("planner");
+  if (const Candidate* d = c.best("dagger"); d && (!from || better(d->score, from->score, c.o.bar))) from = d;
   const std::string start_file = c.state.es_part == 0 ? (from ? from->file : c.state.teacher) : part_file(0, ".rdpol");
   auto start = policy::Policy::load(c.path(start_file));
   if (!start) return Error{"es: " + start.message()};

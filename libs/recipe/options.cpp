@@ -68,6 +68,17 @@ std::vector<std::string> DaggerStage::validate() const {
   return p;
 }
 
+std::vector<std::string> PlannerStage::validate() const {
+  std::vector<std::string> p;
+  in(p, "rounds", rounds, 0, 1000);
+  in(p, "labels", static_cast<double>(labels), 2, 1e8);
+  in(p, "episode_steps", episode_steps, 1, 1'000'000);
+  in(p, "samples", samples, 2, 65536);
+  in(p, "horizon", horizon, 1, 10'000);
+  if (!(sigma > 0 && std::isfinite(sigma))) p.push_back("sigma must be > 0, got " + format_number(sigma));
+  return p;
+}
+
 std::vector<std::string> EsStage::validate() const {
   std::vector<std::string> p;
   in(p, "iterations", iterations, 0, 1'000'000);
@@ -96,6 +107,7 @@ std::vector<std::string> RecipeOptions::validate() const {
   prefixed(p, "bar: ", bar.validate());
   prefixed(p, "tqc: ", tqc.validate());
   prefixed(p, "dagger: ", dagger.validate());
+  prefixed(p, "planner: ", planner.validate());
   prefixed(p, "es: ", es.validate());
   return p;
 }

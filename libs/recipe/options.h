@@ -74,7 +74,24 @@ struct DaggerStage {
   std::vector<std::string> validate() const;
 };
 
-// Stage 3: evolution strategies on the policy alone's closed-loop return (session 10,
+// Stage 3: the MPPI planner as DAgger's expert (docs/training.md, sessions 7 and 9; measured
+// for the recipe in session 19): the student (the best DAgger round), deployed with the LQR
+// catch, acts on Eq. (15) episodes; the planner, with the student as its prior and the plant's
+// exact model, plans every state it visits afresh (no warm start: each label a function of the
+// state) and labels it; the student is fitted to that round's labels only (8 epochs at lr 1e-4,
+// batch 512, the last epoch), round after round.
+struct PlannerStage {
+  int rounds = 2;
+  std::int64_t labels = 150'000;  // per round
+  int episode_steps = 400;
+  int samples = 64;               // MPPI: input sequences per step ...
+  int horizon = 100;              // ... agent steps ahead (1 s) ...
+  double sigma = 0.3;             // ... and the noise on the prior's action (action units)
+
+  std::vector<std::string> validate() const;
+};
+
+// Stage 4: evolution strategies on the policy alone's closed-loop return (session 10,
 // scripts/finetune_es.sh): `iterations` on the plant's parameters keeping the best validation,
 // then `spread_iterations` with every episode's parameters off by up to +-spread, the last kept.
 struct EsStage {
@@ -113,6 +130,7 @@ struct RecipeOptions {
   Bar bar;
   TqcStage tqc;
   DaggerStage dagger;
+  PlannerStage planner;
   EsStage es;
 
   std::vector<std::string> validate() const;  // every problem, naming the field

@@ -21,6 +21,16 @@ double dagger_seconds(const RecipeOptions& o, const Rates& r) {
   return label_s + fit_s + d.rounds * r.score_s;
 }
 
+// The planner: each round labels (MPPI's samples x horizon rollouts per label) and fits its
+// own labels for 8 epochs.
+double planner_seconds(const RecipeOptions& o, const Rates& r) {
+  const PlannerStage& p = o.planner;
+  const double work = static_cast<double>(p.samples) * p.horizon / (64.0 * 100.0);  // relative to the rate's planner
+  const double label_s = static_cast<double>(p.labels) * work / (r.planner_labels_per_s * std::min(o.threads, 2));
+  const double fit_s = static_cast<double>(p.labels) * 8 / r.fit_samples_per_s;
+  return p.rounds * (label_s + fit_s + r.score_s);
+}
+
 double es_seconds(const RecipeOptions& o, const Rates& r) {
   const EsStage& e = o.es;
   const double iterations = e.iterations + e.spread_iterations;
@@ -40,6 +50,7 @@ double report_seconds(const RecipeOptions& o, const Rates& r) {
 double expected_seconds(Stage s, const RecipeOptions& o, const Rates& r) {
   switch (s) {
     case Stage::kDagger: return dagger_seconds(o, r);
+    case Stage::kPlanner: return planner_seconds(o, r);
     case Stage::kEs: return es_seconds(o, r);
     case Stage::kReport: return report_seconds(o, r);
     default: return 0;

@@ -17,6 +17,9 @@ namespace rdip::recipe {
 struct Rates {
   double labels_per_s = 100'000;       // DAgger labels, one thread (the deployed teacher, paired runs)
   double fit_samples_per_s = 200'000;  // DAgger fit: labels x epochs per second, one thread
+  // Planner labels (fresh MPPI plans, 64 samples over 100 steps, the deployed student acting),
+  // one thread: 75 000 in 514 s beside a TQC run and builds (session 19).
+  double planner_labels_per_s = 140;
   double agent_steps_per_s = 450'000;  // ES and evaluation: agent steps (10 model steps + the actor), one thread
   double score_s = 4.0;                // one candidate's score (recipe/candidate.h) at the default bar
 };

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <thread>
 #include <tuple>
 
 #include "core/binary_io.h"
@@ -57,6 +58,20 @@ env::EnvOptions training_env(const RecipeOptions& o, std::uint64_t seed) {
   e.rate_scale = 0.1;
   e.seed = seed;
   return e;
+}
+
+Status side_by_side(int parts, int threads, const std::function<Status(int)>& job) {
+  std::vector<Status> status(static_cast<std::size_t>(parts));
+  const int at_once = std::max(1, std::min(threads, parts));
+  for (int k0 = 0; k0 < parts; k0 += at_once) {
+    std::vector<std::thread> pool;
+    for (int k = k0; k < std::min(parts, k0 + at_once); ++k)
+      pool.emplace_back([&, k] { status[static_cast<std::size_t>(k)] = job(k); });
+    for (auto& th : pool) th.join();
+  }
+  for (const Status& s : status)
+    if (!s) return s;
+  return {};
 }
 
 Status Context::save() {
@@ -171,7 +186,10 @@ Result<RunSummary> run(const RecipeOptions& options, bool resume, const std::ato
     const double began = c.elapsed(), spent_before = state.stage_s[static_cast<std::size_t>(at)];
     // The stage's own save()s carry its time so far (Context::save adds the current stage's).
     c.stage_began = began, c.stage_spent_before = spent_before, c.stage = at;
-    Status s = at == Stage::kTqc ? run_tqc(c) : at == Stage::kDagger ? run_dagger(c) : run_es(c);
+    Status s = at == Stage::kTqc      ? run_tqc(c)
+               : at == Stage::kDagger  ? run_dagger(c)
+               : at == Stage::kPlanner ? run_planner(c)
+                                       : run_es(c);
     state.stage_s[static_cast<std::size_t>(at)] = spent_before + (c.elapsed() - began);
     if (!s) return Error{s.message()};
     if (state.stage != at)

@@ -38,6 +38,11 @@ RecipeOptions tiny(const std::string& dir) {
   o.dagger.robust_from = 2;
   o.dagger.labels = 1000;
   o.dagger.episode_steps = 100;
+  o.planner.rounds = 2;
+  o.planner.labels = 400;
+  o.planner.episode_steps = 100;
+  o.planner.samples = 8;
+  o.planner.horizon = 10;
   o.es.iterations = 4;
   o.es.spread_iterations = 2;
   o.es.pairs = 2;
@@ -79,6 +84,7 @@ TEST(RecipeState, ReadsBackWhatItWrites) {
   s.elapsed_s = 1234.5678901234;
   s.teacher = "tqc/candidate-00000200000.rdpol";
   s.dagger_rounds = 7;
+  s.planner_rounds = 2;
   s.es_part = 1;
   s.budget_spent = true;
   auto back = RecipeState::parse(s.text(), "x");
@@ -88,6 +94,14 @@ TEST(RecipeState, ReadsBackWhatItWrites) {
   auto old = RecipeState::parse("stage tqc\nelapsed_s 100\nstopped_by \n", "x");
   ASSERT_TRUE(old) << old.message();
   EXPECT_EQ(old->stage_s[0], 100);
+  // A state from before the planner stage: its stage by name, no planner rounds or time.
+  auto before = RecipeState::parse("stage es\nelapsed_s 9\ndagger_rounds 14\nes_part 1\nseconds_tqc 5\nseconds_dagger 3\n"
+                                   "seconds_es 1\nseconds_report 0\n", "x");
+  ASSERT_TRUE(before) << before.message();
+  EXPECT_EQ(before->stage, Stage::kEs);
+  EXPECT_EQ(before->planner_rounds, 0);
+  EXPECT_EQ(before->stage_s[static_cast<std::size_t>(Stage::kPlanner)], 0);
+  EXPECT_EQ(before->stage_s[static_cast<std::size_t>(Stage::kEs)], 1);
   auto bad = RecipeState::parse("stage dagger\nrounds 3\n", "run/recipe.state");
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.message().find("run/recipe.state: rounds: unknown key"), std::string::npos) << bad.message();
@@ -160,9 +174,10 @@ TEST(RecipeSpread, WiderWhereTheReportIsUnsure) {
 TEST(RecipePlan, TheTqcStageGetsWhatTheOthersLeave) {
   RecipeOptions o;
   o.budget_s = 7200;
-  const double later = expected_seconds(Stage::kDagger, o) + expected_seconds(Stage::kEs, o) +
-                       expected_seconds(Stage::kReport, o);
-  EXPECT_GT(later, 600);   // the default DAgger and ES stages take minutes ...
+  const double later = expected_seconds(Stage::kDagger, o) + expected_seconds(Stage::kPlanner, o) +
+                       expected_seconds(Stage::kEs, o) + expected_seconds(Stage::kReport, o);
+  EXPECT_GT(expected_seconds(Stage::kPlanner, o), 600);  // two rounds of 150 000 planner labels
+  EXPECT_GT(later, 600);   // the default DAgger, planner and ES stages take minutes ...
   EXPECT_LT(later, 3600);  // ... not the budget
   EXPECT_DOUBLE_EQ(stage_deadline(Stage::kTqc, o), 7200 - later);
   EXPECT_DOUBLE_EQ(stage_deadline(Stage::kReport, o), 7200);
@@ -213,43 +228,48 @@ TEST(Recipe, GoesThroughTheStagesAndAResumeIsTheUninterruptedRun) {
   EXPECT_FALSE(r->stopped);
   std::string log;
   for (const auto& l : lines) log += l + "\n";
-  const std::size_t tqc = log.find("stage tqc"), dagger = log.find("stage dagger"), es = log.find("stage es"),
-                    report = log.find("report: ");
+  const std::size_t tqc = log.find("stage tqc"), dagger = log.find("stage dagger"), planner = log.find("stage planner"),
+                    es = log.find("stage es"), report = log.find("report: ");
   ASSERT_NE(report, std::string::npos) << log;
-  EXPECT_TRUE(tqc < dagger && dagger < es && es < report) << log;
+  EXPECT_TRUE(tqc < dagger && dagger < planner && planner < es && es < report) << log;
   EXPECT_NE(log.find("tqc candidate 2000"), std::string::npos) << log;
   EXPECT_NE(log.find("dagger candidate 2"), std::string::npos) << log;
+  EXPECT_NE(log.find("planner candidate 1"), std::string::npos) << log;
   EXPECT_NE(log.find("es candidate 1"), std::string::npos) << log;
   for (const char* f : {"policy.rdpol", "policy.onnx", "candidates.csv", "recipe.state", "tqc/agent.ckpt",
-                        "dagger/labels-02-2.bin", "es/part-1.es"})
+                        "dagger/labels-02-2.bin", "planner/labels-01-1.bin", "planner/student-01.rdpol", "es/part-1.es"})
     EXPECT_TRUE(fs::exists(whole + "/" + f)) << f;
   EXPECT_EQ(r->report.alone.robustness.size(), 6u);
   EXPECT_NE(log.find("time: tqc "), std::string::npos) << log;  // each stage's share of the run
   EXPECT_NE(slurp(whole + "/recipe.state").find("seconds_dagger "), std::string::npos);
+  EXPECT_NE(slurp(whole + "/recipe.state").find("seconds_planner "), std::string::npos);
 
   const std::string parts = fresh_dir("parts");
   std::atomic<bool> stop{false};
   int stops = 0;
   auto stop_inside = [&](const Progress& p) {
-    // Inside the TQC stage (after its first candidate), inside DAgger's last round and inside
-    // the ES stage's first part, between two validations.
+    // Inside the TQC stage (after its first candidate), inside DAgger's last round, inside the
+    // planner's second round while it labels and inside the ES stage's first part, between two
+    // validations.
     if ((stops == 0 && p.stage == Stage::kTqc && p.latest && p.latest->stage == "tqc") ||
         (stops == 1 && p.stage == Stage::kDagger && p.units == "round 3 of 3") ||
-        (stops == 2 && p.stage == Stage::kEs && p.units == "iteration 3 of 6"))
+        (stops == 2 && p.stage == Stage::kPlanner && p.units == "round 2 of 2" && p.detail.rfind("labelling", 0) == 0) ||
+        (stops == 3 && p.stage == Stage::kEs && p.units == "iteration 3 of 6"))
       stop = true;
   };
-  // Three runs stopped where stop_inside says, then one to the end.
+  // Four runs stopped where stop_inside says, then one to the end.
   Result<RunSummary> last = Error{"not run"};
-  for (stops = 0; stops <= 3; ++stops) {
+  for (stops = 0; stops <= 4; ++stops) {
     stop = false;
     last = run(tiny(parts), stops > 0, stop, stop_inside);
     ASSERT_TRUE(last) << last.message();
-    EXPECT_EQ(last->stopped, stops < 3) << stops;
+    EXPECT_EQ(last->stopped, stops < 4) << stops;
   }
   EXPECT_EQ(candidates_without_time(parts), candidates_without_time(whole));
   EXPECT_EQ(slurp(parts + "/policy.rdpol"), slurp(whole + "/policy.rdpol"));
   EXPECT_EQ(last->best.file, r->best.file);
   EXPECT_EQ(slurp(parts + "/es/part-0.csv"), slurp(whole + "/es/part-0.csv"));
+  EXPECT_EQ(slurp(parts + "/planner/student-01.rdpol"), slurp(whole + "/planner/student-01.rdpol"));
   fs::remove_all(whole);
   fs::remove_all(parts);
 }
@@ -265,6 +285,7 @@ TEST(Recipe, TwoLearnersEndAtTheFirstTeacherWhateverTheirSpeeds) {
     o.tqc.teacher_cell = 0;
     o.tqc.teacher_reward = 0;
     o.dagger.rounds = 1;
+    o.planner.rounds = 0;
     o.es.iterations = o.es.spread_iterations = 0;
     std::atomic<bool> never{false};
     std::string log;

@@ -15,6 +15,8 @@
 #include "policy/policy.h"
 #include "recipe/recipe.h"
 #include "recipe/tqc_runner.h"
+#include "tqc/distill.h"
+#include "trainer/demos.h"
 
 namespace rdip::recipe {
 
@@ -60,10 +62,20 @@ struct Context {
 // (one-hot target, rates times 0.1), the rig's action scale, and the episodes' seed.
 env::EnvOptions training_env(const RecipeOptions& o, std::uint64_t seed);
 
-// The stages (tqc_stage.cpp, dagger_stage.cpp, es_stage.cpp). Each returns an error only for a
+// job(0), ..., job(parts - 1), up to `threads` of them at once; the first error among them.
+Status side_by_side(int parts, int threads, const std::function<Status(int)>& job);
+
+// A round's fit (the DAgger and planner stages; in dagger_stage.cpp): `student` fitted to
+// `labels`, noted as "rdip make-policy: WHAT, N labels, held-out error E", saved as `file` and
+// added as the candidate (stage, r). False when a stop came during the fit (`student` as it was).
+Result<bool> fit_round(Context& c, const std::string& stage, int r, const std::string& file, const std::string& what,
+                       const trainer::Demos& labels, const tqc::DistillOptions& f, policy::Policy& student);
+
+// The stages (tqc_stage.cpp, dagger_stage.cpp, planner_stage.cpp, es_stage.cpp). Each returns an error only for a
 // failure; a stop or the deadline ends it with its state saved.
 Status run_tqc(Context& c);
 Status run_dagger(Context& c);
+Status run_planner(Context& c);
 Status run_es(Context& c);
 
 }  // namespace rdip::recipe

@@ -9,7 +9,7 @@ namespace rdip::recipe {
 
 namespace {
 
-constexpr std::array<const char*, 5> kStageNames = {"tqc", "dagger", "es", "report", "done"};
+constexpr std::array<const char*, 6> kStageNames = {"tqc", "dagger", "planner", "es", "report", "done"};
 
 std::string number(double v) { return format_number(v, 17); }
 
@@ -43,6 +43,7 @@ std::string RecipeState::text() const {
       << "elapsed_s " << number(elapsed_s) << "\n"
       << "teacher " << teacher << "\n"
       << "dagger_rounds " << dagger_rounds << "\n"
+      << "planner_rounds " << planner_rounds << "\n"
       << "es_part " << es_part << "\n"
       << "budget_spent " << (budget_spent ? 1 : 0) << "\n";
   for (int k = 0; k < kStages; ++k) out << "seconds_" << kStageNames[static_cast<std::size_t>(k)] << " " << number(stage_s[static_cast<std::size_t>(k)]) << "\n";
@@ -77,11 +78,12 @@ Result<RecipeState> RecipeState::parse(const std::string& text, const std::strin
           known = has_seconds = true;
         }
       if (!known) return Error{where + ": unknown key"};
-    } else if (key == "elapsed_s" || key == "dagger_rounds" || key == "es_part" || key == "budget_spent") {
+    } else if (key == "elapsed_s" || key == "dagger_rounds" || key == "planner_rounds" || key == "es_part" || key == "budget_spent") {
       auto v = number_field(value, where);
       if (!v) return Error{v.message()};
       if (key == "elapsed_s") s.elapsed_s = *v;
       if (key == "dagger_rounds") s.dagger_rounds = static_cast<int>(*v);
+      if (key == "planner_rounds") s.planner_rounds = static_cast<int>(*v);
       if (key == "es_part") s.es_part = static_cast<int>(*v);
       if (key == "budget_spent") s.budget_spent = *v != 0;
     } else {

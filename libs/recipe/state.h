@@ -15,19 +15,22 @@
 
 namespace rdip::recipe {
 
-enum class Stage { kTqc = 0, kDagger = 1, kEs = 2, kReport = 3, kDone = 4 };
-const char* stage_name(Stage s);  // "tqc", "dagger", "es", "report", "done"
-constexpr int kStages = 4;        // the stages a run goes through (done is none)
+enum class Stage { kTqc = 0, kDagger = 1, kPlanner = 2, kEs = 3, kReport = 4, kDone = 5 };
+const char* stage_name(Stage s);  // "tqc", "dagger", "planner", "es", "report", "done"
+constexpr int kStages = 5;        // the stages a run goes through (done is none)
 
 struct RecipeState {
   Stage stage = Stage::kTqc;
   double elapsed_s = 0;          // the run's wall time so far, over every session of it
   std::string teacher;           // the DAgger stage's teacher (a file in the run directory)
   int dagger_rounds = 0;         // DAgger rounds done
+  int planner_rounds = 0;        // planner rounds done
   int es_part = 0;               // ES parts done (0, 1: nominal done, 2: with spread done)
   bool budget_spent = false;     // the whole budget was spent
-  // Each stage's wall time so far, over every session (tqc, dagger, es, report): its share of the
-  // run's time. A state written before they were kept gives its elapsed time to its stage.
+  // Each stage's wall time so far, over every session (tqc, dagger, planner, es, report): its
+  // share of the run's time. A state written before they were kept gives its elapsed time to its
+  // stage; one written before the planner stage existed has it at 0 (and, when past the DAgger
+  // stage, no planner rounds to run).
   std::array<double, kStages> stage_s{};
 
   std::string text() const;  // "key value" lines

@@ -100,6 +100,12 @@ std::string Demos::mismatch(const env::EnvOptions& e, int env_obs_size) const {
   return m;
 }
 
+void append_demos(Demos& to, const Demos& from) {
+  auto add = [](std::vector<float>& a, const std::vector<float>& b) { a.insert(a.end(), b.begin(), b.end()); };
+  add(to.obs, from.obs), add(to.act, from.act), add(to.reward, from.reward), add(to.next_obs, from.next_obs);
+  add(to.terminal, from.terminal), add(to.label, from.label);
+}
+
 Status save_demos(const std::string& path, const Demos& d) {
   BinaryWriter w;
   for (char c : kMagic) w.put(c);

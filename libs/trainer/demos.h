@@ -58,6 +58,9 @@ struct Demos {
 // model parameters, one "name=value" per line (the parameters as model::to_yaml writes them).
 std::string environment_key(const env::EnvOptions& e);
 
+// `from`'s transitions after `to`'s (the caller keeps them of one environment and encoding).
+void append_demos(Demos& to, const Demos& from);
+
 // Atomically (a reader never sees half a file). Errors: the file cannot be written.
 Status save_demos(const std::string& path, const Demos& d);
 // Errors: unreadable, wrong magic or version, truncated, inconsistent sizes, non-finite values;

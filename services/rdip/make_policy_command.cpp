@@ -153,8 +153,8 @@ void add_make_policy_command(CLI::App& app, int& exit_code) {
   auto a = std::make_shared<MakePolicyArgs>();
   CLI::App* c = app.add_subcommand("make-policy", "Make a deployable policy for a rig's parameters, from scratch");
   c->footer(
-      "Stages: tqc (TQC with the LQR catch in the loop), dagger (the catch distilled into the policy), es (evolution "
-      "strategies on its return), report. Every candidate is scored on the parameters given; the best is OUT/policy.rdpol "
+      "Stages: tqc (TQC with the LQR catch in the loop), dagger (the catch distilled into the policy), planner (the MPPI "
+      "planner's labels on the deployed student's states), es (evolution strategies on its return), report. Every candidate is scored on the parameters given; the best is OUT/policy.rdpol "
       "(and policy.onnx), evaluated as rdip evaluate does in OUT/report/alone and OUT/report/deployed. Exit 0 when it meets "
       "the bar, 4 when not, 2 for bad input, 3 when a stage failed; Ctrl-C stops at a safe point (--resume continues "
       "exactly). docs/training.md, 'make-policy'.");
@@ -186,6 +186,9 @@ void add_make_policy_command(CLI::App& app, int& exit_code) {
   c->add_option("--envs", o.tqc.envs, "TQC stage: environments stepped together (with --workers, shared among the workers)")->check(in_range(1, 4096))->capture_default_str();
   c->add_option("--dagger-rounds", o.dagger.rounds, "DAgger stage: rounds")->check(in_range(0, 1000))->capture_default_str();
   c->add_option("--dagger-labels", o.dagger.labels, "DAgger stage: labels per round")->check(in_range(2, 1e8))->capture_default_str();
+  c->add_option("--planner-rounds", o.planner.rounds, "Planner stage: rounds of MPPI labels (0: none)")
+      ->check(in_range(0, 1000))->capture_default_str();
+  c->add_option("--planner-labels", o.planner.labels, "Planner stage: labels per round")->check(in_range(2, 1e8))->capture_default_str();
   c->add_option("--es-iterations", o.es.iterations, "ES stage: iterations on the parameters given")
       ->check(in_range(0, 1e6))->capture_default_str();
   c->add_option("--es-spread-iterations", o.es.spread_iterations, "ES stage: iterations with parameter spread after them")
