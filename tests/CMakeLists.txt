@@ -166,6 +166,19 @@ target_compile_definitions(rt_security_test PRIVATE
   RDIP_INTRUDER="$<TARGET_FILE:rt_intruder>" RDIP_BIN="$<TARGET_FILE:rdip>")
 add_dependencies(rt_security_test virtual_rig hardware_bridge controller scenario_runner rt_intruder rdip)
 
+# DDS-Security on the training plane (issue 24 item 2, docs/security.md): `rdip train --workers
+# --security`, the services and `rdip monitor` joined as identities of folders the test makes
+# (`rdip security init`), against plane_intruder (unauthenticated, forged, or a role without the
+# permission). Domains 170..174.
+add_executable(plane_intruder plane_intruder.cpp)
+target_link_libraries(plane_intruder PRIVATE rdip::bus rdip::bus_plane rdip::idl_train_fastdds CLI11::CLI11)
+rdip_add_test(plane_security_test SOURCES plane_security_test.cpp
+  LIBS rdip::test_util rdip_rt_test_util TIMEOUT 300 LABELS dds RESOURCE_LOCK busy_processes)
+target_compile_definitions(plane_security_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
+  RDIP_BUFFER="$<TARGET_FILE:replay_buffer>" RDIP_LEARNER="$<TARGET_FILE:learner>"
+  RDIP_WORKER="$<TARGET_FILE:sim_worker>" RDIP_PLANE_INTRUDER="$<TARGET_FILE:plane_intruder>")
+add_dependencies(plane_security_test rdip replay_buffer learner sim_worker plane_intruder)
+
 # Identification that knows when it cannot fit (issue 26): a plant with its lengths off Table 2.
 rdip_add_test(sysid_misfit_test SOURCES sysid_misfit_test.cpp
               LIBS rdip::sysid rdip_virtual_rig_sim rdip::test_util TIMEOUT 300)

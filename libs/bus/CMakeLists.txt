@@ -3,7 +3,7 @@
 add_library(rdip_bus bus.cpp)
 add_library(rdip::bus ALIAS rdip_bus)
 target_include_directories(rdip_bus PUBLIC ${PROJECT_SOURCE_DIR}/libs)
-target_link_libraries(rdip_bus PUBLIC rdip::core PRIVATE fastrtps fastcdr)
+target_link_libraries(rdip_bus PUBLIC rdip::core PRIVATE rdip::security fastrtps fastcdr)
 target_compile_definitions(rdip_bus PRIVATE
   RDIP_DEFAULT_QOS_FILE="${PROJECT_SOURCE_DIR}/deploy/qos/rdip_fastdds_profiles.xml")
 

@@ -8,6 +8,8 @@
 #include <mutex>
 #include <time.h>
 
+#include <ctime>
+
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
@@ -20,6 +22,9 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastrtps/config.h>
+
+#include "security/files.h"
 
 namespace rdip::bus {
 
@@ -46,7 +51,15 @@ std::vector<std::string> BusOptions::validate() const {
   if (!std::filesystem::is_regular_file(file)) p.push_back("QoS profile file '" + file + "' does not exist");
   if (!discovery_server.empty() && !is_ipv4_port(discovery_server))
     p.push_back("discovery_server must be IPV4:PORT (port 1..65535), got '" + discovery_server + "'");
+  if (!security_dir.empty() && identity.empty()) p.push_back("identity must be given with security_dir");
+  if (!security_dir.empty() && !std::filesystem::is_directory(security_dir))
+    p.push_back("security folder '" + security_dir + "' does not exist");
   return p;
+}
+
+Status BusOptions::check_security() const {
+  if (security_dir.empty()) return Status::Ok();
+  return security::SecurityFiles::in_folder(security_dir, identity).check(std::time(nullptr));
 }
 
 std::string default_profiles_file() {
@@ -61,6 +74,7 @@ std::int64_t monotonic_ns() {
 }
 
 struct ParticipantState {
+  std::string identity;  // the DDS-Security role; empty: no security
   dds::DomainParticipant* participant = nullptr;
   dds::Publisher* publisher = nullptr;
   dds::Subscriber* subscriber = nullptr;
@@ -71,6 +85,12 @@ struct ParticipantState {
     if (!participant) return;
     participant->delete_contained_entities();
     dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+  }
+
+  // Why an endpoint could not be made.
+  std::string refused() const {
+    return identity.empty() ? " (unknown profile?)"
+                            : " (unknown profile, or not allowed by the permissions of identity " + identity + ")";
   }
 
   Result<dds::Topic*> topic(std::unique_ptr<dds::TopicDataType> type, const std::string& name) {
@@ -174,6 +194,23 @@ void WaitSet::wake() { impl_->guard.set_trigger_value(true); }
 
 namespace {
 
+// The participant properties of Fast DDS 2.9's builtin security plugins (its "Security"
+// documentation; DDS-Security 1.1 §9.3-9.5): each file as a "file:" URI.
+void add_security(dds::DomainParticipantQos& qos, const security::SecurityFiles& f) {
+  auto& props = qos.properties().properties();
+  // Fast DDS reads only "file://PATH" (PKIDH.cpp: "Unsupported URI format file:/..." otherwise).
+  const auto uri = [](const std::string& path) { return "file://" + std::filesystem::absolute(path).string(); };
+  props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(f.identity_ca));
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(f.certificate));
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", uri(f.private_key));
+  props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(f.permissions_ca));
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(f.governance));
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", uri(f.permissions));
+  props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 Status load_profiles(const std::string& file) {
   static std::mutex m;
   static std::map<std::string, bool> loaded;
@@ -192,8 +229,21 @@ Participant::~Participant() = default;
 Participant::Participant(Participant&&) noexcept = default;
 Participant& Participant::operator=(Participant&&) noexcept = default;
 
+bool Participant::security_available() {
+#if HAVE_SECURITY
+  return true;
+#else
+  return false;
+#endif
+}
+
 Result<Participant> Participant::create(const BusOptions& o) {
   if (auto p = o.validate(); !p.empty()) return Error{"bus: " + join_problems(p)};
+  if (!o.security_dir.empty() && !security_available())
+    return Error{"bus: this build of Fast DDS has no DDS-Security (HAVE_SECURITY is 0)"};
+  // Fast DDS says only "cannot create participant" for any bad file; this names the file.
+  if (Status st = o.check_security(); !st) return Error{st.message()};
+  const auto files = security::SecurityFiles::in_folder(o.security_dir, o.identity);
   const std::string file = o.profiles_file.empty() ? default_profiles_file() : o.profiles_file;
   if (auto s = load_profiles(file); !s) return Error{"bus: " + s.message()};
   // Fast DDS turns a SIMPLE-discovery participant into a discovery-server client when this is
@@ -204,9 +254,14 @@ Result<Participant> Participant::create(const BusOptions& o) {
   if (factory->get_participant_qos_from_profile(o.participant_profile, qos) != ReturnCode_t::RETCODE_OK)
     return Error{"bus: no participant profile '" + o.participant_profile + "' in '" + file + "'"};
   qos.name(o.name);
+  if (!o.security_dir.empty()) add_security(qos, files);
   auto state = std::make_shared<ParticipantState>();
+  state->identity = o.security_dir.empty() ? "" : o.identity;
   state->participant = factory->create_participant(static_cast<dds::DomainId_t>(o.domain_id), qos);
-  if (!state->participant) return Error{"bus: cannot create a participant with profile '" + o.participant_profile + "'"};
+  if (!state->participant)
+    return Error{"bus: cannot create a " + std::string(o.security_dir.empty() ? "" : "secure ") +
+                 "participant with profile '" + o.participant_profile + "'" +
+                 (o.security_dir.empty() ? "" : " as " + o.identity + " (Fast DDS's log above says why)")};
   state->publisher = state->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   state->subscriber = state->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (!state->publisher || !state->subscriber) return Error{"bus: cannot create publisher or subscriber"};
@@ -219,7 +274,7 @@ Result<RawWriter> Participant::raw_writer(std::unique_ptr<dds::TopicDataType> ty
   auto t = state_->topic(std::move(type), topic);
   if (!t) return Error{"bus: " + t.message()};
   dds::DataWriter* w = state_->publisher->create_datawriter_with_profile(*t, profile);
-  if (!w) return Error{"bus: cannot create a writer on '" + topic + "' with profile '" + profile + "' (unknown profile?)"};
+  if (!w) return Error{"bus: cannot create a writer on '" + topic + "' with profile '" + profile + "'" + state_->refused()};
   auto impl = std::make_unique<RawWriter::Impl>();
   impl->state = state_;
   impl->writer = w;
@@ -232,7 +287,7 @@ Result<RawReader> Participant::raw_reader(std::unique_ptr<dds::TopicDataType> ty
   auto t = state_->topic(std::move(type), topic);
   if (!t) return Error{"bus: " + t.message()};
   dds::DataReader* r = state_->subscriber->create_datareader_with_profile(*t, profile);
-  if (!r) return Error{"bus: cannot create a reader on '" + topic + "' with profile '" + profile + "' (unknown profile?)"};
+  if (!r) return Error{"bus: cannot create a reader on '" + topic + "' with profile '" + profile + "'" + state_->refused()};
   auto impl = std::make_unique<RawReader::Impl>();
   impl->state = state_;
   impl->reader = r;

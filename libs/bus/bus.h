@@ -38,8 +38,16 @@ struct BusOptions {
   // "IP:PORT[;IP:PORT]" of Fast DDS discovery servers: the participant joins as their client
   // (ROS_DISCOVERY_SERVER semantics). Empty: the profile's discovery (multicast on one host).
   std::string discovery_server;
+  // DDS-Security (Fast DDS's builtin.PKI-DH, builtin.Access-Permissions, builtin.AES-GCM-GMAC;
+  // docs/security.md): the folder `rdip security init` made and the role whose files in it the
+  // participant joins as. Empty folder: no security (such a participant meets only its like).
+  std::string security_dir;
+  std::string identity;
 
   std::vector<std::string> validate() const;
+  // The security files checked now (Participant::create does it too), for a service to refuse
+  // to start before it writes anything: "security file DIR/ROLE/cert.pem: ...". Ok without security.
+  Status check_security() const;
 };
 
 // One IPv4 address and a port in 1..65535, "10.0.0.5:11811" (BusOptions::discovery_server).
@@ -133,8 +141,12 @@ class WaitSet {
 
 class Participant {
  public:
-  // Errors: invalid options, an unreadable profile file, an unknown participant profile.
+  // Errors: invalid options, an unreadable profile file, an unknown participant profile; with
+  // security, a bad security file ("security file DIR/worker/cert.pem: expired on ...", the
+  // files checked before Fast DDS reads them) or a participant Fast DDS refused.
   static Result<Participant> create(const BusOptions& options);
+  // Whether this build of Fast DDS has DDS-Security (HAVE_SECURITY).
+  static bool security_available();
   ~Participant();
   Participant(Participant&&) noexcept;
   Participant& operator=(Participant&&) noexcept;

@@ -1,5 +1,6 @@
 #include "security/documents.h"
 
+#include <algorithm>
 #include <ctime>
 #include <regex>
 
@@ -17,8 +18,41 @@ const std::vector<RoleGrant>& role_kinds() {
       {"recorder", {"command", "lifecycle", "estop_release", "target"}, {"command", "lifecycle"}},
       {"observer", {}, {"command", "target", "lifecycle", "disturbance", "estop_release"}},
       {"rig", {}, {"disturbance"}},
+      // The training plane (libs/bus/plane.h): workers send transitions and act with the policy
+      // versions; the buffer stores transitions and serves samples; the learner asks for samples
+      // and publishes policies and metrics; a monitor only reads the metrics and heartbeats (no
+      // transitions, samples or weights). insert_flow and insert_ack are the buffer's to workers.
+      {"worker", {"transitions", "worker_stats", "health"}, {"policy", "insert_flow", "insert_ack"}, Plane::kTraining},
+      {"buffer",
+       {"sample_batch", "insert_flow", "insert_ack", "buffer_stats", "health"},
+       {"transitions", "sample_request", "priority_update"},
+       Plane::kTraining},
+      {"learner",
+       {"sample_request", "priority_update", "policy", "learner_metrics", "health"},
+       {"sample_batch"},
+       Plane::kTraining},
+      {"monitor", {}, {"learner_metrics", "buffer_stats", "worker_stats", "health"}, Plane::kTraining},
   };
   return kinds;
+}
+
+std::vector<std::string> expand_roles(const std::vector<std::string>& roles) {
+  std::vector<std::string> out;
+  const auto add_plane = [&](bool realtime, bool training) {
+    for (const RoleGrant& g : role_kinds())
+      if ((g.plane == Plane::kRealtime && realtime) || (g.plane == Plane::kTraining && training)) out.push_back(g.kind);
+  };
+  if (roles.empty()) add_plane(true, true);
+  for (const auto& r : roles) {
+    if (r == "all" || r == "realtime" || r == "training")
+      add_plane(r != "training", r != "realtime");
+    else
+      out.push_back(r);
+  }
+  std::vector<std::string> unique;
+  for (const auto& r : out)
+    if (std::find(unique.begin(), unique.end(), r) == unique.end()) unique.push_back(r);
+  return unique;
 }
 
 Result<RoleGrant> grant_for(const std::string& role) {
@@ -30,6 +64,7 @@ Result<RoleGrant> grant_for(const std::string& role) {
   for (const RoleGrant& g : role_kinds()) {
     if (g.kind == kind) {
       RoleGrant r = g;
+      if (g.plane == Plane::kTraining) return r;  // the E-stop and State are the real-time plane's
       for (const char* all : {"state", "bridge_stats", "estop"}) r.subscribe.push_back(all);
       r.publish.push_back("estop");
       return r;

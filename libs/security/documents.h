@@ -14,16 +14,25 @@
 
 namespace rdip::security {
 
-// What a role may do on the real-time plane (libs/cyclone/rt_topics.h's topic names).
+// The real-time plane (Cyclone DDS, libs/cyclone/rt_topics.h) or the training plane (Fast DDS,
+// libs/bus/plane.h). One CA, governance and folder serve both; a role belongs to one.
+enum class Plane { kRealtime, kTraining };
+
+// What a role may do on its plane.
 struct RoleGrant {
-  std::string kind;  // bridge, controller, runner, recorder, observer, rig
-  std::vector<std::string> publish, subscribe;  // topic suffixes: "state", "command", ...
+  std::string kind;  // real-time: bridge, controller, runner, recorder, observer, rig;
+                     // training: worker, buffer, learner, monitor
+  std::vector<std::string> publish, subscribe;  // topic suffixes: "state", "command", "transitions", ...
+  Plane plane = Plane::kRealtime;
 };
 
 // The kinds of role and what each may do; a role is named KIND or KIND-SUFFIX (controller-b).
 const std::vector<RoleGrant>& role_kinds();
 // The grant of a role name, or an error naming the kinds there are.
 Result<RoleGrant> grant_for(const std::string& role);
+// Role names with the groups expanded: "realtime" (the six real-time kinds), "training" (the
+// four training kinds), "all" (both); an empty list is "all". Other names pass unchanged.
+std::vector<std::string> expand_roles(const std::vector<std::string>& roles);
 
 struct DomainRange {
   int min = 0, max = 230;  // Cyclone 0.10 parses domain ids 0..230 in these documents

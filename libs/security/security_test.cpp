@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <ctime>
 #include <filesystem>
+#include <map>
+
+#include "bus/plane.h"
 
 #include "core/binary_io.h"
 #include "security/files.h"
@@ -135,13 +138,15 @@ TEST(Roles, KindsAndSuffixesAreKnownOthersNamed) {
   auto g = grant_for("controller-b");
   ASSERT_TRUE(g);
   EXPECT_EQ(g->kind, "controller");
-  EXPECT_NE(grant_for("pilot").message().find("no known kind (bridge, controller, runner, recorder, observer, rig)"),
+  EXPECT_NE(grant_for("pilot").message().find(
+                "no known kind (bridge, controller, runner, recorder, observer, rig, worker, buffer, learner, monitor)"),
             std::string::npos);
   EXPECT_FALSE(grant_for("Bridge"));
   EXPECT_FALSE(grant_for("bridge/x"));
   // Only a controller (and the recorder's excitation) writes Command; any role presses the E-stop;
   // only the operators release it.
   for (const auto& k : role_kinds()) {
+    if (k.plane != Plane::kRealtime) continue;
     auto r = grant_for(k.kind);
     ASSERT_TRUE(r);
     const auto has = [](const std::vector<std::string>& v, const char* t) { return std::find(v.begin(), v.end(), t) != v.end(); };
@@ -151,6 +156,57 @@ TEST(Roles, KindsAndSuffixesAreKnownOthersNamed) {
     EXPECT_TRUE(has(r->publish, "estop")) << k.kind;
     EXPECT_TRUE(has(r->subscribe, "state")) << k.kind;
   }
+}
+
+// The training plane (libs/bus/plane.h): workers publish transitions and read policies; the
+// buffer reads transitions and serves samples; the learner reads samples and publishes policies
+// and metrics; the monitor reads metrics only. Each topic has one kind of publisher, and no
+// training role touches the real-time plane (no E-stop, no State).
+TEST(Roles, TrainingPlaneGrants) {
+  const auto has = [](const std::vector<std::string>& v, const std::string& t) { return std::find(v.begin(), v.end(), t) != v.end(); };
+  std::map<std::string, std::vector<std::string>> publishers, subscribers;
+  for (const auto& k : role_kinds()) {
+    if (k.plane != Plane::kTraining) continue;
+    auto r = grant_for(k.kind + "-1");
+    ASSERT_TRUE(r) << r.message();
+    EXPECT_FALSE(has(r->publish, "estop") || has(r->subscribe, "state") || has(r->subscribe, "estop")) << k.kind;
+    for (const auto& t : r->publish) publishers[t].push_back(k.kind);
+    for (const auto& t : r->subscribe) subscribers[t].push_back(k.kind);
+  }
+  using V = std::vector<std::string>;
+  EXPECT_EQ(publishers["transitions"], V{"worker"});
+  EXPECT_EQ(subscribers["transitions"], V{"buffer"});
+  EXPECT_EQ(publishers["policy"], V{"learner"});
+  EXPECT_EQ(subscribers["policy"], V{"worker"});
+  EXPECT_EQ(publishers["sample_batch"], V{"buffer"});
+  EXPECT_EQ(subscribers["sample_batch"], V{"learner"});
+  EXPECT_EQ(publishers["learner_metrics"], V{"learner"});
+  EXPECT_EQ(subscribers["learner_metrics"], V{"monitor"});
+  EXPECT_EQ(publishers["health"], (V{"worker", "buffer", "learner"}));
+  for (const auto& [topic, who] : subscribers) EXPECT_EQ(who.size(), 1u) << topic;  // one reader kind each
+  EXPECT_EQ(publishers.count("worker_stats") + publishers.count("buffer_stats"), 2u);
+  // Every topic of the plane (libs/bus/plane.h) is published by some kind and read by some kind.
+  for (const char* name : {bus::plane::kTransitions, bus::plane::kInsertFlow, bus::plane::kInsertAck, bus::plane::kSampleRequest,
+                           bus::plane::kSampleBatch, bus::plane::kPriorityUpdate, bus::plane::kPolicy,
+                           bus::plane::kLearnerMetrics, bus::plane::kBufferStats, bus::plane::kWorkerStats, bus::plane::kHealth}) {
+    const std::string n = name, suffix = n.substr(n.rfind('/') + 1);
+    EXPECT_EQ(publishers[suffix].empty() || subscribers[suffix].empty(), false) << n;
+  }
+  // The permissions document names them under "*/" as the real-time plane's.
+  auto w = grant_for("worker");
+  ASSERT_TRUE(w);
+  const std::string xml = permissions_xml("CN=worker,O=rdip", *w, {}, {0, 1});
+  EXPECT_NE(xml.find("<publish><topics>\n          <topic>*/transitions</topic>"), std::string::npos) << xml;
+  EXPECT_EQ(xml.find("estop"), std::string::npos) << xml;
+}
+
+TEST(Roles, GroupsExpand) {
+  using V = std::vector<std::string>;
+  EXPECT_EQ(expand_roles({"training"}), (V{"worker", "buffer", "learner", "monitor"}));
+  EXPECT_EQ(expand_roles({"realtime"}), (V{"bridge", "controller", "runner", "recorder", "observer", "rig"}));
+  EXPECT_EQ(expand_roles({}).size(), 10u);
+  EXPECT_EQ(expand_roles({"all", "worker-2", "learner"}).size(), 11u);  // duplicates once
+  EXPECT_EQ(expand_roles({"controller-b", "pilot"}), (V{"controller-b", "pilot"}));  // unknown ones refused later
 }
 
 }  // namespace

@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   float lr = c.tqc.actor_lr;
   CLI::App app{"rdip learner: TQC fed by the replay buffer, publishing policy versions", "learner"};
   app.set_config("--config", "", "TOML/INI file with any of these options");
-  bus::add_bus_options(app, c.bus);
+  bus::add_bus_options(app, c.bus, "learner");
   app.add_option("--name", c.name, "Name of this learner (its key in credits and metrics)")->capture_default_str()->check(text_length(1, 63));
   app.add_option("--run-dir", c.run_dir, "Run directory: agent.ckpt, learner.state, learner.args, policy.rdpol")->required()->check(text_length(1, 4096));
   app.add_flag("--resume", c.resume, "Continue from the run directory's checkpoint");
@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
   }
   // What shapes the run (learner.args): every option but those that may change on a resume.
   c.run_options = run_options_of(app, {"--run-dir", "--resume", "--name", "--domain", "--qos-file", "--participant-profile",
-                                       "--discovery-server", "--publish-every", "--prefetch", "--checkpoint-every",
+                                       "--discovery-server", "--security", "--identity", "--publish-every", "--prefetch", "--checkpoint-every",
                                        "--metrics-every", "--total-steps", "--max-updates", "--candidate-every"});
   for (RunOption& o : c.run_options)  // float options in a float's one spelling
     if (o.name == "--lr" || o.name == "--gamma" || o.name == "--tau" || o.name == "--rate-scale")
@@ -66,6 +66,10 @@ int main(int argc, char** argv) {
   c.tqc.actor_lr = c.tqc.critic_lr = c.tqc.alpha_lr = lr;
   if (auto p = c.validate(); !p.empty()) {
     std::fprintf(stderr, "learner: config: %s\n", join_problems(p).c_str());
+    return 2;
+  }
+  if (rdip::Status st = c.bus.check_security(); !st) {  // before anything is written or joined
+    std::fprintf(stderr, "learner: %s\n", st.message().c_str());
     return 2;
   }
   Signals::install();

@@ -143,7 +143,7 @@ void add_monitor_command(CLI::App& app, int& exit_code) {
   CLI::App* c = app.add_subcommand("monitor", "Show the training plane's metrics (learner, buffer, workers), or a make-policy run's progress (--run)");
   c->footer("Output: one line per publisher, 'KIND NAME field=value ...'. Exit status: 0; 2 bad input; "
             "1 the CSV could not be written; 3 --once heard nothing.");
-  bus::add_bus_options(*c, a->bus);
+  bus::add_bus_options(*c, a->bus, "monitor");
   CLI::Option* once = c->add_flag("--once", a->once, "Print one snapshot and exit");
   c->add_option("--wait", a->wait_s, "With --once: seconds to wait for the learner, buffer and a worker")->check(above(0))
       ->capture_default_str()

@@ -57,6 +57,9 @@ constexpr double kCrashLoopWindowS = 120;
 // (which also paces the buffer's snapshots, far costlier): a dead learner is restarted from its
 // checkpoint and loses at most this many seconds of updates.
 constexpr double kLearnerCheckpointMaxS = 60;
+// The DDS-Security roles the plane joins as (libs/security/documents.cpp): the services', then
+// the launcher's own reader of the metrics.
+constexpr const char* kPlaneRoles[] = {"buffer", "learner", "worker", "monitor"};
 
 // The last `n` lines of a log, each indented (for a message that ends a run).
 std::string last_lines(const std::string& path, int n) {
@@ -260,6 +263,12 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
                        (has_ckpt ? "resume it (--resume) or choose another"
                                  : "one that never checkpointed (no agent.ckpt): remove its files or choose another"));
   if (l.resume && !has_ckpt) problems.push_back("nothing to resume in '" + l.run_dir + "' (no agent.ckpt)");
+  if (!l.security_dir.empty())  // every role's files, before any of them starts
+    for (const char* role : kPlaneRoles) {
+      bus::BusOptions b;
+      b.security_dir = l.security_dir, b.identity = role;
+      if (Status st = b.check_security(); !st) problems.push_back(st.message());
+    }
   if (!problems.empty()) {
     report_error(who, join_problems(problems));
     return kBadInput;
@@ -269,6 +278,7 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
   mo.domain_id = l.domain;
   mo.name = "rdip_train";
   mo.discovery_server = l.discovery_server;
+  mo.security_dir = l.security_dir, mo.identity = "monitor";
   auto monitor = PlaneMonitor::create(mo);
   if (!monitor) {
     report_error(who, monitor.message());
@@ -284,7 +294,8 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
 
   std::vector<std::string> bus = {"--domain", std::to_string(l.domain)};
   if (!l.discovery_server.empty()) bus.insert(bus.end(), {"--discovery-server", l.discovery_server});
-  auto with_bus = [&](std::vector<std::string> a) {
+  auto with_bus = [&](std::vector<std::string> a, const char* identity) {
+    if (!l.security_dir.empty()) a.insert(a.begin() + 1, {"--security", l.security_dir, "--identity", identity});
     a.insert(a.begin() + 1, bus.begin(), bus.end());
     return a;
   };
@@ -301,7 +312,8 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
                                   "--min-size", std::to_string(min_size), "--samples-per-insert", num(spi),
                                   "--tolerance", num(tolerance), "--seed", std::to_string(l.seed),
                                   "--snapshot", (fs::path(l.run_dir) / "buffer.snapshot").string(),
-                                  "--snapshot-every", num(l.checkpoint_every)})});
+                                  "--snapshot-every", num(l.checkpoint_every)},
+                                 "buffer")});
   if (l.prioritized) {
     std::vector<std::string>& b = p.children.back().argv;
     b.insert(b.end(), {"--prioritized", "--per-alpha", num(l.per_alpha), "--per-beta",
@@ -319,7 +331,7 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
                                       std::to_string(l.steps)};
   if (l.resume) learner.push_back("--resume");
   if (l.candidate_every > 0) learner.insert(learner.end(), {"--candidate-every", std::to_string(l.candidate_every)});
-  p.children.push_back({Role::kLearner, "learner", with_bus(learner)});
+  p.children.push_back({Role::kLearner, "learner", with_bus(learner, "learner")});
   for (int k = 0; k < l.workers; ++k) {
     std::vector<std::string> w = {bins[2], "--index", std::to_string(k), "--envs", std::to_string(l.envs), "--seed",
                                   std::to_string(l.seed), "--actor-hidden", join(l.actor_hidden), "--ep-encoding",
@@ -344,7 +356,7 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
     if (!l.rates.empty()) w.insert(w.end(), {"--rates", l.rates});
     if (!l.params_path.empty()) w.insert(w.end(), {"--params", l.params_path});
     for (const auto& s : l.sets) w.insert(w.end(), {"--set", s});
-    p.children.push_back({Role::kWorker, "sim_worker/" + std::to_string(k), with_bus(w)});
+    p.children.push_back({Role::kWorker, "sim_worker/" + std::to_string(k), with_bus(w, "worker")});
   }
 
   g_stop.store(false);
@@ -360,7 +372,7 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
     }
   p.write_pids();
   say("training plane: buffer, learner and " + std::to_string(l.workers) + " workers on domain " + std::to_string(l.domain) +
-      "; logs in " + p.logs);
+      (l.security_dir.empty() ? "" : ", DDS-Security from " + l.security_dir) + "; logs in " + p.logs);
 
   std::ofstream csv(fs::path(l.run_dir) / "plane_progress.csv", std::ios::app);
   if (csv.tellp() == 0) csv << PlaneMonitor::csv_header() << "\n";

@@ -25,6 +25,9 @@ struct PlaneLaunch {
   std::string run_dir;
   int domain = 0;
   std::string discovery_server;
+  // DDS-Security (docs/security.md): the folder `rdip security init` made; the services join as
+  // its roles buffer, learner and worker, the launcher's own reader as monitor. Empty: none.
+  std::string security_dir;
   std::int64_t steps = 0;
   int envs = 16;
   std::uint64_t seed = 0;

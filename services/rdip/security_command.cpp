@@ -34,12 +34,16 @@ Result<security::DomainRange> parse_domains(const std::string& s) {
   return d;
 }
 
-void add_common(CLI::App* c, SecurityArgs& a, bool roles_required) {
+// `roles_default`: what an omitted --roles means; nullptr: --roles is required.
+void add_common(CLI::App* c, SecurityArgs& a, const char* roles_default) {
   c->add_option("dir", a.dir, "The security folder")->required();
-  auto* roles = c->add_option("--roles", a.roles, "Roles, comma-separated: KIND or KIND-SUFFIX, KIND one of bridge, "
-                                                  "controller, runner, recorder, observer, rig")
+  auto* roles = c->add_option("--roles", a.roles, std::string("Roles, comma-separated: KIND or KIND-SUFFIX, KIND one of ") +
+                                                      "bridge, controller, runner, recorder, observer, rig (the real-time "
+                                                      "plane), worker, buffer, learner, monitor (the training plane); or "
+                                                      "the groups realtime, training, all" +
+                                                      (roles_default ? std::string(" (default: ") + roles_default + ")" : ""))
                     ->delimiter(',');
-  if (roles_required) roles->required();
+  if (!roles_default) roles->required();
   c->add_option("--days", a.days, "Validity of the roles' certificates and permissions [days]")
       ->capture_default_str()
       ->check(in_range(1, 36500));
@@ -49,9 +53,9 @@ void add_common(CLI::App* c, SecurityArgs& a, bool roles_required) {
 int run_init(const SecurityArgs& a) {
   auto d = parse_domains(a.domains);
   if (!d) return report_error(kWho, d.message()), kBadInput;
-  security::InitOptions o{a.roles, a.days, a.ca_days, *d};
+  security::InitOptions o{security::expand_roles(a.roles), a.days, a.ca_days, *d};
   if (Status st = security::init_folder(a.dir, o, std::time(nullptr)); !st) return report_error(kWho, st.message()), kBadInput;
-  std::printf("%s: CA, governance and %zu roles in %s (roles valid %d days, the CA %d days)\n", kWho, a.roles.size(),
+  std::printf("%s: CA, governance and %zu roles in %s (roles valid %d days, the CA %d days)\n", kWho, o.roles.size(),
               a.dir.c_str(), a.days, a.ca_days);
   return kOk;
 }
@@ -59,15 +63,16 @@ int run_init(const SecurityArgs& a) {
 int run_renew(const SecurityArgs& a) {
   auto d = parse_domains(a.domains);
   if (!d) return report_error(kWho, d.message()), kBadInput;
-  if (Status st = security::renew_roles(a.dir, a.roles, a.days, *d, std::time(nullptr)); !st)
+  const std::vector<std::string> roles = security::expand_roles(a.roles);
+  if (Status st = security::renew_roles(a.dir, roles, a.days, *d, std::time(nullptr)); !st)
     return report_error(kWho, st.message()), kBadInput;
-  std::printf("%s: renewed %zu roles in %s for %d days\n", kWho, a.roles.size(), a.dir.c_str(), a.days);
+  std::printf("%s: renewed %zu roles in %s for %d days\n", kWho, roles.size(), a.dir.c_str(), a.days);
   return kOk;
 }
 
 // Every role folder (or the --roles given): its files checked now, and when its certificate ends.
 int run_check(const SecurityArgs& a) {
-  std::vector<std::string> roles = a.roles;
+  std::vector<std::string> roles = a.roles.empty() ? a.roles : security::expand_roles(a.roles);
   if (roles.empty()) {
     std::error_code ec;
     for (const auto& e : std::filesystem::directory_iterator(a.dir, ec))
@@ -95,18 +100,18 @@ int run_check(const SecurityArgs& a) {
 }  // namespace
 
 void add_security_command(CLI::App& app, int& exit_code) {
-  CLI::App* s = app.add_subcommand("security", "DDS-Security files of the real-time plane (docs/security.md)");
+  CLI::App* s = app.add_subcommand("security", "DDS-Security files of both planes (docs/security.md)");
   s->require_subcommand(1);
   auto a = std::make_shared<SecurityArgs>();
   CLI::App* init = s->add_subcommand("init", "Make a CA, the governance and each role's certificate, key and permissions");
-  add_common(init, *a, true);
+  add_common(init, *a, "all");
   init->add_option("--ca-days", a->ca_days, "Validity of the CA [days]")->capture_default_str()->check(in_range(1, 36500));
   init->callback([a, &exit_code] { exit_code = run_init(*a); });
   CLI::App* renew = s->add_subcommand("renew", "Rotate roles: new keys, certificates and permissions from the same CA");
-  add_common(renew, *a, true);
+  add_common(renew, *a, nullptr);
   renew->callback([a, &exit_code] { exit_code = run_renew(*a); });
   CLI::App* check = s->add_subcommand("check", "Check the roles' files (all role folders unless --roles)");
-  add_common(check, *a, false);
+  add_common(check, *a, "every role folder in DIR");
   check->callback([a, &exit_code] { exit_code = run_check(*a); });
 }
 

@@ -89,6 +89,7 @@ struct TrainArgs {
   // The DDS training plane (--workers) only.
   int domain = 0;
   std::string discovery_server;
+  std::string security_dir;  // DDS-Security folder; the services join as its training roles
   int publish_every = 100;
 };
 
@@ -98,6 +99,7 @@ struct TrainOptions {
   CLI::Option* progress_every = nullptr;
   CLI::Option* domain = nullptr;
   CLI::Option* discovery_server = nullptr;
+  CLI::Option* security = nullptr;
   std::vector<CLI::Option*> run_shaping;  // options a resumed run takes from its saved command
   std::vector<CLI::Option*> per;          // --per-*: only with --prioritized
   std::vector<CLI::Option*> catching;     // --catch-*: only with --lqr-catch
@@ -215,7 +217,11 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   t.progress_every = c->add_option("--progress-every", a.progress_every, "Seconds between progress lines")->check(positive())->capture_default_str();
   t.domain = c->add_option("--domain", a.domain, "With --workers: DDS domain id of the plane")->check(in_range(0, 232))->capture_default_str();
   t.discovery_server = c->add_option("--discovery-server", a.discovery_server, "With --workers: IP:PORT of a Fast DDS discovery server")->check(bus::ipv4_port());
-  t.plane = {t.domain, t.discovery_server,
+  t.security = c->add_option("--security", a.security_dir,
+                             "With --workers: DDS-Security folder (rdip security init); the services join as its roles "
+                             "buffer, learner, worker and monitor (docs/security.md)")
+                   ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path");
+  t.plane = {t.domain, t.discovery_server, t.security,
              c->add_option("--publish-every", a.publish_every, "With --workers: learner updates per policy version")->check(finite_at_least(1))};
   shaping(t.plane.back());
   return t;
@@ -336,7 +342,7 @@ using TrainerSignals = StopOnSignal<trainer::LocalTrainer>;
 PlaneLaunch to_launch(const TrainArgs& a) {
   PlaneLaunch l;
   l.workers = a.workers, l.resume = a.resume, l.run_dir = a.run_dir, l.domain = a.domain;
-  l.discovery_server = a.discovery_server, l.steps = a.steps, l.envs = a.envs, l.seed = a.seed;
+  l.discovery_server = a.discovery_server, l.security_dir = a.security_dir, l.steps = a.steps, l.envs = a.envs, l.seed = a.seed;
   l.learning_starts = a.learning_starts, l.updates_per_step = a.updates_per_step, l.buffer = a.buffer;
   l.prioritized = a.prioritized, l.per_alpha = a.per_alpha, l.per_beta = a.per_beta;
   l.per_beta_updates = a.per_beta_updates, l.per_eps = a.per_eps;
@@ -439,13 +445,14 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     if (given.steps->count() > 0) args.steps = now.steps;
     if (given.checkpoint_every->count() > 0) args.checkpoint_every = now.checkpoint_every;
     if (given.progress_every->count() > 0) args.progress_every = now.progress_every;
-    for (const CLI::Option* o : {given.domain, given.discovery_server})
+    for (const CLI::Option* o : {given.domain, given.discovery_server, given.security})
       if (args.local && o->count() > 0) {
         report_error(kWho, o->get_name() + " takes effect only with --workers (the run in '" + now.run_dir + "' is local)");
         return kBadInput;
       }
     if (given.domain->count() > 0) args.domain = now.domain;
     if (given.discovery_server->count() > 0) args.discovery_server = now.discovery_server;
+    if (given.security->count() > 0) args.security_dir = now.security_dir;
   }
   if (args.workers > 0 && !args.local) {  // before the checks of those options against others
     const char* local_only = !args.init_from.empty()       ? "--init-from"

@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   BufferConfig c;
   CLI::App app{"rdip replay buffer: stores transitions from sim workers and serves minibatches to learners", "replay_buffer"};
   app.set_config("--config", "", "TOML/INI file with any of these options");
-  rdip::bus::add_bus_options(app, c.bus);
+  rdip::bus::add_bus_options(app, c.bus, "buffer");
   app.add_option("--name", c.name, "Name of this buffer (its key in statistics)")->capture_default_str()->check(rdip::text_length(1, 63));
   app.add_option("--obs-size", c.obs_size, "Observation size (10: scalar EP, 13: one-hot)")->capture_default_str()->check(rdip::in_range(1, 16));  // idl kMaxObsSize
   app.add_option("--act-size", c.act_size, "Action size")->capture_default_str()->check(rdip::in_range(1, 4));  // idl kMaxActSize
@@ -73,6 +73,10 @@ int main(int argc, char** argv) {
     }
   if (auto p = c.validate(); !p.empty()) {
     std::fprintf(stderr, "replay_buffer: config: %s\n", rdip::join_problems(p).c_str());
+    return 2;
+  }
+  if (rdip::Status st = c.bus.check_security(); !st) {  // before anything is written or joined
+    std::fprintf(stderr, "replay_buffer: %s\n", st.message().c_str());
     return 2;
   }
   Signals::install();

@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   CLI::App app{"rdip simulation worker: batched environments acting with the latest policy", "sim_worker"};
   app.set_config("--config", "", "TOML/INI file with any of these options");
-  bus::add_bus_options(app, c.bus);
+  bus::add_bus_options(app, c.bus, "worker");
   app.add_option("--index", c.index, "Worker index k (name sim_worker/k, seeds)")->capture_default_str()->check(rdip::in_range(0, 9999));
   app.add_option("--envs", c.num_envs, "Environments stepped together")->capture_default_str()->check(rdip::in_range(1, 4096));
   app.add_option("--seed", c.env.seed, "Run seed (instance i of worker k uses seed + k * envs + i)")
@@ -125,6 +125,10 @@ int main(int argc, char** argv) {
     std::printf("%s: deployed path: the rig's encoders (rate estimate: %s), latency %d ms\n", c.name().c_str(),
                 env::rate_estimate_name(c.env.encoders.rates), latency_ms);
     std::fflush(stdout);
+  }
+  if (rdip::Status st = c.bus.check_security(); !st) {  // before anything is written or joined
+    std::fprintf(stderr, "sim_worker: %s\n", st.message().c_str());
+    return 2;
   }
   Signals::install();
   auto service = sim_worker::SimWorker::create(c);
