@@ -30,7 +30,7 @@ using clock_type = std::chrono::steady_clock;
 
 idl::TransitionBatch batch(int n) {
   idl::TransitionBatch b;
-  b.worker("plane_intruder");
+  b.worker("plane_intruder_batch");  // a marker to look for on the wire (docs/security.md)
   b.obs_size(10);
   b.act_size(1);
   b.obs(std::vector<float>(n * 10, 0.5f));
