@@ -72,6 +72,7 @@ int main(int argc, char** argv) {
   app.add_option("--domain", o.domain_id)->required();
   app.add_option("--security", o.security_dir);
   app.add_option("--identity", o.identity);
+  app.add_option("--discovery-server", o.discovery_server);
   app.add_option("--seconds", seconds);
   app.add_flag("--until-read", g_until_read);
   std::uint32_t version = 77;

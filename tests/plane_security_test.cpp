@@ -208,6 +208,14 @@ TEST(PlaneSecurity, BadSecurityFilesAreNamedAndNothingStarts) {
   // The options themselves.
   expect_refused(run_command({RDIP_WORKER, "--domain", d, "--security", tmp() + "/none"}), tmp() + "/none");
   expect_refused(run_command({RDIP_BUFFER, "--domain", d, "--identity", "buffer"}), "--identity requires --security");
+  // Fast DDS 2.9's discovery server passes no secured participant (docs/security.md): refused.
+  for (const std::vector<std::string>& argv :
+       {std::vector<std::string>{RDIP_BUFFER, "--domain", d}, {RDIP_BIN, "train", "--workers", "1", "--run-dir", run, "--domain", d}}) {
+    auto a = argv;
+    a.insert(a.end(), {"--security", secured(), "--discovery-server", "127.0.0.1:11811"});
+    expect_refused(run_command(a), "DDS-Security and a discovery server do not go together");
+  }
+  EXPECT_FALSE(fs::exists(run + "/logs"));
   // The control: the plane's own folder is accepted by the same check.
   const auto ok = run_command({RDIP_BIN, "security", "check", secured()});
   EXPECT_EQ(ok.exit_code, 0) << ok.err;

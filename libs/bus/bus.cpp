@@ -52,6 +52,11 @@ std::vector<std::string> BusOptions::validate() const {
   if (!discovery_server.empty() && !is_ipv4_port(discovery_server))
     p.push_back("discovery_server must be IPV4:PORT (port 1..65535), got '" + discovery_server + "'");
   if (!security_dir.empty() && identity.empty()) p.push_back("identity must be given with security_dir");
+  // Measured (docs/security.md): secured clients of a Fast DDS 2.9 discovery server, insecure or
+  // itself secured, never match one another; secure discovery servers came with Fast DDS 2.10.
+  if (!security_dir.empty() && !discovery_server.empty())
+    p.push_back("DDS-Security and a discovery server do not go together with Fast DDS 2.9 (secured clients never match "
+                "through it): drop the discovery server and use the profile's own discovery (docs/security.md)");
   if (!security_dir.empty() && !std::filesystem::is_directory(security_dir))
     p.push_back("security folder '" + security_dir + "' does not exist");
   return p;
