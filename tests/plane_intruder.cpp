@@ -49,8 +49,8 @@ int run_for(Endpoint& e, double seconds, Step step, bool reader = false) {
   long n = 0;
   const auto end = clock_type::now() + std::chrono::duration<double>(seconds);
   while (clock_type::now() < end && !(reader && g_until_read && n > 0)) {
-    most = std::max(most, e.matched());
     n += step();
+    most = std::max(most, e.matched());  // after the step: a first sample may end the loop
   }
   std::printf("matched %d samples %ld\n", most, n);
   return 0;
