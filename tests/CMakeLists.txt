@@ -38,7 +38,7 @@ target_compile_definitions(rt_bridge_test PRIVATE
   RDIP_CONTROLLER="$<TARGET_FILE:controller>" RDIP_RUNNER="$<TARGET_FILE:scenario_runner>")
 add_dependencies(rt_bridge_test virtual_rig hardware_bridge controller scenario_runner)
 rdip_add_test(rt_cross_vendor_test SOURCES rt_cross_vendor_test.cpp
-  LIBS rdip_rt_test_util rdip::idl_rt_fastdds TIMEOUT 60)
+  LIBS rdip_rt_test_util rdip::idl_rt_fastdds rdip::bus TIMEOUT 60)
 target_compile_definitions(rt_cross_vendor_test PRIVATE
   RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>" RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>"
   RDIP_CONTROLLER="$<TARGET_FILE:controller>")

@@ -15,14 +15,13 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <filesystem>
 #include <memory>
 #include <thread>
 
 #include "fastdds/rt.h"
 #include "fastdds/rtPubSubTypes.h"
 #include "rt_process.h"
-#include "security/files.h"
+#include "bus/bus.h"
 
 namespace rdip::test {
 namespace {
@@ -32,22 +31,15 @@ namespace fdds = eprosima::fastdds::dds;
 
 class FastClient {
  public:
+  struct Identity {
+    std::string dir, role;
+  };
   // With `security`, the participant joins with Fast DDS's builtin plugins (as libs/bus does).
-  explicit FastClient(int domain, const security::SecurityFiles* security = nullptr) {
+  explicit FastClient(int domain, const Identity* security = nullptr) {
     fdds::DomainParticipantQos pq;
-    if (security) {
-      auto& props = pq.properties().properties();
-      const auto uri = [](const std::string& path) { return "file://" + std::filesystem::absolute(path).string(); };
-      props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
-      props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(security->identity_ca));
-      props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(security->certificate));
-      props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", uri(security->private_key));
-      props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
-      props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(security->permissions_ca));
-      props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(security->governance));
-      props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", uri(security->permissions));
-      props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
-    }
+    if (security)
+      for (auto& [name, value] : bus::security_properties(security->dir, security->role))
+        pq.properties().properties().emplace_back(name, value);
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList.push_back("127.0.0.1");
     pq.transport().user_transports.push_back(udp);
@@ -176,8 +168,8 @@ TEST(RtCrossVendor, SecuredFastDdsAndSecuredCycloneInteroperate) {
     return received;
   };
   {
-    const auto files = security::SecurityFiles::in_folder(rt_security_dir(), "observer");
-    FastClient fast(176, &files);
+    const FastClient::Identity observer{rt_security_dir(), "observer"};
+    FastClient fast(176, &observer);
     ASSERT_TRUE(fast.joined()) << "Fast DDS refused the observer's identity";
     auto* state = fast.reader(fast.topic(new rdip::rt::StatePubSubType(), prefix + "/state"), false);
     ASSERT_TRUE(state);

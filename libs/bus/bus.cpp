@@ -62,6 +62,23 @@ std::vector<std::string> BusOptions::validate() const {
   return p;
 }
 
+// Fast DDS 2.9's builtin security plugins (its "Security" documentation; DDS-Security 1.1
+// §9.3-9.5), each file as a URI.
+std::vector<std::pair<std::string, std::string>> security_properties(const std::string& dir, const std::string& role) {
+  const auto f = security::SecurityFiles::in_folder(dir, role);
+  // Fast DDS reads only "file://PATH" (PKIDH.cpp: "Unsupported URI format file:/..." otherwise).
+  const auto uri = [](const std::string& path) { return "file://" + std::filesystem::absolute(path).string(); };
+  return {{"dds.sec.auth.plugin", "builtin.PKI-DH"},
+          {"dds.sec.auth.builtin.PKI-DH.identity_ca", uri(f.identity_ca)},
+          {"dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(f.certificate)},
+          {"dds.sec.auth.builtin.PKI-DH.private_key", uri(f.private_key)},
+          {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+          {"dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(f.permissions_ca)},
+          {"dds.sec.access.builtin.Access-Permissions.governance", uri(f.governance)},
+          {"dds.sec.access.builtin.Access-Permissions.permissions", uri(f.permissions)},
+          {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"}};
+}
+
 Status BusOptions::check_security() const {
   if (security_dir.empty()) return Status::Ok();
   return security::SecurityFiles::in_folder(security_dir, identity).check(std::time(nullptr));
@@ -199,23 +216,6 @@ void WaitSet::wake() { impl_->guard.set_trigger_value(true); }
 
 namespace {
 
-// The participant properties of Fast DDS 2.9's builtin security plugins (its "Security"
-// documentation; DDS-Security 1.1 §9.3-9.5): each file as a "file:" URI.
-void add_security(dds::DomainParticipantQos& qos, const security::SecurityFiles& f) {
-  auto& props = qos.properties().properties();
-  // Fast DDS reads only "file://PATH" (PKIDH.cpp: "Unsupported URI format file:/..." otherwise).
-  const auto uri = [](const std::string& path) { return "file://" + std::filesystem::absolute(path).string(); };
-  props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
-  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(f.identity_ca));
-  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(f.certificate));
-  props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", uri(f.private_key));
-  props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
-  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(f.permissions_ca));
-  props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(f.governance));
-  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", uri(f.permissions));
-  props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
-}
-
 Status load_profiles(const std::string& file) {
   static std::mutex m;
   static std::map<std::string, bool> loaded;
@@ -248,7 +248,6 @@ Result<Participant> Participant::create(const BusOptions& o) {
     return Error{"bus: this build of Fast DDS has no DDS-Security (HAVE_SECURITY is 0)"};
   // Fast DDS says only "cannot create participant" for any bad file; this names the file.
   if (Status st = o.check_security(); !st) return Error{st.message()};
-  const auto files = security::SecurityFiles::in_folder(o.security_dir, o.identity);
   const std::string file = o.profiles_file.empty() ? default_profiles_file() : o.profiles_file;
   if (auto s = load_profiles(file); !s) return Error{"bus: " + s.message()};
   // Fast DDS turns a SIMPLE-discovery participant into a discovery-server client when this is
@@ -259,7 +258,8 @@ Result<Participant> Participant::create(const BusOptions& o) {
   if (factory->get_participant_qos_from_profile(o.participant_profile, qos) != ReturnCode_t::RETCODE_OK)
     return Error{"bus: no participant profile '" + o.participant_profile + "' in '" + file + "'"};
   qos.name(o.name);
-  if (!o.security_dir.empty()) add_security(qos, files);
+  if (!o.security_dir.empty())
+    for (auto& [name, value] : security_properties(o.security_dir, o.identity)) qos.properties().properties().emplace_back(name, value);
   auto state = std::make_shared<ParticipantState>();
   state->identity = o.security_dir.empty() ? "" : o.identity;
   state->participant = factory->create_participant(static_cast<dds::DomainId_t>(o.domain_id), qos);

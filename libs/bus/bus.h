@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/result.h"
@@ -52,6 +53,10 @@ struct BusOptions {
 
 // One IPv4 address and a port in 1..65535, "10.0.0.5:11811" (BusOptions::discovery_server).
 bool is_ipv4_port(const std::string& text);
+
+// The participant properties (name, value) that turn on Fast DDS's builtin security plugins with
+// ROLE's files in DIR, as Participant::create sets them (for a program's own Fast DDS participant).
+std::vector<std::pair<std::string, std::string>> security_properties(const std::string& dir, const std::string& role);
 
 // The QoS file used when BusOptions::profiles_file is empty.
 std::string default_profiles_file();

@@ -4,12 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <thread>
 
+#include "bus/plane.h"
 #include "bus/policy_chunks.h"
+#include "security/documents.h"
 #include "fastdds/trainPubSubTypes.h"
 
 namespace rdip::bus {
@@ -150,6 +153,24 @@ TEST(PolicyChunks, SplitAndAssembleTheLatestCompleteVersion) {
   bad.data()[3] = NAN;
   EXPECT_FALSE(a.add(bad));
   EXPECT_EQ(a.rejected(), 1u);
+}
+
+// Every topic of the training plane has a DDS-Security grant (libs/security/documents.cpp): some
+// training kind publishes it and some reads it, by the suffix its permissions name ("*/NAME").
+TEST(Bus, EveryPlaneTopicHasAPublisherAndAReaderRole) {
+  namespace pl = plane;
+  for (const char* name : {pl::kTransitions, pl::kInsertFlow, pl::kInsertAck, pl::kSampleRequest, pl::kSampleBatch,
+                           pl::kPriorityUpdate, pl::kPolicy, pl::kLearnerMetrics, pl::kBufferStats, pl::kWorkerStats,
+                           pl::kHealth}) {
+    const std::string n = name, suffix = n.substr(n.rfind('/') + 1);
+    bool published = false, read = false;
+    for (const auto& k : security::role_kinds()) {
+      if (k.plane != security::Plane::kTraining) continue;
+      published |= std::find(k.publish.begin(), k.publish.end(), suffix) != k.publish.end();
+      read |= std::find(k.subscribe.begin(), k.subscribe.end(), suffix) != k.subscribe.end();
+    }
+    EXPECT_TRUE(published && read) << n;
+  }
 }
 
 }  // namespace

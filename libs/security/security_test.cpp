@@ -7,8 +7,6 @@
 #include <filesystem>
 #include <map>
 
-#include "bus/plane.h"
-
 #include "core/binary_io.h"
 #include "security/files.h"
 #include "security/pki.h"
@@ -160,8 +158,9 @@ TEST(Roles, KindsAndSuffixesAreKnownOthersNamed) {
 
 // The training plane (libs/bus/plane.h): workers publish transitions and read policies; the
 // buffer reads transitions and serves samples; the learner reads samples and publishes policies
-// and metrics; the monitor reads metrics only. Each topic has one kind of publisher, and no
-// training role touches the real-time plane (no E-stop, no State).
+// and metrics; the monitor reads metrics only. Each topic has one kind of reader, and no training
+// role touches the real-time plane (no E-stop, no State). That every topic of libs/bus/plane.h
+// has a grant: libs/bus/bus_test.cpp.
 TEST(Roles, TrainingPlaneGrants) {
   const auto has = [](const std::vector<std::string>& v, const std::string& t) { return std::find(v.begin(), v.end(), t) != v.end(); };
   std::map<std::string, std::vector<std::string>> publishers, subscribers;
@@ -185,13 +184,6 @@ TEST(Roles, TrainingPlaneGrants) {
   EXPECT_EQ(publishers["health"], (V{"worker", "buffer", "learner"}));
   for (const auto& [topic, who] : subscribers) EXPECT_EQ(who.size(), 1u) << topic;  // one reader kind each
   EXPECT_EQ(publishers.count("worker_stats") + publishers.count("buffer_stats"), 2u);
-  // Every topic of the plane (libs/bus/plane.h) is published by some kind and read by some kind.
-  for (const char* name : {bus::plane::kTransitions, bus::plane::kInsertFlow, bus::plane::kInsertAck, bus::plane::kSampleRequest,
-                           bus::plane::kSampleBatch, bus::plane::kPriorityUpdate, bus::plane::kPolicy,
-                           bus::plane::kLearnerMetrics, bus::plane::kBufferStats, bus::plane::kWorkerStats, bus::plane::kHealth}) {
-    const std::string n = name, suffix = n.substr(n.rfind('/') + 1);
-    EXPECT_EQ(publishers[suffix].empty() || subscribers[suffix].empty(), false) << n;
-  }
   // The permissions document names them under "*/" as the real-time plane's.
   auto w = grant_for("worker");
   ASSERT_TRUE(w);
