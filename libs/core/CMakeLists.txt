@@ -1,9 +1,17 @@
-# rdip::core — error values, the seeded generator, binary records, atomic file writes, JSON
-# string literals and the run options a resume compares (header-only: command_line.h,
+# rdip::core — error values, the seeded generator, binary records, atomic file writes, JSON string literals, shared
+# constants and the run options a resume compares (header-only: command_line.h, constants.h,
 # run_options.h, check_range.h).
 add_library(rdip_core binary_io.cpp)
 add_library(rdip::core ALIAS rdip_core)
 target_include_directories(rdip_core PUBLIC ${PROJECT_SOURCE_DIR}/libs ${PROJECT_BINARY_DIR}/generated)
 configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
 
-rdip_add_test(core_test SOURCES rng_test.cpp binary_io_test.cpp json_text_test.cpp run_options_test.cpp LIBS rdip::core)
+# rdip::json — JSON documents through nlohmann-json, laid out for reading (json_write.h): the
+# evaluator's report, the services' summaries, the scenario results. Its own target so that only
+# what writes JSON links nlohmann-json.
+add_library(rdip_json json_write.cpp)
+add_library(rdip::json ALIAS rdip_json)
+target_link_libraries(rdip_json PUBLIC rdip::core nlohmann_json::nlohmann_json)
+
+rdip_add_test(core_test SOURCES rng_test.cpp binary_io_test.cpp json_text_test.cpp run_options_test.cpp json_write_test.cpp
+              LIBS rdip::core rdip::json)
