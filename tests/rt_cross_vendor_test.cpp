@@ -17,6 +17,7 @@
 #include <memory>
 #include <thread>
 
+#include "core/constants.h"
 #include "fastdds/rt.h"
 #include "fastdds/rtPubSubTypes.h"
 #include "rt_process.h"
@@ -112,7 +113,7 @@ TEST(RtCrossVendor, FastDdsReadsTheBridgesStateAndChangesTheTarget) {
     }
     ASSERT_GE(received, 50) << "Fast DDS saw no State from the Cyclone bridge";
     EXPECT_GT(s.seq(), first);
-    EXPECT_NEAR(s.alpha(), -3.14159, 0.01);  // hanging down
+    EXPECT_NEAR(s.alpha(), -kPi, 0.01);  // hanging down
 
     rdip::rt::Target t;
     t.rig("rig0");

@@ -11,6 +11,7 @@
 #include <regex>
 #include <thread>
 
+#include "core/constants.h"
 #include "core/rng.h"
 #include "policy/onnx.h"
 #include "policy/policy.h"
@@ -48,7 +49,7 @@ TEST(ShippedPolicy, OnnxGraphGivesThePolicysActions) {
   for (int k = 0; k < n; ++k) {
     float* o = x.data() + k * d;
     for (int j = 0; j < 3; ++j) {
-      const double a = r.uniform(-M_PI, M_PI);
+      const double a = r.uniform(-kPi, kPi);
       o[2 * j] = static_cast<float>(std::sin(a)), o[2 * j + 1] = static_cast<float>(std::cos(a));
     }
     for (int j = 6; j < 9; ++j) o[j] = static_cast<float>(r.uniform(-2, 2));

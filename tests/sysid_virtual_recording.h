@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <stdexcept>
 
+#include "core/constants.h"
 #include "rig_protocol/encoders.h"
 #include "services/virtual_rig/rig_sim.h"
 #include "sysid/excitation.h"
@@ -15,7 +16,6 @@
 namespace rdip::test {
 
 inline sysid::Recording virtual_recording(const virtual_rig::RigOptions& rig, const sysid::Excitation& e) {
-  constexpr double kPi = 3.14159265358979323846;
   virtual_rig::RigSim sim(rig);
   sysid::Recording r{"virtual", sysid::to_string(e), "in-process virtual rig", {}};
   rdip::rig::RateEstimator rt(10), ra(10), rb(10);

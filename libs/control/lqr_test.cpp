@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "core/constants.h"
 #include "rig_protocol/encoders.h"
 
 namespace rdip::control {
@@ -91,7 +92,7 @@ TEST(Lqr, ClampsAndRejectsBadOptions) {
 
 TEST(Lqr, CatchRegionUsesWrappedErrors) {
   model::State x = model::equilibrium_state(Equilibrium::kDownUp);
-  x.alpha += 2 * 3.14159265358979323846 + 0.1;
+  x.alpha += kTwoPi + 0.1;
   EXPECT_TRUE(in_catch_region(x, Equilibrium::kDownUp));
   EXPECT_FALSE(in_catch_region(x, Equilibrium::kUpUp));
 }
@@ -106,7 +107,7 @@ TEST(Lqr, CatchLevelOneIsTheLargestUnsaturatedEllipsoid) {
     const model::State x0 = model::equilibrium_state(ep);
     EXPECT_NEAR(c.catch_level(x0, ep), 0.0, 1e-12);
     model::State wrapped = x0;
-    wrapped.alpha += 2 * 3.14159265358979323846;
+    wrapped.alpha += kTwoPi;
     EXPECT_NEAR(c.catch_level(wrapped, ep), 0.0, 1e-9);
     double max_u_inside = 0, max_u_near = 0;
     unsigned seed = 12345u + i;

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "core/constants.h"
+
 namespace rdip {
 
 class Rng {
@@ -49,7 +51,7 @@ class Rng {
     double u1 = uniform();
     while (u1 <= 0.0) u1 = uniform();
     const double u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(kTwoPi * u2);
   }
 
   const State& state() const { return s_; }

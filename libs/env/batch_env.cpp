@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/constants.h"
 #include "env/reward.h"
 #include "model/fast_trig.h"
 #include "policy/observation.h"
@@ -18,7 +19,7 @@ namespace {
 // bridge converts it. Non-finite angles (caught by step()) and angles past the int32 count range
 // (over 10^5 turns) pass through unchanged rather than overflow the count.
 double encoder_angle(double angle, int per_rev) {
-  if (!(std::abs(angle) * per_rev < 2e9 * 2 * 3.14159265358979323846)) return angle;
+  if (!(std::abs(angle) * per_rev < 2e9 * kTwoPi)) return angle;
   return rig::counts_to_angle(rig::angle_to_counts(angle, per_rev), per_rev);
 }
 

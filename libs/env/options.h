@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/constants.h"
 #include "model/params.h"
 #include "policy/observation.h"
 #include "rig_protocol/encoders.h"
@@ -20,9 +21,9 @@ enum class RewardForm { kCorrected, kPrinted };
 
 // Initial states of Eq. (15): each coordinate uniform on [-range, range].
 struct StartDistribution {
-  double theta = 3.14159265358979323846;
-  double alpha = 3.14159265358979323846;
-  double beta = 3.14159265358979323846;
+  double theta = kPi;
+  double alpha = kPi;
+  double beta = kPi;
   double dtheta = 7.0;
   double dalpha = 10.0;
   double dbeta = 20.0;

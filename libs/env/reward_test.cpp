@@ -1,3 +1,4 @@
+#include "core/constants.h"
 #include "env/reward.h"
 
 #include <gtest/gtest.h>
@@ -39,7 +40,7 @@ TEST(Reward, TargetsShiftTheAngleFactors) {
   EXPECT_NEAR(reward_factors(down, 0, Equilibrium::kUpUp).alpha, 0.0, 1e-15);
   EXPECT_NEAR(reward_factors(down, 0, Equilibrium::kDownUp).beta, 0.0, 1e-15);
   // Angles wrap: alpha = pi is the same as -pi.
-  const State wrapped{0, 3.14159265358979323846, 0, 0, 0, 0};
+  const State wrapped{0, kPi, 0, 0, 0, 0};
   EXPECT_NEAR(reward(wrapped, 0, Equilibrium::kDownDown, RewardForm::kCorrected), 1.0, 1e-15);
 }
 

@@ -1,3 +1,4 @@
+#include "core/constants.h"
 #include "estimation/observer.h"
 #include "estimation/compensated_difference.h"
 
@@ -29,7 +30,7 @@ RateErrors swing(const model::Params& plant, double bandwidth, double seconds = 
   const rig::EncoderSpec enc;
   CompensatedDifference comp(model::coefficients(model::Params{}), 10);
   rig::RateEstimator rt(10), ra(10), rb(10);
-  model::State x{0.0, -3.14159265358979323846 + 0.05, 0.0, 0.0, 0.0, 0.0};
+  model::State x{0.0, -kPi + 0.05, 0.0, 0.0, 0.0, 0.0};
   obs.reset(x);
   comp.reset(x);
   RateErrors out;
@@ -38,7 +39,7 @@ RateErrors swing(const model::Params& plant, double bandwidth, double seconds = 
   const int steps = static_cast<int>(seconds / kDt);
   for (int k = 1; k <= steps; ++k) {
     const double t = k * kDt;
-    const double u = 40.0 * std::sin(2 * 3.14159265358979323846 * (1.0 + 0.5 * t) * t) - 2.0 * x.dtheta;
+    const double u = 40.0 * std::sin(kTwoPi * (1.0 + 0.5 * t) * t) - 2.0 * x.dtheta;
     x = model::rk4_step(hp, x, u, kDt);
     const double y[3] = {quantised(x.theta, enc.counts_theta), quantised(x.alpha, enc.counts_alpha),
                          quantised(x.beta, enc.counts_beta)};
@@ -88,7 +89,7 @@ TEST(StateObserver, StaysAheadOfTheDifferenceWithTheModelTenPercentOff) {
 TEST(StateObserver, AWrongStartDecaysAtItsBandwidth) {
   // At rest hanging down (exact angles), the estimate starts 2 rad/s off on each pendulum.
   const model::Coefficients h = model::coefficients(model::Params{});
-  const model::State rest{0.0, -3.14159265358979323846, 0.0, 0.0, 0.0, 0.0};
+  const model::State rest{0.0, -kPi, 0.0, 0.0, 0.0, 0.0};
   StateObserver obs(h, ObserverConfig{100.0});
   model::State wrong = rest;
   wrong.dalpha = 2.0, wrong.dbeta = -2.0;
@@ -114,7 +115,7 @@ TEST(StateObserver, AWrongStartDecaysAtItsBandwidth) {
 TEST(CompensatedDifference, SeesAKickInFullAfterItsWindowAsTheDifferenceDoes) {
   const model::Coefficients h = model::coefficients(model::Params{});
   const rig::EncoderSpec enc;
-  model::State x{0.0, -3.14159265358979323846, 0.0, 0.0, 0.0, 0.0};
+  model::State x{0.0, -kPi, 0.0, 0.0, 0.0, 0.0};
   CompensatedDifference comp(h, 10);
   StateObserver obs(h, ObserverConfig{});
   comp.reset(x);
@@ -143,7 +144,7 @@ TEST(CompensatedDifference, IsExactForAHeldInputAndPredictsUntilItsWindowIsFull)
   // pendulum's (its acceleration changing as it swings) within 2e-3 rad/s, the midpoint rule's
   // error. The plain difference lags by ~u w Δt / 2 = 0.25 rad/s on the arm before the step.
   const model::Coefficients h = model::coefficients(model::Params{});
-  model::State x{0.0, -3.14159265358979323846, 0.0, 0.0, 0.0, 0.0};
+  model::State x{0.0, -kPi, 0.0, 0.0, 0.0, 0.0};
   CompensatedDifference comp(h, 10);
   comp.reset(x);
   for (int k = 1; k <= 40; ++k) {

@@ -1,3 +1,4 @@
+#include "core/constants.h"
 #include "eval/success.h"
 
 #include <gtest/gtest.h>
@@ -7,7 +8,6 @@ namespace {
 
 using model::Equilibrium;
 using model::State;
-constexpr double kPi = 3.14159265358979323846;
 
 // 10 s at 10 ms: a swing toward EP3 that arrives at t = 5 s and stays.
 std::vector<State> arriving(double arrive_s, double total_s) {

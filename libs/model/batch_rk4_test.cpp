@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "core/constants.h"
 #include "core/rng.h"
 #include "model/fast_trig.h"
 
@@ -21,7 +22,7 @@ TEST(FastTrig, MatchesStdWithinAFewUlp) {
     worst = std::max({worst, std::abs(s - std::sin(x)), std::abs(c - std::cos(x))});
   }
   EXPECT_LT(worst, 1e-15);
-  for (double x : {0.0, -0.0, 1e-300, 3.14159265358979323846, -1.5707963267948966}) {
+  for (double x : {0.0, -0.0, 1e-300, kPi, -kPi / 2}) {
     double s, c;
     FastTrig::sincos(x, s, c);
     EXPECT_NEAR(s, std::sin(x), 1e-16);

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "core/constants.h"
 #include "model/params.h"
 
 namespace rdip::model {
@@ -104,11 +105,10 @@ struct Target {
   double alpha, beta;
 };
 inline Target target_angles(Equilibrium ep) {
-  constexpr double pi = 3.14159265358979323846;
   switch (ep) {
-    case Equilibrium::kDownDown: return {-pi, 0.0};
-    case Equilibrium::kDownUp: return {-pi, -pi};
-    case Equilibrium::kUpDown: return {0.0, -pi};
+    case Equilibrium::kDownDown: return {-kPi, 0.0};
+    case Equilibrium::kDownUp: return {-kPi, -kPi};
+    case Equilibrium::kUpDown: return {0.0, -kPi};
     case Equilibrium::kUpUp: return {0.0, 0.0};
   }
   return {0.0, 0.0};
@@ -120,10 +120,9 @@ inline State equilibrium_state(Equilibrium ep) {
 
 // Angle wrapped to [-pi, pi).
 inline double wrap_angle(double a) {
-  constexpr double pi = 3.14159265358979323846, two_pi = 2 * pi;
-  a = std::fmod(a + pi, two_pi);
-  if (a < 0) a += two_pi;
-  return a - pi;
+  a = std::fmod(a + kPi, kTwoPi);
+  if (a < 0) a += kTwoPi;
+  return a - kPi;
 }
 
 }  // namespace rdip::model

@@ -1,3 +1,4 @@
+#include "core/constants.h"
 #include "model/dynamics.h"
 
 #include <gtest/gtest.h>
@@ -7,7 +8,6 @@
 namespace rdip::model {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 TEST(Dynamics, EachEquilibriumIsAFixedPoint) {
   const Coefficients h = coefficients(Params{});

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "control/policy_controller.h"
+#include "core/constants.h"
 #include "env/batch_env.h"
 
 namespace rdip::mpc {
@@ -46,7 +47,7 @@ TEST(Mppi, OptionsNameEveryProblem) {
 // planner damps them through the arm and earns more of Eq. (16).
 TEST(Mppi, DampsASwingBetterThanDoingNothing) {
   const env::EnvOptions e;
-  const model::State x{0.0, -3.14159265358979 + 1.5, 1.0, 0.0, 0.0, 0.0};
+  const model::State x{0.0, -kPi + 1.5, 1.0, 0.0, 0.0, 0.0};
   MppiOptions o = small();
   o.samples = 64, o.horizon = 80;
   auto m = Mppi::create(e, o);

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "core/constants.h"
+
 namespace rdip::rig {
 
 struct EncoderSpec {
@@ -17,11 +19,11 @@ struct EncoderSpec {
 };
 
 inline double counts_to_angle(std::int32_t counts, int per_rev) {
-  return counts * (2.0 * 3.14159265358979323846 / per_rev);
+  return counts * (kTwoPi / per_rev);
 }
 // The count an ideal quadrature encoder reports at `angle` (floor: a count changes at each edge).
 inline std::int32_t angle_to_counts(double angle, int per_rev) {
-  return static_cast<std::int32_t>(std::floor(angle * per_rev / (2.0 * 3.14159265358979323846)));
+  return static_cast<std::int32_t>(std::floor(angle * per_rev / kTwoPi));
 }
 
 // Rate by a windowed backward difference over the last `window` samples' rig timestamps:

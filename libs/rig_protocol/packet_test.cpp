@@ -6,6 +6,7 @@
 #include <limits>
 #include <string_view>
 
+#include "core/constants.h"
 #include "rig_protocol/encoders.h"
 #include "rig_protocol/udp.h"
 
@@ -116,7 +117,7 @@ TEST(SequenceTracker, ClassifiesNextGapsDuplicatesAndOutOfOrderAcrossWrap) {
 
 TEST(Encoders, QuantiseAtThePapersResolutions) {
   const EncoderSpec e;
-  const double two_pi = 2 * 3.14159265358979323846;
+  const double two_pi = kTwoPi;
   EXPECT_EQ(angle_to_counts(two_pi, e.counts_theta), 20000);
   EXPECT_EQ(angle_to_counts(-1e-9, e.counts_beta), -1);
   for (double a : {-3.0, -0.1, 0.0, 0.7, 2.9}) {

@@ -4,13 +4,13 @@
 #include <cmath>
 #include <string>
 
+#include "core/constants.h"
 #include "core/format.h"
 
 namespace rdip::sysid {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 struct Biquad {
   double b0, b1, b2, a1, a2;  // y = b0 x + b1 x1 + b2 x2 - a1 y1 - a2 y2

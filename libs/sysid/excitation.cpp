@@ -6,13 +6,13 @@
 #include <sstream>
 #include <vector>
 
+#include "core/constants.h"
 #include "core/format.h"
 
 namespace rdip::sysid {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 const char* kind_name(Excitation::Kind k) {
   switch (k) {

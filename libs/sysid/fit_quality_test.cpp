@@ -1,3 +1,4 @@
+#include "core/constants.h"
 #include "sysid/fit_quality.h"
 
 #include <gtest/gtest.h>
@@ -10,11 +11,11 @@ namespace {
 // A swinging angle quantised to `step`: the floor is the step (the noise about the smooth
 // signal is below it), and a fit error far above it is a misfit.
 TEST(FitQuality, FloorIsTheEncoderStepAndAMisfitWarns) {
-  constexpr double kStepA = 2 * M_PI / 8192, kStepB = 2 * M_PI / 4096;
+  constexpr double kStepA = kTwoPi / 8192, kStepB = kTwoPi / 4096;
   Recording r;
   Dataset d;
   for (int k = 0; k < 3000; ++k) {
-    const double t = 1e-3 * k, a = -M_PI + 0.3 * std::sin(6 * t), b = 0.2 * std::sin(13 * t);
+    const double t = 1e-3 * k, a = -kPi + 0.3 * std::sin(6 * t), b = 0.2 * std::sin(13 * t);
     Sample s;
     s.t = t;
     s.alpha = kStepA * std::round(a / kStepA);

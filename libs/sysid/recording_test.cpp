@@ -1,3 +1,4 @@
+#include "core/constants.h"
 #include "sysid/recording.h"
 
 #include <gtest/gtest.h>
@@ -16,7 +17,7 @@ Recording swing(double seconds) {
     const double t = k * 1e-3;
     Sample s;
     s.t = t, s.seq = k;
-    s.alpha = -M_PI + 0.3 * std::sin(5.84 * t);
+    s.alpha = -kPi + 0.3 * std::sin(5.84 * t);
     s.beta = 0.2 * std::sin(13.46 * t);
     r.samples.push_back(s);
   }
@@ -83,7 +84,7 @@ TEST(Recording, ChecksFindGapsShortnessSaturationAndDeadEncoders) {
   gap.samples.erase(gap.samples.begin() + 1000, gap.samples.begin() + 1010);
   EXPECT_TRUE(mentions(check_recording(gap), "gap of 11 ms at t = 0.999"));
   auto sat = swing(3);
-  for (auto& s : sat.samples) s.alpha = std::min(s.alpha, -M_PI + 0.2);  // clipped at the top
+  for (auto& s : sat.samples) s.alpha = std::min(s.alpha, -kPi + 0.2);  // clipped at the top
   EXPECT_TRUE(mentions(check_recording(sat), "alpha is saturated"));
   auto dead = swing(3);
   for (auto& s : dead.samples) s.beta = 0.0;

@@ -1,3 +1,4 @@
+#include "core/constants.h"
 #include "services/scenario_runner/scenario.h"
 
 #include <gtest/gtest.h>
@@ -85,7 +86,7 @@ TEST(Scenario, ChecksEvaluateReachStayAndRecover) {
   auto late = trace(0.8, 5.0, 5.0);  // settles after the stay window opens
   EXPECT_FALSE(evaluate(s->checks[0], late).passed);
   EXPECT_TRUE(evaluate(s->checks[2], late).passed);
-  EXPECT_NEAR(ep_error({0, 2 * 3.14159265358979323846 + 0.2, 0, 0, 0, 0}, 3), 0.2, 1e-9);
+  EXPECT_NEAR(ep_error({0, kTwoPi + 0.2, 0, 0, 0, 0}, 3), 0.2, 1e-9);
 }
 
 // The input's quietness over a window (issue 26): its standard deviation and, when asked, the

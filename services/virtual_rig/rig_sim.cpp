@@ -1,3 +1,4 @@
+#include "core/constants.h"
 #include "services/virtual_rig/rig_sim.h"
 
 #include <algorithm>
@@ -6,7 +7,6 @@
 namespace rdip::virtual_rig {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 }
 
 std::vector<std::string> RigOptions::validate() const {

@@ -1,3 +1,4 @@
+#include "core/constants.h"
 #include "services/virtual_rig/rig_sim.h"
 
 #include <gtest/gtest.h>
@@ -39,11 +40,11 @@ TEST(RigSim, EncodersAreQuantisedAndZeroHangingDown) {
   const auto t = s.step(0);
   EXPECT_EQ(t.counts_alpha, 0);
   EXPECT_EQ(t.counts_beta, 0);
-  model::State x{0.0, -3.14159265358979323846 + 0.01, 0.01, 0, 0, 0};
+  model::State x{0.0, -kPi + 0.01, 0.01, 0, 0, 0};
   s.set_state(x);
   const auto u = s.step(1);
-  EXPECT_NEAR(u.counts_alpha, 0.01 * 8192 / (2 * 3.14159265358979323846), 1.01);
-  EXPECT_NEAR(u.counts_beta, 0.01 * 4096 / (2 * 3.14159265358979323846), 1.01);
+  EXPECT_NEAR(u.counts_alpha, 0.01 * 8192 / kTwoPi, 1.01);
+  EXPECT_NEAR(u.counts_beta, 0.01 * 4096 / kTwoPi, 1.01);
 }
 
 TEST(RigSim, LatencyDelaysTheCommand) {
