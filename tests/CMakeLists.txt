@@ -77,7 +77,7 @@ target_compile_definitions(size_bounds_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:
 add_dependencies(size_bounds_cli_test rdip)
 
 # `rdip evaluate` end to end: report files, bar check, bad input.
-rdip_add_test(evaluate_cli_test SOURCES evaluate_cli_test.cpp LIBS rdip::test_util rdip::policy)
+rdip_add_test(evaluate_cli_test SOURCES evaluate_cli_test.cpp LIBS rdip::test_util rdip::policy nlohmann_json::nlohmann_json)
 target_compile_definitions(evaluate_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
 add_dependencies(evaluate_cli_test rdip)
 

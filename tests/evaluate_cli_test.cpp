@@ -1,6 +1,7 @@
 // `rdip evaluate` end to end: the real binary on an exported policy, its report files, the bar
 // check's exit status, and bad input.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,10 @@ namespace fs = std::filesystem;
 using test::read_file;
 using test::run_command;
 using test::split_lines;
+using Json = nlohmann::json;
+
+// The report of an evaluation in `dir`, parsed.
+Json report_in(const std::string& dir) { return Json::parse(read_file(fs::path(dir) / "report.json")); }
 
 // A policy whose action is always 0.
 std::string zero_policy(const std::string& name) {
@@ -101,30 +106,34 @@ TEST(EvaluateCli, DeployedPathOptionsApplyToTheMainEvaluation) {
   EXPECT_NE(r.out.find("deployed path: encoders 20000/8192/4096 counts (rates by the observer, 200 rad/s), latency 2 "
                        "ms, parameter spread +-10 %"),
             std::string::npos) << r.out;
-  EXPECT_NE(read_file(fs::path(dir) / "report.json")
-                .find("\"deployed_path\": {\"encoder_counts\": [20000, 8192, 4096], \"rate_window\": 10, "
-                      "\"latency_ms\": 2, \"param_spread\": 0.1, \"rates\": \"observer\", \"observer_bandwidth\": 200}"),
-            std::string::npos);
+  EXPECT_EQ(report_in(dir)["deployed_path"],
+            Json::parse(R"({"encoder_counts": [20000, 8192, 4096], "rate_window": 10, "latency_ms": 2, "param_spread": 0.1,
+                            "rates": "observer", "observer_bandwidth": 200})"));
   EXPECT_FALSE(fs::exists(fs::path(dir) / "heatmap_nominal.png"));  // no --robustness
   // The bridge's model-based rate estimates (--rates), said and recorded; and the recovery's impulse.
   const auto o = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--encoders",
                               "--rates", "observer", "--observer-bandwidth", "150", "--impulse-dalpha", "3.5",
                               "--impulse-spread", "0.1", "--recover-s", "2.5", "--out-dir", dir});
   ASSERT_EQ(o.exit_code, 0) << o.err;
-  EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"impulse_dalpha\": 3.5, \"impulse_dbeta\": 6, \"impulse_spread\": 0.1, \"recover_s\": 2.5"),
-            std::string::npos);
+  const Json recovery = report_in(dir)["recovery"];
+  EXPECT_EQ(recovery["impulse_dalpha"], 3.5);
+  EXPECT_EQ(recovery["impulse_dbeta"], 6.0);
+  EXPECT_EQ(recovery["impulse_spread"], 0.1);
+  EXPECT_EQ(recovery["recover_s"], 2.5);
   EXPECT_NE(o.out.find("counts (rates by the observer, 150 rad/s), latency 0 ms"), std::string::npos) << o.out;
-  EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"rates\": \"observer\", \"observer_bandwidth\": 150}"),
-            std::string::npos);
+  EXPECT_EQ(report_in(dir)["deployed_path"]["rates"], "observer");
+  EXPECT_EQ(report_in(dir)["deployed_path"]["observer_bandwidth"], 150.0);
   const auto c = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--encoders",
                               "--rates", "compensated", "--out-dir", dir});
   ASSERT_EQ(c.exit_code, 0) << c.err;
-  EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"rates\": \"compensated\"}"), std::string::npos);
+  EXPECT_EQ(report_in(dir)["deployed_path"]["rates"], "compensated");
+  EXPECT_FALSE(report_in(dir)["deployed_path"].contains("observer_bandwidth"));
   const auto d = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--encoders",
                               "--rates", "difference", "--out-dir", dir});
   ASSERT_EQ(d.exit_code, 0) << d.err;
   EXPECT_NE(d.out.find("counts (rates by the backward difference), latency 0 ms"), std::string::npos) << d.out;
-  EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"rates\": \"difference\"}"), std::string::npos);
+  EXPECT_EQ(report_in(dir)["deployed_path"]["rates"], "difference");
+  EXPECT_FALSE(report_in(dir)["deployed_path"].contains("observer_bandwidth"));
 }
 
 // The catch's LQR weights are taken and recorded in the report (that they reach the LQR:
@@ -137,8 +146,8 @@ TEST(EvaluateCli, LqrWeightsAreTakenAndRecorded) {
   const auto r = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--lqr-catch",
                               "--lqr-q", "10", "100", "100", "0.1", "1", "1", "--lqr-r", "0.2", "--out-dir", dir});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"lqr_q\": [10, 100, 100, 0.1, 1, 1], \"lqr_r\": 0.2"),
-            std::string::npos);
+  EXPECT_EQ(report_in(dir)["lqr_q"], Json({10, 100, 100, 0.1, 1, 1}));
+  EXPECT_EQ(report_in(dir)["lqr_r"], 0.2);
   EXPECT_NE(r.out.find("Eq. (16)'s factors by second (episodes still running):\n    u      "), std::string::npos) << r.out;
 }
 
@@ -152,8 +161,8 @@ TEST(EvaluateCli, TheControllersModelIsTakenAndRecorded) {
                               "--params", rig, "--controller-params", rig, "--out-dir", dir});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string json = read_file(fs::path(dir) / "report.json");
-  EXPECT_NE(json.find("\"plant_params_off_table2\": {\"M1\": 0.20944,"), std::string::npos) << json;
-  EXPECT_NE(json.find("\"controller_params_off_table2\": {\"M1\": 0.20944,"), std::string::npos) << json;
+  EXPECT_EQ(Json::parse(json)["plant_params_off_table2"]["M1"], 0.20944) << json;
+  EXPECT_EQ(Json::parse(json)["controller_params_off_table2"]["M1"], 0.20944) << json;
   const auto plain = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--lqr-catch",
                                   "--out-dir", dir});
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
@@ -178,8 +187,8 @@ TEST(EvaluateCli, PlanningAtRunTimeIsTakenAndRecorded) {
   EXPECT_NE(r.out.find("planning at run time (--plan): a fresh MPPI plan at every step from the measured state, 8 "
                        "samples over 10 steps, sigma 0.5"),
             std::string::npos) << r.out;
-  EXPECT_NE(read_file(fs::path(dir) / "report.json").find("\"planning\": {\"samples\": 8, \"horizon_steps\": 10"),
-            std::string::npos);
+  EXPECT_EQ(report_in(dir)["planning"]["samples"], 8);
+  EXPECT_EQ(report_in(dir)["planning"]["horizon_steps"], 10);
 }
 
 TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {

@@ -1,6 +1,7 @@
 #include "eval/evaluator.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 
@@ -51,9 +52,11 @@ TEST(Evaluator, DoingNothingHoldsDownDownOnly) {
   EXPECT_EQ(r->recovery[0][0].successes, 0);
   EXPECT_EQ(r->recovery[3][1].successes, 0);
   const std::string json = to_json(*r, o, "zero.rdpol");
-  EXPECT_NE(json.find("\"worst_transition\": 0.0000"), std::string::npos) << json;
-  EXPECT_NE(json.find("\"settle_median_s\": [["), std::string::npos) << json;
-  EXPECT_NE(json.find("null"), std::string::npos) << json;  // the cells no trial passed
+  const auto j = nlohmann::json::parse(json);
+  EXPECT_EQ(j["worst_transition"], 0.0) << json;
+  ASSERT_EQ(j["settle_median_s"].size(), 4u) << json;
+  EXPECT_TRUE(j["settle_median_s"][0][1].is_null()) << json;  // the cells no trial passed
+  EXPECT_NEAR(j["settle_median_s"][0][0].get<double>(), r->matrix[0][0].settle_median_s(), 5e-4) << json;  // to 3 decimals
 }
 
 // The deployed controller: with the LQR catching near the target, the do-nothing policy holds
@@ -124,9 +127,10 @@ TEST(Evaluator, RewardBreakdownAddsUpToTheMeanReward) {
   EXPECT_LT(b.per_second_factors[0][6], b.per_second_factors[9][6]);  // beta' from Eq. (15)'s 20 rad/s
   EXPECT_GT(b.final_reward, 0.0);
   EXPECT_EQ(b.terminated, 0);
-  const std::string json = to_json(*r, o, "zero.rdpol");
-  EXPECT_NE(json.find("\"reward_breakdown\": {\"terminated_episodes\": 0"), std::string::npos) << json;
-  EXPECT_NE(json.find("\"per_second_factors\": {\"names\": [\"u\""), std::string::npos) << json;
+  const auto j = nlohmann::json::parse(to_json(*r, o, "zero.rdpol"));
+  EXPECT_EQ(j["reward_breakdown"]["terminated_episodes"], 0) << j;
+  EXPECT_EQ(j["reward_breakdown"]["per_second_factors"]["names"][0], "u") << j;
+  EXPECT_EQ(j["reward_breakdown"]["per_second_factors"]["means"].size(), 10u) << j;
 }
 
 // Another seed draws other reward episodes, not the same ones shifted by one: with a do-nothing
@@ -230,11 +234,15 @@ TEST(Evaluator, RobustnessRunsTheMatrixAndRecoveryPerCondition) {
     EXPECT_EQ(c.report.matrix[0][0].trials, 2) << c.condition.name;
     EXPECT_EQ(c.report.matrix[0][0].successes, 2) << c.condition.name;  // EP0 holds itself
   }
-  const std::string json = to_json(*base, o, "zero.rdpol", *r);
-  EXPECT_NE(json.find("\"robustness\""), std::string::npos);
-  for (const auto& c : conditions) EXPECT_NE(json.find("\"name\": \"" + c.name + "\""), std::string::npos) << c.name;
-  EXPECT_NE(json.find("\"encoder_counts\": [20000, 8192, 4096], \"rate_window\": 10, \"latency_ms\": 2, \"param_spread\": 0.1"),
-            std::string::npos) << json;
+  const auto j = nlohmann::json::parse(to_json(*base, o, "zero.rdpol", *r));
+  const auto& written = j["robustness"]["conditions"];
+  ASSERT_EQ(written.size(), conditions.size()) << j;
+  for (std::size_t k = 0; k < conditions.size(); ++k) EXPECT_EQ(written[k]["name"], conditions[k].name) << j;
+  const auto& combined = written.back();
+  EXPECT_EQ(combined["encoder_counts"], nlohmann::json({20000, 8192, 4096})) << j;
+  EXPECT_EQ(combined["rate_window"], 10) << j;
+  EXPECT_EQ(combined["latency_ms"], 2.0) << j;
+  EXPECT_EQ(combined["param_spread"], 0.1) << j;
   EXPECT_EQ(to_json(*base, o, "zero.rdpol").find("\"robustness\""), std::string::npos);
 }
 
