@@ -1,4 +1,4 @@
-# rdip::core — error values, the seeded generator, binary records, atomic file writes, JSON string literals, shared
+# rdip::core — error values, the seeded generator, binary records, atomic file writes, shared
 # constants and the run options a resume compares (header-only: command_line.h, constants.h,
 # run_options.h, check_range.h).
 add_library(rdip_core binary_io.cpp)
@@ -13,5 +13,5 @@ add_library(rdip_json json_write.cpp)
 add_library(rdip::json ALIAS rdip_json)
 target_link_libraries(rdip_json PUBLIC rdip::core nlohmann_json::nlohmann_json)
 
-rdip_add_test(core_test SOURCES rng_test.cpp binary_io_test.cpp json_text_test.cpp run_options_test.cpp json_write_test.cpp
+rdip_add_test(core_test SOURCES rng_test.cpp binary_io_test.cpp run_options_test.cpp json_write_test.cpp
               LIBS rdip::core rdip::json)

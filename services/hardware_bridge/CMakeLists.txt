@@ -4,7 +4,7 @@ target_include_directories(rdip_bridge_safety PUBLIC ${PROJECT_SOURCE_DIR})
 
 add_executable(hardware_bridge main.cpp)
 target_link_libraries(hardware_bridge PRIVATE rdip_bridge_safety rdip::rig_protocol rdip::control rdip::env rdip::estimation
-                                              rdip::cyclone CLI11::CLI11)
+                                              rdip::cyclone rdip::json CLI11::CLI11)
 target_include_directories(hardware_bridge PRIVATE ${PROJECT_SOURCE_DIR}/services)  # shared/
 
 rdip_add_test(bridge_safety_test SOURCES safety_test.cpp LIBS rdip_bridge_safety)

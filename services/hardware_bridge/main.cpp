@@ -19,6 +19,7 @@
 
 #include "core/command_line.h"
 #include "core/format.h"
+#include "core/json_write.h"
 #include "control/rt_loop.h"
 #include "cyclone/rt_topics.h"
 #include "env/options.h"
@@ -30,6 +31,7 @@
 #include "rig_protocol/link_key.h"
 #include "rig_protocol/packet.h"
 #include "rig_protocol/udp.h"
+#include "services/hardware_bridge/config.h"
 #include "services/hardware_bridge/safety.h"
 #include "shared/security_options.h"
 
@@ -37,62 +39,6 @@ namespace rdip::bridge {
 namespace {
 
 using namespace std::chrono_literals;
-constexpr double kPi = 3.14159265358979323846;
-
-struct Config {
-  std::string bind = "127.0.0.1";
-  int port = 0;  // local UDP port (0: any)
-  std::string rig_ip = "127.0.0.1";
-  int rig_port = 47110;
-  std::string link_key;        // the rig link's key file (docs/rig_protocol.md, "Key file")
-  bool insecure_link = false;  // explicitly unauthenticated
-  std::optional<rig::LinkKey> key;  // read from link_key by main
-  int domain = 60;
-  std::string topic_prefix = "rdip/rt";
-  std::string rig_name = "rig0";
-  double period_ms = 1.0;
-  double state_deadline_ms = 1.0;     // offered DEADLINE of State
-  double command_deadline_ms = 20.0;  // requested DEADLINE of Command (controller at 100 Hz)
-  int rate_window = 10;               // samples in the rate estimate's difference
-  // The rate estimate (docs/rig_protocol.md): difference, compensated or observer; the last two
-  // predict on `params` (Table 2, or identified: --params) under the applied u.
-  std::string rate_estimator = env::rate_estimate_name(env::rig_encoders().rates);  // the observer
-  double observer_bandwidth = estimation::ObserverConfig{}.bandwidth;  // [rad/s]
-  bool observer_bandwidth_given = false;  // on the command line (only the observer takes it)
-  model::Params params;
-  rig::EncoderSpec encoders;
-  double alpha_at_zero = -kPi;        // angles at zero counts (power-up hanging down)
-  double beta_at_zero = 0.0;
-  double theta_at_zero = 0.0;
-  SafetyConfig safety;
-  bool realtime = true;
-  int priority = 80;
-  bool autostart = false;             // ACTIVATE at start
-  double duration = 0.0;              // seconds; 0: until a signal
-  int stats_every = 100;              // publish BridgeStats every this many loops
-  std::optional<security::SecurityFiles> security;  // none: --insecure
-
-  std::vector<std::string> validate() const {
-    auto p = safety.validate();
-    if (port < 0 || port > 65535) p.push_back("port must be 0..65535");
-    if (rig_port < 1 || rig_port > 65535) p.push_back("rig_port must be 1..65535");
-    if (domain < 0 || domain > 232) p.push_back("domain must be 0..232");
-    if (!(period_ms >= 0.1 && period_ms <= 100)) p.push_back("period must be in [0.1, 100] ms");
-    if (!(state_deadline_ms >= period_ms)) p.push_back("state_deadline must be >= period");
-    if (!(command_deadline_ms > 0)) p.push_back("command_deadline must be > 0 ms");
-    if (rate_window < 1 || rate_window >= rig::RateEstimator::kMaxWindow)
-      p.push_back("rate_window must be 1.." + std::to_string(rig::RateEstimator::kMaxWindow - 1));
-    const auto r = env::parse_rate_estimate(rate_estimator);
-    if (!r) p.push_back("rate_estimator: " + r.message());
-    if (r && *r == env::RateEstimate::kObserver)
-      for (const std::string& q : estimation::ObserverConfig{observer_bandwidth}.validate()) p.push_back(q);
-    for (const std::string& q : model::validate(params)) p.push_back("params: " + q);
-    if (!(duration >= 0)) p.push_back("duration must be >= 0");
-    if (stats_every < 1) p.push_back("stats_every must be >= 1");
-    if (rig_name.empty() || rig_name.size() > 32) p.push_back("rig name must be 1..32 characters");
-    return p;
-  }
-};
 
 template <class T>
 struct Endpoint {
@@ -348,32 +294,42 @@ class BridgeService {
   void print_summary(const control::PeriodicTimer& timer) {
     rdip_rt_BridgeStats s{};
     fill_stats(timer, 0, s);
-    std::printf(
-        "{\"loops\": %llu, \"overruns\": %llu, \"state_deadline_missed\": %llu, "
-        "\"command_deadline_missed\": %llu, \"stale_events\": %llu, \"speed_trips\": %llu, "
-        "\"accel_clamps\": %llu, \"estops\": %llu, \"rx_packets\": %llu, \"rx_malformed\": %llu, "
-        "\"rx_bad_checksum\": %llu, \"rx_out_of_order\": %llu, \"rx_lost\": %llu, \"rx_bad_tag\": %llu, "
-        "\"rx_foreign\": %llu, \"rx_seq_jumps\": %llu, \"link_authenticated\": %s, "
-        "\"period_p50_us\": %.1f, \"period_p99_us\": %.1f, \"period_p999_us\": %.1f, "
-        "\"period_max_us\": %.1f, \"latency_p50_us\": %.1f, \"latency_p99_us\": %.1f, "
-        "\"latency_max_us\": %.1f, \"latency_samples\": %llu, \"link_losses\": %llu, \"controller_p50_us\": %.1f, "
-        "\"controller_p99_us\": %.1f, \"controller_max_us\": %.1f, \"rig_faults\": %llu, \"last_trip_dtheta\": %.3f, "
-        "\"realtime\": %s, \"lifecycle\": \"%s\"}\n",
-        (unsigned long long)s.loops, (unsigned long long)s.overruns,
-        (unsigned long long)s.state_deadline_missed, (unsigned long long)s.command_deadline_missed,
-        (unsigned long long)s.stale_events, (unsigned long long)s.speed_trips,
-        (unsigned long long)s.accel_clamps, (unsigned long long)s.estops,
-        (unsigned long long)s.rx_packets, (unsigned long long)s.rx_malformed,
-        (unsigned long long)s.rx_bad_checksum, (unsigned long long)s.rx_out_of_order,
-        (unsigned long long)s.rx_lost, (unsigned long long)s.rx_bad_tag, (unsigned long long)s.rx_foreign,
-        (unsigned long long)s.rx_seq_jumps, s.link_authenticated ? "true" : "false", 1e-3 * s.period_p50_ns, 1e-3 * s.period_p99_ns,
-        1e-3 * s.period_p999_ns, 1e-3 * s.period_max_ns, 1e-3 * s.latency_p50_ns,
-        1e-3 * s.latency_p99_ns, 1e-3 * s.latency_max_ns,
-        (unsigned long long)latency_hist_.count(), (unsigned long long)gov_.counters().link_losses,
-        1e-3 * compute_hist_.quantile(0.5),
-        1e-3 * compute_hist_.quantile(0.99), 1e-3 * compute_hist_.max(),
-        (unsigned long long)gov_.counters().rig_faults, gov_.counters().last_trip_dtheta, realtime_ ? "true" : "false",
-        to_string(gov_.state()));
+    const auto us = [](double ns) { return decimals(1e-3 * ns, 1); };
+    Json j;
+    j["loops"] = s.loops;
+    j["overruns"] = s.overruns;
+    j["state_deadline_missed"] = s.state_deadline_missed;
+    j["command_deadline_missed"] = s.command_deadline_missed;
+    j["stale_events"] = s.stale_events;
+    j["speed_trips"] = s.speed_trips;
+    j["accel_clamps"] = s.accel_clamps;
+    j["estops"] = s.estops;
+    j["rx_packets"] = s.rx_packets;
+    j["rx_malformed"] = s.rx_malformed;
+    j["rx_bad_checksum"] = s.rx_bad_checksum;
+    j["rx_out_of_order"] = s.rx_out_of_order;
+    j["rx_lost"] = s.rx_lost;
+    j["rx_bad_tag"] = s.rx_bad_tag;
+    j["rx_foreign"] = s.rx_foreign;
+    j["rx_seq_jumps"] = s.rx_seq_jumps;
+    j["link_authenticated"] = static_cast<bool>(s.link_authenticated);
+    j["period_p50_us"] = us(s.period_p50_ns);
+    j["period_p99_us"] = us(s.period_p99_ns);
+    j["period_p999_us"] = us(s.period_p999_ns);
+    j["period_max_us"] = us(s.period_max_ns);
+    j["latency_p50_us"] = us(s.latency_p50_ns);
+    j["latency_p99_us"] = us(s.latency_p99_ns);
+    j["latency_max_us"] = us(s.latency_max_ns);
+    j["latency_samples"] = latency_hist_.count();
+    j["link_losses"] = gov_.counters().link_losses;
+    j["controller_p50_us"] = us(compute_hist_.quantile(0.5));
+    j["controller_p99_us"] = us(compute_hist_.quantile(0.99));
+    j["controller_max_us"] = us(compute_hist_.max());
+    j["rig_faults"] = gov_.counters().rig_faults;
+    j["last_trip_dtheta"] = decimals(gov_.counters().last_trip_dtheta, 3);
+    j["realtime"] = realtime_;
+    j["lifecycle"] = to_string(gov_.state());
+    std::printf("%s\n", json_text(j).c_str());
     std::fflush(stdout);
   }
 

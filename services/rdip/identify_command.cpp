@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "cli.h"
-#include "core/json_text.h"
+#include "core/json_write.h"
 #include "output_file.h"
 #include "core/binary_io.h"
 #include "core/format.h"
@@ -74,13 +74,8 @@ std::string joined(const std::vector<std::string>& names) {
   return out.empty() ? "none" : out;
 }
 
-std::string json_names(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + json_string(n);
-  return "[" + out + "]";
-}
-
-std::string num(double v) { return std::isfinite(v) ? format_number(v, 8) : "null"; }
+// A number to 8 significant digits, as the report has always had; null where it is not finite.
+Json num(double v) { return std::isfinite(v) ? Json(significant(v, 8)) : Json(nullptr); }
 
 void print_pendulum(const char* which, const sysid::PendulumEstimate& e, const char* ixx, const char* c) {
   std::printf("  pendulum %s: zeta1 %.6g 1/s^2, zeta2 %.4g +- %.2g 1/s  ->  %s %.6g kg m^2, %s %.4g N m s  "
@@ -89,11 +84,10 @@ void print_pendulum(const char* which, const sysid::PendulumEstimate& e, const c
               e.samples);
 }
 
-std::string pendulum_json(const sysid::PendulumEstimate& e) {
-  return "{\"zeta1\": " + num(e.zeta1) + ", \"zeta2\": " + num(e.zeta2) + ", \"zeta2_std\": " + num(e.zeta2_std) +
-         ", \"Ixx\": " + num(e.Ixx) + ", \"c\": " + num(e.c) + ", \"residual_rms\": " + num(e.residual_rms) +
-         ", \"target_rms\": " + num(e.target_rms) + ", \"condition\": " + num(e.condition) +
-         ", \"samples\": " + std::to_string(e.samples) + "}";
+Json pendulum_json(const sysid::PendulumEstimate& e) {
+  return {{"zeta1", num(e.zeta1)},         {"zeta2", num(e.zeta2)},   {"zeta2_std", num(e.zeta2_std)},
+          {"Ixx", num(e.Ixx)},             {"c", num(e.c)},           {"residual_rms", num(e.residual_rms)},
+          {"target_rms", num(e.target_rms)}, {"condition", num(e.condition)}, {"samples", e.samples}};
 }
 
 int run_identify(IdentifyArgs a) {
@@ -205,7 +199,7 @@ int run_identify(IdentifyArgs a) {
   std::printf("\n%-6s %-14s %14s %14s %14s %9s  %s\n", "param", "source", start_label.c_str(), "least squares", "fitted",
               "moved", !fit ? "" : misfit ? "relative std (NOT a determination: the model does not fit)"
                                           : "determined by the data (relative std)");
-  std::string rows;
+  Json rows = Json::array();
   for (const auto& f : model::param_fields()) {
     const double v0 = table2.*f.member, v1 = ls->params.*f.member, v2 = result.*f.member;
     const sysid::ParameterIdentifiability* id = nullptr;
@@ -221,26 +215,23 @@ int run_identify(IdentifyArgs a) {
     const std::string from = source(std::string(f.name));
     std::printf("%-6s %-14s %14.6g %14.6g %14.6g %+8.1f%%  %s\n", std::string(f.name).c_str(), from.c_str(), v0, v1, v2,
                 moved, verdict.c_str());
-    rows += std::string(rows.empty() ? "" : ",\n") + "    {\"name\": " + json_string(std::string(f.name)) +
-            ", \"source\": " + json_string(from) + ", \"start\": " + num(v0) + ", \"least_squares\": " + num(v1) +
-            ", \"fitted\": " + num(v2) + ", \"moved_percent\": " + num(moved) +
-            (id ? ", \"relative_std\": " + num(id->relative_std) + ", \"determined\": " + (determined ? "true" : "false")
-                : std::string()) +
-            "}";
+    Json row = {{"name", std::string(f.name)}, {"source", from},  {"start", num(v0)},
+                {"least_squares", num(v1)},     {"fitted", num(v2)}, {"moved_percent", num(moved)}};
+    if (id) row["relative_std"] = num(id->relative_std), row["determined"] = determined;
+    rows.push_back(std::move(row));
   }
-  std::string dirs;
+  Json dirs = Json::array();
   if (ident && !ident->undetermined.empty()) {
     std::printf("\ncombinations the data does not determine (relative singular value):\n");
     for (const auto& d : ident->undetermined) {
       std::printf("  %.2g:", d.singular_value);
-      std::string combo;
+      Json combo = Json::array();
       for (const auto& [n, w] : d.combination) {
         std::printf(" %+.2f %s", w, n.c_str());
-        combo += std::string(combo.empty() ? "" : ", ") + "[" + json_string(n) + ", " + num(w) + "]";
+        combo.push_back({n, num(w)});
       }
       std::printf("\n");
-      dirs += std::string(dirs.empty() ? "" : ", ") + "{\"singular_value\": " + num(d.singular_value) +
-              ", \"combination\": [" + combo + "]}";
+      dirs.push_back({{"singular_value", num(d.singular_value)}, {"combination", std::move(combo)}});
     }
   }
   if (fit && !fit->at_bound.empty()) {
@@ -259,29 +250,38 @@ int run_identify(IdentifyArgs a) {
     std::printf("\nwrote %s\n", a.out.c_str());
   }
   if (!a.report.empty()) {
-    std::string j = "{\n  \"recordings\": [";
-    for (std::size_t i = 0; i < a.recordings.size(); ++i) j += (i ? ", " : "") + json_string(a.recordings[i]);
-    j += "],\n  \"filter_cutoff_hz\": " + num(a.derivatives.cutoff_hz) + ",\n  \"start\": " + json_string(start_label) +
-         ",\n  \"least_squares\": {\"pendulum1\": " + pendulum_json(ls->pendulum1) +
-         ", \"pendulum2\": " + pendulum_json(ls->pendulum2) + "},\n  \"given\": " + json_names(given_list) +
-         ",\n  \"fitted\": " + json_names(fitted_list) + ",\n  \"held\": " + json_names(held_list) + ",\n";
-    if (quality)
-      j += "  \"model_fits\": " + std::string(quality->fits ? "true" : "false") + ",\n  \"fit_warning\": " +
-           (quality->fits ? std::string("null") : json_string(quality->warning)) + ",\n  \"floor\": {\"alpha\": " +
-           num(quality->floor.alpha()) + ", \"beta\": " + num(quality->floor.beta()) + ", \"alpha_ratio\": " +
-           num(quality->alpha_ratio) + ", \"beta_ratio\": " + num(quality->beta_ratio) + "},\n";
-    if (fit) {
-      j += "  \"fit\": {\"iterations\": " + std::to_string(fit->iterations) + ", \"residuals\": " +
-           std::to_string(fit->residuals) + ", \"segment_s\": " + num(a.fit.segment) + ", \"cost_start\": " +
-           num(fit->cost_start) + ", \"cost_final\": " + num(fit->cost_final) + ", \"rms_alpha_start\": " +
-           num(fit->error_start.rms_alpha) + ", \"rms_beta_start\": " + num(fit->error_start.rms_beta) +
-           ", \"rms_alpha_final\": " + num(fit->error_final.rms_alpha) + ", \"rms_beta_final\": " +
-           num(fit->error_final.rms_beta) + ", \"termination\": " + json_string(fit->termination) + "},\n";
-      j += "  \"singular_values\": [";
-      for (std::size_t i = 0; i < ident->singular_values.size(); ++i) j += (i ? ", " : "") + num(ident->singular_values[i]);
-      j += "],\n  \"undetermined\": [" + dirs + "],\n";
+    Json r;
+    r["recordings"] = a.recordings;
+    r["filter_cutoff_hz"] = num(a.derivatives.cutoff_hz);
+    r["start"] = start_label;
+    r["least_squares"] = {{"pendulum1", pendulum_json(ls->pendulum1)}, {"pendulum2", pendulum_json(ls->pendulum2)}};
+    r["given"] = given_list;
+    r["fitted"] = fitted_list;
+    r["held"] = held_list;
+    if (quality) {
+      r["model_fits"] = quality->fits;
+      r["fit_warning"] = quality->fits ? Json(nullptr) : Json(quality->warning);
+      r["floor"] = {{"alpha", num(quality->floor.alpha())}, {"beta", num(quality->floor.beta())},
+                    {"alpha_ratio", num(quality->alpha_ratio)}, {"beta_ratio", num(quality->beta_ratio)}};
     }
-    j += "  \"parameters\": [\n" + rows + "\n  ],\n  \"output\": " + (misfit && a.strict ? std::string("null") : json_string(a.out)) + "\n}\n";
+    if (fit) {
+      r["fit"] = {{"iterations", fit->iterations},
+                  {"residuals", fit->residuals},
+                  {"segment_s", num(a.fit.segment)},
+                  {"cost_start", num(fit->cost_start)},
+                  {"cost_final", num(fit->cost_final)},
+                  {"rms_alpha_start", num(fit->error_start.rms_alpha)},
+                  {"rms_beta_start", num(fit->error_start.rms_beta)},
+                  {"rms_alpha_final", num(fit->error_final.rms_alpha)},
+                  {"rms_beta_final", num(fit->error_final.rms_beta)},
+                  {"termination", fit->termination}};
+      r["singular_values"] = Json::array();
+      for (const double sv : ident->singular_values) r["singular_values"].push_back(num(sv));
+      r["undetermined"] = std::move(dirs);
+    }
+    r["parameters"] = std::move(rows);
+    r["output"] = misfit && a.strict ? Json(nullptr) : Json(a.out);
+    const std::string j = json_text(r) + "\n";
     if (auto s = write_file_atomically(a.report, {j.begin(), j.end()}); !s) return report_error(kWho, s.message()), kOutputFailed;
     std::printf("wrote %s\n", a.report.c_str());
   }

@@ -10,7 +10,7 @@
 #include "core/binary_io.h"
 #include "core/format.h"
 #include "gnuplot.h"
-#include "core/json_text.h"
+#include "core/json_write.h"
 #include "model/params.h"
 #include "sysid/dataset.h"
 #include "sysid/validation.h"
@@ -76,14 +76,19 @@ int run_validate(const ValidateArgs& a) {
                     v->alpha_measured[k], v->alpha_simulated[k], v->beta_measured[k], v->beta_simulated[k]);
       csv += row;
     }
-    auto e = [](const sysid::TrajectoryError& x) {
-      return "{\"rms_alpha\": " + format_number(x.rms_alpha) + ", \"rms_beta\": " + format_number(x.rms_beta) +
-             ", \"max_alpha\": " + format_number(x.max_alpha) + ", \"max_beta\": " + format_number(x.max_beta) + "}";
+    // Numbers to 10 significant digits, as they always had.
+    const auto e = [](const sysid::TrajectoryError& x) {
+      return Json{{"rms_alpha", significant(x.rms_alpha, 10)}, {"rms_beta", significant(x.rms_beta, 10)},
+                  {"max_alpha", significant(x.max_alpha, 10)}, {"max_beta", significant(x.max_beta, 10)}};
     };
-    std::string json = "{\n  \"params\": " + json_string(a.params) + ",\n  \"recording\": " +
-                             json_string(a.recording) + ",\n  \"duration_s\": " + format_number(d->t.back()) + ",\n  \"open_loop\": " +
-                             e(v->open_loop) + ",\n  \"segment_s\": " + format_number(a.segment) +
-                             ",\n  \"segmented\": " + e(v->segmented) + "\n}\n";
+    Json j;
+    j["params"] = a.params;
+    j["recording"] = a.recording;
+    j["duration_s"] = significant(d->t.back(), 10);
+    j["open_loop"] = e(v->open_loop);
+    j["segment_s"] = significant(a.segment, 10);
+    j["segmented"] = e(v->segmented);
+    std::string json = json_text(j) + "\n";
     for (auto [name, text] : {std::pair{"validate.csv", &csv}, {"validate.json", &json}})
       if (auto s = write_file_atomically((dir / name).string(), {text->begin(), text->end()}); !s)
         return report_error(kWho, s.message()), kOutputFailed;

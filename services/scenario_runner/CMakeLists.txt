@@ -4,7 +4,7 @@ target_include_directories(rdip_scenario PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rdip_scenario PUBLIC rdip::model rdip::core PRIVATE yaml-cpp)
 
 add_executable(scenario_runner main.cpp)
-target_link_libraries(scenario_runner PRIVATE rdip_scenario rdip::control rdip::cyclone CLI11::CLI11)
+target_link_libraries(scenario_runner PRIVATE rdip_scenario rdip::control rdip::cyclone rdip::json CLI11::CLI11)
 target_include_directories(scenario_runner PRIVATE ${PROJECT_SOURCE_DIR}/services)  # shared/
 
 rdip_add_test(scenario_test SOURCES scenario_test.cpp LIBS rdip_scenario)

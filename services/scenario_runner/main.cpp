@@ -19,7 +19,7 @@
 
 #include "core/binary_io.h"
 #include "core/command_line.h"
-#include "core/json_text.h"
+#include "core/json_write.h"
 #include "control/rt_loop.h"
 #include "cyclone/rt_topics.h"
 #include "services/scenario_runner/scenario.h"
@@ -248,15 +248,14 @@ class Runner {
       results.push_back(r);
     }
     {
-      std::ostringstream js;
-      js << "{\n  \"scenario\": " << json_string(s_.name) << ",\n  \"duration\": " << s_.duration
-         << ",\n  \"samples\": " << run_.size() 
-         << ",\n  \"passed\": " << (all ? "true" : "false") << ",\n  \"checks\": [\n";
-      for (std::size_t i = 0; i < results.size(); ++i)
-        js << "    {\"name\": " << json_string(results[i].name) << ", \"passed\": " << (results[i].passed ? "true" : "false")
-           << ", \"detail\": " << json_string(results[i].detail) << "}" << (i + 1 < results.size() ? ",\n" : "\n");
-      js << "  ]\n}\n";
-      if (!write_whole(dir + "report.json", js.str())) return kWriteFailed;
+      Json js;
+      js["scenario"] = s_.name;
+      js["duration"] = significant(s_.duration);  // 6 significant digits, as it always had
+      js["samples"] = run_.size();
+      js["passed"] = all;
+      js["checks"] = Json::array();
+      for (const auto& r : results) js["checks"].push_back({{"name", r.name}, {"passed", r.passed}, {"detail", r.detail}});
+      if (!write_whole(dir + "report.json", json_text(js) + "\n")) return kWriteFailed;
     }
     if (c_.plot) plot(dir);
     for (const auto& r : results)

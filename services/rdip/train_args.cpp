@@ -1,0 +1,281 @@
+#include "train_args.h"
+
+#include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bus/cli.h"
+#include "cli.h"
+#include "core/binary_io.h"
+#include "core/stop_signal.h"
+#include "deployed_path.h"
+#include "model/params.h"
+#include "plane_launcher.h"
+#include "shared/catch_options.h"
+#include "shared/option_pairs.h"
+#include "trainer/local_trainer.h"
+namespace rdip::cli::train {
+
+TrainOptions add_options(CLI::App* c, TrainArgs& a) {
+  TrainOptions t;
+  c->add_flag("--local", a.local, "Run the whole training in this process (no DDS)");
+  c->add_option("--workers", a.workers, "Run the DDS training plane with this many simulation worker processes");
+  c->add_flag("--resume", a.resume, "Continue the run in --run-dir from its last checkpoint, with its saved options");
+  c->add_option("--run-dir", a.run_dir, "Run directory: progress.csv, checkpoints, policy.rdpol")->required();
+  t.steps = c->add_option("--steps", a.steps, "Total environment transitions (may be raised on --resume)")->check(finite_at_least(1))->capture_default_str();
+  auto shaping = [&](CLI::Option* o) { t.run_shaping.push_back(o->capture_default_str()); };
+  // Sizes are bounded before anything is allocated (issue 27): the bounds are the libraries' own.
+  using Tqc = tqc::TqcOptions;
+  using Train = trainer::TrainConfig;
+  shaping(c->add_option("--envs", a.envs, "Environments stepped together")->check(in_range(1, Train::kMaxEnvs)));
+  shaping(c->add_option("--seed", a.seed, "Seed of environments (instance k uses seed + k) and agent")
+              ->check(whole_number()));
+  shaping(c->add_option("--learning-starts", a.learning_starts, "Transitions with uniform random actions before learning")->check(whole_number()));
+  shaping(c->add_option("--updates-per-step", a.updates_per_step, "TQC updates per environment transition")->check(interval(0, 64, "(]")));
+  shaping(c->add_option("--buffer", a.buffer, "Replay capacity [transitions]")
+              ->check(in_range(1, static_cast<double>(Train::kMaxReplayCapacity))));
+  shaping(c->add_flag("--prioritized", a.prioritized,
+                      "Proportional prioritized replay (Schaul et al. 2016) instead of uniform sampling"));
+  auto per = [&](CLI::Option* o) { shaping(o), t.per.push_back(o); };
+  per(c->add_option("--per-alpha", a.per_alpha, "With --prioritized: priority exponent alpha, P(i) ~ p_i^alpha")->check(in_range(0, 1)));
+  per(c->add_option("--per-beta", a.per_beta, "With --prioritized: importance-sampling exponent beta at the start")->check(in_range(0, 1)));
+  per(c->add_option("--per-beta-updates", a.per_beta_updates,
+                    "With --prioritized: learner updates over which beta rises linearly to 1")->check(finite_at_least(1)));
+  per(c->add_option("--per-eps", a.per_eps, "With --prioritized: p_i = |TD error| + eps")->check(above(0)));
+  shaping(c->add_option("--batch", a.batch, "Minibatch size")->check(in_range(1, Tqc::kMaxBatch)));
+  shaping(c->add_option("--actor-hidden", a.actor_hidden, "Actor hidden layer sizes, e.g. 256,256")
+              ->check(in_range(1, Tqc::kMaxLayerSize))->delimiter(','));
+  shaping(c->add_option("--critic-hidden", a.critic_hidden, "Critic hidden layer sizes, e.g. 256,256")
+              ->check(in_range(1, Tqc::kMaxLayerSize))->delimiter(','));
+  shaping(c->add_option("--critics", a.critics, "Number of critics N")->check(in_range(1, Tqc::kMaxCritics)));
+  shaping(c->add_option("--quantiles", a.quantiles, "Quantiles per critic M")->check(in_range(1, Tqc::kMaxQuantiles)));
+  shaping(c->add_option("--drop", a.drop, "Top quantiles dropped per critic d")->check(finite_at_least(0)));
+  shaping(c->add_option("--lr", a.lr, "Learning rate of actor (unless --actor-lr), critics and entropy coefficient")->check(as_float(above(0))));
+  shaping(c->add_option("--actor-lr", a.actor_lr,
+                        "--local: the actor's learning rate, where it should differ from --lr (0: --lr)")->check(as_float(finite_at_least(0))));
+  shaping(c->add_option("--gamma", a.gamma, "Discount")->check(as_float(interval(0, 1, "()"))));
+  shaping(c->add_option("--tau", a.tau, "Polyak factor of the target critics")->check(as_float(interval(0, 1, "(]"))));
+  shaping(c->add_option("--target-entropy", a.target_entropy,
+                        "Entropy the automatic coefficient aims for: a number, or auto (-dim(A) = -1)"));
+  shaping(c->add_option("--ep-encoding", a.ep_encoding, "Target EP in the observation: scalar (Eq. 13 as printed) or onehot")
+              ->check(CLI::IsMember({"scalar", "onehot"})));
+  shaping(c->add_option("--reward", a.reward, "Eq. (16) corrected (ERRATA.md) or printed")
+              ->check(CLI::IsMember({"corrected", "printed"})));
+  shaping(c->add_option("--rate-scale", a.rate_scale, "Factor on the rates in the observation")->check(above(0)));
+  shaping(c->add_option("--max-arm-speed", a.max_arm_speed, "Arm speed limit that terminates an episode [rad/s]; 0 disables")->check(finite_at_least(0)));
+  shaping(c->add_option("--start-at-equilibrium", a.start_at_equilibrium,
+                        "Fraction of episodes that start at rest near a random equilibrium instead of Eq. (15)")->check(in_range(0, 1)));
+  shaping(c->add_option("--start-at-target", a.start_at_target,
+                        "Fraction of episodes that start near their own target (a hold), within "
+                        "--target-start-angle and --target-start-rate")->check(in_range(0, 1)));
+  t.near_target = {c->add_option("--target-start-angle", a.target_start_angle, "With --start-at-target: angle range [rad]")->check(finite_at_least(0)),
+                   c->add_option("--target-start-rate", a.target_start_rate, "With --start-at-target: rate range [rad/s]")->check(finite_at_least(0))};
+  for (CLI::Option* o : t.near_target) shaping(o);
+  shaping(c->add_option("--fixed-target", a.fixed_target,
+                        "Train toward this EP (0..3) only, for experiments; -1: a random EP every episode")->check(in_range(-1, 3)));
+  shaping(c->add_flag("--encoders", a.encoders,
+                      "Observe through the rig's encoders (20000/8192/4096 counts, the bridge's rate estimator)"));
+  shaping(c->add_option("--rates", a.rates,
+                        "With --encoders: the bridge's rate estimate, observer (the default, as the bridge's), "
+                        "difference or compensated"));
+  shaping(c->add_option("--latency-ms", a.latency_ms, "The new action takes effect this many ms into each 10 ms step"));
+  shaping(c->add_option("--param-spread", a.param_spread,
+                        "Domain randomisation: each parameter times U(1-S, 1+S) per episode (0.1: +-10 %)")->check(interval(0, 1, "[)")));
+  shaping(c->add_option("--init-from", a.init_from,
+                        "--local: start from the agent of another run (a run directory or agent.ckpt), "
+                        "with an empty replay store (checked at the start; --resume does not read it again); "
+                        "or from an exported policy (.rdpol): its actor, fresh critics")
+              ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path"));
+  t.init_log_std = c->add_option("--init-log-std", a.init_log_std,
+                                 "With --init-from POLICY.rdpol: the actor's log std to start from (the file has none)")->check(as_float(in_range(-20, 2)));
+  shaping(t.init_log_std);
+  shaping(c->add_option("--actor-freeze", a.actor_freeze,
+                        "--local: the first N updates train the critics only (fresh critics for a loaded policy)")->check(whole_number()));
+  shaping(c->add_option("--initial-alpha", a.initial_alpha, "Entropy coefficient to start from")->check(as_float(above(0))));
+  shaping(c->add_flag("--fixed-alpha", a.fixed_alpha,
+                      "--local: keep the entropy coefficient where it starts (--initial-alpha, or a checkpoint's own; no automatic tuning)"));
+  // Absolute, so that the saved command resumes from any directory.
+  shaping(c->add_option("--demos", a.demos,
+                        "--local: demonstrations files (rdip demos) mixed into every minibatch; read again on --resume")
+              ->delimiter(',')
+              ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path"));
+  t.demo_fraction = c->add_option("--demo-fraction", a.demo_fraction,
+                                  "With --demos: fraction of each minibatch drawn from the demonstrations")->check(interval(0, 1, "()"));
+  shaping(t.demo_fraction);
+  t.bc_weight = c->add_option("--bc-weight", a.bc_weight,
+                              "With --demos: behaviour cloning toward them in the actor's loss, times the critics' "
+                              "mean |Q| (TD3+BC's scale; summed over the batch, so it grows with --demo-fraction; 0: off)")->check(as_float(finite_at_least(0)));
+  shaping(t.bc_weight);
+  shaping(c->add_flag("--lqr-catch", a.lqr_catch,
+                      "Train the deployed controller: the LQR acts wherever it would catch the "
+                      "pendulums near the target (the controller service's rule); the policy learns to get there"));
+  for (CLI::Option* o : cli::add_catch_options(*c, a.catching, "With --lqr-catch: ")) t.run_shaping.push_back(o), t.catching.push_back(o);
+  CLI::Option* targets = c->add_option("--catch-targets", a.catch_targets,
+                                       "With --lqr-catch: the target EPs the catch acts for, e.g. 3 (toward the others the "
+                                       "policy acts alone)")->check(in_range(0, 3))
+                             ->delimiter(',');
+  shaping(targets), t.catching.push_back(targets);
+  shaping(c->add_option("--episode-steps", a.episode_steps, "Agent steps per episode (10 ms each)")->check(finite_at_least(1)));
+  shaping(c->add_option("--params", a.params_path, "Model parameter YAML (over Table 2)")
+              ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path"));
+  shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
+  t.checkpoint_every = c->add_option("--checkpoint-every", a.checkpoint_every, "Seconds between checkpoints (with --workers: the buffer's snapshots; the learner's, at most 60)")->check(positive())->capture_default_str();
+  t.progress_every = c->add_option("--progress-every", a.progress_every, "Seconds between progress lines")->check(positive())->capture_default_str();
+  t.domain = c->add_option("--domain", a.domain, "With --workers: DDS domain id of the plane")->check(in_range(0, 232))->capture_default_str();
+  t.discovery_server = c->add_option("--discovery-server", a.discovery_server, "With --workers: IP:PORT of a Fast DDS discovery server")->check(bus::ipv4_port());
+  t.plane = {t.domain, t.discovery_server,
+             c->add_option("--publish-every", a.publish_every, "With --workers: learner updates per policy version")->check(finite_at_least(1))};
+  shaping(t.plane.back());
+  return t;
+}
+
+Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
+  trainer::TrainConfig c;
+  c.run_dir = a.run_dir;
+  c.total_steps = a.steps;
+  c.num_envs = a.envs;
+  c.learning_starts = a.learning_starts;
+  c.updates_per_step = a.updates_per_step;
+  c.replay_capacity = a.buffer;
+  c.per.enabled = a.prioritized;
+  c.per.alpha = a.per_alpha;
+  c.per.beta0 = a.per_beta;
+  c.per.beta_updates = a.per_beta_updates;
+  c.per.eps = a.per_eps;
+  c.checkpoint_every_s = a.checkpoint_every;
+  c.progress_every_s = a.progress_every;
+  c.env.seed = a.seed;
+  c.env.ep_encoding = a.ep_encoding == "onehot" ? policy::EpEncoding::kOneHot : policy::EpEncoding::kScalar;
+  c.env.reward = a.reward == "printed" ? env::RewardForm::kPrinted : env::RewardForm::kCorrected;
+  c.env.rate_scale = a.rate_scale;
+  c.env.limits.max_arm_speed = a.max_arm_speed;
+  c.env.start.at_equilibrium = a.start_at_equilibrium;
+  c.env.start.at_target = a.start_at_target;
+  c.env.start.target_angle = a.target_start_angle;
+  c.env.start.target_rate = a.target_start_rate;
+  c.init_from = a.init_from;
+  c.demos = a.demos;
+  c.demo_fraction = a.demo_fraction;
+  c.lqr_catch = a.lqr_catch;
+  c.catch_options = a.catching;
+  c.catch_targets = a.catch_targets;
+  c.env.fixed_target = a.fixed_target;
+  // The deployed path as rdip evaluate, demos and finetune spell and check it.
+  DeployedPathArgs path;
+  path.encoders = a.encoders, path.rates = a.rates, path.latency_ms = a.latency_ms;
+  if (Status s = apply_deployed_path(path, c.env); !s) return Error{s.message()};
+  c.env.param_spread = a.param_spread;
+  c.env.episode_steps = a.episode_steps;
+  auto params = model::params_from_options(a.params_path, a.sets, c.env.params);
+  if (!params) return Error{params.message()};
+  c.env.params = *params;
+  c.tqc.seed = a.seed;
+  c.tqc.batch_size = a.batch;
+  c.tqc.actor_hidden = a.actor_hidden;
+  c.tqc.critic_hidden = a.critic_hidden;
+  c.tqc.n_critics = a.critics;
+  c.tqc.n_quantiles = a.quantiles;
+  c.tqc.quantiles_to_drop = a.drop;
+  c.tqc.actor_lr = c.tqc.critic_lr = c.tqc.alpha_lr = a.lr;
+  if (a.actor_lr != 0) c.tqc.actor_lr = a.actor_lr;
+  c.tqc.learn_alpha = !a.fixed_alpha;
+  c.tqc.gamma = a.gamma;
+  c.tqc.tau = a.tau;
+  c.tqc.bc_weight = a.bc_weight;
+  c.tqc.initial_alpha = a.initial_alpha;
+  c.init_log_std = a.init_log_std;
+  c.actor_freeze = a.actor_freeze;
+  // A checkpoint brings its own spread and alpha: these would do nothing.
+  const bool from_checkpoint = !a.init_from.empty() && std::filesystem::path(a.init_from).extension() != ".rdpol";
+  if (from_checkpoint && a.init_log_std != trainer::TrainConfig{}.init_log_std)
+    return Error{"--init-log-std is for --init-from POLICY.rdpol (a checkpoint brings the actor's own)"};
+  if (from_checkpoint && a.initial_alpha != tqc::TqcOptions{}.initial_alpha)
+    return Error{"--initial-alpha does nothing with --init-from a checkpoint (it brings its own alpha)"};
+  if (a.fixed_alpha && a.target_entropy != "auto")
+    return Error{"--target-entropy does nothing with --fixed-alpha (alpha is not tuned)"};
+  if (a.target_entropy != "auto") {
+    char* end = nullptr;
+    const float h = std::strtof(a.target_entropy.c_str(), &end);
+    if (end == a.target_entropy.c_str() || *end != '\0' || !std::isfinite(h))
+      return Error{"--target-entropy must be a number or auto, got '" + a.target_entropy + "'"};
+    c.tqc.target_entropy_auto = false;
+    c.tqc.target_entropy = h;
+  }
+  return c;
+}
+
+Result<TrainArgs> saved_args(const std::string& run_dir) {
+  const std::string path = (std::filesystem::path(run_dir) / kArgsFile).string();
+  std::ifstream in(path);
+  if (!in) return Error{"nothing to resume: cannot read '" + path + "'"};
+  std::vector<std::string> argv;
+  for (std::string line; std::getline(in, line);) argv.push_back(line);
+  TrainArgs a;
+  CLI::App app;
+  add_options(&app, a);
+  std::vector<std::string> reversed(argv.rbegin(), argv.rend());  // CLI11 parses a reversed vector
+  try {
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    return Error{path + ": " + e.what()};
+  }
+  // save_args names the rate estimate of every run through the encoders; a run saved without
+  // one predates the observer's default and ran with the backward difference.
+  if (a.encoders && a.rates.empty()) a.rates = env::rate_estimate_name(env::RateEstimate::kDifference);
+  return a;
+}
+
+Status save_args(const std::string& run_dir, const std::vector<std::string>& argv, const TrainArgs& a) {
+  std::error_code ec;
+  std::filesystem::create_directories(run_dir, ec);
+  std::string text;
+  for (const auto& s : argv)
+    if (s != "--resume") text += s + "\n";
+  if (a.encoders && a.rates.empty()) text += std::string("--rates\n") + env::rate_estimate_name(env::rig_encoders().rates) + "\n";
+  const Status s = write_text_atomically((std::filesystem::path(run_dir) / kArgsFile).string(), text);
+  return s ? Status::Ok() : Status(Error{"cannot write " + std::string(kArgsFile) + " in '" + run_dir + "': " + s.message()});
+}
+
+PlaneLaunch to_launch(const TrainArgs& a) {
+  PlaneLaunch l;
+  l.workers = a.workers, l.resume = a.resume, l.run_dir = a.run_dir, l.domain = a.domain;
+  l.discovery_server = a.discovery_server, l.steps = a.steps, l.envs = a.envs, l.seed = a.seed;
+  l.learning_starts = a.learning_starts, l.updates_per_step = a.updates_per_step, l.buffer = a.buffer;
+  l.prioritized = a.prioritized, l.per_alpha = a.per_alpha, l.per_beta = a.per_beta;
+  l.per_beta_updates = a.per_beta_updates, l.per_eps = a.per_eps;
+  l.batch = a.batch, l.actor_hidden = a.actor_hidden, l.critic_hidden = a.critic_hidden;
+  l.critics = a.critics, l.quantiles = a.quantiles, l.drop = a.drop, l.lr = a.lr, l.gamma = a.gamma, l.tau = a.tau;
+  l.ep_encoding = a.ep_encoding, l.reward = a.reward, l.rate_scale = a.rate_scale;
+  l.max_arm_speed = a.max_arm_speed, l.start_at_equilibrium = a.start_at_equilibrium, l.episode_steps = a.episode_steps, l.params_path = a.params_path;
+  l.start_at_target = a.start_at_target, l.target_start_angle = a.target_start_angle;
+  l.target_start_rate = a.target_start_rate;
+  l.encoders = a.encoders, l.rates = a.rates, l.latency_ms = a.latency_ms, l.param_spread = a.param_spread;
+  l.sets = a.sets, l.checkpoint_every = a.checkpoint_every, l.progress_every = a.progress_every;
+  l.publish_every = a.publish_every;
+  l.lqr_catch = a.lqr_catch, l.catching = a.catching, l.catch_targets = a.catch_targets;
+  return l;
+}
+
+std::string cross_option_problem(const TrainArgs& a) {
+  for (const auto& [name, layers] : {std::pair{"--actor-hidden", a.actor_hidden.size()}, {"--critic-hidden", a.critic_hidden.size()}})
+    if (layers > static_cast<std::size_t>(tqc::TqcOptions::kMaxHiddenLayers))
+      return std::string(name) + ": at most " + std::to_string(tqc::TqcOptions::kMaxHiddenLayers) + " layers, got " +
+             std::to_string(layers);
+  if (std::string p = drop_problem(a.drop, a.quantiles); !p.empty()) return p;
+  if (a.buffer < a.batch)
+    return "--buffer (" + std::to_string(a.buffer) + ") must be at least --batch (" + std::to_string(a.batch) + ")";
+  if (std::string p = start_shares_problem(a.start_at_equilibrium, a.start_at_target); !p.empty()) return p;
+  // The freeze counts the agent's updates from 0: a policy file's fresh agent, not a checkpoint's.
+  if (a.actor_freeze > 0 && std::filesystem::path(a.init_from).extension() != ".rdpol")
+    return "--actor-freeze takes effect only with --init-from POLICY.rdpol";
+  if (!a.demos.empty() && a.prioritized) return "--demos are mixed into uniform replay only, not with --prioritized";
+  return "";
+}
+
+}  // namespace rdip::cli::train

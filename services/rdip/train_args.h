@@ -1,0 +1,121 @@
+// rdip train's command line (train_command.cpp runs it): the options as given (TrainArgs), the
+// CLI11 options that later checks ask about (TrainOptions), and what turns them into the local
+// trainer's config, the training plane's launch and the run's saved command line (--resume).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "control/policy_controller.h"
+#include "core/result.h"
+#include "env/options.h"
+#include "plane_launcher.h"
+#include "replay/priority.h"
+#include "tqc/agent.h"
+#include "trainer/local_trainer.h"
+
+namespace rdip::cli::train {
+
+inline constexpr const char* kArgsFile = "train_args.txt";  // a run's saved command line
+
+// The command line as given; to_config() turns it into a TrainConfig.
+struct TrainArgs {
+  bool local = false;
+  int workers = 0;
+  bool resume = false;
+  std::string run_dir;
+  std::int64_t steps = trainer::TrainConfig{}.total_steps;
+  int envs = trainer::TrainConfig{}.num_envs;
+  std::uint64_t seed = 0;
+  std::int64_t learning_starts = trainer::TrainConfig{}.learning_starts;
+  double updates_per_step = trainer::TrainConfig{}.updates_per_step;
+  std::int64_t buffer = trainer::TrainConfig{}.replay_capacity;
+  bool prioritized = false;
+  double per_alpha = replay::PriorityOptions{}.alpha;
+  double per_beta = replay::PriorityOptions{}.beta0;
+  std::int64_t per_beta_updates = replay::PriorityOptions{}.beta_updates;
+  double per_eps = replay::PriorityOptions{}.eps;
+  int batch = tqc::TqcOptions{}.batch_size;
+  std::vector<int> actor_hidden = tqc::TqcOptions{}.actor_hidden;
+  std::vector<int> critic_hidden = tqc::TqcOptions{}.critic_hidden;
+  int critics = tqc::TqcOptions{}.n_critics;
+  int quantiles = tqc::TqcOptions{}.n_quantiles;
+  int drop = tqc::TqcOptions{}.quantiles_to_drop;
+  float lr = tqc::TqcOptions{}.actor_lr;
+  float actor_lr = 0;  // 0: --lr
+  bool fixed_alpha = false;
+  float gamma = tqc::TqcOptions{}.gamma;
+  float tau = tqc::TqcOptions{}.tau;
+  std::string target_entropy = "auto";
+  std::string ep_encoding = "scalar";
+  std::string reward = "corrected";
+  double rate_scale = 1.0;
+  double max_arm_speed = env::Limits{}.max_arm_speed;
+  double start_at_equilibrium = env::StartDistribution{}.at_equilibrium;
+  double start_at_target = env::StartDistribution{}.at_target;
+  double target_start_angle = env::StartDistribution{}.target_angle;
+  double target_start_rate = env::StartDistribution{}.target_rate;
+  std::string init_from;
+  float init_log_std = trainer::TrainConfig{}.init_log_std;
+  std::int64_t actor_freeze = 0;
+  float initial_alpha = tqc::TqcOptions{}.initial_alpha;
+  std::vector<std::string> demos;
+  double demo_fraction = trainer::TrainConfig{}.demo_fraction;
+  float bc_weight = tqc::TqcOptions{}.bc_weight;
+  bool lqr_catch = false;
+  control::PolicyControllerOptions catching;
+  std::vector<int> catch_targets = trainer::TrainConfig{}.catch_targets;
+  int fixed_target = env::EnvOptions{}.fixed_target;
+  // Domain randomisation / the deployed path (libs/env: encoders, latency_steps, param_spread).
+  bool encoders = false;
+  std::string rates;  // with --encoders; empty: the bridge's default (the observer)
+  int latency_ms = 0;
+  double param_spread = 0;
+  int episode_steps = env::EnvOptions{}.episode_steps;
+  std::string params_path;
+  std::vector<std::string> sets;
+  double checkpoint_every = trainer::TrainConfig{}.checkpoint_every_s;
+  double progress_every = trainer::TrainConfig{}.progress_every_s;
+  // The DDS training plane (--workers) only.
+  int domain = 0;
+  std::string discovery_server;
+  int publish_every = 100;
+};
+
+struct TrainOptions {
+  CLI::Option* steps = nullptr;
+  CLI::Option* checkpoint_every = nullptr;
+  CLI::Option* progress_every = nullptr;
+  CLI::Option* domain = nullptr;
+  CLI::Option* discovery_server = nullptr;
+  std::vector<CLI::Option*> run_shaping;  // options a resumed run takes from its saved command
+  std::vector<CLI::Option*> per;          // --per-*: only with --prioritized
+  std::vector<CLI::Option*> catching;     // --catch-*: only with --lqr-catch
+  CLI::Option* demo_fraction = nullptr;    // only with --demos
+  CLI::Option* bc_weight = nullptr;        // only with --demos
+  std::vector<CLI::Option*> near_target;   // --target-start-*: only with --start-at-target
+  CLI::Option* init_log_std = nullptr;     // only with --init-from
+  std::vector<CLI::Option*> plane;         // --domain, --discovery-server, --publish-every: only with --workers
+};
+
+// Declares every option of `rdip train` on `c`, each bound to its field of `a`.
+TrainOptions add_options(CLI::App* c, TrainArgs& a);
+
+Result<trainer::TrainConfig> to_config(const TrainArgs& a);
+
+// Reads the saved command line of a run and parses it as given then.
+Result<TrainArgs> saved_args(const std::string& run_dir);
+
+// The run's command line for --resume; through the encoders with the rate estimate named even
+// when it was the default (so that a later default does not change a resumed run).
+Status save_args(const std::string& run_dir, const std::vector<std::string>& argv, const TrainArgs& a);
+
+PlaneLaunch to_launch(const TrainArgs& a);
+
+// One option against another, named both (each alone is checked as it is parsed); empty when none.
+std::string cross_option_problem(const TrainArgs& a);
+
+}  // namespace rdip::cli::train
