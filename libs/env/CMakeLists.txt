@@ -6,5 +6,5 @@ target_include_directories(rdip_env PUBLIC ${PROJECT_SOURCE_DIR}/libs)
 # rate estimator and the observer of the deployed path (EnvOptions::encoders).
 target_link_libraries(rdip_env PUBLIC rdip::policy rdip::model rdip::core rdip::rig_protocol rdip::estimation)
 
-rdip_add_test(env_test SOURCES reward_test.cpp batch_env_test.cpp LIBS rdip::env)
+rdip_add_test(env_test SOURCES reward_test.cpp batch_env_test.cpp batch_env_deployed_test.cpp LIBS rdip::env)
 rdip_add_benchmark(env_bench SOURCES env_bench.cpp LIBS rdip::env)
