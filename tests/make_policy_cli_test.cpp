@@ -161,9 +161,14 @@ TEST(MakePolicyCli, TheBudgetCutsTheTqcStageAndTheBestIsWritten) {
 // checkpoint (not bit-exact: the workers run asynchronously), it makes every candidate once.
 TEST(MakePolicyCli, TheTqcStageRunsOnTheTrainingPlane) {
   const std::string out = fresh("make_policy_plane");
-  auto argv = with(with(tiny(out, {"--workers", "1", "--domain", "201"}), "--tqc-steps", "20000"), "--candidate-every",
-                   "10000");
-  argv = with(with(with(argv, "--dagger-rounds", "1"), "--es-iterations", "0"), "--es-spread-iterations", "0");
+  // Secured (DDS-Security, the training plane's roles): the plane's services join as them.
+  const std::string security = fresh("make_policy_plane_security");
+  const auto init = run_command({RDIP_BIN, "security", "init", security, "--roles", "training"});
+  ASSERT_EQ(init.exit_code, 0) << init.err;
+  auto argv = with(with(tiny(out, {"--workers", "1", "--domain", "201", "--security", security}), "--tqc-steps", "20000"),
+                   "--candidate-every", "10000");
+  argv = with(with(with(with(argv, "--dagger-rounds", "1"), "--planner-rounds", "0"), "--es-iterations", "0"),
+              "--es-spread-iterations", "0");
   {
     test::Process p(argv);
     ASSERT_TRUE(p.started());
@@ -173,6 +178,7 @@ TEST(MakePolicyCli, TheTqcStageRunsOnTheTrainingPlane) {
         << p.out() << p.err();
     EXPECT_EQ(p.stop(120), 0) << p.out() << p.err();
     EXPECT_NE(p.out().find("training plane: buffer, learner and 1 workers on domain 201"), std::string::npos) << p.out();
+    EXPECT_NE(p.out().find("DDS-Security from " + security), std::string::npos) << p.out();
   }
   EXPECT_NE(read_file(out + "/recipe.state").find("stage tqc"), std::string::npos);
   EXPECT_TRUE(fs::exists(out + "/tqc/agent.ckpt"));
@@ -196,6 +202,7 @@ TEST(MakePolicyCli, TheTqcStageRunsOnTheTrainingPlane) {
   EXPECT_EQ(rows[5].rfind("es,1,", 0), 0u) << rows[5];
   EXPECT_TRUE(fs::exists(out + "/report/deployed/report.json"));
   fs::remove_all(out);
+  fs::remove_all(security);
 }
 
 TEST(MakePolicyCli, BadInputIsOneLineBeforeAnythingIsWritten) {
@@ -223,7 +230,10 @@ TEST(MakePolicyCli, BadInputIsOneLineBeforeAnythingIsWritten) {
                                           {{"--workers", "1"}, "must be more than its learning starts (10000)"},
                                           {{"--workers", "300"}, "--workers"},
                                           {{"--workers", "1", "--tqc-learners", "2"}, "--tqc-learners 2 takes effect only without --workers"},
-                                          {{"--workers", "1", "--domain", "300"}, "--domain: must be in [0, 232], got 300"}}) {
+                                          {{"--workers", "1", "--domain", "300"}, "--domain: must be in [0, 232], got 300"},
+                                          {{"--security", "/nonexistent/sec"}, "--security takes effect only with --workers"},
+                                          {{"--workers", "1", "--tqc-steps", "15000", "--security", "/nonexistent/sec"},
+                                           "--security: security file /nonexistent/sec/ca.pem: missing"}}) {
     std::vector<std::string> argv = tiny(out);
     for (std::size_t i = 0; i < c.extra.size(); i += 2)
       argv = i + 1 < c.extra.size() ? with(argv, c.extra[i], c.extra[i + 1]) : tiny(out, {c.extra[i]});

@@ -16,6 +16,7 @@
 #include "core/stop_signal.h"
 #include "evaluation_files.h"
 #include "make_policy_plane.h"
+#include "plane_launcher.h"
 #include "make_policy_view.h"
 #include "recipe/recipe.h"
 #include "recipe/spread.h"
@@ -73,7 +74,7 @@ int check_run_options(const MakePolicyArgs& a) {
   const auto saved = load_run_options(args_path(a.o.out_dir));
   if (!saved) return report_error(kWho, "--resume: " + a.o.out_dir + " holds no make-policy run (no make_policy.args)"), kBadInput;
   if (const std::string d = run_options_difference(*saved, a.run_options, args_path(a.o.out_dir),
-                                                   "only --budget, --threads, --domain and --discovery-server may change");
+                                                   "only --budget, --threads, --domain, --discovery-server and --security may change");
       !d.empty())
     return report_error(kWho, d), kBadInput;
   return kOk;
@@ -111,6 +112,9 @@ int run_make_policy(MakePolicyArgs a) {
       return report_error(kWho, "--domain: must be in [0, 232], got " + std::to_string(a.plane.domain)), kBadInput;
     if (auto p = plane_problems(recipe::tqc_stage_config(a.o, 0, a.o.out_dir + "/tqc"), a.plane.workers); !p.empty())
       return report_error(kWho, join_problems(p)), kBadInput;
+    if (!a.plane.security_dir.empty())
+      if (auto p = plane_security_problems(a.plane.security_dir, a.plane.discovery_server); !p.empty())
+        return report_error(kWho, "--security: " + join_problems(p)), kBadInput;
   }
   if (int s = check_run_options(a); s != kOk) return s;
   if (!a.resume && std::filesystem::exists(a.o.out_dir) && !std::filesystem::is_empty(a.o.out_dir))
@@ -181,6 +185,10 @@ void add_make_policy_command(CLI::App& app, int& exit_code) {
                 "as processes over DDS (0: in this process, bit-exact on --resume; the plane's resume is not)")
       ->check(in_range(0, 256))->capture_default_str();
   c->add_option("--domain", a->plane.domain, "With --workers: the DDS domain")->capture_default_str();
+  c->add_option("--security", a->plane.security_dir,
+                 "With --workers: DDS-Security folder (rdip security init); the plane's services join as its roles "
+                 "buffer, learner, worker and monitor (docs/security.md)")
+      ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path");
   c->add_option("--discovery-server", a->plane.discovery_server,
                 "With --workers: a Fast DDS discovery server (host:port), for workers on other machines");
   c->add_option("--envs", o.tqc.envs, "TQC stage: environments stepped together (with --workers, shared among the workers)")->check(in_range(1, 4096))->capture_default_str();
@@ -202,13 +210,13 @@ void add_make_policy_command(CLI::App& app, int& exit_code) {
   c->add_option("--min-spread", o.bar.spread_cell, "Bar: the deployed controller's worst cell with parameters +-10 %")
       ->check(in_range(0, 1))->capture_default_str();
   c->callback([a, c, &exit_code] {
-    for (const char* name : {"--domain", "--discovery-server"})
+    for (const char* name : {"--domain", "--discovery-server", "--security"})
       if (a->plane.workers == 0 && c->get_option(name)->count() > 0) {
         report_error(kWho, std::string(name) + " takes effect only with --workers");
         exit_code = kBadInput;
         return;
       }
-    a->run_options = run_options_of(*c, {"--resume", "--out", "--budget", "--threads", "--domain", "--discovery-server"});
+    a->run_options = run_options_of(*c, {"--resume", "--out", "--budget", "--threads", "--domain", "--discovery-server", "--security"});
     exit_code = run_make_policy(*a);
   });
 }

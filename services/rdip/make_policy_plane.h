@@ -19,6 +19,7 @@ struct PlaneTqcOptions {
   int workers = 0;  // 0: in this process
   int domain = 0;
   std::string discovery_server;
+  std::string security_dir;  // DDS-Security (rdip security init): the services join as its training roles
 };
 
 // What of `config` the plane's services cannot run (each naming the setting); empty if none.

@@ -231,6 +231,20 @@ std::string progress_line(double wall, const std::vector<Report>& r, int workers
 
 }  // namespace
 
+std::vector<std::string> plane_security_problems(const std::string& dir, const std::string& discovery_server) {
+  std::vector<std::string> problems;
+  for (const char* role : kPlaneRoles) {
+    bus::BusOptions b;
+    b.security_dir = dir, b.identity = role, b.discovery_server = discovery_server;
+    if (!discovery_server.empty())
+      for (const std::string& e : b.validate())
+        if (e.find("DDS-Security") != std::string::npos) return {e};
+    if (Status st = b.check_security(); !st && std::find(problems.begin(), problems.end(), st.message()) == problems.end())
+      problems.push_back(st.message());  // the CA's, once for all roles
+  }
+  return problems;
+}
+
 int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, const PlaneHooks& hooks) {
   const char* who = hooks.who.empty() ? kWho : hooks.who.c_str();
   auto say = [&](const std::string& line) {
@@ -264,11 +278,7 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
                                  : "one that never checkpointed (no agent.ckpt): remove its files or choose another"));
   if (l.resume && !has_ckpt) problems.push_back("nothing to resume in '" + l.run_dir + "' (no agent.ckpt)");
   if (!l.security_dir.empty())  // every role's files, before any of them starts
-    for (const char* role : kPlaneRoles) {
-      bus::BusOptions b;
-      b.security_dir = l.security_dir, b.identity = role;
-      if (Status st = b.check_security(); !st) problems.push_back(st.message());
-    }
+    for (const std::string& e : plane_security_problems(l.security_dir, "")) problems.push_back(e);
   if (!problems.empty()) {
     report_error(who, join_problems(problems));
     return kBadInput;

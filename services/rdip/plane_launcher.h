@@ -77,6 +77,11 @@ struct PlaneHooks {
 
 // Runs the plane to the end or to a signal; returns the exit status (cli.h). `before_start` runs
 // once the launch is validated, before any directory is made or process started; false aborts.
+// What is wrong with DDS-Security folder `dir` for the plane (every role's files: buffer,
+// learner, worker and the launcher's monitor; with a discovery server, that they do not go
+// together), each naming the file or option; empty when fine.
+std::vector<std::string> plane_security_problems(const std::string& dir, const std::string& discovery_server);
+
 int run_plane(const PlaneLaunch& launch, const std::function<bool()>& before_start, const PlaneHooks& hooks = {});
 
 }  // namespace rdip::cli
