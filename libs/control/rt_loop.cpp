@@ -4,7 +4,6 @@
 #include <sys/mman.h>
 
 #include <cerrno>
-#include <csignal>
 #include <cstring>
 
 namespace rdip::control {
@@ -21,10 +20,6 @@ timespec to_timespec(std::int64_t ns) {
 }
 std::int64_t to_ns(const timespec& t) {
   return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
-}
-std::atomic<bool>* g_stop = nullptr;
-extern "C" void on_stop_signal(int) {
-  if (g_stop) g_stop->store(true, std::memory_order_relaxed);
 }
 }  // namespace
 
@@ -95,15 +90,6 @@ Status pin_to_cpu(int cpu) {
   if (sched_setaffinity(0, sizeof set, &set) != 0)
     return Error{"pinning to cpu " + std::to_string(cpu) + " refused: " + std::strerror(errno)};
   return Status::Ok();
-}
-
-void install_stop_signals(std::atomic<bool>* flag) {
-  g_stop = flag;
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
 }
 
 }  // namespace rdip::control

@@ -1,7 +1,8 @@
 // What every 1 kHz loop of the real-time plane needs: absolute-deadline sleeping
 // (clock_nanosleep on CLOCK_MONOTONIC, next += period), overrun counting, a period histogram
 // with quantiles (fixed storage: nothing allocates in the loop), SCHED_FIFO + mlockall when
-// permitted, and a stop flag that a signal handler may set. Single-threaded use per object.
+// permitted. Single-threaded use per object. (A service's stop on SIGINT/SIGTERM:
+// core/stop_signal.h.)
 #pragma once
 
 #include <time.h>
@@ -57,8 +58,5 @@ Status enable_realtime(int priority);
 // the mask, threads created before keep theirs. An error names the CPU and why (the caller
 // warns and runs on unpinned).
 Status pin_to_cpu(int cpu);
-
-// SIGINT and SIGTERM set `flag` (and nothing else). One flag per process.
-void install_stop_signals(std::atomic<bool>* flag);
 
 }  // namespace rdip::control

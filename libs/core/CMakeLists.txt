@@ -1,6 +1,6 @@
 # rdip::core — error values, the seeded generator, binary records, atomic file writes, shared
 # constants and the run options a resume compares (header-only: command_line.h, constants.h,
-# run_options.h, check_range.h).
+# run_options.h, check_range.h, stop_signal.h, service_main.h: the services' exit codes and skeleton).
 add_library(rdip_core binary_io.cpp)
 add_library(rdip::core ALIAS rdip_core)
 target_include_directories(rdip_core PUBLIC ${PROJECT_SOURCE_DIR}/libs ${PROJECT_BINARY_DIR}/generated)

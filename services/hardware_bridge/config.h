@@ -45,6 +45,7 @@ struct Config {
   SafetyConfig safety;
   bool realtime = true;
   int priority = 80;
+  int cpu = -1;                       // pin the loop to this CPU; -1: not pinned
   bool autostart = false;             // ACTIVATE at start
   double duration = 0.0;              // seconds; 0: until a signal
   int stats_every = 100;              // publish BridgeStats every this many loops
@@ -67,6 +68,7 @@ struct Config {
     for (const std::string& q : model::validate(params)) p.push_back("params: " + q);
     if (!(duration >= 0)) p.push_back("duration must be >= 0");
     if (stats_every < 1) p.push_back("stats_every must be >= 1");
+    if (cpu < -1) p.push_back("cpu must be -1 (not pinned) or a CPU number");
     if (rig_name.empty() || rig_name.size() > 32) p.push_back("rig name must be 1..32 characters");
     return p;
   }

@@ -1,5 +1,5 @@
 // learner: the training plane's TQC learner (learner.h). The TQC options have the names of
-// `rdip train`'s. Every option can also come from a TOML/INI file (--config). Exit status: 0
+// `rdip train`'s. Every option can also come from a TOML/INI file (--config). Exit status (docs/services.md): 0
 // stopped or done (checkpoint written); 2 a config error (one line, before anything starts);
 // 3 a failure while running (a refused sample request among them).
 #include <CLI/CLI.hpp>
@@ -8,11 +8,9 @@
 
 #include "core/command_line.h"
 #include "bus/cli.h"
-#include "core/stop_signal.h"
+#include "core/service_main.h"
 #include "learner.h"
 #include "shared/option_pairs.h"
-
-using Signals = rdip::StopOnSignal<rdip::learner::Learner>;
 
 int main(int argc, char** argv) {
   using namespace rdip;
@@ -72,20 +70,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "learner: %s\n", st.message().c_str());
     return 2;
   }
-  Signals::install();
-  auto service = learner::Learner::create(c);
-  if (!service) {
-    std::fprintf(stderr, "learner: %s\n", service.message().c_str());
-    return 2;
-  }
-  Signals::attach(service->get());
-  auto sum = (*service)->run();
-  Signals::detach();
-  if (!sum) {
-    std::fprintf(stderr, "learner: %s\n", sum.message().c_str());
-    return 3;
-  }
-  std::printf("learner: %s: %lld updates, policy version %u, buffer inserted %llu\n", sum->done ? "done" : "stopped",
-              static_cast<long long>(sum->updates), sum->policy_version, static_cast<unsigned long long>(sum->inserted));
-  return 0;
+  // On the training plane create()'s errors exit 2 (docs/services.md, "Exit codes"): the launcher
+  // does not restart a learner that refuses its configuration or checkpoint.
+  return service::create_run_report<learner::Learner>(
+      "learner", [&] { return learner::Learner::create(c); },
+      [](const learner::LearnerSummary& s) {
+        std::printf("learner: %s: %lld updates, policy version %u, buffer inserted %llu\n", s.done ? "done" : "stopped",
+                    static_cast<long long>(s.updates), s.policy_version, static_cast<unsigned long long>(s.inserted));
+        return service::kDone;
+      },
+      service::kBadInput);
 }

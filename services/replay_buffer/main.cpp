@@ -1,5 +1,5 @@
 // replay_buffer: the training plane's replay buffer service (replay_buffer.h). Every option can
-// also come from a TOML/INI file (--config). Exit status: 0 stopped cleanly (snapshot written);
+// also come from a TOML/INI file (--config). Exit status (docs/services.md): 0 stopped cleanly (snapshot written);
 // 2 a config error, reported as one line before anything starts; 3 a failure while running.
 #include <CLI/CLI.hpp>
 
@@ -11,10 +11,8 @@
 #include "core/command_line.h"
 #include "core/format.h"
 #include "bus/cli.h"
-#include "core/stop_signal.h"
+#include "core/service_main.h"
 #include "replay_buffer.h"
-
-using Signals = rdip::StopOnSignal<rdip::replay_buffer::ReplayBuffer>;
 
 int main(int argc, char** argv) {
   using namespace rdip::replay_buffer;
@@ -79,28 +77,21 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "replay_buffer: %s\n", st.message().c_str());
     return 2;
   }
-  Signals::install();
-  auto service = ReplayBuffer::create(c);
-  if (!service) {
-    std::fprintf(stderr, "replay_buffer: %s\n", service.message().c_str());
-    return 2;
-  }
-  Signals::attach(service->get());
-  auto sum = (*service)->run();
-  Signals::detach();
-  if (!sum) {
-    std::fprintf(stderr, "replay_buffer: %s\n", sum.message().c_str());
-    return 3;
-  }
-  std::printf("replay_buffer: stopped: %llu stored, %llu inserted, %llu rejected (non-finite), %llu rejected (range), "
-              "%llu sampled, %llu snapshots\n",
-              static_cast<unsigned long long>(sum->size), static_cast<unsigned long long>(sum->inserted),
-              static_cast<unsigned long long>(sum->rejected_nonfinite), static_cast<unsigned long long>(sum->rejected_range),
-              static_cast<unsigned long long>(sum->sampled), static_cast<unsigned long long>(sum->snapshots));
-  if (c.per.enabled)
-    std::printf("replay_buffer: priorities: %llu applied, %llu stale, %llu updates refused\n",
-                static_cast<unsigned long long>(sum->priorities_applied),
-                static_cast<unsigned long long>(sum->priorities_stale),
-                static_cast<unsigned long long>(sum->priority_updates_refused));
-  return 0;
+  // On the training plane create()'s errors exit 2 (docs/services.md, "Exit codes").
+  return rdip::service::create_run_report<ReplayBuffer>(
+      "replay_buffer", [&] { return ReplayBuffer::create(c); },
+      [&c](const BufferSummary& s) {
+        std::printf("replay_buffer: stopped: %llu stored, %llu inserted, %llu rejected (non-finite), %llu rejected (range), "
+                    "%llu sampled, %llu snapshots\n",
+                    static_cast<unsigned long long>(s.size), static_cast<unsigned long long>(s.inserted),
+                    static_cast<unsigned long long>(s.rejected_nonfinite), static_cast<unsigned long long>(s.rejected_range),
+                    static_cast<unsigned long long>(s.sampled), static_cast<unsigned long long>(s.snapshots));
+        if (c.per.enabled)
+          std::printf("replay_buffer: priorities: %llu applied, %llu stale, %llu updates refused\n",
+                      static_cast<unsigned long long>(s.priorities_applied),
+                      static_cast<unsigned long long>(s.priorities_stale),
+                      static_cast<unsigned long long>(s.priority_updates_refused));
+        return rdip::service::kDone;
+      },
+      rdip::service::kBadInput);
 }

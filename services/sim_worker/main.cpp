@@ -1,20 +1,18 @@
 // sim_worker: one simulation worker of the training plane (sim_worker.h). The environment
 // options have the names of `rdip train`'s. Every option can also come from a TOML/INI file
-// (--config). Exit status: 0 stopped; 2 a config error (one line, before anything starts);
-// 3 a failure while running.
+// (--config). Exit status (docs/services.md): 0 stopped; 2 a config error (one line, before
+// anything starts); 3 a failure while running.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
 
 #include "core/command_line.h"
 #include "bus/cli.h"
-#include "core/stop_signal.h"
+#include "core/service_main.h"
 #include "model/params.h"
 #include "shared/catch_options.h"
 #include "shared/option_pairs.h"
 #include "sim_worker.h"
-
-using Signals = rdip::StopOnSignal<rdip::sim_worker::SimWorker>;
 
 int main(int argc, char** argv) {
   using namespace rdip;
@@ -130,32 +128,26 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sim_worker: %s\n", st.message().c_str());
     return 2;
   }
-  Signals::install();
-  auto service = sim_worker::SimWorker::create(c);
-  if (!service) {
-    std::fprintf(stderr, "sim_worker: %s\n", service.message().c_str());
-    return 2;
-  }
-  Signals::attach(service->get());
-  auto sum = (*service)->run();
-  Signals::detach();
-  if (!sum) {
-    std::fprintf(stderr, "sim_worker: %s\n", sum.message().c_str());
-    return 3;
-  }
-  std::printf("%s: stopped: %llu steps, %llu episodes, %llu batches, policy version %u\n", c.name().c_str(),
-              static_cast<unsigned long long>(sum->steps), static_cast<unsigned long long>(sum->episodes),
-              static_cast<unsigned long long>(sum->delivery.batches), sum->policy_version);
-  // What reached the buffer: each batch is kept and sent again until acknowledged (delivery.h).
-  const sim_worker::DeliveryCounts& d = sum->delivery;
-  const char* kept = d.durable ? "acknowledged durable" : "acknowledged (in the buffer's memory: it has no snapshot)";
-  if (d.unacked_batches == 0)
-    std::printf("%s: sent %llu transitions, all %s (%llu batches sent again, %llu buffer restarts)\n", c.name().c_str(),
-                static_cast<unsigned long long>(d.transitions), kept, static_cast<unsigned long long>(d.resent),
-                static_cast<unsigned long long>(d.buffer_restarts));
-  else
-    std::printf("%s: sent %llu transitions; %llu of them (%llu batches) were not acknowledged before it stopped: lost\n",
-                c.name().c_str(), static_cast<unsigned long long>(d.transitions),
-                static_cast<unsigned long long>(d.unacked_transitions), static_cast<unsigned long long>(d.unacked_batches));
-  return 0;
+  // On the training plane create()'s errors exit 2 (docs/services.md, "Exit codes").
+  return service::create_run_report<sim_worker::SimWorker>(
+      "sim_worker", [&] { return sim_worker::SimWorker::create(c); },
+      [&c](const sim_worker::WorkerSummary& s) {
+        std::printf("%s: stopped: %llu steps, %llu episodes, %llu batches, policy version %u\n", c.name().c_str(),
+                    static_cast<unsigned long long>(s.steps), static_cast<unsigned long long>(s.episodes),
+                    static_cast<unsigned long long>(s.delivery.batches), s.policy_version);
+        // What reached the buffer: each batch is kept and sent again until acknowledged (delivery.h).
+        const sim_worker::DeliveryCounts& d = s.delivery;
+        const char* kept = d.durable ? "acknowledged durable" : "acknowledged (in the buffer's memory: it has no snapshot)";
+        if (d.unacked_batches == 0)
+          std::printf("%s: sent %llu transitions, all %s (%llu batches sent again, %llu buffer restarts)\n",
+                      c.name().c_str(), static_cast<unsigned long long>(d.transitions), kept,
+                      static_cast<unsigned long long>(d.resent), static_cast<unsigned long long>(d.buffer_restarts));
+        else
+          std::printf("%s: sent %llu transitions; %llu of them (%llu batches) were not acknowledged before it stopped: lost\n",
+                      c.name().c_str(), static_cast<unsigned long long>(d.transitions),
+                      static_cast<unsigned long long>(d.unacked_transitions),
+                      static_cast<unsigned long long>(d.unacked_batches));
+        return service::kDone;
+      },
+      service::kBadInput);
 }
