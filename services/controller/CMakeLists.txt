@@ -9,3 +9,5 @@ target_link_libraries(rdip_controller_lib
 add_executable(controller main.cpp)
 target_link_libraries(controller PRIVATE rdip_controller_lib rdip::model CLI11::CLI11)
 target_include_directories(controller PRIVATE ${PROJECT_SOURCE_DIR}/services)  # shared/
+
+rdip_add_test(controller_test SOURCES controller_test.cpp LIBS rdip_controller_lib)

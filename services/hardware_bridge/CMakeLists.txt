@@ -13,3 +13,4 @@ target_link_libraries(hardware_bridge PRIVATE rdip_hardware_bridge_lib rdip::rig
 target_include_directories(hardware_bridge PRIVATE ${PROJECT_SOURCE_DIR}/services)  # shared/
 
 rdip_add_test(bridge_safety_test SOURCES safety_test.cpp LIBS rdip_bridge_safety)
+rdip_add_test(hardware_bridge_test SOURCES hardware_bridge_test.cpp LIBS rdip_hardware_bridge_lib)

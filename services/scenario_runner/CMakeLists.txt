@@ -12,3 +12,4 @@ target_link_libraries(scenario_runner PRIVATE rdip_scenario_runner_lib CLI11::CL
 target_include_directories(scenario_runner PRIVATE ${PROJECT_SOURCE_DIR}/services)  # shared/
 
 rdip_add_test(scenario_test SOURCES scenario_test.cpp LIBS rdip_scenario)
+rdip_add_test(scenario_runner_test SOURCES scenario_runner_test.cpp LIBS rdip_scenario_runner_lib)

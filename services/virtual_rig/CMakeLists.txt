@@ -12,3 +12,4 @@ target_link_libraries(virtual_rig PRIVATE rdip_virtual_rig_lib CLI11::CLI11)
 target_include_directories(virtual_rig PRIVATE ${PROJECT_SOURCE_DIR}/services)  # shared/
 
 rdip_add_test(virtual_rig_test SOURCES rig_sim_test.cpp LIBS rdip_virtual_rig_sim)
+rdip_add_test(virtual_rig_service_test SOURCES virtual_rig_service_test.cpp LIBS rdip_virtual_rig_lib)
