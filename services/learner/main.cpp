@@ -1,7 +1,7 @@
 // learner: the training plane's TQC learner (learner.h). The TQC options have the names of
-// `rdip train`'s. Every option can also come from a TOML/INI file (--config). Exit status (docs/services.md): 0
-// stopped or done (checkpoint written); 2 a config error (one line, before anything starts);
-// 3 a failure while running (a refused sample request among them).
+// `rdip train`'s. Every option can also come from a TOML/INI file (--config).
+// Exit status (docs/services.md): 0 stopped or done (checkpoint written); 2 a config error (one
+// line, before anything starts); 3 a failure while running (a refused sample request among them).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>

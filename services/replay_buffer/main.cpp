@@ -1,6 +1,7 @@
 // replay_buffer: the training plane's replay buffer service (replay_buffer.h). Every option can
-// also come from a TOML/INI file (--config). Exit status (docs/services.md): 0 stopped cleanly (snapshot written);
-// 2 a config error, reported as one line before anything starts; 3 a failure while running.
+// also come from a TOML/INI file (--config).
+// Exit status (docs/services.md): 0 stopped cleanly (snapshot written); 2 a config error,
+// reported as one line before anything starts; 3 a failure while running.
 #include <CLI/CLI.hpp>
 
 #include <atomic>
