@@ -82,14 +82,16 @@ Result<SegmentRead> read_segment(const std::string& path,
   return r;
 }
 
-Result<std::unique_ptr<SegmentLog>> SegmentLog::open(const std::string& base, std::uint64_t first) {
+Result<std::unique_ptr<SegmentLog>> SegmentLog::open(const std::string& base, std::uint64_t first,
+                                                      std::function<void()> writer_took) {
   const std::string path = segment_path(base, first);
   const int fd = create_segment(path);
   if (fd < 0) return Error{os_error("cannot create the log segment", path)};
-  return std::unique_ptr<SegmentLog>(new SegmentLog(base, first, fd));
+  return std::unique_ptr<SegmentLog>(new SegmentLog(base, first, fd, std::move(writer_took)));
 }
 
-SegmentLog::SegmentLog(std::string base, std::uint64_t first, int fd) : base_(std::move(base)), segment_(first), fd_(fd) {
+SegmentLog::SegmentLog(std::string base, std::uint64_t first, int fd, std::function<void()> writer_took)
+    : base_(std::move(base)), writer_took_(std::move(writer_took)), segment_(first), fd_(fd) {
   segment_bytes_[first] = 0;
   writer_ = std::thread([this] { writer_loop(); });
 }
@@ -172,12 +174,19 @@ void SegmentLog::writer_loop() {
     {
       std::unique_lock<std::mutex> l(mu_);
       wake_.wait(l, [&] { return stopping_ || !pending_.empty(); });
-      buf.swap(pending_);
-      ticket = appended_;
-      last = stopping_;
     }
     {
+      // The segment first, then what is pending (rotate()'s order): records taken here are
+      // written before a rotate() can start the next segment, never into it (a record stored
+      // before a snapshot and logged after its rotation would be restored twice).
       std::lock_guard<std::mutex> io(io_);
+      {
+        std::lock_guard<std::mutex> l(mu_);
+        buf.swap(pending_);
+        ticket = appended_;
+        last = stopping_;
+      }
+      if (writer_took_) writer_took_();
       write_out(buf, ticket);
     }
     if (last) {

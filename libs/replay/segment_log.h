@@ -43,8 +43,11 @@ Result<SegmentRead> read_segment(const std::string& path,
 class SegmentLog {
  public:
   static constexpr std::uint32_t kMaxRecordBytes = 64u << 20;
-  // Starts writing segment `first` (created empty, or truncated when it exists).
-  static Result<std::unique_ptr<SegmentLog>> open(const std::string& base, std::uint64_t first);
+  // Starts writing segment `first` (created empty, or truncated when it exists). `writer_took`
+  // (tests): called by the writer thread each time it has taken the pending records, before it
+  // writes them.
+  static Result<std::unique_ptr<SegmentLog>> open(const std::string& base, std::uint64_t first,
+                                                  std::function<void()> writer_took = {});
   ~SegmentLog();
   SegmentLog(const SegmentLog&) = delete;
   SegmentLog& operator=(const SegmentLog&) = delete;
@@ -66,12 +69,13 @@ class SegmentLog {
   std::uint64_t bytes() const;
 
  private:
-  SegmentLog(std::string base, std::uint64_t first, int fd);
+  SegmentLog(std::string base, std::uint64_t first, int fd, std::function<void()> writer_took);
   void writer_loop();
   // Writes and syncs `buf` (records up to `ticket`); call with io_ held.
   void write_out(std::vector<std::uint8_t>& buf, std::uint64_t ticket);
 
   std::string base_;
+  std::function<void()> writer_took_;
   std::uint64_t segment_;
   int fd_;
   std::map<std::uint64_t, std::uint64_t> segment_bytes_;  // appended per live segment (owner thread)

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -82,6 +83,28 @@ TEST(SegmentLog, RotationSyncsTheSegmentAndRemovalKeepsTheNewer) {
   std::ofstream(base + ".log.tmp") << "x";
   std::ofstream(base + ".logx.4") << "x";
   EXPECT_EQ(list_segments(base), (std::vector<std::uint64_t>{1}));
+}
+
+// A rotation while the writer thread holds records it has taken but not yet written: they go
+// into the segment they were appended to, never into the next one (the snapshot beside a
+// rotation holds them: a record in the new segment too would be restored twice, as a buffer
+// killed in a durability test once did). The writer is held inside that moment by its hook.
+TEST(SegmentLog, ARecordAppendedBeforeARotationIsNeverInTheNextSegment) {
+  const std::string base = fresh_base("race");
+  std::atomic<int> took{0};
+  auto log = SegmentLog::open(base, 0, [&] {
+    if (took++ == 0) std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  });
+  ASSERT_TRUE(log.ok());
+  append_value(**log, 0);
+  for (int i = 0; i < 200 && took.load() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ASSERT_EQ(took.load(), 1);  // the writer has taken record 0 and waits in the hook
+  auto next = (*log)->rotate();
+  ASSERT_TRUE(next.ok());
+  append_value(**log, 1);
+  ASSERT_TRUE(durable_within(**log, 2));
+  EXPECT_EQ(read_all(segment_path(base, 0)), (std::vector<std::uint32_t>{0}));
+  EXPECT_EQ(read_all(segment_path(base, 1)), (std::vector<std::uint32_t>{1}));
 }
 
 TEST(SegmentLog, ATornTailIsDroppedAndCounted) {
