@@ -52,7 +52,6 @@ tqc::DistillOptions fit_options(const DaggerStage& d, int r, std::size_t n, std:
     f.batch_size = 512;
     f.keep_best = false;
   }
-  f.batch_size = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(f.batch_size), std::max<std::size_t>(1, n * 8 / 10)));  // a small run
   return f;
 }
 
@@ -104,7 +103,9 @@ Result<trainer::Demos> make_labels(const Context& c, const policy::Policy& teach
 Result<bool> fit_round(Context& c, const std::string& stage, int r, const std::string& file, const std::string& what,
                        const trainer::Demos& labels, const tqc::DistillOptions& f, policy::Policy& student) {
   policy::Policy next = student;
-  auto fit = tqc::distill(next, labels.obs.data(), labels.label.data(), labels.size(), f, &c.stop);
+  tqc::DistillOptions fo = f;  // a small run: minibatches no larger than what the fit trains on
+  fo.batch_size = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(fo.batch_size), std::max<std::size_t>(1, labels.size() * 8 / 10)));
+  auto fit = tqc::distill(next, labels.obs.data(), labels.label.data(), labels.size(), fo, &c.stop);
   if (!fit) return Error{fit.message()};
   if (c.stop.load()) return false;
   const tqc::DistillEpoch& kept = fit->epochs[static_cast<std::size_t>(f.keep_best ? fit->best_epoch : fit->epochs.size() - 1)];

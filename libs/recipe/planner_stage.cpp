@@ -41,7 +41,7 @@ tqc::DistillOptions fit_options(std::uint64_t seed, int r, std::size_t n) {
   f.lr = 1e-4;
   f.keep_best = false;
   f.holdout_block = static_cast<int>(std::clamp<std::size_t>(n / 20, 1, 400));
-  f.batch_size = static_cast<int>(std::clamp<std::size_t>(n * 8 / 10, 1, 512));  // a small run: fewer
+  f.batch_size = 512;
   f.seed = seed * 1000 + 500 + static_cast<std::uint64_t>(r);
   return f;
 }

@@ -66,7 +66,7 @@ env::EnvOptions training_env(const RecipeOptions& o, std::uint64_t seed);
 Status side_by_side(int parts, int threads, const std::function<Status(int)>& job);
 
 // A round's fit (the DAgger and planner stages; in dagger_stage.cpp): `student` fitted to
-// `labels`, noted as "rdip make-policy: WHAT, N labels, held-out error E", saved as `file` and
+// `labels` (minibatches of at most 8/10 of the labels: a small run), noted as "rdip make-policy: WHAT, N labels, held-out error E", saved as `file` and
 // added as the candidate (stage, r). False when a stop came during the fit (`student` as it was).
 Result<bool> fit_round(Context& c, const std::string& stage, int r, const std::string& file, const std::string& what,
                        const trainer::Demos& labels, const tqc::DistillOptions& f, policy::Policy& student);
