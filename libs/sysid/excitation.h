@@ -42,5 +42,30 @@ double excitation_u(const Excitation& e, double t);
 double excitation_duration(const Excitation& e);
 // The largest arm speed the program asks for [rad/s] (checked against the bridge's limit).
 double excitation_peak_speed(const Excitation& e);
+// Which rest of the program t falls in: the free-swing doublet's index, 0 for the sine's rest,
+// -1 outside a rest (and for none).
+int excitation_rest(const Excitation& e, double t);
+
+// The recorder's command on the rig: excitation_u, except that at the start of each rest the
+// arm is first brought to rest, u = -theta' / kBrakeTau (at most the amplitude), until
+// |theta'| < kRestSpeed or half the rest has gone; then u = 0 to the rest's end. On the rig a
+// doublet is applied as late as the command path delivers it (a recorder short of CPU, a
+// lost Command), and 10 ms late on one edge leaves the arm moving at 0.08 rad/s at A = 8:
+// the free swing that least squares needs (|theta'| < 0.1 rad/s) would be lost. With the
+// commands on time the arm is at rest already and this is excitation_u exactly.
+class ExcitationPlayer {
+ public:
+  static constexpr double kBrakeTau = 0.1;    // [s] the brake's time constant
+  static constexpr double kRestSpeed = 0.05;  // [rad/s] where the brake lets go (half of least squares' bound)
+
+  explicit ExcitationPlayer(const Excitation& e) : e_(e) {}
+  // t: seconds from the program's start; dtheta: the arm's rate now [rad/s].
+  double command(double t, double dtheta);
+  const Excitation& excitation() const { return e_; }
+
+ private:
+  Excitation e_;
+  int released_ = -1;  // the last rest whose brake let go
+};
 
 }  // namespace rdip::sysid

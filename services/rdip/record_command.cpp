@@ -100,7 +100,7 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 class Recorder {
  public:
   Recorder(const RecordArgs& a, std::optional<sysid::Excitation> e, sysid::CsvRecordingWriter w)
-      : a_(a), e_(e), writer_(std::move(w)), names_{a.topic_prefix}, batch_(2000) {}
+      : a_(a), e_(e), player_(e ? std::optional<sysid::ExcitationPlayer>(*e) : std::nullopt), writer_(std::move(w)), names_{a.topic_prefix}, batch_(2000) {}
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
   ~Recorder() { deactivate(); }
@@ -235,9 +235,12 @@ class Recorder {
           default: break;
         }
         // The excitation: one Command per State, u = 0 until ACTIVE, the program's u(t) from the
-        // first ACTIVE State, u = 0 once more at its end.
+        // first ACTIVE State (the arm braked into each rest: ExcitationPlayer), u = 0 once more
+        // at its end.
         if (e_ && (phase == Phase::kActivating || phase == Phase::kProgram || program_ended)) {
-          u_cmd = phase == Phase::kProgram ? sysid::excitation_u(*e_, 1e-9 * static_cast<double>(st.rig_stamp_ns - program_t0)) : 0.0;
+          u_cmd = phase == Phase::kProgram
+                      ? player_->command(1e-9 * static_cast<double>(st.rig_stamp_ns - program_t0), st.dtheta)
+                      : 0.0;
           cmd.seq = ++command_seq_;
           // steady_clock is CLOCK_MONOTONIC, the bridge's clock for its latency statistics.
           cmd.stamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
@@ -311,6 +314,7 @@ class Recorder {
 
   RecordArgs a_;
   std::optional<sysid::Excitation> e_;
+  std::optional<sysid::ExcitationPlayer> player_;  // e_'s program, braking the arm into each rest
   sysid::CsvRecordingWriter writer_;
   cyclone::RtTopicNames names_;
   std::vector<rdip_rt_State> batch_;  // take_many storage, allocated once
