@@ -114,7 +114,7 @@ struct RecipeOptions {
   model::Params params;        // the plant (the rig's identified parameters)
   std::string params_source;   // for the log and the report: the file, or "Table 2"
   std::uint64_t seed = 1;
-  int threads = 2;             // labelling, fits' evaluations, ES (the result does not depend on it)
+  int threads = 2;             // TQC updates, labelling, fits' evaluations, ES (the result does not depend on it)
   double budget_s = 4 * 3600;  // wall time for everything; the plan fits the stages inside it
   // Each parameter's own spread in the stages that train under parameter error (the DAgger
   // stage's spread rounds, the ES stage's second part), where wider than their `spread`

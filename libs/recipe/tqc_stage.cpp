@@ -166,6 +166,9 @@ trainer::TrainConfig tqc_stage_config(const RecipeOptions& o, int k, const std::
   cfg.checkpoint_every_s = t.checkpoint_every_s;
   cfg.progress_every_s = 5;
   cfg.candidate_every = t.candidate_every;
+  // The run's threads shared among its learners: one learner updates on both cores (the same
+  // bits as on one).
+  cfg.update_threads = std::max(1, o.threads / std::max(1, t.learners));
   return cfg;
 }
 

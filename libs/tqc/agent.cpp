@@ -48,12 +48,10 @@ Agent::Agent(const TqcOptions& o)
       log_alpha_(std::log(o.initial_alpha)),
       alpha_adam_(1),
       rng_(o.seed),
-      loss_({1, o.n_quantiles, false}),
       head_pi_(o.act_size, o.batch_size, head_options(o)),
       head_next_(o.act_size, o.batch_size, head_options(o)),
       head_act_(o.act_size, 1, head_options(o)),
       actor_ws_(actor_shape(o), o.batch_size),
-      critic_ws_(critic_shape(o), o.batch_size),
       act_ws_(actor_shape(o), 1) {
   const nn::Index B = o.batch_size, A = o.act_size;
   // Initialisation order: actor, then each critic; targets start as copies (sb3).
@@ -66,12 +64,23 @@ Agent::Agent(const TqcOptions& o)
     critic_adam_.emplace_back(critics_.back().num_params());
   }
   targets_ = critics_;
+  const auto N = static_cast<std::size_t>(o.n_critics);
+  loss_.reserve(N);
+  critic_ws_.reserve(N);
+  for (std::size_t n = 0; n < N; ++n) {
+    loss_.emplace_back(nn::QuantileHuberOptions{1, o.n_quantiles, false});
+    critic_ws_.emplace_back(critic_shape(o), o.batch_size);
+  }
+  d_q_.assign(N, nn::Matrix<float>(o.n_quantiles, B));
+  q_sum_.assign(N, nn::Matrix<float>(1, B));
+  d_input_.assign(N, nn::Matrix<float>(A, B));
+  abs_td_.assign(N, nn::Vector<float>(B));
+  critic_loss_.assign(N, 0.0);
   noise_pi_.resize(A, B);
   noise_next_.resize(A, B);
   sa_.resize(o.obs_size + A, B);
   pooled_.resize(static_cast<nn::Index>(o.n_critics) * o.n_quantiles, B);
   target_atoms_.resize(o.target_atoms(), B);
-  d_q_.resize(o.n_quantiles, B);
   d_action_.resize(A, B);
   d_log_prob_.resize(1, B);
   d_head_bc_.resize(2 * A, B);
@@ -79,7 +88,23 @@ Agent::Agent(const TqcOptions& o)
   bc_grad_.resize(A, B);
   q_mean_.resize(1, B);
   log_alpha_grad_.resize(1);
-  abs_td_.resize(B);
+}
+
+void Agent::set_threads(int threads) {
+  if (threads <= 1) {
+    pool_.p.reset();
+  } else if (this->threads() != threads) {
+    pool_.p = std::make_unique<ForkJoin>(threads);
+  }
+}
+
+template <class F>
+void Agent::for_each_critic(F&& f) {
+  if (pool_.p) {
+    pool_.p->run(o_.n_critics, f);
+  } else {
+    for (int n = 0; n < o_.n_critics; ++n) f(n);
+  }
 }
 
 float Agent::alpha() const { return std::exp(log_alpha_); }
@@ -107,8 +132,7 @@ Status Agent::update_with_noise(const BatchView& b, const float* noise_pi, const
   compute_targets(b, noise_next, alpha);
   st.critic_loss = critic_step(b, td_errors);
   if (!actor_frozen_) actor_and_alpha_step(b, noise_pi, alpha, st);
-  for (int n = 0; n < o_.n_critics; ++n)
-    nn::polyak_update<float>(targets_[n].params(), critics_[n].params(), o_.tau);
+  for_each_critic([&](int n) { nn::polyak_update<float>(targets_[n].params(), critics_[n].params(), o_.tau); });
   ++updates_;
   if (stats) *stats = st;
   return Status::Ok();
@@ -124,10 +148,10 @@ void Agent::compute_targets(const BatchView& b, const float* noise_next, float a
   head_next_.forward(head, nn::ConstMatrixMap<float>(noise_next, A, B));
   sa_.topRows(O) = next_obs;
   sa_.bottomRows(A) = head_next_.action();
-  for (int n = 0; n < o_.n_critics; ++n) {
-    const auto q = targets_[n].forward(sa_, critic_ws_);
+  for_each_critic([&](int n) {
+    const auto q = targets_[n].forward(sa_, critic_ws_[static_cast<std::size_t>(n)]);
     pooled_.middleRows(n * M, M) = q;
-  }
+  });
   const nn::Index K = o_.target_atoms();
   const auto log_prob = head_next_.log_prob();
   for (nn::Index j = 0; j < B; ++j) {
@@ -152,18 +176,21 @@ float Agent::critic_step(const BatchView& b, float* td_errors) {
   const float inv_n = 1.0f / static_cast<float>(o_.n_critics);
   const bool prioritized = b.weight != nullptr || td_errors != nullptr;
   if (td_errors != nullptr) std::fill_n(td_errors, B, 0.0f);
-  for (int n = 0; n < o_.n_critics; ++n) {
-    const auto q = critics_[n].forward(sa_, critic_ws_);
-    if (!prioritized) {
-      total += loss_.evaluate(q, target_atoms_, d_q_);
-    } else {
-      total += loss_.evaluate_weighted(q, target_atoms_, b.weight, d_q_, td_errors ? abs_td_.data() : nullptr);
-      if (td_errors != nullptr)
-        for (nn::Index j = 0; j < B; ++j) td_errors[j] += inv_n * abs_td_[j];
-    }
-    d_q_ *= inv_n;
-    critics_[n].backward(d_q_, critic_ws_, nn::ParamGrad::kOverwrite, nn::InputGrad::kSkip);
-    nn::adam_step<float>(critic_adam_o_, critic_adam_[n], critics_[n].params(), critics_[n].grads());
+  for_each_critic([&](int n) {
+    const auto i = static_cast<std::size_t>(n);
+    const auto q = critics_[i].forward(sa_, critic_ws_[i]);
+    critic_loss_[i] = !prioritized ? loss_[i].evaluate(q, target_atoms_, d_q_[i])
+                                   : loss_[i].evaluate_weighted(q, target_atoms_, b.weight, d_q_[i],
+                                                                td_errors ? abs_td_[i].data() : nullptr);
+    d_q_[i] *= inv_n;
+    critics_[i].backward(d_q_[i], critic_ws_[i], nn::ParamGrad::kOverwrite, nn::InputGrad::kSkip);
+    nn::adam_step<float>(critic_adam_o_, critic_adam_[i], critics_[i].params(), critics_[i].grads());
+  });
+  // The sums over critics in critic order, whichever thread ran each.
+  for (std::size_t i = 0; i < critics_.size(); ++i) {
+    total += critic_loss_[i];
+    if (td_errors != nullptr)
+      for (nn::Index j = 0; j < B; ++j) td_errors[j] += inv_n * abs_td_[i][j];
   }
   return static_cast<float>(total * inv_n);
 }
@@ -178,14 +205,19 @@ void Agent::actor_and_alpha_step(const BatchView& b, const float* noise_pi, floa
   sa_.bottomRows(A) = head_pi_.action();
   // d(actor loss)/dQ_nm = -1 / (B N M); the critics' parameter gradients are not needed.
   const float dq = -1.0f / static_cast<float>(B * o_.n_critics * M);
-  d_q_.setConstant(dq);
+  for_each_critic([&](int n) {
+    const auto i = static_cast<std::size_t>(n);
+    d_q_[i].setConstant(dq);
+    const auto q = critics_[i].forward(sa_, critic_ws_[i]);
+    q_sum_[i] = q.colwise().sum();
+    const auto dx = critics_[i].backward(d_q_[i], critic_ws_[i], nn::ParamGrad::kSkip, nn::InputGrad::kCompute);
+    d_input_[i] = dx.bottomRows(A);
+  });
   d_action_.setZero();
   q_mean_.setZero();
-  for (int n = 0; n < o_.n_critics; ++n) {
-    const auto q = critics_[n].forward(sa_, critic_ws_);
-    q_mean_ += q.colwise().sum();
-    const auto dx = critics_[n].backward(d_q_, critic_ws_, nn::ParamGrad::kSkip, nn::InputGrad::kCompute);
-    d_action_ += dx.bottomRows(A);
+  for (std::size_t i = 0; i < critics_.size(); ++i) {
+    q_mean_ += q_sum_[i];
+    d_action_ += d_input_[i];
   }
   q_mean_ /= static_cast<float>(o_.n_critics * M);
   const auto log_prob = head_pi_.log_prob();

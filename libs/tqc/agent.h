@@ -16,13 +16,19 @@
 // |z_k - Q_ni(s, a)| (the critics before this step). Without weights the update is sb3-contrib's,
 // bit for bit (weights of exactly 1 give the same bits too).
 // All buffers are sized at creation for options.batch_size: update() does not allocate.
-// Not thread-safe.
+// Threads: set_threads(2) runs the critics' parts of an update (the target critics' forward,
+// each critic's step, the critics' forward and backward under the actor's loss, Polyak) side by
+// side, one job per critic, each on its own workspaces; the sums over critics are taken after,
+// in critic order, so an update gives the same bits on any number of threads.
+// Not thread-safe (one caller at a time).
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "core/fork_join.h"
 #include "core/result.h"
 #include "core/rng.h"
 #include "nn/adam.h"
@@ -93,6 +99,10 @@ class Agent {
   nn::Mlp<float>& critic(int i) { return critics_[static_cast<std::size_t>(i)]; }
   nn::Mlp<float>& target(int i) { return targets_[static_cast<std::size_t>(i)]; }
   void set_log_alpha(float v) { log_alpha_ = v; }
+  // Threads for update(), the caller's included (1 by default); not part of a checkpoint, the
+  // bits do not depend on it.
+  void set_threads(int threads);
+  int threads() const { return pool_.p ? pool_.p->threads() : 1; }
   // Frozen, update() trains the critics only (steps 1, 2 and 5): the actor and alpha stay as
   // they are, e.g. while fresh critics learn the value of a policy loaded from a file.
   void set_actor_frozen(bool frozen) { actor_frozen_ = frozen; }
@@ -102,6 +112,8 @@ class Agent {
   explicit Agent(const TqcOptions& o);
   void compute_targets(const BatchView& b, const float* noise_next, float alpha);
   float critic_step(const BatchView& b, float* td_errors);
+  template <class F>
+  void for_each_critic(F&& f);  // f(n) for every critic, on the pool's threads when set
   void actor_and_alpha_step(const BatchView& b, const float* noise_pi, float alpha, UpdateStats& st);
 
   TqcOptions o_;
@@ -115,24 +127,38 @@ class Agent {
   Rng rng_;
   std::int64_t updates_ = 0;
   bool actor_frozen_ = false;
-  nn::QuantileHuberLoss<float> loss_;  // per critic (N = 1); the mean over critics is taken here
+  // The update's threads (null: one). A copy of the agent gets threads of its own.
+  struct Pool {
+    std::unique_ptr<ForkJoin> p;
+    Pool() = default;
+    Pool(const Pool& o) : p(o.p ? std::make_unique<ForkJoin>(o.p->threads()) : nullptr) {}
+    Pool(Pool&&) noexcept = default;
+    Pool& operator=(const Pool& o) { return *this = Pool(o); }
+    Pool& operator=(Pool&&) noexcept = default;
+  } pool_;
+  // One per critic (N = 1 each); the mean over critics is taken here.
+  std::vector<nn::QuantileHuberLoss<float>> loss_;
 
-  // Workspaces, all sized for batch_size at creation.
+  // Workspaces, all sized for batch_size at creation; those in vectors are one per critic.
   nn::SquashedGaussian<float> head_pi_, head_next_, head_act_;
-  nn::MlpWorkspace<float> actor_ws_, critic_ws_, act_ws_;
+  nn::MlpWorkspace<float> actor_ws_, act_ws_;
+  std::vector<nn::MlpWorkspace<float>> critic_ws_;
   nn::Matrix<float> noise_pi_, noise_next_;  // act x B
   nn::Matrix<float> noise_act_;              // act x (largest n given to act)
   nn::Matrix<float> sa_;                     // (obs + act) x B: critic input
   nn::Matrix<float> pooled_;                 // N*M x B: target atoms before truncation
   nn::Matrix<float> target_atoms_;           // K x B
-  nn::Matrix<float> d_q_;                    // M x B
+  std::vector<nn::Matrix<float>> d_q_;       // M x B
+  std::vector<nn::Matrix<float>> q_sum_;     // 1 x B: sum over atoms of Q(s, a~)
+  std::vector<nn::Matrix<float>> d_input_;   // act x B: dQ/da~ through one critic
+  std::vector<double> critic_loss_;          // each critic's loss in a step
   nn::Matrix<float> d_action_;               // act x B
   nn::Matrix<float> d_log_prob_;             // 1 x B
   nn::Matrix<float> d_head_bc_;              // 2 act x B: d_head with behaviour cloning
   nn::Matrix<float> bc_action_, bc_grad_;    // act x B: tanh(mean) and dL_bc/da
   nn::Matrix<float> q_mean_;                 // 1 x B
   nn::Vector<float> log_alpha_grad_;         // 1
-  nn::Vector<float> abs_td_;                 // B: one critic's mean |TD error| per sample
+  std::vector<nn::Vector<float>> abs_td_;    // B: one critic's mean |TD error| per sample
 };
 
 // A checkpoint with the caller's state file beside it (the local trainer's trainer.state, the

@@ -138,6 +138,40 @@ TEST(Agent, ResumeFromCheckpointIsBitIdentical) {
   EXPECT_NE(all_params(resumed, o), a);
 }
 
+// The critics on 1, 2 or 3 threads: the same bits (the sums over critics are taken in critic
+// order after the threads join), with prioritized weights and TD errors too; a checkpoint load
+// keeps the agent's threads.
+TEST(Agent, UpdatesGiveTheSameBitsOnAnyNumberOfThreads) {
+  const TqcOptions o = small_options();
+  BatchMaker bm(o);
+  std::vector<float> weight(o.batch_size), td1(o.batch_size), td(o.batch_size);
+  for (int j = 0; j < o.batch_size; ++j) weight[static_cast<std::size_t>(j)] = 0.25f + 0.05f * static_cast<float>(j);
+  auto run = [&](int threads, std::vector<float>* td_out) {
+    Agent a = make(o);
+    a.set_threads(threads);
+    EXPECT_EQ(a.threads(), threads);
+    for (int k = 0; k < 30; ++k) {
+      BatchView b = bm.make(k);
+      if (k % 2 == 1) b.weight = weight.data();
+      EXPECT_TRUE(a.update(b, nullptr, k % 2 == 1 ? td_out->data() : nullptr).ok());
+    }
+    return all_params(a, o);
+  };
+  const auto one = run(1, &td1);
+  for (int threads : {2, 3}) {
+    const auto many = run(threads, &td);
+    ASSERT_EQ(one.size(), many.size());
+    for (std::size_t i = 0; i < one.size(); ++i) ASSERT_EQ(one[i], many[i]) << threads << " threads, parameter " << i;
+    EXPECT_EQ(td1, td) << threads << " threads: the TD errors";
+  }
+  Agent a = make(o);
+  a.set_threads(2);
+  const std::string path = testing::TempDir() + "tqc_threads.ckpt";
+  ASSERT_TRUE(a.save_checkpoint(path).ok());
+  ASSERT_TRUE(a.load_checkpoint(path).ok());
+  EXPECT_EQ(a.threads(), 2);
+}
+
 TEST(Agent, CheckpointOfAnotherShapeIsRefusedAndChangesNothing) {
   const TqcOptions o = small_options();
   Agent a = make(o);

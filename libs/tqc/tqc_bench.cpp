@@ -1,4 +1,4 @@
-// TQC updates per second on one thread (issue 3: >= 150/s at the default sizes).
+// TQC updates per second on one thread (issue 3: >= 150/s at the default sizes), and on two.
 //   build/libs/tqc/tqc_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 // Default: sb3-contrib's sizes for the RDIP observation (10) and action (1): 2 critics x
 // [256, 256] x 25 quantiles, actor [256, 256], batch 256. Large: 3 critics x [512, 512, 512],
@@ -14,10 +14,11 @@
 
 namespace {
 
-void run(benchmark::State& state, rdip::tqc::TqcOptions o, bool weighted = false) {
+void run(benchmark::State& state, rdip::tqc::TqcOptions o, bool weighted = false, int threads = 1) {
   o.obs_size = 10;
   o.act_size = 1;
   auto agent = std::move(rdip::tqc::Agent::create(o)).value();
+  agent.set_threads(threads);
   const int B = o.batch_size;
   rdip::Rng r(1);
   std::vector<float> obs(10 * B), next(10 * B), act(B), rew(B), term(B, 0.0f);
@@ -36,6 +37,8 @@ void run(benchmark::State& state, rdip::tqc::TqcOptions o, bool weighted = false
 
 void BM_TqcUpdateDefault(benchmark::State& s) { run(s, {}); }
 void BM_TqcUpdateDefaultWeighted(benchmark::State& s) { run(s, {}, true); }
+// The same update with its critics on two threads (Agent::set_threads; the same bits).
+void BM_TqcUpdateDefaultTwoThreads(benchmark::State& s) { run(s, {}, false, 2); }
 
 void BM_TqcUpdateLarge(benchmark::State& s) {
   rdip::tqc::TqcOptions o;
@@ -47,6 +50,7 @@ void BM_TqcUpdateLarge(benchmark::State& s) {
 
 BENCHMARK(BM_TqcUpdateDefault)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_TqcUpdateDefaultWeighted)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_TqcUpdateDefaultTwoThreads)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
 BENCHMARK(BM_TqcUpdateLarge)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 }  // namespace

@@ -36,6 +36,9 @@ std::vector<std::string> TrainConfig::validate() const {
   if (replay_capacity > kMaxReplayCapacity)
     p.push_back("replay_capacity must be at most 2^28, got " + std::to_string(replay_capacity));
   if (total_steps < 1) p.push_back("total_steps must be >= 1");
+  if (update_threads < 1 || update_threads > kMaxUpdateThreads)
+    p.push_back("update_threads must be in [1, " + std::to_string(kMaxUpdateThreads) + "], got " +
+                std::to_string(update_threads));
   if (learning_starts < 0) p.push_back("learning_starts must be >= 0");
   // Bounded: one step's updates run to the end before a stop is seen.
   if (!(updates_per_step > 0 && updates_per_step <= 64))
@@ -271,6 +274,7 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
   if (!store) return Error{store.message()};
   auto agent = tqc::Agent::create(cfg.tqc);
   if (!agent) return Error{agent.message()};
+  agent->set_threads(cfg.update_threads);
   auto impl = std::make_unique<Impl>(cfg, std::move(*env), std::move(*store), std::move(*agent));
   if (cfg.lqr_catch) {
     auto c = control::BatchCatch::create(cfg.env, cfg.num_envs, cfg.catch_options, cfg.catch_targets);

@@ -94,6 +94,10 @@ struct TrainConfig {
   double checkpoint_every_s = 300;
   double progress_every_s = 10;
   int return_window = 100;  // episodes in the running mean return
+  // Threads of each TQC update (tqc::Agent::set_threads: the critics side by side). The bits do
+  // not depend on it, so a run may resume with another count.
+  int update_threads = 1;
+  static constexpr int kMaxUpdateThreads = 64;
 
   std::vector<std::string> validate() const;
 };
