@@ -103,7 +103,7 @@ Result<dds_entity_t> create_endpoint(bool writer, const Participant& p, const To
   dds_qset_reliability(qos,
                        q.reliability == QosSpec::Reliability::kReliable ? DDS_RELIABILITY_RELIABLE
                                                                          : DDS_RELIABILITY_BEST_EFFORT,
-                       DDS_MSECS(100));
+                       static_cast<dds_duration_t>(q.max_blocking_time.count()));
   dds_qset_durability(qos, q.durability == QosSpec::Durability::kTransientLocal
                                ? DDS_DURABILITY_TRANSIENT_LOCAL
                                : DDS_DURABILITY_VOLATILE);

@@ -43,6 +43,30 @@ struct QosSpec {
   enum class Durability { kVolatile, kTransientLocal } durability = Durability::kVolatile;
   int history_depth = 1;                            // KEEP_LAST depth
   std::optional<std::chrono::nanoseconds> deadline;  // DEADLINE period, none when unset
+  // RELIABILITY's max_blocking_time: how long a reliable writer's write may wait for a full
+  // history to drain (Cyclone's default 100 ms) before it fails with DDS_RETCODE_TIMEOUT. The
+  // real-time profiles set 0: a write from the 1 kHz loop fails at once instead of blocking it.
+  std::chrono::nanoseconds max_blocking_time = std::chrono::milliseconds(100);
+};
+
+// What the writes of one writer cost, for a loop that must not block on them: how many, how
+// many Cyclone refused (dds_write not DDS_RETCODE_OK, e.g. a timeout on a full history), how
+// many took longer than `slow_after`, and the longest. Plain counters: one thread writes them.
+struct WriteCounters {
+  std::uint64_t writes = 0, failed = 0, slow = 0;
+  std::int64_t max_ns = 0;
+  // Runs `write` (returns whether the sample was accepted) on the monotonic clock and counts it.
+  template <class F>
+  bool time(F&& write, std::chrono::nanoseconds slow_after) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool ok = write();
+    const std::int64_t ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
+    ++writes;
+    if (!ok) ++failed;
+    if (ns > slow_after.count()) ++slow;
+    if (ns > max_ns) max_ns = ns;
+    return ok;
+  }
 };
 
 class Participant {
@@ -96,6 +120,10 @@ class Writer {
   }
   // False when Cyclone refused the sample (the reason is not kept: the real-time path counts).
   bool write(const T& sample) { return dds_write(e_.handle(), &sample) == DDS_RETCODE_OK; }
+  // The same, timed and counted in `c` (slow: over `slow_after`).
+  bool write(const T& sample, WriteCounters& c, std::chrono::nanoseconds slow_after) {
+    return c.time([&] { return write(sample); }, slow_after);
+  }
   // Total offered-deadline misses so far.
   std::uint64_t deadline_missed() const {
     dds_offered_deadline_missed_status_t s{};

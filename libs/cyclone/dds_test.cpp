@@ -105,6 +105,44 @@ TEST_F(CycloneTest, TakeManyReturnsEveryPendingSampleInOrder) {
   EXPECT_EQ(r->take_many(got.data(), 10), 0);
 }
 
+// The writers of the real-time loops never wait for a full history (rt_topics.h, kNeverBlock):
+// Cyclone's default max_blocking_time of 100 ms could hold a 1 kHz loop for 100 periods.
+TEST_F(CycloneTest, RealTimeWritersNeverBlockOthersKeepTheDefault) {
+  auto p = Participant::create(197);
+  ASSERT_TRUE(p) << p.message();
+  auto t = Topic::create(*p, &rdip_rt_BridgeStats_desc, "rt_test/cyclone/blocking");
+  ASSERT_TRUE(t);
+  const auto blocking = [&](const QosSpec& q) {
+    auto w = Writer<rdip_rt_BridgeStats>::create(*p, *t, q);
+    EXPECT_TRUE(w) << w.message();
+    dds_qos_t* qos = dds_create_qos();
+    dds_get_qos(w->handle(), qos);
+    dds_reliability_kind_t kind{};
+    dds_duration_t max_blocking = -1;
+    EXPECT_TRUE(dds_qget_reliability(qos, &kind, &max_blocking));
+    dds_delete_qos(qos);
+    return max_blocking;
+  };
+  EXPECT_EQ(blocking(qos::state(1ms)), 0);
+  EXPECT_EQ(blocking(qos::command(20ms)), 0);
+  EXPECT_EQ(blocking(qos::stats()), 0);
+  EXPECT_EQ(blocking(qos::event()), DDS_MSECS(100));  // operators' events may wait to be delivered
+}
+
+TEST(WriteCounters, CountsRefusedAndSlowWritesAndKeepsTheLongest) {
+  WriteCounters c;
+  EXPECT_TRUE(c.time([] { return true; }, std::chrono::seconds(1)));
+  EXPECT_FALSE(c.time([] { return false; }, std::chrono::seconds(1)));
+  EXPECT_TRUE(c.time([] {
+    std::this_thread::sleep_for(3ms);
+    return true;
+  }, 1ms));
+  EXPECT_EQ(c.writes, 3u);
+  EXPECT_EQ(c.failed, 1u);
+  EXPECT_EQ(c.slow, 1u);
+  EXPECT_GE(c.max_ns, 3'000'000);
+}
+
 TEST_F(CycloneTest, BadDomainIsAnErrorValue) {
   auto p = Participant::create(999);
   ASSERT_FALSE(p);
