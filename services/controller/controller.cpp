@@ -116,7 +116,7 @@ struct Controller::Impl {
       cmd.u = u;
       cmd.target_ep = ep;
       cmd.mode = ctl_.lqr_active() ? 0 : 1;
-      command_->write(cmd);
+      command_->write(cmd, writes_, slow_write_);  // a refused or slow write is counted, never waited out
     }
     Summary s;
     s.commands = commands;
@@ -124,6 +124,8 @@ struct Controller::Impl {
     s.planned = planner_.has_value();
     s.plans = plans_, s.unplanned = unplanned_;
     s.plan_ms_mean = plans_ ? plan_ms_sum_ / plans_ : 0.0, s.plan_ms_max = plan_ms_max_;
+    s.command_write_failed = writes_.failed, s.command_write_slow = writes_.slow;
+    s.command_write_max_us = 1e-3 * static_cast<double>(writes_.max_ns);
     return s;
   }
 
@@ -134,6 +136,8 @@ struct Controller::Impl {
   double plan_ms_sum_ = 0, plan_ms_max_ = 0;
   std::uint64_t plans_ = 0, unplanned_ = 0;
   bool over_budget_ = false;
+  cyclone::WriteCounters writes_;  // the Command writes
+  std::chrono::nanoseconds slow_write_{static_cast<long long>(c_.slow_write_us * 1e3)};
   std::optional<cyclone::Participant> dp_;
   std::optional<cyclone::Topic> ts_, tc_, tt_;
   std::optional<cyclone::Reader<rdip_rt_State>> state_;

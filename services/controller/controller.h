@@ -48,6 +48,7 @@ struct Config {
   mpc::MppiOptions planning = mpc::default_planning();
   double plan_latency_ms = 0;  // the delay the plans assume before their first input acts
   double plan_budget_ms = 8;   // a plan that took longer: the next period acts unplanned
+  double slow_write_us = 200;  // a Command write taking longer is counted slow (Summary)
   std::optional<security::SecurityFiles> security;  // DDS-Security (docs/security.md); none: without
   model::Params params;      // the rig's model: the LQR design and the plans (--params, --set)
 
@@ -58,6 +59,7 @@ struct Config {
       for (auto& q : planning.validate()) p.push_back("plan: " + q);
     if (!(plan_latency_ms >= 0 && plan_latency_ms < period_ms)) p.push_back("plan latency must be in [0, period) ms");
     if (!(plan_budget_ms > 0)) p.push_back("plan budget must be > 0 ms");
+    if (!(slow_write_us >= 0 && slow_write_us <= 1e6)) p.push_back("slow_write must be in [0, 1e6] us");
     if (mode != "lqr" && mode != "policy") p.push_back("mode must be 'lqr' or 'policy'");
     if (mode == "policy" && policy.empty()) p.push_back("policy mode needs --policy FILE");
     if (mode == "lqr" && !policy.empty()) p.push_back("--policy takes effect only with --mode policy");
@@ -87,6 +89,10 @@ struct Summary {
   bool planned = false;                      // --plan: the rest is about the plans
   std::uint64_t plans = 0, unplanned = 0;    // unplanned: periods after a plan over the budget
   double plan_ms_mean = 0, plan_ms_max = 0;
+  // Command writes Cyclone refused (never waited out: max_blocking_time 0), writes slower than
+  // Config::slow_write_us, and the longest [us].
+  std::uint64_t command_write_failed = 0, command_write_slow = 0;
+  double command_write_max_us = 0;
 };
 
 class Controller {

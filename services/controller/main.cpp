@@ -56,6 +56,9 @@ int main(int argc, char** argv) {
       ->check(above(0));
   app.add_option("--plan-latency-ms", c.plan_latency_ms, "--plan: the delay the plans assume before their first input acts [ms]")
       ->check(finite_at_least(0));
+  app.add_option("--slow-write-us", c.slow_write_us, "a Command write taking longer is counted slow (exit line) [us]")
+      ->capture_default_str()
+      ->check(in_range(0.0, 1e6));
   app.add_option("--plan-budget-ms", c.plan_budget_ms, "--plan: after a plan that took longer, one period acts unplanned [ms]")
       ->check(above(0));
   cli::SecurityOptions security;
@@ -87,8 +90,12 @@ int main(int argc, char** argv) {
   return service::create_run_report<Controller>(
       "controller", [&] { return Controller::create(c, std::move(*steering)); },
       [&c](const Summary& s) {
-        std::fprintf(stderr, "controller: %llu commands, %llu mode switches\n",
-                     static_cast<unsigned long long>(s.commands), static_cast<unsigned long long>(s.switches));
+        std::fprintf(stderr,
+                     "controller: %llu commands, %llu mode switches; Command writes: %llu failed, %llu over %.0f us, "
+                     "longest %.1f us\n",
+                     static_cast<unsigned long long>(s.commands), static_cast<unsigned long long>(s.switches),
+                     static_cast<unsigned long long>(s.command_write_failed),
+                     static_cast<unsigned long long>(s.command_write_slow), c.slow_write_us, s.command_write_max_us);
         if (s.planned)
           std::fprintf(stderr,
                        "controller: %llu planned commands, planning %.2f ms mean, %.2f ms max; %llu unplanned after a "

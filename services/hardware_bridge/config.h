@@ -49,6 +49,7 @@ struct Config {
   bool autostart = false;             // ACTIVATE at start
   double duration = 0.0;              // seconds; 0: until a signal
   int stats_every = 100;              // publish BridgeStats every this many loops
+  double slow_write_us = 200;         // a DDS write from the loop longer than this is counted slow
   std::optional<security::SecurityFiles> security;  // none: --insecure
 
   std::vector<std::string> validate() const {
@@ -68,6 +69,7 @@ struct Config {
     for (const std::string& q : model::validate(params)) p.push_back("params: " + q);
     if (!(duration >= 0)) p.push_back("duration must be >= 0");
     if (stats_every < 1) p.push_back("stats_every must be >= 1");
+    if (!(slow_write_us >= 0 && slow_write_us <= 1e6)) p.push_back("slow_write must be in [0, 1e6] us");
     if (cpu < -1) p.push_back("cpu must be -1 (not pinned) or a CPU number");
     if (rig_name.empty() || rig_name.size() > 32) p.push_back("rig name must be 1..32 characters");
     return p;

@@ -111,7 +111,7 @@ struct HardwareBridge::Impl {
         if (fresh) {
           st.seq = ++state_seq_;
           st.stamp_ns = control::monotonic_ns();
-          state_->write(st);
+          state_->write(st, state_writes_, slow_write_);
         }
         fresh = true;
         telemetry_at = start;
@@ -165,7 +165,7 @@ struct HardwareBridge::Impl {
       st.u = out.enable ? out.u : 0.0;
       st.lifecycle = static_cast<rdip_rt_LifecycleState>(out.state);
       st.flags = out.flags;
-      state_->write(st);
+      state_->write(st, state_writes_, slow_write_);  // a refused or slow write is counted, never waited out
 
       // 5. Write the command packet; a disabled motor still gets packets (keeps the link alive).
       rig::CommandPacket p;
@@ -278,11 +278,17 @@ struct HardwareBridge::Impl {
     s.latency_p99_ns = latency_hist_.quantile(0.99);
     s.latency_max_ns = latency_hist_.max();
     s.realtime = realtime_;
+    s.state_write_failed = state_writes_.failed;
+    s.state_write_slow = state_writes_.slow;
+    s.state_write_max_ns = state_writes_.max_ns;
+    s.stats_write_failed = stats_writes_.failed;
+    s.stats_write_slow = stats_writes_.slow;
+    s.stats_write_max_ns = stats_writes_.max_ns;
   }
   void publish_stats(const control::PeriodicTimer& timer, std::uint64_t loops) {
     rdip_rt_BridgeStats s{};
     fill_stats(timer, loops, s);
-    stats_.ep->write(s);
+    stats_.ep->write(s, stats_writes_, slow_write_);
   }
   Summary summary(const control::PeriodicTimer& timer) {
     Summary s;
@@ -317,6 +323,9 @@ struct HardwareBridge::Impl {
   // for the next bridge period); compute_hist_: State stamp -> the controller's Command stamp
   // (DDS delivery + the controller's computation).
   control::DurationHistogram period_hist_, latency_hist_, compute_hist_;
+  // The loop's writes, timed: a write that fails or takes over slow_write_ is counted (BridgeStats).
+  cyclone::WriteCounters state_writes_, stats_writes_;
+  std::chrono::nanoseconds slow_write_{static_cast<long long>(c_.slow_write_us * 1e3)};
   std::optional<cyclone::Participant> dp_;
   Endpoint<cyclone::Writer<rdip_rt_State>> state_;
   Endpoint<cyclone::Writer<rdip_rt_BridgeStats>> stats_;
@@ -374,6 +383,12 @@ Json summary_json(const Summary& sum) {
   j["last_trip_dtheta"] = decimals(sum.last_trip_dtheta, 3);
   j["realtime"] = static_cast<bool>(s.realtime);
   j["lifecycle"] = sum.lifecycle;
+  j["state_write_failed"] = s.state_write_failed;
+  j["state_write_slow"] = s.state_write_slow;
+  j["state_write_max_us"] = us(s.state_write_max_ns);
+  j["stats_write_failed"] = s.stats_write_failed;
+  j["stats_write_slow"] = s.stats_write_slow;
+  j["stats_write_max_us"] = us(s.stats_write_max_ns);
   return j;
 }
 

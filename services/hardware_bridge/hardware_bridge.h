@@ -4,7 +4,8 @@
 // deadlines, SCHED_FIFO + mlockall when permitted (Config::realtime), pinned to Config::cpu when
 // given. Loop statistics go to "<prefix>/bridge_stats" every stats_every loops; run() returns
 // the last of them with the rest of the summary, written at exit as one JSON line
-// (summary_json). The service skeleton of every service: docs/services.md.
+// (summary_json). Every DDS write of the loop is timed and its result counted, never waited out
+// (docs/realtime.md, "Writes never block the loop"). The service skeleton: docs/services.md.
 // Errors: create() when the socket, the rig's address or a DDS entity cannot be made (the
 // configuration is checked before: Config::validate()); run() does not fail once created.
 // Thread-safety: run() on one thread; stop() from any thread or a signal handler (an atomic flag,

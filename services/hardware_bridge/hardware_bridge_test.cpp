@@ -26,11 +26,17 @@ TEST(HardwareBridgeService, TheExitLineKeepsItsMembersInOrderInMicroseconds) {
   s.controller_max_ns = 123'456;
   s.last_trip_dtheta = 12.34567;
   s.lifecycle = "ACTIVE";
+  s.stats.state_write_slow = 3;
+  s.stats.state_write_max_ns = 1'234'567;
   const std::string line = json_text(summary_json(s));
   EXPECT_EQ(line.find("{\"loops\": 1000, \"overruns\": 0,"), 0u) << line;
   EXPECT_NE(line.find("\"period_p50_us\": 1000.0,"), std::string::npos) << line;
   EXPECT_NE(line.find("\"controller_max_us\": 123.5,"), std::string::npos) << line;
-  EXPECT_NE(line.find("\"last_trip_dtheta\": 12.346, \"realtime\": true, \"lifecycle\": \"ACTIVE\"}"),
+  EXPECT_NE(line.find("\"last_trip_dtheta\": 12.346, \"realtime\": true, \"lifecycle\": \"ACTIVE\", "), std::string::npos)
+      << line;
+  // The loop's writes, after every member the line had before them.
+  EXPECT_NE(line.find("\"state_write_failed\": 0, \"state_write_slow\": 3, \"state_write_max_us\": 1234.6, "
+                      "\"stats_write_failed\": 0, \"stats_write_slow\": 0, \"stats_write_max_us\": 0.0}"),
             std::string::npos)
       << line;
   EXPECT_EQ(line.find('\n'), std::string::npos);  // one line

@@ -45,6 +45,10 @@ int main(int argc, char** argv) {
   app.add_option("--period-ms", c.period_ms, "loop period [ms]")->check(in_range(0.1, 100));
   app.add_option("--state-deadline-ms", c.state_deadline_ms, "offered DEADLINE of State [ms]")->check(above(0));
   app.add_option("--command-deadline-ms", c.command_deadline_ms, "requested DEADLINE of Command [ms]")->check(above(0));
+  app.add_option("--slow-write-us", c.slow_write_us,
+                 "a DDS write from the loop taking longer is counted slow (state_write_slow in BridgeStats) [us]")
+      ->capture_default_str()
+      ->check(in_range(0.0, 1e6));
   app.add_option("--rate-window", c.rate_window,
                  "samples in the rate difference (difference, compensated; and the safety governor's arm speed, "
                  "whatever the estimate)")
