@@ -166,6 +166,18 @@ target_compile_definitions(rt_security_test PRIVATE
   RDIP_INTRUDER="$<TARGET_FILE:rt_intruder>" RDIP_BIN="$<TARGET_FILE:rdip>")
 add_dependencies(rt_security_test virtual_rig hardware_bridge controller scenario_runner rt_intruder rdip)
 
+# The bridge's loop never waits on a DDS write (docs/realtime.md, "Writes never block the loop"):
+# a stalled (SIGSTOPped) secured subscriber and secured late joiners against the real bridge.
+# Domains 195..196, UDP ports 7210..7221.
+add_executable(rt_stalled_reader rt_stalled_reader.cpp)
+target_link_libraries(rt_stalled_reader PRIVATE rdip::cyclone CLI11::CLI11)
+rdip_add_test(rt_write_stall_test SOURCES rt_write_stall_test.cpp
+  LIBS rdip::test_util rdip_rt_test_util rdip::cyclone rdip::security TIMEOUT 120 LABELS rt RESOURCE_LOCK busy_processes)
+target_compile_definitions(rt_write_stall_test PRIVATE
+  RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>" RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>"
+  RDIP_STALLED_READER="$<TARGET_FILE:rt_stalled_reader>")
+add_dependencies(rt_write_stall_test virtual_rig hardware_bridge rt_stalled_reader)
+
 # DDS-Security on the training plane (issue 24 item 2, docs/security.md): `rdip train --workers
 # --security`, the services and `rdip monitor` joined as identities of folders the test makes
 # (`rdip security init`), against plane_intruder (unauthenticated, forged, or a role without the

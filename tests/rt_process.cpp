@@ -139,6 +139,8 @@ int Process::stop(double grace_s) {
   return exit_code_;
 }
 
+bool Process::signal(int sig) { return pid_ > 0 && ::kill(pid_, sig) == 0; }
+
 int Process::kill() {
   if (pid_ <= 0) return exit_code_;
   ::kill(pid_, SIGKILL);

@@ -39,6 +39,8 @@ class Process {
   int stop(double grace_s = 5.0);
   // SIGKILL at once, as a crash would; the exit code (128 + 9).
   int kill();
+  // Sends `sig` (e.g. SIGSTOP and SIGCONT: a process that stalls and resumes); false when not running.
+  bool signal(int sig);
   // Waits for a natural exit up to timeout_s (then stops it); the exit code.
   int wait(double timeout_s);
   std::string out() const;
