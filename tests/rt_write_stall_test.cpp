@@ -140,7 +140,7 @@ TEST(RtWriteStall, ABadSlowWriteBoundIsRefusedWithOneLine) {
   use_loopback_cyclone();
   auto res = run_command(cat({RDIP_BRIDGE, "--slow-write-us", "-5", "--domain", "196", "--insecure-link"}, secure_as("bridge")));
   EXPECT_EQ(res.exit_code, 2) << res.err;
-  EXPECT_NE(res.err.find("--slow-write-us"), std::string::npos) << res.err;
+  EXPECT_NE(res.err.find("--slow-write-us: must be in [0, 1000000], got -5"), std::string::npos) << res.err;
 }
 
 }  // namespace
