@@ -2,10 +2,10 @@
 # Planner DAgger with fresh plans on the deployed sensing path (docs/training.md, session 9),
 # after scripts/distill_path.sh: the student, deployed (with the LQR catch), observes through the
 # rig's encoders (the backward difference, the bridge's default then) and acts 1 ms late on
-# Eq. (15) episodes; the MPPI planner plans every state from the student alone (rdip demos
+# Eq. (15) episodes; the MPPI planner plans every state from the student alone (rdip-lab demos
 # --fresh-plans: no warm start, 128 samples over 1 s, sigma 0.3), so each label is a function of
 # the state, a small improvement on the student's own action (label noise variance 0.010 against
-# the warm plans' 0.028, and 0.023 of systematic departure against their 0.124); rdip distill
+# the warm plans' 0.028, and 0.023 of systematic departure against their 0.124); rdip-lab distill
 # refits the student (8 epochs, lr 1e-4, batch 512, the last epoch) to the round's labels.
 # Usage: distill_fresh.sh ROUNDS [PATH_WORK] [WORK=out/distill_fresh]
 # ROUNDS: 1 or 2 (round k's student is WORK/G<k>.rdpol; G2 is policies/fresh_g2.rdpol, shipped in
@@ -30,11 +30,11 @@ mkdir -p "$work" && cd "$work"
 label() {  # label STUDENT FILE STEPS SEED [OPTIONS...]: fresh-plan labels of the deployed student on the path
   local student=$1 file=$2 steps=$3 seed=$4
   shift 4
-  "$rdip" demos "$student" --label-only --lqr-catch --fresh-plans --out "$file" --steps "$steps" --episode-steps 400 \
+  "$lab" demos "$student" --label-only --lqr-catch --fresh-plans --out "$file" --steps "$steps" --episode-steps 400 \
     --samples 128 --horizon 100 --sigma 0.3 --seed "$seed" --encoders --rates difference --latency-ms 1 "$@" | tail -n1
 }
 fit() {  # fit FROM OUT SEED FILES
-  "$rdip" distill "$1" --demos "$4" --out "$2" --epochs 8 --lr 1e-4 --batch 512 --holdout-block 400 --keep last \
+  "$lab" distill "$1" --demos "$4" --out "$2" --epochs 8 --lr 1e-4 --batch 512 --holdout-block 400 --keep last \
     --seed "$3" | tail -n1
 }
 e1=$path_work/e1.rdpol

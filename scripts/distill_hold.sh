@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Teaches the planner-refitted policy b3 to hold and recover alone as its deployed controller
 # does (docs/training.md, session 8): b3 with the LQR catch (the deployed controller) labels its
-# own states and the states the student reaches alone (rdip demos --teacher deployed --student),
-# and rdip distill refits the student gently to all labels so far; two rounds, 1.2 M labels. Far
+# own states and the states the student reaches alone (rdip-lab demos --teacher deployed --student),
+# and rdip-lab distill refits the student gently to all labels so far; two rounds, 1.2 M labels. Far
 # from the targets the labels are b3's own actions, so its planner-taught transitions stay; near
 # them they are the LQR's. No planner: the labels cost a simulation step each (seconds per 200k).
 # Usage: distill_hold.sh [WORK=out/distill_hold] [TEACHER=policies/planner_b3.rdpol]
@@ -25,7 +25,7 @@ label() {  # label FILE SEED STUDENT|- EPISODE_STEPS START OPTIONS...: 200k labe
   local file=$1 seed=$2 steps=$4 student=()
   [[ $3 == - ]] || student=(--student "$3")
   shift 4
-  "$rdip" demos "$b3" --teacher deployed --lqr-catch --out "$file" --steps 200000 --episode-steps "$steps" \
+  "$lab" demos "$b3" --teacher deployed --lqr-catch --out "$file" --steps 200000 --episode-steps "$steps" \
     --seed "$seed" "${student[@]}" "$@" | tail -n1
 }
 near=(--start-at-target 1 --target-start-angle 0.2 --target-start-rate 2)  # near the target, rates up to 2 rad/s
@@ -37,11 +37,11 @@ label n1.bin 8001001 "$b3" 500 --start-at-equilibrium 0.5
 label t1.bin 8002001 "$b3" 300 "${near[@]}"
 label p1.bin 8003001 "$b3" 500 "${spread[@]}"
 files=e0.bin,n1.bin,t1.bin,p1.bin
-"$rdip" distill "$b3" --demos "$files" --out c1.rdpol --epochs 8 --lr 3e-5 --batch 512 --keep last | tail -n1
+"$lab" distill "$b3" --demos "$files" --out c1.rdpol --epochs 8 --lr 3e-5 --batch 512 --keep last | tail -n1
 # Round 2: c1 alone's states.
 label n2.bin 8011001 c1.rdpol 500 --start-at-equilibrium 0.5
 label t2.bin 8012001 c1.rdpol 300 "${near[@]}"
 files+=,n2.bin,t2.bin
-"$rdip" distill c1.rdpol --demos "$files" --out c2.rdpol --epochs 8 --lr 3e-5 --batch 512 --keep last --seed 2 | tail -n1
+"$lab" distill c1.rdpol --demos "$files" --out c2.rdpol --epochs 8 --lr 3e-5 --batch 512 --keep last --seed 2 | tail -n1
 cp c2.rdpol student.rdpol
 echo "student.rdpol = c2.rdpol"

@@ -5,8 +5,9 @@
 # for messages), and defines:
 #   absolute PATH BASE        PATH made absolute against BASE
 #   die STATUS MESSAGE        "name: MESSAGE" on stderr, exit STATUS
-#   need_rdip                 sets `rdip` to the built binary (RDIP_BUILD_DIR, default build,
-#                             relative to the repository); exits 1 when it is not there
+#   need_rdip                 sets `rdip` and `lab` to the built binaries rdip and rdip-lab
+#                             (RDIP_BUILD_DIR, default build, relative to the repository); exits 1
+#                             when one is not there
 #   new_work WORK             exits 2 when WORK exists (a recipe never writes over a run)
 #   ensure_run DIR FILE WHAT COMMAND...
 #                             runs COMMAND (the recipe this one starts from) when DIR lacks FILE;
@@ -21,8 +22,12 @@ name=$(basename "$0" .sh)
 absolute() { if [[ $1 == /* ]]; then echo "$1"; else echo "$2/$1"; fi; }
 die() { echo "$name: $2" >&2; exit "$1"; }
 need_rdip() {
-  rdip=$(absolute "${RDIP_BUILD_DIR:-build}" "$root")/services/rdip/rdip
+  local build
+  build=$(absolute "${RDIP_BUILD_DIR:-build}" "$root")
+  rdip=$build/services/rdip/rdip
+  lab=$build/services/rdip_lab/rdip-lab
   [[ -x $rdip ]] || die 1 "$rdip not found; build first (scripts/build.sh)"
+  [[ -x $lab ]] || die 1 "$lab not found; build first (scripts/build.sh)"
 }
 new_work() { [[ ! -e $1 ]] || die 2 "$1 exists; give another WORK"; }
 ensure_run() {

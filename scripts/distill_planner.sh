@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # DAgger with the MPPI planner as the expert (docs/training.md, session 7): the student, deployed
 # (with the LQR catch), acts on Eq. (15) episodes; the planner (the student as its prior, 64
-# samples over 1 s, sigma 0.3, warm plans) labels every state it visits (rdip demos --label-only);
-# rdip distill refits the session-6 policy v3 to all planner labels so far (from round 3 on with
+# samples over 1 s, sigma 0.3, warm plans) labels every state it visits (rdip-lab demos --label-only);
+# rdip-lab distill refits the session-6 policy v3 to all planner labels so far (from round 3 on with
 # the near-target labels of scripts/distill_catch.sh's rounds r1-r3 beside them, which keep the
 # holds); the refitted student acts in the next round.
 # Usage: distill_planner.sh ROUNDS [CATCH_WORK] [WORK=out/distill_planner]
@@ -29,7 +29,7 @@ ensure_run "$catch_work" r3.bin distill_catch "$root/scripts/distill_catch.sh" "
 anchors=$catch_work/r1.bin,$catch_work/r2.bin,$catch_work/r3.bin
 mkdir -p "$work" && cd "$work"
 label() {  # label STUDENT FILE STEPS EPISODE_STEPS SEED: the planner labels the student's states
-  "$rdip" demos "$1" --label-only --lqr-catch --out "$2" --steps "$3" --episode-steps "$4" --samples 64 \
+  "$lab" demos "$1" --label-only --lqr-catch --out "$2" --steps "$3" --episode-steps "$4" --samples 64 \
     --horizon 100 --sigma 0.3 --seed "$5" | tail -n1
 }
 label_round() {  # label_round STUDENT K EPISODE_STEPS SEED0: two processes of 75k labels
@@ -43,20 +43,20 @@ evaluate() {
 }
 # Round 1: v3's own states (one process), fitted alone.
 label "$v3" p1.bin 150000 400 7100001
-"$rdip" distill "$v3" --demos p1.bin --out a1.rdpol --epochs 20 --lr 1e-4 --holdout-block 400 --keep last | tail -n1
+"$lab" distill "$v3" --demos p1.bin --out a1.rdpol --epochs 20 --lr 1e-4 --holdout-block 400 --keep last | tail -n1
 evaluate a1.rdpol
 files=p1.bin
 # Round 2: a1's states.
 label_round a1.rdpol 2 400 7200001
 files+=,p2_1.bin,p2_2.bin
-"$rdip" distill "$v3" --demos "$files" --out a3.rdpol --epochs 12 --lr 1e-4 --holdout-block 400 --keep last | tail -n1
+"$lab" distill "$v3" --demos "$files" --out a3.rdpol --epochs 12 --lr 1e-4 --holdout-block 400 --keep last | tail -n1
 evaluate a3.rdpol
 student=a3.rdpol
 # Round 3 on: the last student's states; the anchors join the fit.
 for k in $(seq 3 "$rounds"); do
   if ((k == 3)); then label_round "$student" 3 400 7300001; else label_round "$student" "$k" 600 $((7000001 + 100000 * k)); fi
   files+=,p${k}_1.bin,p${k}_2.bin
-  "$rdip" distill "$v3" --demos "$files,$anchors" --out "b$k.rdpol" --epochs 10 --lr 1e-4 --holdout-block 400 \
+  "$lab" distill "$v3" --demos "$files,$anchors" --out "b$k.rdpol" --epochs 10 --lr 1e-4 --holdout-block 400 \
     --keep last --seed "$k" | tail -n1
   evaluate "b$k.rdpol"
   student=b$k.rdpol

@@ -2,7 +2,7 @@
 # More planner DAgger on the shipped recipe's last student (docs/training.md, session 8): the
 # student, deployed (with the LQR catch), acts on Eq. (15) episodes; the MPPI planner (the
 # student as its prior, 64 samples over 1 s, sigma 0.3, warm plans) labels every state it visits
-# (rdip demos --label-only); rdip distill refits the student gently (4 epochs, lr 3e-5, batch 512)
+# (rdip-lab demos --label-only); rdip-lab distill refits the student gently (4 epochs, lr 3e-5, batch 512)
 # to all planner labels so far beside scripts/distill_hold.sh's labels (b3's deployed controller
 # on b3's and c1's states alone), which keep the holds; the refitted student acts in the next round.
 # Usage: distill_polish.sh ROUNDS [HOLD_WORK] [WORK=out/distill_polish]
@@ -26,7 +26,7 @@ ensure_run "$hold_work" student.rdpol distill_hold "$root/scripts/distill_hold.s
 anchors=$hold_work/e0.bin,$hold_work/n1.bin,$hold_work/t1.bin,$hold_work/p1.bin,$hold_work/n2.bin,$hold_work/t2.bin
 mkdir -p "$work" && cd "$work"
 label() {  # label STUDENT FILE SEED: the planner labels 75k states of the deployed student
-  "$rdip" demos "$1" --label-only --lqr-catch --out "$2" --steps 75000 --episode-steps 400 --samples 64 \
+  "$lab" demos "$1" --label-only --lqr-catch --out "$2" --steps 75000 --episode-steps 400 --samples 64 \
     --horizon 100 --sigma 0.3 --seed "$3" | tail -n1
 }
 fit_seeds=(0 4 5)  # the distill seeds of rounds 1, 2, 3
@@ -36,7 +36,7 @@ for k in $(seq 1 "$rounds"); do
   pair "q${k}_1.log" "q${k}_2.log" label "$student" "q${k}_1.bin" $((9000001 + 100000 * k)) \
     -- label "$student" "q${k}_2.bin" $((9000002 + 100000 * k))
   files+=q${k}_1.bin,q${k}_2.bin,
-  "$rdip" distill "$student" --demos "$files$anchors" --out "r$k.rdpol" --epochs 4 --lr 3e-5 --batch 512 \
+  "$lab" distill "$student" --demos "$files$anchors" --out "r$k.rdpol" --epochs 4 --lr 3e-5 --batch 512 \
     --holdout-block 400 --keep last --seed "${fit_seeds[k - 1]}" | tail -n1
   student=r$k.rdpol
 done

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Evolution strategies on the closed-loop return (docs/training.md, session 10), after
-# scripts/distill_fresh.sh: `rdip finetune` moves session 9's G2 (policies/fresh_g2.rdpol) in
+# scripts/distill_fresh.sh: `rdip-lab finetune` moves session 9's G2 (policies/fresh_g2.rdpol) in
 # parameter space where the mean return of the policy alone rises, measured on the evaluator's
 # reward episodes (6 s, a quarter of them at rest near an equilibrium, the matrix's starts): no
 # labels, no critics. Stage 1: 600 iterations of 16 antithetic pairs on 32 episodes each (sigma
@@ -27,9 +27,9 @@ need_rdip
 new_work "$work"
 mkdir -p "$work" && cd "$work"
 threads=${RDIP_THREADS:-2}
-"$rdip" finetune "$start" --out s1.rdpol --iterations 600 --pairs 16 --episodes 32 --validate-every 20 \
+"$lab" finetune "$start" --out s1.rdpol --iterations 600 --pairs 16 --episodes 32 --validate-every 20 \
   --threads "$threads" | tail -n1
-"$rdip" finetune s1.rdpol --out s2.rdpol --iterations 200 --pairs 16 --episodes 32 --validate-every 20 \
+"$lab" finetune s1.rdpol --out s2.rdpol --iterations 200 --pairs 16 --episodes 32 --validate-every 20 \
   --param-spread 0.1 --keep last --seed 21 --threads "$threads" | tail -n1
 cp s2.rdpol student.rdpol
 echo "student.rdpol = s2.rdpol"
@@ -38,7 +38,7 @@ if command -v gnuplot > /dev/null && [[ -r s1.rdpol.csv && -r s2.rdpol.csv ]]; t
   awk -F, -v OFS=, 'NR > 1 {$1 += 600; print}' s2.rdpol.csv > s2_shifted.csv
   gnuplot -e "set terminal pngcairo size 900,500 noenhanced; set output 'curve.png'; set datafile separator ',';
     set key bottom right; set xlabel 'iteration'; set ylabel 'mean return';
-    set title 'rdip finetune (scripts/finetune_es.sh): validation, 400 Eq. (15) episodes of 10 s';
+    set title 'rdip-lab finetune (scripts/finetune_es.sh): validation, 400 Eq. (15) episodes of 10 s';
     plot 's1.rdpol.csv' every ::1 using 1:7 with linespoints title 'stage 1 (exact model)',
       's2_shifted.csv' using 1:7 with linespoints title 'stage 2 (parameters +-10 %)'"
   echo "wrote curve.png"

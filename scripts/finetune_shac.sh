@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Short-horizon actor-critic on the closed-loop return (docs/training.md, session 11), after
-# scripts/finetune_es.sh: `rdip finetune --method shac` moves es_s2 (policies/es_s2.rdpol) along
+# scripts/finetune_es.sh: `rdip-lab finetune --method shac` moves es_s2 (policies/es_s2.rdpol) along
 # the exact gradient of 1 s windows of its return (through the model and the network) plus a
 # critic's value at each window's end, 32 episodes of 6 s side by side (a quarter at rest near an
 # equilibrium). Each stage first fits a fresh critic alone (2 000 iterations), then moves the
@@ -27,9 +27,9 @@ need_rdip
 new_work "$work"
 mkdir -p "$work" && cd "$work"
 shac=(--method shac --episodes 32 --window 100 --warmup 2000 --actor-lr 1e-5 --validate-every 200)
-"$rdip" finetune "$start" --out h1.rdpol "${shac[@]}" --iterations 4000 --seed 1 | tail -n1
-"$rdip" finetune h1.rdpol --out h2.rdpol "${shac[@]}" --iterations 2600 --seed 2 | tail -n1
-"$rdip" finetune h2.rdpol --out h3.rdpol "${shac[@]}" --iterations 4000 --param-spread 0.1 --seed 3 | tail -n1
+"$lab" finetune "$start" --out h1.rdpol "${shac[@]}" --iterations 4000 --seed 1 | tail -n1
+"$lab" finetune h1.rdpol --out h2.rdpol "${shac[@]}" --iterations 2600 --seed 2 | tail -n1
+"$lab" finetune h2.rdpol --out h3.rdpol "${shac[@]}" --iterations 4000 --param-spread 0.1 --seed 3 | tail -n1
 cp h3.rdpol student.rdpol
 echo "student.rdpol = h3.rdpol"
 if command -v gnuplot > /dev/null && [[ -r h1.rdpol.csv && -r h2.rdpol.csv && -r h3.rdpol.csv ]]; then
@@ -39,7 +39,7 @@ if command -v gnuplot > /dev/null && [[ -r h1.rdpol.csv && -r h2.rdpol.csv && -r
   awk -F, -v OFS=, 'NR > 1 && $8 != "" {print $1 + 10600, $8}' h3.rdpol.csv > v3.csv
   gnuplot -e "set terminal pngcairo size 900,500 noenhanced; set output 'curve.png'; set datafile separator ',';
     set key bottom right; set xlabel 'iteration (each stage: 2000 critic-only first)'; set ylabel 'mean return';
-    set title 'rdip finetune --method shac (scripts/finetune_shac.sh): validation, 400 Eq. (15) episodes of 10 s';
+    set title 'rdip-lab finetune --method shac (scripts/finetune_shac.sh): validation, 400 Eq. (15) episodes of 10 s';
     plot 'v1.csv' using 1:2 with linespoints title 'stage 1', 'v2.csv' using 1:2 with linespoints title 'stage 2',
       'v3.csv' using 1:2 with linespoints title 'stage 3 (parameters +-10 %)'"
   echo "wrote curve.png"

@@ -17,6 +17,11 @@ target_compile_definitions(sim_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" R
   RDIP_SERVICES="$<TARGET_FILE:controller>,$<TARGET_FILE:hardware_bridge>,$<TARGET_FILE:learner>,$<TARGET_FILE:replay_buffer>,$<TARGET_FILE:scenario_runner>,$<TARGET_FILE:sim_worker>,$<TARGET_FILE:virtual_rig>")
 add_dependencies(sim_cli_test rdip controller hardware_bridge learner replay_buffer scenario_runner sim_worker virtual_rig)
 
+# The face: rdip's commands, rdip-lab's, and the pointer from one to the other (issue 25).
+rdip_add_test(face_cli_test SOURCES face_cli_test.cpp LIBS rdip::test_util)
+target_compile_definitions(face_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_LAB_BIN="$<TARGET_FILE:rdip_lab>")
+add_dependencies(face_cli_test rdip rdip_lab)
+
 # `rdip train --local` end to end: train, checkpoint, SIGTERM, resume, bad input.
 rdip_add_test(train_cli_test SOURCES train_cli_test.cpp LIBS rdip::test_util rdip::policy TIMEOUT 300)
 target_compile_definitions(train_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
@@ -73,8 +78,9 @@ add_dependencies(plane_durability_test rdip replay_buffer learner sim_worker)
 
 # Bounds before allocation (issue 27): every size-taking option refuses an absurd value, exit 2.
 rdip_add_test(size_bounds_cli_test SOURCES size_bounds_cli_test.cpp LIBS rdip::test_util)
-target_compile_definitions(size_bounds_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(size_bounds_cli_test rdip)
+target_compile_definitions(size_bounds_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_LAB_BIN="$<TARGET_FILE:rdip_lab>"
+                                                     RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(size_bounds_cli_test rdip rdip_lab)
 
 # `rdip evaluate` end to end: report files, bar check, bad input.
 rdip_add_test(evaluate_cli_test SOURCES evaluate_cli_test.cpp LIBS rdip::test_util rdip::policy nlohmann_json::nlohmann_json)
@@ -111,19 +117,20 @@ target_compile_definitions(shipped_policy_test PRIVATE RDIP_BIN="$<TARGET_FILE:r
   RDIP_RUNNER="$<TARGET_FILE:scenario_runner>")
 add_dependencies(shipped_policy_test rdip virtual_rig hardware_bridge controller scenario_runner)
 
-# `rdip demos` (the MPPI teacher) and `rdip train --local --demos`.
+# `rdip-lab demos` (the MPPI teacher) and `rdip train --local --demos`.
 rdip_add_test(demos_cli_test SOURCES demos_cli_test.cpp LIBS rdip::test_util rdip::trainer TIMEOUT 300)
-target_compile_definitions(demos_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(demos_cli_test rdip)
+target_compile_definitions(demos_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_LAB_BIN="$<TARGET_FILE:rdip_lab>"
+                                                 RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(demos_cli_test rdip rdip_lab)
 
 # The distillation recipes (scripts/distill_*.sh) against a stub rdip: the shipped chain's calls
 # (tests/golden/distill_calls.txt), bad input, a failed labelling process.
 rdip_add_test(distill_scripts_test SOURCES distill_scripts_test.cpp LIBS rdip::test_util)
 
-# `rdip finetune` (evolution strategies on the closed-loop return): its files, resume, bad input.
+# `rdip-lab finetune` (evolution strategies on the closed-loop return): its files, resume, bad input.
 rdip_add_test(finetune_cli_test SOURCES finetune_cli_test.cpp LIBS rdip::test_util rdip::policy)
-target_compile_definitions(finetune_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(finetune_cli_test rdip)
+target_compile_definitions(finetune_cli_test PRIVATE RDIP_LAB_BIN="$<TARGET_FILE:rdip_lab>" RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(finetune_cli_test rdip_lab)
 
 # `rdip make-policy` (issue 28) on a tiny recipe: the stages in order, the files, a resume from
 # inside the DAgger stage equal to the uninterrupted run, bad input.

@@ -1,4 +1,4 @@
-// `rdip demos` and `rdip train --local --demos` end to end: the real binary writes
+// `rdip-lab demos` and `rdip train --local --demos` end to end: the real binary writes
 // demonstrations from the shipped policy refined by MPPI, appends to them, and a training run
 // mixes them into its batches; bad input gets one line and exit status 2, nothing stored is lost.
 #include <gtest/gtest.h>
@@ -30,7 +30,7 @@ std::string fresh(const std::string& name) {
 }
 
 std::vector<std::string> demos_run(const std::string& out, const std::string& steps) {
-  return {RDIP_BIN, "demos", kPolicy, "--out", out, "--steps", steps, "--episode-steps", "25", "--samples", "8",
+  return {RDIP_LAB_BIN, "demos", kPolicy, "--out", out, "--steps", steps, "--episode-steps", "25", "--samples", "8",
           "--horizon", "10", "--lqr-catch", "--start-at-equilibrium", "0.5", "--seed", "4"};
 }
 
@@ -93,7 +93,7 @@ TEST(DemosCli, WritesAppendsAndTrainsWithThem) {
 }
 
 // DAgger: the deployed controller acts and the planner labels; the labels train a policy with
-// rdip distill, not a critic (rdip train refuses them).
+// rdip-lab distill, not a critic (rdip train refuses them).
 TEST(DemosCli, LabelsOnlyFeedDistillNotTrain) {
   const std::string f = fresh("labels.bin");
   auto args = demos_run(f, "100");
@@ -122,10 +122,10 @@ TEST(DemosCli, LabelsOnlyFeedDistillNotTrain) {
   for (const char* a : {"--ep-encoding", "onehot", "--rate-scale", "0.1"}) train.push_back(a);
   const auto trained = run_command(train);
   EXPECT_EQ(trained.exit_code, 2);
-  EXPECT_NE(trained.err.find("rdip distill"), std::string::npos) << trained.err;
+  EXPECT_NE(trained.err.find("rdip-lab distill"), std::string::npos) << trained.err;
 
   const std::string out = fresh("distilled.rdpol");
-  const auto distilled = run_command({RDIP_BIN, "distill", kPolicy, "--demos", f + "," + planned, "--out", out,
+  const auto distilled = run_command({RDIP_LAB_BIN, "distill", kPolicy, "--demos", f + "," + planned, "--out", out,
                                       "--epochs", "3", "--batch", "16", "--holdout", "0.2", "--holdout-block", "10"});
   ASSERT_EQ(distilled.exit_code, 0) << distilled.err;
   EXPECT_NE(distilled.out.find("120 labels from 2 file(s)"), std::string::npos) << distilled.out;
@@ -137,7 +137,7 @@ TEST(DemosCli, LabelsOnlyFeedDistillNotTrain) {
   EXPECT_EQ(evaluated.exit_code, 0) << evaluated.err;
   // With the mirror: said on stdout and in the written policy's notes.
   const std::string mirrored = fresh("mirrored.rdpol");
-  const auto m = run_command({RDIP_BIN, "distill", kPolicy, "--demos", f, "--out", mirrored, "--epochs", "2", "--batch",
+  const auto m = run_command({RDIP_LAB_BIN, "distill", kPolicy, "--demos", f, "--out", mirrored, "--epochs", "2", "--batch",
                               "16", "--holdout", "0.2", "--holdout-block", "10", "--mirror"});
   ASSERT_EQ(m.exit_code, 0) << m.err;
   EXPECT_NE(m.out.find("seed 0, mirrored"), std::string::npos) << m.out;
@@ -145,7 +145,7 @@ TEST(DemosCli, LabelsOnlyFeedDistillNotTrain) {
   ASSERT_TRUE(mp.ok()) << mp.message();
   EXPECT_NE(mp->info().notes.find("seed 0, mirrored; kept epoch"), std::string::npos) << mp->info().notes;
   // An existing --out is refused and left as it was.
-  const auto again = run_command({RDIP_BIN, "distill", kPolicy, "--demos", f, "--out", out});
+  const auto again = run_command({RDIP_LAB_BIN, "distill", kPolicy, "--demos", f, "--out", out});
   EXPECT_EQ(again.exit_code, 2);
   EXPECT_NE(again.err.find("exists"), std::string::npos) << again.err;
 }
@@ -154,7 +154,7 @@ TEST(DemosCli, LabelsOnlyFeedDistillNotTrain) {
 // student, the states the student reaches alone.
 TEST(DemosCli, TheDeployedControllerTeachesAStudent) {
   const std::string own = fresh("deployed.bin"), taught = fresh("student.bin");
-  const std::vector<std::string> base = {RDIP_BIN, "demos", kPolicy, "--teacher", "deployed", "--lqr-catch",
+  const std::vector<std::string> base = {RDIP_LAB_BIN, "demos", kPolicy, "--teacher", "deployed", "--lqr-catch",
                                          "--steps", "600", "--episode-steps", "300", "--start-at-equilibrium", "1",
                                          "--seed", "9"};
   auto a = base;
@@ -183,7 +183,7 @@ TEST(DemosCli, TheDeployedControllerTeachesAStudent) {
 
   // Without --lqr-catch the deployed controller is the policy alone: its own actions.
   const std::string alone = fresh("alone.bin");
-  const auto n = run_command({RDIP_BIN, "demos", kPolicy, "--teacher", "deployed", "--steps", "300", "--episode-steps",
+  const auto n = run_command({RDIP_LAB_BIN, "demos", kPolicy, "--teacher", "deployed", "--steps", "300", "--episode-steps",
                               "300", "--seed", "9", "--out", alone});
   ASSERT_EQ(n.exit_code, 0) << n.err;
   auto own_actions = trainer::load_demos(alone);
@@ -201,7 +201,7 @@ TEST(DemosCli, TheDeployedControllerTeachesAStudent) {
 // Labels on the deployed path (--encoders, --latency-ms): the deployed controller observes
 // through the rig's encoders and acts 1 ms late; the file keeps what it observed (the same
 // starts as without, measured), says so, and does not mix with ideal-path files, while
-// rdip distill takes both.
+// rdip-lab distill takes both.
 TEST(DemosCli, LabelsOnTheDeployedPath) {
   const std::string ideal = fresh("ideal_labels.bin"), measured = fresh("measured_labels.bin");
   auto args = demos_run(ideal, "40");
@@ -231,7 +231,7 @@ TEST(DemosCli, LabelsOnTheDeployedPath) {
   EXPECT_EQ(refused.exit_code, 2);
   EXPECT_NE(refused.err.find("encoders="), std::string::npos) << refused.err;
   EXPECT_EQ(trainer::load_demos(ideal)->size(), 40u);
-  const auto distilled = run_command({RDIP_BIN, "distill", kPolicy, "--demos", ideal + "," + measured, "--out",
+  const auto distilled = run_command({RDIP_LAB_BIN, "distill", kPolicy, "--demos", ideal + "," + measured, "--out",
                                       fresh("both.rdpol"), "--epochs", "1", "--batch", "16", "--holdout", "0.25",
                                       "--holdout-block", "10"});
   ASSERT_EQ(distilled.exit_code, 0) << distilled.err;
@@ -247,16 +247,16 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
   };
   const std::string dir = fresh("bad_run");
   const std::vector<Case> cases = {
-      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("x.bin"), "--catch-level", "3"}, "only with --lqr-catch"},
-      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("y.bin"), "--samples", "1"},
+      {{RDIP_LAB_BIN, "demos", kPolicy, "--out", fresh("x.bin"), "--catch-level", "3"}, "only with --lqr-catch"},
+      {{RDIP_LAB_BIN, "demos", kPolicy, "--out", fresh("y.bin"), "--samples", "1"},
        "--samples: must be in [2, 65536], got 1"},
-      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("q.bin"), "--start-at-equilibrium", "0.6", "--start-at-target", "0.5"},
+      {{RDIP_LAB_BIN, "demos", kPolicy, "--out", fresh("q.bin"), "--start-at-equilibrium", "0.6", "--start-at-target", "0.5"},
        "--start-at-equilibrium (0.6) + --start-at-target (0.5) must be at most 1"},
-      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("l.bin"), "--latency-ms", "10"}, "--latency-ms must be in [0, 9]"},
-      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("t.bin"), "--target-start-rate", "6"},
+      {{RDIP_LAB_BIN, "demos", kPolicy, "--out", fresh("l.bin"), "--latency-ms", "10"}, "--latency-ms must be in [0, 9]"},
+      {{RDIP_LAB_BIN, "demos", kPolicy, "--out", fresh("t.bin"), "--target-start-rate", "6"},
        "--target-start-rate takes effect only with --start-at-target"},
-      {{RDIP_BIN, "demos", fresh("none.rdpol"), "--out", fresh("z.bin")}, "none.rdpol"},
-      {{RDIP_BIN, "demos", kPolicy, "--out", junk, "--append"}, "not a demonstrations file"},
+      {{RDIP_LAB_BIN, "demos", fresh("none.rdpol"), "--out", fresh("z.bin")}, "none.rdpol"},
+      {{RDIP_LAB_BIN, "demos", kPolicy, "--out", junk, "--append"}, "not a demonstrations file"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demo-fraction", "0.5"}, "only with --demos"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--bc-weight", "0.1"}, "only with --demos"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--bc-weight", "-1"},
@@ -266,16 +266,16 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--demo-fraction", "1.5"},
        "--demo-fraction: must be in (0, 1), got 1.5"},
       {{RDIP_BIN, "train", "--local", "--run-dir", dir, "--demos", junk, "--prioritized"}, "not with --prioritized"},
-      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("s.bin"), "--student", kPolicy}, "only with --teacher deployed"},
-      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("u.bin"), "--teacher", "deployed", "--lqr-catch", "--label-only"},
+      {{RDIP_LAB_BIN, "demos", kPolicy, "--out", fresh("s.bin"), "--student", kPolicy}, "only with --teacher deployed"},
+      {{RDIP_LAB_BIN, "demos", kPolicy, "--out", fresh("u.bin"), "--teacher", "deployed", "--lqr-catch", "--label-only"},
        "give --student"},
-      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("w.bin"), "--teacher", "deployed", "--lqr-catch", "--samples", "8"},
+      {{RDIP_LAB_BIN, "demos", kPolicy, "--out", fresh("w.bin"), "--teacher", "deployed", "--lqr-catch", "--samples", "8"},
        "--samples is the planner's"},
-      {{RDIP_BIN, "demos", kPolicy, "--out", fresh("v.bin"), "--teacher", "deployed", "--lqr-catch", "--student",
+      {{RDIP_LAB_BIN, "demos", kPolicy, "--out", fresh("v.bin"), "--teacher", "deployed", "--lqr-catch", "--student",
         fresh("nobody.rdpol")}, "nobody.rdpol"},
-      {{RDIP_BIN, "distill", kPolicy, "--demos", junk, "--out", fresh("d1.rdpol")}, "not a demonstrations file"},
-      {{RDIP_BIN, "distill", fresh("none.rdpol"), "--demos", junk, "--out", fresh("d2.rdpol")}, "none.rdpol"},
-      {{RDIP_BIN, "distill", kPolicy, "--demos", fresh("gone.bin"), "--out", fresh("d3.rdpol")}, "gone.bin"},
+      {{RDIP_LAB_BIN, "distill", kPolicy, "--demos", junk, "--out", fresh("d1.rdpol")}, "not a demonstrations file"},
+      {{RDIP_LAB_BIN, "distill", fresh("none.rdpol"), "--demos", junk, "--out", fresh("d2.rdpol")}, "none.rdpol"},
+      {{RDIP_LAB_BIN, "distill", kPolicy, "--demos", fresh("gone.bin"), "--out", fresh("d3.rdpol")}, "gone.bin"},
   };
   for (const Case& c : cases) {
     const auto r = run_command(c.args);
@@ -287,8 +287,8 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
   // An --out that cannot be written fails at once (status 1), not after the run.
   const std::string nowhere = fresh("no_such_dir") + "/x.bin";
   for (const auto& args : std::vector<std::vector<std::string>>{
-           {RDIP_BIN, "demos", kPolicy, "--out", nowhere, "--steps", "100000000"},
-           {RDIP_BIN, "distill", kPolicy, "--demos", junk, "--out", nowhere}}) {
+           {RDIP_LAB_BIN, "demos", kPolicy, "--out", nowhere, "--steps", "100000000"},
+           {RDIP_LAB_BIN, "distill", kPolicy, "--demos", junk, "--out", nowhere}}) {
     const auto r = run_command(args);
     EXPECT_EQ(r.exit_code, 1) << args[1] << ": " << r.err;
     EXPECT_NE(r.err.find("cannot write '" + nowhere + "': No such file or directory"), std::string::npos) << r.err;
@@ -298,8 +298,8 @@ TEST(DemosCli, BadInputIsOneLineAndExitTwo) {
 // A bad value is refused as the command line is read (before the policy or the demonstrations
 // are loaded), naming the flag as typed and the value.
 TEST(DemosCli, BadValuesNameTheFlag) {
-  const std::vector<std::string> demos = {RDIP_BIN, "demos", kPolicy, "--out", fresh("values.bin")};
-  const std::vector<std::string> distill = {RDIP_BIN, "distill", kPolicy, "--demos", fresh("values_in.bin"), "--out",
+  const std::vector<std::string> demos = {RDIP_LAB_BIN, "demos", kPolicy, "--out", fresh("values.bin")};
+  const std::vector<std::string> distill = {RDIP_LAB_BIN, "distill", kPolicy, "--demos", fresh("values_in.bin"), "--out",
                                             fresh("values.rdpol")};
   for (const auto& [base, flag, value] : std::vector<std::tuple<std::vector<std::string>, std::string, std::string>>{
            {demos, "--steps", "0"},

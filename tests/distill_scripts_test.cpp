@@ -1,5 +1,6 @@
 // The distillation recipes (scripts/distill_*.sh, scripts/finetune_*.sh, scripts/distill_lib.sh)
-// run against a stub `rdip` that records its calls: the chain that made the shipped policy
+// run against stubs of `rdip` and `rdip-lab` that record their calls (each refusing the other's
+// commands, as the real ones do): the chain that made the shipped policy
 // (distill_hold, then distill_polish 3, distill_path, distill_fresh 2, finetune_es and
 // finetune_shac) makes
 // exactly the calls of tests/golden/distill_calls.txt, so a change to a recipe's commands, seeds
@@ -24,8 +25,14 @@ using test::run_command;
 using test::split_lines;
 
 // Logs "DIR :: ARGS" to T/calls.log (the stub's root written as T, the repository as REPO),
-// writes --out, and fails with status 3 when --seed is STUB_FAIL_SEED.
+// writes --out, and fails with status 3 when --seed is STUB_FAIL_SEED; as rdip it refuses the
+// research tools (rdip-lab's) with status 2, as rdip-lab everything else.
 constexpr const char* kStub = R"(#!/usr/bin/env bash
+case "$(basename "$0") $1" in
+  "rdip demos" | "rdip distill" | "rdip finetune") echo "stub: rdip $1 is rdip-lab's" >&2; exit 2 ;;
+  "rdip-lab demos" | "rdip-lab distill" | "rdip-lab finetune" | "rdip "*) ;;
+  *) echo "stub: rdip-lab has no $1" >&2; exit 2 ;;
+esac
 out= seed=
 args=("$@")
 for ((i = 0; i < ${#args[@]}; i++)); do
@@ -55,10 +62,12 @@ class DistillScripts : public testing::Test {
     root_ = fs::path(testing::TempDir()) /
             ("distill_scripts_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(root_);
-    fs::create_directories(root_ / "build/services/rdip");
-    const fs::path stub = root_ / "build/services/rdip/rdip";
-    std::ofstream(stub) << kStub;
-    fs::permissions(stub, fs::perms::owner_all, fs::perm_options::add);
+    for (const char* bin : {"build/services/rdip/rdip", "build/services/rdip_lab/rdip-lab"}) {
+      const fs::path stub = root_ / bin;
+      fs::create_directories(stub.parent_path());
+      std::ofstream(stub) << kStub;
+      fs::permissions(stub, fs::perms::owner_all, fs::perm_options::add);
+    }
   }
 
   // Runs scripts/NAME.sh ARGS with the stub as the build.

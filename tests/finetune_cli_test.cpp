@@ -1,4 +1,4 @@
-// `rdip finetune` end to end: the real binary on an exported policy, its three files, an exact
+// `rdip-lab finetune` end to end: the real binary on an exported policy, its three files, an exact
 // resume, and bad input.
 #include <gtest/gtest.h>
 
@@ -29,7 +29,7 @@ std::string setup(const std::string& name) {
 // --pairs "" leaves --pairs out (the other methods refuse it).
 std::vector<std::string> small_run(const std::string& dir, const std::string& out, const std::string& iterations,
                                    const std::string& pairs = "2") {
-  std::vector<std::string> v = {RDIP_BIN, "finetune", dir + "/zero.rdpol", "--out", dir + "/" + out, "--iterations",
+  std::vector<std::string> v = {RDIP_LAB_BIN, "finetune", dir + "/zero.rdpol", "--out", dir + "/" + out, "--iterations",
                                 iterations, "--episodes", "3", "--episode-steps", "40", "--validate-every", "2",
                                 "--validate-episodes", "4", "--seed", "5"};
   if (!pairs.empty()) v.insert(v.begin() + 7, {"--pairs", pairs});
@@ -152,7 +152,7 @@ TEST(FinetuneCli, ValidatesOnTheTrainingsSensingPath) {
   const std::string dir = setup("finetune_cli_path");
   const std::string shipped = RDIP_SOURCE_DIR "/policies/rdip.rdpol";
   auto run = [&](const std::string& out, std::vector<std::string> path) {
-    std::vector<std::string> args = {RDIP_BIN, "finetune", shipped, "--out", dir + "/" + out, "--iterations", "1",
+    std::vector<std::string> args = {RDIP_LAB_BIN, "finetune", shipped, "--out", dir + "/" + out, "--iterations", "1",
                                      "--pairs", "1", "--episodes", "1", "--episode-steps", "20",
                                      "--validate-episodes", "2", "--seed", "5"};
     args.insert(args.end(), path.begin(), path.end());
@@ -224,7 +224,7 @@ TEST(FinetuneCli, TheAnalyticGradientRunsAndResumesExactly) {
 TEST(FinetuneCli, ShortHorizonActorCriticRunsAndResumesExactly) {
   const std::string dir = setup("finetune_cli_shac");
   auto shac = [&](const std::string& out, const std::string& iterations) {
-    return std::vector<std::string>{RDIP_BIN, "finetune", dir + "/zero.rdpol", "--out", dir + "/" + out, "--method",
+    return std::vector<std::string>{RDIP_LAB_BIN, "finetune", dir + "/zero.rdpol", "--out", dir + "/" + out, "--method",
                                     "shac", "--iterations", iterations, "--warmup", "3", "--episodes", "4",
                                     "--episode-steps", "30", "--window", "10", "--validate-every", "2",
                                     "--validate-episodes", "4", "--seed", "5"};
@@ -285,7 +285,7 @@ TEST(FinetuneCli, BadInputIsRefused) {
   const auto n = run_command(resume);
   EXPECT_EQ(n.exit_code, 2);
   EXPECT_NE(n.err.find("--resume: no state"), std::string::npos) << n.err;
-  const auto missing = run_command({RDIP_BIN, "finetune", dir + "/nothing.rdpol", "--out", dir + "/b.rdpol"});
+  const auto missing = run_command({RDIP_LAB_BIN, "finetune", dir + "/nothing.rdpol", "--out", dir + "/b.rdpol"});
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("nothing.rdpol"), std::string::npos) << missing.err;
   EXPECT_FALSE(fs::exists(dir + "/b.rdpol"));
@@ -326,7 +326,7 @@ TEST(FinetuneCli, BadInputIsRefused) {
 // written), naming the flag as typed and the value; the start shares, naming both.
 TEST(FinetuneCli, BadValuesNameTheFlag) {
   const std::string dir = setup("finetune_cli_values");
-  const std::vector<std::string> base = {RDIP_BIN, "finetune", dir + "/zero.rdpol", "--out", dir + "/f.rdpol"};
+  const std::vector<std::string> base = {RDIP_LAB_BIN, "finetune", dir + "/zero.rdpol", "--out", dir + "/f.rdpol"};
   for (const auto& [flag, value] : std::vector<std::pair<std::string, std::string>>{
            {"--iterations", "0"}, {"--pairs", "-1"}, {"--sigma", "0"}, {"--lr", "nan"}, {"--anchor-decay", "-1"},
            {"--threads", "257"}, {"--episodes", "0"}, {"--episode-steps", "0"}, {"--start-at-equilibrium", "2"},

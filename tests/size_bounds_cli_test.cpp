@@ -19,9 +19,9 @@ struct Case {
   std::string says;               // in the one line on stderr
 };
 
-void expect_refused(const std::vector<Case>& cases) {
+void expect_refused(const std::vector<Case>& cases, const std::string& binary = RDIP_BIN) {
   for (const auto& c : cases) {
-    std::vector<std::string> argv = {RDIP_BIN};
+    std::vector<std::string> argv = {binary};
     argv.insert(argv.end(), c.args.begin(), c.args.end());
     const auto r = run_command(argv);
     std::string line;
@@ -70,10 +70,12 @@ TEST(SizeBounds, SimulationRecordingAndEvaluationLengthsAreBounded) {
       {{"evaluate", policy, "--plan", "--plan-horizon", "1e9"}, "--plan-horizon: must be in [1, 10000], got 1e9"},
       {{"evaluate", policy, "--plan", "--plan-iterations", "1e9"}, "--plan-iterations: must be in [1, 1000], got 1e9"},
       {{"evaluate", policy, "--plan", "--plan-threads", "100000"}, "--plan-threads: must be in [1, 256], got 100000"},
+  });
+  expect_refused({
       {{"demos", policy, "--out", out + ".demos", "--samples", "1e9"}, "--samples: must be in [2, 65536], got 1e9"},
       {{"demos", policy, "--out", out + ".demos", "--horizon", "1e9"}, "--horizon: must be in [1, 10000], got 1e9"},
       {{"finetune", policy, "--out", out + ".rdpol", "--pairs", "2000000000"}, "--pairs: must be in [1, 1024], got 2000000000"},
-  });
+  }, RDIP_LAB_BIN);
   EXPECT_FALSE(fs::exists(out + ".csv"));
   EXPECT_FALSE(fs::exists(out + ".demos"));
   EXPECT_FALSE(fs::exists(out + ".rdpol"));

@@ -1,5 +1,5 @@
 # rdip::apg — analytic policy gradients: the exact gradient of a policy's closed-loop return,
-# backpropagated through the model (Eq. 6 under RK4) and the network (rdip finetune --method apg).
+# backpropagated through the model (Eq. 6 under RK4) and the network (rdip-lab finetune --method apg).
 add_library(rdip_apg apg.cpp shac.cpp)
 add_library(rdip::apg ALIAS rdip_apg)
 target_include_directories(rdip_apg PUBLIC ${PROJECT_SOURCE_DIR}/libs)

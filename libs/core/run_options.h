@@ -1,4 +1,4 @@
-// The options that shape a run, saved beside it and compared on --resume (rdip finetune's
+// The options that shape a run, saved beside it and compared on --resume (rdip-lab finetune's
 // OUT.args, the learner's learner.args): every option's value, given or its default, numbers in
 // one spelling. The file is "NAME VALUE" a line, "  (default)" after those not given. A resume
 // with any other value is refused, naming the option, unless the option is one that may change.

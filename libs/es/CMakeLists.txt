@@ -1,5 +1,5 @@
 # rdip::es — evolution strategies on a parameter vector (Salimans et al. 2017): the fine-tuning
-# of a policy on its closed-loop return (rdip finetune).
+# of a policy on its closed-loop return (rdip-lab finetune).
 add_library(rdip_es es.cpp)
 add_library(rdip::es ALIAS rdip_es)
 target_include_directories(rdip_es PUBLIC ${PROJECT_SOURCE_DIR}/libs)

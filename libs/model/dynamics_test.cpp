@@ -19,7 +19,7 @@ TEST(Dynamics, EachEquilibriumIsAFixedPoint) {
   }
 }
 
-// The mirror symmetry that rdip distill --mirror relies on (policy::mirror_coordinates): Eq. (6)
+// The mirror symmetry that rdip-lab distill --mirror relies on (policy::mirror_coordinates): Eq. (6)
 // is odd in (state, u), so the mirror image of a solution is a solution.
 TEST(Dynamics, IsOddInStateAndInput) {
   const Coefficients h = coefficients(Params{});

@@ -5,7 +5,7 @@ add_library(rdip::mpc ALIAS rdip_mpc)
 target_include_directories(rdip_mpc PUBLIC ${PROJECT_SOURCE_DIR}/libs)
 target_link_libraries(rdip_mpc PUBLIC rdip::env rdip::model rdip::core)
 
-# rdip::teacher — `rdip demos`: the deployed controller refined by MPPI, writing demonstrations.
+# rdip::teacher — `rdip-lab demos`: the deployed controller refined by MPPI, writing demonstrations.
 add_library(rdip_teacher teacher.cpp)
 add_library(rdip::teacher ALIAS rdip_teacher)
 target_link_libraries(rdip_teacher PUBLIC rdip::mpc rdip::planned rdip::trainer rdip::policy_controller rdip::policy)

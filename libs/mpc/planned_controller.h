@@ -1,7 +1,7 @@
 // The deployed controller refined by planning at run time: at every agent step the MPPI planner
 // (mpc/mppi.h) plans afresh over its horizon with the deployed controller itself (the policy, and
 // the LQR catch when given) as its prior, and the first input of the plan is applied. Where the
-// catch is on, the LQR acts as it is (no plan). Unlike rdip demos' teacher (mpc/teacher.h), this
+// catch is on, the LQR acts as it is (no plan). Unlike rdip-lab demos' teacher (mpc/teacher.h), this
 // is a controller: it plans from the state it *measures* (on the deployed path, what the encoders
 // and the rate estimator report), on the nominal model (no parameter spread: it does not know
 // the plant's error), with the controller's own latency, and each plan is a function of the

@@ -1,4 +1,4 @@
-// The demonstrations teacher of `rdip demos`: the deployed controller (a policy, with the LQR
+// The demonstrations teacher of `rdip-lab demos`: the deployed controller (a policy, with the LQR
 // catch when asked) refined by the MPPI planner (mpc/mppi.h) with the policy as its prior, run on
 // the training environment's episodes; every transition goes to a trainer::Demos in the policy's
 // observation encoding. Where the catch is on, the LQR acts as it does in `rdip train
@@ -13,7 +13,7 @@
 //
 // With label_only (DAgger, Ross et al. 2011): the deployed controller itself acts and the
 // planner only labels each state it visits with the action it would have taken there; the file
-// is then labels on the student's own states (trainer::Demos::labels_only), for `rdip distill`.
+// is then labels on the student's own states (trainer::Demos::labels_only), for `rdip-lab distill`.
 // Either way a transition's label is the planner's action, or where the catch is on, the
 // policy's own action (which the LQR overrode: there is nothing for the policy to learn).
 //

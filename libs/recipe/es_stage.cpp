@@ -5,7 +5,7 @@
 // +-spread and keeps the last. Each part's files: es/part-P.rdpol (the kept iterate),
 // es/part-P.kept (its validation), es/part-P.es (the optimiser's state, at every validation and
 // at a stop), es/part-P.csv (the curve). The validation is the mean reward of validate_episodes
-// Eq. (15) episodes of 10 s on seeds of its own (rdip finetune's). The result does not depend on
+// Eq. (15) episodes of 10 s on seeds of its own (rdip-lab finetune's). The result does not depend on
 // the thread count (es/es.h), and a resume continues exactly: a stop saves the state where it is
 // without validating there (an uninterrupted run would not have).
 #include <cmath>
@@ -26,7 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::uint64_t kValidateSeed = 777'000'001;  // rdip finetune's validation episodes
+constexpr std::uint64_t kValidateSeed = 777'000'001;  // rdip-lab finetune's validation episodes
 
 std::string part_file(int part, const char* ext) { return "es/part-" + std::to_string(part) + ext; }
 

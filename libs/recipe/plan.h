@@ -10,7 +10,7 @@
 namespace rdip::recipe {
 
 // Measured in session 17 at load 2.8 (two TQC runs beside): 200 000 labels of a TQC candidate's
-// deployed controller in 1.72 s (rdip demos --teacher deployed --lqr-catch, 500-step episodes),
+// deployed controller in 1.72 s (rdip-lab demos --teacher deployed --lqr-catch, 500-step episodes),
 // 5 epochs of distillation on them in 4.0 s, 4 ES iterations (16 pairs x 32 episodes of 6 s)
 // and two validations of 400 episodes in 4.0 s on --threads 2, a candidate's score in 3.2 s;
 // each rounded toward the slower.

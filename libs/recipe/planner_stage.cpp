@@ -72,7 +72,7 @@ Status make_labels(Context& c, const policy::Policy& student, int r, int k, trai
   t.mppi.samples = s.samples;
   t.mppi.horizon = s.horizon;
   t.mppi.sigma = s.sigma;
-  t.mppi.seed = t.env.seed ^ 0x6d707069;  // rdip demos' planner seed
+  t.mppi.seed = t.env.seed ^ 0x6d707069;  // rdip-lab demos' planner seed
   t.steps = s.labels / kParts + (k < s.labels % kParts ? 1 : 0);
   policy::Policy p = student;
   std::int64_t mine = 0;

@@ -1,5 +1,5 @@
-// Distillation: a policy fitted by supervised regression to a teacher's labels (`rdip distill`;
-// with labels on the student's own states, from `rdip demos --label-only`, this is one DAgger
+// Distillation: a policy fitted by supervised regression to a teacher's labels (`rdip-lab distill`;
+// with labels on the student's own states, from `rdip-lab demos --label-only`, this is one DAgger
 // iteration, Ross et al. 2011). The loss is behaviour cloning's (tqc/bc.h) on every column:
 //   L = (1 / B) sum_j ||tanh(mlp(o_j)) - clamp(d_j, +-0.999)||^2,
 // minimised by Adam over shuffled minibatches, epoch after epoch. A fixed share of the labels,

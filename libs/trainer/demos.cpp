@@ -164,7 +164,7 @@ Result<Demos> load_demos(const std::string& path) {
       4ull * (2ull * static_cast<std::uint64_t>(d.obs_size) + (version >= 3 ? 2 : 1) * d.act_size + 2);
   if (n * per > r.left())
     return Error{path + ": truncated: the header says " + std::to_string(n) + " transitions, the file holds fewer"};
-  if (version == 1) d.environment = environment_key(env::EnvOptions{});  // all rdip demos made then
+  if (version == 1) d.environment = environment_key(env::EnvOptions{});  // all rdip-lab demos made then
   d.labels_only = labels_only == 1;
   d.ep_encoding = encoding == 1 ? policy::EpEncoding::kOneHot : policy::EpEncoding::kScalar;
   const std::size_t no = n * static_cast<std::size_t>(d.obs_size), na = n * static_cast<std::size_t>(d.act_size);

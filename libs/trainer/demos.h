@@ -1,4 +1,4 @@
-// Demonstrations: transitions a teacher produced (`rdip demos`: the MPPI planner of libs/mpc
+// Demonstrations: transitions a teacher produced (`rdip-lab demos`: the MPPI planner of libs/mpc
 // refining a policy), in a trainer's observation encoding, which `rdip train --local --demos`
 // mixes into every minibatch (a fixed fraction of each batch from them, the rest from the
 // agent's own replay: RLPD, Ball et al. 2023, "Efficient online RL with offline data").
@@ -10,12 +10,12 @@
 // by field as arrays: obs (n x obs_size f32), act (n x act_size f32), reward (n f32), next_obs
 // (n x obs_size f32), terminal (n f32, 1 where no bootstrap). Version 3 adds u32 labels_only
 // after the environment and a last array, label (n x act_size f32). Versions 1 (no environment)
-// and 2 still load: version 1 as made in the default environment (all `rdip demos` could make
+// and 2 still load: version 1 as made in the default environment (all `rdip-lab demos` could make
 // then), both with label = act and labels_only false.
 //
 // act is the action that moved the system (the transition's, for a critic, and what `rdip train
 // --bc-weight` clones); label is what the teacher says the policy should output at obs (what
-// `rdip distill` fits). With the planner as teacher they differ where the LQR catch acted (label:
+// `rdip-lab distill` fits). With the planner as teacher they differ where the LQR catch acted (label:
 // the policy's own action there, which the catch overrode) and in a labels-only file (`rdip
 // demos --label-only`: the deployed controller acted, the planner labelled); with the deployed
 // controller as teacher (`--teacher deployed`) they are the same, unless a student acted

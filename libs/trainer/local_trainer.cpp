@@ -284,8 +284,8 @@ Result<LocalTrainer> LocalTrainer::create(const TrainConfig& config, bool resume
       auto d = load_demos(f);
       if (!d) return Error{"demos: " + d.message()};
       if (d->labels_only)
-        return Error{"demos: " + f + " holds labels only (rdip demos --label-only: the deployed controller's "
-                     "transitions, not the teacher's): give it to rdip distill"};
+        return Error{"demos: " + f + " holds labels only (rdip-lab demos --label-only: the deployed controller's "
+                     "transitions, not the teacher's): give it to rdip-lab distill"};
       if (const std::string m = d->mismatch(cfg.env, cfg.tqc.obs_size); !m.empty())
         return Error{"demos: " + f + " does not fit this environment: " + m};
       return d;

@@ -78,10 +78,10 @@ struct TrainConfig {
   // keeps holding those itself (the catch for all four trains a policy that leaves every hold to
   // the LQR: docs/training.md, run J).
   std::vector<int> catch_targets = {0, 1, 2, 3};
-  // Demonstrations (trainer/demos.h files, e.g. from `rdip demos`): demo_fraction of every
+  // Demonstrations (trainer/demos.h files, e.g. from `rdip-lab demos`): demo_fraction of every
   // minibatch is drawn from them (RLPD's symmetric sampling is 0.5). They must come from this
   // environment (Demos::mismatch); they are read at every start, not checkpointed: a resumed
-  // run reads the files again as they are then (grown, if `rdip demos --append` added to
+  // run reads the files again as they are then (grown, if `rdip-lab demos --append` added to
   // them). Not with prioritized replay. tqc.bc_weight > 0 adds
   // behaviour cloning toward them to the actor's loss (tqc/bc.h).
   std::vector<std::string> demos;

@@ -1,18 +1,17 @@
 # rdip — the command-line binary: one file per subcommand (sim_command.cpp, ...), added to the
-# CLI11 app in main.cpp.
-add_library(rdip_cli_io STATIC input_csv.cpp output_file.cpp)
+# CLI11 app in main.cpp. The research tools are rdip-lab's (services/rdip_lab).
+add_library(rdip_cli_io STATIC input_csv.cpp)
 target_include_directories(rdip_cli_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rdip_cli_io PUBLIC rdip::model rdip::core)
 
 add_executable(rdip main.cpp sim_command.cpp train_command.cpp train_args.cpp evaluate_command.cpp
                     monitor.cpp monitor_command.cpp plane_launcher.cpp record_command.cpp
-                    identify_command.cpp validate_command.cpp gnuplot.cpp export_onnx_command.cpp demos_command.cpp
-                    distill_command.cpp finetune_command.cpp finetune_shac.cpp evaluation_files.cpp
+                    identify_command.cpp validate_command.cpp gnuplot.cpp export_onnx_command.cpp evaluation_files.cpp
                     make_policy_command.cpp make_policy_plane.cpp make_policy_view.cpp security_command.cpp)
 target_include_directories(rdip PRIVATE ${PROJECT_SOURCE_DIR}/services)
-target_link_libraries(rdip PRIVATE rdip_cli_io rdip::model rdip::trainer rdip::eval CLI11::CLI11
+target_link_libraries(rdip PRIVATE rdip_cli_io rdip::cli rdip::model rdip::trainer rdip::eval CLI11::CLI11
                                    rdip::bus rdip::idl_train_fastdds rdip::idl_health_fastdds
-                                   rdip::cyclone rdip::idl_rt_cyclone rdip::sysid rdip::policy_onnx rdip::teacher rdip::es rdip::apg rdip::recipe rdip::security rdip::json)
+                                   rdip::cyclone rdip::idl_rt_cyclone rdip::sysid rdip::policy_onnx rdip::planned rdip::recipe rdip::security rdip::json)
 # `rdip train --workers` (plane_launcher.cpp) starts these from beside rdip's build folder.
 add_dependencies(rdip replay_buffer learner sim_worker)
 

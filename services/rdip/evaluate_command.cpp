@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "cli.h"
-#include "deployed_path.h"
+#include "cli/cli.h"
+#include "cli/deployed_path.h"
 #include "evaluation_files.h"
 #include "gnuplot.h"
 #include "core/binary_io.h"

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "cli.h"
-#include "output_file.h"
+#include "cli/cli.h"
+#include "cli/output_file.h"
 #include "core/format.h"
 #include "core/rng.h"
 #include "policy/onnx.h"

@@ -12,9 +12,9 @@
 #include <utility>
 #include <vector>
 
-#include "cli.h"
+#include "cli/cli.h"
 #include "core/json_write.h"
-#include "output_file.h"
+#include "cli/output_file.h"
 #include "core/binary_io.h"
 #include "core/format.h"
 #include "model/params.h"

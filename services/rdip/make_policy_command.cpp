@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "cli.h"
+#include "cli/cli.h"
 #include "core/binary_io.h"
 #include "core/run_options.h"
 #include "core/stop_signal.h"

@@ -8,7 +8,7 @@
 #include <regex>
 #include <set>
 
-#include "cli.h"
+#include "cli/cli.h"
 #include "core/binary_io.h"
 #include "model/params.h"
 #include "monitor.h"

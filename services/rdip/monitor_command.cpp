@@ -15,7 +15,7 @@
 #include <thread>
 
 #include "bus/cli.h"
-#include "cli.h"
+#include "cli/cli.h"
 #include "monitor.h"
 
 namespace rdip::cli {

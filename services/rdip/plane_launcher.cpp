@@ -17,7 +17,7 @@
 #include <thread>
 #include <utility>
 
-#include "cli.h"
+#include "cli/cli.h"
 #include "core/format.h"
 #include "monitor.h"
 #include "trainer/local_trainer.h"

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "cli.h"
+#include "cli/cli.h"
 #include "core/format.h"
 #include "core/stop_signal.h"
 #include "cyclone/rt_topics.h"

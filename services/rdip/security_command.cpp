@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "cli.h"
+#include "cli/cli.h"
 #include "core/binary_io.h"
 #include "security/files.h"
 #include "security/pki.h"

@@ -11,13 +11,13 @@
 #include <string>
 #include <vector>
 
-#include "cli.h"
+#include "cli/cli.h"
 #include "core/format.h"
 #include "input_csv.h"
 #include "model/cvode_check.h"
 #include "model/params.h"
 #include "model/simulate.h"
-#include "output_file.h"
+#include "cli/output_file.h"
 
 namespace rdip::cli {
 

@@ -11,10 +11,10 @@
 #include <vector>
 
 #include "bus/cli.h"
-#include "cli.h"
+#include "cli/cli.h"
 #include "core/binary_io.h"
 #include "core/stop_signal.h"
-#include "deployed_path.h"
+#include "cli/deployed_path.h"
 #include "model/params.h"
 #include "plane_launcher.h"
 #include "shared/catch_options.h"
@@ -102,7 +102,7 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
                       "--local: keep the entropy coefficient where it starts (--initial-alpha, or a checkpoint's own; no automatic tuning)"));
   // Absolute, so that the saved command resumes from any directory.
   shaping(c->add_option("--demos", a.demos,
-                        "--local: demonstrations files (rdip demos) mixed into every minibatch; read again on --resume")
+                        "--local: demonstrations files (rdip-lab demos) mixed into every minibatch; read again on --resume")
               ->delimiter(',')
               ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path"));
   t.demo_fraction = c->add_option("--demo-fraction", a.demo_fraction,

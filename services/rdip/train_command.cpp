@@ -11,10 +11,10 @@
 #include <vector>
 
 #include "bus/cli.h"
-#include "cli.h"
+#include "cli/cli.h"
 #include "core/binary_io.h"
 #include "core/stop_signal.h"
-#include "deployed_path.h"
+#include "cli/deployed_path.h"
 #include "model/params.h"
 #include "plane_launcher.h"
 #include "shared/catch_options.h"

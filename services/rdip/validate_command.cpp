@@ -6,7 +6,7 @@
 #include <memory>
 #include <string>
 
-#include "cli.h"
+#include "cli/cli.h"
 #include "core/binary_io.h"
 #include "core/format.h"
 #include "gnuplot.h"

@@ -1,4 +1,4 @@
-// The deployed sensing path on a command line (rdip evaluate, rdip demos, rdip finetune): the
+// The deployed sensing path on a command line (rdip evaluate, rdip-lab demos, rdip-lab finetune): the
 // rig's quantised encoders with the bridge's rate estimate (--rates: the observer, the default
 // as in the bridge, or the backward difference, compensated or not), and the controller's
 // latency within the agent step (env::EnvOptions::encoders, latency_steps; docs/environment.md).

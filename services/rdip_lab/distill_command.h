@@ -1,5 +1,5 @@
-// `rdip distill POLICY --demos FILE[,FILE] --out NEW`: the policy fitted to the labels of
-// demonstrations files (libs/tqc/distill.h); with `rdip demos --label-only` labels on the
+// `rdip-lab distill POLICY --demos FILE[,FILE] --out NEW`: the policy fitted to the labels of
+// demonstrations files (libs/tqc/distill.h); with `rdip-lab demos --label-only` labels on the
 // policy's own states, one DAgger iteration.
 #pragma once
 

@@ -6,14 +6,14 @@
 #include <string>
 
 #include "apg/shac.h"
-#include "cli.h"
+#include "cli/cli.h"
 #include "core/stop_signal.h"
 #include "eval/evaluator.h"
 
 namespace rdip::cli {
 
 namespace {
-constexpr const char* kWho = "rdip finetune --method shac";
+constexpr const char* kWho = "rdip-lab finetune --method shac";
 constexpr const char* kHeader =
     "iteration,window_objective,critic_loss,mean_value,actor_grad_norm,episodes_ended,ended_return,validation\n";
 }  // namespace
@@ -101,7 +101,7 @@ int run_finetune_shac(const FinetuneArgs& a) {
         kept_validation = *v;
         char note[256];
         std::snprintf(note, sizeof note,
-                      "rdip finetune: short-horizon actor-critic, %d iterations (%d critic-only) of %d episodes x %d "
+                      "rdip-lab finetune: short-horizon actor-critic, %d iterations (%d critic-only) of %d episodes x %d "
                       "steps (actor lr %g, critic lr %g, gamma %g, parameter spread %g); validation %.1f",
                       shac.iteration(), a.warmup, a.episodes, a.window, a.actor_lr, a.critic_lr, a.gamma,
                       a.param_spread, *v);

@@ -8,10 +8,10 @@
 #include <optional>
 #include <string>
 
-#include "cli.h"
+#include "cli/cli.h"
 #include "core/binary_io.h"
-#include "deployed_path.h"
-#include "output_file.h"
+#include "cli/deployed_path.h"
+#include "cli/output_file.h"
 #include "core/stop_signal.h"
 #include "mpc/teacher.h"
 #include "shared/catch_options.h"
@@ -21,7 +21,7 @@ namespace rdip::cli {
 
 namespace {
 
-constexpr const char* kWho = "rdip demos";
+constexpr const char* kWho = "rdip-lab demos";
 
 struct DemosArgs {
   std::string policy, out;
@@ -38,7 +38,7 @@ std::string describe(const DemosArgs& a) {
   const mpc::MppiOptions& m = a.teacher.mppi;
   const env::EnvOptions& e = a.teacher.env;
   char buf[256];
-  std::string d = "rdip demos " + a.policy;
+  std::string d = "rdip-lab demos " + a.policy;
   if (a.teacher.kind == mpc::TeacherKind::kDeployed) {
     d += a.teacher.lqr_catch ? " --teacher deployed: the policy with the LQR catch labels"
                              : " --teacher deployed: the policy alone labels";
@@ -151,7 +151,7 @@ int run_demos(DemosArgs a) {
 void add_demos_command(CLI::App& app, int& exit_code) {
   auto a = std::make_shared<DemosArgs>();
   CLI::App* c = app.add_subcommand(
-      "demos", "Demonstrations for rdip train --demos, or labels for rdip distill: a policy refined by MPPI");
+      "demos", "Demonstrations for rdip train --demos, or labels for rdip-lab distill: a policy refined by MPPI");
   c->footer("SIGINT or SIGTERM saves what was made and stops. Exit status: 0 done or stopped; 2 bad input "
             "(one line on stderr); 1 the file could not be written.");
   mpc::TeacherOptions& t = a->teacher;
@@ -170,7 +170,7 @@ void add_demos_command(CLI::App& app, int& exit_code) {
   c->add_option("--student", a->student,
                 "With --teacher deployed: this policy acts alone and the deployed controller labels its states");
   c->add_flag("--label-only", t.label_only,
-              "DAgger: the deployed controller acts and the planner labels the states it visits (for rdip distill)");
+              "DAgger: the deployed controller acts and the planner labels the states it visits (for rdip-lab distill)");
   c->add_option("--episode-steps", e.episode_steps, "Agent steps per episode (10 ms each)")
       ->capture_default_str()
       ->check(finite_at_least(1));

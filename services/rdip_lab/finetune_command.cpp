@@ -14,8 +14,8 @@
 
 #include "apg/apg.h"
 #include "core/binary_io.h"
-#include "cli.h"
-#include "deployed_path.h"
+#include "cli/cli.h"
+#include "cli/deployed_path.h"
 #include "finetune_args.h"
 #include "finetune_shac.h"
 #include "shared/option_pairs.h"
@@ -28,7 +28,7 @@ namespace rdip::cli {
 
 namespace {
 
-constexpr const char* kWho = "rdip finetune";
+constexpr const char* kWho = "rdip-lab finetune";
 
 // The deployed controller or the policy alone, on the given episodes.
 eval::EvalOptions objective_options(const FinetuneArgs& a, int episodes, int steps, double at_equilibrium) {
@@ -96,7 +96,7 @@ int run_finetune(const FinetuneArgs& a) {
   }
   const std::string method = a.method == "apg" ? "analytic gradient" + (a.adjoint_clip > 0 ? " (adjoint clip " + std::to_string(a.adjoint_clip) + ")" : std::string())
                                                : std::to_string(a.es.pairs) + " pairs, sigma " + format_number(a.es.sigma);
-  std::printf("rdip finetune %s: %s, lr %g, anchor %g, %d episodes of %d steps (%g at rest, %g near the target%s%s%s), %s; "
+  std::printf("rdip-lab finetune %s: %s, lr %g, anchor %g, %d episodes of %d steps (%g at rest, %g near the target%s%s%s), %s; "
               "validation %.1f on %d episodes%s\n",
               a.policy.c_str(), method.c_str(), a.es.lr, a.es.anchor_decay, a.episodes, a.episode_steps,
               a.at_equilibrium, a.at_target, a.path.encoders ? (std::string(", encoders, rates by the ") + env::rate_estimate_name(train.env.encoders.rates)).c_str() : "",
@@ -146,12 +146,12 @@ int run_finetune(const FinetuneArgs& a) {
         char note[256];
         if (a.method == "apg")
           std::snprintf(note, sizeof note,
-                        "rdip finetune: analytic policy gradient, %d iterations of %d episodes x %d steps (lr %g, "
+                        "rdip-lab finetune: analytic policy gradient, %d iterations of %d episodes x %d steps (lr %g, "
                         "anchor %g, adjoint clip %g), alone; validation %.1f",
                         opt.iteration(), a.episodes, a.episode_steps, a.es.lr, a.es.anchor_decay, a.adjoint_clip, *v);
         else
           std::snprintf(note, sizeof note,
-                        "rdip finetune: evolution strategies, %d iterations of %d pairs (sigma %g, lr %g, anchor %g), "
+                        "rdip-lab finetune: evolution strategies, %d iterations of %d pairs (sigma %g, lr %g, anchor %g), "
                         "%s; validation %.1f",
                         opt.iteration(), a.es.pairs, a.es.sigma, a.es.lr, a.es.anchor_decay,
                         a.lqr_catch ? "deployed" : "alone", *v);

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "cli.h"
+#include "cli/cli.h"
 #include "core/binary_io.h"
-#include "output_file.h"
+#include "cli/output_file.h"
 #include "control/policy_controller.h"
 #include "core/stop_signal.h"
 #include "policy/observation.h"
@@ -20,7 +20,7 @@ namespace rdip::cli {
 
 namespace {
 
-constexpr const char* kWho = "rdip distill";
+constexpr const char* kWho = "rdip-lab distill";
 
 struct DistillArgs {
   std::string policy, out;
@@ -49,7 +49,7 @@ int run_distill(const DistillArgs& a) {
   }
   const std::size_t n = labels.size() / static_cast<std::size_t>(policy->act_size());
   const char* mirrored = a.options.mirror.empty() ? "" : ", mirrored";
-  std::printf("rdip distill %s: %zu labels from %zu file(s); %d epochs, batch %d, lr %g, %g held out in blocks of %d, "
+  std::printf("rdip-lab distill %s: %zu labels from %zu file(s); %d epochs, batch %d, lr %g, %g held out in blocks of %d, "
               "seed %llu%s\n",
               a.policy.c_str(), n, a.demos.size(), a.options.epochs, a.options.batch_size, a.options.lr,
               a.options.holdout, a.options.holdout_block, static_cast<unsigned long long>(a.options.seed), mirrored);
@@ -69,7 +69,7 @@ int run_distill(const DistillArgs& a) {
   for (const std::string& f : a.demos) files += (files.empty() ? "" : ", ") + std::filesystem::path(f).filename().string();
   char line[512];
   std::snprintf(line, sizeof line,
-                "rdip distill: %zu labels (%s), %d epochs of batch %d at lr %g, seed %llu%s; kept epoch %d (%s), "
+                "rdip-lab distill: %zu labels (%s), %d epochs of batch %d at lr %g, seed %llu%s; kept epoch %d (%s), "
                 "held-out mse %.5f -> %.5f",
                 n, files.c_str(), a.options.epochs, a.options.batch_size, a.options.lr,
                 static_cast<unsigned long long>(a.options.seed), mirrored, kept, a.keep.c_str(), before, kept_mse);
@@ -84,13 +84,13 @@ int run_distill(const DistillArgs& a) {
 
 void add_distill_command(CLI::App& app, int& exit_code) {
   auto a = std::make_shared<DistillArgs>();
-  CLI::App* c = app.add_subcommand("distill", "Fit a policy to the labels of demonstrations files (DAgger with rdip demos --label-only)");
+  CLI::App* c = app.add_subcommand("distill", "Fit a policy to the labels of demonstrations files (DAgger with rdip-lab demos --label-only)");
   c->footer("SIGINT or SIGTERM stops after the current minibatch and writes the epoch --keep says, of those so far. Exit status: 0 "
             "written; 2 bad input (one line on stderr); 1 the policy could not be written.");
   tqc::DistillOptions& o = a->options;
   c->add_option("policy", a->policy, "The policy to start from (.rdpol)")->required();
   c->add_option("--demos", a->demos,
-                "Demonstrations or label files (rdip demos) in the policy's observation form (their environments "
+                "Demonstrations or label files (rdip-lab demos) in the policy's observation form (their environments "
                 "may differ: e.g. labels with and without --param-spread)")
       ->required()->delimiter(',');
   c->add_option("--out", a->out, "Policy file to write (must not exist)")->required();

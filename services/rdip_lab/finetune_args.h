@@ -1,4 +1,4 @@
-// The arguments of `rdip finetune` (finetune_command.cpp) and what its two run loops (ES and APG
+// The arguments of `rdip-lab finetune` (finetune_command.cpp) and what its two run loops (ES and APG
 // there, SHAC in finetune_shac.cpp) share: parameter copies and the run's files.
 #pragma once
 
@@ -12,7 +12,7 @@
 
 #include "core/binary_io.h"
 #include "core/run_options.h"
-#include "deployed_path.h"
+#include "cli/deployed_path.h"
 #include "es/es.h"
 #include "eval/evaluator.h"
 #include "policy/policy.h"

@@ -1,4 +1,4 @@
-// `rdip demos POLICY --out FILE`: demonstrations for `rdip train --local --demos` from the
+// `rdip-lab demos POLICY --out FILE`: demonstrations for `rdip train --local --demos` from the
 // deployed controller refined by MPPI (libs/mpc/teacher.h).
 #pragma once
 

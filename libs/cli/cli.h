@@ -15,7 +15,6 @@
 
 #include "core/command_line.h"
 #include "core/format.h"
-#include "input_csv.h"
 
 namespace rdip::cli {
 

@@ -1,4 +1,4 @@
-// `rdip finetune --method shac`: short-horizon actor-critic (libs/apg/shac.h) with the finetune
+// `rdip-lab finetune --method shac`: short-horizon actor-critic (libs/apg/shac.h) with the finetune
 // command's validation, kept policy, curve and exact resume (state in OUT.shac).
 #pragma once
 

@@ -1,0 +1,7 @@
+# rdip::cli — the command line that rdip's binaries (rdip, rdip-lab) and the services share, for
+# CLI11: exit statuses and one-line errors (cli.h), the deployed sensing path's options
+# (deployed_path.h), files written whole or not at all (output_file.h).
+add_library(rdip_cli output_file.cpp)
+add_library(rdip::cli ALIAS rdip_cli)
+target_include_directories(rdip_cli PUBLIC ${PROJECT_SOURCE_DIR}/libs)
+target_link_libraries(rdip_cli PUBLIC rdip::env rdip::estimation rdip::core CLI11::CLI11)
