@@ -22,6 +22,9 @@ rdip_add_test(face_cli_test SOURCES face_cli_test.cpp LIBS rdip::test_util)
 target_compile_definitions(face_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_LAB_BIN="$<TARGET_FILE:rdip_lab>")
 add_dependencies(face_cli_test rdip rdip_lab)
 
+# The launcher's argv for the learner against the learner's parser (options defined once).
+rdip_add_test(plane_argv_test SOURCES plane_argv_test.cpp LIBS rdip_plane_argv rdip_learner_lib rdip::cli)
+
 # `rdip train --local` end to end: train, checkpoint, SIGTERM, resume, bad input.
 rdip_add_test(train_cli_test SOURCES train_cli_test.cpp LIBS rdip::test_util rdip::policy TIMEOUT 300)
 target_compile_definitions(train_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")

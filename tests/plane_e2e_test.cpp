@@ -323,7 +323,7 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
            {{RDIP_LEARNER, "--run-dir", dir, "--gamma", "1"}, "learner: --gamma: must be in (0, 1), got 1"},
            {{RDIP_LEARNER, "--run-dir", dir, "--gamma", "0.99999999"},  // a float option holds it as 1
             "learner: --gamma: must be in (0, 1), got 0.99999999 (1 as a float)"},
-           {{RDIP_LEARNER, "--run-dir", dir, "--actor-hidden", "64,0"}, "learner: --actor-hidden: must be a finite number >= 1, got 0"},
+           {{RDIP_LEARNER, "--run-dir", dir, "--actor-hidden", "64,0"}, "learner: --actor-hidden: must be in [1, 4096], got 0"},
            {{RDIP_LEARNER, "--run-dir", dir, "--drop", "25"}, "learner: --drop (25) must be less than --quantiles (25)"},
            {{RDIP_LEARNER, "--run-dir", dir, "--domain", "300"}, "learner: --domain: must be in [0, 232], got 300"},
            {{RDIP_BUFFER, "--capacity", "0"}, "replay_buffer: --capacity: must be in [1, 268435456], got 0"},

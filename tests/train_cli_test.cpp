@@ -266,7 +266,7 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--init-from", dir + "_none"}, "init_from: no agent checkpoint at"},
       {{"--workers", "1", "--run-dir", dir, "--init-from", "."}, "--init-from is available with --local only"},
       {{"--local", "--run-dir", dir, "--fixed-target", "4"}, "--fixed-target: must be in [-1, 3], got 4"},
-      {{"--local", "--run-dir", dir, "--target-entropy", "low"}, "--target-entropy must be a number or auto"},
+      {{"--local", "--run-dir", dir, "--target-entropy", "low"}, "--target-entropy: must be a number or auto, got 'low'"},
       {{"--local", "--run-dir", dir, "--latency-ms", "12"}, "--latency-ms must be in [0, 9] (within the 10 ms agent step), got 12"},
       {{"--local", "--run-dir", dir, "--rates", "difference"}, "--rates difference needs --encoders"},
       {{"--workers", "1", "--run-dir", dir, "--encoders", "--rates", "kalman"}, "--rates: unknown rate estimate"},
@@ -279,8 +279,6 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--actor-lr", "-1"}, "--actor-lr: must be a finite number >= 0, got -1"},
       {{"--local", "--run-dir", dir, "--fixed-alpha", "--target-entropy", "-2"},
        "--target-entropy does nothing with --fixed-alpha"},
-      {{"--workers", "1", "--run-dir", dir, "--fixed-alpha"}, "--fixed-alpha is available with --local only"},
-      {{"--workers", "1", "--run-dir", dir, "--actor-lr", "1e-4"}, "--actor-lr is available with --local only"},
       {{"--local", "--run-dir", dir, "--target-start-angle", "0.1"}, "--target-start-angle takes effect only with --start-at-target"},
       {{"--local", "--run-dir", dir, "--init-log-std", "-1"}, "--init-log-std takes effect only with --init-from"},
       {{"--local", "--run-dir", dir, "--domain", "7"}, "--domain takes effect only with --workers"},
@@ -310,6 +308,33 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
     EXPECT_NE(lines[0].find(text), std::string::npos) << lines[0];
     EXPECT_FALSE(fs::exists(fs::path(dir) / "agent.ckpt")) << text;
     EXPECT_FALSE(fs::exists(fs::path(dir) / "train_args.txt")) << text;  // nothing left to refuse the next try
+  }
+}
+
+// The options the plane cannot take are refused with --workers in one line that names the option
+// and says why; the TQC options that once were --local's (--actor-lr, --fixed-alpha,
+// --initial-alpha, --target-entropy) reach the learner now (plane_argv_test.cpp), so they pass to
+// the plane's own checks (here the SampleBatch bound, so that no plane starts).
+TEST(TrainCli, LocalOnlyOptionsAreRefusedOnThePlaneSayingWhy) {
+  const std::string dir = fresh_dir("local_only");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--init-from", dir + "_none"}, "--init-from is available with --local only: the plane's learner starts from a fresh agent"},
+      {{"--actor-freeze", "10"}, "--actor-freeze is available with --local only: it goes with --init-from"},
+      {{"--demos", dir + "_none.demos"}, "--demos is available with --local only: the plane's replay buffer holds only the workers'"},
+      {{"--fixed-target", "2"}, "--fixed-target is available with --local only: the plane's sim workers draw"},
+      {{"--actor-lr", "1e-4", "--fixed-alpha", "--initial-alpha", "0.1", "--batch", "5000"}, "SampleBatch bound"},
+      {{"--target-entropy", "-0.5", "--batch", "5000"}, "SampleBatch bound"},
+  };
+  for (const auto& [args, text] : cases) {
+    std::vector<std::string> argv{RDIP_BIN, "train", "--workers", "1", "--run-dir", dir};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const auto r = run_command(argv);
+    EXPECT_EQ(r.exit_code, 2) << text;
+    const auto lines = split_lines(r.err);
+    ASSERT_EQ(lines.size(), 1u) << r.err;
+    EXPECT_EQ(lines[0].rfind("rdip train: ", 0), 0u) << lines[0];
+    EXPECT_NE(lines[0].find(text), std::string::npos) << lines[0];
+    EXPECT_FALSE(fs::exists(fs::path(dir) / "train_args.txt")) << text;
   }
 }
 

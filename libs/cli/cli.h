@@ -48,6 +48,28 @@ inline void report_error(std::string_view who, std::string_view message) {
   std::fprintf(stderr, "%s\n", line.c_str());
 }
 
+// The parse a binary of subcommands (rdip, rdip-lab) ends its main with: each subcommand runs
+// from inside it and sets `exit_code`, which is returned. --help and --version print and give 0;
+// a parse error is one line naming the subcommand being parsed ("rdip sim: ...") and 2; so is no
+// subcommand at all (checked here rather than with require_subcommand(), whose message would also
+// answer a mistyped subcommand, which CLI11 reports as an unexpected argument).
+inline int run_subcommands(CLI::App& app, int argc, char** argv, const int& exit_code) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    std::string who = app.get_name();
+    for (const CLI::App* sub : app.get_subcommands()) who += " " + sub->get_name();
+    report_error(who, std::string(e.what()) + " (see " + who + " --help)");
+    return kBadInput;
+  }
+  if (app.get_subcommands().empty()) {
+    report_error(app.get_name(), "give a subcommand (see " + app.get_name() + " --help)");
+    return kBadInput;
+  }
+  return exit_code;
+}
+
 // The numeric option checks (finite_number, finite_at_least, in_range, above, interval) and whole_number():
 // core/command_line.h.
 using rdip::above;

@@ -54,22 +54,5 @@ int main(int argc, char** argv) {
   rdip::cli::add_record_command(app, exit_code);
   rdip::cli::add_security_command(app, exit_code);
   for (const char* moved : {"demos", "distill", "finetune"}) add_moved_command(app, moved, exit_code);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // --help and --version arrive as "successful" parse errors; CLI11 prints them.
-    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
-    // Name the subcommand being parsed, as its own errors do ("rdip sim: ...").
-    std::string who = "rdip";
-    for (const CLI::App* sub : app.get_subcommands()) who += " " + sub->get_name();
-    rdip::cli::report_error(who, std::string(e.what()) + " (see " + who + " --help)");
-    return rdip::cli::kBadInput;
-  }
-  // Checked here rather than with require_subcommand(), whose message would also answer a
-  // mistyped subcommand; CLI11 reports that as an unexpected argument.
-  if (app.get_subcommands().empty()) {
-    rdip::cli::report_error("rdip", "give a subcommand (see rdip --help)");
-    return rdip::cli::kBadInput;
-  }
-  return exit_code;
+  return rdip::cli::run_subcommands(app, argc, argv, exit_code);
 }

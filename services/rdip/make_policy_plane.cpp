@@ -34,15 +34,7 @@ PlaneLaunch launch_for(const trainer::TrainConfig& c, const PlaneTqcOptions& o) 
   l.learning_starts = c.learning_starts;
   l.updates_per_step = c.updates_per_step;
   l.buffer = c.replay_capacity;
-  l.batch = c.tqc.batch_size;
-  l.actor_hidden = c.tqc.actor_hidden;
-  l.critic_hidden = c.tqc.critic_hidden;
-  l.critics = c.tqc.n_critics;
-  l.quantiles = c.tqc.n_quantiles;
-  l.drop = c.tqc.quantiles_to_drop;
-  l.lr = c.tqc.actor_lr;
-  l.gamma = c.tqc.gamma;
-  l.tau = c.tqc.tau;
+  l.tqc = c.tqc;
   l.ep_encoding = c.env.ep_encoding == policy::EpEncoding::kOneHot ? "onehot" : "scalar";
   l.reward = c.env.reward == env::RewardForm::kPrinted ? "printed" : "corrected";
   l.rate_scale = c.env.rate_scale;

@@ -20,6 +20,7 @@
 #include "cli/cli.h"
 #include "core/format.h"
 #include "monitor.h"
+#include "plane_argv.h"
 #include "trainer/local_trainer.h"
 
 extern char** environ;
@@ -53,10 +54,6 @@ struct Child {
 // A learner that dies this many times within this many seconds is in a crash loop: the run stops.
 constexpr int kCrashLoopDeaths = 3;
 constexpr double kCrashLoopWindowS = 120;
-// The learner checkpoints at least this often inside the plane, whatever --checkpoint-every says
-// (which also paces the buffer's snapshots, far costlier): a dead learner is restarted from its
-// checkpoint and loses at most this many seconds of updates.
-constexpr double kLearnerCheckpointMaxS = 60;
 // The DDS-Security roles the plane joins as (libs/security/documents.cpp): the services', then
 // the launcher's own reader of the metrics.
 constexpr const char* kPlaneRoles[] = {"buffer", "learner", "worker", "monitor"};
@@ -255,9 +252,10 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
   const int obs = l.ep_encoding == "onehot" ? 13 : 10;
   std::vector<std::string> problems;
   if (l.workers < 1 || l.workers > 256) problems.push_back("--workers must be in [1, 256], got " + std::to_string(l.workers));
-  if (l.batch > 1024 || l.batch * obs > 16384)
+  const int batch = l.tqc.batch_size;
+  if (batch > 1024 || batch * obs > 16384)
     problems.push_back("--batch must be at most 1024 and batch x observation size at most 16384 (the SampleBatch bound), got " +
-                       std::to_string(l.batch));
+                       std::to_string(batch));
   if (l.publish_every < 1) problems.push_back("--publish-every must be >= 1");
   // The services' own bounds, checked here so that a refused start writes nothing.
   if (l.envs > 4096) problems.push_back("--envs must be at most 4096 per worker with --workers, got " + std::to_string(l.envs));
@@ -312,11 +310,10 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
   // Real-valued options reach the services as the exact values given (std::to_string keeps six
   // decimals: 4e-7 became 0.000000).
   const auto num = [](double x) { return format_number(x, 17); };
-  const auto num_f = [](float x) { return format_number(x, 9); };  // a float's exact value
-  const double spi = l.updates_per_step * l.batch;
+  const double spi = l.updates_per_step * batch;
   const int publish_batch = 256;
-  const double tolerance = spi * publish_batch * 2.0 * l.workers + 16.0 * l.batch;
-  const std::int64_t min_size = std::max<std::int64_t>(l.learning_starts, l.batch);
+  const double tolerance = spi * publish_batch * 2.0 * l.workers + 16.0 * batch;
+  const std::int64_t min_size = std::max<std::int64_t>(l.learning_starts, batch);
   p.children.push_back({Role::kBuffer, "replay_buffer",
                         with_bus({bins[0], "--capacity", std::to_string(l.buffer), "--obs-size", std::to_string(obs),
                                   "--min-size", std::to_string(min_size), "--samples-per-insert", num(spi),
@@ -330,21 +327,12 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
                        num(l.per_beta), "--per-beta-updates", std::to_string(l.per_beta_updates),
                        "--per-eps", num(l.per_eps)});
   }
-  std::vector<std::string> learner = {bins[1], "--run-dir", l.run_dir, "--ep-encoding", l.ep_encoding,
-                                      "--rate-scale", num(l.rate_scale), "--seed", std::to_string(l.seed),
-                                      "--batch", std::to_string(l.batch), "--actor-hidden", join(l.actor_hidden),
-                                      "--critic-hidden", join(l.critic_hidden), "--critics", std::to_string(l.critics),
-                                      "--quantiles", std::to_string(l.quantiles), "--drop", std::to_string(l.drop),
-                                      "--lr", num_f(l.lr), "--gamma", num_f(l.gamma), "--tau",
-                                      num_f(l.tau), "--publish-every", std::to_string(l.publish_every),
-                                      "--checkpoint-every", num(std::min(l.checkpoint_every, kLearnerCheckpointMaxS)), "--total-steps",
-                                      std::to_string(l.steps)};
-  if (l.resume) learner.push_back("--resume");
-  if (l.candidate_every > 0) learner.insert(learner.end(), {"--candidate-every", std::to_string(l.candidate_every)});
+  std::vector<std::string> learner = learner_args(l);
+  learner.insert(learner.begin(), bins[1]);
   p.children.push_back({Role::kLearner, "learner", with_bus(learner, "learner")});
   for (int k = 0; k < l.workers; ++k) {
     std::vector<std::string> w = {bins[2], "--index", std::to_string(k), "--envs", std::to_string(l.envs), "--seed",
-                                  std::to_string(l.seed), "--actor-hidden", join(l.actor_hidden), "--ep-encoding",
+                                  std::to_string(l.seed), "--actor-hidden", join(l.tqc.actor_hidden), "--ep-encoding",
                                   l.ep_encoding, "--reward", l.reward, "--rate-scale", num(l.rate_scale),
                                   "--max-arm-speed", num(l.max_arm_speed), "--start-at-equilibrium",
                                   num(l.start_at_equilibrium), "--start-at-target",

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "control/policy_controller.h"
+#include "tqc/options.h"
 
 namespace rdip::cli {
 
@@ -37,10 +38,7 @@ struct PlaneLaunch {
   bool prioritized = false;  // the buffer samples prioritized (replay/priority.h)
   double per_alpha = 0.6, per_beta = 0.4, per_eps = 1e-6;
   std::int64_t per_beta_updates = 1'000'000;
-  int batch = 256;
-  std::vector<int> actor_hidden, critic_hidden;
-  int critics = 2, quantiles = 25, drop = 2;
-  float lr = 3e-4f, gamma = 0.99f, tau = 0.005f;
+  tqc::TqcOptions tqc;  // to the learner as cli/tqc_options.h spells it (the seed is `seed`)
   std::string ep_encoding = "scalar", reward = "corrected";
   double rate_scale = 1, max_arm_speed = 25, start_at_equilibrium = 0;
   double start_at_target = 0, target_start_angle = 0.2, target_start_rate = 0.5;

@@ -15,6 +15,7 @@
 #include "core/binary_io.h"
 #include "core/stop_signal.h"
 #include "cli/deployed_path.h"
+#include "cli/tqc_options.h"
 #include "model/params.h"
 #include "plane_launcher.h"
 #include "shared/catch_options.h"
@@ -31,7 +32,6 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   t.steps = c->add_option("--steps", a.steps, "Total environment transitions (may be raised on --resume)")->check(finite_at_least(1))->capture_default_str();
   auto shaping = [&](CLI::Option* o) { t.run_shaping.push_back(o->capture_default_str()); };
   // Sizes are bounded before anything is allocated (issue 27): the bounds are the libraries' own.
-  using Tqc = tqc::TqcOptions;
   using Train = trainer::TrainConfig;
   shaping(c->add_option("--envs", a.envs, "Environments stepped together")->check(in_range(1, Train::kMaxEnvs)));
   shaping(c->add_option("--seed", a.seed, "Seed of environments (instance k uses seed + k) and agent")
@@ -48,21 +48,7 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   per(c->add_option("--per-beta-updates", a.per_beta_updates,
                     "With --prioritized: learner updates over which beta rises linearly to 1")->check(finite_at_least(1)));
   per(c->add_option("--per-eps", a.per_eps, "With --prioritized: p_i = |TD error| + eps")->check(above(0)));
-  shaping(c->add_option("--batch", a.batch, "Minibatch size")->check(in_range(1, Tqc::kMaxBatch)));
-  shaping(c->add_option("--actor-hidden", a.actor_hidden, "Actor hidden layer sizes, e.g. 256,256")
-              ->check(in_range(1, Tqc::kMaxLayerSize))->delimiter(','));
-  shaping(c->add_option("--critic-hidden", a.critic_hidden, "Critic hidden layer sizes, e.g. 256,256")
-              ->check(in_range(1, Tqc::kMaxLayerSize))->delimiter(','));
-  shaping(c->add_option("--critics", a.critics, "Number of critics N")->check(in_range(1, Tqc::kMaxCritics)));
-  shaping(c->add_option("--quantiles", a.quantiles, "Quantiles per critic M")->check(in_range(1, Tqc::kMaxQuantiles)));
-  shaping(c->add_option("--drop", a.drop, "Top quantiles dropped per critic d")->check(finite_at_least(0)));
-  shaping(c->add_option("--lr", a.lr, "Learning rate of actor (unless --actor-lr), critics and entropy coefficient")->check(as_float(above(0))));
-  shaping(c->add_option("--actor-lr", a.actor_lr,
-                        "--local: the actor's learning rate, where it should differ from --lr (0: --lr)")->check(as_float(finite_at_least(0))));
-  shaping(c->add_option("--gamma", a.gamma, "Discount")->check(as_float(interval(0, 1, "()"))));
-  shaping(c->add_option("--tau", a.tau, "Polyak factor of the target critics")->check(as_float(interval(0, 1, "(]"))));
-  shaping(c->add_option("--target-entropy", a.target_entropy,
-                        "Entropy the automatic coefficient aims for: a number, or auto (-dim(A) = -1)"));
+  for (CLI::Option* o : add_tqc_options(*c, a.tqc).all) shaping(o);
   shaping(c->add_option("--ep-encoding", a.ep_encoding, "Target EP in the observation: scalar (Eq. 13 as printed) or onehot")
               ->check(CLI::IsMember({"scalar", "onehot"})));
   shaping(c->add_option("--reward", a.reward, "Eq. (16) corrected (ERRATA.md) or printed")
@@ -97,9 +83,6 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(t.init_log_std);
   shaping(c->add_option("--actor-freeze", a.actor_freeze,
                         "--local: the first N updates train the critics only (fresh critics for a loaded policy)")->check(whole_number()));
-  shaping(c->add_option("--initial-alpha", a.initial_alpha, "Entropy coefficient to start from")->check(as_float(above(0))));
-  shaping(c->add_flag("--fixed-alpha", a.fixed_alpha,
-                      "--local: keep the entropy coefficient where it starts (--initial-alpha, or a checkpoint's own; no automatic tuning)"));
   // Absolute, so that the saved command resumes from any directory.
   shaping(c->add_option("--demos", a.demos,
                         "--local: demonstrations files (rdip-lab demos) mixed into every minibatch; read again on --resume")
@@ -108,7 +91,7 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   t.demo_fraction = c->add_option("--demo-fraction", a.demo_fraction,
                                   "With --demos: fraction of each minibatch drawn from the demonstrations")->check(interval(0, 1, "()"));
   shaping(t.demo_fraction);
-  t.bc_weight = c->add_option("--bc-weight", a.bc_weight,
+  t.bc_weight = c->add_option("--bc-weight", a.tqc.bc_weight,
                               "With --demos: behaviour cloning toward them in the actor's loss, times the critics' "
                               "mean |Q| (TD3+BC's scale; summed over the batch, so it grows with --demo-fraction; 0: off)")->check(as_float(finite_at_least(0)));
   shaping(t.bc_weight);
@@ -179,38 +162,18 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   auto params = model::params_from_options(a.params_path, a.sets, c.env.params);
   if (!params) return Error{params.message()};
   c.env.params = *params;
+  c.tqc = a.tqc;  // obs_size and act_size are left for the trainer to fill in
   c.tqc.seed = a.seed;
-  c.tqc.batch_size = a.batch;
-  c.tqc.actor_hidden = a.actor_hidden;
-  c.tqc.critic_hidden = a.critic_hidden;
-  c.tqc.n_critics = a.critics;
-  c.tqc.n_quantiles = a.quantiles;
-  c.tqc.quantiles_to_drop = a.drop;
-  c.tqc.actor_lr = c.tqc.critic_lr = c.tqc.alpha_lr = a.lr;
-  if (a.actor_lr != 0) c.tqc.actor_lr = a.actor_lr;
-  c.tqc.learn_alpha = !a.fixed_alpha;
-  c.tqc.gamma = a.gamma;
-  c.tqc.tau = a.tau;
-  c.tqc.bc_weight = a.bc_weight;
-  c.tqc.initial_alpha = a.initial_alpha;
   c.init_log_std = a.init_log_std;
   c.actor_freeze = a.actor_freeze;
   // A checkpoint brings its own spread and alpha: these would do nothing.
   const bool from_checkpoint = !a.init_from.empty() && std::filesystem::path(a.init_from).extension() != ".rdpol";
   if (from_checkpoint && a.init_log_std != trainer::TrainConfig{}.init_log_std)
     return Error{"--init-log-std is for --init-from POLICY.rdpol (a checkpoint brings the actor's own)"};
-  if (from_checkpoint && a.initial_alpha != tqc::TqcOptions{}.initial_alpha)
+  if (from_checkpoint && a.tqc.initial_alpha != tqc::TqcOptions{}.initial_alpha)
     return Error{"--initial-alpha does nothing with --init-from a checkpoint (it brings its own alpha)"};
-  if (a.fixed_alpha && a.target_entropy != "auto")
+  if (!a.tqc.learn_alpha && !a.tqc.target_entropy_auto)
     return Error{"--target-entropy does nothing with --fixed-alpha (alpha is not tuned)"};
-  if (a.target_entropy != "auto") {
-    char* end = nullptr;
-    const float h = std::strtof(a.target_entropy.c_str(), &end);
-    if (end == a.target_entropy.c_str() || *end != '\0' || !std::isfinite(h))
-      return Error{"--target-entropy must be a number or auto, got '" + a.target_entropy + "'"};
-    c.tqc.target_entropy_auto = false;
-    c.tqc.target_entropy = h;
-  }
   return c;
 }
 
@@ -253,8 +216,7 @@ PlaneLaunch to_launch(const TrainArgs& a) {
   l.learning_starts = a.learning_starts, l.updates_per_step = a.updates_per_step, l.buffer = a.buffer;
   l.prioritized = a.prioritized, l.per_alpha = a.per_alpha, l.per_beta = a.per_beta;
   l.per_beta_updates = a.per_beta_updates, l.per_eps = a.per_eps;
-  l.batch = a.batch, l.actor_hidden = a.actor_hidden, l.critic_hidden = a.critic_hidden;
-  l.critics = a.critics, l.quantiles = a.quantiles, l.drop = a.drop, l.lr = a.lr, l.gamma = a.gamma, l.tau = a.tau;
+  l.tqc = a.tqc;
   l.ep_encoding = a.ep_encoding, l.reward = a.reward, l.rate_scale = a.rate_scale;
   l.max_arm_speed = a.max_arm_speed, l.start_at_equilibrium = a.start_at_equilibrium, l.episode_steps = a.episode_steps, l.params_path = a.params_path;
   l.start_at_target = a.start_at_target, l.target_start_angle = a.target_start_angle;
@@ -267,13 +229,13 @@ PlaneLaunch to_launch(const TrainArgs& a) {
 }
 
 std::string cross_option_problem(const TrainArgs& a) {
-  for (const auto& [name, layers] : {std::pair{"--actor-hidden", a.actor_hidden.size()}, {"--critic-hidden", a.critic_hidden.size()}})
+  for (const auto& [name, layers] : {std::pair{"--actor-hidden", a.tqc.actor_hidden.size()}, {"--critic-hidden", a.tqc.critic_hidden.size()}})
     if (layers > static_cast<std::size_t>(tqc::TqcOptions::kMaxHiddenLayers))
       return std::string(name) + ": at most " + std::to_string(tqc::TqcOptions::kMaxHiddenLayers) + " layers, got " +
              std::to_string(layers);
-  if (std::string p = drop_problem(a.drop, a.quantiles); !p.empty()) return p;
-  if (a.buffer < a.batch)
-    return "--buffer (" + std::to_string(a.buffer) + ") must be at least --batch (" + std::to_string(a.batch) + ")";
+  if (std::string p = drop_problem(a.tqc.quantiles_to_drop, a.tqc.n_quantiles); !p.empty()) return p;
+  if (a.buffer < a.tqc.batch_size)
+    return "--buffer (" + std::to_string(a.buffer) + ") must be at least --batch (" + std::to_string(a.tqc.batch_size) + ")";
   if (std::string p = start_shares_problem(a.start_at_equilibrium, a.start_at_target); !p.empty()) return p;
   // The freeze counts the agent's updates from 0: a policy file's fresh agent, not a checkpoint's.
   if (a.actor_freeze > 0 && std::filesystem::path(a.init_from).extension() != ".rdpol")

@@ -13,6 +13,7 @@
 #include "core/result.h"
 #include "env/options.h"
 #include "plane_launcher.h"
+#include "tqc/options.h"
 #include "replay/priority.h"
 #include "tqc/agent.h"
 #include "trainer/local_trainer.h"
@@ -38,18 +39,8 @@ struct TrainArgs {
   double per_beta = replay::PriorityOptions{}.beta0;
   std::int64_t per_beta_updates = replay::PriorityOptions{}.beta_updates;
   double per_eps = replay::PriorityOptions{}.eps;
-  int batch = tqc::TqcOptions{}.batch_size;
-  std::vector<int> actor_hidden = tqc::TqcOptions{}.actor_hidden;
-  std::vector<int> critic_hidden = tqc::TqcOptions{}.critic_hidden;
-  int critics = tqc::TqcOptions{}.n_critics;
-  int quantiles = tqc::TqcOptions{}.n_quantiles;
-  int drop = tqc::TqcOptions{}.quantiles_to_drop;
-  float lr = tqc::TqcOptions{}.actor_lr;
-  float actor_lr = 0;  // 0: --lr
-  bool fixed_alpha = false;
-  float gamma = tqc::TqcOptions{}.gamma;
-  float tau = tqc::TqcOptions{}.tau;
-  std::string target_entropy = "auto";
+  // The TQC options (cli/tqc_options.h: the same flags the learner takes); seed is --seed's, bc_weight --bc-weight's.
+  tqc::TqcOptions tqc;
   std::string ep_encoding = "scalar";
   std::string reward = "corrected";
   double rate_scale = 1.0;
@@ -61,10 +52,8 @@ struct TrainArgs {
   std::string init_from;
   float init_log_std = trainer::TrainConfig{}.init_log_std;
   std::int64_t actor_freeze = 0;
-  float initial_alpha = tqc::TqcOptions{}.initial_alpha;
   std::vector<std::string> demos;
   double demo_fraction = trainer::TrainConfig{}.demo_fraction;
-  float bc_weight = tqc::TqcOptions{}.bc_weight;
   bool lqr_catch = false;
   control::PolicyControllerOptions catching;
   std::vector<int> catch_targets = trainer::TrainConfig{}.catch_targets;

@@ -111,19 +111,24 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     if (given.security->count() > 0) args.security_dir = now.security_dir;
   }
   if (args.workers > 0 && !args.local) {  // before the checks of those options against others
-    const char* local_only = !args.init_from.empty()       ? "--init-from"
-                             : args.actor_freeze > 0           ? "--actor-freeze"
-                             : args.initial_alpha != tqc::TqcOptions{}.initial_alpha ? "--initial-alpha"
-                             : !args.demos.empty()             ? "--demos"
-                             : args.fixed_target != -1         ? "--fixed-target"
-                             : args.target_entropy != "auto"   ? "--target-entropy"
-                             : args.actor_lr != 0              ? "--actor-lr"
-                             : args.fixed_alpha                ? "--fixed-alpha"
-                                                               : nullptr;
-    if (local_only) {
-      report_error(kWho, std::string(local_only) + " is available with --local only");
-      return kBadInput;
-    }
+    // What the plane cannot do yet, and why (every other option works on both paths: the TQC
+    // options reach the learner as cli/tqc_options.h spells them).
+    struct LocalOnly {
+      bool given;
+      const char* name;
+      const char* why;
+    };
+    const LocalOnly local_only[] = {
+        {!args.init_from.empty(), "--init-from", "the plane's learner starts from a fresh agent (it loads no other run or policy)"},
+        {args.actor_freeze > 0, "--actor-freeze", "it goes with --init-from, and the plane's learner starts from a fresh agent"},
+        {!args.demos.empty(), "--demos", "the plane's replay buffer holds only the workers' transitions (the local trainer mixes demonstrations in)"},
+        {args.fixed_target != -1, "--fixed-target", "the plane's sim workers draw a random target EP every episode"},
+    };
+    for (const LocalOnly& o : local_only)
+      if (o.given) {
+        report_error(kWho, std::string(o.name) + " is available with --local only: " + o.why);
+        return kBadInput;
+      }
   }
   if (const std::string p = cross_option_problem(args); !p.empty()) {
     report_error(kWho, p);

@@ -22,18 +22,5 @@ int main(int argc, char** argv) {
   rdip::cli::add_demos_command(app, exit_code);
   rdip::cli::add_distill_command(app, exit_code);
   rdip::cli::add_finetune_command(app, exit_code);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
-    std::string who = "rdip-lab";
-    for (const CLI::App* sub : app.get_subcommands()) who += " " + sub->get_name();
-    rdip::cli::report_error(who, std::string(e.what()) + " (see " + who + " --help)");
-    return rdip::cli::kBadInput;
-  }
-  if (app.get_subcommands().empty()) {
-    rdip::cli::report_error("rdip-lab", "give a subcommand (see rdip-lab --help)");
-    return rdip::cli::kBadInput;
-  }
-  return exit_code;
+  return rdip::cli::run_subcommands(app, argc, argv, exit_code);
 }
