@@ -94,10 +94,9 @@ std::vector<std::string> plane_problems(const trainer::TrainConfig& c, int worke
   no(c.env.seed != c.tqc.seed, "an environment seed other than the agent's");
   no(c.per.enabled, "prioritized replay from make-policy");
   no(!c.demos.empty() || !c.init_from.empty() || c.actor_freeze > 0, "demonstrations or a start agent");
-  no(c.tqc.critic_lr != c.tqc.actor_lr || c.tqc.alpha_lr != c.tqc.actor_lr, "separate learning rates");
-  no(c.tqc.initial_alpha != t.initial_alpha || c.tqc.learn_alpha != t.learn_alpha ||
-         c.tqc.target_entropy_auto != t.target_entropy_auto || c.tqc.bc_weight != t.bc_weight,
-     "entropy or behaviour-cloning options");
+  // The learner takes every TQC option of cli/tqc_options.h (--lr sets the critics' and alpha's).
+  no(c.tqc.alpha_lr != c.tqc.critic_lr, "a learning rate of alpha other than the critics'");
+  no(c.tqc.bc_weight != t.bc_weight, "behaviour cloning");
   if (c.total_steps <= c.learning_starts)
     p.push_back("with --workers the TQC stage's transitions (" + std::to_string(c.total_steps) +
                 ") must be more than its learning starts (" + std::to_string(c.learning_starts) +
