@@ -172,7 +172,7 @@ void add_make_policy_command(CLI::App& app, int& exit_code) {
                 "determined (3 standard errors where it is, at least +-10 %; +-20 % where not)");
   c->add_option("--budget", a->budget, "Wall time for the whole run: seconds, or 90m, 2h, 1h30m")->capture_default_str();
   c->add_option("--seed", o.seed, "Seed of every stage")->capture_default_str();
-  c->add_option("--threads", o.threads, "Threads of the labelling and ES (the result does not depend on it)")
+  c->add_option("--threads", o.threads, "Threads of the TQC updates (the critics side by side; one per learner with --tqc-learners), the labelling and ES (the result does not depend on it)")
       ->check(in_range(1, 256))->capture_default_str();
   c->add_option("--init-from", o.init_from, "Start from this policy (.rdpol) instead of training one: a rig near Table 2");
   c->add_option("--tqc-steps", o.tqc.steps, "TQC stage: transitions at most")->check(finite_at_least(1))->capture_default_str();
