@@ -34,6 +34,7 @@ cli::PlaneLaunch changed_launch() {
   l.steps = 98765;
   l.resume = true;
   l.candidate_every = 4321;
+  l.update_threads = 3;
   l.tqc = cli::test::changed_tqc_options();
   return l;
 }
@@ -50,6 +51,7 @@ void expect_arrives(const cli::PlaneLaunch& l) {
   EXPECT_EQ(c.total_steps, l.steps);
   EXPECT_EQ(c.resume, l.resume);
   EXPECT_EQ(c.candidate_every, l.candidate_every);
+  EXPECT_EQ(c.update_threads, l.update_threads);
   // Every TqcOptions field: the launch's, but obs_size and act_size (the learner's, from
   // --ep-encoding) and seed (the launch's own --seed).
   EXPECT_EQ(c.tqc.obs_size, l.ep_encoding == "onehot" ? 13 : 10);
@@ -79,6 +81,7 @@ TEST(PlaneArgv, TheRunsOptionsNameWhatWasGiven) {
   EXPECT_EQ(find("--fixed-alpha").value, "true");
   EXPECT_EQ(find("--target-entropy").value, "-0.75");
   EXPECT_EQ(find("--lr").value, "0.00012345678");
+  EXPECT_FALSE(find("--update-threads").given) << "the update's threads may change on a resume (the same bits)";
 }
 
 }  // namespace

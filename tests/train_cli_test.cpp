@@ -243,6 +243,28 @@ TEST(TrainCli, PrioritizedRunResumesWithItsOptionsExactly) {
   EXPECT_TRUE(bytes(straight) == bytes(split)) << "the resumed prioritized run differs from the uninterrupted one";
 }
 
+// --update-threads: the critics of each update side by side. The run is the same byte for byte
+// on one thread or two, and the count may change on a resume (2 threads, then 1, against 1).
+TEST(TrainCli, UpdateThreadsGiveTheSameRunAndMayChangeOnResume) {
+  const std::string one = fresh_dir("threads_one"), two = fresh_dir("threads_two");
+  const auto a = run_command(small_run(one, "2000"));
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  auto first = small_run(two, "1000");
+  first.insert(first.end(), {"--update-threads", "2"});
+  const auto b = run_command(first);
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const auto c = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", two, "--steps", "2000",
+                              "--update-threads", "1"});
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  const std::string ckpt_one = test::read_file(one + "/agent.ckpt"), ckpt_two = test::read_file(two + "/agent.ckpt");
+  ASSERT_FALSE(ckpt_one.empty());
+  EXPECT_TRUE(ckpt_one == ckpt_two) << "the agents of the two runs differ";
+  // And the comparison can fail: a run of 1000 steps more is another agent.
+  const auto d = run_command({RDIP_BIN, "train", "--local", "--resume", "--run-dir", two, "--steps", "3000"});
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  EXPECT_FALSE(ckpt_one == test::read_file(two + "/agent.ckpt"));
+}
+
 TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
   const std::string dir = fresh_dir("bad");
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
@@ -252,6 +274,7 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--workers", "4", "--run-dir", dir, "--batch", "5000"}, "SampleBatch bound"},
       {{"--local"}, "--run-dir is required"},
       {{"--local", "--run-dir", dir, "--envs", "0"}, "--envs: must be in [1, 4096], got 0"},
+      {{"--local", "--run-dir", dir, "--update-threads", "0"}, "--update-threads: must be in [1, 64], got 0"},
       {{"--local", "--run-dir", dir, "--gamma", "1.5"}, "--gamma: must be in (0, 1), got 1.5"},
       {{"--local", "--run-dir", dir, "--ep-encoding", "binary"}, "--ep-encoding"},
       {{"--local", "--run-dir", dir, "--set", "M1=-1"}, "M1 must be > 0"},

@@ -29,6 +29,8 @@ constexpr std::uint32_t kStateVersion = 1;
 std::vector<std::string> LearnerConfig::validate() const {
   std::vector<std::string> p = bus.validate();
   for (auto& s : tqc.validate()) p.push_back("tqc: " + s);
+  if (update_threads < 1 || update_threads > 64)
+    p.push_back("update_threads must be in [1, 64], got " + std::to_string(update_threads));
   if (tqc.obs_size > static_cast<int>(idl::kMaxObsSize) || tqc.act_size > static_cast<int>(idl::kMaxActSize))
     p.push_back("obs_size and act_size must be at most " + std::to_string(idl::kMaxObsSize) + " and " +
                 std::to_string(idl::kMaxActSize));
@@ -224,6 +226,7 @@ Result<std::unique_ptr<Learner>> Learner::create(const LearnerConfig& c) {
   if (ec) return Error{"cannot create run directory '" + c.run_dir + "': " + ec.message()};
   auto agent = tqc::Agent::create(c.tqc);
   if (!agent) return Error{agent.message()};
+  agent->set_threads(c.update_threads);
   bus::BusOptions bo = c.bus;
   bo.name = c.name;
   auto p = bus::Participant::create(bo);

@@ -42,6 +42,7 @@ struct LearnerConfig {
   double request_timeout_s = 2;
   std::int64_t total_steps = 0;  // stop once the buffer holds this many inserts; 0: never
   std::int64_t max_updates = 0;  // 0: never
+  int update_threads = 1;        // of each TQC update (tqc::Agent::set_threads: the same bits on any count)
   // Every candidate_every transitions inserted (at the first batch at or past each multiple;
   // 0: never) the policy is also written as run_dir/candidates/candidate-<multiple, 11
   // digits>.rdpol, once per multiple (a file already there stays: a restart from an older
@@ -56,7 +57,7 @@ struct LearnerConfig {
   // learner.args, compared on resume. Empty: nothing saved or compared.
   std::vector<RunOption> run_options;
   std::string may_change = "only --total-steps, --max-updates, --checkpoint-every, --metrics-every, --publish-every, "
-                           "--prefetch, --candidate-every, --name and the bus options may change";
+                           "--prefetch, --candidate-every, --update-threads, --name and the bus options may change";
 
   std::vector<std::string> validate() const;
 };

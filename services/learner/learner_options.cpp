@@ -27,6 +27,8 @@ void add_learner_options(CLI::App& app, LearnerArgs& a) {
                  "Also write the policy as RUN_DIR/candidates/candidate-N.rdpol at every N transitions inserted (0: never)")
       ->capture_default_str()->check(whole_number());
   app.add_option("--max-updates", c.max_updates, "Stop after this many updates (0: never)")->capture_default_str()->check(whole_number());
+  app.add_option("--update-threads", c.update_threads, "Threads of each TQC update, the critics side by side (the same result on any count)")
+      ->capture_default_str()->check(in_range(1, 64));
 }
 
 std::string finish_learner_config(const CLI::App& app, LearnerArgs& a) {
@@ -35,7 +37,7 @@ std::string finish_learner_config(const CLI::App& app, LearnerArgs& a) {
   // What shapes the run (learner.args): every option but those that may change on a resume.
   c.run_options = run_options_of(app, {"--run-dir", "--resume", "--name", "--domain", "--qos-file", "--participant-profile",
                                        "--discovery-server", "--security", "--identity", "--publish-every", "--prefetch", "--checkpoint-every",
-                                       "--metrics-every", "--total-steps", "--max-updates", "--candidate-every"});
+                                       "--metrics-every", "--total-steps", "--max-updates", "--candidate-every", "--update-threads"});
   for (RunOption& o : c.run_options)  // float options in a float's one spelling
     if (o.name == "--lr" || o.name == "--actor-lr" || o.name == "--gamma" || o.name == "--tau" || o.name == "--rate-scale" ||
         o.name == "--initial-alpha" || o.name == "--target-entropy")

@@ -19,6 +19,7 @@ std::vector<std::string> learner_args(const PlaneLaunch& l) {
                      std::to_string(l.steps)});
   if (l.resume) a.push_back("--resume");
   if (l.candidate_every > 0) a.insert(a.end(), {"--candidate-every", std::to_string(l.candidate_every)});
+  if (l.update_threads > 1) a.insert(a.end(), {"--update-threads", std::to_string(l.update_threads)});
   return a;
 }
 

@@ -57,6 +57,7 @@ struct PlaneLaunch {
   double checkpoint_every = 300, progress_every = 10;
   std::string resume_command;  // what a stopped run is continued with; empty: rdip train --resume --run-dir RUN_DIR
   int publish_every = 100;
+  int update_threads = 1;  // the learner's (learner --update-threads)
 };
 
 struct Report;  // monitor.h

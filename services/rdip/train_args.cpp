@@ -110,6 +110,10 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
   shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
   t.checkpoint_every = c->add_option("--checkpoint-every", a.checkpoint_every, "Seconds between checkpoints (with --workers: the buffer's snapshots; the learner's, at most 60)")->check(positive())->capture_default_str();
   t.progress_every = c->add_option("--progress-every", a.progress_every, "Seconds between progress lines")->check(positive())->capture_default_str();
+  t.update_threads = c->add_option("--update-threads", a.update_threads,
+                                   "Threads of each TQC update, the critics side by side (the same result on any count; "
+                                   "with --workers: the learner's)")
+                         ->check(in_range(1, trainer::TrainConfig::kMaxUpdateThreads))->capture_default_str();
   t.domain = c->add_option("--domain", a.domain, "With --workers: DDS domain id of the plane")->check(in_range(0, 232))->capture_default_str();
   t.discovery_server = c->add_option("--discovery-server", a.discovery_server, "With --workers: IP:PORT of a Fast DDS discovery server")->check(bus::ipv4_port());
   t.security = c->add_option("--security", a.security_dir,
@@ -137,6 +141,7 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.per.eps = a.per_eps;
   c.checkpoint_every_s = a.checkpoint_every;
   c.progress_every_s = a.progress_every;
+  c.update_threads = a.update_threads;
   c.env.seed = a.seed;
   c.env.ep_encoding = a.ep_encoding == "onehot" ? policy::EpEncoding::kOneHot : policy::EpEncoding::kScalar;
   c.env.reward = a.reward == "printed" ? env::RewardForm::kPrinted : env::RewardForm::kCorrected;
@@ -224,6 +229,7 @@ PlaneLaunch to_launch(const TrainArgs& a) {
   l.encoders = a.encoders, l.rates = a.rates, l.latency_ms = a.latency_ms, l.param_spread = a.param_spread;
   l.sets = a.sets, l.checkpoint_every = a.checkpoint_every, l.progress_every = a.progress_every;
   l.publish_every = a.publish_every;
+  l.update_threads = a.update_threads;
   l.lqr_catch = a.lqr_catch, l.catching = a.catching, l.catch_targets = a.catch_targets;
   return l;
 }

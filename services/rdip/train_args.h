@@ -68,6 +68,7 @@ struct TrainArgs {
   std::vector<std::string> sets;
   double checkpoint_every = trainer::TrainConfig{}.checkpoint_every_s;
   double progress_every = trainer::TrainConfig{}.progress_every_s;
+  int update_threads = trainer::TrainConfig{}.update_threads;  // may change on --resume (the same bits)
   // The DDS training plane (--workers) only.
   int domain = 0;
   std::string discovery_server;
@@ -79,6 +80,7 @@ struct TrainOptions {
   CLI::Option* steps = nullptr;
   CLI::Option* checkpoint_every = nullptr;
   CLI::Option* progress_every = nullptr;
+  CLI::Option* update_threads = nullptr;
   CLI::Option* domain = nullptr;
   CLI::Option* discovery_server = nullptr;
   CLI::Option* security = nullptr;

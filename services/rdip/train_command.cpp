@@ -78,8 +78,8 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
   if (args.resume) {
     for (const CLI::Option* o : given.run_shaping)
       if (o->count() > 0) {
-        report_error(kWho, "--resume takes the run's saved options; only --steps, --checkpoint-every and "
-                           "--progress-every may be given (got " + o->get_name() + ")");
+        report_error(kWho, "--resume takes the run's saved options; only --steps, --checkpoint-every, "
+                           "--progress-every and --update-threads may be given (got " + o->get_name() + ")");
         return kBadInput;
       }
     auto saved = saved_args(args.run_dir);
@@ -101,6 +101,7 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     if (given.steps->count() > 0) args.steps = now.steps;
     if (given.checkpoint_every->count() > 0) args.checkpoint_every = now.checkpoint_every;
     if (given.progress_every->count() > 0) args.progress_every = now.progress_every;
+    if (given.update_threads->count() > 0) args.update_threads = now.update_threads;
     for (const CLI::Option* o : {given.domain, given.discovery_server, given.security})
       if (args.local && o->count() > 0) {
         report_error(kWho, o->get_name() + " takes effect only with --workers (the run in '" + now.run_dir + "' is local)");
