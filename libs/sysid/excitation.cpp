@@ -152,40 +152,41 @@ double excitation_peak_speed(const Excitation& e) {
   return 0.0;
 }
 
-int excitation_rest(const Excitation& e, double t) {
-  t -= e.lead;
-  if (t < 0) return -1;
+namespace {
+
+// The rest t falls in (as excitation_rest) and when it began, in program time [s].
+struct Rest { int index = -1; double begun = 0; };
+Rest rest_at(const Excitation& e, double t) {
+  if (t < e.lead) return {};
   switch (e.kind) {
-    case Excitation::Kind::kNone: return -1;
-    case Excitation::Kind::kSine: return t >= e.duration && t < e.duration + e.rest ? 0 : -1;
-    case Excitation::Kind::kFreeSwing:
+    case Excitation::Kind::kNone: return {};
+    case Excitation::Kind::kSine: {
+      const double begun = e.lead + e.duration;
+      return t >= begun && t < begun + e.rest ? Rest{0, begun} : Rest{};
+    }
+    case Excitation::Kind::kFreeSwing: {
+      double start = e.lead;  // of doublet k
       for (int k = 0; k < e.repeats; ++k) {
-        const double moving = 4.0 * (k + 1) * e.pulse;
-        if (t < moving) return -1;
-        if (t < doublet_length(e, k)) return k;
-        t -= doublet_length(e, k);
+        const double begun = start + 4.0 * (k + 1) * e.pulse;
+        if (t < begun) return {};
+        if (t < start + doublet_length(e, k)) return {k, begun};
+        start += doublet_length(e, k);
       }
-      return -1;
+      return {};
+    }
   }
-  return -1;
+  return {};
 }
 
+}  // namespace
+
+int excitation_rest(const Excitation& e, double t) { return rest_at(e, t).index; }
+
 double ExcitationPlayer::command(double t, double dtheta) {
-  const int rest = excitation_rest(e_, t);
-  if (rest < 0 || rest <= released_) return excitation_u(e_, t);
-  // When this rest began: the program's end minus what is left of it.
-  double begun = 0;
-  switch (e_.kind) {
-    case Excitation::Kind::kSine: begun = e_.lead + e_.duration; break;
-    case Excitation::Kind::kFreeSwing:
-      begun = e_.lead;
-      for (int k = 0; k < rest; ++k) begun += doublet_length(e_, k);
-      begun += 4.0 * (rest + 1) * e_.pulse;
-      break;
-    case Excitation::Kind::kNone: break;
-  }
-  if (std::abs(dtheta) < kRestSpeed || t - begun >= 0.5 * e_.rest || !std::isfinite(dtheta)) {
-    released_ = rest;
+  const Rest rest = rest_at(e_, t);
+  if (rest.index < 0 || rest.index <= released_) return excitation_u(e_, t);
+  if (std::abs(dtheta) < kRestSpeed || t - rest.begun >= 0.5 * e_.rest || !std::isfinite(dtheta)) {
+    released_ = rest.index;
     return 0.0;
   }
   return std::clamp(-dtheta / kBrakeTau, -e_.amplitude, e_.amplitude);
