@@ -45,6 +45,13 @@ target_compile_definitions(rt_bridge_test PRIVATE
   RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>" RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>"
   RDIP_CONTROLLER="$<TARGET_FILE:controller>" RDIP_RUNNER="$<TARGET_FILE:scenario_runner>")
 add_dependencies(rt_bridge_test virtual_rig hardware_bridge controller scenario_runner)
+# The scenario runner's placement of a virtual rig (scenarios/README.md): domain 79.
+rdip_add_test(rt_scenario_test SOURCES rt_scenario_test.cpp
+  LIBS rdip::test_util rdip_rt_test_util TIMEOUT 120 LABELS rt RESOURCE_LOCK busy_processes)
+target_compile_definitions(rt_scenario_test PRIVATE
+  RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>" RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>"
+  RDIP_CONTROLLER="$<TARGET_FILE:controller>" RDIP_RUNNER="$<TARGET_FILE:scenario_runner>")
+add_dependencies(rt_scenario_test virtual_rig hardware_bridge controller scenario_runner)
 rdip_add_test(rt_cross_vendor_test SOURCES rt_cross_vendor_test.cpp
   LIBS rdip_rt_test_util rdip::idl_rt_fastdds rdip::bus TIMEOUT 60)
 target_compile_definitions(rt_cross_vendor_test PRIVATE

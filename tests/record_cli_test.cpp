@@ -69,11 +69,6 @@ class RigProcesses {
   std::optional<Process> rig_, bridge_;
 };
 
-std::vector<std::string> concat(std::vector<std::string> a, const std::vector<std::string>& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
-}
-
 // A path in the temporary directory, nothing there (rdip record refuses an existing --out).
 std::string temp_file(const std::string& name) {
   const fs::path p = fs::temp_directory_path() / name;
@@ -194,7 +189,7 @@ TEST(RecordCli, FreeSwingProgramIsRecordedWhole) {
   const std::string out = temp_file("record_cli_free_swing.csv");
   const std::string spec = "free-swing amplitude=8 pulse=0.1 rest=1.5 repeats=2 lead=0.5";
   const auto t0 = std::chrono::steady_clock::now();
-  const auto r = run_command(concat({RDIP_BIN, "record", "--out", out, "--excite", spec, "--note", "record_cli_test"},
+  const auto r = run_command(cat({RDIP_BIN, "record", "--out", out, "--excite", spec, "--note", "record_cli_test"},
                                     rig.dds_args()));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
@@ -216,7 +211,7 @@ TEST(RecordCli, TheBridgesModelBasedRatesLeadTheBackwardDifference) {
     RigProcesses rig(87, 6320, {}, {"--rate-estimator", estimator});
     const std::string out = temp_file("record_cli_rates.csv");
     const std::string spec = "free-swing amplitude=30 pulse=0.15 rest=1.5 repeats=1 lead=0.5";
-    const auto r = run_command(concat({RDIP_BIN, "record", "--out", out, "--excite", spec, "--note", "rates"},
+    const auto r = run_command(cat({RDIP_BIN, "record", "--out", out, "--excite", spec, "--note", "rates"},
                                       rig.dds_args()));
     ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
     auto rec = sysid::read_csv(out);
@@ -253,9 +248,9 @@ TEST(RecordCli, SineProgramAndAPassiveRecorderAlongside) {
   RigProcesses rig(81, 6310);
   const std::string out = temp_file("record_cli_sine.csv"), observed = temp_file("record_cli_observer.csv");
   const std::string spec = "sine duration=1 rest=0.5 lead=0.3";
-  Process observer(concat({RDIP_BIN, "record", "--out", observed, "--duration", "1.2", "--note", "observer"},
+  Process observer(cat({RDIP_BIN, "record", "--out", observed, "--duration", "1.2", "--note", "observer"},
                           rig.dds_args()));
-  const auto r = run_command(concat({RDIP_BIN, "record", "--out", out, "--excite", spec, "--note", "record_cli_test"},
+  const auto r = run_command(cat({RDIP_BIN, "record", "--out", out, "--excite", spec, "--note", "record_cli_test"},
                                     rig.dds_args()));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   expect_recording_of(out, spec, r, 1.5);  // the program is 1.8 s, shorter than identification needs
@@ -272,7 +267,7 @@ TEST(RecordCli, SineProgramAndAPassiveRecorderAlongside) {
   EXPECT_TRUE(saw_commands) << "the passive recorder did not see the excitation's Commands";
 
   // SIGTERM stops a recording early and still writes the file (over the last one: --force).
-  Process stopped(concat({RDIP_BIN, "record", "--out", observed, "--duration", "60", "--force"}, rig.dds_args()));
+  Process stopped(cat({RDIP_BIN, "record", "--out", observed, "--duration", "60", "--force"}, rig.dds_args()));
   std::this_thread::sleep_for(1000ms);
   EXPECT_EQ(stopped.stop(), 0) << stopped.err();
   EXPECT_NE(stopped.out().find("stopped early"), std::string::npos) << stopped.out();
@@ -291,7 +286,7 @@ TEST(RecordCli, RecordingThroughTheBridgeIdentifiesTheRig) {
   RigProcesses rig(83, 6330, {"--set", "Ixx1=" + std::to_string(ixx1), "--set", "Ixx2=" + std::to_string(ixx2),
                               "--count-noise", "0.5"});
   const std::string out = temp_file("record_cli_identify.csv"), params = temp_file("record_cli_identify.yaml");
-  const auto r = run_command(concat({RDIP_BIN, "record", "--out", out, "--excite",
+  const auto r = run_command(cat({RDIP_BIN, "record", "--out", out, "--excite",
                                      "free-swing amplitude=8 pulse=0.1 rest=3 repeats=2 lead=0.5", "--note", "identify"},
                                     rig.dds_args()));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
@@ -313,7 +308,7 @@ TEST(RecordCli, BadInputAndFailedRunsKeepExistingFiles) {
   use_loopback_cyclone();
   const std::string out = temp_file("record_cli_bad.csv");
   auto record = [&](std::vector<std::string> args) {
-    return run_command(concat({RDIP_BIN, "record", "--out", out, "--domain", "82", "--topic-prefix", "rec_test/82"},
+    return run_command(cat({RDIP_BIN, "record", "--out", out, "--domain", "82", "--topic-prefix", "rec_test/82"},
                               args));
   };
   // A bad spec is refused by name, before any DDS.

@@ -28,12 +28,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// The number after "key": in the bridge's exit JSON (or "N key" in the rig's summary), -1 when absent.
-double json_number(const std::string& json, const std::string& key) {
-  std::smatch m;
-  if (!std::regex_search(json, m, std::regex("\"" + key + "\": ([-0-9.e]+)"))) return -1;
-  return std::stod(m[1]);
-}
+// The number before " what" in the rig's summary ("N what"), -1 when absent.
 double summary_number(const std::string& summary, const std::string& what) {
   std::smatch m;
   if (!std::regex_search(summary, m, std::regex("(\\d+) " + what))) return -1;

@@ -37,13 +37,6 @@ bool eventually(const std::function<bool()>& f, std::chrono::milliseconds limit)
   return test::eventually(f, limit, 2ms);
 }
 
-// The number after "key": in the bridge's exit JSON, -1 when absent.
-double json_number(const std::string& json, const std::string& key) {
-  std::smatch m;
-  if (!std::regex_search(json, m, std::regex("\"" + key + "\": ([-0-9.e]+)"))) return -1;
-  return std::stod(m[1]);
-}
-
 // argv with `role`'s security options appended.
 std::vector<std::string> as(std::vector<std::string> argv, const std::string& role) {
   for (auto& a : secure_as(role)) argv.push_back(a);

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <random>
+#include <regex>
 #include <thread>
 
 #include "security/files.h"
@@ -79,6 +80,17 @@ const std::string& rt_security_dir() {
 }
 
 std::vector<std::string> secure_as(const std::string& role) { return {"--security", rt_security_dir(), "--identity", role}; }
+
+double json_number(const std::string& json, const std::string& key) {
+  std::smatch m;
+  if (!std::regex_search(json, m, std::regex("\"" + key + "\": ([-0-9.e]+)"))) return -1;
+  return std::stod(m[1]);
+}
+
+std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
 
 Process::Process(const std::vector<std::string>& argv) {
   out_fd_ = anonymous_file();

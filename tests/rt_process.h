@@ -25,6 +25,11 @@ const std::string& rt_security_dir();
 // A service's options to join as `role` from rt_security_dir(): {"--security", DIR, "--identity", ROLE}.
 std::vector<std::string> secure_as(const std::string& role);
 
+// The number after "key": in a service's exit JSON (or -1 when the key is missing).
+double json_number(const std::string& json, const std::string& key);
+// argv a followed by b.
+std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::string>& b);
+
 class Process {
  public:
   explicit Process(const std::vector<std::string>& argv);

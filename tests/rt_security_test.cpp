@@ -32,11 +32,6 @@ namespace {
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
-double json_number(const std::string& json, const std::string& key) {
-  std::smatch m;
-  if (!std::regex_search(json, m, std::regex("\"" + key + "\": ([-0-9.e]+)"))) return -1;
-  return std::stod(m[1]);
-}
 std::string json_text(const std::string& json, const std::string& key) {
   std::smatch m;
   if (!std::regex_search(json, m, std::regex("\"" + key + "\": \"([^\"]*)\""))) return "";
@@ -47,11 +42,6 @@ template <class T>
 T must(Result<T> r) {
   if (!r) ADD_FAILURE() << r.message();
   return std::move(r).value();
-}
-
-std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::string>& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
 }
 
 // A secured rig and bridge, and the test as an operator (runner identity) reading State.

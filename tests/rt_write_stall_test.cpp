@@ -24,18 +24,6 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// The number after "key": in the bridge's exit JSON, -1 when absent.
-double json_number(const std::string& json, const std::string& key) {
-  std::smatch m;
-  if (!std::regex_search(json, m, std::regex("\"" + key + "\": ([-0-9.e]+)"))) return -1;
-  return std::stod(m[1]);
-}
-
-std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::string>& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
-}
-
 // A secured rig and bridge (not real-time: a test machine), and the argv of a stalled reader.
 class SecureRig {
  public:

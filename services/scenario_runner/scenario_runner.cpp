@@ -2,6 +2,7 @@
 // State stream recorded and the checks evaluated.
 #include "services/scenario_runner/scenario_runner.h"
 
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <thread>
@@ -71,7 +72,14 @@ struct ScenarioRunner::Impl {
     std::optional<int> first_target;
     for (const auto& e : s_.events)
       if (e.target && e.at <= 0.0) first_target = e.target;
-    if (first_target) send_target(*first_target);
+    const bool place = s_.initial_state && c_.virtual_rig;
+    // A placed rig is placed while the bridge is INACTIVE (the arm's jump to the initial theta is
+    // not a speed the governor may see while ACTIVE), then once more after ACTIVATE to restart
+    // the rig's hold; the first target goes out only then, so no controller drives the arm
+    // towards it from wherever it rested before the placement.
+    if (place)
+      if (Status p = place_rig(*s_.initial_state, stop); !p) return Error{p.message()};
+    if (first_target && !place) send_target(*first_target);
     release_estop();
     if (c_.activate) {
       send_lifecycle(rdip_rt_TRANSITION_ACTIVATE);
@@ -79,8 +87,9 @@ struct ScenarioRunner::Impl {
         return Error{"the bridge did not become ACTIVE (lifecycle " + std::to_string(st.lifecycle) + ")"};
       }
     }
-    if (s_.initial_state && c_.virtual_rig) {
-      send_disturbance(rdip_rt_DISTURBANCE_SET_STATE, *s_.initial_state);
+    if (place) {
+      if (Status p = place_rig(*s_.initial_state, stop); !p) return Error{p.message()};
+      if (first_target) send_target(*first_target);
       std::this_thread::sleep_for(std::chrono::duration<double>(c_.settle));
     }
     state_->take_latest(st);  // drop what came before t = 0
@@ -101,6 +110,31 @@ struct ScenarioRunner::Impl {
     }
     if (c_.activate) send_lifecycle(rdip_rt_TRANSITION_DEACTIVATE);
     return evaluate_checks();
+  }
+
+  // Sends a set-state disturbance and waits for a State that shows its angles (within
+  // kPlacedTolerance; the rig holds them for its hold_cycles) and an arm rate below kStill: the
+  // placement's jump has left the bridge's rate window, so an ACTIVATE now sees no speed from it.
+  static constexpr double kPlacedTolerance = 0.02;  // rad: a few encoder counts
+  static constexpr double kStill = 1.0;             // rad/s, far below any speed limit
+  Status place_rig(const model::State& x, std::atomic<bool>& stop) {
+    send_disturbance(rdip_rt_DISTURBANCE_SET_STATE, x);
+    rdip_rt_State st{};
+    const auto placed = [&] {
+      bool seen = false;
+      while (state_->take_one(st))
+        if (c_.rig_name == st.rig)
+          seen = std::abs(st.theta - x.theta) < kPlacedTolerance && std::abs(st.alpha - x.alpha) < kPlacedTolerance &&
+                 std::abs(st.beta - x.beta) < kPlacedTolerance && std::abs(st.dtheta - x.dtheta) < kStill;
+      return seen;
+    };
+    if (wait_for(placed, 2.0, stop)) return Status::Ok();
+    char why[400];
+    std::snprintf(why, sizeof why,
+                  "the rig did not take the scenario's initial state within 2.0 s (last State theta %.3f, alpha %.3f, "
+                  "beta %.3f rad, dtheta %.3f rad/s; is a virtual rig reading '%s/disturbance'? a real rig: --real-rig)",
+                  st.theta, st.alpha, st.beta, st.dtheta, c_.topic_prefix.c_str());
+    return Error{why};
   }
 
   template <class F>

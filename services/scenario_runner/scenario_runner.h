@@ -1,14 +1,15 @@
 // services/scenario_runner: plays a scenario (scenarios/*.yaml, scenario.h) against a hardware
 // bridge (in front of the virtual rig or the real one) over Cyclone DDS: places the rig (virtual
-// rig: a set-state disturbance), ACTIVATEs the bridge, fires the scenario's events on time,
+// rig: a set-state disturbance, seen in the State before going on), ACTIVATEs the bridge, places
+// it again and sends the first target (scenarios/README.md), fires the scenario's events on time,
 // records the State stream, DEACTIVATEs the bridge and evaluates the checks on the recording;
 // write_report() then writes report.json, run.csv and plot.png (theta, alpha, beta, u over time,
 // like the paper's Figs. 8-9; needs gnuplot) into Config::out. The service skeleton of every
 // service: docs/services.md.
 // Errors: create() when a DDS entity cannot be made; run() when the run could not be made (no
-// State from the bridge, the bridge never became ACTIVE); write_report() when a file could not be
-// written (each file appears whole or not at all; a run's files replace the last run's, none of
-// which stays beside them).
+// State from the bridge, the rig never showed the initial state, the bridge never became
+// ACTIVE); write_report() when a file could not be written (each file appears whole or not at
+// all; a run's files replace the last run's, none of which stays beside them).
 // Thread-safety: run() on one thread; stop() from any thread or a signal handler (an atomic flag:
 // the run ends early and is reported as far as it went).
 #pragma once
