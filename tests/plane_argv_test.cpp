@@ -27,8 +27,8 @@ cli::PlaneLaunch changed_launch() {
   cli::PlaneLaunch l;
   l.run_dir = "/tmp/plane_argv_run";
   l.seed = 123456789012345ULL;
-  l.ep_encoding = "onehot";
-  l.rate_scale = 0.37;
+  l.env.ep_encoding = "onehot";
+  l.env.rate_scale = 0.37;
   l.publish_every = 7;
   l.checkpoint_every = 12.5;
   l.steps = 98765;
@@ -43,9 +43,9 @@ void expect_arrives(const cli::PlaneLaunch& l) {
   const learner::LearnerArgs a = parse_as_learner(cli::learner_args(l));
   const learner::LearnerConfig& c = a.config;
   EXPECT_EQ(c.run_dir, l.run_dir);
-  EXPECT_EQ(a.ep_encoding, l.ep_encoding);
-  EXPECT_EQ(c.ep_one_hot, l.ep_encoding == "onehot");
-  EXPECT_EQ(c.rate_scale, static_cast<float>(l.rate_scale));
+  EXPECT_EQ(a.ep_encoding, l.env.ep_encoding);
+  EXPECT_EQ(c.ep_one_hot, l.env.ep_encoding == "onehot");
+  EXPECT_EQ(c.rate_scale, static_cast<float>(l.env.rate_scale));
   EXPECT_EQ(c.publish_every, l.publish_every);
   EXPECT_EQ(c.checkpoint_every_s, std::min(l.checkpoint_every, cli::kLearnerCheckpointMaxS));
   EXPECT_EQ(c.total_steps, l.steps);
@@ -54,7 +54,7 @@ void expect_arrives(const cli::PlaneLaunch& l) {
   EXPECT_EQ(c.update_threads, l.update_threads);
   // Every TqcOptions field: the launch's, but obs_size and act_size (the learner's, from
   // --ep-encoding) and seed (the launch's own --seed).
-  EXPECT_EQ(c.tqc.obs_size, l.ep_encoding == "onehot" ? 13 : 10);
+  EXPECT_EQ(c.tqc.obs_size, l.env.ep_encoding == "onehot" ? 13 : 10);
   EXPECT_EQ(c.tqc.act_size, 1);
   EXPECT_EQ(c.tqc.seed, l.seed);
   cli::test::expect_same_tqc_options(c.tqc, l.tqc);

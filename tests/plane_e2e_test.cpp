@@ -335,6 +335,8 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
            {{RDIP_WORKER, "--cvode-seconds", "inf"}, "sim_worker: --cvode-seconds: must be in (0, 3600], got inf"},
            {{RDIP_WORKER, "--start-at-target", "0.5", "--start-at-equilibrium", "0.75"},
             "sim_worker: --start-at-equilibrium (0.75) + --start-at-target (0.5) must be at most 1"},
+           {{RDIP_WORKER, "--fixed-target", "4"}, "sim_worker: --fixed-target: must be in [-1, 3], got 4"},
+           {{RDIP_WORKER, "--rates", "observer"}, "sim_worker: --rates observer needs --encoders"},
            {{RDIP_WORKER, "--discovery-server", "foo:bar"}, "sim_worker: --discovery-server: must be IPV4:PORT"}}) {
     const auto s = run_command(argv);
     EXPECT_EQ(s.exit_code, 2) << text;

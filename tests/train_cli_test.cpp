@@ -294,7 +294,6 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
       {{"--local", "--run-dir", dir, "--rates", "difference"}, "--rates difference needs --encoders"},
       {{"--workers", "1", "--run-dir", dir, "--encoders", "--rates", "kalman"}, "--rates: unknown rate estimate"},
       {{"--local", "--run-dir", dir, "--param-spread", "1.5"}, "--param-spread: must be in [0, 1), got 1.5"},
-      {{"--workers", "1", "--run-dir", dir, "--fixed-target", "3"}, "--fixed-target is available with --local only"},
       {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-rate", "0"}, "--catch-rate: must be in (0, 1000), got 0"},
       {{"--local", "--run-dir", dir, "--lqr-catch", "--catch-rule", "round"}, "--catch-rule"},
       {{"--local", "--run-dir", dir, "--catch-level", "3"}, "--catch-level takes effect only with --lqr-catch"},
@@ -336,16 +335,17 @@ TEST(TrainCli, BadInputIsOneLineAndExitTwo) {
 
 // The options the plane cannot take are refused with --workers in one line that names the option
 // and says why; the TQC options that once were --local's (--actor-lr, --fixed-alpha,
-// --initial-alpha, --target-entropy) reach the learner now (plane_argv_test.cpp), so they pass to
-// the plane's own checks (here the SampleBatch bound, so that no plane starts).
+// --initial-alpha, --target-entropy) reach the learner now (plane_argv_test.cpp) and
+// --fixed-target the workers (cli/env_options.h), so they pass to the plane's own checks (here
+// the SampleBatch bound, so that no plane starts).
 TEST(TrainCli, LocalOnlyOptionsAreRefusedOnThePlaneSayingWhy) {
   const std::string dir = fresh_dir("local_only");
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--init-from", dir + "_none"}, "--init-from is available with --local only: the plane's learner starts from a fresh agent"},
       {{"--actor-freeze", "10"}, "--actor-freeze is available with --local only: it goes with --init-from"},
       {{"--demos", dir + "_none.demos"}, "--demos is available with --local only: the plane's replay buffer holds only the workers'"},
-      {{"--fixed-target", "2"}, "--fixed-target is available with --local only: the plane's sim workers draw"},
       {{"--actor-lr", "1e-4", "--fixed-alpha", "--initial-alpha", "0.1", "--batch", "5000"}, "SampleBatch bound"},
+      {{"--fixed-target", "2", "--batch", "5000"}, "SampleBatch bound"},  // the workers take it (cli/env_options.h)
       {{"--target-entropy", "-0.5", "--batch", "5000"}, "SampleBatch bound"},
   };
   for (const auto& [args, text] : cases) {

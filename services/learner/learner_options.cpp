@@ -3,7 +3,7 @@
 #include "bus/cli.h"
 #include "cli/tqc_options.h"
 #include "core/command_line.h"
-#include "shared/option_pairs.h"
+#include "cli/option_pairs.h"
 
 namespace rdip::learner {
 

@@ -7,7 +7,7 @@ target_link_libraries(rdip_cli_io PUBLIC rdip::model rdip::core)
 # What the plane's launcher tells the learner (plane_argv.h), for rdip and tests/plane_argv_test.cpp.
 add_library(rdip_plane_argv STATIC plane_argv.cpp)
 target_include_directories(rdip_plane_argv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rdip_plane_argv PUBLIC rdip::tqc rdip::policy_controller PRIVATE rdip::cli rdip::core)
+target_link_libraries(rdip_plane_argv PUBLIC rdip::cli rdip::tqc rdip::policy_controller PRIVATE rdip::core)
 
 add_executable(rdip main.cpp sim_command.cpp train_command.cpp train_args.cpp evaluate_command.cpp
                     monitor.cpp monitor_command.cpp plane_launcher.cpp record_command.cpp

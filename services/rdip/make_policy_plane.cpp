@@ -35,21 +35,13 @@ PlaneLaunch launch_for(const trainer::TrainConfig& c, const PlaneTqcOptions& o) 
   l.updates_per_step = c.updates_per_step;
   l.buffer = c.replay_capacity;
   l.tqc = c.tqc;
-  l.ep_encoding = c.env.ep_encoding == policy::EpEncoding::kOneHot ? "onehot" : "scalar";
-  l.reward = c.env.reward == env::RewardForm::kPrinted ? "printed" : "corrected";
-  l.rate_scale = c.env.rate_scale;
-  l.max_arm_speed = c.env.limits.max_arm_speed;
-  l.start_at_equilibrium = c.env.start.at_equilibrium;
-  l.start_at_target = c.env.start.at_target;
-  l.target_start_angle = c.env.start.target_angle;
-  l.target_start_rate = c.env.start.target_rate;
-  l.param_spread = c.env.param_spread;
+  l.env = env_args_of(c.env);  // the plant goes to the workers as a file (plant.yaml, below)
   l.lqr_catch = c.lqr_catch;
   l.catching = c.catch_options;
   l.catch_targets = c.catch_targets;
-  l.episode_steps = c.env.episode_steps;
   l.checkpoint_every = c.checkpoint_every_s;
   l.candidate_every = c.candidate_every;
+  l.update_threads = c.update_threads;  // the learner's, as the local stage's (the same bits on any count)
   return l;
 }
 
@@ -84,7 +76,6 @@ std::vector<std::string> plane_problems(const trainer::TrainConfig& c, int worke
   no(c.env.dt != d.dt || c.env.substeps != d.substeps, "a physics step other than 1 ms x 10");
   no(c.env.u_max != d.u_max, "an action scale other than " + std::to_string(static_cast<int>(d.u_max)) + " rad/s^2");
   no(c.env.termination_reward != d.termination_reward, "a termination reward");
-  no(c.env.fixed_target != d.fixed_target, "a fixed target");
   no(c.env.limits.max_arm_angle != d.limits.max_arm_angle || c.env.limits.max_pendulum_speed != d.limits.max_pendulum_speed,
      "limits other than the arm speed's");
   no(c.env.encoders.on() || c.env.latency_steps != 0, "the encoders or a latency");
@@ -117,9 +108,9 @@ recipe::TqcRunner plane_tqc_runner(const PlaneTqcOptions& o, std::function<void(
     fs::create_directories(c.run_dir, ec);
     if (ec) return Error{"cannot create " + c.run_dir + ": " + ec.message()};
     // The workers read the plant and the catch's model from files (written whole, every start).
-    l.params_path = c.run_dir + "/plant.yaml";
+    l.env.params_path = c.run_dir + "/plant.yaml";
     l.catch_params_path = c.run_dir + "/catch_model.yaml";
-    if (auto s = write_text_atomically(l.params_path, model::to_yaml(c.env.params)); !s) return Error{s.message()};
+    if (auto s = write_text_atomically(l.env.params_path, model::to_yaml(c.env.params)); !s) return Error{s.message()};
     if (auto s = write_text_atomically(l.catch_params_path, model::to_yaml(c.catch_options.lqr_model)); !s) return Error{s.message()};
 
     std::set<std::int64_t> handed;

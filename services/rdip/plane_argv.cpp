@@ -10,8 +10,8 @@ namespace rdip::cli {
 std::vector<std::string> learner_args(const PlaneLaunch& l) {
   // Real-valued options reach the services as the exact values given (std::to_string keeps six
   // decimals: 4e-7 became 0.000000).
-  std::vector<std::string> a = {"--run-dir", l.run_dir, "--ep-encoding", l.ep_encoding, "--rate-scale",
-                                format_number(l.rate_scale, 17), "--seed", std::to_string(l.seed)};
+  std::vector<std::string> a = {"--run-dir", l.run_dir, "--ep-encoding", l.env.ep_encoding, "--rate-scale",
+                                format_number(l.env.rate_scale, 17), "--seed", std::to_string(l.seed)};
   const std::vector<std::string> tqc = tqc_argv(l.tqc);
   a.insert(a.end(), tqc.begin(), tqc.end());
   a.insert(a.end(), {"--publish-every", std::to_string(l.publish_every), "--checkpoint-every",

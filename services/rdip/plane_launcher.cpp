@@ -249,7 +249,7 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
     std::printf("%s\n", line.c_str());
     std::fflush(stdout);
   };
-  const int obs = l.ep_encoding == "onehot" ? 13 : 10;
+  const int obs = l.env.ep_encoding == "onehot" ? 13 : 10;
   std::vector<std::string> problems;
   if (l.workers < 1 || l.workers > 256) problems.push_back("--workers must be in [1, 256], got " + std::to_string(l.workers));
   const int batch = l.tqc.batch_size;
@@ -332,15 +332,10 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
   p.children.push_back({Role::kLearner, "learner", with_bus(learner, "learner")});
   for (int k = 0; k < l.workers; ++k) {
     std::vector<std::string> w = {bins[2], "--index", std::to_string(k), "--envs", std::to_string(l.envs), "--seed",
-                                  std::to_string(l.seed), "--actor-hidden", join(l.tqc.actor_hidden), "--ep-encoding",
-                                  l.ep_encoding, "--reward", l.reward, "--rate-scale", num(l.rate_scale),
-                                  "--max-arm-speed", num(l.max_arm_speed), "--start-at-equilibrium",
-                                  num(l.start_at_equilibrium), "--start-at-target",
-                                  num(l.start_at_target), "--target-start-angle",
-                                  num(l.target_start_angle), "--target-start-rate",
-                                  num(l.target_start_rate), "--episode-steps",
-                                  std::to_string(l.episode_steps), "--publish-batch", std::to_string(publish_batch)};
-    w.insert(w.end(), {"--latency-ms", std::to_string(l.latency_ms), "--param-spread", num(l.param_spread)});
+                                  std::to_string(l.seed), "--actor-hidden", join(l.tqc.actor_hidden), "--publish-batch",
+                                  std::to_string(publish_batch)};
+    const std::vector<std::string> env = env_argv(l.env);
+    w.insert(w.end(), env.begin(), env.end());
     // Its counters across restarts (and --resume): a restarted worker's steps never go back.
     w.insert(w.end(), {"--state", (fs::path(l.run_dir) / ("sim_worker_" + std::to_string(k) + ".state")).string()});
     if (l.lqr_catch) {
@@ -350,10 +345,6 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
                          num(k.catch_level), "--catch-targets", join(l.catch_targets)});
       if (!l.catch_params_path.empty()) w.insert(w.end(), {"--catch-params", l.catch_params_path});
     }
-    if (l.encoders) w.push_back("--encoders");
-    if (!l.rates.empty()) w.insert(w.end(), {"--rates", l.rates});
-    if (!l.params_path.empty()) w.insert(w.end(), {"--params", l.params_path});
-    for (const auto& s : l.sets) w.insert(w.end(), {"--set", s});
     p.children.push_back({Role::kWorker, "sim_worker/" + std::to_string(k), with_bus(w, "worker")});
   }
 

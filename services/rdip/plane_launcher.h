@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/env_options.h"
 #include "control/policy_controller.h"
 #include "tqc/options.h"
 
@@ -39,20 +40,11 @@ struct PlaneLaunch {
   double per_alpha = 0.6, per_beta = 0.4, per_eps = 1e-6;
   std::int64_t per_beta_updates = 1'000'000;
   tqc::TqcOptions tqc;  // to the learner as cli/tqc_options.h spells it (the seed is `seed`)
-  std::string ep_encoding = "scalar", reward = "corrected";
-  double rate_scale = 1, max_arm_speed = 25, start_at_equilibrium = 0;
-  double start_at_target = 0, target_start_angle = 0.2, target_start_rate = 0.5;
-  bool encoders = false;
-  std::string rates;  // with encoders; empty: the workers' default
-  int latency_ms = 0;
-  double param_spread = 0;
+  EnvArgs env;  // to the workers as cli/env_options.h spells it (ep_encoding and rate_scale also to the learner)
   bool lqr_catch = false;  // the workers run the deployed controller's catch (control::BatchCatch)
   control::PolicyControllerOptions catching;
   std::vector<int> catch_targets{0, 1, 2, 3};
-  int episode_steps = 1000;
   std::string catch_params_path;  // the catch's LQR designed on this YAML (empty: Table 2)
-  std::string params_path;
-  std::vector<std::string> sets;
   std::int64_t candidate_every = 0;  // the learner's candidates (learner.h); 0: none
   double checkpoint_every = 300, progress_every = 10;
   std::string resume_command;  // what a stopped run is continued with; empty: rdip train --resume --run-dir RUN_DIR

@@ -14,12 +14,12 @@
 #include "cli/cli.h"
 #include "core/binary_io.h"
 #include "core/stop_signal.h"
-#include "cli/deployed_path.h"
+#include "cli/env_options.h"
 #include "cli/tqc_options.h"
 #include "model/params.h"
 #include "plane_launcher.h"
 #include "shared/catch_options.h"
-#include "shared/option_pairs.h"
+#include "cli/option_pairs.h"
 #include "trainer/local_trainer.h"
 namespace rdip::cli::train {
 
@@ -49,30 +49,9 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
                     "With --prioritized: learner updates over which beta rises linearly to 1")->check(finite_at_least(1)));
   per(c->add_option("--per-eps", a.per_eps, "With --prioritized: p_i = |TD error| + eps")->check(above(0)));
   for (CLI::Option* o : add_tqc_options(*c, a.tqc).all) shaping(o);
-  shaping(c->add_option("--ep-encoding", a.ep_encoding, "Target EP in the observation: scalar (Eq. 13 as printed) or onehot")
-              ->check(CLI::IsMember({"scalar", "onehot"})));
-  shaping(c->add_option("--reward", a.reward, "Eq. (16) corrected (ERRATA.md) or printed")
-              ->check(CLI::IsMember({"corrected", "printed"})));
-  shaping(c->add_option("--rate-scale", a.rate_scale, "Factor on the rates in the observation")->check(above(0)));
-  shaping(c->add_option("--max-arm-speed", a.max_arm_speed, "Arm speed limit that terminates an episode [rad/s]; 0 disables")->check(finite_at_least(0)));
-  shaping(c->add_option("--start-at-equilibrium", a.start_at_equilibrium,
-                        "Fraction of episodes that start at rest near a random equilibrium instead of Eq. (15)")->check(in_range(0, 1)));
-  shaping(c->add_option("--start-at-target", a.start_at_target,
-                        "Fraction of episodes that start near their own target (a hold), within "
-                        "--target-start-angle and --target-start-rate")->check(in_range(0, 1)));
-  t.near_target = {c->add_option("--target-start-angle", a.target_start_angle, "With --start-at-target: angle range [rad]")->check(finite_at_least(0)),
-                   c->add_option("--target-start-rate", a.target_start_rate, "With --start-at-target: rate range [rad/s]")->check(finite_at_least(0))};
-  for (CLI::Option* o : t.near_target) shaping(o);
-  shaping(c->add_option("--fixed-target", a.fixed_target,
-                        "Train toward this EP (0..3) only, for experiments; -1: a random EP every episode")->check(in_range(-1, 3)));
-  shaping(c->add_flag("--encoders", a.encoders,
-                      "Observe through the rig's encoders (20000/8192/4096 counts, the bridge's rate estimator)"));
-  shaping(c->add_option("--rates", a.rates,
-                        "With --encoders: the bridge's rate estimate, observer (the default, as the bridge's), "
-                        "difference or compensated"));
-  shaping(c->add_option("--latency-ms", a.latency_ms, "The new action takes effect this many ms into each 10 ms step"));
-  shaping(c->add_option("--param-spread", a.param_spread,
-                        "Domain randomisation: each parameter times U(1-S, 1+S) per episode (0.1: +-10 %)")->check(interval(0, 1, "[)")));
+  const EnvCliOptions env = add_env_options(*c, a.env);
+  for (CLI::Option* o : env.all) shaping(o);
+  t.near_target = env.near_target;
   shaping(c->add_option("--init-from", a.init_from,
                         "--local: start from the agent of another run (a run directory or agent.ckpt), "
                         "with an empty replay store (checked at the start; --resume does not read it again); "
@@ -104,10 +83,6 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
                                        "policy acts alone)")->check(in_range(0, 3))
                              ->delimiter(',');
   shaping(targets), t.catching.push_back(targets);
-  shaping(c->add_option("--episode-steps", a.episode_steps, "Agent steps per episode (10 ms each)")->check(finite_at_least(1)));
-  shaping(c->add_option("--params", a.params_path, "Model parameter YAML (over Table 2)")
-              ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path"));
-  shaping(c->add_option("--set", a.sets, "NAME=VALUE model parameter override; repeatable"));
   t.checkpoint_every = c->add_option("--checkpoint-every", a.checkpoint_every, "Seconds between checkpoints (with --workers: the buffer's snapshots; the learner's, at most 60)")->check(positive())->capture_default_str();
   t.progress_every = c->add_option("--progress-every", a.progress_every, "Seconds between progress lines")->check(positive())->capture_default_str();
   t.update_threads = c->add_option("--update-threads", a.update_threads,
@@ -143,30 +118,13 @@ Result<trainer::TrainConfig> to_config(const TrainArgs& a) {
   c.progress_every_s = a.progress_every;
   c.update_threads = a.update_threads;
   c.env.seed = a.seed;
-  c.env.ep_encoding = a.ep_encoding == "onehot" ? policy::EpEncoding::kOneHot : policy::EpEncoding::kScalar;
-  c.env.reward = a.reward == "printed" ? env::RewardForm::kPrinted : env::RewardForm::kCorrected;
-  c.env.rate_scale = a.rate_scale;
-  c.env.limits.max_arm_speed = a.max_arm_speed;
-  c.env.start.at_equilibrium = a.start_at_equilibrium;
-  c.env.start.at_target = a.start_at_target;
-  c.env.start.target_angle = a.target_start_angle;
-  c.env.start.target_rate = a.target_start_rate;
+  if (Status s = apply_env(a.env, c.env); !s) return Error{s.message()};
   c.init_from = a.init_from;
   c.demos = a.demos;
   c.demo_fraction = a.demo_fraction;
   c.lqr_catch = a.lqr_catch;
   c.catch_options = a.catching;
   c.catch_targets = a.catch_targets;
-  c.env.fixed_target = a.fixed_target;
-  // The deployed path as rdip evaluate, demos and finetune spell and check it.
-  DeployedPathArgs path;
-  path.encoders = a.encoders, path.rates = a.rates, path.latency_ms = a.latency_ms;
-  if (Status s = apply_deployed_path(path, c.env); !s) return Error{s.message()};
-  c.env.param_spread = a.param_spread;
-  c.env.episode_steps = a.episode_steps;
-  auto params = model::params_from_options(a.params_path, a.sets, c.env.params);
-  if (!params) return Error{params.message()};
-  c.env.params = *params;
   c.tqc = a.tqc;  // obs_size and act_size are left for the trainer to fill in
   c.tqc.seed = a.seed;
   c.init_log_std = a.init_log_std;
@@ -199,7 +157,7 @@ Result<TrainArgs> saved_args(const std::string& run_dir) {
   }
   // save_args names the rate estimate of every run through the encoders; a run saved without
   // one predates the observer's default and ran with the backward difference.
-  if (a.encoders && a.rates.empty()) a.rates = env::rate_estimate_name(env::RateEstimate::kDifference);
+  if (a.env.encoders && a.env.rates.empty()) a.env.rates = env::rate_estimate_name(env::RateEstimate::kDifference);
   return a;
 }
 
@@ -209,7 +167,7 @@ Status save_args(const std::string& run_dir, const std::vector<std::string>& arg
   std::string text;
   for (const auto& s : argv)
     if (s != "--resume") text += s + "\n";
-  if (a.encoders && a.rates.empty()) text += std::string("--rates\n") + env::rate_estimate_name(env::rig_encoders().rates) + "\n";
+  if (a.env.encoders && a.env.rates.empty()) text += std::string("--rates\n") + env::rate_estimate_name(env::rig_encoders().rates) + "\n";
   const Status s = write_text_atomically((std::filesystem::path(run_dir) / kArgsFile).string(), text);
   return s ? Status::Ok() : Status(Error{"cannot write " + std::string(kArgsFile) + " in '" + run_dir + "': " + s.message()});
 }
@@ -222,12 +180,8 @@ PlaneLaunch to_launch(const TrainArgs& a) {
   l.prioritized = a.prioritized, l.per_alpha = a.per_alpha, l.per_beta = a.per_beta;
   l.per_beta_updates = a.per_beta_updates, l.per_eps = a.per_eps;
   l.tqc = a.tqc;
-  l.ep_encoding = a.ep_encoding, l.reward = a.reward, l.rate_scale = a.rate_scale;
-  l.max_arm_speed = a.max_arm_speed, l.start_at_equilibrium = a.start_at_equilibrium, l.episode_steps = a.episode_steps, l.params_path = a.params_path;
-  l.start_at_target = a.start_at_target, l.target_start_angle = a.target_start_angle;
-  l.target_start_rate = a.target_start_rate;
-  l.encoders = a.encoders, l.rates = a.rates, l.latency_ms = a.latency_ms, l.param_spread = a.param_spread;
-  l.sets = a.sets, l.checkpoint_every = a.checkpoint_every, l.progress_every = a.progress_every;
+  l.env = a.env;
+  l.checkpoint_every = a.checkpoint_every, l.progress_every = a.progress_every;
   l.publish_every = a.publish_every;
   l.update_threads = a.update_threads;
   l.lqr_catch = a.lqr_catch, l.catching = a.catching, l.catch_targets = a.catch_targets;
@@ -242,7 +196,7 @@ std::string cross_option_problem(const TrainArgs& a) {
   if (std::string p = drop_problem(a.tqc.quantiles_to_drop, a.tqc.n_quantiles); !p.empty()) return p;
   if (a.buffer < a.tqc.batch_size)
     return "--buffer (" + std::to_string(a.buffer) + ") must be at least --batch (" + std::to_string(a.tqc.batch_size) + ")";
-  if (std::string p = start_shares_problem(a.start_at_equilibrium, a.start_at_target); !p.empty()) return p;
+  if (std::string p = start_shares_problem(a.env.start_at_equilibrium, a.env.start_at_target); !p.empty()) return p;
   // The freeze counts the agent's updates from 0: a policy file's fresh agent, not a checkpoint's.
   if (a.actor_freeze > 0 && std::filesystem::path(a.init_from).extension() != ".rdpol")
     return "--actor-freeze takes effect only with --init-from POLICY.rdpol";

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/env_options.h"
 #include "control/policy_controller.h"
 #include "core/result.h"
 #include "env/options.h"
@@ -41,14 +42,8 @@ struct TrainArgs {
   double per_eps = replay::PriorityOptions{}.eps;
   // The TQC options (cli/tqc_options.h: the same flags the learner takes); seed is --seed's, bc_weight --bc-weight's.
   tqc::TqcOptions tqc;
-  std::string ep_encoding = "scalar";
-  std::string reward = "corrected";
-  double rate_scale = 1.0;
-  double max_arm_speed = env::Limits{}.max_arm_speed;
-  double start_at_equilibrium = env::StartDistribution{}.at_equilibrium;
-  double start_at_target = env::StartDistribution{}.at_target;
-  double target_start_angle = env::StartDistribution{}.target_angle;
-  double target_start_rate = env::StartDistribution{}.target_rate;
+  // The environment options (cli/env_options.h: the same flags the workers take).
+  EnvArgs env;
   std::string init_from;
   float init_log_std = trainer::TrainConfig{}.init_log_std;
   std::int64_t actor_freeze = 0;
@@ -57,15 +52,6 @@ struct TrainArgs {
   bool lqr_catch = false;
   control::PolicyControllerOptions catching;
   std::vector<int> catch_targets = trainer::TrainConfig{}.catch_targets;
-  int fixed_target = env::EnvOptions{}.fixed_target;
-  // Domain randomisation / the deployed path (libs/env: encoders, latency_steps, param_spread).
-  bool encoders = false;
-  std::string rates;  // with --encoders; empty: the bridge's default (the observer)
-  int latency_ms = 0;
-  double param_spread = 0;
-  int episode_steps = env::EnvOptions{}.episode_steps;
-  std::string params_path;
-  std::vector<std::string> sets;
   double checkpoint_every = trainer::TrainConfig{}.checkpoint_every_s;
   double progress_every = trainer::TrainConfig{}.progress_every_s;
   int update_threads = trainer::TrainConfig{}.update_threads;  // may change on --resume (the same bits)
@@ -89,7 +75,7 @@ struct TrainOptions {
   std::vector<CLI::Option*> catching;     // --catch-*: only with --lqr-catch
   CLI::Option* demo_fraction = nullptr;    // only with --demos
   CLI::Option* bc_weight = nullptr;        // only with --demos
-  std::vector<CLI::Option*> near_target;   // --target-start-*: only with --start-at-target
+  std::vector<CLI::Option*> near_target;   // --target-start-*: only with --start-at-target (env_options.h)
   CLI::Option* init_log_std = nullptr;     // only with --init-from
   std::vector<CLI::Option*> plane;         // --domain, --discovery-server, --publish-every: only with --workers
 };

@@ -18,7 +18,7 @@
 #include "model/params.h"
 #include "plane_launcher.h"
 #include "shared/catch_options.h"
-#include "shared/option_pairs.h"
+#include "cli/option_pairs.h"
 #include "train_args.h"
 #include "trainer/local_trainer.h"
 
@@ -53,7 +53,7 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
         report_error(kWho, o->get_name() + " takes effect only with --lqr-catch");
         return kBadInput;
       }
-  if (!args.resume && args.start_at_target == 0)
+  if (!args.resume && args.env.start_at_target == 0)
     for (const CLI::Option* o : given.near_target)
       if (o->count() > 0) {
         report_error(kWho, o->get_name() + " takes effect only with --start-at-target");
@@ -123,7 +123,6 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
         {!args.init_from.empty(), "--init-from", "the plane's learner starts from a fresh agent (it loads no other run or policy)"},
         {args.actor_freeze > 0, "--actor-freeze", "it goes with --init-from, and the plane's learner starts from a fresh agent"},
         {!args.demos.empty(), "--demos", "the plane's replay buffer holds only the workers' transitions (the local trainer mixes demonstrations in)"},
-        {args.fixed_target != -1, "--fixed-target", "the plane's sim workers draw a random target EP every episode"},
     };
     for (const LocalOnly& o : local_only)
       if (o.given) {

@@ -15,7 +15,7 @@
 #include "core/stop_signal.h"
 #include "mpc/teacher.h"
 #include "shared/catch_options.h"
-#include "shared/option_pairs.h"
+#include "cli/option_pairs.h"
 
 namespace rdip::cli {
 

@@ -18,7 +18,7 @@
 #include "cli/deployed_path.h"
 #include "finetune_args.h"
 #include "finetune_shac.h"
-#include "shared/option_pairs.h"
+#include "cli/option_pairs.h"
 #include "core/stop_signal.h"
 #include "es/es.h"
 #include "eval/evaluator.h"

@@ -6,5 +6,5 @@ target_link_libraries(rdip_sim_worker_lib
   PRIVATE rdip::bus_plane rdip::tqc rdip::model rdip::idl_train_fastdds rdip::idl_health_fastdds)
 
 add_executable(sim_worker main.cpp)
-target_link_libraries(sim_worker PRIVATE rdip_sim_worker_lib rdip::model CLI11::CLI11)
+target_link_libraries(sim_worker PRIVATE rdip_sim_worker_lib rdip::cli rdip::model CLI11::CLI11)
 target_include_directories(sim_worker PRIVATE ${PROJECT_SOURCE_DIR}/services)  # shared/

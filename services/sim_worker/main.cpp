@@ -1,24 +1,24 @@
 // sim_worker: one simulation worker of the training plane (sim_worker.h). The environment
-// options have the names of `rdip train`'s. Every option can also come from a TOML/INI file
-// (--config). Exit status (docs/services.md): 0 stopped; 2 a config error (one line, before
+// options are `rdip train`'s (cli/env_options.h, declared once). Every option can also come from
+// a TOML/INI file (--config). Exit status (docs/services.md): 0 stopped; 2 a config error (one line, before
 // anything starts); 3 a failure while running.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
 
-#include "core/command_line.h"
 #include "bus/cli.h"
+#include "cli/env_options.h"
+#include "core/command_line.h"
 #include "core/service_main.h"
 #include "model/params.h"
 #include "shared/catch_options.h"
-#include "shared/option_pairs.h"
 #include "sim_worker.h"
 
 int main(int argc, char** argv) {
   using namespace rdip;
   sim_worker::WorkerConfig c;
-  std::string ep_encoding = "scalar", reward = "corrected", params_path, catch_params_path;
-  std::vector<std::string> sets;
+  cli::EnvArgs env;
+  std::string catch_params_path;
   CLI::App app{"rdip simulation worker: batched environments acting with the latest policy", "sim_worker"};
   app.set_config("--config", "", "TOML/INI file with any of these options");
   bus::add_bus_options(app, c.bus, "worker");
@@ -28,26 +28,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(rdip::whole_number());
   app.add_option("--actor-hidden", c.actor_hidden, "Actor hidden layer sizes (as the learner's)")->delimiter(',')->capture_default_str()->check(rdip::finite_at_least(1));
-  app.add_option("--ep-encoding", ep_encoding, "scalar or onehot")->check(CLI::IsMember({"scalar", "onehot"}))->capture_default_str();
-  app.add_option("--reward", reward, "corrected or printed")->check(CLI::IsMember({"corrected", "printed"}))->capture_default_str();
-  app.add_option("--rate-scale", c.env.rate_scale, "Factor on the rates in the observation")->capture_default_str()->check(rdip::above(0));
-  app.add_option("--max-arm-speed", c.env.limits.max_arm_speed, "Arm speed limit [rad/s]; 0 disables")->capture_default_str()->check(rdip::finite_at_least(0));
-  app.add_option("--start-at-equilibrium", c.env.start.at_equilibrium,
-                 "Fraction of episodes starting at rest near a random equilibrium")->capture_default_str()->check(rdip::in_range(0, 1));
-  app.add_option("--start-at-target", c.env.start.at_target,
-                 "Fraction of episodes starting near their own target")->capture_default_str()->check(rdip::in_range(0, 1));
-  app.add_option("--target-start-angle", c.env.start.target_angle, "Angle range of those starts [rad]")->capture_default_str()->check(rdip::finite_at_least(0));
-  app.add_option("--target-start-rate", c.env.start.target_rate, "Rate range of those starts [rad/s]")->capture_default_str()->check(rdip::finite_at_least(0));
-  bool encoders = false;
-  int latency_ms = 0;
-  app.add_flag("--encoders", encoders, "Observe through the rig's encoders and the bridge's rate estimator");
-  std::string rates;
-  app.add_option("--rates", rates, "With --encoders: observer (the default, as the bridge's), difference or compensated");
-  app.add_option("--latency-ms", latency_ms, "The new action takes effect this many ms into each 10 ms step")->capture_default_str()->check(rdip::in_range(0, 9));
-  app.add_option("--param-spread", c.env.param_spread, "Each parameter times U(1-S, 1+S) per episode")->capture_default_str()->check(rdip::interval(0, 1, "[)"));
-  app.add_option("--episode-steps", c.env.episode_steps, "Agent steps per episode")->capture_default_str()->check(rdip::finite_at_least(1));
-  app.add_option("--params", params_path, "Model parameter YAML (over Table 2)");
-  app.add_option("--set", sets, "NAME=VALUE model parameter override; repeatable");
+  cli::add_env_options(app, env);
   app.add_option("--publish-batch", c.publish_batch, "Transitions per TransitionBatch")->capture_default_str()->check(rdip::in_range(1, 512));  // idl kMaxTransitionsPerBatch
   app.add_option("--cvode-fraction", c.cvode_fraction, "Fraction of episodes checked against CVODE")->capture_default_str()->check(rdip::in_range(0, 1));
   app.add_option("--cvode-seconds", c.cvode_seconds, "Seconds of each checked episode")->capture_default_str()->check(rdip::interval(0, 3600, "(]"));
@@ -70,32 +51,13 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "sim_worker: %s takes effect only with --lqr-catch\n", o->get_name().c_str());
         return 2;
       }
-  if (const std::string p = cli::start_shares_problem(c.env.start.at_equilibrium, c.env.start.at_target); !p.empty()) {
-    std::fprintf(stderr, "sim_worker: %s\n", p.c_str());
+  if (rdip::Status st = cli::apply_env(env, c.env); !st) {
+    std::fprintf(stderr, "sim_worker: %s\n", st.message().c_str());
     return 2;
   }
-  if (encoders) c.env.encoders = env::rig_encoders();
-  if (!rates.empty()) {
-    auto r = env::parse_rate_estimate(rates);
-    if (!encoders || !r) {
-      const std::string why = !encoders ? "--rates " + rates + " needs --encoders" : "--rates: " + r.message();
-      std::fprintf(stderr, "sim_worker: %s\n", why.c_str());
-      return 2;
-    }
-    c.env.encoders.rates = *r;
-  }
-  c.env.latency_steps = env::latency_steps_for(latency_ms, c.env.dt);
   // With latency the input changes inside an agent step and no episode is checked (sim_worker.cpp).
-  if (latency_ms > 0 && c.cvode_fraction > 0 && app.get_option("--cvode-fraction")->count() > 0) {
+  if (env.latency_ms > 0 && c.cvode_fraction > 0 && app.get_option("--cvode-fraction")->count() > 0) {
     std::fprintf(stderr, "sim_worker: --cvode-fraction takes effect only without --latency-ms\n");
-    return 2;
-  }
-  c.env.ep_encoding = ep_encoding == "onehot" ? policy::EpEncoding::kOneHot : policy::EpEncoding::kScalar;
-  c.env.reward = reward == "printed" ? env::RewardForm::kPrinted : env::RewardForm::kCorrected;
-  if (auto p = model::params_from_options(params_path, sets, c.env.params); p)
-    c.env.params = *p;
-  else {
-    std::fprintf(stderr, "sim_worker: %s\n", p.message().c_str());
     return 2;
   }
   if (!catch_params_path.empty()) {
@@ -119,9 +81,9 @@ int main(int argc, char** argv) {
                 targets.c_str());
     std::fflush(stdout);
   }
-  if (encoders) {  // what the workers observe through, in the log (the bridge's estimate by name)
+  if (env.encoders) {  // what the workers observe through, in the log (the bridge's estimate by name)
     std::printf("%s: deployed path: the rig's encoders (rate estimate: %s), latency %d ms\n", c.name().c_str(),
-                env::rate_estimate_name(c.env.encoders.rates), latency_ms);
+                env::rate_estimate_name(c.env.encoders.rates), env.latency_ms);
     std::fflush(stdout);
   }
   if (rdip::Status st = c.bus.check_security(); !st) {  // before anything is written or joined
