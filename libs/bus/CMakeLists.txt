@@ -7,6 +7,7 @@ target_link_libraries(rdip_bus PUBLIC rdip::core PRIVATE rdip::security fastrtps
 target_compile_definitions(rdip_bus PRIVATE
   RDIP_DEFAULT_QOS_FILE="${PROJECT_SOURCE_DIR}/deploy/qos/rdip_fastdds_profiles.xml")
 
+rdip_add_test(bus_cli_test SOURCES cli_test.cpp LIBS rdip::bus rdip::test_util CLI11::CLI11)
 rdip_add_test(bus_test SOURCES bus_test.cpp LIBS rdip::bus rdip::bus_plane rdip::idl_train_fastdds rdip::security TIMEOUT 60)
 
 # rdip::bus_plane — helpers on the training plane's generated types (policy chunking, heartbeats).

@@ -9,4 +9,4 @@ add_library(rdip::cli ALIAS rdip_cli)
 target_include_directories(rdip_cli PUBLIC ${PROJECT_SOURCE_DIR}/libs)
 target_link_libraries(rdip_cli PUBLIC rdip::tqc rdip::env rdip::estimation rdip::core CLI11::CLI11)
 
-rdip_add_test(cli_test SOURCES tqc_options_test.cpp env_options_test.cpp LIBS rdip::cli)
+rdip_add_test(cli_test SOURCES tqc_options_test.cpp env_options_test.cpp LIBS rdip::cli rdip::test_util)

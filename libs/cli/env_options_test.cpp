@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include "test_util/parse_refused.h"
 
 namespace rdip::cli {
 namespace {
@@ -127,18 +128,11 @@ TEST(EnvOptions, BadPairsAndFilesAreRefusedNamingTheOptions) {
 }
 
 TEST(EnvOptions, ABadValueNamesTheFlag) {
-  for (const auto& [argv, says] : std::vector<std::pair<std::vector<std::string>, std::string>>{
-           {{"--ep-encoding", "binary"}, "--ep-encoding"},
-           {{"--fixed-target", "4"}, "--fixed-target"},
-           {{"--param-spread", "1"}, "--param-spread"},
-           {{"--episode-steps", "0"}, "--episode-steps"}}) {
-    try {
-      parsed(argv);
-      ADD_FAILURE() << argv[0] << " was taken";
-    } catch (const CLI::ParseError& e) {
-      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
-    }
-  }
+  rdip::test::expect_parse_refused([](const std::vector<std::string>& argv) { parsed(argv); }, {
+                                {{"--ep-encoding", "binary"}, "--ep-encoding"},
+                                {{"--fixed-target", "4"}, "--fixed-target"},
+                                {{"--param-spread", "1"}, "--param-spread"},
+                                {{"--episode-steps", "0"}, "--episode-steps"}});
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <algorithm>
 
 #include "cli/tqc_options_test_util.h"
+#include "test_util/parse_refused.h"
 
 namespace rdip::cli {
 namespace {
@@ -51,18 +52,11 @@ TEST(TqcOptions, TheDefaultsWriteNoNewerFlag) {
 }
 
 TEST(TqcOptions, ABadValueNamesTheFlag) {
-  for (const auto& [argv, says] : std::vector<std::pair<std::vector<std::string>, std::string>>{
-           {{"--batch", "0"}, "--batch"},
-           {{"--lr", "-1"}, "--lr"},
-           {{"--target-entropy", "low"}, "--target-entropy: must be a number or auto, got 'low'"},
-           {{"--critic-hidden", "100000"}, "--critic-hidden"}}) {
-    try {
-      parsed(argv);
-      ADD_FAILURE() << argv[0] << " was taken";
-    } catch (const CLI::ParseError& e) {
-      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
-    }
-  }
+  rdip::test::expect_parse_refused([](const std::vector<std::string>& argv) { parsed(argv); }, {
+                                {{"--batch", "0"}, "--batch"},
+                                {{"--lr", "-1"}, "--lr"},
+                                {{"--target-entropy", "low"}, "--target-entropy: must be a number or auto, got 'low'"},
+                                {{"--critic-hidden", "100000"}, "--critic-hidden"}});
 }
 
 }  // namespace

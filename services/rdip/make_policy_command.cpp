@@ -7,9 +7,11 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
+#include "bus/cli.h"
 #include "cli/cli.h"
 #include "core/binary_io.h"
 #include "core/run_options.h"
@@ -74,7 +76,8 @@ int check_run_options(const MakePolicyArgs& a) {
   const auto saved = load_run_options(args_path(a.o.out_dir));
   if (!saved) return report_error(kWho, "--resume: " + a.o.out_dir + " holds no make-policy run (no make_policy.args)"), kBadInput;
   if (const std::string d = run_options_difference(*saved, a.run_options, args_path(a.o.out_dir),
-                                                   "only --budget, --threads, --domain, --discovery-server and --security may change");
+                                                   "only --budget, --threads and the plane's bus options (--domain, --qos-file, "
+                                                   "--participant-profile, --discovery-server, --security) may change");
       !d.empty())
     return report_error(kWho, d), kBadInput;
   return kOk;
@@ -108,12 +111,10 @@ int run_make_policy(MakePolicyArgs a) {
              kBadInput;
     if (!a.o.init_from.empty())
       return report_error(kWho, "--workers takes effect only without --init-from (it skips the TQC stage)"), kBadInput;
-    if (a.plane.domain < 0 || a.plane.domain > 232)
-      return report_error(kWho, "--domain: must be in [0, 232], got " + std::to_string(a.plane.domain)), kBadInput;
     if (auto p = plane_problems(recipe::tqc_stage_config(a.o, 0, a.o.out_dir + "/tqc"), a.plane.workers); !p.empty())
       return report_error(kWho, join_problems(p)), kBadInput;
-    if (!a.plane.security_dir.empty())
-      if (auto p = plane_security_problems(a.plane.security_dir, a.plane.discovery_server); !p.empty())
+    if (!a.plane.bus.security_dir.empty())
+      if (auto p = plane_security_problems(a.plane.bus.security_dir, a.plane.bus.discovery_server); !p.empty())
         return report_error(kWho, "--security: " + join_problems(p)), kBadInput;
   }
   if (int s = check_run_options(a); s != kOk) return s;
@@ -184,13 +185,7 @@ void add_make_policy_command(CLI::App& app, int& exit_code) {
                 "TQC stage on the training plane: this many simulation workers, with the replay buffer and the learner, "
                 "as processes over DDS (0: in this process, bit-exact on --resume; the plane's resume is not)")
       ->check(in_range(0, 256))->capture_default_str();
-  c->add_option("--domain", a->plane.domain, "With --workers: the DDS domain")->capture_default_str();
-  c->add_option("--security", a->plane.security_dir,
-                 "With --workers: DDS-Security folder (rdip security init); the plane's services join as its roles "
-                 "buffer, learner, worker and monitor (docs/security.md)")
-      ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path");
-  c->add_option("--discovery-server", a->plane.discovery_server,
-                "With --workers: a Fast DDS discovery server (host:port), for workers on other machines");
+  const std::vector<CLI::Option*> bus = bus::add_launch_bus_options(*c, a->plane.bus, "With --workers: ");
   c->add_option("--envs", o.tqc.envs, "TQC stage: environments stepped together (with --workers, shared among the workers)")->check(in_range(1, 4096))->capture_default_str();
   c->add_option("--dagger-rounds", o.dagger.rounds, "DAgger stage: rounds")->check(in_range(0, 1000))->capture_default_str();
   c->add_option("--dagger-labels", o.dagger.labels, "DAgger stage: labels per round")->check(in_range(2, 1e8))->capture_default_str();
@@ -209,14 +204,17 @@ void add_make_policy_command(CLI::App& app, int& exit_code) {
   c->add_option("--min-reward", o.bar.alone_reward, "Bar: the policy alone's mean reward")->check(in_range(0, 1000))->capture_default_str();
   c->add_option("--min-spread", o.bar.spread_cell, "Bar: the deployed controller's worst cell with parameters +-10 %")
       ->check(in_range(0, 1))->capture_default_str();
-  c->callback([a, c, &exit_code] {
-    for (const char* name : {"--domain", "--discovery-server", "--security"})
-      if (a->plane.workers == 0 && c->get_option(name)->count() > 0) {
-        report_error(kWho, std::string(name) + " takes effect only with --workers");
+  c->callback([a, c, bus, &exit_code] {
+    std::set<std::string> may_change = {"--resume", "--out", "--budget", "--threads"};
+    for (const CLI::Option* o : bus) {
+      if (a->plane.workers == 0 && o->count() > 0) {
+        report_error(kWho, o->get_name() + " takes effect only with --workers");
         exit_code = kBadInput;
         return;
       }
-    a->run_options = run_options_of(*c, {"--resume", "--out", "--budget", "--threads", "--domain", "--discovery-server", "--security"});
+      may_change.insert(o->get_name());
+    }
+    a->run_options = run_options_of(*c, may_change);
     exit_code = run_make_policy(*a);
   });
 }

@@ -24,9 +24,7 @@ using clock = std::chrono::steady_clock;
 PlaneLaunch launch_for(const trainer::TrainConfig& c, const PlaneTqcOptions& o) {
   PlaneLaunch l;
   l.workers = o.workers;
-  l.domain = o.domain;
-  l.discovery_server = o.discovery_server;
-  l.security_dir = o.security_dir;
+  l.bus = o.bus;
   l.run_dir = c.run_dir;
   l.steps = c.total_steps;
   l.envs = std::max(1, c.num_envs / o.workers);  // the stage's environments shared among the workers

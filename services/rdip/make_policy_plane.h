@@ -11,15 +11,14 @@
 #include <string>
 #include <vector>
 
+#include "bus/bus.h"
 #include "recipe/tqc_runner.h"
 
 namespace rdip::cli {
 
 struct PlaneTqcOptions {
   int workers = 0;  // 0: in this process
-  int domain = 0;
-  std::string discovery_server;
-  std::string security_dir;  // DDS-Security (rdip security init): the services join as its training roles
+  bus::BusOptions bus;  // bus/cli.h; with DDS-Security (rdip security init) the services join as its training roles
 };
 
 // What of `config` the plane's services cannot run (each naming the setting); empty if none.

@@ -17,6 +17,7 @@
 #include <thread>
 #include <utility>
 
+#include "bus/cli.h"
 #include "cli/cli.h"
 #include "core/format.h"
 #include "monitor.h"
@@ -261,7 +262,7 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
   if (l.envs > 4096) problems.push_back("--envs must be at most 4096 per worker with --workers, got " + std::to_string(l.envs));
   if (l.buffer > (std::int64_t{1} << 28))
     problems.push_back("--buffer must be at most 2^28 with --workers (the buffer service's), got " + std::to_string(l.buffer));
-  if (l.domain < 0 || l.domain > 232) problems.push_back("--domain must be in [0, 232]");
+  if (l.bus.domain_id < 0 || l.bus.domain_id > 232) problems.push_back("--domain must be in [0, 232]");
   Plane p{l, {}, (fs::path(l.run_dir) / "logs").string()};
   std::string bins[3];
   const char* names[3] = {"replay_buffer", "learner", "sim_worker"};
@@ -275,18 +276,16 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
                        (has_ckpt ? "resume it (--resume) or choose another"
                                  : "one that never checkpointed (no agent.ckpt): remove its files or choose another"));
   if (l.resume && !has_ckpt) problems.push_back("nothing to resume in '" + l.run_dir + "' (no agent.ckpt)");
-  if (!l.security_dir.empty())  // every role's files, before any of them starts
-    for (const std::string& e : plane_security_problems(l.security_dir, "")) problems.push_back(e);
+  if (!l.bus.security_dir.empty())  // every role's files, before any of them starts
+    for (const std::string& e : plane_security_problems(l.bus.security_dir, "")) problems.push_back(e);
   if (!problems.empty()) {
     report_error(who, join_problems(problems));
     return kBadInput;
   }
   // The plane's own participant first: a bus it cannot join writes nothing into the run directory.
-  bus::BusOptions mo;
-  mo.domain_id = l.domain;
+  bus::BusOptions mo = l.bus;
   mo.name = "rdip_train";
-  mo.discovery_server = l.discovery_server;
-  mo.security_dir = l.security_dir, mo.identity = "monitor";
+  mo.identity = "monitor";
   auto monitor = PlaneMonitor::create(mo);
   if (!monitor) {
     report_error(who, monitor.message());
@@ -300,11 +299,11 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
     return kOutputFailed;
   }
 
-  std::vector<std::string> bus = {"--domain", std::to_string(l.domain)};
-  if (!l.discovery_server.empty()) bus.insert(bus.end(), {"--discovery-server", l.discovery_server});
   auto with_bus = [&](std::vector<std::string> a, const char* identity) {
-    if (!l.security_dir.empty()) a.insert(a.begin() + 1, {"--security", l.security_dir, "--identity", identity});
-    a.insert(a.begin() + 1, bus.begin(), bus.end());
+    bus::BusOptions b = l.bus;
+    b.identity = identity;
+    const std::vector<std::string> flags = bus::bus_argv(b);
+    a.insert(a.begin() + 1, flags.begin(), flags.end());
     return a;
   };
   // Real-valued options reach the services as the exact values given (std::to_string keeps six
@@ -360,8 +359,8 @@ int run_plane(const PlaneLaunch& l, const std::function<bool()>& before_start, c
       return kOutputFailed;
     }
   p.write_pids();
-  say("training plane: buffer, learner and " + std::to_string(l.workers) + " workers on domain " + std::to_string(l.domain) +
-      (l.security_dir.empty() ? "" : ", DDS-Security from " + l.security_dir) + "; logs in " + p.logs);
+  say("training plane: buffer, learner and " + std::to_string(l.workers) + " workers on domain " + std::to_string(l.bus.domain_id) +
+      (l.bus.security_dir.empty() ? "" : ", DDS-Security from " + l.bus.security_dir) + "; logs in " + p.logs);
 
   std::ofstream csv(fs::path(l.run_dir) / "plane_progress.csv", std::ios::app);
   if (csv.tellp() == 0) csv << PlaneMonitor::csv_header() << "\n";

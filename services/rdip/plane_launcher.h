@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "bus/bus.h"
 #include "cli/env_options.h"
 #include "control/policy_controller.h"
 #include "tqc/options.h"
@@ -25,11 +26,10 @@ struct PlaneLaunch {
   int workers = 1;
   bool resume = false;
   std::string run_dir;
-  int domain = 0;
-  std::string discovery_server;
-  // DDS-Security (docs/security.md): the folder `rdip security init` made; the services join as
-  // its roles buffer, learner and worker, the launcher's own reader as monitor. Empty: none.
-  std::string security_dir;
+  // Every service's bus (bus/cli.h: bus_argv), identity aside: with DDS-Security
+  // (docs/security.md) the services join as the roles buffer, learner and worker of the folder
+  // `rdip security init` made, the launcher's own reader as monitor.
+  bus::BusOptions bus;
   std::int64_t steps = 0;
   int envs = 16;
   std::uint64_t seed = 0;

@@ -89,14 +89,10 @@ TrainOptions add_options(CLI::App* c, TrainArgs& a) {
                                    "Threads of each TQC update, the critics side by side (the same result on any count; "
                                    "with --workers: the learner's)")
                          ->check(in_range(1, trainer::TrainConfig::kMaxUpdateThreads))->capture_default_str();
-  t.domain = c->add_option("--domain", a.domain, "With --workers: DDS domain id of the plane")->check(in_range(0, 232))->capture_default_str();
-  t.discovery_server = c->add_option("--discovery-server", a.discovery_server, "With --workers: IP:PORT of a Fast DDS discovery server")->check(bus::ipv4_port());
-  t.security = c->add_option("--security", a.security_dir,
-                             "With --workers: DDS-Security folder (rdip security init); the services join as its roles "
-                             "buffer, learner, worker and monitor (docs/security.md)")
-                   ->transform([](std::string p) { return std::filesystem::absolute(p).string(); }, "", "absolute path");
-  t.plane = {t.domain, t.discovery_server, t.security,
-             c->add_option("--publish-every", a.publish_every, "With --workers: learner updates per policy version")->check(finite_at_least(1))};
+  t.bus = bus::add_launch_bus_options(*c, a.bus, "With --workers: ");
+  t.plane = t.bus;
+  t.plane.push_back(c->add_option("--publish-every", a.publish_every, "With --workers: learner updates per policy version")
+                        ->check(finite_at_least(1)));
   shaping(t.plane.back());
   return t;
 }
@@ -174,8 +170,8 @@ Status save_args(const std::string& run_dir, const std::vector<std::string>& arg
 
 PlaneLaunch to_launch(const TrainArgs& a) {
   PlaneLaunch l;
-  l.workers = a.workers, l.resume = a.resume, l.run_dir = a.run_dir, l.domain = a.domain;
-  l.discovery_server = a.discovery_server, l.security_dir = a.security_dir, l.steps = a.steps, l.envs = a.envs, l.seed = a.seed;
+  l.workers = a.workers, l.resume = a.resume, l.run_dir = a.run_dir, l.bus = a.bus;
+  l.steps = a.steps, l.envs = a.envs, l.seed = a.seed;
   l.learning_starts = a.learning_starts, l.updates_per_step = a.updates_per_step, l.buffer = a.buffer;
   l.prioritized = a.prioritized, l.per_alpha = a.per_alpha, l.per_beta = a.per_beta;
   l.per_beta_updates = a.per_beta_updates, l.per_eps = a.per_eps;

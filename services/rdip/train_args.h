@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "bus/bus.h"
 #include "cli/env_options.h"
 #include "control/policy_controller.h"
 #include "core/result.h"
@@ -56,9 +57,7 @@ struct TrainArgs {
   double progress_every = trainer::TrainConfig{}.progress_every_s;
   int update_threads = trainer::TrainConfig{}.update_threads;  // may change on --resume (the same bits)
   // The DDS training plane (--workers) only.
-  int domain = 0;
-  std::string discovery_server;
-  std::string security_dir;  // DDS-Security folder; the services join as its training roles
+  bus::BusOptions bus;  // bus/cli.h: --domain, --qos-file, --participant-profile, --discovery-server, --security
   int publish_every = 100;
 };
 
@@ -67,9 +66,7 @@ struct TrainOptions {
   CLI::Option* checkpoint_every = nullptr;
   CLI::Option* progress_every = nullptr;
   CLI::Option* update_threads = nullptr;
-  CLI::Option* domain = nullptr;
-  CLI::Option* discovery_server = nullptr;
-  CLI::Option* security = nullptr;
+  std::vector<CLI::Option*> bus;  // the plane's bus options: only with --workers; a --resume may change them
   std::vector<CLI::Option*> run_shaping;  // options a resumed run takes from its saved command
   std::vector<CLI::Option*> per;          // --per-*: only with --prioritized
   std::vector<CLI::Option*> catching;     // --catch-*: only with --lqr-catch
@@ -77,7 +74,7 @@ struct TrainOptions {
   CLI::Option* bc_weight = nullptr;        // only with --demos
   std::vector<CLI::Option*> near_target;   // --target-start-*: only with --start-at-target (env_options.h)
   CLI::Option* init_log_std = nullptr;     // only with --init-from
-  std::vector<CLI::Option*> plane;         // --domain, --discovery-server, --publish-every: only with --workers
+  std::vector<CLI::Option*> plane;         // the bus options and --publish-every: only with --workers
 };
 
 // Declares every option of `rdip train` on `c`, each bound to its field of `a`.

@@ -102,14 +102,12 @@ int run_train(TrainArgs args, const TrainOptions& given, const std::vector<std::
     if (given.checkpoint_every->count() > 0) args.checkpoint_every = now.checkpoint_every;
     if (given.progress_every->count() > 0) args.progress_every = now.progress_every;
     if (given.update_threads->count() > 0) args.update_threads = now.update_threads;
-    for (const CLI::Option* o : {given.domain, given.discovery_server, given.security})
+    for (const CLI::Option* o : given.bus)
       if (args.local && o->count() > 0) {
         report_error(kWho, o->get_name() + " takes effect only with --workers (the run in '" + now.run_dir + "' is local)");
         return kBadInput;
       }
-    if (given.domain->count() > 0) args.domain = now.domain;
-    if (given.discovery_server->count() > 0) args.discovery_server = now.discovery_server;
-    if (given.security->count() > 0) args.security_dir = now.security_dir;
+    bus::take_given(given.bus, now.bus, args.bus);  // the plane's transport may change
   }
   if (args.workers > 0 && !args.local) {  // before the checks of those options against others
     // What the plane cannot do yet, and why (every other option works on both paths: the TQC
