@@ -45,9 +45,10 @@ target_compile_definitions(rt_bridge_test PRIVATE
   RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>" RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>"
   RDIP_CONTROLLER="$<TARGET_FILE:controller>" RDIP_RUNNER="$<TARGET_FILE:scenario_runner>")
 add_dependencies(rt_bridge_test virtual_rig hardware_bridge controller scenario_runner)
-# The scenario runner's placement of a virtual rig (scenarios/README.md): domain 79.
+# Scenarios through the whole real-time chain (the shipped hold-and-recover scenarios, the
+# runner's placement of a virtual rig): domains 75, 78, 79.
 rdip_add_test(rt_scenario_test SOURCES rt_scenario_test.cpp
-  LIBS rdip::test_util rdip_rt_test_util TIMEOUT 120 LABELS rt RESOURCE_LOCK busy_processes)
+  LIBS rdip::test_util rdip_rt_test_util rdip::policy TIMEOUT 180 LABELS rt RESOURCE_LOCK busy_processes)
 target_compile_definitions(rt_scenario_test PRIVATE
   RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>" RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>"
   RDIP_CONTROLLER="$<TARGET_FILE:controller>" RDIP_RUNNER="$<TARGET_FILE:scenario_runner>")
@@ -76,6 +77,13 @@ target_compile_definitions(plane_e2e_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
   RDIP_BUFFER="$<TARGET_FILE:replay_buffer>" RDIP_LEARNER="$<TARGET_FILE:learner>"
   RDIP_WORKER="$<TARGET_FILE:sim_worker>")
 add_dependencies(plane_e2e_test rdip replay_buffer learner sim_worker)
+# The buffer and the learner against the test as their other side (domains 21, 24).
+rdip_add_test(plane_buffer_test SOURCES plane_buffer_test.cpp
+              LIBS rdip::test_util rdip::bus rdip::idl_train_fastdds TIMEOUT 300 LABELS dds
+              RESOURCE_LOCK busy_processes)
+target_compile_definitions(plane_buffer_test PRIVATE RDIP_BUFFER="$<TARGET_FILE:replay_buffer>"
+  RDIP_LEARNER="$<TARGET_FILE:learner>")
+add_dependencies(plane_buffer_test replay_buffer learner)
 
 # A killed service loses nothing (issue 27): the buffer killed under full ingest, a worker killed
 # inside `rdip train` (domains 160-161).

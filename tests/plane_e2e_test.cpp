@@ -2,16 +2,12 @@
 // buffer, learner and workers; transitions flow, the learner updates, workers act with new
 // policy versions and `rdip monitor --once` sees all of it; a worker killed with SIGKILL is
 // restarted while the learner goes on; a buffer killed with SIGKILL comes back with its snapshot;
-// Ctrl-C checkpoints and --resume continues from the checkpoint. Bad input: malformed, non-finite
-// and out-of-range transitions are counted and never stored, an oversize sample request is
-// refused, and config errors stop everything before it starts. With --prioritized the buffer
-// samples by priority and applies the learner's priority updates. Domains 20-22.
+// Ctrl-C checkpoints and --resume continues from the checkpoint. With --prioritized the learner
+// sends priority updates the buffer applies. Config errors stop everything before it starts.
+// The buffer and the learner against the test itself: plane_buffer_test.cpp. Domains 20, 22, 231.
 #include <gtest/gtest.h>
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -27,72 +23,20 @@
 #include "bus/bus.h"
 #include "bus/plane.h"
 #include "fastdds/trainPubSubTypes.h"
+#include "plane_child.h"
 #include "test_util/fastdds_shm.h"
 #include "test_util/run_command.h"
-
-extern char** environ;
 
 namespace rdip {
 namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+using test::Child;
 using test::eventually;
+using test::fresh_dir;
 using test::read_file;
 using test::run_command;
-
-std::string fresh_dir(const std::string& name) {
-  const std::string d = testing::TempDir() + "plane_e2e_" + name;
-  fs::remove_all(d);
-  return d;
-}
-
-// A child process writing stdout and stderr to a file; killed and reaped when destroyed.
-class Child {
- public:
-  Child(const std::vector<std::string>& argv, const std::string& out) : out_(out) {
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    if (posix_spawn(&pid_, args[0], &fa, nullptr, args.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  // A test that fails midway still stops the plane in order (the launcher's SIGTERM path), so
-  // that no service outlives it; SIGKILL only when that takes too long.
-  ~Child() {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGTERM);
-    if (wait(std::chrono::seconds(60)) < 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  pid_t pid() const { return pid_; }
-  std::string output() const { return read_file(out_); }
-  // The exit status (128 + N when killed by N), or -1 when it did not exit within `limit`.
-  int wait(std::chrono::seconds limit) {
-    const auto deadline = std::chrono::steady_clock::now() + limit;
-    int status = 0;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(20ms);
-    }
-    return -1;
-  }
-  void signal(int sig) const { ::kill(pid_, sig); }
-
- private:
-  pid_t pid_ = -1;
-  std::string out_;
-};
 
 struct Seen {
   std::string kind, key;
@@ -357,250 +301,6 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
   r = run_command({RDIP_BIN, "monitor", "--domain", "231", "--duration", "nan"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--duration: must be a finite number >= 0, got nan"), std::string::npos) << r.err;
-}
-
-idl::TransitionBatch good_batch(int n) {
-  idl::TransitionBatch b;
-  b.worker("plane_e2e");
-  b.obs_size(10);
-  b.act_size(1);
-  b.obs(std::vector<float>(n * 10, 0.5f));
-  b.next_obs(std::vector<float>(n * 10, 0.25f));
-  b.act(std::vector<float>(n, 0.5f));
-  b.reward(std::vector<float>(n, 1.0f));
-  b.terminal(std::vector<std::uint8_t>(n, 0));
-  return b;
-}
-
-// The buffer as workers and a learner see it: one participant with the transitions and
-// sample-request writers, the sample and stats readers, and with `prioritized` the
-// priority-update writer; connect() waits until the buffer has matched them.
-struct BufferClient {
-  bus::Participant p;
-  bus::Writer<idl::TransitionBatch> tw;
-  bus::Writer<idl::SampleRequest> rq;
-  bus::Reader<idl::SampleBatch> sb;
-  bus::Reader<idl::BufferStats> sr;
-  std::optional<bus::Writer<idl::PriorityUpdate>> pw;
-  idl::BufferStats last;
-
-  static Result<BufferClient> connect(int domain, const std::string& name, bool prioritized) {
-    bus::BusOptions o;
-    o.domain_id = domain;
-    o.name = name;
-    auto p = bus::Participant::create(o);
-    if (!p) return Error{p.message()};
-    namespace pl = bus::plane;
-    auto tw = p->writer<idl::TransitionBatch, idl::TransitionBatchPubSubType>(pl::kTransitions, pl::kTransitionsWriter);
-    auto rq = p->writer<idl::SampleRequest, idl::SampleRequestPubSubType>(pl::kSampleRequest, pl::kSampleRequestWriter);
-    auto sb = p->reader<idl::SampleBatch, idl::SampleBatchPubSubType>(pl::kSampleBatch, pl::kSampleBatchReader);
-    auto sr = p->reader<idl::BufferStats, idl::BufferStatsPubSubType>(pl::kBufferStats, pl::kStatsReader);
-    if (!tw || !rq || !sb || !sr) return Error{"cannot create the client's endpoints"};
-    std::optional<bus::Writer<idl::PriorityUpdate>> pw;
-    if (prioritized) {
-      auto w = p->writer<idl::PriorityUpdate, idl::PriorityUpdatePubSubType>(pl::kPriorityUpdate, pl::kPriorityUpdateWriter);
-      if (!w) return Error{w.message()};
-      pw.emplace(std::move(*w));
-    }
-    BufferClient c{std::move(*p), std::move(*tw), std::move(*rq), std::move(*sb), std::move(*sr), std::move(pw), {}};
-    if (!eventually([&] {
-          return c.tw.matched() == 1 && c.rq.matched() == 1 && c.sb.matched() == 1 && (!c.pw || c.pw->matched() == 1);
-        }, 20s))
-      return Error{"the buffer did not match the client within 20 s"};
-    return c;
-  }
-
-  // Until the latest BufferStats satisfies ok (kept in `last`).
-  bool wait_for(const std::function<bool(const idl::BufferStats&)>& ok, std::chrono::seconds limit) {
-    return eventually([&] {
-      for (idl::BufferStats s; sr.take(s);) last = s;
-      return ok(last);
-    }, limit);
-  }
-};
-
-// A buffer whose batches do not fit the learner (one-hot observations, 13, for a learner of the
-// scalar EP, 10): the learner stops with both sizes and the flag to change named, and keeps the
-// run's checkpoint rather than losing its updates.
-TEST(PlaneE2E, ALearnerGivenMisfitBatchesNamesTheSizesAndCheckpoints) {
-  constexpr int kDomain = 24;
-  const std::string dir = fresh_dir("misfit");
-  fs::create_directories(dir);
-  Child buffer({RDIP_BUFFER, "--domain", std::to_string(kDomain), "--capacity", "1000", "--obs-size", "13",
-                "--min-size", "1", "--stats-every", "0.2"},
-               dir + "/buffer.out");
-  auto client = BufferClient::connect(kDomain, "plane_e2e_misfit", false);
-  ASSERT_TRUE(client.ok()) << client.message() << "\n" << buffer.output();
-  idl::TransitionBatch b = good_batch(64);
-  b.obs_size(13);
-  b.obs(std::vector<float>(64 * 13, 0.5f));
-  b.next_obs(std::vector<float>(64 * 13, 0.25f));
-  ASSERT_TRUE(client->tw.write(b).ok());
-  ASSERT_TRUE(client->wait_for([](const idl::BufferStats& s) { return s.inserted() == 64; }, 20s));
-  Child learner({RDIP_LEARNER, "--domain", std::to_string(kDomain), "--run-dir", dir + "/run", "--batch", "32",
-                 "--actor-hidden", "32,32", "--critic-hidden", "32,32"},
-                dir + "/learner.out");
-  const int status = learner.wait(60s);
-  const std::string out = learner.output();
-  EXPECT_NE(status, 0) << out;
-  EXPECT_NE(out.find("a SampleBatch of 32 transitions of obs_size 13 and act_size 1 does not match this learner's --batch "
-                     "32, observation size 10 (--ep-encoding)"),
-            std::string::npos)
-      << out;
-  EXPECT_NE(out.find("(checkpointed at 0 updates)"), std::string::npos) << out;
-  EXPECT_TRUE(fs::exists(dir + "/run/agent.ckpt"));
-
-  // The run's options are saved beside the checkpoint: a resume with another value is refused,
-  // naming it; the same values (another spelling, a default given) resume, and meet the misfit.
-  const std::string args = read_file(dir + "/run/learner.args");
-  EXPECT_NE(args.find("--batch 32\n"), std::string::npos) << args;
-  EXPECT_NE(args.find("--lr 0.0003  (default)\n"), std::string::npos) << args;
-  const std::vector<std::string> same = {RDIP_LEARNER, "--domain", std::to_string(kDomain), "--run-dir", dir + "/run",
-                                         "--resume", "--actor-hidden", "32,32", "--critic-hidden", "32,32"};
-  std::vector<std::string> other = same;
-  other.insert(other.end(), {"--batch", "64"});
-  const auto refused = run_command(other);
-  EXPECT_EQ(refused.exit_code, 2) << refused.err;
-  EXPECT_NE(refused.err.find("have '--batch 32', given '--batch 64': give the run's options (only --total-steps"),
-            std::string::npos)
-      << refused.err;
-  std::vector<std::string> again = same;
-  again.insert(again.end(), {"--batch", "32", "--lr", "3e-4", "--publish-every", "7"});
-  Child resumed(again, dir + "/resumed.out");
-  EXPECT_EQ(resumed.wait(60s), 3) << resumed.output();
-  EXPECT_NE(resumed.output().find("does not match this learner's --batch 32"), std::string::npos) << resumed.output();
-}
-
-TEST(PlaneE2E, BufferRejectsBadTransitionsRefusesOversizeSamplesAndRestoresItsSnapshot) {
-  constexpr int kDomain = 21;
-  const std::string dir = fresh_dir("buffer");
-  fs::create_directories(dir);
-  const std::string snap = dir + "/buffer.snapshot";
-  const std::vector<std::string> argv = {RDIP_BUFFER, "--domain", std::to_string(kDomain), "--capacity", "1000",
-                                         "--min-size", "1", "--snapshot", snap, "--stats-every", "0.2"};
-  auto buffer = std::make_unique<Child>(argv, dir + "/buffer1.out");
-  auto client = BufferClient::connect(kDomain, "plane_e2e_client", false);
-  ASSERT_TRUE(client.ok()) << client.message() << "\n" << buffer->output();
-  BufferClient& stats = *client;
-  auto* tw = &client->tw;
-  auto* rq = &client->rq;
-  auto* sb = &client->sb;
-
-  auto b = good_batch(8);
-  b.obs()[0] = NAN;                // transition 0: non-finite
-  b.reward()[1] = INFINITY;        // transition 1: non-finite
-  b.act()[2] = 2.0f;               // transition 2: action outside [-1, 1]
-  b.next_obs()[3 * 10 + 4] = 1e9f; // transition 3: observation out of range
-  ASSERT_TRUE(tw->write(b).ok());
-  auto malformed = good_batch(5);
-  malformed.obs_size(12);          // wrong observation size: all 5 refused
-  ASSERT_TRUE(tw->write(malformed).ok());
-
-  EXPECT_TRUE(stats.wait_for([](const idl::BufferStats& s) { return s.inserted() == 4 && s.rejected_range() == 7; }, 20s))
-      << "inserted " << stats.last.inserted() << " range " << stats.last.rejected_range();
-  EXPECT_EQ(stats.last.rejected_nonfinite(), 2u);
-  EXPECT_EQ(stats.last.size(), 4u);
-  // The misfit batch is said on stderr once, with both sizes.
-  EXPECT_NE(buffer->output().find("batches of worker 'plane_e2e' (obs_size 12, act_size 1) do not fit this buffer's "
-                                  "--obs-size 10 and --act-size 1"),
-            std::string::npos)
-      << buffer->output();
-
-  // A sample over the SampleBatch bound is refused with the reason; a fitting one is served.
-  idl::SampleRequest q;
-  q.learner("plane_e2e");
-  q.seq(1);
-  q.batch_size(5000);
-  q.credits(1);
-  q.reset(true);
-  ASSERT_TRUE(rq->write(q).ok());
-  idl::SampleBatch got;
-  ASSERT_TRUE(eventually([&] { return sb->take(got); }, 10s));
-  EXPECT_EQ(got.status(), idl::SAMPLE_REFUSED);
-  EXPECT_NE(got.reason().to_string().find("5000"), std::string::npos) << got.reason().to_string();
-  q.seq(2);
-  q.batch_size(3);
-  ASSERT_TRUE(rq->write(q).ok());
-  ASSERT_TRUE(eventually([&] { return sb->take(got); }, 10s));
-  EXPECT_EQ(got.status(), idl::SAMPLE_OK);
-  EXPECT_EQ(got.size(), 3u);
-  ASSERT_EQ(got.obs().size(), 30u);
-  for (float v : got.obs()) EXPECT_EQ(v, 0.5f);  // only the good transitions were stored
-  for (float v : got.act()) EXPECT_EQ(v, 0.5f);
-
-  // SIGTERM writes the snapshot; a new buffer on the same file has the same contents.
-  buffer->signal(SIGTERM);
-  ASSERT_EQ(buffer->wait(30s), 0) << buffer->output();
-  EXPECT_NE(buffer->output().find("4 stored, 4 inserted, 2 rejected (non-finite), 7 rejected (range)"), std::string::npos)
-      << buffer->output();
-  buffer = std::make_unique<Child>(argv, dir + "/buffer2.out");
-  EXPECT_TRUE(eventually([&] { return buffer->output().find("restored 4 transitions") != std::string::npos; }, 20s))
-      << buffer->output();
-  EXPECT_TRUE(stats.wait_for([](const idl::BufferStats& s) { return s.size() == 4 && s.stamp_ns() > 0 && s.rejected_range() == 7; }, 20s));
-  buffer->signal(SIGTERM);
-  EXPECT_EQ(buffer->wait(30s), 0) << buffer->output();
-}
-
-// A prioritized buffer as a learner sees it: batches carry transition ids and weights; a priority
-// update is applied, except one of another buffer epoch, the ids overwritten since (stale), and one
-// with a non-finite TD error (refused whole).
-TEST(PlaneE2E, PrioritizedBufferAppliesOnlyCurrentPriorityUpdates) {
-  constexpr int kDomain = 21;
-  const std::string dir = fresh_dir("prioritized_buffer");
-  fs::create_directories(dir);
-  Child buffer({RDIP_BUFFER, "--domain", std::to_string(kDomain), "--name", "per_buffer", "--capacity", "10",
-                "--min-size", "1", "--stats-every", "0.2", "--prioritized"},
-               dir + "/buffer.out");
-  auto client = BufferClient::connect(kDomain, "plane_e2e_per_client", true);
-  ASSERT_TRUE(client.ok()) << client.message() << "\n" << buffer.output();
-  BufferClient& stats = *client;
-  auto* tw = &client->tw;
-  auto* rq = &client->rq;
-  auto* sb = &client->sb;
-  auto* pw = &*client->pw;
-  ASSERT_TRUE(tw->write(good_batch(8)).ok());  // ids 0..7
-  ASSERT_TRUE(stats.wait_for([](const idl::BufferStats& s) { return s.inserted() == 8; }, 20s));
-  EXPECT_TRUE(stats.last.prioritized());
-
-  idl::SampleRequest q;
-  q.learner("plane_e2e_per");
-  q.seq(1);
-  q.batch_size(4);
-  q.credits(1);
-  q.reset(true);
-  ASSERT_TRUE(rq->write(q).ok());
-  idl::SampleBatch got;
-  ASSERT_TRUE(eventually([&] { return sb->take(got); }, 10s));
-  ASSERT_EQ(got.status(), idl::SAMPLE_OK);
-  ASSERT_EQ(got.ids().size(), 4u);
-  ASSERT_EQ(got.weights().size(), 4u);
-  EXPECT_NE(got.epoch(), 0u);
-  for (std::size_t j = 0; j < 4; ++j) {
-    EXPECT_LT(got.ids()[j], 8u);
-    EXPECT_EQ(got.weights()[j], 1.0f);  // every priority is still the initial one
-  }
-  auto update = [&](std::uint64_t epoch, std::vector<std::uint64_t> ids, float td) {
-    idl::PriorityUpdate u;
-    u.learner("plane_e2e_per");
-    u.epoch(epoch);
-    u.td_errors(std::vector<float>(ids.size(), td));
-    u.ids(std::move(ids));
-    return pw->write(u).ok();
-  };
-  ASSERT_TRUE(update(got.epoch(), got.ids(), 0.5f));      // applied: 4
-  ASSERT_TRUE(update(got.epoch() + 1, got.ids(), 0.5f));  // another epoch: 4 stale
-  ASSERT_TRUE(update(got.epoch(), got.ids(), NAN));       // refused
-  EXPECT_TRUE(stats.wait_for([](const idl::BufferStats& s) {
-    return s.priorities_applied() == 4 && s.priorities_stale() == 4 && s.priority_updates_refused() == 1;
-  }, 20s)) << stats.last.priorities_applied() << " " << stats.last.priorities_stale();
-  ASSERT_TRUE(tw->write(good_batch(8)).ok());  // ids 8..15: 0..5 overwritten (capacity 10)
-  ASSERT_TRUE(stats.wait_for([](const idl::BufferStats& s) { return s.inserted() == 16; }, 20s));
-  ASSERT_TRUE(update(got.epoch(), {0, 1, 9}, 2.0f));  // 9 applied, 0 and 1 stale
-  EXPECT_TRUE(stats.wait_for([](const idl::BufferStats& s) { return s.priorities_applied() == 5 && s.priorities_stale() == 6; },
-                             20s)) << stats.last.priorities_applied() << " " << stats.last.priorities_stale();
-  buffer.signal(SIGTERM);
-  ASSERT_EQ(buffer.wait(30s), 0) << buffer.output();
-  EXPECT_NE(buffer.output().find("priorities: 5 applied, 6 stale, 1 updates refused"), std::string::npos) << buffer.output();
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 // The real-time plane end to end, with the real processes: virtual_rig and hardware_bridge over
-// UDP on loopback, the test standing in for the controller over Cyclone DDS; and the whole chain
-// runner -> controller -> bridge -> virtual rig for an LQR hold-and-recover scenario.
-// Domains 70..79, one per test; UDP ports 6200..6299, one pair per test (below every DDS port).
+// UDP on loopback, the test standing in for the controller over Cyclone DDS; the controller's
+// policy mode on the State it reads. The whole chain through a scenario: rt_scenario_test.cpp.
+// Domains 70..79, one per test (75, 78, 79 are rt_scenario_test's); UDP ports 6200..6299, one
+// pair per test (below every DDS port).
 // Every process joins with DDS-Security as its identity (rt_security_dir(), docs/security.md);
 // the test's own participant is the recorder's identity (it commands and operates).
 #include <gtest/gtest.h>
@@ -452,77 +453,6 @@ TEST(RtController, PolicyModeActsOnTheEq13ObservationOfTheState) {
   auto bad = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", path});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("has 7 inputs"), std::string::npos) << bad.err;
-  std::filesystem::remove(path);
-}
-
-// The whole chain over DDS and UDP: scenario_runner -> controller (LQR) -> hardware_bridge ->
-// virtual_rig, on the shipped EP3 hold-and-recover scenario.
-TEST(RtEndToEnd, LqrHoldAndRecoverScenarioPasses) {
-  use_loopback_cyclone();
-  const std::string d = "75", prefix = "rt_test/75", port = "6250";
-  const std::string key = make_link_key("rt_test_" + d);
-  Process rig(as({RDIP_VIRTUAL_RIG, "--port", port, "--domain", d, "--topic-prefix", prefix, "--link-key", key}, "rig"));
-  std::this_thread::sleep_for(100ms);
-  Process bridge(as({RDIP_BRIDGE, "--rig-port", port, "--port", "6251", "--domain", d, "--topic-prefix", prefix, "--link-key", key}, "bridge"));
-  Process controller(as({RDIP_CONTROLLER, "--mode", "lqr", "--domain", d, "--topic-prefix", prefix}, "controller"));
-  const auto out = std::filesystem::temp_directory_path() / "rt_e2e_ep3";
-  std::filesystem::remove_all(out);
-  auto r = run_command(as({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/lqr_hold_recover_ep3.yaml", "--domain", d,
-                           "--topic-prefix", prefix, "--out", out.string()},
-                          "runner"));
-  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
-  EXPECT_NE(r.out.find("PASS  recovers EP3 after the impulse"), std::string::npos) << r.out;
-  EXPECT_TRUE(std::filesystem::exists(out / "report.json"));
-  EXPECT_GT(std::filesystem::file_size(out / "run.csv"), 10000u);
-  EXPECT_TRUE(std::filesystem::exists(out / "plot.png"));
-  EXPECT_EQ(controller.stop(), 0);
-  EXPECT_EQ(bridge.stop(), 0);
-  const std::string json = bridge.out();
-  EXPECT_EQ(json_number(json, "speed_trips"), 0) << json << bridge.err() << rig.err();
-  EXPECT_GT(json_number(json, "latency_samples"), 400) << json;
-  EXPECT_EQ(rig.stop(), 0);
-  std::filesystem::remove_all(out);
-}
-
-// Policy mode hands over to the LQR inside the catch region (services/controller): with a
-// policy that does nothing, the EP2 scenario passes only because the fallback takes over; with
-// --no-fallback the same scenario fails.
-TEST(RtEndToEnd, PolicyModeFallsBackToTheLqrInsideTheCatchRegion) {
-  use_loopback_cyclone();
-  const std::string path = (std::filesystem::temp_directory_path() / "rt_zero_policy.rdpol").string();
-  ASSERT_TRUE(policy::Policy::zero(10, 1).save(path).ok());
-  const std::string d = "78", prefix = "rt_test/78";
-  auto run = [&](bool fallback, int port) {
-    const std::string key = make_link_key("rt_test_" + d);
-    Process rig(as({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", d, "--topic-prefix", prefix, "--link-key", key},
-                   "rig"));
-    std::this_thread::sleep_for(100ms);
-    Process bridge(as({RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1), "--domain",
-                       d, "--topic-prefix", prefix, "--link-key", key},
-                      "bridge"));
-    std::vector<std::string> c =
-        as({RDIP_CONTROLLER, "--mode", "policy", "--policy", path, "--domain", d, "--topic-prefix", prefix}, "controller");
-    if (!fallback) c.push_back("--no-fallback");
-    Process controller(c);
-    const auto out = std::filesystem::temp_directory_path() / ("rt_fallback_" + std::to_string(port));
-    auto r = run_command(as({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/lqr_hold_recover_ep2.yaml", "--domain", d,
-                             "--topic-prefix", prefix, "--no-plot", "--out", out.string()},
-                            "runner"));
-    std::filesystem::remove_all(out);
-    EXPECT_EQ(controller.stop(), 0);
-    EXPECT_EQ(bridge.stop(), 0);
-    EXPECT_EQ(rig.stop(), 0);
-    return std::pair{r, controller.err()};
-  };
-  auto [with, with_log] = run(true, 6280);
-  EXPECT_EQ(with.exit_code, 0) << with.out << with.err;
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(with_log, m, std::regex("(\\d+) mode switches"))) << with_log;
-  EXPECT_GE(std::stoi(m[1]), 1) << with_log;
-  auto [without, without_log] = run(false, 6290);
-  EXPECT_NE(without.exit_code, 0) << without.out;
-  EXPECT_NE(without.out.find("FAIL"), std::string::npos) << without.out;
-  EXPECT_NE(without_log.find(" 0 mode switches"), std::string::npos) << without_log;
   std::filesystem::remove(path);
 }
 

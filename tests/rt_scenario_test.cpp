@@ -1,13 +1,18 @@
-// The scenario runner's placement of a virtual rig (scenarios/README.md), with the real
-// virtual_rig, hardware_bridge, controller and scenario_runner over UDP and Cyclone DDS on
-// loopback, every process as its DDS-Security identity. Domain 79 (two topic prefixes), UDP
-// ports 6296..6299.
+// Scenarios through the whole real-time chain, with the real processes: scenario_runner ->
+// controller -> hardware_bridge -> virtual_rig over UDP and Cyclone DDS on loopback, every process
+// as its DDS-Security identity: the shipped hold-and-recover scenarios with the LQR and with a
+// policy that hands over to it, and the runner's placement of a virtual rig
+// (scenarios/README.md). Domains 75, 78 and 79 (two topic prefixes); UDP ports 6250-6251,
+// 6280-6291 and 6296-6299.
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <regex>
 #include <string>
 #include <thread>
+#include <utility>
 
+#include "policy/policy.h"
 #include "rt_process.h"
 #include "test_util/run_command.h"
 
@@ -16,6 +21,77 @@ namespace {
 
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
+
+// The whole chain over DDS and UDP: scenario_runner -> controller (LQR) -> hardware_bridge ->
+// virtual_rig, on the shipped EP3 hold-and-recover scenario.
+TEST(RtEndToEnd, LqrHoldAndRecoverScenarioPasses) {
+  use_loopback_cyclone();
+  const std::string d = "75", prefix = "rt_test/75", port = "6250";
+  const std::string key = make_link_key("rt_test_" + d);
+  Process rig(cat({RDIP_VIRTUAL_RIG, "--port", port, "--domain", d, "--topic-prefix", prefix, "--link-key", key}, secure_as("rig")));
+  std::this_thread::sleep_for(100ms);
+  Process bridge(cat({RDIP_BRIDGE, "--rig-port", port, "--port", "6251", "--domain", d, "--topic-prefix", prefix, "--link-key", key}, secure_as("bridge")));
+  Process controller(cat({RDIP_CONTROLLER, "--mode", "lqr", "--domain", d, "--topic-prefix", prefix}, secure_as("controller")));
+  const auto out = std::filesystem::temp_directory_path() / "rt_e2e_ep3";
+  std::filesystem::remove_all(out);
+  auto r = run_command(cat({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/lqr_hold_recover_ep3.yaml", "--domain", d,
+                           "--topic-prefix", prefix, "--out", out.string()},
+                          secure_as("runner")));
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("PASS  recovers EP3 after the impulse"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(out / "report.json"));
+  EXPECT_GT(std::filesystem::file_size(out / "run.csv"), 10000u);
+  EXPECT_TRUE(std::filesystem::exists(out / "plot.png"));
+  EXPECT_EQ(controller.stop(), 0);
+  EXPECT_EQ(bridge.stop(), 0);
+  const std::string json = bridge.out();
+  EXPECT_EQ(json_number(json, "speed_trips"), 0) << json << bridge.err() << rig.err();
+  EXPECT_GT(json_number(json, "latency_samples"), 400) << json;
+  EXPECT_EQ(rig.stop(), 0);
+  std::filesystem::remove_all(out);
+}
+
+// Policy mode hands over to the LQR inside the catch region (services/controller): with a
+// policy that does nothing, the EP2 scenario passes only because the fallback takes over; with
+// --no-fallback the same scenario fails.
+TEST(RtEndToEnd, PolicyModeFallsBackToTheLqrInsideTheCatchRegion) {
+  use_loopback_cyclone();
+  const std::string path = (std::filesystem::temp_directory_path() / "rt_zero_policy.rdpol").string();
+  ASSERT_TRUE(policy::Policy::zero(10, 1).save(path).ok());
+  const std::string d = "78", prefix = "rt_test/78";
+  auto run = [&](bool fallback, int port) {
+    const std::string key = make_link_key("rt_test_" + d);
+    Process rig(cat({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", d, "--topic-prefix", prefix, "--link-key", key},
+                   secure_as("rig")));
+    std::this_thread::sleep_for(100ms);
+    Process bridge(cat({RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1), "--domain",
+                       d, "--topic-prefix", prefix, "--link-key", key},
+                      secure_as("bridge")));
+    std::vector<std::string> c =
+        cat({RDIP_CONTROLLER, "--mode", "policy", "--policy", path, "--domain", d, "--topic-prefix", prefix}, secure_as("controller"));
+    if (!fallback) c.push_back("--no-fallback");
+    Process controller(c);
+    const auto out = std::filesystem::temp_directory_path() / ("rt_fallback_" + std::to_string(port));
+    auto r = run_command(cat({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/lqr_hold_recover_ep2.yaml", "--domain", d,
+                             "--topic-prefix", prefix, "--no-plot", "--out", out.string()},
+                            secure_as("runner")));
+    std::filesystem::remove_all(out);
+    EXPECT_EQ(controller.stop(), 0);
+    EXPECT_EQ(bridge.stop(), 0);
+    EXPECT_EQ(rig.stop(), 0);
+    return std::pair{r, controller.err()};
+  };
+  auto [with, with_log] = run(true, 6280);
+  EXPECT_EQ(with.exit_code, 0) << with.out << with.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(with_log, m, std::regex("(\\d+) mode switches"))) << with_log;
+  EXPECT_GE(std::stoi(m[1]), 1) << with_log;
+  auto [without, without_log] = run(false, 6290);
+  EXPECT_NE(without.exit_code, 0) << without.out;
+  EXPECT_NE(without.out.find("FAIL"), std::string::npos) << without.out;
+  EXPECT_NE(without_log.find(" 0 mode switches"), std::string::npos) << without_log;
+  std::filesystem::remove(path);
+}
 
 // The shipped EP1 hold-and-recover scenario (initial theta 0) on a rig whose arm rests at
 // theta = 1 rad: the runner places the rig while the bridge is INACTIVE, so the arm's 1 rad
