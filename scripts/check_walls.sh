@@ -6,7 +6,7 @@
 #   2. only libs/bus and libs/cyclone see DDS: no other library includes a DDS vendor header
 #      (<fastdds/...>, <fastrtps/...>, <dds/...>), generated topic code ("fastdds/...",
 #      "cyclone/..." from idl/) or those two wrappers ("bus/...", "cyclone/...");
-#   3. a service includes no other service's files (services/shared/ is for all of them).
+#   3. a service includes no other service's files (what several share lives in libs/, e.g. libs/cli).
 # Usage: check_walls.sh [ROOT]   (ROOT: the repository, default this script's)
 # Exit 0 when every wall holds; 1 with one line per violation on stderr ("FILE:LINE: ...").
 set -euo pipefail
@@ -47,12 +47,11 @@ while IFS= read -r -d '' f; do
   dir=$(dirname "$f")
   service=${f#services/}
   service=${service%%/*}
-  [[ $service == shared ]] && continue
   while read -r line kind path; do
     [[ $kind == '"' ]] || continue
     [[ -e $dir/$path || -e libs/$path ]] && continue
     first=${path%%/*}
-    if [[ $path == */* && $first != shared && $first != "$service" && -d services/$first ]]; then
+    if [[ $path == */* && $first != "$service" && -d services/$first ]]; then
       violation "$f:$line: services/$service includes another service's file ($path)"
     elif [[ $path != */* ]] && compgen -G "services/*/$path" > /dev/null; then
       violation "$f:$line: services/$service includes another service's file ($path)"

@@ -23,7 +23,7 @@ target_compile_definitions(face_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" 
 add_dependencies(face_cli_test rdip rdip_lab)
 
 # The launcher's argv for the learner against the learner's parser (options defined once).
-rdip_add_test(plane_argv_test SOURCES plane_argv_test.cpp LIBS rdip_plane_argv rdip_learner_lib rdip::cli)
+rdip_add_test(plane_argv_test SOURCES plane_argv_test.cpp LIBS rdip_plane_argv rdip_learner_lib rdip::cli rdip::cli_tqc)
 
 # `rdip train --local` end to end: train, checkpoint, SIGTERM, resume, bad input.
 rdip_add_test(train_cli_test SOURCES train_cli_test.cpp LIBS rdip::test_util rdip::policy TIMEOUT 300)
@@ -120,7 +120,6 @@ add_dependencies(plane_netns_test rdip replay_buffer learner sim_worker)
 # Ceres fit and the identifiability report against a perturbed plant.
 rdip_add_test(sysid_identify_test SOURCES sysid_identify_test.cpp
               LIBS rdip::sysid rdip_virtual_rig_sim rdip::test_util TIMEOUT 300)
-target_include_directories(sysid_identify_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(sysid_identify_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
 add_dependencies(sysid_identify_test rdip)
 
@@ -219,6 +218,5 @@ add_dependencies(plane_security_test rdip replay_buffer learner sim_worker plane
 # Identification that knows when it cannot fit (issue 26): a plant with its lengths off Table 2.
 rdip_add_test(sysid_misfit_test SOURCES sysid_misfit_test.cpp
               LIBS rdip::sysid rdip_virtual_rig_sim rdip::test_util TIMEOUT 300)
-target_include_directories(sysid_misfit_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(sysid_misfit_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
 add_dependencies(sysid_misfit_test rdip)

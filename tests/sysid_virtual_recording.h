@@ -9,7 +9,7 @@
 
 #include "core/constants.h"
 #include "rig_protocol/encoders.h"
-#include "services/virtual_rig/rig_sim.h"
+#include "rig_sim.h"
 #include "sysid/excitation.h"
 #include "sysid/recording.h"
 

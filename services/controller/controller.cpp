@@ -1,6 +1,6 @@
 // The controller's loop (controller.h): the newest State every period, the command toward the
 // newest target.
-#include "services/controller/controller.h"
+#include "controller.h"
 
 #include <algorithm>
 #include <string>

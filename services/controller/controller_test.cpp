@@ -1,5 +1,5 @@
 // The controller's service without its main() (controller.h): its config and what it steers with.
-#include "services/controller/controller.h"
+#include "controller.h"
 
 #include <gtest/gtest.h>
 

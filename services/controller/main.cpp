@@ -13,9 +13,9 @@
 #include "core/format.h"
 #include "core/service_main.h"
 #include "model/params.h"
-#include "services/controller/controller.h"
-#include "shared/catch_options.h"
-#include "shared/security_options.h"
+#include "controller.h"
+#include "cli/catch_options.h"
+#include "cli/security_options.h"
 
 int main(int argc, char** argv) {
   using namespace rdip;

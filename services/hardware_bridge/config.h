@@ -12,7 +12,7 @@
 #include "model/params.h"
 #include "rig_protocol/encoders.h"
 #include "rig_protocol/link_key.h"
-#include "services/hardware_bridge/safety.h"
+#include "safety.h"
 #include "security/files.h"
 
 namespace rdip::bridge {

@@ -1,6 +1,6 @@
 // The hardware bridge's loop (hardware_bridge.h): telemetry in, State out, the newest Command
 // through the safety governor to the rig.
-#include "services/hardware_bridge/hardware_bridge.h"
+#include "hardware_bridge.h"
 
 #include <cmath>
 #include <cstdio>
@@ -17,7 +17,7 @@
 #include "rig_protocol/link.h"
 #include "rig_protocol/packet.h"
 #include "rig_protocol/udp.h"
-#include "services/hardware_bridge/safety.h"
+#include "safety.h"
 
 namespace rdip::bridge {
 namespace {

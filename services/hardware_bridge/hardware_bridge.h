@@ -20,7 +20,7 @@
 #include "core/json_write.h"
 #include "core/result.h"
 #include "cyclone/rt.h"
-#include "services/hardware_bridge/config.h"
+#include "config.h"
 
 namespace rdip::bridge {
 

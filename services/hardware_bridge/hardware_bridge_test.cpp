@@ -1,6 +1,6 @@
 // The hardware bridge's service without its main() (hardware_bridge.h): create() refusing a bad
 // config (before any socket or DDS entity) and the summary's exit line.
-#include "services/hardware_bridge/hardware_bridge.h"
+#include "hardware_bridge.h"
 
 #include <gtest/gtest.h>
 

@@ -20,9 +20,9 @@
 #include "model/params.h"
 #include "rig_protocol/encoders.h"
 #include "rig_protocol/link_key.h"
-#include "services/hardware_bridge/config.h"
-#include "services/hardware_bridge/hardware_bridge.h"
-#include "shared/security_options.h"
+#include "config.h"
+#include "hardware_bridge.h"
+#include "cli/security_options.h"
 
 int main(int argc, char** argv) {
   using namespace rdip;

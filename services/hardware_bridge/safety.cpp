@@ -1,4 +1,4 @@
-#include "services/hardware_bridge/safety.h"
+#include "safety.h"
 
 #include <algorithm>
 #include <cmath>

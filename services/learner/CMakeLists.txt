@@ -3,7 +3,7 @@
 add_library(rdip_learner_lib STATIC learner.cpp learner_options.cpp)
 target_include_directories(rdip_learner_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rdip_learner_lib
-  PUBLIC rdip::bus rdip::tqc rdip::core CLI11::CLI11
+  PUBLIC rdip::bus rdip::tqc rdip::cli_tqc rdip::core CLI11::CLI11
   PRIVATE rdip::cli rdip::bus_plane rdip::idl_train_fastdds rdip::idl_health_fastdds)
 
 add_executable(learner main.cpp)

@@ -18,7 +18,7 @@
 #include "eval/evaluator.h"
 #include "mpc/planned_controller.h"
 #include "model/params.h"
-#include "shared/catch_options.h"
+#include "cli/catch_options.h"
 
 namespace rdip::cli {
 

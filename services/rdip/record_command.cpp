@@ -13,7 +13,7 @@
 #include "core/format.h"
 #include "core/stop_signal.h"
 #include "cyclone/rt_topics.h"
-#include "shared/security_options.h"
+#include "cli/security_options.h"
 #include "sysid/excitation.h"
 #include "sysid/recording.h"
 

@@ -18,7 +18,7 @@
 #include "cli/tqc_options.h"
 #include "model/params.h"
 #include "plane_launcher.h"
-#include "shared/catch_options.h"
+#include "cli/catch_options.h"
 #include "cli/option_pairs.h"
 #include "trainer/local_trainer.h"
 namespace rdip::cli::train {

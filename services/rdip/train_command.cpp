@@ -17,7 +17,7 @@
 #include "cli/deployed_path.h"
 #include "model/params.h"
 #include "plane_launcher.h"
-#include "shared/catch_options.h"
+#include "cli/catch_options.h"
 #include "cli/option_pairs.h"
 #include "train_args.h"
 #include "trainer/local_trainer.h"

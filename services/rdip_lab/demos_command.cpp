@@ -14,7 +14,7 @@
 #include "cli/output_file.h"
 #include "core/stop_signal.h"
 #include "mpc/teacher.h"
-#include "shared/catch_options.h"
+#include "cli/catch_options.h"
 #include "cli/option_pairs.h"
 
 namespace rdip::cli {

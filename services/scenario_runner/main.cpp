@@ -14,8 +14,8 @@
 #include "core/binary_io.h"
 #include "core/command_line.h"
 #include "core/service_main.h"
-#include "services/scenario_runner/scenario_runner.h"
-#include "shared/security_options.h"
+#include "scenario_runner.h"
+#include "cli/security_options.h"
 
 int main(int argc, char** argv) {
   using namespace rdip;

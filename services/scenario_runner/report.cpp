@@ -8,7 +8,7 @@
 
 #include "core/binary_io.h"
 #include "core/json_write.h"
-#include "services/scenario_runner/scenario_runner.h"
+#include "scenario_runner.h"
 
 namespace rdip::scenario {
 namespace {

@@ -1,4 +1,4 @@
-#include "services/scenario_runner/scenario.h"
+#include "scenario.h"
 
 #include <yaml-cpp/yaml.h>
 

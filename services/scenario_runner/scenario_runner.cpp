@@ -1,6 +1,6 @@
 // The scenario runner's run (scenario_runner.h): the rig placed, the events fired on time, the
 // State stream recorded and the checks evaluated.
-#include "services/scenario_runner/scenario_runner.h"
+#include "scenario_runner.h"
 
 #include <cmath>
 #include <cstdio>

@@ -22,7 +22,7 @@
 
 #include "core/result.h"
 #include "security/files.h"
-#include "services/scenario_runner/scenario.h"
+#include "scenario.h"
 
 namespace rdip::scenario {
 

@@ -1,5 +1,5 @@
 // The scenario runner's report without its main() (scenario_runner.h, write_report).
-#include "services/scenario_runner/scenario_runner.h"
+#include "scenario_runner.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 #include "core/constants.h"
-#include "services/scenario_runner/scenario.h"
+#include "scenario.h"
 
 #include <gtest/gtest.h>
 

@@ -7,4 +7,3 @@ target_link_libraries(rdip_sim_worker_lib
 
 add_executable(sim_worker main.cpp)
 target_link_libraries(sim_worker PRIVATE rdip_sim_worker_lib rdip::cli rdip::model CLI11::CLI11)
-target_include_directories(sim_worker PRIVATE ${PROJECT_SOURCE_DIR}/services)  # shared/

@@ -11,7 +11,7 @@
 #include "core/command_line.h"
 #include "core/service_main.h"
 #include "model/params.h"
-#include "shared/catch_options.h"
+#include "cli/catch_options.h"
 #include "sim_worker.h"
 
 int main(int argc, char** argv) {

@@ -16,8 +16,8 @@
 #include "core/service_main.h"
 #include "model/params.h"
 #include "rig_protocol/link_key.h"
-#include "services/virtual_rig/virtual_rig.h"
-#include "shared/security_options.h"
+#include "virtual_rig.h"
+#include "cli/security_options.h"
 
 int main(int argc, char** argv) {
   using namespace rdip;

@@ -1,5 +1,5 @@
 #include "core/constants.h"
-#include "services/virtual_rig/rig_sim.h"
+#include "rig_sim.h"
 
 #include <algorithm>
 #include <cmath>

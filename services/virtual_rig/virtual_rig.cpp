@@ -1,5 +1,5 @@
 // The virtual rig's loop (virtual_rig.h): commands in, the emulated rig stepped, telemetry out.
-#include "services/virtual_rig/virtual_rig.h"
+#include "virtual_rig.h"
 
 #include <cstdio>
 

@@ -22,7 +22,7 @@
 #include "rig_protocol/link.h"
 #include "rig_protocol/link_key.h"
 #include "security/files.h"
-#include "services/virtual_rig/rig_sim.h"
+#include "rig_sim.h"
 
 namespace rdip::virtual_rig {
 

@@ -1,6 +1,6 @@
 // The virtual rig's service without its main() (virtual_rig.h): its config, create() and run().
 // No DDS (Config::dds = false); UDP on the loopback only.
-#include "services/virtual_rig/virtual_rig.h"
+#include "virtual_rig.h"
 
 #include <gtest/gtest.h>
 
