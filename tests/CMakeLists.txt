@@ -115,6 +115,14 @@ target_compile_definitions(plane_netns_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip
   RDIP_BUFFER="$<TARGET_FILE:replay_buffer>" RDIP_LEARNER="$<TARGET_FILE:learner>"
   RDIP_WORKER="$<TARGET_FILE:sim_worker>")
 add_dependencies(plane_netns_test rdip replay_buffer learner sim_worker)
+# A secured pool across hosts without multicast or a discovery server, by --peers (issue 24;
+# network namespaces as hosts, domain 25).
+rdip_add_test(plane_netns_secure_test SOURCES plane_netns_secure_test.cpp LIBS rdip::test_util TIMEOUT 240 LABELS dds
+              RESOURCE_LOCK busy_processes)
+target_compile_definitions(plane_netns_secure_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>"
+  RDIP_BUFFER="$<TARGET_FILE:replay_buffer>" RDIP_LEARNER="$<TARGET_FILE:learner>"
+  RDIP_WORKER="$<TARGET_FILE:sim_worker>")
+add_dependencies(plane_netns_secure_test rdip replay_buffer learner sim_worker)
 
 # System identification from in-process virtual-rig recordings (issue 6): least squares, the
 # Ceres fit and the identifiability report against a perturbed plant.

@@ -4,9 +4,9 @@
      Participants:
        rdip_participant          one host: UDP on 127.0.0.1 only; discovery by multicast and
                                  unicast to the local ports.
-       rdip_participant_network  several hosts: UDP on every interface; combine with a discovery
-                                 server (ROS_DISCOVERY_SERVER or the discovery_server option) where
-                                 multicast does not reach.
+       rdip_participant_network  several hosts: UDP on every interface; where multicast does not
+                                 reach, combine with a discovery server (the discovery_server option)
+                                 or, secured, with the other hosts' addresses (the peers option).
      No shared memory, in either: Fast DDS 2.9's shared-memory transport does not survive a
      process killed and restarted beside live ones. The restarted process reopens the dead one's
      port (same participant id, same port number) and recreates its segment, while the live
@@ -40,6 +40,8 @@
       <transport_descriptor>
         <transport_id>rdip_udp</transport_id>
         <type>UDPv4</type>
+        <!-- --peers ADDRESS without a port (bus.h): the ports of participant ids 0..63 there. -->
+        <maxInitialPeersRange>64</maxInitialPeersRange>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>rdip_udp_loopback</transport_id>

@@ -23,6 +23,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastrtps/config.h>
+#include <fastrtps/utils/IPLocator.h>
 
 #include "security/files.h"
 
@@ -41,6 +42,11 @@ bool is_ipv4_port(const std::string& text) {
   return !ip.empty() && ::inet_pton(AF_INET, ip.c_str(), &addr) == 1 && port_ok;
 }
 
+bool is_ipv4_peer(const std::string& text) {
+  in_addr addr{};
+  return is_ipv4_port(text) || ::inet_pton(AF_INET, text.c_str(), &addr) == 1;
+}
+
 std::vector<std::string> BusOptions::validate() const {
   std::vector<std::string> p;
   // Fast DDS's default port mapping (7400 + 250 * domain) leaves the port range above 232.
@@ -51,6 +57,8 @@ std::vector<std::string> BusOptions::validate() const {
   if (!std::filesystem::is_regular_file(file)) p.push_back("QoS profile file '" + file + "' does not exist");
   if (!discovery_server.empty() && !is_ipv4_port(discovery_server))
     p.push_back("discovery_server must be IPV4:PORT (port 1..65535), got '" + discovery_server + "'");
+  for (const std::string& peer : peers)
+    if (!is_ipv4_peer(peer)) p.push_back("peers must be IPV4 or IPV4:PORT, got '" + peer + "'");
   if (!security_dir.empty() && identity.empty()) p.push_back("identity must be given with security_dir");
   // Measured (docs/security.md): secured clients of a Fast DDS 2.9 discovery server, insecure or
   // itself secured, never match one another; secure discovery servers came with Fast DDS 2.10.
@@ -242,6 +250,33 @@ bool Participant::security_available() {
 #endif
 }
 
+namespace {
+
+// The peers besides the profile's own discovery. Fast DDS replaces its default initial peers (the
+// domain's discovery multicast locator) by any list given, so a profile without a list of its own
+// gets that locator back, and this host's participants (127.0.0.1: a host without multicast
+// still finds its own) come with the peers. Port 0: Fast DDS sends to the domain's discovery port
+// of every participant id up to the transport's maxInitialPeersRange (deploy/qos: 64).
+void add_peers(dds::DomainParticipantQos& qos, int domain, const std::vector<std::string>& peers) {
+  namespace rtps = eprosima::fastrtps::rtps;
+  auto& list = qos.wire_protocol().builtin.initialPeersList;
+  const auto add = [&](const std::string& address, std::uint32_t port) {
+    rtps::Locator_t at;
+    rtps::IPLocator::setIPv4(at, address);
+    at.port = port;
+    list.push_back(at);
+  };
+  if (list.empty()) add("239.255.0.1", qos.wire_protocol().port.getMulticastPort(static_cast<std::uint32_t>(domain)));
+  add("127.0.0.1", 0);
+  for (const std::string& peer : peers) {
+    const auto colon = peer.rfind(':');
+    add(colon == std::string::npos ? peer : peer.substr(0, colon),
+        colon == std::string::npos ? 0 : static_cast<std::uint32_t>(std::stoi(peer.substr(colon + 1))));
+  }
+}
+
+}  // namespace
+
 Result<Participant> Participant::create(const BusOptions& o) {
   if (auto p = o.validate(); !p.empty()) return Error{"bus: " + join_problems(p)};
   if (!o.security_dir.empty() && !security_available())
@@ -258,6 +293,7 @@ Result<Participant> Participant::create(const BusOptions& o) {
   if (factory->get_participant_qos_from_profile(o.participant_profile, qos) != ReturnCode_t::RETCODE_OK)
     return Error{"bus: no participant profile '" + o.participant_profile + "' in '" + file + "'"};
   qos.name(o.name);
+  if (!o.peers.empty()) add_peers(qos, o.domain_id, o.peers);
   if (!o.security_dir.empty())
     for (auto& [name, value] : security_properties(o.security_dir, o.identity)) qos.properties().properties().emplace_back(name, value);
   auto state = std::make_shared<ParticipantState>();

@@ -39,6 +39,12 @@ struct BusOptions {
   // "IP:PORT[;IP:PORT]" of Fast DDS discovery servers: the participant joins as their client
   // (ROS_DISCOVERY_SERVER semantics). Empty: the profile's discovery (multicast on one host).
   std::string discovery_server;
+  // IPv4 addresses of other hosts of the plane, "10.0.0.5" (each participant id 0..63 of the
+  // domain's discovery ports) or "10.0.0.5:7412" (one port): the participant announces itself to
+  // them by unicast besides the profile's own discovery. For SIMPLE discovery where multicast does
+  // not reach (another subnet, a cloud network), and so for a secured pool across hosts (no
+  // discovery server with DDS-Security in Fast DDS 2.9).
+  std::vector<std::string> peers;
   // DDS-Security (Fast DDS's builtin.PKI-DH, builtin.Access-Permissions, builtin.AES-GCM-GMAC;
   // docs/security.md): the folder `rdip security init` made and the role whose files in it the
   // participant joins as. Empty folder: no security (such a participant meets only its like).
@@ -53,6 +59,8 @@ struct BusOptions {
 
 // One IPv4 address and a port in 1..65535, "10.0.0.5:11811" (BusOptions::discovery_server).
 bool is_ipv4_port(const std::string& text);
+// One IPv4 address, with or without a port in 1..65535 (BusOptions::peers).
+bool is_ipv4_peer(const std::string& text);
 
 // The participant properties (name, value) that turn on Fast DDS's builtin security plugins with
 // ROLE's files in DIR, as Participant::create sets them (for a program's own Fast DDS participant).

@@ -19,9 +19,13 @@ inline CLI::Validator ipv4_port() {
   return CLI::Validator(
       [](std::string& s) { return is_ipv4_port(s) ? std::string() : "must be IPV4:PORT (port 1..65535), got '" + s + "'"; }, "");
 }
+inline CLI::Validator ipv4_peer() {
+  return CLI::Validator(
+      [](std::string& s) { return is_ipv4_peer(s) ? std::string() : "must be IPV4 or IPV4:PORT, got '" + s + "'"; }, "");
+}
 
 namespace detail {
-// --domain, --qos-file, --participant-profile, --discovery-server and --security, each help
+// --domain, --qos-file, --participant-profile, --discovery-server, --peers and --security, each help
 // beginning with `prefix`; `absolute`: the two paths made absolute (a launcher's saved command
 // line resumes from any directory) instead of checked to exist now.
 inline std::vector<CLI::Option*> declare_bus(CLI::App& app, BusOptions& o, const std::string& prefix, bool absolute) {
@@ -39,6 +43,11 @@ inline std::vector<CLI::Option*> declare_bus(CLI::App& app, BusOptions& o, const
   v.push_back(app.add_option("--discovery-server", o.discovery_server,
                              prefix + "IP:PORT of a Fast DDS discovery server to join as a client")
                   ->check(ipv4_port()));
+  v.push_back(app.add_option("--peers", o.peers,
+                             prefix + "IPV4[:PORT],... of the plane's other hosts, announced to by unicast (where "
+                                      "multicast does not reach; with --security instead of a discovery server)")
+                  ->delimiter(',')
+                  ->check(ipv4_peer()));
   CLI::Option* security = app.add_option("--security", o.security_dir,
                                          prefix + "DDS-Security: the folder made by `rdip security init` (docs/security.md)");
   v.push_back(absolute ? security->transform(abs_path, "", "absolute path") : security->check(CLI::ExistingDirectory));
@@ -73,17 +82,23 @@ inline void take_given(const std::vector<CLI::Option*>& declared, const BusOptio
   if (was_given(1)) saved.profiles_file = given.profiles_file;
   if (was_given(2)) saved.participant_profile = given.participant_profile;
   if (was_given(3)) saved.discovery_server = given.discovery_server;
-  if (was_given(4)) saved.security_dir = given.security_dir;
+  if (was_given(4)) saved.peers = given.peers;
+  if (was_given(5)) saved.security_dir = given.security_dir;
 }
 
 // The flags that give `o` to add_bus_options's parser: --domain; --qos-file,
-// --participant-profile and --discovery-server where they are not the defaults; --security and
+// --participant-profile, --discovery-server and --peers where they are not the defaults; --security and
 // --identity where security is on.
 inline std::vector<std::string> bus_argv(const BusOptions& o) {
   std::vector<std::string> a = {"--domain", std::to_string(o.domain_id)};
   if (!o.profiles_file.empty()) a.insert(a.end(), {"--qos-file", o.profiles_file});
   if (o.participant_profile != BusOptions{}.participant_profile) a.insert(a.end(), {"--participant-profile", o.participant_profile});
   if (!o.discovery_server.empty()) a.insert(a.end(), {"--discovery-server", o.discovery_server});
+  if (!o.peers.empty()) {
+    std::string list;
+    for (const std::string& p : o.peers) list += (list.empty() ? "" : ",") + p;
+    a.insert(a.end(), {"--peers", list});
+  }
   if (!o.security_dir.empty()) a.insert(a.end(), {"--security", o.security_dir, "--identity", o.identity});
   return a;
 }

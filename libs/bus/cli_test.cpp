@@ -28,6 +28,7 @@ void expect_same(const BusOptions& got, const BusOptions& want) {
   EXPECT_EQ(got.profiles_file, want.profiles_file);
   EXPECT_EQ(got.participant_profile, want.participant_profile);
   EXPECT_EQ(got.discovery_server, want.discovery_server);
+  EXPECT_EQ(got.peers, want.peers);
   EXPECT_EQ(got.security_dir, want.security_dir);
   EXPECT_EQ(got.identity, want.identity);
 }
@@ -42,6 +43,7 @@ TEST(BusCli, TheArgvIsReadBackFieldByField) {
   o.profiles_file = RDIP_SOURCE_DIR "/deploy/qos/rdip_fastdds_profiles.xml";
   o.participant_profile = "rdip_participant_network";
   o.discovery_server = "10.1.2.3:11811";
+  o.peers = {"10.1.2.4", "10.1.2.5:7412"};
   o.security_dir = fs::temp_directory_path().string();  // add_bus_options checks that it exists
   o.identity = "learner";
   expect_same(parsed(bus_argv(o), "buffer"), o);
@@ -51,13 +53,14 @@ TEST(BusCli, ALauncherTakesTheSameOptionsButIdentityWithAbsolutePaths) {
   BusOptions o;
   CLI::App app;
   const std::vector<CLI::Option*> declared = add_launch_bus_options(app, o, "With --workers: ");
-  ASSERT_EQ(declared.size(), 5u);
-  for (const char* name : {"--domain", "--qos-file", "--participant-profile", "--discovery-server", "--security"})
+  ASSERT_EQ(declared.size(), 6u);
+  for (const char* name : {"--domain", "--qos-file", "--participant-profile", "--discovery-server", "--peers", "--security"})
     EXPECT_NE(app.get_option_no_throw(name), nullptr) << name;
   EXPECT_EQ(app.get_option_no_throw("--identity"), nullptr);
   const fs::path here = fs::current_path();
   fs::current_path(RDIP_SOURCE_DIR);
-  std::vector<std::string> argv = {"--security", "sec", "--qos-file", "deploy/qos/rdip_fastdds_profiles.xml", "--domain", "9"};
+  std::vector<std::string> argv = {"--security", "sec", "--qos-file", "deploy/qos/rdip_fastdds_profiles.xml", "--domain", "9",
+                                   "--peers", "10.0.0.7,10.0.0.8"};
   std::reverse(argv.begin(), argv.end());
   app.parse(argv);
   fs::current_path(here);
@@ -72,6 +75,7 @@ TEST(BusCli, ALauncherTakesTheSameOptionsButIdentityWithAbsolutePaths) {
   EXPECT_EQ(saved.security_dir, o.security_dir);
   EXPECT_EQ(saved.profiles_file, o.profiles_file);
   EXPECT_EQ(saved.discovery_server, "10.0.0.1:11811");
+  EXPECT_EQ(saved.peers, (std::vector<std::string>{"10.0.0.7", "10.0.0.8"}));
   EXPECT_EQ(saved.participant_profile, "mine");
 }
 
@@ -79,6 +83,8 @@ TEST(BusCli, ABadValueNamesTheFlag) {
   rdip::test::expect_parse_refused([](const std::vector<std::string>& argv) { parsed(argv); }, {
                                 {{"--domain", "233"}, "--domain"},
                                 {{"--discovery-server", "host"}, "--discovery-server: must be IPV4:PORT"},
+                                {{"--peers", "10.0.0.1,lab-host"}, "--peers: must be IPV4 or IPV4:PORT, got 'lab-host'"},
+                                {{"--peers", "10.0.0.1:0"}, "--peers: must be IPV4 or IPV4:PORT"},
                                 {{"--identity", "worker"}, "--identity requires --security"}});
 }
 
