@@ -32,7 +32,7 @@ std::vector<std::string> tiny(const std::string& out, std::vector<std::string> e
   std::vector<std::string> v = {RDIP_BIN, "make-policy", "--out", out, "--seed", "2", "--tqc-steps", "3000",
                                 "--candidate-every", "1500", "--envs", "4", "--dagger-rounds", "3", "--dagger-labels",
                                 "1000", "--planner-rounds", "2", "--planner-labels", "300", "--es-iterations", "2",
-                                "--es-spread-iterations", "2", "--trials", "1",
+                                "--es-spread-iterations", "2", "--es-extra-rounds", "1", "--trials", "1",
                                 "--reward-episodes", "8"};
   v.insert(v.end(), extra.begin(), extra.end());
   return v;
@@ -82,8 +82,10 @@ TEST(MakePolicyCli, RunsEveryStageAndWritesThePolicyItsReportAndItsLog) {
   EXPECT_NE(read_file(out + "/make_policy.log").find("stage dagger"), std::string::npos);
   EXPECT_NE(read_file(out + "/report/deployed/report.json").find("\"controller\": \"policy + LQR catch\""),
             std::string::npos);
-  // 2 TQC candidates, 3 DAgger students, 2 planner students, 2 ES parts.
-  EXPECT_EQ(split_lines(read_file(out + "/candidates.csv")).size(), 1u + 2 + 3 + 2 + 2);
+  // 2 TQC candidates, 3 DAgger students, 2 planner students, 2 ES parts and, the bar out of
+  // reach, one pair more (--es-extra-rounds 1).
+  EXPECT_EQ(split_lines(read_file(out + "/candidates.csv")).size(), 1u + 2 + 3 + 2 + 4);
+  EXPECT_NE(r.out.find("es: done (both parts and 1 more pairs done)"), std::string::npos) << r.out;
   // An empty --out that exists is the run's (nothing was written into it before it was).
   const std::string empty = fresh("make_policy_empty");
   fs::create_directories(empty);
@@ -127,6 +129,7 @@ TEST(MakePolicyCli, RunsEveryStageAndWritesThePolicyItsReportAndItsLog) {
   EXPECT_EQ(candidates(parts), candidates(out));
   EXPECT_EQ(read_file(parts + "/policy.rdpol"), read_file(out + "/policy.rdpol"));
   EXPECT_EQ(read_file(parts + "/es/part-1.es"), read_file(out + "/es/part-1.es"));
+  EXPECT_EQ(read_file(parts + "/es/part-3.es"), read_file(out + "/es/part-3.es"));  // the extra pair
   // A resume with another option that shapes the run is refused, naming it.
   const auto other = run_command(with(tiny(parts, {"--resume"}), "--dagger-rounds", "4"));
   EXPECT_EQ(other.exit_code, 2);
@@ -192,9 +195,10 @@ TEST(MakePolicyCli, TheTqcStageRunsOnTheTrainingPlane) {
   const auto resumed = run_command(resume);
   ASSERT_EQ(resumed.exit_code, 4) << resumed.out << resumed.err;
   EXPECT_NE(resumed.out.find("resumed"), std::string::npos);
-  // The plane's two candidates, each once, then the DAgger student and the two ES parts.
+  // The plane's two candidates, each once, then the DAgger student and the ES parts (the two and,
+  // the bar out of reach, one pair more: --es-extra-rounds 1).
   std::vector<std::string> rows = split_lines(read_file(out + "/candidates.csv"));
-  ASSERT_EQ(rows.size(), 1u + 2 + 1 + 2) << read_file(out + "/candidates.csv");
+  ASSERT_EQ(rows.size(), 1u + 2 + 1 + 4) << read_file(out + "/candidates.csv");
   for (int k = 1; k <= 2; ++k)
     EXPECT_EQ(rows[static_cast<std::size_t>(k)].rfind("tqc," + std::to_string(10000 * k) + ",tqc/candidate-", 0), 0u)
         << rows[static_cast<std::size_t>(k)];

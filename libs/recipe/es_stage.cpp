@@ -1,8 +1,9 @@
 // Stage 4: evolution strategies on the policy alone's closed-loop return (recipe/options.h,
 // EsStage; scripts/finetune_es.sh's two stages as its two parts), from the best student of the
-// planner and DAgger stages (or the teacher when there is none). Part 0 runs on the plant's parameters and keeps the
-// iterate of the best validation; part 1 runs with every episode's parameters off by up to
-// +-spread and keeps the last. Each part's files: es/part-P.rdpol (the kept iterate),
+// planner and DAgger stages (or the teacher when there is none). Part 0 runs on the plant's
+// parameters and keeps the iterate of the best validation; part 1 runs with every episode's
+// parameters off by up to +-spread and keeps the last; while the best candidate is short of the
+// bar (with EsStage::reward_margin on the reward), pairs of such parts follow (2 and 3, ...). Each part's files: es/part-P.rdpol (the kept iterate),
 // es/part-P.kept (its validation), es/part-P.es (the optimiser's state, at every validation and
 // at a stop), es/part-P.csv (the curve). The validation is the mean reward of validate_episodes
 // Eq. (15) episodes of 10 s on seeds of its own (rdip-lab finetune's). The result does not depend on
@@ -58,18 +59,25 @@ Status cut_curve(const std::string& path, int iteration) {
   return write_text_atomically(path, text);
 }
 
+// Even parts run on the plant's parameters and keep the best validation; odd ones with
+// parameter spread, and keep the last (parts 2 and up: EsStage::extra_rounds).
+bool spread_part(int part) { return part % 2 == 1; }
+
+// The parts the stage runs while it goes on: the first two, and pairs after them.
+int planned_parts(const Context& c) { return std::max(2, c.state.es_part + (spread_part(c.state.es_part) ? 1 : 2)); }
+
 // One part, from `start`; returns the kept policy.
 Result<policy::Policy> run_part(Context& c, int part, const policy::Policy& start, bool& cut) {
   const EsStage& e = c.o.es;
-  const int iterations = part == 0 ? e.iterations : e.spread_iterations;
-  const bool keep_last = part == 1;
+  const bool keep_last = spread_part(part);
+  const int iterations = keep_last ? e.spread_iterations : e.iterations;
   es::EsOptions eo;
   eo.pairs = e.pairs, eo.sigma = e.sigma, eo.lr = e.lr, eo.threads = c.o.threads;
   eo.seed = c.o.seed * 1000 + 21 * static_cast<std::uint64_t>(part);
   auto created = es::Es::create(policy::get_params(start), eo);
   if (!created) return Error{created.message()};
   es::Es& opt = *created;
-  const eval::EvalOptions train = objective_options(c, e.episodes, e.episode_steps, 0.25, part == 0 ? 0.0 : e.spread);
+  const eval::EvalOptions train = objective_options(c, e.episodes, e.episode_steps, 0.25, keep_last ? e.spread : 0.0);
   const eval::EvalOptions check = objective_options(c, e.validate_episodes, 1000, 0.0, 0.0);
   std::vector<policy::Policy> workers(static_cast<std::size_t>(c.o.threads), start);
   auto validate = [&](const std::vector<float>& theta) {
@@ -123,7 +131,7 @@ Result<policy::Policy> run_part(Context& c, int part, const policy::Policy& star
         policy::set_params(kept, opt.params());
         char note[200];
         std::snprintf(note, sizeof note, "rdip make-policy: evolution strategies part %d, %d iterations of %d pairs%s; validation %.1f",
-                      part, opt.iteration(), e.pairs, part == 0 ? "" : " with parameter spread", *v);
+                      part, opt.iteration(), e.pairs, keep_last ? " with parameter spread" : "", *v);
         kept.set_notes(note);
         if (auto s = kept.save(kept_path); !s) return Error{s.message()};
         if (auto s = write_text_atomically(best_path, "validation " + format_number(*v, 17) + "\n"); !s) return Error{s.message()};
@@ -134,7 +142,9 @@ Result<policy::Policy> run_part(Context& c, int part, const policy::Policy& star
       if (auto s = save_es_state(opt, state_path); !s) return Error{s.message()};
     Progress p;
     p.stage = Stage::kEs;
-    const int total = e.iterations + e.spread_iterations, done = (part == 0 ? 0 : e.iterations) + opt.iteration();
+    const int parts = planned_parts(c), pairs_before = part / 2;
+    const int total = (parts / 2) * (e.iterations + e.spread_iterations);
+    const int done = pairs_before * (e.iterations + e.spread_iterations) + (keep_last ? e.iterations : 0) + opt.iteration();
     p.fraction = static_cast<double>(done) / total;
     p.units = "iteration " + std::to_string(done) + " of " + std::to_string(total);
     const double per_it = std::chrono::duration<double>(std::chrono::steady_clock::now() - session_start).count() /
@@ -142,7 +152,7 @@ Result<policy::Policy> run_part(Context& c, int part, const policy::Policy& star
     p.eta_s = per_it * (total - done);
     char detail[128];
     std::snprintf(detail, sizeof detail, "part %d%s, score %.1f, best validation %.1f", part,
-                  part == 0 ? "" : " (parameter spread)", it->mean_score, best);
+                  keep_last ? " (parameter spread)" : "", it->mean_score, best);
     p.detail = detail;
     c.progress(p);
   }
@@ -164,12 +174,29 @@ Status run_es(Context& c) {
   // The best student of the planner and DAgger stages (the teacher when there is none).
   const Candidate* from = c.best("planner");
   if (const Candidate* d = c.best("dagger"); d && (!from || better(d->score, from->score, c.o.bar))) from = d;
-  const std::string start_file = c.state.es_part == 0 ? (from ? from->file : c.state.teacher) : part_file(0, ".rdpol");
+  const std::string start_file =
+      c.state.es_part == 0 ? (from ? from->file : c.state.teacher) : part_file(c.state.es_part - 1, ".rdpol");
   auto start = policy::Policy::load(c.path(start_file));
   if (!start) return Error{"es: " + start.message()};
   policy::Policy current = *start;
   std::string why = "both parts done";
-  for (int part = c.state.es_part; part < 2; ++part) {
+  for (int part = c.state.es_part;; ++part) {
+    if (part >= 2 && !spread_part(part)) {  // another pair only while short of the bar with its margin
+      const Candidate* b = c.best();
+      Bar aim = c.o.bar;
+      aim.alone_reward += c.o.es.reward_margin;
+      if (b && b->score.meets(aim)) {
+        why = part == 2 ? "both parts done" : "the bar met with its margin after part " + std::to_string(part - 1);
+        break;
+      }
+      if (part >= 2 + 2 * c.o.es.extra_rounds) {
+        why = "both parts and " + std::to_string(c.o.es.extra_rounds) + " more pairs done";
+        break;
+      }
+      c.log("es: the best candidate (" + (b ? b->score.line() : std::string("none")) + ") is short of the bar with a reward " +
+            "margin of " + format_number(c.o.es.reward_margin) + ": parts " + std::to_string(part) + " and " +
+            std::to_string(part + 1));
+    }
     bool cut = false;
     auto kept = run_part(c, part, current, cut);
     if (!kept) return Error{"es: part " + std::to_string(part) + ": " + kept.message()};

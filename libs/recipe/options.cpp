@@ -83,6 +83,8 @@ std::vector<std::string> EsStage::validate() const {
   std::vector<std::string> p;
   in(p, "iterations", iterations, 0, 1'000'000);
   in(p, "spread_iterations", spread_iterations, 0, 1'000'000);
+  in(p, "extra_rounds", extra_rounds, 0, 1000);
+  if (!(reward_margin >= 0 && reward_margin <= 1000)) p.push_back("reward_margin must be in [0, 1000], got " + format_number(reward_margin));
   in(p, "pairs", pairs, 1, 10'000);
   in(p, "episodes", episodes, 1, 100'000);
   in(p, "episode_steps", episode_steps, 1, 1'000'000);

@@ -94,9 +94,15 @@ struct PlannerStage {
 // Stage 4: evolution strategies on the policy alone's closed-loop return (session 10,
 // scripts/finetune_es.sh): `iterations` on the plant's parameters keeping the best validation,
 // then `spread_iterations` with every episode's parameters off by up to +-spread, the last kept.
+// While the best candidate is then still below the bar, or within `reward_margin` of its reward
+// (the held-out report's figure may fall short of the selection's: Table 2 seed 2 met 820 with
+// 820.9 on the selection seed and reported 819.8), up to `extra_rounds` more such pairs of parts
+// run, each from the last, inside the stage's share of the budget.
 struct EsStage {
   int iterations = 600;
   int spread_iterations = 200;
+  int extra_rounds = 4;
+  double reward_margin = 5.0;
   int pairs = 16;
   int episodes = 32;
   int episode_steps = 600;

@@ -25,7 +25,7 @@ struct RecipeState {
   std::string teacher;           // the DAgger stage's teacher (a file in the run directory)
   int dagger_rounds = 0;         // DAgger rounds done
   int planner_rounds = 0;        // planner rounds done
-  int es_part = 0;               // ES parts done (0, 1: nominal done, 2: with spread done)
+  int es_part = 0;               // ES parts done (0, 1: nominal done, 2: with spread done, 3... the extra rounds')
   bool budget_spent = false;     // the whole budget was spent
   // Each stage's wall time so far, over every session (tqc, dagger, planner, es, report): its
   // share of the run's time. A state written before they were kept gives its elapsed time to its

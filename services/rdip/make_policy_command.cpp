@@ -196,6 +196,12 @@ void add_make_policy_command(CLI::App& app, int& exit_code) {
       ->check(in_range(0, 1e6))->capture_default_str();
   c->add_option("--es-spread-iterations", o.es.spread_iterations, "ES stage: iterations with parameter spread after them")
       ->check(in_range(0, 1e6))->capture_default_str();
+  c->add_option("--es-extra-rounds", o.es.extra_rounds,
+                "ES stage: pairs of parts more while the best candidate is short of the bar (with --es-reward-margin)")
+      ->check(in_range(0, 1000))->capture_default_str();
+  c->add_option("--es-reward-margin", o.es.reward_margin,
+                "ES stage: the reward above the bar's that ends the extra rounds (the report's held-out figure may fall short)")
+      ->check(in_range(0, 1000))->capture_default_str();
   c->add_option("--trials", o.bar.trials, "Trials per cell of every evaluation")->check(in_range(1, 1000))->capture_default_str();
   c->add_option("--reward-episodes", o.bar.reward_episodes, "Eq. (15) episodes of every mean reward")
       ->check(in_range(1, 100000))->capture_default_str();
