@@ -6,6 +6,7 @@
 
 #include <algorithm>
 
+#include "bus/cli.h"
 #include "cli/tqc_options_test_util.h"
 #include "learner_options.h"
 #include "plane_argv.h"
@@ -82,6 +83,21 @@ TEST(PlaneArgv, TheRunsOptionsNameWhatWasGiven) {
   EXPECT_EQ(find("--target-entropy").value, "-0.75");
   EXPECT_EQ(find("--lr").value, "0.00012345678");
   EXPECT_FALSE(find("--update-threads").given) << "the update's threads may change on a resume (the same bits)";
+}
+
+// The plane's transport (the bus options the launcher adds, bus_argv) may change on a resume:
+// none of it is in learner.args.
+TEST(PlaneArgv, TheBusOptionsAreNotTheRunsOptions) {
+  cli::PlaneLaunch l = changed_launch();
+  l.bus.domain_id = 42, l.bus.participant_profile = "rdip_participant_network", l.bus.peers = {"10.0.0.2"};
+  l.bus.discovery_server = "10.0.0.1:11811";
+  std::vector<std::string> argv = cli::learner_args(l);
+  for (const std::string& f : bus::bus_argv(l.bus)) argv.push_back(f);
+  const learner::LearnerArgs a = parse_as_learner(argv);
+  EXPECT_EQ(a.config.bus.peers, l.bus.peers);
+  for (const RunOption& o : a.config.run_options)
+    for (const char* bus : {"--domain", "--participant-profile", "--peers", "--discovery-server"})
+      EXPECT_NE(o.name, bus) << bus << " is in learner.args: a resume could not change it";
 }
 
 }  // namespace

@@ -36,7 +36,8 @@ std::string finish_learner_config(const CLI::App& app, LearnerArgs& a) {
   if (const std::string p = cli::drop_problem(c.tqc.quantiles_to_drop, c.tqc.n_quantiles); !p.empty()) return p;
   // What shapes the run (learner.args): every option but those that may change on a resume.
   c.run_options = run_options_of(app, {"--run-dir", "--resume", "--name", "--domain", "--qos-file", "--participant-profile",
-                                       "--discovery-server", "--security", "--identity", "--publish-every", "--prefetch", "--checkpoint-every",
+                                       "--discovery-server", "--peers", "--security", "--identity", "--publish-every", "--prefetch",
+                                       "--checkpoint-every",
                                        "--metrics-every", "--total-steps", "--max-updates", "--candidate-every", "--update-threads"});
   for (RunOption& o : c.run_options)  // float options in a float's one spelling
     if (o.name == "--lr" || o.name == "--actor-lr" || o.name == "--gamma" || o.name == "--tau" || o.name == "--rate-scale" ||
