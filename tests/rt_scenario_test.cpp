@@ -3,10 +3,11 @@
 // as its DDS-Security identity: the shipped hold-and-recover scenarios with the LQR and with a
 // policy that hands over to it, and the runner's placement of a virtual rig
 // (scenarios/README.md). Domains 75, 78 and 79 (two topic prefixes); UDP ports 6250-6251,
-// 6280-6291 and 6296-6299.
+// 6280-6291 and 6294-6299.
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <regex>
 #include <string>
 #include <thread>
@@ -119,6 +120,41 @@ TEST(RtScenario, ARigRestingAwayFromTheInitialStateIsPlacedWithoutATrip) {
   EXPECT_EQ(controller.stop(), 0) << controller.err();
   EXPECT_EQ(bridge.stop(), 0) << bridge.err();
   EXPECT_EQ(json_number(bridge.out(), "speed_trips"), 0) << bridge.out() << bridge.err();
+  EXPECT_EQ(rig.stop(), 0);
+}
+
+// An initial state with rates: the rig holds its angles still before it lets go with those
+// rates, so the runner waits for the placed angles and a still arm (not for the rates), and the
+// run is made (here the arm released at 2 rad/s beside EP0, which the LQR brings back).
+TEST(RtScenario, AnInitialStateWithRatesIsPlacedAndRun) {
+  use_loopback_cyclone();
+  const std::string d = "79", prefix = "rt_scenario/79c";
+  const std::string key = make_link_key("rt_scenario_c");
+  const fs::path yaml = fs::temp_directory_path() / ("rt_scenario_rates_" + std::to_string(::getpid()) + ".yaml");
+  {
+    std::ofstream f(yaml);
+    f << "name: moving_start\nduration: 2.0\ninitial_state: [0.0, -3.14159265, 0.0, 2.0, 0.0, 0.0]\n"
+         "events:\n  - {at: 0.0, target: 0}\nchecks:\n"
+         "  - {name: back at EP0, kind: reach, target: 0, from: 0.0, within: 2.0, hold: 0.5, tolerance: 0.3}\n";
+  }
+  Process rig(cat({RDIP_VIRTUAL_RIG, "--port", "6294", "--domain", d, "--topic-prefix", prefix, "--link-key", key},
+                  secure_as("rig")));
+  std::this_thread::sleep_for(100ms);
+  Process bridge(cat({RDIP_BRIDGE, "--rig-port", "6294", "--port", "6295", "--domain", d, "--topic-prefix", prefix,
+                      "--no-realtime", "--link-key", key},
+                     secure_as("bridge")));
+  Process controller(cat({RDIP_CONTROLLER, "--mode", "lqr", "--domain", d, "--topic-prefix", prefix}, secure_as("controller")));
+  const fs::path out = fs::temp_directory_path() / ("rt_scenario_rates_" + std::to_string(::getpid()));
+  auto r = run_command(cat({RDIP_RUNNER, yaml.string(), "--domain", d, "--topic-prefix", prefix, "--no-plot", "--out",
+                            out.string()},
+                           secure_as("runner")));
+  EXPECT_NE(r.exit_code, 3) << r.out << r.err;  // the run was made (its checks are the LQR's business)
+  EXPECT_EQ(r.err.find("did not take the scenario's initial state"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(out / "report.json")) << r.out << r.err;
+  fs::remove_all(out);
+  fs::remove(yaml);
+  EXPECT_EQ(controller.stop(), 0) << controller.err();
+  EXPECT_EQ(bridge.stop(), 0) << bridge.err();
   EXPECT_EQ(rig.stop(), 0);
 }
 

@@ -113,8 +113,9 @@ struct ScenarioRunner::Impl {
   }
 
   // Sends a set-state disturbance and waits for a State that shows its angles (within
-  // kPlacedTolerance; the rig holds them for its hold_cycles) and an arm rate below kStill: the
-  // placement's jump has left the bridge's rate window, so an ACTIVATE now sees no speed from it.
+  // kPlacedTolerance; the rig holds them, still, for its hold_cycles, whatever rates it releases
+  // them with) and an arm rate below kStill: the placement's jump has left the bridge's rate
+  // window, so an ACTIVATE now sees no speed from it.
   static constexpr double kPlacedTolerance = 0.02;  // rad: a few encoder counts
   static constexpr double kStill = 1.0;             // rad/s, far below any speed limit
   Status place_rig(const model::State& x, std::atomic<bool>& stop) {
@@ -125,7 +126,7 @@ struct ScenarioRunner::Impl {
       while (state_->take_one(st))
         if (c_.rig_name == st.rig)
           seen = std::abs(st.theta - x.theta) < kPlacedTolerance && std::abs(st.alpha - x.alpha) < kPlacedTolerance &&
-                 std::abs(st.beta - x.beta) < kPlacedTolerance && std::abs(st.dtheta - x.dtheta) < kStill;
+                 std::abs(st.beta - x.beta) < kPlacedTolerance && std::abs(st.dtheta) < kStill;
       return seen;
     };
     if (wait_for(placed, 2.0, stop)) return Status::Ok();
