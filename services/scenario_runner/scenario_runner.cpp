@@ -74,9 +74,9 @@ struct ScenarioRunner::Impl {
       if (e.target && e.at <= 0.0) first_target = e.target;
     const bool place = s_.initial_state && c_.virtual_rig;
     // A placed rig is placed while the bridge is INACTIVE (the arm's jump to the initial theta is
-    // not a speed the governor may see while ACTIVE), then once more after ACTIVATE to restart
-    // the rig's hold; the first target goes out only then, so no controller drives the arm
-    // towards it from wherever it rested before the placement.
+    // not a speed the governor may see while ACTIVE), then again after ACTIVATE, held while the
+    // first target goes out and the controller's Commands start to flow, and placed a last time:
+    // no controller drives the arm towards the target from wherever it rested before.
     if (place)
       if (Status p = place_rig(*s_.initial_state, stop); !p) return Error{p.message()};
     if (first_target && !place) send_target(*first_target);
@@ -89,7 +89,23 @@ struct ScenarioRunner::Impl {
     }
     if (place) {
       if (Status p = place_rig(*s_.initial_state, stop); !p) return Error{p.message()};
-      if (first_target) send_target(*first_target);
+      if (first_target) {
+        // The rig stays held (placed again every 20 ms, inside its hold) until the controller's
+        // Commands reach the bridge (its State no longer flagged stale), then is placed a last
+        // time: the controller acts from the first moment of that hold, however late its first
+        // Command came (a loaded host), and it never drives an arm that is not held yet.
+        send_target(*first_target);
+        const auto end = std::chrono::steady_clock::now() + 2s;
+        for (bool flowing = false; !flowing && std::chrono::steady_clock::now() < end && !stop.load();) {
+          for (int k = 0; k < 10 && !flowing; ++k) {
+            std::this_thread::sleep_for(2ms);
+            while (state_->take_one(st))
+              if (c_.rig_name == st.rig) flowing = !(st.flags & rdip_rt_STATE_FLAG_COMMAND_STALE);
+          }
+          if (!flowing) send_disturbance(rdip_rt_DISTURBANCE_SET_STATE, *s_.initial_state);
+        }
+        if (Status p = place_rig(*s_.initial_state, stop); !p) return Error{p.message()};
+      }
       std::this_thread::sleep_for(std::chrono::duration<double>(c_.settle));
     }
     state_->take_latest(st);  // drop what came before t = 0
