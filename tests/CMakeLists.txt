@@ -102,7 +102,7 @@ add_dependencies(size_bounds_cli_test rdip rdip_lab)
 
 # `rdip evaluate` end to end: report files, bar check, bad input.
 rdip_add_test(evaluate_cli_test SOURCES evaluate_cli_test.cpp LIBS rdip::test_util rdip::policy nlohmann_json::nlohmann_json)
-target_compile_definitions(evaluate_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
+target_compile_definitions(evaluate_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(evaluate_cli_test rdip)
 
 # The training plane across hosts on one machine (issue 4): network namespaces as hosts (learner

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "policy/policy.h"
 #include "test_util/refused.h"
@@ -52,6 +53,32 @@ TEST(EvaluateCli, WritesTheReportAndChecksTheBar) {
   const auto bar = run_command({RDIP_BIN, "evaluate", policy, "--trials", "2", "--reward-episodes", "4", "--min-success", "0.95"});
   EXPECT_EQ(bar.exit_code, 4);
   EXPECT_NE(bar.err.find("below the bar"), std::string::npos) << bar.err;
+}
+
+// matrix.csv's rows are "from to rate" as its header says, the cells of report.json's matrix
+// (rows: the start). The shipped policy under an arm-speed limit of 8 rad/s falls from EP3 to EP0
+// but cannot swing up from EP0 to EP3 (measured), so rows with the two swapped fail here.
+TEST(EvaluateCli, TheMatrixCsvRowsAreFromThenTo) {
+  const std::string dir = testing::TempDir() + "evaluate_cli_rows";
+  fs::remove_all(dir);
+  const auto r = run_command({RDIP_BIN, "evaluate", RDIP_SOURCE_DIR "/policies/rdip.rdpol", "--max-arm-speed", "8",
+                              "--trials", "2", "--reward-episodes", "2", "--out-dir", dir});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json m = report_in(dir)["matrix"];
+  ASSERT_EQ(m.size(), 4u);
+  const auto lines = split_lines(read_file(fs::path(dir) / "matrix.csv"));
+  ASSERT_EQ(lines.size(), 17u);
+  EXPECT_EQ(lines[0], "# from to success_rate");
+  int asymmetric = 0;
+  for (std::size_t k = 1; k < lines.size(); ++k) {
+    std::istringstream row(lines[k]);
+    int from = -1, to = -1;
+    double rate = -1;
+    ASSERT_TRUE(row >> from >> to >> rate) << lines[k];
+    EXPECT_NEAR(rate, m[from][to].get<double>(), 1e-6) << lines[k];
+    asymmetric += m[from][to].get<double>() != m[to][from].get<double>();
+  }
+  EXPECT_GT(asymmetric, 0) << "a symmetric matrix cannot tell the columns apart";
 }
 
 // --robustness: the matrix and recovery under each condition in report.json, a heat map per
@@ -144,10 +171,12 @@ TEST(EvaluateCli, LqrWeightsAreTakenAndRecorded) {
   const std::string dir = testing::TempDir() + "evaluate_cli_lqr";
   fs::remove_all(dir);
   const auto r = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--lqr-catch",
-                              "--lqr-q", "10", "100", "100", "0.1", "1", "1", "--lqr-r", "0.2", "--out-dir", dir});
+                              "--lqr-q", "10", "100", "100", "0.1", "1", "1", "--lqr-r", "0.2", "--lqr-robust", "0.05",
+                              "--out-dir", dir});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(report_in(dir)["lqr_q"], Json({10, 100, 100, 0.1, 1, 1}));
   EXPECT_EQ(report_in(dir)["lqr_r"], 0.2);
+  EXPECT_EQ(report_in(dir)["lqr_robust"], 0.05);
   EXPECT_NE(r.out.find("Eq. (16)'s factors by second (episodes still running):\n    u      "), std::string::npos) << r.out;
 }
 
@@ -219,6 +248,7 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{zero_policy("evaluate_cli_z15.rdpol"), "--lqr-catch", "--lqr-q", "1", "100", "100", "0.1", "1", "-1"},
             "--lqr-q: must be a finite number >= 0, got -1"},
            {{zero_policy("evaluate_cli_z16.rdpol"), "--lqr-r", "0.2"}, "--lqr-r requires --lqr-catch"},
+           {{zero_policy("evaluate_cli_z16b.rdpol"), "--lqr-catch", "--lqr-robust", "0.7"}, "--lqr-robust"},
            {{zero_policy("evaluate_cli_z17.rdpol"), "--plan", "--plan-samples", "1"}, "--plan-samples: must be in [2, 65536], got 1"},
            {{zero_policy("evaluate_cli_z18.rdpol"), "--plan-samples", "8"}, "--plan-samples requires --plan"},
            {{zero_policy("evaluate_cli_z19.rdpol"), "--plan", "--plan-threads", "0"}, "--plan-threads: must be in [1, 256], got 0"},

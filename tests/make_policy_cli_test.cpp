@@ -135,8 +135,31 @@ TEST(MakePolicyCli, RunsEveryStageAndWritesThePolicyItsReportAndItsLog) {
   EXPECT_EQ(other.exit_code, 2);
   EXPECT_NE(other.err.find("'--dagger-rounds 3'"), std::string::npos) << other.err;
   EXPECT_EQ(split_lines(other.err).size(), 1u) << other.err;
+  EXPECT_NE(resumed.out.find("es: part 3 with parameter spread, on the policy alone's return"), std::string::npos) << resumed.out;
+
   fs::remove_all(out);
   fs::remove_all(parts);
+}
+
+// --es-spread-objective: the spread part's return as asked (each way a different part), and
+// saved with the run's options.
+TEST(MakePolicyCli, TheSpreadPartsObjectiveIsTheOneAsked) {
+  std::string part1;
+  for (const std::string how : {"alone", "deployed", "mixed"}) {
+    const std::string out = fresh("make_policy_objective_" + how);
+    auto argv = with(with(with(with(tiny(out), "--dagger-rounds", "0"), "--planner-rounds", "0"), "--es-extra-rounds", "0"),
+                     "--es-iterations", "1");
+    const auto r = run_command(with(argv, "--es-spread-objective", how));
+    ASSERT_EQ(r.exit_code, 4) << r.out << r.err;
+    const std::string said = how == "alone" ? "the policy alone's return" : how == "deployed" ? "the deployed controller's return"
+                                                                                              : "the mixed return";
+    EXPECT_NE(r.out.find("es: part 1 with parameter spread, on " + said), std::string::npos) << r.out;
+    EXPECT_NE(read_file(out + "/make_policy.args").find("--es-spread-objective " + how), std::string::npos);
+    const std::string p = read_file(out + "/es/part-1.rdpol");
+    EXPECT_NE(p, part1) << how;  // another objective, another iterate
+    part1 = p;
+    fs::remove_all(out);
+  }
 }
 
 // A budget smaller than the stages would take: the TQC stage ends on the clock (its share of

@@ -1,9 +1,13 @@
 #include "control/lqr.h"
 
+#include "control/robust_lqr.h"
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <mutex>
 #include <unsupported/Eigen/MatrixFunctions>
 
 namespace rdip::control {
@@ -17,6 +21,9 @@ std::vector<std::string> LqrOptions::validate() const {
   if (!(dt > 0 && dt <= 0.1)) p.push_back("lqr.dt must be in (0, 0.1] s");
   if (!(u_max > 0)) p.push_back("lqr.u_max must be > 0");
   if (max_iterations < 1) p.push_back("lqr.max_iterations must be >= 1");
+  if (!(robust_spread >= 0 && robust_spread <= 0.5)) p.push_back("lqr.robust_spread must be in [0, 0.5]");
+  if (robust_samples < 1 || robust_samples > 1024) p.push_back("lqr.robust_samples must be in [1, 1024]");
+  if (robust_iterations < 1 || robust_iterations > 100000) p.push_back("lqr.robust_iterations must be in [1, 100000]");
   return p;
 }
 
@@ -56,6 +63,39 @@ model::Vector6 state_error(const model::State& x, model::Equilibrium ep) {
   return e;
 }
 
+namespace {
+
+// The robust refinement costs ~0.1 s per equilibrium; every evaluation and catch of a process
+// designs on the same few models, so its gains are kept (a process-wide memo, bounded).
+Result<Gain> cached_robust_gain(const model::Params& params, model::Equilibrium ep, const LqrOptions& o,
+                                const Dlqr& classic) {
+  struct Entry {
+    std::vector<double> key;
+    Gain K;
+  };
+  static std::mutex mutex;
+  static std::vector<Entry> memo;
+  static_assert(sizeof(model::Params) == 19 * sizeof(double), "Params: doubles only");
+  std::vector<double> key(sizeof(model::Params) / sizeof(double));
+  std::memcpy(key.data(), &params, sizeof(model::Params));
+  key.insert(key.end(), o.q.begin(), o.q.end());
+  key.insert(key.end(), {o.r, o.dt, o.robust_spread, double(o.robust_samples), double(o.robust_iterations), o.tolerance, double(o.max_iterations),
+                         double(static_cast<int>(ep))});
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const Entry& e : memo)
+      if (e.key == key) return e.K;
+  }
+  auto rg = robust_gain(params, ep, o, classic);
+  if (!rg) return Error{rg.message()};
+  std::lock_guard<std::mutex> lock(mutex);
+  if (memo.size() >= 64) memo.erase(memo.begin());
+  memo.push_back({key, rg->K});
+  return rg->K;
+}
+
+}  // namespace
+
 Result<LqrController> LqrController::create(const model::Params& params, const LqrOptions& o) {
   if (auto p = o.validate(); !p.empty()) return Error{join_problems(p)};
   const model::Coefficients h = model::coefficients(params);
@@ -66,9 +106,17 @@ Result<LqrController> LqrController::create(const model::Params& params, const L
     const auto d = discretize(model::linearize(h, model::equilibrium_state(ep), 0.0), o.dt);
     auto k = dlqr(d, o);
     if (!k) return Error{"LQR about EP" + std::to_string(i) + ": " + k.message()};
-    c.k_[i] = k->K;
     c.p_[i] = k->P;
     c.level_[i] = o.u_max * o.u_max / (k->K * k->P.inverse() * k->K.transpose())(0, 0);
+    // The catch region stays the classic design's (its P and level): the robust gain's own
+    // Lyapunov level set is smaller, and with it a deployed policy met an alpha' impulse at EP1
+    // outside the region and did not recover (docs/control.md).
+    if (o.robust_spread > 0) {
+      auto rg = cached_robust_gain(params, ep, o, *k);
+      if (!rg) return Error{"robust LQR about EP" + std::to_string(i) + ": " + rg.message()};
+      k->K = *rg;
+    }
+    c.k_[i] = k->K;
     const model::Matrix6 cl = d.Ad - d.Bd * k->K;
     c.radius_[i] = cl.eigenvalues().cwiseAbs().maxCoeff();
   }

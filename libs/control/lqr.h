@@ -25,6 +25,11 @@ struct LqrOptions {
   double u_max = 50.0;    // |u| clamp [rad/s^2]
   int max_iterations = 200000;
   double tolerance = 1e-10;  // relative change of P at convergence
+  // Robust to the plant's error (robust_lqr.h): 0 designs on the model alone (the classic LQR);
+  // s > 0 refines each gain for plants with every parameter but g off by up to +-s.
+  double robust_spread = 0.0;
+  int robust_samples = 32;      // sampled plants, beside the design model
+  int robust_iterations = 100;  // BFGS iterations per continuation step
 
   std::vector<std::string> validate() const;
 };

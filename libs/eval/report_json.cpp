@@ -117,6 +117,7 @@ std::string to_json(const EvalReport& report, const EvalOptions& o, const std::s
   s["lqr_q"] = Json::array();
   for (const double q : o.lqr.q) s["lqr_q"].push_back(g(q));
   s["lqr_r"] = g(o.lqr.r);
+  s["lqr_robust"] = g(o.lqr.robust_spread);  // 0: the classic LQR (control/robust_lqr.h)
   if (Json p = params_off_table2(o.env.params); !p.is_null()) s["plant_params_off_table2"] = std::move(p);
   if (o.lqr_catch || o.plan)
     if (Json p = params_off_table2(o.catch_options.lqr_model); !p.is_null()) s["controller_params_off_table2"] = std::move(p);

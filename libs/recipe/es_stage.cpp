@@ -1,14 +1,15 @@
-// Stage 4: evolution strategies on the policy alone's closed-loop return (recipe/options.h,
-// EsStage; scripts/finetune_es.sh's two stages as its two parts), from the best student of the
-// planner and DAgger stages (or the teacher when there is none). Part 0 runs on the plant's
+// Stage 4: evolution strategies on the closed-loop return (recipe/options.h, EsStage;
+// scripts/finetune_es.sh's two stages as its two parts), from the best student of the planner and
+// DAgger stages (or the teacher when there is none). Part 0 runs the policy alone on the plant's
 // parameters and keeps the iterate of the best validation; part 1 runs with every episode's
-// parameters off by up to +-spread and keeps the last; while the best candidate is short of the
-// bar (with EsStage::reward_margin on the reward), pairs of such parts follow (2 and 3, ...). Each part's files: es/part-P.rdpol (the kept iterate),
-// es/part-P.kept (its validation), es/part-P.es (the optimiser's state, at every validation and
-// at a stop), es/part-P.csv (the curve). The validation is the mean reward of validate_episodes
-// Eq. (15) episodes of 10 s on seeds of its own (rdip-lab finetune's). The result does not depend on
-// the thread count (es/es.h), and a resume continues exactly: a stop saves the state where it is
-// without validating there (an uninterrupted run would not have).
+// parameters off by up to +-spread and keeps the last, on the policy alone's return (or, by
+// EsStage::spread_objective, the deployed controller's or half each); while the best candidate is
+// short of the bar (with EsStage::reward_margin on the reward), pairs of such parts follow (2
+// and 3, ...). Each part's files: es/part-P.rdpol (the kept iterate), es/part-P.kept (its validation), es/part-P.es (the optimiser's state, at every validation and
+// at a stop), es/part-P.csv (the curve). The validation is the policy alone's mean reward of
+// validate_episodes Eq. (15) episodes of 10 s on seeds of its own (rdip-lab finetune's). The
+// result does not depend on the thread count (es/es.h), and a resume continues exactly: a stop
+// saves the state where it is without validating there (an uninterrupted run would not have).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -31,7 +32,8 @@ constexpr std::uint64_t kValidateSeed = 777'000'001;  // rdip-lab finetune's val
 
 std::string part_file(int part, const char* ext) { return "es/part-" + std::to_string(part) + ext; }
 
-eval::EvalOptions objective_options(const Context& c, int episodes, int steps, double at_equilibrium, double spread) {
+eval::EvalOptions objective_options(const Context& c, int episodes, int steps, double at_equilibrium, double spread,
+                                    bool deployed) {
   eval::EvalOptions o;
   o.env = training_env(c.o, 0);
   o.reward_episodes = episodes;
@@ -39,6 +41,10 @@ eval::EvalOptions objective_options(const Context& c, int episodes, int steps, d
   o.env.start.at_equilibrium = at_equilibrium;
   o.env.param_spread = spread;
   if (spread > 0) o.env.field_spread = c.o.field_spread;  // wider where identification was unsure
+  if (deployed) {  // as the bar's deployed evaluation (recipe/candidate.cpp): the catch on the plant's model
+    o.lqr_catch = true;
+    o.catch_options.lqr_model = c.o.params;
+  }
   return o;
 }
 
@@ -77,8 +83,16 @@ Result<policy::Policy> run_part(Context& c, int part, const policy::Policy& star
   auto created = es::Es::create(policy::get_params(start), eo);
   if (!created) return Error{created.message()};
   es::Es& opt = *created;
-  const eval::EvalOptions train = objective_options(c, e.episodes, e.episode_steps, 0.25, keep_last ? e.spread : 0.0);
-  const eval::EvalOptions check = objective_options(c, e.validate_episodes, 1000, 0.0, 0.0);
+  using Objective = EsStage::SpreadObjective;
+  const Objective how = keep_last ? e.spread_objective : Objective::kAlone;
+  // kMixed: the first half of the episodes alone on the plant, the rest deployed under the spread.
+  const int alone_episodes = how == Objective::kMixed ? e.episodes / 2 : e.episodes;
+  const double spread = keep_last ? e.spread : 0.0;
+  const eval::EvalOptions train = objective_options(c, alone_episodes, e.episode_steps, 0.25,
+                                                    how == Objective::kMixed ? 0.0 : spread, how == Objective::kDeployed);
+  const eval::EvalOptions train_deployed =
+      objective_options(c, e.episodes - alone_episodes, e.episode_steps, 0.25, spread, true);
+  const eval::EvalOptions check = objective_options(c, e.validate_episodes, 1000, 0.0, 0.0, false);
   std::vector<policy::Policy> workers(static_cast<std::size_t>(c.o.threads), start);
   auto validate = [&](const std::vector<float>& theta) {
     policy::set_params(workers[0], theta);
@@ -104,10 +118,15 @@ Result<policy::Policy> run_part(Context& c, int part, const policy::Policy& star
       return Error{s.message()};
     if (auto s = save_es_state(opt, state_path); !s) return Error{s.message()};
   }
-  const es::Objective objective = [&](int w, const std::vector<float>& theta, std::uint64_t seed) {
+  const es::Objective objective = [&](int w, const std::vector<float>& theta, std::uint64_t seed) -> Result<double> {
     policy::Policy& p = workers[static_cast<std::size_t>(w)];
     policy::set_params(p, theta);
-    return eval::mean_return(p, train, seed);
+    auto r = eval::mean_return(p, train, seed);
+    if (!r || how != Objective::kMixed) return r;
+    // The deployed episodes on seeds of their own (BatchEnv seeds episode k from seed + k).
+    auto d = eval::mean_return(p, train_deployed, seed + 1'000'003);
+    if (!d) return d;
+    return (alone_episodes * *r + (e.episodes - alone_episodes) * *d) / e.episodes;
   };
   const auto session_start = std::chrono::steady_clock::now();
   const int first = opt.iteration();
@@ -196,6 +215,14 @@ Status run_es(Context& c) {
       c.log("es: the best candidate (" + (b ? b->score.line() : std::string("none")) + ") is short of the bar with a reward " +
             "margin of " + format_number(c.o.es.reward_margin) + ": parts " + std::to_string(part) + " and " +
             std::to_string(part + 1));
+    }
+    if (spread_part(part)) {
+      using Objective = EsStage::SpreadObjective;
+      const Objective how = c.o.es.spread_objective;
+      c.log("es: part " + std::to_string(part) + " with parameter spread, on " +
+            (how == Objective::kMixed      ? "the mixed return (half alone on the plant, half deployed under the spread)"
+             : how == Objective::kDeployed ? "the deployed controller's return"
+                                           : "the policy alone's return"));
     }
     bool cut = false;
     auto kept = run_part(c, part, current, cut);

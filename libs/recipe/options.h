@@ -103,6 +103,13 @@ struct EsStage {
   int spread_iterations = 200;
   int extra_rounds = 4;
   double reward_margin = 5.0;
+  // The spread parts' objective: kAlone the policy alone's return under the spread; kDeployed
+  // the deployed controller's (the policy with the LQR catch designed on the plant's parameters,
+  // as the bar's spread cell runs it); kMixed half the episodes each way, the alone ones on the
+  // plant's parameters. Measured in docs/training.md (session 22): kDeployed raises the cells
+  // into EP3 under spread, but the nominal part after it takes them back.
+  enum class SpreadObjective { kAlone, kDeployed, kMixed };
+  SpreadObjective spread_objective = SpreadObjective::kAlone;
   int pairs = 16;
   int episodes = 32;
   int episode_steps = 600;

@@ -42,6 +42,9 @@ int main(int argc, char** argv) {
       ->check(finite_at_least(0));
   app.add_option("--lqr-q", q, "six state weights")->expected(6)->check(finite_at_least(0));  // each
   app.add_option("--lqr-r", c.lqr.r, "input weight")->check(above(0));
+  app.add_option("--lqr-robust", c.lqr.robust_spread,
+                 "design the LQR to hold plants with every parameter off by up to +-S (0: on the model alone)")
+      ->check(CLI::Range(0.0, 0.5));
   std::string params_file;
   app.add_option("--params", params_file,
                  "the rig's model for the LQR design and the plans (YAML, libs/model format, e.g. rdip identify's; "

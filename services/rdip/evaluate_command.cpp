@@ -273,6 +273,12 @@ void add_evaluate_command(CLI::App& app, int& exit_code) {
       ->capture_default_str()
       ->check(above(0))
       ->needs(lqr_catch);
+  c->add_option("--lqr-robust", a->eval.lqr.robust_spread,
+                "With --lqr-catch: the LQR designed to hold plants with every parameter off by up to +-S (0: on the "
+                "model alone), as the controller service's --lqr-robust")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.5))
+      ->needs(lqr_catch);
   add_deployed_path_options(*c, a->path);
   auto* plan = c->add_flag("--plan", a->plan,
                            "Plan at run time: the controller (the policy, or with --lqr-catch the deployed one) refined "

@@ -11,11 +11,12 @@ namespace rdip::cli {
 
 namespace {
 
-// "# from to success_rate" rows for gnuplot's image plot (x = target, y = start).
+// "# from to success_rate" rows: the start EP, the target EP, the rate (the heat map plots
+// x = target, y = start). Before session 22 the rows held "to from" under this same header.
 std::string matrix_csv(const eval::EvalReport& r) {
   std::string csv = "# from to success_rate\n";
   for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) csv += std::to_string(j) + " " + std::to_string(i) + " " + std::to_string(r.matrix[i][j].rate()) + "\n";
+    for (int j = 0; j < 4; ++j) csv += std::to_string(i) + " " + std::to_string(j) + " " + std::to_string(r.matrix[i][j].rate()) + "\n";
   return csv;
 }
 
@@ -32,8 +33,8 @@ void plot_heatmap(const std::filesystem::path& dir, const std::string& csv, cons
      << "set xtics ('EP0' 0, 'EP1' 1, 'EP2' 2, 'EP3' 3)\nset ytics ('EP0' 0, 'EP1' 1, 'EP2' 2, 'EP3' 3)\n"
      << "set yrange [3.5:-0.5]\nset xrange [-0.5:3.5]\nset cbrange [0:1]\n"
      << "set palette defined (0 '#b2182b', 0.5 '#f7f7f7', 1 '#2166ac')\n"
-     << "plot '" << (dir / csv).string() << "' using 1:2:3 with image notitle, "
-     << "'' using 1:2:(sprintf('%.2f', $3)) with labels notitle\n";
+     << "plot '" << (dir / csv).string() << "' using 2:1:3 with image notitle, "
+     << "'' using 2:1:(sprintf('%.2f', $3)) with labels notitle\n";
   gp.close();
   run_gnuplot(script.string(), who, (dir / (stem + ".png")).string());
 }

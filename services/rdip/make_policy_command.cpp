@@ -36,6 +36,7 @@ struct MakePolicyArgs {
   std::vector<std::string> sets;
   std::string identify_report;
   std::string budget = "4h";
+  std::string es_spread_objective = "alone";
   bool resume = false;
   PlaneTqcOptions plane;  // --workers: the TQC stage on the training plane
   std::vector<RunOption> run_options;  // what shapes the run (saved in OUT/make_policy.args)
@@ -117,6 +118,10 @@ int run_make_policy(MakePolicyArgs a) {
       if (auto p = plane_security_problems(a.plane.bus.security_dir, a.plane.bus.discovery_server); !p.empty())
         return report_error(kWho, "--security: " + join_problems(p)), kBadInput;
   }
+  using Objective = recipe::EsStage::SpreadObjective;
+  a.o.es.spread_objective = a.es_spread_objective == "alone"      ? Objective::kAlone
+                            : a.es_spread_objective == "deployed" ? Objective::kDeployed
+                                                                  : Objective::kMixed;
   if (int s = check_run_options(a); s != kOk) return s;
   if (!a.resume && std::filesystem::exists(a.o.out_dir) && !std::filesystem::is_empty(a.o.out_dir))
     return report_error(kWho, "--out " + a.o.out_dir + " is not empty: give a new directory, or --resume the run in it"),
@@ -202,6 +207,12 @@ void add_make_policy_command(CLI::App& app, int& exit_code) {
   c->add_option("--es-reward-margin", o.es.reward_margin,
                 "ES stage: the reward above the bar's that ends the extra rounds (the report's held-out figure may fall short)")
       ->check(in_range(0, 1000))->capture_default_str();
+  c->add_option("--es-spread-objective", a->es_spread_objective,
+                "ES stage: the spread parts' return: alone (the policy alone under the spread), deployed (the policy with "
+                "the LQR catch, as the bar's spread cell) or mixed (half the episodes alone on the parameters given, half "
+                "deployed under the spread); docs/training.md, session 22")
+      ->check(CLI::IsMember({"alone", "deployed", "mixed"}))
+      ->capture_default_str();
   c->add_option("--trials", o.bar.trials, "Trials per cell of every evaluation")->check(in_range(1, 1000))->capture_default_str();
   c->add_option("--reward-episodes", o.bar.reward_episodes, "Eq. (15) episodes of every mean reward")
       ->check(in_range(1, 100000))->capture_default_str();

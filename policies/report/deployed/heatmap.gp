@@ -9,4 +9,4 @@ set yrange [3.5:-0.5]
 set xrange [-0.5:3.5]
 set cbrange [0:1]
 set palette defined (0 '#b2182b', 0.5 '#f7f7f7', 1 '#2166ac')
-plot 'policies/report/deployed/matrix.csv' using 1:2:3 with image notitle, '' using 1:2:(sprintf('%.2f', $3)) with labels notitle
+plot 'policies/report/deployed/matrix.csv' using 2:1:3 with image notitle, '' using 2:1:(sprintf('%.2f', $3)) with labels notitle
