@@ -3,7 +3,8 @@
 // State reader with a deep history (qos::state_all) and a reliable BridgeStats reader, prints
 // "matched" once both see the bridge's writers, and then sleeps for --seconds without taking a
 // sample. The test stops it (SIGSTOP) so that it acknowledges nothing either: the slowest reader
-// a writer can have. Exit 0 when it ran, 2 when it could not join or make its readers.
+// a writer can have. Exit 0 when it ran, 2 when it could not join or make its readers, 3 when it
+// saw no writer within 60 s.
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -37,15 +38,15 @@ int main(int argc, char** argv) {
   auto rs = cyclone::Reader<rdip_rt_State>::create(*p, *ts, cyclone::qos::state_all(50ms));
   auto rb = cyclone::Reader<rdip_rt_BridgeStats>::create(*p, *tb, cyclone::qos::stats());
   if (!rs || !rb) return std::fprintf(stderr, "rt_stalled_reader: %s\n", (!rs ? rs.message() : rb.message()).c_str()), 2;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  bool said = false;
-  while (std::chrono::steady_clock::now() < end) {
-    if (!said && rs->matched_writers() > 0 && rb->matched_writers() > 0) {
-      std::printf("matched\n");
-      std::fflush(stdout);
-      said = true;
-    }
+  // --seconds counts from the match (secured discovery on a loaded machine can take seconds);
+  // no match within 60 s is exit 3.
+  const auto give_up = std::chrono::steady_clock::now() + 60s;
+  while (!(rs->matched_writers() > 0 && rb->matched_writers() > 0)) {
+    if (std::chrono::steady_clock::now() > give_up) return std::fprintf(stderr, "rt_stalled_reader: no match in 60 s\n"), 3;
     std::this_thread::sleep_for(5ms);
   }
+  std::printf("matched\n");
+  std::fflush(stdout);
+  std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
   return 0;
 }

@@ -74,11 +74,13 @@ bool matched(Process& p, std::chrono::milliseconds limit) {
 TEST(RtWriteStall, AStalledReaderAndSecuredLateJoinersNeverMakeTheLoopWaitOnAWrite) {
   SecureRig r(195, 7210);
   Process stalled(r.reader(30));
-  ASSERT_TRUE(matched(stalled, 8000ms)) << stalled.err();
+  // Secured discovery (a handshake and a key exchange) took over 8 s once under ctest -j2 beside
+  // the plane's tests (the test ended at 10.1 s); 20 s bounds it without hiding a stall.
+  ASSERT_TRUE(matched(stalled, 20000ms)) << stalled.err();
   ASSERT_TRUE(stalled.signal(SIGSTOP));
   for (int i = 0; i < 3; ++i) {  // late joiners: each joins, matches the bridge's writers, leaves
     Process late(r.reader(0.5));
-    EXPECT_TRUE(matched(late, 8000ms)) << late.err();
+    EXPECT_TRUE(matched(late, 20000ms)) << late.err();
     EXPECT_EQ(late.wait(10), 0) << late.err();
   }
   std::this_thread::sleep_for(500ms);
