@@ -54,7 +54,8 @@ TEST(RobustLqr, HoldsMoreOfThePlantsAroundTheModelAtEp3) {
   EXPECT_LT(robust->worst_radius, 1.0);  // every design plant stable
   const auto plants = held_out_plants(1000, 0.1);
   const Counts before = count(classic->K, Equilibrium::kUpUp, plants), after = count(robust->K, Equilibrium::kUpUp, plants);
-  // Measured: 5 unstable and 60 slow of 1000 classic; the robust gain at most half of each.
+  // Measured: 4 unstable and 61 slow of 1000 with the classic gain, 1 and 23 with the robust
+  // one; the test asks for at most half of each.
   EXPECT_GE(before.unstable, 2);
   EXPECT_GE(before.slow, 30);
   EXPECT_LE(2 * after.unstable, before.unstable);
