@@ -16,6 +16,7 @@
 #include "bus/bus.h"
 #include "bus/plane.h"
 #include "fastdds/trainPubSubTypes.h"
+#include "plane_batch.h"
 #include "plane_child.h"
 #include "test_util/run_command.h"
 
@@ -30,18 +31,7 @@ using test::fresh_dir;
 using test::read_file;
 using test::run_command;
 
-idl::TransitionBatch good_batch(int n) {
-  idl::TransitionBatch b;
-  b.worker("plane_e2e");
-  b.obs_size(10);
-  b.act_size(1);
-  b.obs(std::vector<float>(n * 10, 0.5f));
-  b.next_obs(std::vector<float>(n * 10, 0.25f));
-  b.act(std::vector<float>(n, 0.5f));
-  b.reward(std::vector<float>(n, 1.0f));
-  b.terminal(std::vector<std::uint8_t>(n, 0));
-  return b;
-}
+idl::TransitionBatch good_batch(int n) { return test::transition_batch(n, "plane_e2e"); }
 
 // The buffer as workers and a learner see it: one participant with the transitions and
 // sample-request writers, the sample and stats readers, and with `prioritized` the

@@ -20,6 +20,7 @@
 #include "bus/plane.h"
 #include "bus/policy_chunks.h"
 #include "fastdds/trainPubSubTypes.h"
+#include "plane_batch.h"
 
 namespace {
 
@@ -28,18 +29,8 @@ using namespace std::chrono_literals;
 namespace pl = bus::plane;
 using clock_type = std::chrono::steady_clock;
 
-idl::TransitionBatch batch(int n) {
-  idl::TransitionBatch b;
-  b.worker("plane_intruder_batch");  // a marker to look for on the wire (docs/security.md)
-  b.obs_size(10);
-  b.act_size(1);
-  b.obs(std::vector<float>(n * 10, 0.5f));
-  b.next_obs(std::vector<float>(n * 10, 0.25f));
-  b.act(std::vector<float>(n, 0.5f));
-  b.reward(std::vector<float>(n, 1.0f));
-  b.terminal(std::vector<std::uint8_t>(n, 0));
-  return b;
-}
+// A marker to look for on the wire (docs/security.md).
+idl::TransitionBatch batch(int n) { return test::transition_batch(n, "plane_intruder_batch"); }
 
 bool g_until_read = false;
 
