@@ -79,8 +79,8 @@ Result<Gain> cached_robust_gain(const model::Params& params, model::Equilibrium 
   std::vector<double> key(sizeof(model::Params) / sizeof(double));
   std::memcpy(key.data(), &params, sizeof(model::Params));
   key.insert(key.end(), o.q.begin(), o.q.end());
-  key.insert(key.end(), {o.r, o.dt, o.robust_spread, double(o.robust_samples), double(o.robust_iterations), o.tolerance, double(o.max_iterations),
-                         double(static_cast<int>(ep))});
+  key.insert(key.end(), {o.r, o.dt, o.robust_spread, double(o.robust_samples), double(o.robust_iterations),
+                         o.tolerance, double(o.max_iterations), double(static_cast<int>(ep))});
   {
     std::lock_guard<std::mutex> lock(mutex);
     for (const Entry& e : memo)
@@ -110,7 +110,7 @@ Result<LqrController> LqrController::create(const model::Params& params, const L
     c.level_[i] = o.u_max * o.u_max / (k->K * k->P.inverse() * k->K.transpose())(0, 0);
     // The catch region stays the classic design's (its P and level): the robust gain's own
     // Lyapunov level set is smaller, and with it a deployed policy met an alpha' impulse at EP1
-    // outside the region and did not recover (docs/control.md).
+    // outside the region and did not recover (docs/realtime.md).
     if (o.robust_spread > 0) {
       auto rg = cached_robust_gain(params, ep, o, *k);
       if (!rg) return Error{"robust LQR about EP" + std::to_string(i) + ": " + rg.message()};

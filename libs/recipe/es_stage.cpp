@@ -5,8 +5,9 @@
 // parameters off by up to +-spread and keeps the last, on the policy alone's return (or, by
 // EsStage::spread_objective, the deployed controller's or half each); while the best candidate is
 // short of the bar (with EsStage::reward_margin on the reward), pairs of such parts follow (2
-// and 3, ...). Each part's files: es/part-P.rdpol (the kept iterate), es/part-P.kept (its validation), es/part-P.es (the optimiser's state, at every validation and
-// at a stop), es/part-P.csv (the curve). The validation is the policy alone's mean reward of
+// and 3, ...). Each part's files: es/part-P.rdpol (the kept iterate), es/part-P.kept (its
+// validation), es/part-P.es (the optimiser's state, at every validation and at a stop),
+// es/part-P.csv (the curve). The validation is the policy alone's mean reward of
 // validate_episodes Eq. (15) episodes of 10 s on seeds of its own (rdip-lab finetune's). The
 // result does not depend on the thread count (es/es.h), and a resume continues exactly: a stop
 // saves the state where it is without validating there (an uninterrupted run would not have).
