@@ -160,6 +160,17 @@ TEST(MakePolicyCli, TheSpreadPartsObjectiveIsTheOneAsked) {
     part1 = p;
     fs::remove_all(out);
   }
+  // --es-spread-keep bar: the kept iterate's score by the bar beside its validation.
+  const std::string out = fresh("make_policy_keep_bar");
+  auto argv = with(with(with(with(tiny(out), "--dagger-rounds", "0"), "--planner-rounds", "0"), "--es-extra-rounds", "0"),
+                   "--es-iterations", "1");
+  const auto r = run_command(with(argv, "--es-spread-keep", "bar"));
+  ASSERT_EQ(r.exit_code, 4) << r.out << r.err;
+  const auto kept = split_lines(read_file(out + "/es/part-1.kept"));
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept[0].rfind("validation ", 0), 0u) << kept[0];
+  EXPECT_EQ(kept[1].rfind("score ", 0), 0u) << kept[1];
+  fs::remove_all(out);
 }
 
 // A budget smaller than the stages would take: the TQC stage ends on the clock (its share of

@@ -21,6 +21,7 @@
 #include "core/format.h"
 #include "es/es.h"
 #include "eval/evaluator.h"
+#include "recipe/candidate.h"
 #include "recipe/stages.h"
 
 namespace rdip::recipe {
@@ -30,6 +31,16 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr std::uint64_t kValidateSeed = 777'000'001;  // rdip-lab finetune's validation episodes
+constexpr std::uint64_t kKeepSeed = kSelectionSeed + 1;  // EsStage::spread_keep_by_bar's scores (not the selection's)
+
+std::string score_text(const Score& s) {
+  std::string t = "score";
+  for (double v : {s.alone_cell, s.deployed_cell, s.spread_cell, s.alone_reward, s.deployed_reward}) {
+    t += ' ';
+    t += format_number(v, 17);
+  }
+  return t;
+}
 
 std::string part_file(int part, const char* ext) { return "es/part-" + std::to_string(part) + ext; }
 
@@ -102,19 +113,39 @@ Result<policy::Policy> run_part(Context& c, int part, const policy::Policy& star
   const std::string state_path = c.path(part_file(part, ".es")), kept_path = c.path(part_file(part, ".rdpol")),
                     best_path = c.path(part_file(part, ".kept")), curve_path = c.path(part_file(part, ".csv"));
   double best = -1e300;
+  // keep_by_bar: the kept iterate's score by the bar (part-P.kept's second line).
+  const bool keep_by_bar = keep_last && e.spread_keep_by_bar;
+  Score best_score;
+  auto bar_score = [&](const std::vector<float>& theta) {
+    policy::set_params(workers[0], theta);
+    return score(workers[0], c.o.params, c.o.bar, kKeepSeed);
+  };
+  auto kept_text = [&](double v) {
+    std::string t = "validation " + format_number(v, 17) + "\n";
+    if (keep_by_bar) t += score_text(best_score) + "\n";
+    return t;
+  };
   if (std::error_code ec; fs::exists(state_path, ec)) {
     std::ifstream in(state_path, std::ios::binary);
     if (auto s = opt.load(in); !s) return Error{state_path + ": " + s.message()};
     std::ifstream b(best_path);
     std::string word;
     if (!(b >> word >> best) || word != "validation") return Error{best_path + ": no 'validation VALUE'"};
+    if (keep_by_bar && !(b >> word >> best_score.alone_cell >> best_score.deployed_cell >> best_score.spread_cell >>
+                         best_score.alone_reward >> best_score.deployed_reward && word == "score"))
+      return Error{best_path + ": no 'score A D S RA RD'"};
     if (auto s = cut_curve(curve_path, opt.iteration()); !s) return Error{s.message()};
   } else {
     auto v = validate(opt.params());
     if (!v) return Error{v.message()};
     best = *v;
+    if (keep_by_bar) {
+      auto sc = bar_score(opt.params());
+      if (!sc) return Error{sc.message()};
+      best_score = *sc;
+    }
     if (auto s = start.save(kept_path); !s) return Error{s.message()};
-    if (auto s = write_text_atomically(best_path, "validation " + format_number(best, 17) + "\n"); !s) return Error{s.message()};
+    if (auto s = write_text_atomically(best_path, kept_text(best)); !s) return Error{s.message()};
     if (auto s = write_text_atomically(curve_path, "iteration,mean_score,validation\n0,," + format_number(best, 17) + "\n"); !s)
       return Error{s.message()};
     if (auto s = save_es_state(opt, state_path); !s) return Error{s.message()};
@@ -145,8 +176,15 @@ Result<policy::Policy> run_part(Context& c, int part, const policy::Policy& star
       auto v = validate(opt.params());
       if (!v) return Error{v.message()};
       validation = format_number(*v, 17);
-      if (*v >= best || keep_last) {
-        best = std::max(best, *v);
+      bool keep = *v >= best || keep_last;
+      if (keep_by_bar) {
+        auto sc = bar_score(opt.params());
+        if (!sc) return Error{sc.message()};
+        keep = better(*sc, best_score, c.o.bar);
+        if (keep) best_score = *sc;
+      }
+      if (keep) {
+        best = keep_by_bar ? *v : std::max(best, *v);
         policy::Policy kept = start;
         policy::set_params(kept, opt.params());
         char note[200];
@@ -154,7 +192,7 @@ Result<policy::Policy> run_part(Context& c, int part, const policy::Policy& star
                       part, opt.iteration(), e.pairs, keep_last ? " with parameter spread" : "", *v);
         kept.set_notes(note);
         if (auto s = kept.save(kept_path); !s) return Error{s.message()};
-        if (auto s = write_text_atomically(best_path, "validation " + format_number(*v, 17) + "\n"); !s) return Error{s.message()};
+        if (auto s = write_text_atomically(best_path, kept_text(*v)); !s) return Error{s.message()};
       }
     }
     std::ofstream(curve_path, std::ios::app) << it->iteration << ',' << format_number(it->mean_score, 17) << ',' << validation << "\n";

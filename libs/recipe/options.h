@@ -110,6 +110,9 @@ struct EsStage {
   // into EP3 under spread, but the nominal part after it takes them back.
   enum class SpreadObjective { kAlone, kDeployed, kMixed };
   SpreadObjective spread_objective = SpreadObjective::kAlone;
+  // The spread parts keep the iterate that is best by the bar (recipe/candidate.h, scored at each
+  // validation on a seed of its own) instead of the last.
+  bool spread_keep_by_bar = false;
   int pairs = 16;
   int episodes = 32;
   int episode_steps = 600;

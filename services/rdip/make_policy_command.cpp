@@ -37,6 +37,7 @@ struct MakePolicyArgs {
   std::string identify_report;
   std::string budget = "4h";
   std::string es_spread_objective = "alone";
+  std::string es_spread_keep = "last";
   bool resume = false;
   PlaneTqcOptions plane;  // --workers: the TQC stage on the training plane
   std::vector<RunOption> run_options;  // what shapes the run (saved in OUT/make_policy.args)
@@ -122,6 +123,7 @@ int run_make_policy(MakePolicyArgs a) {
   a.o.es.spread_objective = a.es_spread_objective == "alone"      ? Objective::kAlone
                             : a.es_spread_objective == "deployed" ? Objective::kDeployed
                                                                   : Objective::kMixed;
+  a.o.es.spread_keep_by_bar = a.es_spread_keep == "bar";
   if (int s = check_run_options(a); s != kOk) return s;
   if (!a.resume && std::filesystem::exists(a.o.out_dir) && !std::filesystem::is_empty(a.o.out_dir))
     return report_error(kWho, "--out " + a.o.out_dir + " is not empty: give a new directory, or --resume the run in it"),
@@ -212,6 +214,11 @@ void add_make_policy_command(CLI::App& app, int& exit_code) {
                 "the LQR catch, as the bar's spread cell) or mixed (half the episodes alone on the parameters given, half "
                 "deployed under the spread); docs/training.md, session 22")
       ->check(CLI::IsMember({"alone", "deployed", "mixed"}))
+      ->capture_default_str();
+  c->add_option("--es-spread-keep", a->es_spread_keep,
+                "ES stage: the spread parts keep the last iterate, or the best by the bar (scored at each validation on "
+                "a seed of its own)")
+      ->check(CLI::IsMember({"last", "bar"}))
       ->capture_default_str();
   c->add_option("--trials", o.bar.trials, "Trials per cell of every evaluation")->check(in_range(1, 1000))->capture_default_str();
   c->add_option("--reward-episodes", o.bar.reward_episodes, "Eq. (15) episodes of every mean reward")
