@@ -70,7 +70,7 @@ BatchEnv::BatchEnv(const EnvOptions& options, int num_envs)
     samples_.assign(n, 0);
     rate_.assign(n, {est, est, est});
     if (options.encoders.rates == RateEstimate::kObserver)
-      observer_.assign(n, estimation::StateObserver(h_, estimation::ObserverConfig{options.encoders.observer_bandwidth}));
+      observer_.assign(n, estimation::StateObserver(h_, observer_config(options.encoders)));
     if (options.encoders.rates == RateEstimate::kCompensated)
       compensated_.assign(n, estimation::CompensatedDifference(h_, options.encoders.rate_window));
     if (options.encoders.rates != RateEstimate::kDifference) predicted_.resize(n);
@@ -349,7 +349,10 @@ void BatchEnv::save(BinaryWriter& w) const {
   // gains, which are the options').
   if (options_.encoders.on() && options_.encoders.rates != RateEstimate::kDifference) {
     w.put<std::int32_t>(static_cast<std::int32_t>(options_.encoders.rates));
-    for (const estimation::StateObserver& o : observer_) w.put(o.state());
+    for (const estimation::StateObserver& o : observer_) {
+      w.put(o.state());
+      if (o.config().adaptive()) w.put(o.fast_left());
+    }
     for (const estimation::CompensatedDifference& c : compensated_) w.put(c.memory());
   }
 }
@@ -393,8 +396,10 @@ Status BatchEnv::load(BinaryReader& r) {
                    rate_estimate_name(options_.encoders.rates)};
     for (estimation::StateObserver& o : tmp.observer_) {
       State x;
+      double fast_left = 0;
       if (s) s = r.get(x);
-      o.reset(x);
+      if (s && o.config().adaptive()) s = r.get(fast_left);
+      o.reset(x, fast_left);
     }
     for (estimation::CompensatedDifference& c : tmp.compensated_) {
       estimation::CompensatedDifference::Memory m;

@@ -23,6 +23,16 @@ Result<RateEstimate> parse_rate_estimate(const std::string& name) {
   return Error{"unknown rate estimate \"" + name + "\" (difference, compensated or observer)"};
 }
 
+estimation::ObserverConfig observer_config(const Encoders& e) {
+  estimation::ObserverConfig c;
+  c.bandwidth = e.observer_bandwidth;
+  c.rest_bandwidth = e.observer_rest_bandwidth;
+  c.dead_zone = e.observer_dead_zone;
+  const int counts[3] = {e.counts_theta, e.counts_alpha, e.counts_beta};
+  for (int i = 0; i < 3; ++i) c.resolution[i] = counts[i] > 0 ? kTwoPi / counts[i] : 0.0;
+  return c;
+}
+
 std::vector<std::string> EnvOptions::validate() const {
   std::vector<std::string> p = model::validate(params);
   auto positive = [&](const char* name, double v) {
@@ -68,7 +78,7 @@ std::vector<std::string> EnvOptions::validate() const {
     p.push_back(std::string("encoders.rates = ") + rate_estimate_name(encoders.rates) +
                 " needs encoder counts (encoders.counts_theta, counts_alpha or counts_beta > 0)");
   if (encoders.rates == RateEstimate::kObserver)
-    for (const std::string& q : estimation::ObserverConfig{encoders.observer_bandwidth}.validate())
+    for (const std::string& q : observer_config(encoders).validate())
       p.push_back("encoders." + q);
   if (latency_steps < 0 || (substeps >= 1 && latency_steps >= substeps))
     p.push_back("latency_steps must be in [0, substeps - 1 = " + std::to_string(substeps - 1) + "], got " +

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/constants.h"
+#include "estimation/observer.h"
 #include "model/params.h"
 #include "policy/observation.h"
 #include "rig_protocol/encoders.h"
@@ -84,8 +85,15 @@ struct Encoders {
   // rig's encoders (rig_encoders) come with the bridge's default, the observer.
   RateEstimate rates = RateEstimate::kDifference;
   double observer_bandwidth = 200.0;  // [rad/s] (the bridge's --observer-bandwidth default)
+  // At rest (the innovations within ObserverConfig::fast_counts): the bandwidth and the
+  // innovation's dead zone (the bridge's --observer-rest-bandwidth, --observer-dead-zone; issue 26).
+  double observer_rest_bandwidth = estimation::ObserverConfig{}.rest_bandwidth;  // [rad/s]; 0: off
+  double observer_dead_zone = estimation::ObserverConfig{}.dead_zone;            // [counts]
   bool on() const { return counts_theta > 0 || counts_alpha > 0 || counts_beta > 0; }
 };
+// The observer these encoders' rates come from (with their resolutions; an exact axis, 0 counts,
+// has none), as the bridge builds its own (hardware_bridge/config.h).
+estimation::ObserverConfig observer_config(const Encoders& e);
 // The rig's encoders (paper §2), with the bridge's default rate estimate (the observer, at its
 // default bandwidth) and rate window.
 inline Encoders rig_encoders() {

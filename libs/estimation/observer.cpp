@@ -1,5 +1,6 @@
 #include "estimation/observer.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/format.h"
@@ -14,10 +15,28 @@ std::vector<std::string> ObserverConfig::validate() const {
                 format_number(bandwidth));
   if (!(max_step > 0 && max_step <= 0.01))
     p.push_back("observer_max_step must be in (0, 0.01] s, got " + format_number(max_step));
+  if (!(rest_bandwidth >= 0 && rest_bandwidth <= kMaxBandwidth))
+    p.push_back("observer_rest_bandwidth must be in [0, " + format_number(kMaxBandwidth) + "] rad/s (0: off), got " +
+                format_number(rest_bandwidth));
+  if (!(fast_counts > 0 && fast_counts <= 1e4))
+    p.push_back("observer_fast_counts must be in (0, 10000] counts, got " + format_number(fast_counts));
+  if (!(dead_zone >= 0 && dead_zone <= 10))
+    p.push_back("observer_dead_zone must be in [0, 10] counts, got " + format_number(dead_zone));
+  if (!(fast_hold >= 0 && fast_hold <= 10))
+    p.push_back("observer_fast_hold must be in [0, 10] s, got " + format_number(fast_hold));
+  for (int i = 0; i < 3; ++i)
+    if (!(resolution[i] >= 0 && resolution[i] < 1))
+      p.push_back("observer_resolution[" + std::to_string(i) + "] must be in [0, 1) rad per count (0: exact), got " +
+                  format_number(resolution[i]));
   return p;
 }
 
-StateObserver::StateObserver(const model::Coefficients& h, const ObserverConfig& config) : h_(h), config_(config) {}
+StateObserver::StateObserver(const model::Coefficients& h, const ObserverConfig& config) : h_(h), config_(config) {
+  for (int i = 0; i < 3; ++i)
+    fast_innovation_[i] = config.resolution[i] > 0 ? config.fast_counts * config.resolution[i] : INFINITY,
+    dead_zone_[i] = config.dead_zone * config.resolution[i];
+  fast_left_ = config.fast_hold;
+}
 
 int StateObserver::substeps(double dt) const { return static_cast<int>(std::ceil(dt / config_.max_step - 1e-9)); }
 
@@ -32,21 +51,37 @@ model::State StateObserver::predict(double dt, double u) const {
   return x;
 }
 
-// Correction: the gains of two eigenvalues at p = exp(-ω dt) per axis (observer.h).
+// Correction: the gains of two eigenvalues at p = exp(-ω dt) per axis (observer.h), ω the
+// bandwidth or, adaptive() and no innovation beyond fast_counts within fast_hold, rest_bandwidth.
 const model::State& StateObserver::correct(double dt, const model::State& predicted, double theta, double alpha,
                                            double beta) {
   if (!(dt > 0)) return x_;
   if (dt != gain_dt_) {
-    const double p = std::exp(-config_.bandwidth * dt);
-    l1_ = 1.0 - p * p;
-    l2_ = (1.0 - p) * (1.0 - p) / dt;
+    const auto gains = [dt](double omega, double& l1, double& l2) {
+      const double p = std::exp(-omega * dt);
+      l1 = 1.0 - p * p;
+      l2 = (1.0 - p) * (1.0 - p) / dt;
+    };
+    gains(config_.bandwidth, l1_, l2_);
+    gains(config_.rest_bandwidth, rest_l1_, rest_l2_);
     gain_dt_ = dt;
   }
   x_ = predicted;
-  const double e[3] = {theta - x_.theta, alpha - x_.alpha, beta - x_.beta};
-  x_.theta += l1_ * e[0], x_.dtheta += l2_ * e[0];
-  x_.alpha += l1_ * e[1], x_.dalpha += l2_ * e[1];
-  x_.beta += l1_ * e[2], x_.dbeta += l2_ * e[2];
+  double e[3] = {theta - x_.theta, alpha - x_.alpha, beta - x_.beta};
+  if (config_.dead_zone > 0)
+    for (int i = 0; i < 3; ++i) e[i] += 0.5 * config_.resolution[i];  // from the count's middle
+  double l1 = l1_, l2 = l2_;
+  if (config_.adaptive()) {
+    const bool surprised = std::abs(e[0]) > fast_innovation_[0] || std::abs(e[1]) > fast_innovation_[1] ||
+                           std::abs(e[2]) > fast_innovation_[2];
+    fast_left_ = surprised ? config_.fast_hold : std::max(0.0, fast_left_ - dt);
+    if (!surprised && fast_left_ <= 0) l1 = rest_l1_, l2 = rest_l2_;
+  }
+  if (config_.dead_zone > 0)
+    for (int i = 0; i < 3; ++i) e[i] = e[i] > dead_zone_[i] ? e[i] - dead_zone_[i] : e[i] < -dead_zone_[i] ? e[i] + dead_zone_[i] : 0.0;
+  x_.theta += l1 * e[0], x_.dtheta += l2 * e[0];
+  x_.alpha += l1 * e[1], x_.dalpha += l2 * e[1];
+  x_.beta += l1 * e[2], x_.dbeta += l2 * e[2];
   return x_;
 }
 

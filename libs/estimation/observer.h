@@ -23,6 +23,7 @@
 // estimate.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -31,10 +32,29 @@
 
 namespace rdip::estimation {
 
+// Quiet holds (issue 26): the rates' quantisation noise, filtered at ω, goes through the catch's
+// large upright gains (at EP3 the LQR's alpha', beta' gains are 42 and 77 rad/s^2 per rad/s), and
+// at 200 rad/s it made u's standard deviation at rest 2.2 (EP1) and 4.3 (EP3) rad/s^2. A slower
+// observer is quieter but sees a kick late. So the bandwidth follows the innovation: while the
+// model predicts every axis's angle to within fast_counts of its encoder's counts, the observer
+// runs at rest_bandwidth; an innovation beyond that on any axis (a kick, a swing the model does not
+// foresee, a wrong start) puts all axes at `bandwidth` from that sample on, for fast_hold after the
+// last such sample. rest_bandwidth = 0 (or >= bandwidth) keeps the bandwidth fixed, as before.
 struct ObserverConfig {
   static constexpr double kMaxBandwidth = 2000.0;  // [rad/s]; bandwidth in (0, kMaxBandwidth]
   double bandwidth = 200.0;  // ω [rad/s] of each axis's critically damped error decay
   double max_step = 1e-3;    // prediction sub-step [s] (the physics step)
+  double rest_bandwidth = 50.0;  // [rad/s] while the innovations are small; 0: always `bandwidth`
+  double fast_counts = 2.0;      // innovation [encoder counts] beyond which the observer runs at `bandwidth`
+  double fast_hold = 0.1;        // [s] at `bandwidth` after the last such innovation
+  // The innovation's dead zone [counts] about the middle of the sample's count (the encoders
+  // floor: the angle lies in [y, y + resolution)): 0.5 corrects nothing while the prediction lies
+  // in the count the encoder reports, only by how far it lies outside; 0: e = y - x̂, as before.
+  double dead_zone = 0.5;
+  // Each encoder's resolution [rad per count] (theta, alpha, beta): the rig's (rig::EncoderSpec)
+  // unless the caller's encoders differ; 0: an exact axis (no dead zone, never "surprised").
+  std::array<double, 3> resolution = {6.283185307179586 / 20000, 6.283185307179586 / 8192, 6.283185307179586 / 4096};
+  bool adaptive() const { return rest_bandwidth > 0 && rest_bandwidth < bandwidth; }
   std::vector<std::string> validate() const;
 };
 
@@ -42,8 +62,10 @@ class StateObserver {
  public:
   // h: the model the prediction uses (Table 2, or identified parameters).
   StateObserver(const model::Coefficients& h, const ObserverConfig& config);
-  // Starts from x (e.g. the first sample's angles at rest).
-  void reset(const model::State& x) { x_ = x; }
+  // Starts from x (e.g. the first sample's angles at rest), at `bandwidth` for fast_hold (a
+  // start's rates are a guess); fast_left [s]: a snapshot's (fast_left()).
+  void reset(const model::State& x) { reset(x, config_.fast_hold); }
+  void reset(const model::State& x, double fast_left) { x_ = x, fast_left_ = fast_left; }
   // One encoder sample: u [rad/s²] was applied over the last dt [s]; y are the measured angles.
   // dt <= 0 (a repeated timestamp) corrects nothing and returns the estimate as it was.
   const model::State& update(double dt, double u, double theta, double alpha, double beta);
@@ -56,12 +78,18 @@ class StateObserver {
   int substeps(double dt) const;  // the prediction's sub-steps over dt
   const model::State& state() const { return x_; }
   const ObserverConfig& config() const { return config_; }
+  // Time left at `bandwidth` [s] (adaptive(): 0 at rest_bandwidth); what a snapshot keeps beside state().
+  double fast_left() const { return fast_left_; }
+  bool fast() const { return !config_.adaptive() || fast_left_ > 0; }
 
  private:
   model::Coefficients h_;
   ObserverConfig config_;
   model::State x_{};
-  double gain_dt_ = -1, l1_ = 0, l2_ = 0;  // the gains of the last dt
+  double fast_left_ = 0;
+  double gain_dt_ = -1, l1_ = 0, l2_ = 0, rest_l1_ = 0, rest_l2_ = 0;  // the gains of the last dt
+  std::array<double, 3> fast_innovation_{};  // fast_counts * resolution [rad]
+  std::array<double, 3> dead_zone_{};        // dead_zone * resolution [rad]
 };
 
 }  // namespace rdip::estimation

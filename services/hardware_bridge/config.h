@@ -37,6 +37,8 @@ struct Config {
   std::string rate_estimator = env::rate_estimate_name(env::rig_encoders().rates);  // the observer
   double observer_bandwidth = estimation::ObserverConfig{}.bandwidth;  // [rad/s]
   bool observer_bandwidth_given = false;  // on the command line (only the observer takes it)
+  double observer_rest_bandwidth = estimation::ObserverConfig{}.rest_bandwidth;  // [rad/s]; 0: off
+  double observer_dead_zone = estimation::ObserverConfig{}.dead_zone;            // [counts]
   model::Params params;
   rig::EncoderSpec encoders;
   double alpha_at_zero = -kPi;        // angles at zero counts (power-up hanging down)
@@ -52,6 +54,14 @@ struct Config {
   double slow_write_us = 200;         // a DDS write from the loop longer than this is counted slow
   std::optional<security::SecurityFiles> security;  // none: --insecure
 
+  // The observer's configuration, its resolutions those of `encoders`.
+  estimation::ObserverConfig observer_config() const {
+    estimation::ObserverConfig c;
+    c.bandwidth = observer_bandwidth, c.rest_bandwidth = observer_rest_bandwidth, c.dead_zone = observer_dead_zone;
+    c.resolution = {kTwoPi / encoders.counts_theta, kTwoPi / encoders.counts_alpha, kTwoPi / encoders.counts_beta};
+    return c;
+  }
+
   std::vector<std::string> validate() const {
     auto p = safety.validate();
     if (port < 0 || port > 65535) p.push_back("port must be 0..65535");
@@ -65,7 +75,7 @@ struct Config {
     const auto r = env::parse_rate_estimate(rate_estimator);
     if (!r) p.push_back("rate_estimator: " + r.message());
     if (r && *r == env::RateEstimate::kObserver)
-      for (const std::string& q : estimation::ObserverConfig{observer_bandwidth}.validate()) p.push_back(q);
+      for (const std::string& q : observer_config().validate()) p.push_back(q);
     for (const std::string& q : model::validate(params)) p.push_back("params: " + q);
     if (!(duration >= 0)) p.push_back("duration must be >= 0");
     if (stats_every < 1) p.push_back("stats_every must be >= 1");

@@ -37,7 +37,7 @@ struct HardwareBridge::Impl {
   explicit Impl(const Config& c)
       : c_(c), gov_(c.safety, c.period_ms * 1e-3), rt_(c.rate_window), ra_(c.rate_window),
         rb_(c.rate_window), rates_(*env::parse_rate_estimate(c.rate_estimator)),
-        observer_(model::coefficients(c.params), estimation::ObserverConfig{c.observer_bandwidth}),
+        observer_(model::coefficients(c.params), c.observer_config()),
         compensated_(model::coefficients(c.params), c.rate_window) {}
 
   Status init() {

@@ -62,6 +62,15 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(interval(0, estimation::ObserverConfig::kMaxBandwidth, "(]"))
       ->each([&c](const std::string&) { c.observer_bandwidth_given = true; });
+  app.add_option("--observer-rest-bandwidth", c.observer_rest_bandwidth,
+                 "the observer's bandwidth while its innovations stay within 2 counts (quiet holds); 0: always "
+                 "--observer-bandwidth [rad/s]")
+      ->capture_default_str()
+      ->check(interval(0, estimation::ObserverConfig::kMaxBandwidth, "[]"));
+  app.add_option("--observer-dead-zone", c.observer_dead_zone,
+                 "the observer's innovation dead zone about the middle of the encoder's count [counts]; 0: none")
+      ->capture_default_str()
+      ->check(interval(0, 10, "[]"));
   std::string params_file;
   std::vector<std::string> sets;
   app.add_option("--params", params_file, "the model of the rate estimate (YAML, libs/model format; default Table 2)");
@@ -85,6 +94,10 @@ int main(int argc, char** argv) {
   c.safety.link_timeout = link_timeout_ms / 1e3;
   if (!c.realtime && app.get_option("--priority")->count() > 0)
     return bad_config("--priority takes effect only without --no-realtime");
+  if (c.rate_estimator != "observer")
+    for (const char* flag : {"--observer-rest-bandwidth", "--observer-dead-zone"})
+      if (app.get_option(flag)->count() > 0)
+        return bad_config(std::string(flag) + " takes effect only with --rate-estimator observer, not " + c.rate_estimator);
   if (c.observer_bandwidth_given && c.rate_estimator != "observer")
     return bad_config("--observer-bandwidth takes effect only with --rate-estimator observer, not " + c.rate_estimator);
   if (!(c.state_deadline_ms >= c.period_ms))
