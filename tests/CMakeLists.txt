@@ -228,3 +228,8 @@ rdip_add_test(sysid_misfit_test SOURCES sysid_misfit_test.cpp
               LIBS rdip::sysid rdip_virtual_rig_sim rdip::test_util TIMEOUT 300)
 target_compile_definitions(sysid_misfit_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
 add_dependencies(sysid_misfit_test rdip)
+
+# Quiet holds (issue 26): the catch at EP1 and EP3 through the virtual rig's plant and encoders,
+# the bridge's observer and the controller's 100 Hz, in one process (no DDS, no clock).
+rdip_add_test(hold_quiet_test SOURCES hold_quiet_test.cpp
+  LIBS rdip::policy_controller rdip::estimation rdip_virtual_rig_sim)

@@ -176,6 +176,69 @@ TEST(StateObserver, PredictsExactlyWhenTheMeasurementAgrees) {
   EXPECT_EQ(obs.state().alpha, before.alpha);
 }
 
+// Quiet holds (issue 26): at rest, hanging down, the default observer runs at its rest bandwidth;
+// a kick the model does not know (4 rad/s on alpha') puts it at 200 rad/s from the first sample,
+// so 10 samples later it is as close as the fixed 200 rad/s observer and far closer than one
+// fixed at the rest bandwidth; 0.1 s after the innovations are small again it is at rest again.
+TEST(StateObserver, RunsSlowAtRestAndFastFromTheFirstSampleOfAKick) {
+  const model::Coefficients h = model::coefficients(model::Params{});
+  const rig::EncoderSpec enc;
+  model::State x{0.0, -kPi + 0.01, 0.0, 0.0, 0.0, 0.0};
+  ObserverConfig fixed_fast, fixed_slow;
+  fixed_fast.rest_bandwidth = 0;
+  fixed_slow.bandwidth = fixed_slow.rest_bandwidth, fixed_slow.rest_bandwidth = 0;
+  StateObserver obs(h, ObserverConfig{}), fast(h, fixed_fast), slow(h, fixed_slow);
+  ASSERT_TRUE(obs.config().adaptive());
+  ASSERT_FALSE(fast.config().adaptive());
+  for (StateObserver* o : {&obs, &fast, &slow}) o->reset(x);
+  double e_obs = 0, e_fast = 0, e_slow = 0;
+  for (int k = 1; k <= 400; ++k) {
+    if (k == 201) x.dalpha += 4.0;
+    x = model::rk4_step(h, x, 0.0, kDt);
+    const double y[3] = {quantised(x.theta, enc.counts_theta), quantised(x.alpha, enc.counts_alpha),
+                         quantised(x.beta, enc.counts_beta)};
+    e_obs = obs.update(kDt, 0.0, y[0], y[1], y[2]).dalpha - x.dalpha;
+    e_fast = fast.update(kDt, 0.0, y[0], y[1], y[2]).dalpha - x.dalpha;
+    e_slow = slow.update(kDt, 0.0, y[0], y[1], y[2]).dalpha - x.dalpha;
+    if (k == 200) EXPECT_FALSE(obs.fast()) << "at rest, 0.2 s after the start";
+    if (k == 201) EXPECT_TRUE(obs.fast()) << "the kick's first sample";
+    if (k == 210) {
+      EXPECT_LT(std::abs(e_obs), std::abs(e_fast) + 0.1) << e_obs << " vs the fixed 200 rad/s " << e_fast;
+      EXPECT_GT(std::abs(e_slow), std::abs(e_obs) + 1.0) << e_slow << " vs " << e_obs;
+    }
+  }
+  // The pendulum still swings (4 rad/s, no damping), but the model predicts it: at rest bandwidth.
+  EXPECT_FALSE(obs.fast());
+  EXPECT_LT(std::abs(e_obs), 0.05);
+}
+
+// With the dead zone (the default, 0.5 counts about the count's middle) a prediction that lies in
+// the count the encoder reports is not corrected; one outside it only by how far it lies outside.
+TEST(StateObserver, DeadZoneCorrectsOnlyAPredictionOutsideTheReportedCount) {
+  const model::Coefficients h = model::coefficients(model::Params{});
+  const rig::EncoderSpec enc;
+  const double q = kTwoPi / enc.counts_beta;
+  ObserverConfig c;
+  c.rest_bandwidth = 0;  // one gain throughout
+  StateObserver obs(h, c);
+  const model::State rest{0.0, -kPi, 0.3 * q, 0.0, 0.0, 0.0};  // beta 0.3 counts into count 0
+  obs.reset(rest);
+  const model::State p = obs.predict(kDt, 0.0);
+  obs.correct(kDt, p, 0.0, -kPi, 0.0);  // the encoder reports count 0: [0, q)
+  EXPECT_EQ(obs.state().beta, p.beta);
+  EXPECT_EQ(obs.state().dbeta, p.dbeta);
+  obs.reset(rest);
+  obs.correct(kDt, p, 0.0, -kPi, q);  // count 1: [q, 2q), the prediction 0.7 counts below it
+  const double l = 1.0 - std::exp(-2 * c.bandwidth * kDt);
+  EXPECT_NEAR(obs.state().beta - p.beta, l * (q - p.beta), 1e-12);
+  // Without it, the innovation is from the count's edge, as before.
+  c.dead_zone = 0;
+  StateObserver plain(h, c);
+  plain.reset(rest);
+  plain.correct(kDt, p, 0.0, -kPi, 0.0);
+  EXPECT_NEAR(plain.state().beta - p.beta, -l * p.beta, 1e-12);
+}
+
 TEST(ObserverConfig, RefusesBadValuesAndSaysWhich) {
   EXPECT_TRUE(ObserverConfig{}.validate().empty());
   ObserverConfig c;
@@ -185,6 +248,15 @@ TEST(ObserverConfig, RefusesBadValuesAndSaysWhich) {
   ASSERT_EQ(p.size(), 2u);
   EXPECT_NE(p[0].find("observer_bandwidth must be in (0, 2000] rad/s, got 0"), std::string::npos);
   EXPECT_NE(p[1].find("observer_max_step must be in (0, 0.01] s, got 0.5"), std::string::npos);
+  ObserverConfig r;
+  r.rest_bandwidth = -1, r.fast_counts = 0, r.fast_hold = 11, r.dead_zone = -0.5, r.resolution[2] = 2;
+  const auto q = r.validate();
+  ASSERT_EQ(q.size(), 5u);
+  EXPECT_NE(q[0].find("observer_rest_bandwidth must be in [0, 2000] rad/s (0: off), got -1"), std::string::npos);
+  EXPECT_NE(q[1].find("observer_fast_counts must be in (0, 10000] counts, got 0"), std::string::npos);
+  EXPECT_NE(q[2].find("observer_dead_zone must be in [0, 10] counts, got -0.5"), std::string::npos);
+  EXPECT_NE(q[3].find("observer_fast_hold must be in [0, 10] s, got 11"), std::string::npos);
+  EXPECT_NE(q[4].find("observer_resolution[2] must be in [0, 1) rad per count (0: exact), got 2"), std::string::npos);
 }
 
 }  // namespace
