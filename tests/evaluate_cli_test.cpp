@@ -264,6 +264,12 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
             "--observer-bandwidth takes effect only with the observer, not --rates compensated"},
            {{zero_policy("evaluate_cli_z22.rdpol"), "--encoders", "--rates", "observer", "--observer-bandwidth", "0"},
             "--observer-bandwidth must be in (0, 2000] rad/s, got 0"},
+           {{zero_policy("evaluate_cli_z28.rdpol"), "--observer-rest-bandwidth", "25"},
+            "--observer-rest-bandwidth and --observer-dead-zone take effect only with --encoders"},
+           {{zero_policy("evaluate_cli_z29.rdpol"), "--encoders", "--rates", "difference", "--observer-dead-zone", "0"},
+            "--observer-rest-bandwidth and --observer-dead-zone take effect only with the observer, not --rates difference"},
+           {{zero_policy("evaluate_cli_z30.rdpol"), "--encoders", "--observer-dead-zone", "-1"},
+            "--observer-rest-bandwidth/--observer-dead-zone: observer_dead_zone must be in [0, 10] counts, got -1"},
        }) {
     std::vector<std::string> argv{RDIP_BIN, "evaluate"};
     argv.insert(argv.end(), args.begin(), args.end());

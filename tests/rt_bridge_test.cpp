@@ -296,6 +296,16 @@ TEST(RtBridge, BadConfigurationsExitWithStatus2AndOneLine) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--observer-bandwidth: must be in (0, 2000], got 0"), std::string::npos) << r.err;
   EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
+  r = run_command({RDIP_BRIDGE, "--rate-estimator", "difference", "--observer-dead-zone", "0.5", "--no-realtime"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--observer-dead-zone takes effect only with --rate-estimator observer, not difference"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
+  r = run_command({RDIP_BRIDGE, "--observer-rest-bandwidth", "3000", "--no-realtime"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--observer-rest-bandwidth: must be in [0, 2000], got 3000"), std::string::npos) << r.err;
+  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
   r = run_command({RDIP_BRIDGE, "--set", "M1=-1", "--no-realtime"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("params: M1 must be > 0"), std::string::npos) << r.err;
