@@ -135,7 +135,8 @@ TEST(EvaluateCli, DeployedPathOptionsApplyToTheMainEvaluation) {
             std::string::npos) << r.out;
   EXPECT_EQ(report_in(dir)["deployed_path"],
             Json::parse(R"({"encoder_counts": [20000, 8192, 4096], "rate_window": 10, "latency_ms": 2, "param_spread": 0.1,
-                            "rates": "observer", "observer_bandwidth": 200})"));
+                            "rates": "observer", "observer_bandwidth": 200, "observer_rest_bandwidth": 50,
+                            "observer_dead_zone": 0.5, "observer_fast_counts": 2, "observer_fast_hold": 0.1})"));
   EXPECT_FALSE(fs::exists(fs::path(dir) / "heatmap_nominal.png"));  // no --robustness
   // The bridge's model-based rate estimates (--rates), said and recorded; and the recovery's impulse.
   const auto o = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--encoders",
@@ -150,6 +151,7 @@ TEST(EvaluateCli, DeployedPathOptionsApplyToTheMainEvaluation) {
   EXPECT_NE(o.out.find("counts (rates by the observer, 150 rad/s), latency 0 ms"), std::string::npos) << o.out;
   EXPECT_EQ(report_in(dir)["deployed_path"]["rates"], "observer");
   EXPECT_EQ(report_in(dir)["deployed_path"]["observer_bandwidth"], 150.0);
+  EXPECT_EQ(report_in(dir)["deployed_path"]["observer_rest_bandwidth"], 50.0);
   const auto c = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--encoders",
                               "--rates", "compensated", "--out-dir", dir});
   ASSERT_EQ(c.exit_code, 0) << c.err;
@@ -265,11 +267,11 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{zero_policy("evaluate_cli_z22.rdpol"), "--encoders", "--rates", "observer", "--observer-bandwidth", "0"},
             "--observer-bandwidth must be in (0, 2000] rad/s, got 0"},
            {{zero_policy("evaluate_cli_z28.rdpol"), "--observer-rest-bandwidth", "25"},
-            "--observer-rest-bandwidth and --observer-dead-zone take effect only with --encoders"},
+            "the observer's --observer-rest-bandwidth, -dead-zone, -fast-counts and -fast-hold take effect only with --encoders"},
            {{zero_policy("evaluate_cli_z29.rdpol"), "--encoders", "--rates", "difference", "--observer-dead-zone", "0"},
-            "--observer-rest-bandwidth and --observer-dead-zone take effect only with the observer, not --rates difference"},
+            "the observer's --observer-rest-bandwidth, -dead-zone, -fast-counts and -fast-hold take effect only with the observer, not --rates difference"},
            {{zero_policy("evaluate_cli_z30.rdpol"), "--encoders", "--observer-dead-zone", "-1"},
-            "--observer-rest-bandwidth/--observer-dead-zone: observer_dead_zone must be in [0, 10] counts, got -1"},
+            "--observer-rest-bandwidth/-dead-zone/-fast-counts/-fast-hold: observer_dead_zone must be in [0, 10] counts, got -1"},
        }) {
     std::vector<std::string> argv{RDIP_BIN, "evaluate"};
     argv.insert(argv.end(), args.begin(), args.end());

@@ -23,7 +23,9 @@ struct DeployedPathArgs {
   bool observer_bandwidth_given = false;  // on the command line, even at its default
   double observer_rest_bandwidth = env::Encoders{}.observer_rest_bandwidth;
   double observer_dead_zone = env::Encoders{}.observer_dead_zone;
-  bool observer_rest_given = false;  // --observer-rest-bandwidth or --observer-dead-zone
+  double observer_fast_counts = env::Encoders{}.observer_fast_counts;
+  double observer_fast_hold = env::Encoders{}.observer_fast_hold;
+  bool observer_rest_given = false;  // --observer-rest-bandwidth, --observer-dead-zone or --observer-fast-counts
   int latency_ms = 0;
 };
 
@@ -39,13 +41,23 @@ inline void add_deployed_path_options(CLI::App& app, DeployedPathArgs& a) {
       ->capture_default_str()
       ->each([&a](const std::string&) { a.observer_bandwidth_given = true; });
   app.add_option("--observer-rest-bandwidth", a.observer_rest_bandwidth,
-                 "With --encoders and the observer: its bandwidth while its innovations stay within 2 counts "
+                 "With --encoders and the observer: its bandwidth while its innovations stay within --observer-fast-counts "
                  "(quiet holds; the bridge's); 0: always --observer-bandwidth [rad/s]")
       ->capture_default_str()
       ->each([&a](const std::string&) { a.observer_rest_given = true; });
   app.add_option("--observer-dead-zone", a.observer_dead_zone,
                  "With --encoders and the observer: its innovation dead zone about the middle of the count (the "
                  "bridge's) [counts]; 0: none")
+      ->capture_default_str()
+      ->each([&a](const std::string&) { a.observer_rest_given = true; });
+  app.add_option("--observer-fast-counts", a.observer_fast_counts,
+                 "With --encoders and the observer: an innovation beyond this many counts on any axis puts it at "
+                 "--observer-bandwidth (the bridge's) [counts]")
+      ->capture_default_str()
+      ->each([&a](const std::string&) { a.observer_rest_given = true; });
+  app.add_option("--observer-fast-hold", a.observer_fast_hold,
+                 "With --encoders and the observer: how long it stays at --observer-bandwidth after such an "
+                 "innovation (the bridge's) [s]")
       ->capture_default_str()
       ->each([&a](const std::string&) { a.observer_rest_given = true; });
   app.add_option("--latency-ms", a.latency_ms, "The new action takes effect this many ms into each 10 ms step")
@@ -65,7 +77,7 @@ inline Status apply_deployed_path(const DeployedPathArgs& a, env::EnvOptions& e)
   if (!a.encoders) {
     if (bandwidth_given) return Error{"--observer-bandwidth takes effect only with --encoders (and the observer)"};
     if (a.observer_rest_given)
-      return Error{"--observer-rest-bandwidth and --observer-dead-zone take effect only with --encoders (and the observer)"};
+      return Error{"the observer's --observer-rest-bandwidth, -dead-zone, -fast-counts and -fast-hold take effect only with --encoders (and the observer)"};
     return Status::Ok();
   }
   e.encoders = env::rig_encoders();  // with the bridge's default rate estimate
@@ -77,18 +89,20 @@ inline Status apply_deployed_path(const DeployedPathArgs& a, env::EnvOptions& e)
   if (bandwidth_given && e.encoders.rates != env::RateEstimate::kObserver)
     return Error{"--observer-bandwidth takes effect only with the observer, not --rates " + a.rates};
   if (a.observer_rest_given && e.encoders.rates != env::RateEstimate::kObserver)
-    return Error{"--observer-rest-bandwidth and --observer-dead-zone take effect only with the observer, not --rates " +
+    return Error{"the observer's --observer-rest-bandwidth, -dead-zone, -fast-counts and -fast-hold take effect only with the observer, not --rates " +
                  a.rates};
   e.encoders.observer_bandwidth = a.observer_bandwidth;
   e.encoders.observer_rest_bandwidth = a.observer_rest_bandwidth;
   e.encoders.observer_dead_zone = a.observer_dead_zone;
+  e.encoders.observer_fast_counts = a.observer_fast_counts;
+  e.encoders.observer_fast_hold = a.observer_fast_hold;
   constexpr double kMax = estimation::ObserverConfig::kMaxBandwidth;
   if (e.encoders.rates == env::RateEstimate::kObserver && !(a.observer_bandwidth > 0 && a.observer_bandwidth <= kMax))
     return Error{"--observer-bandwidth must be in (0, " + format_number(kMax) + "] rad/s, got " +
                  format_number(a.observer_bandwidth)};
   if (e.encoders.rates == env::RateEstimate::kObserver)
     if (const auto p = env::observer_config(e.encoders).validate(); !p.empty())
-      return Error{"--observer-rest-bandwidth/--observer-dead-zone: " + p.front()};
+      return Error{"--observer-rest-bandwidth/-dead-zone/-fast-counts/-fast-hold: " + p.front()};
   return Status::Ok();
 }
 

@@ -89,6 +89,8 @@ struct Encoders {
   // innovation's dead zone (the bridge's --observer-rest-bandwidth, --observer-dead-zone; issue 26).
   double observer_rest_bandwidth = estimation::ObserverConfig{}.rest_bandwidth;  // [rad/s]; 0: off
   double observer_dead_zone = estimation::ObserverConfig{}.dead_zone;            // [counts]
+  double observer_fast_counts = estimation::ObserverConfig{}.fast_counts;        // [counts]
+  double observer_fast_hold = estimation::ObserverConfig{}.fast_hold;            // [s]
   bool on() const { return counts_theta > 0 || counts_alpha > 0 || counts_beta > 0; }
 };
 // The observer these encoders' rates come from (with their resolutions; an exact axis, 0 counts,

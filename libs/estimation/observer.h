@@ -35,11 +35,14 @@ namespace rdip::estimation {
 // Quiet holds (issue 26): the rates' quantisation noise, filtered at ω, goes through the catch's
 // large upright gains (at EP3 the LQR's alpha', beta' gains are 42 and 77 rad/s^2 per rad/s), and
 // at 200 rad/s it made u's standard deviation at rest 2.2 (EP1) and 4.3 (EP3) rad/s^2. A slower
-// observer is quieter but sees a kick late. So the bandwidth follows the innovation: while the
-// model predicts every axis's angle to within fast_counts of its encoder's counts, the observer
-// runs at rest_bandwidth; an innovation beyond that on any axis (a kick, a swing the model does not
-// foresee, a wrong start) puts all axes at `bandwidth` from that sample on, for fast_hold after the
-// last such sample. rest_bandwidth = 0 (or >= bandwidth) keeps the bandwidth fixed, as before.
+// observer is quieter but sees a kick late, and leans on a wrong model more. So the bandwidth
+// follows the innovation: while the model predicts every axis's angle to within fast_counts of
+// the middle of its encoder's count (2: 1.5 counts outside the count the encoder reports), the
+// observer runs at rest_bandwidth; an innovation beyond that on any axis (a kick, a swing the
+// model does not foresee, a wrong start) puts all axes at `bandwidth` from that sample on, for
+// fast_hold after the last such sample. rest_bandwidth = 0 (or >= bandwidth) keeps the bandwidth
+// fixed, as before. With dead_zone the count's own width adds no noise either. Measured in the
+// 60 s demo (scenarios/README.md, "Quiet holds"): u std at rest 0.2-0.7 rad/s^2 at every hold.
 struct ObserverConfig {
   static constexpr double kMaxBandwidth = 2000.0;  // [rad/s]; bandwidth in (0, kMaxBandwidth]
   double bandwidth = 200.0;  // ω [rad/s] of each axis's critically damped error decay

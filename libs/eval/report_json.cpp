@@ -54,7 +54,13 @@ void add_deployed_path(Json& out, const env::Encoders& e, int latency_steps, dou
   out["latency_ms"] = g(latency_steps * dt * 1e3);
   out["param_spread"] = g(spread);
   out["rates"] = env::rate_estimate_name(e.rates);
-  if (e.rates == env::RateEstimate::kObserver) out["observer_bandwidth"] = significant(e.observer_bandwidth, 10);
+  if (e.rates == env::RateEstimate::kObserver) {
+    out["observer_bandwidth"] = significant(e.observer_bandwidth, 10);
+    out["observer_rest_bandwidth"] = significant(e.observer_rest_bandwidth, 10);  // quiet holds (issue 26)
+    out["observer_dead_zone"] = significant(e.observer_dead_zone, 10);
+    out["observer_fast_counts"] = significant(e.observer_fast_counts, 10);
+    out["observer_fast_hold"] = significant(e.observer_fast_hold, 10);
+  }
 }
 
 Json numbers(const double* v, std::size_t n) {

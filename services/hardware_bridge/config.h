@@ -39,6 +39,8 @@ struct Config {
   bool observer_bandwidth_given = false;  // on the command line (only the observer takes it)
   double observer_rest_bandwidth = estimation::ObserverConfig{}.rest_bandwidth;  // [rad/s]; 0: off
   double observer_dead_zone = estimation::ObserverConfig{}.dead_zone;            // [counts]
+  double observer_fast_counts = estimation::ObserverConfig{}.fast_counts;        // [counts]
+  double observer_fast_hold = estimation::ObserverConfig{}.fast_hold;            // [s]
   model::Params params;
   rig::EncoderSpec encoders;
   double alpha_at_zero = -kPi;        // angles at zero counts (power-up hanging down)
@@ -58,6 +60,7 @@ struct Config {
   estimation::ObserverConfig observer_config() const {
     estimation::ObserverConfig c;
     c.bandwidth = observer_bandwidth, c.rest_bandwidth = observer_rest_bandwidth, c.dead_zone = observer_dead_zone;
+    c.fast_counts = observer_fast_counts, c.fast_hold = observer_fast_hold;
     c.resolution = {kTwoPi / encoders.counts_theta, kTwoPi / encoders.counts_alpha, kTwoPi / encoders.counts_beta};
     return c;
   }

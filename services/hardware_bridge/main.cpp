@@ -63,12 +63,20 @@ int main(int argc, char** argv) {
       ->check(interval(0, estimation::ObserverConfig::kMaxBandwidth, "(]"))
       ->each([&c](const std::string&) { c.observer_bandwidth_given = true; });
   app.add_option("--observer-rest-bandwidth", c.observer_rest_bandwidth,
-                 "the observer's bandwidth while its innovations stay within 2 counts (quiet holds); 0: always "
+                 "the observer's bandwidth while its innovations stay within --observer-fast-counts (quiet holds); 0: always "
                  "--observer-bandwidth [rad/s]")
       ->capture_default_str()
       ->check(interval(0, estimation::ObserverConfig::kMaxBandwidth, "[]"));
   app.add_option("--observer-dead-zone", c.observer_dead_zone,
                  "the observer's innovation dead zone about the middle of the encoder's count [counts]; 0: none")
+      ->capture_default_str()
+      ->check(interval(0, 10, "[]"));
+  app.add_option("--observer-fast-counts", c.observer_fast_counts,
+                 "an innovation beyond this many counts on any axis puts the observer at --observer-bandwidth")
+      ->capture_default_str()
+      ->check(interval(0, 1e4, "(]"));
+  app.add_option("--observer-fast-hold", c.observer_fast_hold,
+                 "how long the observer stays at --observer-bandwidth after such an innovation [s]")
       ->capture_default_str()
       ->check(interval(0, 10, "[]"));
   std::string params_file;
@@ -95,7 +103,7 @@ int main(int argc, char** argv) {
   if (!c.realtime && app.get_option("--priority")->count() > 0)
     return bad_config("--priority takes effect only without --no-realtime");
   if (c.rate_estimator != "observer")
-    for (const char* flag : {"--observer-rest-bandwidth", "--observer-dead-zone"})
+    for (const char* flag : {"--observer-rest-bandwidth", "--observer-dead-zone", "--observer-fast-counts", "--observer-fast-hold"})
       if (app.get_option(flag)->count() > 0)
         return bad_config(std::string(flag) + " takes effect only with --rate-estimator observer, not " + c.rate_estimator);
   if (c.observer_bandwidth_given && c.rate_estimator != "observer")
