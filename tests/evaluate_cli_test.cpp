@@ -136,7 +136,7 @@ TEST(EvaluateCli, DeployedPathOptionsApplyToTheMainEvaluation) {
   EXPECT_EQ(report_in(dir)["deployed_path"],
             Json::parse(R"({"encoder_counts": [20000, 8192, 4096], "rate_window": 10, "latency_ms": 2, "param_spread": 0.1,
                             "rates": "observer", "observer_bandwidth": 200, "observer_rest_bandwidth": 50,
-                            "observer_dead_zone": 0.5, "observer_fast_counts": 2, "observer_fast_hold": 0.1})"));
+                            "observer_dead_zone": 0.5, "observer_fast_counts": 2, "observer_fast_hold": 0.1, "observer_rest_arm_speed": 0.2})"));
   EXPECT_FALSE(fs::exists(fs::path(dir) / "heatmap_nominal.png"));  // no --robustness
   // The bridge's model-based rate estimates (--rates), said and recorded; and the recovery's impulse.
   const auto o = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--encoders",
@@ -266,12 +266,14 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
             "--observer-bandwidth takes effect only with the observer, not --rates compensated"},
            {{zero_policy("evaluate_cli_z22.rdpol"), "--encoders", "--rates", "observer", "--observer-bandwidth", "0"},
             "--observer-bandwidth must be in (0, 2000] rad/s, got 0"},
-           {{zero_policy("evaluate_cli_z28.rdpol"), "--observer-rest-bandwidth", "25"},
-            "the observer's --observer-rest-bandwidth, -dead-zone, -fast-counts and -fast-hold take effect only with --encoders"},
-           {{zero_policy("evaluate_cli_z29.rdpol"), "--encoders", "--rates", "difference", "--observer-dead-zone", "0"},
-            "the observer's --observer-rest-bandwidth, -dead-zone, -fast-counts and -fast-hold take effect only with the observer, not --rates difference"},
-           {{zero_policy("evaluate_cli_z30.rdpol"), "--encoders", "--observer-dead-zone", "-1"},
-            "--observer-rest-bandwidth/-dead-zone/-fast-counts/-fast-hold: observer_dead_zone must be in [0, 10] counts, got -1"},
+           {{zero_policy("evaluate_cli_z41.rdpol"), "--observer-rest-bandwidth", "25"},
+            "the observer's --observer-rest-bandwidth, -dead-zone, -fast-counts, -fast-hold and -rest-arm-speed take effect only with --encoders"},
+           {{zero_policy("evaluate_cli_z42.rdpol"), "--encoders", "--rates", "difference", "--observer-dead-zone", "0"},
+            "the observer's --observer-rest-bandwidth, -dead-zone, -fast-counts, -fast-hold and -rest-arm-speed take effect only with the observer, not --rates difference"},
+           {{zero_policy("evaluate_cli_z43.rdpol"), "--encoders", "--observer-dead-zone", "-1"},
+            "--observer-rest-bandwidth/-dead-zone/-fast-counts/-fast-hold/-rest-arm-speed: observer_dead_zone must be in [0, 10] counts, got -1"},
+           {{zero_policy("evaluate_cli_z40.rdpol"), "--encoders", "--observer-rest-arm-speed", "-1"},
+            "--observer-rest-bandwidth/-dead-zone/-fast-counts/-fast-hold/-rest-arm-speed: observer_rest_arm_speed must be in [0, 100] rad/s (0: off), got -1"},
        }) {
     std::vector<std::string> argv{RDIP_BIN, "evaluate"};
     argv.insert(argv.end(), args.begin(), args.end());

@@ -306,6 +306,10 @@ TEST(RtBridge, BadConfigurationsExitWithStatus2AndOneLine) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--observer-rest-bandwidth: must be in [0, 2000], got 3000"), std::string::npos) << r.err;
   EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
+  r = run_command({RDIP_BRIDGE, "--observer-rest-arm-speed", "-1", "--no-realtime"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--observer-rest-arm-speed: must be in [0, 100], got -1"), std::string::npos) << r.err;
+  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
   r = run_command({RDIP_BRIDGE, "--set", "M1=-1", "--no-realtime"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("params: M1 must be > 0"), std::string::npos) << r.err;

@@ -25,7 +25,8 @@ struct DeployedPathArgs {
   double observer_dead_zone = env::Encoders{}.observer_dead_zone;
   double observer_fast_counts = env::Encoders{}.observer_fast_counts;
   double observer_fast_hold = env::Encoders{}.observer_fast_hold;
-  bool observer_rest_given = false;  // --observer-rest-bandwidth, --observer-dead-zone or --observer-fast-counts
+  double observer_rest_arm_speed = env::Encoders{}.observer_rest_arm_speed;
+  bool observer_rest_given = false;  // any of the observer's rest options
   int latency_ms = 0;
 };
 
@@ -60,6 +61,11 @@ inline void add_deployed_path_options(CLI::App& app, DeployedPathArgs& a) {
                  "innovation (the bridge's) [s]")
       ->capture_default_str()
       ->each([&a](const std::string&) { a.observer_rest_given = true; });
+  app.add_option("--observer-rest-arm-speed", a.observer_rest_arm_speed,
+                 "With --encoders and the observer: the arm's estimated rate beyond which it is not at rest and "
+                 "runs at --observer-bandwidth (the bridge's) [rad/s]; 0: no such test")
+      ->capture_default_str()
+      ->each([&a](const std::string&) { a.observer_rest_given = true; });
   app.add_option("--latency-ms", a.latency_ms, "The new action takes effect this many ms into each 10 ms step")
       ->capture_default_str();
 }
@@ -77,7 +83,7 @@ inline Status apply_deployed_path(const DeployedPathArgs& a, env::EnvOptions& e)
   if (!a.encoders) {
     if (bandwidth_given) return Error{"--observer-bandwidth takes effect only with --encoders (and the observer)"};
     if (a.observer_rest_given)
-      return Error{"the observer's --observer-rest-bandwidth, -dead-zone, -fast-counts and -fast-hold take effect only with --encoders (and the observer)"};
+      return Error{"the observer's --observer-rest-bandwidth, -dead-zone, -fast-counts, -fast-hold and -rest-arm-speed take effect only with --encoders (and the observer)"};
     return Status::Ok();
   }
   e.encoders = env::rig_encoders();  // with the bridge's default rate estimate
@@ -89,20 +95,21 @@ inline Status apply_deployed_path(const DeployedPathArgs& a, env::EnvOptions& e)
   if (bandwidth_given && e.encoders.rates != env::RateEstimate::kObserver)
     return Error{"--observer-bandwidth takes effect only with the observer, not --rates " + a.rates};
   if (a.observer_rest_given && e.encoders.rates != env::RateEstimate::kObserver)
-    return Error{"the observer's --observer-rest-bandwidth, -dead-zone, -fast-counts and -fast-hold take effect only with the observer, not --rates " +
+    return Error{"the observer's --observer-rest-bandwidth, -dead-zone, -fast-counts, -fast-hold and -rest-arm-speed take effect only with the observer, not --rates " +
                  a.rates};
   e.encoders.observer_bandwidth = a.observer_bandwidth;
   e.encoders.observer_rest_bandwidth = a.observer_rest_bandwidth;
   e.encoders.observer_dead_zone = a.observer_dead_zone;
   e.encoders.observer_fast_counts = a.observer_fast_counts;
   e.encoders.observer_fast_hold = a.observer_fast_hold;
+  e.encoders.observer_rest_arm_speed = a.observer_rest_arm_speed;
   constexpr double kMax = estimation::ObserverConfig::kMaxBandwidth;
   if (e.encoders.rates == env::RateEstimate::kObserver && !(a.observer_bandwidth > 0 && a.observer_bandwidth <= kMax))
     return Error{"--observer-bandwidth must be in (0, " + format_number(kMax) + "] rad/s, got " +
                  format_number(a.observer_bandwidth)};
   if (e.encoders.rates == env::RateEstimate::kObserver)
     if (const auto p = env::observer_config(e.encoders).validate(); !p.empty())
-      return Error{"--observer-rest-bandwidth/-dead-zone/-fast-counts/-fast-hold: " + p.front()};
+      return Error{"--observer-rest-bandwidth/-dead-zone/-fast-counts/-fast-hold/-rest-arm-speed: " + p.front()};
   return Status::Ok();
 }
 

@@ -91,6 +91,7 @@ struct Encoders {
   double observer_dead_zone = estimation::ObserverConfig{}.dead_zone;            // [counts]
   double observer_fast_counts = estimation::ObserverConfig{}.fast_counts;        // [counts]
   double observer_fast_hold = estimation::ObserverConfig{}.fast_hold;            // [s]
+  double observer_rest_arm_speed = estimation::ObserverConfig{}.rest_arm_speed;  // [rad/s]; 0: off
   bool on() const { return counts_theta > 0 || counts_alpha > 0 || counts_beta > 0; }
 };
 // The observer these encoders' rates come from (with their resolutions; an exact axis, 0 counts,

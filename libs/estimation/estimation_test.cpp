@@ -212,6 +212,33 @@ TEST(StateObserver, RunsSlowAtRestAndFastFromTheFirstSampleOfAKick) {
   EXPECT_LT(std::abs(e_obs), 0.05);
 }
 
+// Rest is the arm's too: an arm turning faster than rest_arm_speed keeps the observer at its
+// bandwidth even while the model predicts every angle; without the test (0) it goes slow, and
+// once the arm stops it goes slow as well.
+TEST(StateObserver, AnArmThatTurnsIsNotAtRest) {
+  const model::Coefficients h = model::coefficients(model::Params{});
+  const rig::EncoderSpec enc;
+  ObserverConfig no_test;
+  no_test.rest_arm_speed = 0;
+  StateObserver obs(h, ObserverConfig{}), plain(h, no_test);
+  model::State x{0.0, -kPi, 0.0, 0.5, 0.0, 0.0};  // the arm at 0.5 rad/s, the pendulums hanging
+  for (StateObserver* o : {&obs, &plain}) o->reset(x);
+  for (int k = 1; k <= 600; ++k) {
+    const double u = k > 300 ? -0.5 / 0.05 * (k <= 350) : 0.0;  // from 0.3 s: stopped over 50 ms
+    x = model::rk4_step(h, x, u, kDt);
+    const double y[3] = {quantised(x.theta, enc.counts_theta), quantised(x.alpha, enc.counts_alpha),
+                         quantised(x.beta, enc.counts_beta)};
+    obs.update(kDt, u, y[0], y[1], y[2]);
+    plain.update(kDt, u, y[0], y[1], y[2]);
+    if (k == 300) {
+      EXPECT_TRUE(obs.fast()) << "the arm at " << obs.state().dtheta << " rad/s";
+      EXPECT_FALSE(plain.fast());
+    }
+  }
+  EXPECT_LT(std::abs(x.dtheta), 1e-9);
+  EXPECT_FALSE(obs.fast()) << "the arm stopped 0.25 s ago";
+}
+
 // With the dead zone (the default, 0.5 counts about the count's middle) a prediction that lies in
 // the count the encoder reports is not corrected; one outside it only by how far it lies outside.
 TEST(StateObserver, DeadZoneCorrectsOnlyAPredictionOutsideTheReportedCount) {
@@ -250,13 +277,15 @@ TEST(ObserverConfig, RefusesBadValuesAndSaysWhich) {
   EXPECT_NE(p[1].find("observer_max_step must be in (0, 0.01] s, got 0.5"), std::string::npos);
   ObserverConfig r;
   r.rest_bandwidth = -1, r.fast_counts = 0, r.fast_hold = 11, r.dead_zone = -0.5, r.resolution[2] = 2;
+  r.rest_arm_speed = -0.1;
   const auto q = r.validate();
-  ASSERT_EQ(q.size(), 5u);
+  ASSERT_EQ(q.size(), 6u);
   EXPECT_NE(q[0].find("observer_rest_bandwidth must be in [0, 2000] rad/s (0: off), got -1"), std::string::npos);
   EXPECT_NE(q[1].find("observer_fast_counts must be in (0, 10000] counts, got 0"), std::string::npos);
   EXPECT_NE(q[2].find("observer_dead_zone must be in [0, 10] counts, got -0.5"), std::string::npos);
-  EXPECT_NE(q[3].find("observer_fast_hold must be in [0, 10] s, got 11"), std::string::npos);
-  EXPECT_NE(q[4].find("observer_resolution[2] must be in [0, 1) rad per count (0: exact), got 2"), std::string::npos);
+  EXPECT_NE(q[3].find("observer_rest_arm_speed must be in [0, 100] rad/s (0: off), got -0.1"), std::string::npos);
+  EXPECT_NE(q[4].find("observer_fast_hold must be in [0, 10] s, got 11"), std::string::npos);
+  EXPECT_NE(q[5].find("observer_resolution[2] must be in [0, 1) rad per count (0: exact), got 2"), std::string::npos);
 }
 
 }  // namespace

@@ -22,6 +22,8 @@ std::vector<std::string> ObserverConfig::validate() const {
     p.push_back("observer_fast_counts must be in (0, 10000] counts, got " + format_number(fast_counts));
   if (!(dead_zone >= 0 && dead_zone <= 10))
     p.push_back("observer_dead_zone must be in [0, 10] counts, got " + format_number(dead_zone));
+  if (!(rest_arm_speed >= 0 && rest_arm_speed <= 100))
+    p.push_back("observer_rest_arm_speed must be in [0, 100] rad/s (0: off), got " + format_number(rest_arm_speed));
   if (!(fast_hold >= 0 && fast_hold <= 10))
     p.push_back("observer_fast_hold must be in [0, 10] s, got " + format_number(fast_hold));
   for (int i = 0; i < 3; ++i)
@@ -52,7 +54,8 @@ model::State StateObserver::predict(double dt, double u) const {
 }
 
 // Correction: the gains of two eigenvalues at p = exp(-ω dt) per axis (observer.h), ω the
-// bandwidth or, adaptive() and no innovation beyond fast_counts within fast_hold, rest_bandwidth.
+// bandwidth or, adaptive() and no innovation beyond fast_counts (nor the arm faster than
+// rest_arm_speed) within fast_hold, rest_bandwidth.
 const model::State& StateObserver::correct(double dt, const model::State& predicted, double theta, double alpha,
                                            double beta) {
   if (!(dt > 0)) return x_;
@@ -72,8 +75,10 @@ const model::State& StateObserver::correct(double dt, const model::State& predic
     for (int i = 0; i < 3; ++i) e[i] += 0.5 * config_.resolution[i];  // from the count's middle
   double l1 = l1_, l2 = l2_;
   if (config_.adaptive()) {
+    // Surprised by an angle, or the arm not at rest (its predicted rate).
     const bool surprised = std::abs(e[0]) > fast_innovation_[0] || std::abs(e[1]) > fast_innovation_[1] ||
-                           std::abs(e[2]) > fast_innovation_[2];
+                           std::abs(e[2]) > fast_innovation_[2] ||
+                           (config_.rest_arm_speed > 0 && std::abs(x_.dtheta) > config_.rest_arm_speed);
     fast_left_ = surprised ? config_.fast_hold : std::max(0.0, fast_left_ - dt);
     if (!surprised && fast_left_ <= 0) l1 = rest_l1_, l2 = rest_l2_;
   }

@@ -41,8 +41,11 @@ namespace rdip::estimation {
 // observer runs at rest_bandwidth; an innovation beyond that on any axis (a kick, a swing the
 // model does not foresee, a wrong start) puts all axes at `bandwidth` from that sample on, for
 // fast_hold after the last such sample. rest_bandwidth = 0 (or >= bandwidth) keeps the bandwidth
-// fixed, as before. With dead_zone the count's own width adds no noise either. Measured in the
-// 60 s demo (scenarios/README.md, "Quiet holds"): u std at rest 0.2-0.7 rad/s^2 at every hold.
+// fixed, as before. With dead_zone the count's own width adds no noise either. Rest is also the
+// arm's: while the estimate's arm rate exceeds rest_arm_speed the observer stays at `bandwidth`.
+// Without that, on plants 10 % off the model the slow observer let the catch's slow arm mode
+// swing (EP3 held in 0.78 of 150 such plants against 0.90 at 200 rad/s; 0.91 with it,
+// tests/hold_quiet_test.cpp). Measured in the 60 s demo (scenarios/README.md, "Quiet holds").
 struct ObserverConfig {
   static constexpr double kMaxBandwidth = 2000.0;  // [rad/s]; bandwidth in (0, kMaxBandwidth]
   double bandwidth = 200.0;  // ω [rad/s] of each axis's critically damped error decay
@@ -50,6 +53,7 @@ struct ObserverConfig {
   double rest_bandwidth = 50.0;  // [rad/s] while the innovations are small; 0: always `bandwidth`
   double fast_counts = 2.0;      // innovation [encoder counts] beyond which the observer runs at `bandwidth`
   double fast_hold = 0.1;        // [s] at `bandwidth` after the last such innovation
+  double rest_arm_speed = 0.2;   // [rad/s] the arm's estimated rate beyond which it is not at rest; 0: no such test
   // The innovation's dead zone [counts] about the middle of the sample's count (the encoders
   // floor: the angle lies in [y, y + resolution)): 0.5 corrects nothing while the prediction lies
   // in the count the encoder reports, only by how far it lies outside; 0: e = y - x̂, as before.

@@ -60,6 +60,7 @@ void add_deployed_path(Json& out, const env::Encoders& e, int latency_steps, dou
     out["observer_dead_zone"] = significant(e.observer_dead_zone, 10);
     out["observer_fast_counts"] = significant(e.observer_fast_counts, 10);
     out["observer_fast_hold"] = significant(e.observer_fast_hold, 10);
+    out["observer_rest_arm_speed"] = significant(e.observer_rest_arm_speed, 10);
   }
 }
 

@@ -41,6 +41,7 @@ struct Config {
   double observer_dead_zone = estimation::ObserverConfig{}.dead_zone;            // [counts]
   double observer_fast_counts = estimation::ObserverConfig{}.fast_counts;        // [counts]
   double observer_fast_hold = estimation::ObserverConfig{}.fast_hold;            // [s]
+  double observer_rest_arm_speed = estimation::ObserverConfig{}.rest_arm_speed;  // [rad/s]; 0: off
   model::Params params;
   rig::EncoderSpec encoders;
   double alpha_at_zero = -kPi;        // angles at zero counts (power-up hanging down)
@@ -60,7 +61,7 @@ struct Config {
   estimation::ObserverConfig observer_config() const {
     estimation::ObserverConfig c;
     c.bandwidth = observer_bandwidth, c.rest_bandwidth = observer_rest_bandwidth, c.dead_zone = observer_dead_zone;
-    c.fast_counts = observer_fast_counts, c.fast_hold = observer_fast_hold;
+    c.fast_counts = observer_fast_counts, c.fast_hold = observer_fast_hold, c.rest_arm_speed = observer_rest_arm_speed;
     c.resolution = {kTwoPi / encoders.counts_theta, kTwoPi / encoders.counts_alpha, kTwoPi / encoders.counts_beta};
     return c;
   }

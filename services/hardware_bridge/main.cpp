@@ -79,6 +79,11 @@ int main(int argc, char** argv) {
                  "how long the observer stays at --observer-bandwidth after such an innovation [s]")
       ->capture_default_str()
       ->check(interval(0, 10, "[]"));
+  app.add_option("--observer-rest-arm-speed", c.observer_rest_arm_speed,
+                 "the arm's estimated rate beyond which it is not at rest: the observer runs at --observer-bandwidth "
+                 "[rad/s]; 0: no such test")
+      ->capture_default_str()
+      ->check(interval(0, 100, "[]"));
   std::string params_file;
   std::vector<std::string> sets;
   app.add_option("--params", params_file, "the model of the rate estimate (YAML, libs/model format; default Table 2)");
@@ -103,7 +108,8 @@ int main(int argc, char** argv) {
   if (!c.realtime && app.get_option("--priority")->count() > 0)
     return bad_config("--priority takes effect only without --no-realtime");
   if (c.rate_estimator != "observer")
-    for (const char* flag : {"--observer-rest-bandwidth", "--observer-dead-zone", "--observer-fast-counts", "--observer-fast-hold"})
+    for (const char* flag : {"--observer-rest-bandwidth", "--observer-dead-zone", "--observer-fast-counts", "--observer-fast-hold",
+                             "--observer-rest-arm-speed"})
       if (app.get_option(flag)->count() > 0)
         return bad_config(std::string(flag) + " takes effect only with --rate-estimator observer, not " + c.rate_estimator);
   if (c.observer_bandwidth_given && c.rate_estimator != "observer")
