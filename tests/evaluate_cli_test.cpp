@@ -136,7 +136,7 @@ TEST(EvaluateCli, DeployedPathOptionsApplyToTheMainEvaluation) {
   EXPECT_EQ(report_in(dir)["deployed_path"],
             Json::parse(R"({"encoder_counts": [20000, 8192, 4096], "rate_window": 10, "latency_ms": 2, "param_spread": 0.1,
                             "rates": "observer", "observer_bandwidth": 200, "observer_rest_bandwidth": 50,
-                            "observer_dead_zone": 0.5, "observer_fast_counts": 2, "observer_fast_hold": 0.1, "observer_rest_arm_speed": 0.2})"));
+                            "observer_dead_zone": 0.5, "observer_fast_counts": 2, "observer_fast_hold": 0.1, "observer_rest_arm_speed": 0.4})"));
   EXPECT_FALSE(fs::exists(fs::path(dir) / "heatmap_nominal.png"));  // no --robustness
   // The bridge's model-based rate estimates (--rates), said and recorded; and the recovery's impulse.
   const auto o = run_command({RDIP_BIN, "evaluate", policy, "--trials", "1", "--reward-episodes", "2", "--encoders",

@@ -118,8 +118,8 @@ TEST(QuietHold, TheBridgesObserverKeepsTheCatchQuietAtEP1AndEP3) {
 // equilibrium (angles within 0.05 rad, rates within 0.5 rad/s) for 6 s; held when over the last
 // 2 s the pendulums stay within 0.1 rad and the arm slower than 1 rad/s (the evaluation's
 // tolerances). Measured (2026-12-24), held of 150 plants, EP1 / EP3: fixed 200 rad/s 1.00 / 0.90;
-// the defaults 1.00 / 0.91; the defaults without the arm's rest test 0.97 / 0.78 (the slow
-// observer let the catch's slow arm mode swing).
+// the defaults (the arm at rest below 0.4 rad/s) 0.98 / 0.91 (at 0.2: 1.00 / 0.91); without the
+// arm's rest test 0.97 / 0.78 (the slow observer let the catch's slow arm mode swing).
 struct OffModel {
   double held = 0;   // the share of plants held
   double u_std = 0;  // u's standard deviation over the last 3 s, mean over the held plants [rad/s^2]

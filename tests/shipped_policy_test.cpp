@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <regex>
 #include <sstream>
@@ -122,6 +123,8 @@ void paper_sequence(const std::string& d, int port, const std::vector<std::strin
   std::filesystem::remove_all(out);
   EXPECT_EQ(controller.stop(), 0);
   EXPECT_EQ(bridge.stop(), 0);
+  // On a failure, the bridge's exit line (its observer's share of samples fast, and what set it fast).
+  if (testing::Test::HasFailure()) std::printf("bridge exit: %s\n", bridge.out().c_str());
   EXPECT_EQ(rig.stop(), 0);
 }
 

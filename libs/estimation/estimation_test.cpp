@@ -210,6 +210,15 @@ TEST(StateObserver, RunsSlowAtRestAndFastFromTheFirstSampleOfAKick) {
   // The pendulum still swings (4 rad/s, no damping), but the model predicts it: at rest bandwidth.
   EXPECT_FALSE(obs.fast());
   EXPECT_LT(std::abs(e_obs), 0.05);
+  // Its counts: every sample, the kick (by an angle, never by the arm, which stays at rest), and
+  // the samples fast: the start's fast_hold, and the kick's at least.
+  const ObserverCounts& n = obs.counts();
+  EXPECT_EQ(n.samples, 400u);
+  EXPECT_GE(n.by_angle, 1u);
+  EXPECT_EQ(n.by_arm, 0u);
+  EXPECT_GE(n.fast, 200u);
+  EXPECT_LT(n.fast, 400u);
+  EXPECT_EQ(fast.counts().samples, 0u) << "a fixed observer counts nothing";
 }
 
 // Rest is the arm's too: an arm turning faster than rest_arm_speed keeps the observer at its
@@ -237,6 +246,8 @@ TEST(StateObserver, AnArmThatTurnsIsNotAtRest) {
   }
   EXPECT_LT(std::abs(x.dtheta), 1e-9);
   EXPECT_FALSE(obs.fast()) << "the arm stopped 0.25 s ago";
+  EXPECT_GE(obs.counts().by_arm, 250u);
+  EXPECT_EQ(plain.counts().by_arm, 0u);
 }
 
 // With the dead zone (the default, 0.5 counts about the count's middle) a prediction that lies in

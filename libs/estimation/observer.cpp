@@ -76,11 +76,15 @@ const model::State& StateObserver::correct(double dt, const model::State& predic
   double l1 = l1_, l2 = l2_;
   if (config_.adaptive()) {
     // Surprised by an angle, or the arm not at rest (its predicted rate).
-    const bool surprised = std::abs(e[0]) > fast_innovation_[0] || std::abs(e[1]) > fast_innovation_[1] ||
-                           std::abs(e[2]) > fast_innovation_[2] ||
-                           (config_.rest_arm_speed > 0 && std::abs(x_.dtheta) > config_.rest_arm_speed);
+    const bool by_angle = std::abs(e[0]) > fast_innovation_[0] || std::abs(e[1]) > fast_innovation_[1] ||
+                          std::abs(e[2]) > fast_innovation_[2];
+    const bool by_arm = !by_angle && config_.rest_arm_speed > 0 && std::abs(x_.dtheta) > config_.rest_arm_speed;
+    const bool surprised = by_angle || by_arm;
     fast_left_ = surprised ? config_.fast_hold : std::max(0.0, fast_left_ - dt);
     if (!surprised && fast_left_ <= 0) l1 = rest_l1_, l2 = rest_l2_;
+    ++counts_.samples;
+    counts_.fast += surprised || fast_left_ > 0;
+    counts_.by_angle += by_angle, counts_.by_arm += by_arm;
   }
   if (config_.dead_zone > 0)
     for (int i = 0; i < 3; ++i) e[i] = e[i] > dead_zone_[i] ? e[i] - dead_zone_[i] : e[i] < -dead_zone_[i] ? e[i] + dead_zone_[i] : 0.0;

@@ -24,6 +24,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -45,7 +46,9 @@ namespace rdip::estimation {
 // arm's: while the estimate's arm rate exceeds rest_arm_speed the observer stays at `bandwidth`.
 // Without that, on plants 10 % off the model the slow observer let the catch's slow arm mode
 // swing (EP3 held in 0.78 of 150 such plants against 0.90 at 200 rad/s; 0.91 with it,
-// tests/hold_quiet_test.cpp). Measured in the 60 s demo (scenarios/README.md, "Quiet holds").
+// tests/hold_quiet_test.cpp). 0.4 rad/s, not lower: after a transition into EP3 the catch brings
+// the arm back at 0.1-0.36 rad/s, and at 0.2 that made EP3's hold chatter in the demo. Measured
+// in the 60 s demo (scenarios/README.md, "Quiet holds").
 struct ObserverConfig {
   static constexpr double kMaxBandwidth = 2000.0;  // [rad/s]; bandwidth in (0, kMaxBandwidth]
   double bandwidth = 200.0;  // ω [rad/s] of each axis's critically damped error decay
@@ -53,7 +56,7 @@ struct ObserverConfig {
   double rest_bandwidth = 50.0;  // [rad/s] while the innovations are small; 0: always `bandwidth`
   double fast_counts = 2.0;      // innovation [encoder counts] beyond which the observer runs at `bandwidth`
   double fast_hold = 0.1;        // [s] at `bandwidth` after the last such innovation
-  double rest_arm_speed = 0.2;   // [rad/s] the arm's estimated rate beyond which it is not at rest; 0: no such test
+  double rest_arm_speed = 0.4;   // [rad/s] the arm's estimated rate beyond which it is not at rest; 0: no such test
   // The innovation's dead zone [counts] about the middle of the sample's count (the encoders
   // floor: the angle lies in [y, y + resolution)): 0.5 corrects nothing while the prediction lies
   // in the count the encoder reports, only by how far it lies outside; 0: e = y - x̂, as before.
@@ -63,6 +66,13 @@ struct ObserverConfig {
   std::array<double, 3> resolution = {6.283185307179586 / 20000, 6.283185307179586 / 8192, 6.283185307179586 / 4096};
   bool adaptive() const { return rest_bandwidth > 0 && rest_bandwidth < bandwidth; }
   std::vector<std::string> validate() const;
+};
+
+// What the adaptive observer did, sample by sample (what a bridge reports at its exit): the
+// samples corrected, those at `bandwidth`, and the samples that set it fast by an angle's
+// innovation beyond fast_counts or (else) by the arm's rate beyond rest_arm_speed.
+struct ObserverCounts {
+  std::uint64_t samples = 0, fast = 0, by_angle = 0, by_arm = 0;
 };
 
 class StateObserver {
@@ -88,12 +98,14 @@ class StateObserver {
   // Time left at `bandwidth` [s] (adaptive(): 0 at rest_bandwidth); what a snapshot keeps beside state().
   double fast_left() const { return fast_left_; }
   bool fast() const { return !config_.adaptive() || fast_left_ > 0; }
+  const ObserverCounts& counts() const { return counts_; }
 
  private:
   model::Coefficients h_;
   ObserverConfig config_;
   model::State x_{};
   double fast_left_ = 0;
+  ObserverCounts counts_;
   double gain_dt_ = -1, l1_ = 0, l2_ = 0, rest_l1_ = 0, rest_l2_ = 0;  // the gains of the last dt
   std::array<double, 3> fast_innovation_{};  // fast_counts * resolution [rad]
   std::array<double, 3> dead_zone_{};        // dead_zone * resolution [rad]

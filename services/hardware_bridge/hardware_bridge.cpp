@@ -301,6 +301,7 @@ struct HardwareBridge::Impl {
     s.rig_faults = gov_.counters().rig_faults;
     s.last_trip_dtheta = gov_.counters().last_trip_dtheta;
     s.lifecycle = to_string(gov_.state());
+    s.observer = observer_.counts();
     return s;
   }
 
@@ -389,6 +390,13 @@ Json summary_json(const Summary& sum) {
   j["stats_write_failed"] = s.stats_write_failed;
   j["stats_write_slow"] = s.stats_write_slow;
   j["stats_write_max_us"] = us(s.stats_write_max_ns);
+  // The observer at rest and fast (quiet holds, issue 26): its samples, the share of them fast,
+  // and the samples that set it fast by an angle's innovation or by the arm's rate.
+  j["observer_samples"] = sum.observer.samples;
+  j["observer_fast_share"] =
+      decimals(sum.observer.samples ? static_cast<double>(sum.observer.fast) / sum.observer.samples : 0.0, 4);
+  j["observer_fast_by_angle"] = sum.observer.by_angle;
+  j["observer_fast_by_arm"] = sum.observer.by_arm;
   return j;
 }
 

@@ -31,6 +31,7 @@ struct Summary {
   std::int64_t controller_p50_ns = 0, controller_p99_ns = 0, controller_max_ns = 0;
   double last_trip_dtheta = 0;  // [rad/s]
   std::string lifecycle;        // the governor's state at exit
+  estimation::ObserverCounts observer;  // the rate observer's modes (zero with another estimate)
 };
 
 // The exit line's members (microseconds to 0.1 us), in the order they have always had.
