@@ -28,6 +28,7 @@ TEST(HardwareBridgeService, TheExitLineKeepsItsMembersInOrderInMicroseconds) {
   s.lifecycle = "ACTIVE";
   s.stats.state_write_slow = 3;
   s.stats.state_write_max_ns = 1'234'567;
+  s.observer = {.samples = 3000, .fast = 1000, .by_angle = 7, .by_arm = 993};
   const std::string line = json_text(summary_json(s));
   EXPECT_EQ(line.find("{\"loops\": 1000, \"overruns\": 0,"), 0u) << line;
   EXPECT_NE(line.find("\"period_p50_us\": 1000.0,"), std::string::npos) << line;
@@ -36,7 +37,12 @@ TEST(HardwareBridgeService, TheExitLineKeepsItsMembersInOrderInMicroseconds) {
       << line;
   // The loop's writes, after every member the line had before them.
   EXPECT_NE(line.find("\"state_write_failed\": 0, \"state_write_slow\": 3, \"state_write_max_us\": 1234.6, "
-                      "\"stats_write_failed\": 0, \"stats_write_slow\": 0, \"stats_write_max_us\": 0.0}"),
+                      "\"stats_write_failed\": 0, \"stats_write_slow\": 0, \"stats_write_max_us\": 0.0, "),
+            std::string::npos)
+      << line;
+  // The observer's modes last (quiet holds, issue 26): a share, not a count, for how often fast.
+  EXPECT_NE(line.find("\"observer_samples\": 3000, \"observer_fast_share\": 0.3333, "
+                      "\"observer_fast_by_angle\": 7, \"observer_fast_by_arm\": 993}"),
             std::string::npos)
       << line;
   EXPECT_EQ(line.find('\n'), std::string::npos);  // one line
