@@ -265,15 +265,15 @@ TEST(EvaluateCli, BadInputIsOneLineAndExitTwo) {
            {{zero_policy("evaluate_cli_z27.rdpol"), "--encoders", "--rates", "compensated", "--observer-bandwidth", "100"},
             "--observer-bandwidth takes effect only with the observer, not --rates compensated"},
            {{zero_policy("evaluate_cli_z22.rdpol"), "--encoders", "--rates", "observer", "--observer-bandwidth", "0"},
-            "--observer-bandwidth must be in (0, 2000] rad/s, got 0"},
+            "--observer-bandwidth: must be in (0, 2000], got 0"},
            {{zero_policy("evaluate_cli_z41.rdpol"), "--observer-rest-bandwidth", "25"},
-            "the observer's --observer-rest-bandwidth, -dead-zone, -fast-counts, -fast-hold and -rest-arm-speed take effect only with --encoders"},
+            "--observer-rest-bandwidth takes effect only with --encoders"},
            {{zero_policy("evaluate_cli_z42.rdpol"), "--encoders", "--rates", "difference", "--observer-dead-zone", "0"},
-            "the observer's --observer-rest-bandwidth, -dead-zone, -fast-counts, -fast-hold and -rest-arm-speed take effect only with the observer, not --rates difference"},
+            "--observer-dead-zone takes effect only with the observer, not --rates difference"},
            {{zero_policy("evaluate_cli_z43.rdpol"), "--encoders", "--observer-dead-zone", "-1"},
-            "--observer-rest-bandwidth/-dead-zone/-fast-counts/-fast-hold/-rest-arm-speed: observer_dead_zone must be in [0, 10] counts, got -1"},
+            "--observer-dead-zone: must be in [0, 10], got -1"},
            {{zero_policy("evaluate_cli_z40.rdpol"), "--encoders", "--observer-rest-arm-speed", "-1"},
-            "--observer-rest-bandwidth/-dead-zone/-fast-counts/-fast-hold/-rest-arm-speed: observer_rest_arm_speed must be in [0, 100] rad/s (0: off), got -1"},
+            "--observer-rest-arm-speed: must be in [0, 100], got -1"},
        }) {
     std::vector<std::string> argv{RDIP_BIN, "evaluate"};
     argv.insert(argv.end(), args.begin(), args.end());

@@ -406,7 +406,7 @@ TEST(BatchEnv, InvalidDeployedPathOptionsAreNamed) {
   o.latency_steps = 10;
   o.param_spread = 1.0;
   o.encoders.rates = RateEstimate::kObserver;
-  o.encoders.observer_bandwidth = -5;
+  o.encoders.observer.bandwidth = -5;
   auto env = BatchEnv::create(o, 1);
   ASSERT_FALSE(env.ok());
   for (const char* s : {"encoders.counts_alpha must be >= 0", "encoders.rate_window must be in [1, 63]",

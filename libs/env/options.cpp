@@ -24,13 +24,7 @@ Result<RateEstimate> parse_rate_estimate(const std::string& name) {
 }
 
 estimation::ObserverConfig observer_config(const Encoders& e) {
-  estimation::ObserverConfig c;
-  c.bandwidth = e.observer_bandwidth;
-  c.rest_bandwidth = e.observer_rest_bandwidth;
-  c.dead_zone = e.observer_dead_zone;
-  c.fast_counts = e.observer_fast_counts;
-  c.fast_hold = e.observer_fast_hold;
-  c.rest_arm_speed = e.observer_rest_arm_speed;
+  estimation::ObserverConfig c = e.observer;
   const int counts[3] = {e.counts_theta, e.counts_alpha, e.counts_beta};
   for (int i = 0; i < 3; ++i) c.resolution[i] = counts[i] > 0 ? kTwoPi / counts[i] : 0.0;
   return c;

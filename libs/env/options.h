@@ -84,14 +84,9 @@ struct Encoders {
   // bridge publishes them). Needs encoder counts (on()): off, the field is kDifference; the
   // rig's encoders (rig_encoders) come with the bridge's default, the observer.
   RateEstimate rates = RateEstimate::kDifference;
-  double observer_bandwidth = 200.0;  // [rad/s] (the bridge's --observer-bandwidth default)
-  // At rest (the innovations within ObserverConfig::fast_counts): the bandwidth and the
-  // innovation's dead zone (the bridge's --observer-rest-bandwidth, --observer-dead-zone; issue 26).
-  double observer_rest_bandwidth = estimation::ObserverConfig{}.rest_bandwidth;  // [rad/s]; 0: off
-  double observer_dead_zone = estimation::ObserverConfig{}.dead_zone;            // [counts]
-  double observer_fast_counts = estimation::ObserverConfig{}.fast_counts;        // [counts]
-  double observer_fast_hold = estimation::ObserverConfig{}.fast_hold;            // [s]
-  double observer_rest_arm_speed = estimation::ObserverConfig{}.rest_arm_speed;  // [rad/s]; 0: off
+  // The observer's settings (the bridge's --observer-* options, estimation/observer.h), for
+  // rates = kObserver; its resolution is the counts' (observer_config).
+  estimation::ObserverConfig observer;
   bool on() const { return counts_theta > 0 || counts_alpha > 0 || counts_beta > 0; }
 };
 // The observer these encoders' rates come from (with their resolutions; an exact axis, 0 counts,

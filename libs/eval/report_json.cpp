@@ -55,12 +55,12 @@ void add_deployed_path(Json& out, const env::Encoders& e, int latency_steps, dou
   out["param_spread"] = g(spread);
   out["rates"] = env::rate_estimate_name(e.rates);
   if (e.rates == env::RateEstimate::kObserver) {
-    out["observer_bandwidth"] = significant(e.observer_bandwidth, 10);
-    out["observer_rest_bandwidth"] = significant(e.observer_rest_bandwidth, 10);  // quiet holds (issue 26)
-    out["observer_dead_zone"] = significant(e.observer_dead_zone, 10);
-    out["observer_fast_counts"] = significant(e.observer_fast_counts, 10);
-    out["observer_fast_hold"] = significant(e.observer_fast_hold, 10);
-    out["observer_rest_arm_speed"] = significant(e.observer_rest_arm_speed, 10);
+    out["observer_bandwidth"] = significant(e.observer.bandwidth, 10);
+    out["observer_rest_bandwidth"] = significant(e.observer.rest_bandwidth, 10);  // quiet holds (issue 26)
+    out["observer_dead_zone"] = significant(e.observer.dead_zone, 10);
+    out["observer_fast_counts"] = significant(e.observer.fast_counts, 10);
+    out["observer_fast_hold"] = significant(e.observer.fast_hold, 10);
+    out["observer_rest_arm_speed"] = significant(e.observer.rest_arm_speed, 10);
   }
 }
 

@@ -49,7 +49,7 @@ std::string environment_key(const env::EnvOptions& e) {
   if (e.encoders.on() && e.encoders.rates != env::RateEstimate::kDifference) {
     rates = "rates=";
     rates += env::rate_estimate_name(e.encoders.rates);
-    if (e.encoders.rates == env::RateEstimate::kObserver) rates += "/" + format_number(e.encoders.observer_bandwidth, 17);
+    if (e.encoders.rates == env::RateEstimate::kObserver) rates += "/" + format_number(e.encoders.observer.bandwidth, 17);
     rates += "\n";
   }
   // Each parameter's own spread only where one is set, so the key of a file without is as before.

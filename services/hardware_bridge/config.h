@@ -35,13 +35,7 @@ struct Config {
   // The rate estimate (docs/rig_protocol.md): difference, compensated or observer; the last two
   // predict on `params` (Table 2, or identified: --params) under the applied u.
   std::string rate_estimator = env::rate_estimate_name(env::rig_encoders().rates);  // the observer
-  double observer_bandwidth = estimation::ObserverConfig{}.bandwidth;  // [rad/s]
-  bool observer_bandwidth_given = false;  // on the command line (only the observer takes it)
-  double observer_rest_bandwidth = estimation::ObserverConfig{}.rest_bandwidth;  // [rad/s]; 0: off
-  double observer_dead_zone = estimation::ObserverConfig{}.dead_zone;            // [counts]
-  double observer_fast_counts = estimation::ObserverConfig{}.fast_counts;        // [counts]
-  double observer_fast_hold = estimation::ObserverConfig{}.fast_hold;            // [s]
-  double observer_rest_arm_speed = estimation::ObserverConfig{}.rest_arm_speed;  // [rad/s]; 0: off
+  estimation::ObserverConfig observer;  // the observer's settings; its resolution is `encoders`' (observer_config)
   model::Params params;
   rig::EncoderSpec encoders;
   double alpha_at_zero = -kPi;        // angles at zero counts (power-up hanging down)
@@ -59,9 +53,7 @@ struct Config {
 
   // The observer's configuration, its resolutions those of `encoders`.
   estimation::ObserverConfig observer_config() const {
-    estimation::ObserverConfig c;
-    c.bandwidth = observer_bandwidth, c.rest_bandwidth = observer_rest_bandwidth, c.dead_zone = observer_dead_zone;
-    c.fast_counts = observer_fast_counts, c.fast_hold = observer_fast_hold, c.rest_arm_speed = observer_rest_arm_speed;
+    estimation::ObserverConfig c = observer;
     c.resolution = {kTwoPi / encoders.counts_theta, kTwoPi / encoders.counts_alpha, kTwoPi / encoders.counts_beta};
     return c;
   }

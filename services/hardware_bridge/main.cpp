@@ -16,12 +16,12 @@
 #include "core/command_line.h"
 #include "core/format.h"
 #include "core/service_main.h"
-#include "estimation/observer.h"
 #include "model/params.h"
 #include "rig_protocol/encoders.h"
 #include "rig_protocol/link_key.h"
 #include "config.h"
 #include "hardware_bridge.h"
+#include "cli/observer_options.h"
 #include "cli/security_options.h"
 
 int main(int argc, char** argv) {
@@ -58,32 +58,8 @@ int main(int argc, char** argv) {
                  "model) or observer (model-based, --observer-bandwidth)")
       ->capture_default_str()
       ->check(CLI::IsMember({"difference", "compensated", "observer"}));
-  app.add_option("--observer-bandwidth", c.observer_bandwidth, "the observer's bandwidth [rad/s]")
-      ->capture_default_str()
-      ->check(interval(0, estimation::ObserverConfig::kMaxBandwidth, "(]"))
-      ->each([&c](const std::string&) { c.observer_bandwidth_given = true; });
-  app.add_option("--observer-rest-bandwidth", c.observer_rest_bandwidth,
-                 "the observer's bandwidth while its innovations stay within --observer-fast-counts (quiet holds); 0: always "
-                 "--observer-bandwidth [rad/s]")
-      ->capture_default_str()
-      ->check(interval(0, estimation::ObserverConfig::kMaxBandwidth, "[]"));
-  app.add_option("--observer-dead-zone", c.observer_dead_zone,
-                 "the observer's innovation dead zone about the middle of the encoder's count [counts]; 0: none")
-      ->capture_default_str()
-      ->check(interval(0, 10, "[]"));
-  app.add_option("--observer-fast-counts", c.observer_fast_counts,
-                 "an innovation beyond this many counts on any axis puts the observer at --observer-bandwidth")
-      ->capture_default_str()
-      ->check(interval(0, 1e4, "(]"));
-  app.add_option("--observer-fast-hold", c.observer_fast_hold,
-                 "how long the observer stays at --observer-bandwidth after such an innovation [s]")
-      ->capture_default_str()
-      ->check(interval(0, 10, "[]"));
-  app.add_option("--observer-rest-arm-speed", c.observer_rest_arm_speed,
-                 "the arm's estimated rate beyond which it is not at rest: the observer runs at --observer-bandwidth "
-                 "[rad/s]; 0: no such test")
-      ->capture_default_str()
-      ->check(interval(0, 100, "[]"));
+  cli::ObserverFlags observer_flags;
+  cli::add_observer_options(app, c.observer, observer_flags, "");
   std::string params_file;
   std::vector<std::string> sets;
   app.add_option("--params", params_file, "the model of the rate estimate (YAML, libs/model format; default Table 2)");
@@ -107,13 +83,8 @@ int main(int argc, char** argv) {
   c.safety.link_timeout = link_timeout_ms / 1e3;
   if (!c.realtime && app.get_option("--priority")->count() > 0)
     return bad_config("--priority takes effect only without --no-realtime");
-  if (c.rate_estimator != "observer")
-    for (const char* flag : {"--observer-rest-bandwidth", "--observer-dead-zone", "--observer-fast-counts", "--observer-fast-hold",
-                             "--observer-rest-arm-speed"})
-      if (app.get_option(flag)->count() > 0)
-        return bad_config(std::string(flag) + " takes effect only with --rate-estimator observer, not " + c.rate_estimator);
-  if (c.observer_bandwidth_given && c.rate_estimator != "observer")
-    return bad_config("--observer-bandwidth takes effect only with --rate-estimator observer, not " + c.rate_estimator);
+  if (!observer_flags.given.empty() && c.rate_estimator != "observer")
+    return bad_config(observer_flags.given + " takes effect only with --rate-estimator observer, not " + c.rate_estimator);
   if (!(c.state_deadline_ms >= c.period_ms))
     return bad_config("--state-deadline-ms (" + format_number(c.state_deadline_ms) + ") must be >= --period-ms (" +
                       format_number(c.period_ms) + ")");

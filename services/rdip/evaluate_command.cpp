@@ -61,7 +61,7 @@ void print_report(const eval::EvalReport& r, const env::EnvOptions& e, bool lqr_
                 !e.encoders.on()                                     ? ""
                 : e.encoders.rates == env::RateEstimate::kDifference  ? " (rates by the backward difference)"
                 : e.encoders.rates == env::RateEstimate::kCompensated ? " (rates by the compensated difference)"
-                    : (" (rates by the observer, " + format_number(e.encoders.observer_bandwidth) + " rad/s)").c_str(),
+                    : (" (rates by the observer, " + format_number(e.encoders.observer.bandwidth) + " rad/s)").c_str(),
                 e.latency_steps * e.dt * 1e3, 100 * e.param_spread);
   std::printf("success rate, from (rows) to (columns):\n%16s", "");
   for (int j = 0; j < 4; ++j) std::printf("%15s", kNames[j]);
