@@ -37,7 +37,8 @@ add_dependencies(train_cli_test rdip)
 add_library(rdip_rt_test_util STATIC rt_process.cpp)
 target_include_directories(rdip_rt_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rdip_rt_test_util PUBLIC rdip::security)
-target_compile_definitions(rdip_rt_test_util PRIVATE RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(rdip_rt_test_util PRIVATE RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>" RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>")
 rdip_add_test(rt_bridge_test SOURCES rt_bridge_test.cpp
   LIBS rdip::test_util rdip_rt_test_util rdip::cyclone rdip::rig_protocol rdip::env rdip::tqc TIMEOUT 120
   LABELS rt RESOURCE_LOCK busy_processes)

@@ -92,6 +92,34 @@ std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::
   return a;
 }
 
+namespace {
+
+std::vector<std::string> rig_argv(const std::string& domain, const std::string& prefix, int rig_port,
+                                  const std::string& key, const std::vector<std::string>& args) {
+  return cat(cat({RDIP_VIRTUAL_RIG, "--port", std::to_string(rig_port), "--domain", domain, "--topic-prefix", prefix,
+                  "--link-key", key},
+                 args),
+             secure_as("rig"));
+}
+
+std::vector<std::string> bridge_argv(const std::string& domain, const std::string& prefix, int rig_port,
+                                     const std::string& key, const std::vector<std::string>& args) {
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the rig's socket first
+  return cat(cat({RDIP_BRIDGE, "--rig-port", std::to_string(rig_port), "--port", std::to_string(rig_port + 1),
+                  "--domain", domain, "--topic-prefix", prefix, "--link-key", key},
+                 args),
+             secure_as("bridge"));
+}
+
+}  // namespace
+
+SecuredRigLink::SecuredRigLink(const std::string& key_name, const std::string& domain, const std::string& prefix,
+                               int rig_port, const std::vector<std::string>& rig_args,
+                               const std::vector<std::string>& bridge_args)
+    : key(make_link_key(key_name)),
+      rig(rig_argv(domain, prefix, rig_port, key, rig_args)),
+      bridge(bridge_argv(domain, prefix, rig_port, key, bridge_args)) {}
+
 Process::Process(const std::vector<std::string>& argv) {
   out_fd_ = anonymous_file();
   err_fd_ = anonymous_file();

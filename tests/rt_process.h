@@ -57,4 +57,15 @@ class Process {
   int exit_code_ = -1;
 };
 
+// The rig link as the tests start it, secured: a virtual rig on rig_port, then (100 ms on, its
+// socket bound) a hardware bridge on rig_port + 1, over a fresh link key named key_name, both on
+// `domain` and `prefix` as their DDS-Security identities (rig, bridge); rig_args and bridge_args
+// are added to each (e.g. --x0, --no-realtime).
+struct SecuredRigLink {
+  SecuredRigLink(const std::string& key_name, const std::string& domain, const std::string& prefix, int rig_port,
+                 const std::vector<std::string>& rig_args = {}, const std::vector<std::string>& bridge_args = {});
+  std::string key;  // the link key's file (made before the processes that read it)
+  Process rig, bridge;
+};
+
 }  // namespace rdip::test

@@ -27,11 +27,10 @@ namespace fs = std::filesystem;
 // virtual_rig, on the shipped EP3 hold-and-recover scenario.
 TEST(RtEndToEnd, LqrHoldAndRecoverScenarioPasses) {
   use_loopback_cyclone();
-  const std::string d = "75", prefix = "rt_test/75", port = "6250";
-  const std::string key = make_link_key("rt_test_" + d);
-  Process rig(cat({RDIP_VIRTUAL_RIG, "--port", port, "--domain", d, "--topic-prefix", prefix, "--link-key", key}, secure_as("rig")));
-  std::this_thread::sleep_for(100ms);
-  Process bridge(cat({RDIP_BRIDGE, "--rig-port", port, "--port", "6251", "--domain", d, "--topic-prefix", prefix, "--link-key", key}, secure_as("bridge")));
+  const std::string d = "75", prefix = "rt_test/75";
+  SecuredRigLink link("rt_test_" + d, d, prefix, 6250);
+  Process& rig = link.rig;
+  Process& bridge = link.bridge;
   Process controller(cat({RDIP_CONTROLLER, "--mode", "lqr", "--domain", d, "--topic-prefix", prefix}, secure_as("controller")));
   const auto out = std::filesystem::temp_directory_path() / "rt_e2e_ep3";
   std::filesystem::remove_all(out);
@@ -61,13 +60,7 @@ TEST(RtEndToEnd, PolicyModeFallsBackToTheLqrInsideTheCatchRegion) {
   ASSERT_TRUE(policy::Policy::zero(10, 1).save(path).ok());
   const std::string d = "78", prefix = "rt_test/78";
   auto run = [&](bool fallback, int port) {
-    const std::string key = make_link_key("rt_test_" + d);
-    Process rig(cat({RDIP_VIRTUAL_RIG, "--port", std::to_string(port), "--domain", d, "--topic-prefix", prefix, "--link-key", key},
-                   secure_as("rig")));
-    std::this_thread::sleep_for(100ms);
-    Process bridge(cat({RDIP_BRIDGE, "--rig-port", std::to_string(port), "--port", std::to_string(port + 1), "--domain",
-                       d, "--topic-prefix", prefix, "--link-key", key},
-                      secure_as("bridge")));
+    SecuredRigLink link("rt_test_" + d, d, prefix, port);
     std::vector<std::string> c =
         cat({RDIP_CONTROLLER, "--mode", "policy", "--policy", path, "--domain", d, "--topic-prefix", prefix}, secure_as("controller"));
     if (!fallback) c.push_back("--no-fallback");
@@ -78,8 +71,8 @@ TEST(RtEndToEnd, PolicyModeFallsBackToTheLqrInsideTheCatchRegion) {
                             secure_as("runner")));
     std::filesystem::remove_all(out);
     EXPECT_EQ(controller.stop(), 0);
-    EXPECT_EQ(bridge.stop(), 0);
-    EXPECT_EQ(rig.stop(), 0);
+    EXPECT_EQ(link.bridge.stop(), 0);
+    EXPECT_EQ(link.rig.stop(), 0);
     return std::pair{r, controller.err()};
   };
   auto [with, with_log] = run(true, 6280);
@@ -101,14 +94,9 @@ TEST(RtEndToEnd, PolicyModeFallsBackToTheLqrInsideTheCatchRegion) {
 TEST(RtScenario, ARigRestingAwayFromTheInitialStateIsPlacedWithoutATrip) {
   use_loopback_cyclone();
   const std::string d = "79", prefix = "rt_scenario/79a";
-  const std::string key = make_link_key("rt_scenario_a");
-  Process rig(cat({RDIP_VIRTUAL_RIG, "--port", "6296", "--domain", d, "--topic-prefix", prefix, "--link-key", key,
-                   "--x0", "1.0,-3.14159265,0,0,0,0"},
-                  secure_as("rig")));
-  std::this_thread::sleep_for(100ms);
-  Process bridge(cat({RDIP_BRIDGE, "--rig-port", "6296", "--port", "6297", "--domain", d, "--topic-prefix", prefix,
-                      "--no-realtime", "--link-key", key},
-                     secure_as("bridge")));
+  SecuredRigLink link("rt_scenario_a", d, prefix, 6296, {"--x0", "1.0,-3.14159265,0,0,0,0"}, {"--no-realtime"});
+  Process& rig = link.rig;
+  Process& bridge = link.bridge;
   Process controller(cat({RDIP_CONTROLLER, "--mode", "lqr", "--domain", d, "--topic-prefix", prefix}, secure_as("controller")));
   const fs::path out = fs::temp_directory_path() / ("rt_scenario_placed_" + std::to_string(::getpid()));
   auto r = run_command(cat({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/lqr_hold_recover_ep1.yaml", "--domain", d,
@@ -129,7 +117,6 @@ TEST(RtScenario, ARigRestingAwayFromTheInitialStateIsPlacedWithoutATrip) {
 TEST(RtScenario, AnInitialStateWithRatesIsPlacedAndRun) {
   use_loopback_cyclone();
   const std::string d = "79", prefix = "rt_scenario/79c";
-  const std::string key = make_link_key("rt_scenario_c");
   const fs::path yaml = fs::temp_directory_path() / ("rt_scenario_rates_" + std::to_string(::getpid()) + ".yaml");
   {
     std::ofstream f(yaml);
@@ -137,12 +124,9 @@ TEST(RtScenario, AnInitialStateWithRatesIsPlacedAndRun) {
          "events:\n  - {at: 0.0, target: 0}\nchecks:\n"
          "  - {name: back at EP0, kind: reach, target: 0, from: 0.0, within: 2.0, hold: 0.5, tolerance: 0.3}\n";
   }
-  Process rig(cat({RDIP_VIRTUAL_RIG, "--port", "6294", "--domain", d, "--topic-prefix", prefix, "--link-key", key},
-                  secure_as("rig")));
-  std::this_thread::sleep_for(100ms);
-  Process bridge(cat({RDIP_BRIDGE, "--rig-port", "6294", "--port", "6295", "--domain", d, "--topic-prefix", prefix,
-                      "--no-realtime", "--link-key", key},
-                     secure_as("bridge")));
+  SecuredRigLink link("rt_scenario_c", d, prefix, 6294, {}, {"--no-realtime"});
+  Process& rig = link.rig;
+  Process& bridge = link.bridge;
   Process controller(cat({RDIP_CONTROLLER, "--mode", "lqr", "--domain", d, "--topic-prefix", prefix}, secure_as("controller")));
   const fs::path out = fs::temp_directory_path() / ("rt_scenario_rates_" + std::to_string(::getpid()));
   auto r = run_command(cat({RDIP_RUNNER, yaml.string(), "--domain", d, "--topic-prefix", prefix, "--no-plot", "--out",

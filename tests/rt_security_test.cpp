@@ -179,13 +179,9 @@ TEST(RtSecurity, AnObserverReadsStateAndMayPressTheEStopButNeitherCommandsNorRel
 TEST(RtSecurity, ThePermittedControllerDrivesTheRigThroughAScenario) {
   use_loopback_cyclone();
   const std::string d = "192", prefix = "rt_security/192";
-  const std::string key = make_link_key("rt_security_" + d);
-  Process rig(cat({RDIP_VIRTUAL_RIG, "--port", "47220", "--domain", d, "--topic-prefix", prefix, "--link-key", key},
-                  secure_as("rig")));
-  std::this_thread::sleep_for(100ms);
-  Process bridge(cat({RDIP_BRIDGE, "--rig-port", "47220", "--port", "47221", "--domain", d, "--topic-prefix", prefix,
-                      "--no-realtime", "--link-timeout-ms", "500", "--link-key", key},
-                     secure_as("bridge")));
+  SecuredRigLink link("rt_security_" + d, d, prefix, 47220, {}, {"--no-realtime", "--link-timeout-ms", "500"});
+  Process& rig = link.rig;
+  Process& bridge = link.bridge;
   Process controller(cat({RDIP_CONTROLLER, "--mode", "lqr", "--domain", d, "--topic-prefix", prefix}, secure_as("controller")));
   const fs::path out = fs::temp_directory_path() / ("rt_security_scenario_" + std::to_string(::getpid()));
   fs::remove_all(out);

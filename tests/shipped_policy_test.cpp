@@ -115,7 +115,9 @@ void paper_sequence(const std::string& d, int port, const std::vector<std::strin
   } else {
     std::istringstream lines(r.out);
     for (std::string line; std::getline(lines, line);)
-      if (line.rfind("FAIL  ", 0) == 0) EXPECT_NE(line.find(" quiet"), std::string::npos) << line << "\n" << r.out;
+      if (line.rfind("FAIL  ", 0) == 0) {
+        EXPECT_NE(line.find(" quiet"), std::string::npos) << line << "\n" << r.out;
+      }
     EXPECT_NE(r.out.find("PASS  back to EP0"), std::string::npos) << r.out << r.err;
   }
   EXPECT_NE(r.out.find("PASS  reaches EP3"), std::string::npos) << r.out;
