@@ -6,7 +6,9 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 namespace rdip {
 
@@ -72,6 +74,20 @@ Status can_write_beside(const std::string& path) {
   std::fclose(f);
   std::remove(probe.c_str());
   return Status::Ok();
+}
+
+Status cut_curve(const std::string& path, long long iteration) {
+  std::ifstream old_curve(path);
+  std::string text, line;
+  for (int row = 0; std::getline(old_curve, line); ++row) {
+    char* end = nullptr;
+    const long long it = std::strtoll(line.c_str(), &end, 10);
+    const bool numbered = end != line.c_str() && (*end == ',' || *end == '\0');
+    if (line.empty()) continue;
+    if (row == 0 || !numbered || it <= iteration) text += line + "\n";
+  }
+  old_curve.close();
+  return write_text_atomically(path, text);
 }
 
 }  // namespace rdip

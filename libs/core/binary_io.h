@@ -8,6 +8,7 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#include <sstream>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -118,5 +119,18 @@ inline Status write_text_atomically(const std::string& path, const std::string& 
 // removes a probe file; `path` itself is not touched.
 Status can_write_beside(const std::string& path);
 Result<std::vector<std::uint8_t>> read_file(const std::string& path);
+
+// A resumable optimiser's whole state (anything with Status save(std::ostream&): es::Es,
+// apg::Shac) written atomically, so that a crash keeps the last one.
+template <class Optimiser>
+Status save_state_atomically(const Optimiser& opt, const std::string& path) {
+  std::ostringstream state;
+  if (Status s = opt.save(state); !s) return s;
+  return write_text_atomically(path, state.str());
+}
+// On a resume: a curve file (CSV, rows beginning with an iteration number) cut back to the rows up
+// to `iteration`, since a run stopped between state saves wrote rows past it. The header (the
+// first row) and rows that do not begin with a number stay; blank rows go.
+Status cut_curve(const std::string& path, long long iteration);
 
 }  // namespace rdip

@@ -65,5 +65,17 @@ TEST(BinaryIo, AtomicWriteReplacesAndFailureKeepsTheOldFile) {
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
 }
 
+TEST(BinaryIo, ACurveIsCutBackToTheResumedIteration) {
+  const std::string dir = testing::TempDir() + "binary_io_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/curve.csv";
+  ASSERT_TRUE(write_text_atomically(path, "iteration,score\n0,,1\n1,2.5\n2,3.5\n\n# note\n10,4\n3,5\n").ok());
+  ASSERT_TRUE(cut_curve(path, 2).ok());
+  auto back = read_file(path);
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(std::string(back->begin(), back->end()), "iteration,score\n0,,1\n1,2.5\n2,3.5\n# note\n");
+  EXPECT_FALSE(cut_curve(dir + "/no/such/dir/curve.csv", 1).ok());
+}
+
 }  // namespace
 }  // namespace rdip

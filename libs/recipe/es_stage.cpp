@@ -60,23 +60,6 @@ eval::EvalOptions objective_options(const Context& c, int episodes, int steps, d
   return o;
 }
 
-Status save_es_state(const es::Es& opt, const std::string& path) {
-  std::ostringstream out;
-  if (auto s = opt.save(out); !s) return s;
-  return write_text_atomically(path, out.str());
-}
-
-// The curve's rows up to `iteration` (a resumed part redoes the rows after its saved state).
-Status cut_curve(const std::string& path, int iteration) {
-  std::ifstream in(path);
-  std::string text, line;
-  for (bool header = true; std::getline(in, line); header = false) {
-    const auto row = number_in(line.substr(0, line.find(',')));
-    if (header || (row && *row <= iteration)) text += line + "\n";
-  }
-  return write_text_atomically(path, text);
-}
-
 // Even parts run on the plant's parameters and keep the best validation; odd ones with
 // parameter spread, and keep the last (parts 2 and up: EsStage::extra_rounds).
 bool spread_part(int part) { return part % 2 == 1; }
@@ -148,7 +131,7 @@ Result<policy::Policy> run_part(Context& c, int part, const policy::Policy& star
     if (auto s = write_text_atomically(best_path, kept_text(best)); !s) return Error{s.message()};
     if (auto s = write_text_atomically(curve_path, "iteration,mean_score,validation\n0,," + format_number(best, 17) + "\n"); !s)
       return Error{s.message()};
-    if (auto s = save_es_state(opt, state_path); !s) return Error{s.message()};
+    if (auto s = save_state_atomically(opt, state_path); !s) return Error{s.message()};
   }
   const es::Objective objective = [&](int w, const std::vector<float>& theta, std::uint64_t seed) -> Result<double> {
     policy::Policy& p = workers[static_cast<std::size_t>(w)];
@@ -197,7 +180,7 @@ Result<policy::Policy> run_part(Context& c, int part, const policy::Policy& star
     }
     std::ofstream(curve_path, std::ios::app) << it->iteration << ',' << format_number(it->mean_score, 17) << ',' << validation << "\n";
     if (at_check)
-      if (auto s = save_es_state(opt, state_path); !s) return Error{s.message()};
+      if (auto s = save_state_atomically(opt, state_path); !s) return Error{s.message()};
     Progress p;
     p.stage = Stage::kEs;
     const int parts = planned_parts(c), pairs_before = part / 2;
@@ -216,7 +199,7 @@ Result<policy::Policy> run_part(Context& c, int part, const policy::Policy& star
   }
   if (c.stop.load() && opt.iteration() < iterations) {
     // Where it is, without validating there (an uninterrupted run would not have).
-    if (auto s = save_es_state(opt, state_path); !s) return Error{s.message()};
+    if (auto s = save_state_atomically(opt, state_path); !s) return Error{s.message()};
   }
   auto kept = policy::Policy::load(kept_path);
   if (!kept) return Error{kept.message()};

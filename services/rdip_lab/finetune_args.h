@@ -92,31 +92,4 @@ inline Status save_kept(const policy::Policy& start, policy::Policy kept, const 
   return kept.save(out);
 }
 
-// The optimiser's whole state (Es or Shac: save(std::ostream&)) into `path`; false when it
-// could not be written.
-template <class Optimiser>
-bool save_state(const Optimiser& opt, const std::string& path) {
-  std::ostringstream state;  // whole, then renamed over the last one: a crash keeps that
-  if (!opt.save(state).ok()) return false;
-  const std::string bytes = state.str();
-  return write_text_atomically(path, bytes).ok();
-}
-
-// On --resume: the curve file cut back to the resumed state's iteration (a run killed between
-// saves wrote rows past it); the header stays.
-// Rows that do not begin with an iteration number are kept as they are, blank ones dropped.
-inline void cut_curve(const std::string& path, long long iteration) {
-  std::ifstream old_curve(path);
-  std::string text, line;
-  for (int row = 0; std::getline(old_curve, line); ++row) {
-    char* end = nullptr;
-    const long long it = std::strtoll(line.c_str(), &end, 10);
-    const bool numbered = end != line.c_str() && (*end == ',' || *end == '\0');
-    if (line.empty()) continue;
-    if (row == 0 || !numbered || it <= iteration) text += line + "\n";
-  }
-  old_curve.close();
-  (void)write_text_atomically(path, text);
-}
-
 }  // namespace rdip::cli

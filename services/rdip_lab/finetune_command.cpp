@@ -79,7 +79,7 @@ int run_finetune(const FinetuneArgs& a) {
     auto v = validation_of_kept(a, check);
     if (!v) return report_error(kWho, v.message()), kBadInput;
     best = kept_validation = *v;
-    cut_curve(curve_path, opt.iteration());
+    if (Status s = cut_curve(curve_path, opt.iteration()); !s) return report_error(kWho, s.message()), kOutputFailed;
   }
   auto validate = [&](const std::vector<float>& theta) -> Result<double> {
     policy::set_params(workers[0], theta);
@@ -158,7 +158,7 @@ int run_finetune(const FinetuneArgs& a) {
         if (auto s = save_kept(*loaded, std::move(kept), note, a.out); !s)
           return report_error(kWho, s.message()), kOutputFailed;
       }
-      if (!save_state(opt, state_path)) return report_error(kWho, "could not write " + state_path), kOutputFailed;
+      if (!save_state_atomically(opt, state_path)) return report_error(kWho, "could not write " + state_path), kOutputFailed;
     }
     std::ofstream(curve_path, std::ios::app) << it->iteration << ',' << it->mean_score << ',' << it->best_score << ','
                                              << it->worst_score << ',' << it->gradient_norm << ',' << it->step_norm

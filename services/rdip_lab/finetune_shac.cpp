@@ -58,7 +58,7 @@ int run_finetune_shac(const FinetuneArgs& a) {
     auto v = validation_of_kept(a, check);
     if (!v) return report_error(kWho, v.message()), kBadInput;
     best = kept_validation = *v;
-    cut_curve(curve_path, shac.iteration());
+    if (Status s = cut_curve(curve_path, shac.iteration()); !s) return report_error(kWho, s.message()), kOutputFailed;
   } else {
     auto v = validate();
     if (!v) return report_error(kWho, v.message()), kBadInput;
@@ -108,7 +108,7 @@ int run_finetune_shac(const FinetuneArgs& a) {
         if (auto s = save_kept(*loaded, shac.policy(), note, a.out); !s)
           return report_error(kWho, s.message()), kOutputFailed;
       }
-      if (!save_state(shac, state_path)) return report_error(kWho, "could not write " + state_path), kOutputFailed;
+      if (!save_state_atomically(shac, state_path)) return report_error(kWho, "could not write " + state_path), kOutputFailed;
       std::printf("iteration %5d%s: window %.2f, critic loss %.3f, V %.1f, |g| %.3g, %d ended (return %.1f), "
                   "validation %s\n",
                   it->iteration, actor ? "" : " (critic only)", it->window_objective, it->critic_loss, it->mean_value,
