@@ -21,6 +21,7 @@ namespace fs = std::filesystem;
 using test::read_file;
 using test::run_command;
 using test::split_lines;
+using test::without_column;
 
 std::string fresh(const std::string& name) {
   const fs::path dir = fs::path(testing::TempDir()) / name;
@@ -49,22 +50,7 @@ std::vector<std::string> with(std::vector<std::string> argv, const std::string& 
 }
 
 // candidates.csv without its wall-time column.
-std::string candidates(const std::string& dir) {
-  std::string out;
-  for (const std::string& line : split_lines(read_file(dir + "/candidates.csv"))) {
-    std::vector<std::string> f(1);
-    for (char ch : line) {
-      if (ch == ',')
-        f.emplace_back();
-      else
-        f.back().push_back(ch);
-    }
-    for (std::size_t i = 0; i < f.size(); ++i)
-      if (i != 3) out += f[i] + ",";
-    out += "\n";
-  }
-  return out;
-}
+std::string candidates(const std::string& dir) { return without_column(read_file(dir + "/candidates.csv"), 3); }
 
 TEST(MakePolicyCli, RunsEveryStageAndWritesThePolicyItsReportAndItsLog) {
   const std::string out = fresh("make_policy_whole");

@@ -9,6 +9,7 @@
 #include "model/params.h"
 #include "recipe/plan.h"
 #include "recipe/spread.h"
+#include "test_util/run_command.h"
 
 namespace rdip::recipe {
 namespace {
@@ -61,21 +62,7 @@ std::string fresh_dir(const std::string& name) {
 
 // candidates.csv without the wall-time column (the one thing two runs differ in).
 std::string candidates_without_time(const std::string& dir) {
-  std::istringstream in(slurp(dir + "/candidates.csv"));
-  std::string out, line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f(1);
-    for (char ch : line) {
-      if (ch == ',')
-        f.emplace_back();
-      else
-        f.back().push_back(ch);
-    }
-    for (std::size_t i = 0; i < f.size(); ++i)
-      if (i != 3) out += f[i] + ",";
-    out += "\n";
-  }
-  return out;
+  return test::without_column(slurp(dir + "/candidates.csv"), 3);
 }
 
 TEST(RecipeState, ReadsBackWhatItWrites) {

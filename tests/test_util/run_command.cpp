@@ -90,6 +90,23 @@ std::vector<std::string> split_lines(const std::string& text) {
   return lines;
 }
 
+std::string without_column(const std::string& text, std::size_t column) {
+  std::string out;
+  for (const std::string& line : split_lines(text)) {
+    std::vector<std::string> f(1);
+    for (char ch : line) {
+      if (ch == ',')
+        f.emplace_back();
+      else
+        f.back().push_back(ch);
+    }
+    for (std::size_t i = 0; i < f.size(); ++i)
+      if (i != column) out += f[i] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
 bool eventually(const std::function<bool()>& done, std::chrono::milliseconds limit,
                 std::chrono::milliseconds poll) {
   const auto deadline = std::chrono::steady_clock::now() + limit;

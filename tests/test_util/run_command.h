@@ -30,4 +30,8 @@ std::string read_file(const std::string& path);
 // The lines of `text` without their '\n' (a last line without one counts too).
 std::vector<std::string> split_lines(const std::string& text);
 
+// Every row of the CSV `text` with its field number `column` (0 first) left out, each row ending
+// in ',' and '\n': for comparing two runs' tables but for a column they differ in (wall time).
+std::string without_column(const std::string& text, std::size_t column);
+
 }  // namespace rdip::test
