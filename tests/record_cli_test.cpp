@@ -160,13 +160,17 @@ void expect_recording_of(const std::string& path, const std::string& spec, const
         ++u_follows;
         break;
       }
+    // Free swing: 0 or +-amplitude, or the brake into a rest (ExcitationPlayer: -theta' / kBrakeTau
+    // of the row's own State, when a loaded machine applied the doublet late and the arm still
+    // moves as the rest begins; the file keeps theta' to 7 digits).
+    const double brake = std::clamp(-s[i].dtheta / sysid::ExcitationPlayer::kBrakeTau, -e->amplitude, e->amplitude);
     if (e->kind == sysid::Excitation::Kind::kFreeSwing && s[i].u_cmd != 0 &&
-        std::abs(std::abs(s[i].u_cmd) - e->amplitude) > 1e-9)
+        std::abs(std::abs(s[i].u_cmd) - e->amplitude) > 1e-9 && std::abs(s[i].u_cmd - brake) > 1e-5 * e->amplitude)
       ++u_off_program;
   }
   EXPECT_GT(alpha.span(), 0.05) << "the pendulum did not swing";
   EXPECT_NEAR(u_cmd_max, e->amplitude, 0.02 * e->amplitude);
-  EXPECT_EQ(u_off_program, 0) << "free-swing commands are 0 or +-amplitude";
+  EXPECT_EQ(u_off_program, 0) << "free-swing commands are 0, +-amplitude or the brake into a rest";
   // The program's time on (free-swing: the doublets, 4 (k+1) T each; sine: its duration).
   double on = e->duration;
   if (e->kind == sysid::Excitation::Kind::kFreeSwing) {

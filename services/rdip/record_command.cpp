@@ -188,7 +188,9 @@ class Recorder {
         last_seq = st.seq;
         // The bridge publishes every loop; a loop without new telemetry repeats the last sample.
         const bool fresh = s_.rows == 0 || st.rig_stamp_ns > last_stamp;
-        const double t = 1e-9 * static_cast<double>(st.rig_stamp_ns - first_stamp);
+        // In whole microseconds, as the file writes it (sysid::write_csv: %.6f), so that a row the
+        // file shows at t = duration is never written (rows cover [0, duration)).
+        const double t = 1e-6 * static_cast<double>((st.rig_stamp_ns - first_stamp + 500) / 1000);
         bool program_ended = false;
 
         switch (phase) {
