@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 #include "rig_protocol/encoders.h"
@@ -15,6 +16,11 @@ constexpr double kDt = 1e-3;
 
 double quantised(double angle, int per_rev) {
   return rig::counts_to_angle(rig::angle_to_counts(angle, per_rev), per_rev);
+}
+
+// What the rig's encoders read at x: theta, alpha, beta, each quantised to its encoder's counts.
+std::array<double, 3> reading(const model::State& x, const rig::EncoderSpec& enc) {
+  return {quantised(x.theta, enc.counts_theta), quantised(x.alpha, enc.counts_alpha), quantised(x.beta, enc.counts_beta)};
 }
 
 // The plant (its own parameters) swung by a chirp of arm acceleration from hanging down, read by
@@ -41,8 +47,7 @@ RateErrors swing(const model::Params& plant, double bandwidth, double seconds = 
     const double t = k * kDt;
     const double u = 40.0 * std::sin(kTwoPi * (1.0 + 0.5 * t) * t) - 2.0 * x.dtheta;
     x = model::rk4_step(hp, x, u, kDt);
-    const double y[3] = {quantised(x.theta, enc.counts_theta), quantised(x.alpha, enc.counts_alpha),
-                         quantised(x.beta, enc.counts_beta)};
+    const std::array<double, 3> y = reading(x, enc);
     const model::State& e = obs.update(kDt, u, y[0], y[1], y[2]);
     const model::State& c = comp.update(kDt, u, y[0], y[1], y[2]);
     const std::int64_t ns = static_cast<std::int64_t>(k) * 1000000;
@@ -125,8 +130,7 @@ TEST(CompensatedDifference, SeesAKickInFullAfterItsWindowAsTheDifferenceDoes) {
   for (int k = 1; k <= 60; ++k) {
     if (k == 41) x.dalpha += 4.0;
     x = model::rk4_step(h, x, 0.0, kDt);
-    const double y[3] = {quantised(x.theta, enc.counts_theta), quantised(x.alpha, enc.counts_alpha),
-                         quantised(x.beta, enc.counts_beta)};
+    const std::array<double, 3> y = reading(x, enc);
     c = comp.update(kDt, 0.0, y[0], y[1], y[2]).dalpha - x.dalpha;
     o = obs.update(kDt, 0.0, y[0], y[1], y[2]).dalpha - x.dalpha;
     d = ra.add(static_cast<std::int64_t>(k) * 1000000, y[1]) - x.dalpha;
@@ -195,13 +199,16 @@ TEST(StateObserver, RunsSlowAtRestAndFastFromTheFirstSampleOfAKick) {
   for (int k = 1; k <= 400; ++k) {
     if (k == 201) x.dalpha += 4.0;
     x = model::rk4_step(h, x, 0.0, kDt);
-    const double y[3] = {quantised(x.theta, enc.counts_theta), quantised(x.alpha, enc.counts_alpha),
-                         quantised(x.beta, enc.counts_beta)};
+    const std::array<double, 3> y = reading(x, enc);
     e_obs = obs.update(kDt, 0.0, y[0], y[1], y[2]).dalpha - x.dalpha;
     e_fast = fast.update(kDt, 0.0, y[0], y[1], y[2]).dalpha - x.dalpha;
     e_slow = slow.update(kDt, 0.0, y[0], y[1], y[2]).dalpha - x.dalpha;
-    if (k == 200) EXPECT_FALSE(obs.fast()) << "at rest, 0.2 s after the start";
-    if (k == 201) EXPECT_TRUE(obs.fast()) << "the kick's first sample";
+    if (k == 200) {
+      EXPECT_FALSE(obs.fast()) << "at rest, 0.2 s after the start";
+    }
+    if (k == 201) {
+      EXPECT_TRUE(obs.fast()) << "the kick's first sample";
+    }
     if (k == 210) {
       EXPECT_LT(std::abs(e_obs), std::abs(e_fast) + 0.1) << e_obs << " vs the fixed 200 rad/s " << e_fast;
       EXPECT_GT(std::abs(e_slow), std::abs(e_obs) + 1.0) << e_slow << " vs " << e_obs;
@@ -235,8 +242,7 @@ TEST(StateObserver, AnArmThatTurnsIsNotAtRest) {
   for (int k = 1; k <= 600; ++k) {
     const double u = k > 300 ? -0.5 / 0.05 * (k <= 350) : 0.0;  // from 0.3 s: stopped over 50 ms
     x = model::rk4_step(h, x, u, kDt);
-    const double y[3] = {quantised(x.theta, enc.counts_theta), quantised(x.alpha, enc.counts_alpha),
-                         quantised(x.beta, enc.counts_beta)};
+    const std::array<double, 3> y = reading(x, enc);
     obs.update(kDt, u, y[0], y[1], y[2]);
     plain.update(kDt, u, y[0], y[1], y[2]);
     if (k == 300) {
