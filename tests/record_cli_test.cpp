@@ -52,9 +52,11 @@ class RigProcesses {
     if (bridge_) bridge_->stop();
     if (rig_) rig_->stop();
   }
-  // The DDS arguments of an rdip record on this rig (as the recorder's identity).
+  // The DDS arguments of an rdip record on this rig (as the recorder's identity). --wait 30: on a
+  // loaded test machine the secured discovery may take longer than the default 5 s before the
+  // first State, and before the bridge's lifecycle and Command readers match (ACTIVATE waits).
   std::vector<std::string> dds_args() const {
-    std::vector<std::string> a{"--domain", domain_, "--topic-prefix", prefix_};
+    std::vector<std::string> a{"--domain", domain_, "--topic-prefix", prefix_, "--wait", "30"};
     for (auto& s : secure_as("recorder")) a.push_back(s);
     return a;
   }

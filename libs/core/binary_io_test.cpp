@@ -66,7 +66,9 @@ TEST(BinaryIo, AtomicWriteReplacesAndFailureKeepsTheOldFile) {
 }
 
 TEST(BinaryIo, ACurveIsCutBackToTheResumedIteration) {
-  const std::string dir = testing::TempDir() + "binary_io_test";
+  // Its own folder: ctest runs the tests of this file at once, and the test above checks that
+  // its folder holds no temporary file.
+  const std::string dir = testing::TempDir() + "binary_io_curve_test";
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/curve.csv";
   ASSERT_TRUE(write_text_atomically(path, "iteration,score\n0,,1\n1,2.5\n2,3.5\n\n# note\n10,4\n3,5\n").ok());
