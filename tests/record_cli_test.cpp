@@ -156,8 +156,10 @@ void expect_recording_of(const std::string& path, const std::string& spec, const
       u_on += s[i].u != 0 ? s[i + 1].t - s[i].t : 0.0;
     }
     // The bridge applies the Command that answered one of the last few States (the previous one
-    // unless the machine is loaded; a loop that published two rig samples adds one row).
-    for (std::size_t back = 1; back <= 4 && back <= i; ++back)
+    // unless the machine is loaded; a loop that published two rig samples adds one row). 20 rows
+    // is 20 ms of rig time: a loaded machine delayed the recorder's answers past 4 rows in 4.7 %
+    // of a sine's rows (the bridge's latency p99 5.5 ms, its longest 10 ms, in such runs).
+    for (std::size_t back = 1; back <= 20 && back <= i; ++back)
       if (s[i].u == s[i - back].u_cmd) {
         ++u_follows;
         break;
