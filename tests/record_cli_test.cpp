@@ -18,6 +18,7 @@
 #include "rt_process.h"
 #include "sysid/excitation.h"
 #include "sysid/recording.h"
+#include "test_util/refused.h"
 #include "test_util/run_command.h"
 
 namespace rdip::test {
@@ -315,44 +316,25 @@ TEST(RecordCli, RecordingThroughTheBridgeIdentifiesTheRig) {
 TEST(RecordCli, BadInputAndFailedRunsKeepExistingFiles) {
   use_loopback_cyclone();
   const std::string out = temp_file("record_cli_bad.csv");
-  auto record = [&](std::vector<std::string> args) {
-    return run_command(cat({RDIP_BIN, "record", "--out", out, "--domain", "82", "--topic-prefix", "rec_test/82"},
-                              args));
+  const std::vector<std::string> base{RDIP_BIN, "record", "--out", out, "--domain", "82", "--topic-prefix", "rec_test/82"};
+  const std::vector<std::pair<std::vector<std::string>, std::string>> refused = {
+      // A bad spec is refused by name, before any DDS.
+      {cat(base, {"--excite", "wobble amplitude=3"}), "unknown kind 'wobble'"},
+      {cat(base, {"--excite", "free-swing amplitude=lots"}), "amplitude='lots'"},
+      {cat(base, {"--excite", "sine frequency=0"}), "frequency must be in"},
+      // Too fast for the bridge: 50 rad/s^2 for 3 x 0.2 s is 30 rad/s.
+      {cat(base, {"--excite", "free-swing amplitude=50 pulse=0.2 repeats=3"}), "above --max-arm-speed 20"},
+      {cat(base, {"--excite", "free-swing", "--max-arm-speed", "30"}), "--max-arm-speed must be"},
+      // The length: from the program with --excite, from --duration without.
+      {base, "--duration"},
+      {cat(base, {"--excite", "sine", "--duration", "3"}), "--duration"},
+      {{RDIP_BIN, "record", "--duration", "1"}, "--out"},
+      {cat(base, {"--duration", "1", "--max-arm-speed", "5"}), "--max-arm-speed takes effect only with --excite"},
   };
-  // A bad spec is refused by name, before any DDS.
-  auto r = record({"--excite", "wobble amplitude=3"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("unknown kind 'wobble'"), std::string::npos) << r.err;
-  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
-  r = record({"--excite", "free-swing amplitude=lots"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("amplitude='lots'"), std::string::npos) << r.err;
-  r = record({"--excite", "sine frequency=0"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("frequency must be in"), std::string::npos) << r.err;
-  // Too fast for the bridge: 50 rad/s^2 for 3 x 0.2 s is 30 rad/s.
-  r = record({"--excite", "free-swing amplitude=50 pulse=0.2 repeats=3"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("above --max-arm-speed 20"), std::string::npos) << r.err;
-  r = record({"--excite", "free-swing", "--max-arm-speed", "30"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--max-arm-speed must be"), std::string::npos) << r.err;
-  // The length: from the program with --excite, from --duration without.
-  r = record({});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--duration"), std::string::npos) << r.err;
-  r = record({"--excite", "sine", "--duration", "3"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--duration"), std::string::npos) << r.err;
-  r = run_command({RDIP_BIN, "record", "--duration", "1"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
-  r = record({"--duration", "1", "--max-arm-speed", "5"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--max-arm-speed takes effect only with --excite"), std::string::npos) << r.err;
+  for (const auto& [argv, says] : refused) expect_refused(argv, says);
 
   // An output that cannot be written: status 1, before waiting for any bridge.
-  r = run_command({RDIP_BIN, "record", "--out", "/nonexistent_dir/r.csv", "--duration", "1", "--domain", "82"});
+  auto r = run_command({RDIP_BIN, "record", "--out", "/nonexistent_dir/r.csv", "--duration", "1", "--domain", "82"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("/nonexistent_dir/r.csv"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("No such file or directory"), std::string::npos) << r.err;
@@ -360,11 +342,10 @@ TEST(RecordCli, BadInputAndFailedRunsKeepExistingFiles) {
   // No bridge: status 3 after --wait, and an existing file at --out is left as it was.
   { std::ofstream(out) << "precious\n"; }
   // An existing recording is not written over without --force (bad input, before any DDS).
-  r = record({"--excite", "sine", "--wait", "1"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("exists (a recording cannot be made again): give another, or --force"), std::string::npos) << r.err;
+  expect_refused(cat(base, {"--excite", "sine", "--wait", "1"}),
+                 "exists (a recording cannot be made again): give another, or --force");
   const auto t0 = std::chrono::steady_clock::now();
-  r = record({"--excite", "sine", "--wait", "1", "--force"});
+  r = run_command(cat(base, {"--excite", "sine", "--wait", "1", "--force"}));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find("no State from the bridge on domain 82 topic rec_test/82/state"), std::string::npos) << r.err;

@@ -23,6 +23,7 @@
 #include "rig_protocol/udp.h"
 #include "rt_process.h"
 #include "rt_samples.h"
+#include "test_util/refused.h"
 #include "test_util/run_command.h"
 #include "model/fast_trig.h"
 #include "tqc/agent.h"
@@ -281,83 +282,46 @@ TEST(RtBridge, MalformedAndUntaggedPacketsAreRefusedAndCounted) {
 }
 
 TEST(RtBridge, BadConfigurationsExitWithStatus2AndOneLine) {
-  auto r = run_command({RDIP_BRIDGE, "--stop-decel", "100", "--no-realtime"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--stop-decel (100) must be <= --u-max (50)"), std::string::npos) << r.err;
-  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
-  r = run_command({RDIP_BRIDGE, "--no-realtime", "--priority", "50"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--priority takes effect only without --no-realtime"), std::string::npos) << r.err;
-  r = run_command({RDIP_BRIDGE, "--rate-estimator", "kalman", "--no-realtime"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--rate-estimator: kalman not in {difference,compensated,observer}"), std::string::npos)
-      << r.err;
-  r = run_command({RDIP_BRIDGE, "--rate-estimator", "observer", "--observer-bandwidth", "0", "--no-realtime"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--observer-bandwidth: must be in (0, 2000], got 0"), std::string::npos) << r.err;
-  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
-  r = run_command({RDIP_BRIDGE, "--rate-estimator", "difference", "--observer-dead-zone", "0.5", "--no-realtime"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--observer-dead-zone takes effect only with --rate-estimator observer, not difference"),
-            std::string::npos)
-      << r.err;
-  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
-  r = run_command({RDIP_BRIDGE, "--observer-rest-bandwidth", "3000", "--no-realtime"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--observer-rest-bandwidth: must be in [0, 2000], got 3000"), std::string::npos) << r.err;
-  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
-  r = run_command({RDIP_BRIDGE, "--observer-rest-arm-speed", "-1", "--no-realtime"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--observer-rest-arm-speed: must be in [0, 100], got -1"), std::string::npos) << r.err;
-  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
-  r = run_command({RDIP_BRIDGE, "--set", "M1=-1", "--no-realtime"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("params: M1 must be > 0"), std::string::npos) << r.err;
-  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
-  r = run_command({RDIP_BRIDGE, "--rate-estimator", "compensated", "--observer-bandwidth", "200", "--no-realtime"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--observer-bandwidth takes effect only with --rate-estimator observer, not compensated"),
-            std::string::npos)
-      << r.err;
-  r = run_command({RDIP_VIRTUAL_RIG, "--x0", "1,2"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--x0"), std::string::npos) << r.err;
-  r = run_command({RDIP_VIRTUAL_RIG, "--x0", "0,nan,0,0,0,0"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--x0 needs six finite numbers"), std::string::npos) << r.err;
-  r = run_command({RDIP_CONTROLLER, "--mode", "policy"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--policy"), std::string::npos) << r.err;
-  r = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", "/nonexistent.rdpol"});
-  EXPECT_EQ(r.exit_code, 2);
-  r = run_command({RDIP_CONTROLLER, "--mode", "lqr", "--plan"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--plan needs policy mode"), std::string::npos) << r.err;
-  r = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", "x.rdpol", "--plan", "--plan-samples", "1"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--plan-samples: must be in [2, 65536], got 1"), std::string::npos) << r.err;
-  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
-  r = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", "x.rdpol", "--plan", "--plan-latency-ms", "12"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--plan-latency-ms (12) must be < --period-ms (10)"), std::string::npos) << r.err;
-  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
-  // An option of another mode is refused, not ignored (an operator would believe a policy runs).
-  r = run_command({RDIP_CONTROLLER, "--mode", "lqr", "--policy", "/nonexistent.rdpol"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--policy takes effect only with --mode policy"), std::string::npos) << r.err;
-  r = run_command({RDIP_CONTROLLER, "--mode", "policy", "--policy", "x.rdpol", "--plan-samples", "8"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--plan-samples takes effect only with --plan"), std::string::npos) << r.err;
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{RDIP_BRIDGE, "--stop-decel", "100", "--no-realtime"}, "--stop-decel (100) must be <= --u-max (50)"},
+      {{RDIP_BRIDGE, "--no-realtime", "--priority", "50"}, "--priority takes effect only without --no-realtime"},
+      {{RDIP_BRIDGE, "--rate-estimator", "kalman", "--no-realtime"},
+       "--rate-estimator: kalman not in {difference,compensated,observer}"},
+      {{RDIP_BRIDGE, "--rate-estimator", "observer", "--observer-bandwidth", "0", "--no-realtime"},
+       "--observer-bandwidth: must be in (0, 2000], got 0"},
+      {{RDIP_BRIDGE, "--rate-estimator", "difference", "--observer-dead-zone", "0.5", "--no-realtime"},
+       "--observer-dead-zone takes effect only with --rate-estimator observer, not difference"},
+      {{RDIP_BRIDGE, "--observer-rest-bandwidth", "3000", "--no-realtime"},
+       "--observer-rest-bandwidth: must be in [0, 2000], got 3000"},
+      {{RDIP_BRIDGE, "--observer-rest-arm-speed", "-1", "--no-realtime"},
+       "--observer-rest-arm-speed: must be in [0, 100], got -1"},
+      {{RDIP_BRIDGE, "--set", "M1=-1", "--no-realtime"}, "params: M1 must be > 0"},
+      {{RDIP_BRIDGE, "--rate-estimator", "compensated", "--observer-bandwidth", "200", "--no-realtime"},
+       "--observer-bandwidth takes effect only with --rate-estimator observer, not compensated"},
+      {{RDIP_VIRTUAL_RIG, "--x0", "1,2"}, "--x0"},
+      {{RDIP_VIRTUAL_RIG, "--x0", "0,nan,0,0,0,0"}, "--x0 needs six finite numbers"},
+      {{RDIP_CONTROLLER, "--mode", "policy"}, "--policy"},
+      {{RDIP_CONTROLLER, "--mode", "policy", "--policy", "/nonexistent.rdpol"}, "/nonexistent.rdpol"},
+      {{RDIP_CONTROLLER, "--mode", "lqr", "--plan"}, "--plan needs policy mode"},
+      {{RDIP_CONTROLLER, "--mode", "policy", "--policy", "x.rdpol", "--plan", "--plan-samples", "1"},
+       "--plan-samples: must be in [2, 65536], got 1"},
+      {{RDIP_CONTROLLER, "--mode", "policy", "--policy", "x.rdpol", "--plan", "--plan-latency-ms", "12"},
+       "--plan-latency-ms (12) must be < --period-ms (10)"},
+      // An option of another mode is refused, not ignored (an operator would believe a policy runs).
+      {{RDIP_CONTROLLER, "--mode", "lqr", "--policy", "/nonexistent.rdpol"}, "--policy takes effect only with --mode policy"},
+      {{RDIP_CONTROLLER, "--mode", "policy", "--policy", "x.rdpol", "--plan-samples", "8"},
+       "--plan-samples takes effect only with --plan"},
+  };
+  for (const auto& [argv, says] : cases) expect_refused(argv, says);
   // A report folder that cannot be made is refused before the rig moves.
   const std::string a_file = (std::filesystem::temp_directory_path() / "rt_out_is_a_file").string();
   std::ofstream(a_file) << "x";
-  r = run_command({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/lqr_hold_recover_ep3.yaml", "--out", a_file, "--wait", "1"});
+  expect_refused({RDIP_RUNNER, RDIP_SOURCE_DIR "/scenarios/lqr_hold_recover_ep3.yaml", "--out", a_file, "--wait", "1"},
+                 "is not a folder that can be made or written");
   std::filesystem::remove(a_file);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("is not a folder that can be made or written"), std::string::npos) << r.err;
   const std::string bad = (std::filesystem::temp_directory_path() / "rt_bad_scenario.yaml").string();
   std::ofstream(bad) << "name: x\nduration: 5\nevents: [{at: 7, target: 9}]\n";
-  r = run_command({RDIP_RUNNER, bad});
+  const auto r = run_command({RDIP_RUNNER, bad});
   std::filesystem::remove(bad);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("events[0].at = 7 is outside [0, 5]"), std::string::npos) << r.err;
