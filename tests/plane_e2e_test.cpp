@@ -25,6 +25,7 @@
 #include "fastdds/trainPubSubTypes.h"
 #include "plane_child.h"
 #include "test_util/fastdds_shm.h"
+#include "test_util/refused.h"
 #include "test_util/run_command.h"
 
 namespace rdip {
@@ -233,12 +234,10 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
   EXPECT_EQ(test::split_lines(r.err).size(), 1u) << r.err;
   EXPECT_NE(r.err.find("--batch"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir + "/logs"));
-  r = run_command({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--envs", "0"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--envs: must be in [1, 4096], got 0"), std::string::npos) << r.err;
-  r = run_command({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--prioritized", "--per-alpha", "3"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--per-alpha: must be in [0, 1], got 3"), std::string::npos) << r.err;
+  test::expect_refused({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--envs", "0"},
+                       "--envs: must be in [1, 4096], got 0");
+  test::expect_refused({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--prioritized", "--per-alpha", "3"},
+                       "--per-alpha: must be in [0, 1], got 3");
   // A misspelt key in a --config file, and a folder with a run's files but no checkpoint.
   const std::string misspelt = dir + "_misspelt.toml", foreign = dir + "_foreign";
   std::ofstream(misspelt) << "prioritised = true\n";

@@ -257,18 +257,14 @@ TEST(SysidIdentify, BadRecordingsGetClearErrorsAndNothingStoredIsLost) {
   EXPECT_NE(r.err.find("--report '" + kept + "' is the input"), std::string::npos) << r.err;
   EXPECT_EQ(test::read_file(kept), before);
   // The fit's options are refused with --no-fit, a NaN threshold always.
-  r = run_command({RDIP_BIN, "identify", kept, "--out", out, "--no-fit", "--fix", "M1"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--fix takes effect only with the fit (drop --no-fit)"), std::string::npos) << r.err;
-  r = run_command({RDIP_BIN, "identify", kept, "--out", out, "--no-fit", "--strict"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--strict takes effect only with the fit (drop --no-fit)"), std::string::npos) << r.err;
-  r = run_command({RDIP_BIN, "identify", kept, "--out", out, "--length-bound", "0.2"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--length-bound takes effect only with --fit-lengths"), std::string::npos) << r.err;
-  r = run_command({RDIP_BIN, "identify", kept, "--out", out, "--threshold", "nan"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--threshold: must be a number > 0, got nan"), std::string::npos) << r.err;
+  expect_refused({RDIP_BIN, "identify", kept, "--out", out, "--no-fit", "--fix", "M1"},
+                 "--fix takes effect only with the fit (drop --no-fit)");
+  expect_refused({RDIP_BIN, "identify", kept, "--out", out, "--no-fit", "--strict"},
+                 "--strict takes effect only with the fit (drop --no-fit)");
+  expect_refused({RDIP_BIN, "identify", kept, "--out", out, "--length-bound", "0.2"},
+                 "--length-bound takes effect only with --fit-lengths");
+  expect_refused({RDIP_BIN, "identify", kept, "--out", out, "--threshold", "nan"},
+                 "--threshold: must be a number > 0, got nan");
 }
 
 // A bad fit or filter option is refused as the command line is read (before any recording is
