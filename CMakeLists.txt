@@ -13,6 +13,7 @@ endif()
 option(RDIP_NATIVE "Compile everything with -march=native" OFF)
 option(RDIP_BUILD_TESTS "Build the tests" ON)
 option(RDIP_BUILD_BENCHMARKS "Build the benchmarks" ON)
+set(RDIP_TEST_OPTIMIZE "-O1" CACHE STRING "Optimisation of the tests' own files (not of the code they test); empty: the build type's")
 if(RDIP_NATIVE)
   # -mtune=generic: GCC 12 tunes Zen 5 as znver3 under -march=native, which cost Eigen's AVX-512
   # GEMM about 27% here (libs/nn/CMakeLists.txt, measured).
