@@ -12,7 +12,8 @@ function(rdip_add_test name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   # A test's own code is set-up and assertions; what it tests is built in its library at the
   # build type's level. -O1 (after CMAKE_CXX_FLAGS_RELEASE's -O3 on the command line, so it
-  # wins) takes ~35 % off compiling a test file (docs/benchmarks.md, "Build time").
+  # wins) takes about a third off compiling a test file (docs/benchmarks.md, "Build and test
+  # time (CI)").
   target_compile_options(${name} PRIVATE $<$<NOT:$<CONFIG:Debug>>:${RDIP_TEST_OPTIMIZE}>)
   target_compile_definitions(${name} PRIVATE RDIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              RDIP_BINARY_DIR="${PROJECT_BINARY_DIR}")

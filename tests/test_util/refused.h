@@ -13,20 +13,19 @@
 namespace rdip::test {
 
 // The command is refused as bad input: exit status 2 and one line on stderr that contains `says`.
-inline void expect_refused(const std::vector<std::string>& argv, const std::string& says) {
-  const CommandResult r = run_command(argv);
-  EXPECT_EQ(r.exit_code, 2) << argv[0] << " took it; expected: " << says << "\n" << r.err;
+// Returns what it printed, for more checks.
+inline CommandResult expect_refused(const std::vector<std::string>& argv, const std::string& says) {
+  CommandResult r = run_command(argv);
+  EXPECT_EQ(r.exit_code, 2) << argv[0] << " (expected to refuse, saying \"" << says << "\"): " << r.err;
   EXPECT_NE(r.err.find(says), std::string::npos) << r.err;
   EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
+  return r;
 }
 
 inline void expect_refused_naming(const std::vector<std::string>& argv, const std::string& flag,
                                   const std::string& value) {
-  const CommandResult r = run_command(argv);
-  EXPECT_EQ(r.exit_code, 2) << flag << ": " << r.err;
-  EXPECT_NE(r.err.find(flag + ": "), std::string::npos) << r.err;
+  const CommandResult r = expect_refused(argv, flag + ": ");
   EXPECT_NE(r.err.find("got " + value), std::string::npos) << r.err;
-  EXPECT_EQ(split_lines(r.err).size(), 1u) << r.err;
 }
 
 }  // namespace rdip::test
