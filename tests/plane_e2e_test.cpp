@@ -229,10 +229,8 @@ TEST(PlaneE2E, PrioritizedRunAppliesPriorityUpdates) {
 
 TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
   const std::string dir = fresh_dir("bad_config");
-  auto r = run_command({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--batch", "5000", "--buffer", "10000"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(test::split_lines(r.err).size(), 1u) << r.err;
-  EXPECT_NE(r.err.find("--batch"), std::string::npos) << r.err;
+  test::expect_refused({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--batch", "5000", "--buffer", "10000"},
+                       "--batch");
   EXPECT_FALSE(fs::exists(dir + "/logs"));
   test::expect_refused({RDIP_BIN, "train", "--workers", "2", "--run-dir", dir, "--envs", "0"},
                        "--envs: must be in [1, 4096], got 0");
@@ -292,14 +290,12 @@ TEST(PlaneE2E, ConfigErrorsAreReportedBeforeAnythingStarts) {
   // rdip monitor appends only to a monitor CSV, and refuses a NaN duration.
   const std::string other = dir + "_progress.csv";
   std::ofstream(other) << "my,own\n1,2\n";
-  r = run_command({RDIP_BIN, "monitor", "--domain", "231", "--csv", other, "--duration", "0.1"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("is not a monitor CSV (its header differs)"), std::string::npos) << r.err;
+  test::expect_refused({RDIP_BIN, "monitor", "--domain", "231", "--csv", other, "--duration", "0.1"},
+                       "is not a monitor CSV (its header differs)");
   EXPECT_EQ(test::read_file(other), "my,own\n1,2\n");
   fs::remove(other);
-  r = run_command({RDIP_BIN, "monitor", "--domain", "231", "--duration", "nan"});
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--duration: must be a finite number >= 0, got nan"), std::string::npos) << r.err;
+  test::expect_refused({RDIP_BIN, "monitor", "--domain", "231", "--duration", "nan"},
+                       "--duration: must be a finite number >= 0, got nan");
 }
 
 }  // namespace
