@@ -2,6 +2,9 @@
 # The lock busy_processes: the tests that start several busy processes at once (the training
 # plane's, the 1 kHz recordings', the shipped policy's 60 s scenario) run one at a time; two of
 # them together overload a 2-core machine and the recordings miss their timing checks.
+# The lock cpu_heavy: the shipped policy's 60 s scenarios (their quiet checks at every hold) never
+# beside a test that keeps both cores busy in one process (make-policy's and the recipe's tiny
+# runs); beside training and make-policy EP3's u std went over its 1 rad/s² (session 25).
 if(NOT RDIP_BUILD_TESTS)
   return()
 endif()
@@ -137,7 +140,7 @@ add_dependencies(sysid_identify_test rdip)
 # ports 6340-6345).
 rdip_add_test(shipped_policy_test SOURCES shipped_policy_test.cpp
   LIBS rdip::test_util rdip_rt_test_util rdip::policy_onnx rdip::policy TIMEOUT 240 LABELS rt
-  RESOURCE_LOCK busy_processes)
+  RESOURCE_LOCK busy_processes cpu_heavy)
 target_compile_definitions(shipped_policy_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>" RDIP_VIRTUAL_RIG="$<TARGET_FILE:virtual_rig>"
   RDIP_BRIDGE="$<TARGET_FILE:hardware_bridge>" RDIP_CONTROLLER="$<TARGET_FILE:controller>"
   RDIP_RUNNER="$<TARGET_FILE:scenario_runner>")
@@ -160,7 +163,8 @@ add_dependencies(finetune_cli_test rdip_lab)
 
 # `rdip make-policy` (issue 28) on a tiny recipe: the stages in order, the files, a resume from
 # inside the DAgger stage equal to the uninterrupted run, bad input.
-rdip_add_test(make_policy_cli_test SOURCES make_policy_cli_test.cpp LIBS rdip::test_util rdip_rt_test_util TIMEOUT 600)
+rdip_add_test(make_policy_cli_test SOURCES make_policy_cli_test.cpp LIBS rdip::test_util rdip_rt_test_util TIMEOUT 600
+  RESOURCE_LOCK cpu_heavy)
 target_compile_definitions(make_policy_cli_test PRIVATE RDIP_BIN="$<TARGET_FILE:rdip>")
 add_dependencies(make_policy_cli_test rdip)
 

@@ -8,4 +8,5 @@ target_include_directories(rdip_recipe PUBLIC ${PROJECT_SOURCE_DIR}/libs)
 target_link_libraries(rdip_recipe PUBLIC rdip::eval rdip::policy rdip::core rdip::trainer
                       PRIVATE nlohmann_json::nlohmann_json rdip::teacher rdip::tqc rdip::es rdip::policy_onnx Threads::Threads)
 
-rdip_add_test(recipe_test SOURCES recipe_test.cpp LIBS rdip::recipe rdip::test_util TIMEOUT 600)
+rdip_add_test(recipe_test SOURCES recipe_test.cpp LIBS rdip::recipe rdip::test_util TIMEOUT 600
+              RESOURCE_LOCK cpu_heavy)
